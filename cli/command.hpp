@@ -1,0 +1,47 @@
+#pragma once
+// Subcommand registration. Each cli/<name>.cpp defines a static CommandRegistration whose setup
+// function adds its subcommand to the app; main.cpp knows none of them by name.
+//
+// Exit codes: 0 success; 1 unexpected internal failure; 2 invalid input (bad option value, bad file,
+// unknown option: the message names parameter, value and rule); 3 the analysis ran but its status
+// is not ok (infeasible plan, no model identified): the result is still printed.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "scanbound/probe.hpp"
+
+namespace scanbound::cli {
+
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_internal = 1;
+inline constexpr int exit_input = 2;
+inline constexpr int exit_status = 3;
+
+struct GlobalOptions {
+  std::string probe = "paper-table1";  // --probe NAME|FILE.toml
+  bool json = false;                   // --json
+  std::string output;                  // -o FILE (series as CSV, or a probe/plan file)
+  std::string plot;                    // --plot FILE.svg|png|pdf
+  bool keep_plot_script = false;       // --keep-plot-script
+  int exit_code = exit_ok;             // set by a command whose status is not ok
+
+  Probe load_probe() const { return resolve_probe(probe); }
+};
+
+using CommandSetup = std::function<void(CLI::App& app, GlobalOptions& global)>;
+
+struct CommandRegistration {
+  // order: position in --help (lower first).
+  CommandRegistration(int order, CommandSetup setup);
+};
+
+// Prints a JSON object on stdout (one line-terminated document).
+void print_json(const nlohmann::json& j);
+
+// Adds an option that takes a quantity with units; the value is parsed (and checked) when the
+// command runs via parse_quantity, so the message names the option.
+// Example: double v = quantity(opt_text, Quantity::velocity, "--velocity");
+
+}  // namespace scanbound::cli

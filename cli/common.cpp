@@ -1,0 +1,49 @@
+#include "common.hpp"
+
+#include <filesystem>
+
+namespace scanbound::cli {
+
+void check_output_path(const std::string& path, const std::string& option,
+                       const std::vector<std::string>& extensions) {
+  if (path.empty()) return;
+  namespace fs = std::filesystem;
+  fs::path p(path);
+  if (!extensions.empty()) {
+    std::string ext = p.extension().string();
+    bool ok = false;
+    std::string list;
+    for (const auto& e : extensions) {
+      ok = ok || ext == e;
+      list += (list.empty() ? "" : ", ") + e;
+    }
+    if (!ok) throw InputError(option, path, "has an unsupported extension: use " + list);
+  }
+  fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError(option, path, fmt::format("cannot be written: folder '{}' does not exist", dir.string()));
+  if (fs::is_directory(p, ec)) throw InputError(option, path, "is a directory: give a file name");
+}
+
+void write_series_csv(const std::string& path, const std::vector<std::string>& header,
+                      const std::vector<const std::vector<double>*>& columns) {
+  write_file_atomic(path, format_csv(header, columns));
+}
+
+double amplitude_option(const std::string& amplitude, const std::string& peak_to_valley) {
+  if (!amplitude.empty() && !peak_to_valley.empty())
+    throw InputError("--amplitude", amplitude,
+                     "and --peak-to-valley " + peak_to_valley + " are both given: give one of them");
+  if (amplitude.empty() && peak_to_valley.empty())
+    throw InputError("--amplitude", "(missing)",
+                     "is required: give --amplitude (semi-amplitude, e.g. 40um) or --peak-to-valley (e.g. 80um)");
+  double a = amplitude.empty() ? parse_quantity(peak_to_valley, Quantity::length, "--peak-to-valley") / 2
+                               : parse_quantity(amplitude, Quantity::length, "--amplitude");
+  if (!(a > 0))
+    throw InputError(amplitude.empty() ? "--peak-to-valley" : "--amplitude",
+                     amplitude.empty() ? peak_to_valley : amplitude, "must be > 0");
+  return a;
+}
+
+}  // namespace scanbound::cli

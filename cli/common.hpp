@@ -1,0 +1,40 @@
+#pragma once
+// Helpers shared by the subcommands: option values with units, JSON numbers, CSV output.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "scanbound/error.hpp"
+#include "scanbound/io.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound::cli {
+
+// A JSON number, or null when not finite (JSON has no NaN/inf).
+inline nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// Parses a required option with units; the parameter is named as the user wrote it ("--spacing").
+inline double quantity_option(const std::string& text, Quantity q, const std::string& option) {
+  if (text.empty())
+    throw InputError(option, "(missing)",
+                     fmt::format("is required: give a {} with units ({})", quantity_name(q), accepted_units(q)));
+  return parse_quantity(text, q, option);
+}
+
+// Checks, before any work, that an output path can be written (folder exists) so a failure comes
+// before the computation; the file itself is written atomically afterwards.
+void check_output_path(const std::string& path, const std::string& option,
+                       const std::vector<std::string>& extensions);
+
+// Writes series columns (header cells carry their units, values SI) to `path` atomically.
+void write_series_csv(const std::string& path, const std::vector<std::string>& header,
+                      const std::vector<const std::vector<double>*>& columns);
+
+// "amplitude" / "peak-to-valley" pair: exactly one must be given; returns the semi-amplitude [m].
+double amplitude_option(const std::string& amplitude, const std::string& peak_to_valley);
+
+}  // namespace scanbound::cli

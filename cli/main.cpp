@@ -1,0 +1,64 @@
+// scanbound: command-line entry point. Subcommands register themselves (cli/command.hpp).
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+#include "command.hpp"
+#include "scanbound/error.hpp"
+
+namespace scanbound::cli {
+namespace {
+std::vector<std::pair<int, CommandSetup>>& registry() {
+  static std::vector<std::pair<int, CommandSetup>> r;
+  return r;
+}
+}  // namespace
+
+CommandRegistration::CommandRegistration(int order, CommandSetup setup) {
+  registry().emplace_back(order, std::move(setup));
+}
+
+void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << '\n'; }
+
+}  // namespace scanbound::cli
+
+int main(int argc, char** argv) {
+  using namespace scanbound::cli;
+  CLI::App app{
+      "scanbound: dynamic deviation of contact scanning probes, and the fastest scan within a "
+      "tolerance"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  GlobalOptions global;
+  app.add_option("--probe", global.probe,
+                 "Probe: a preset (paper-table1, paper-eq10, paper-prototype) or a .toml probe file")
+      ->capture_default_str();
+  app.add_flag("--json", global.json, "Print one JSON object (SI units, unit in each key)");
+  app.add_option("-o,--output", global.output, "Output file (CSV series, probe or plan)");
+  app.add_option("--plot", global.plot, "Write a figure (.svg, .png or .pdf)");
+  app.add_flag("--keep-plot-script", global.keep_plot_script,
+               "Keep the gnuplot script and data next to the figure");
+
+  auto& reg = registry();
+  std::stable_sort(reg.begin(), reg.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [order, setup] : reg) setup(app, global);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? 0 : exit_input;
+  } catch (const scanbound::InputError& e) {
+    std::cerr << "scanbound: error: " << e.what() << '\n';
+    return exit_input;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "scanbound: error: " << e.what() << '\n';
+    return exit_input;
+  } catch (const std::exception& e) {
+    std::cerr << "scanbound: internal error: " << e.what() << '\n';
+    return exit_internal;
+  }
+  return global.exit_code;
+}

@@ -1,0 +1,80 @@
+// scanbound probe: the probe's derived quantities.
+#include <iostream>
+
+#include "common.hpp"
+
+namespace scanbound::cli {
+namespace {
+
+nlohmann::json probe_json(const Probe& p) {
+  const auto c = characteristics(p);
+  nlohmann::json j;
+  j["name"] = p.name;
+  j["source"] = p.source;
+  j["natural_frequency_hz"] = num(c.natural_frequency_hz);
+  j["angular_natural_frequency_rad_s"] = num(c.angular_natural_frequency_rad_s);
+  j["damping_ratio"] = num(c.damping_ratio);
+  j["damped_frequency_hz"] = num(c.damped_frequency_hz);
+  j["resonance_frequency_hz"] = num(c.resonance_frequency_hz);
+  j["peak_gain"] = num(c.peak_gain);
+  j["static_gain"] = num(c.static_gain);
+  j["group_delay_s"] = num(c.group_delay_s);
+  j["quality_factor"] = num(c.quality_factor);
+  if (p.physical) {
+    const auto& ph = *p.physical;
+    j["physical"] = {{"inertia_kg_m2", ph.inertia_kg_m2},
+                     {"damping_n_m_s_rad", ph.damping_n_m_s_rad},
+                     {"stiffness_n_m_rad", ph.stiffness_n_m_rad},
+                     {"stylus_length_m", ph.stylus_length_m},
+                     {"sensor_arm_m", ph.sensor_arm_m},
+                     {"contact_stiffness_n_m", ph.contact_stiffness_n_m}};
+  }
+  if (p.uncertainty) {
+    j["natural_frequency_uncertainty_hz"] = num(p.uncertainty->natural_frequency_hz);
+    j["damping_ratio_uncertainty"] = num(p.uncertainty->damping_ratio);
+  }
+  if (!p.note.empty()) j["note"] = p.note;
+  return j;
+}
+
+void print_text(const Probe& p) {
+  const auto c = characteristics(p);
+  auto hz = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g} Hz", v) : std::string("none"); };
+  fmt::print("probe {} ({})\n", p.name, p.source);
+  fmt::print("  natural frequency     f_n = {}  (w_n = {:.6g} rad/s)\n", hz(c.natural_frequency_hz),
+             c.angular_natural_frequency_rad_s);
+  fmt::print("  damping ratio         xi  = {:.6g}\n", c.damping_ratio);
+  fmt::print("  damped frequency      f_d = {}\n", hz(c.damped_frequency_hz));
+  fmt::print("  resonance (peak)      f_r = {}{}\n", hz(c.resonance_frequency_hz),
+             std::isfinite(c.peak_gain) ? fmt::format(", peak gain {:.6g}", c.peak_gain) : std::string(" (no peak: xi >= 0.707)"));
+  fmt::print("  static gain           K0  = {:.6g} m/m\n", c.static_gain);
+  fmt::print("  group delay           tau = {}\n", format_quantity(c.group_delay_s, Quantity::time));
+  fmt::print("  quality factor        Q   = {:.6g}\n", c.quality_factor);
+  if (p.physical) {
+    const auto& ph = *p.physical;
+    fmt::print("  physical: J = {:.6g} kg*m^2, c = {:.6g} N*m*s/rad, k_sp = {:.6g} N*m/rad, L_s = {}, L_1 = {}, k_s = {:.6g} N/m\n",
+               ph.inertia_kg_m2, ph.damping_n_m_s_rad, ph.stiffness_n_m_rad,
+               format_quantity(ph.stylus_length_m, Quantity::length), format_quantity(ph.sensor_arm_m, Quantity::length),
+               ph.contact_stiffness_n_m);
+  }
+  if (p.uncertainty)
+    fmt::print("  uncertainty: u(f_n) = {:.3g} Hz, u(xi) = {:.3g}\n", p.uncertainty->natural_frequency_hz,
+               p.uncertainty->damping_ratio);
+  if (!p.note.empty()) fmt::print("  note: {}\n", p.note);
+}
+
+const CommandRegistration reg(10, [](CLI::App& app, GlobalOptions& g) {
+  auto* sub = app.add_subcommand("probe", "Show the probe's derived quantities (-o FILE.toml saves it as a probe file)");
+  sub->callback([&g] {
+    check_output_path(g.output, "-o", {".toml"});
+    const Probe p = g.load_probe();
+    if (g.json)
+      print_json(probe_json(p));
+    else
+      print_text(p);
+    if (!g.output.empty()) save_probe_file(p, g.output);
+  });
+});
+
+}  // namespace
+}  // namespace scanbound::cli

@@ -1,0 +1,50 @@
+#pragma once
+// Motions along the scan: position x(t) [m], velocity v(t) [m/s], acceleration a(t) [m/s^2], t [s].
+// Every motion starts at x = 0 at t = 0.
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace scanbound {
+
+namespace detail { struct MotionModel; }
+
+class Motion {
+ public:
+  explicit Motion(std::shared_ptr<const detail::MotionModel> model);
+  double position(double t_s) const;       // x(t) [m]
+  double velocity(double t_s) const;       // v(t) [m/s]
+  double acceleration(double t_s) const;   // a(t) [m/s^2]
+  // Time at which x first reaches x_m [s]; +inf if never.
+  double time_at(double x_m) const;
+  double max_velocity() const;             // largest v over the motion [m/s]
+  std::string description() const;
+  // True for the piecewise-constant-acceleration table (plan) motion.
+  bool is_table() const;
+
+ private:
+  std::shared_ptr<const detail::MotionModel> model_;
+};
+
+// Uniform velocity v [m/s] from t = 0.
+Motion uniform_motion(double velocity_m_s);
+// From rest at constant acceleration a [m/s^2] up to v [m/s], then uniform (paper Eq. 8: x = a t^2/2).
+Motion accel_motion(double acceleration_m_s2, double velocity_m_s);
+// Trapezoid over length L [m]: accelerate at a from rest to v, cruise, decelerate at a to rest at L.
+// If L is too short to reach v, a triangle with the peak velocity sqrt(a L).
+Motion trapezoid_motion(double velocity_m_s, double acceleration_m_s2, double length_m);
+// Velocity table v_i [m/s] at positions x_i [m] (x_0 = 0, strictly increasing); between knots v^2 is
+// linear in x (constant acceleration), the planner's convention. v_i >= 0; only v_0 and the last
+// may be 0.
+Motion table_motion(std::vector<double> x_m, std::vector<double> v_m_s);
+
+// Parses a motion spec:
+//   uniform:velocity=30mm/s
+//   accel:acceleration=200mm/s^2,velocity=60mm/s
+//   trapezoid:velocity=60mm/s,acceleration=200mm/s^2   (length taken from the scan length)
+//   plan:FILE.csv                                       (a plan written by `scanbound plan -o`)
+Motion parse_motion_spec(const std::string& spec, double length_m);
+// Loads a velocity table from CSV with columns x and v (units in the header, e.g. x_mm,v_mm_s).
+Motion load_motion_table_csv(const std::string& path);
+
+}  // namespace scanbound

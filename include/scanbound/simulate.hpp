@@ -1,0 +1,70 @@
+#pragma once
+// Exact simulation of the indicated height z_m for a surface scanned with a motion.
+// The probe H(s) = w_n^2/(s^2 + 2 xi w_n s + w_n^2) is LTI, so for an input z(t) that is linear
+// between samples (first-order hold) its discretization through the matrix exponential of the
+// augmented system is exact (DESIGN.md section 3).
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "scanbound/motion.hpp"
+#include "scanbound/probe.hpp"
+#include "scanbound/surface.hpp"
+
+namespace scanbound {
+
+// Exact FOH discretization of the state x = [z_m, dz_m/dt]:
+//   x_{k+1} = phi x_k + gamma0 u_k + gamma1 (u_{k+1} - u_k)
+struct DiscreteSystem {
+  Eigen::Matrix2d phi;      // e^{A dt}
+  Eigen::Vector2d gamma0;   // int_0^dt e^{A s} ds B           (zero-order part)
+  Eigen::Vector2d gamma1;   // int_0^dt e^{A (dt - s)} B s/dt ds  (first-order part)
+  double time_step_s = 0;   // dt [s]
+};
+DiscreteSystem discretize_foh(const Probe& p, double time_step_s);
+
+// Runs the discrete system over a uniformly sampled input u [m] (linear between samples), from the
+// equilibrium state x_0 = [u_0, 0]. Returns z_m at the same samples [m].
+std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input);
+// The same, writing into `output` (same size as input; may alias input).
+void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::span<double> output);
+
+struct SimulationOptions {
+  double length_m = 0;        // scan length [m]; 0 = the surface's natural length
+  double time_step_s = 0;     // dt [s]; 0 = chosen by choose_time_step
+  double duration_s = 0;      // simulated time [s]; 0 = until x reaches length_m
+  bool keep_series = true;    // keep t, x, v, a, z, z_m, e (false: only the summary)
+  std::size_t max_samples = 50'000'000;  // refuse larger runs (InputError naming time-step)
+};
+
+struct SimulationSeries {
+  std::vector<double> t;    // time [s]
+  std::vector<double> x;    // position [m]
+  std::vector<double> v;    // velocity [m/s]
+  std::vector<double> a;    // acceleration [m/s^2]
+  std::vector<double> z;    // true height [m]
+  std::vector<double> z_m;  // indicated height [m]
+  std::vector<double> e;    // deviation z_m - z [m]
+};
+
+struct SimulationResult {
+  SimulationSeries series;               // empty unless keep_series
+  double duration_s = 0;                 // simulated time [s]
+  std::size_t samples = 0;               // number of samples
+  double time_step_s = 0;                // dt used [s]
+  double max_abs_deviation_m = 0;        // max |e| [m]
+  double max_abs_deviation_position_m = 0;  // x where it occurs [m]
+  double rms_deviation_m = 0;            // sqrt(mean e^2) [m]
+};
+
+// dt = min(T_n, shortest_feature / v_max) / 40, where T_n = 2 pi / w_n [s].
+double choose_time_step(const Probe& p, const Surface& s, const Motion& m);
+SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m,
+                          const SimulationOptions& opt = {});
+
+// Closed form: indicated height z_m(t) [m] for z(t) = A sin(omega t) from rest (z_m(0) = 0,
+// dz_m/dt(0) = 0), any damping (under-, critically, over-damped):
+//   z_m = A|H| sin(omega t + phi) + transient
+double sine_response_from_rest(const Probe& p, double amplitude_m, double omega_rad_s, double t_s);
+
+}  // namespace scanbound

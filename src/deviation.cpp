@@ -1,0 +1,302 @@
+#include "scanbound/deviation.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "scanbound/error.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound {
+
+namespace {
+constexpr double two_pi = 2 * std::numbers::pi;
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// With r = w/w_n, q = r^2 and D = |1 - r^2 + 2 j xi r|^2 = (1 - q)^2 + 4 xi^2 q:
+//   |H| - 1     = (1 - D) / (sqrt(D) (1 + sqrt(D))),  1 - D = q (2 - q - 4 xi^2)   (no cancellation)
+//   |H - 1|     = r sqrt(r^2 + 4 xi^2) / sqrt(D)
+//   |H e^{j theta} - 1| = |e^{j theta} - (1 - r^2 + 2 j xi r)| / sqrt(D),  theta = w tau = 2 xi r
+double rel_amplitude(double xi, double r) {
+  const double q = r * r;
+  const double D = (1 - q) * (1 - q) + 4 * xi * xi * q;
+  const double sD = std::sqrt(D);
+  return q * (2 - q - 4 * xi * xi) / (sD * (1 + sD));
+}
+double rel_form(double xi, double r) {
+  const double q = r * r;
+  const double D = (1 - q) * (1 - q) + 4 * xi * xi * q;
+  return r * std::sqrt(q + 4 * xi * xi) / std::sqrt(D);
+}
+double rel_form_lag(double xi, double r) {
+  const double q = r * r;
+  const double D = (1 - q) * (1 - q) + 4 * xi * xi * q;
+  const double th = 2 * xi * r;
+  // Re: cos(th) - 1 + r^2 = r^2 - 2 sin^2(th/2);  Im: sin(th) - 2 xi r = sin(th) - th.
+  const double s = std::sin(0.5 * th);
+  const double re = q - 2 * s * s;
+  double im;
+  if (std::fabs(th) < 1e-2) {
+    const double t2 = th * th;
+    im = -th * t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42));
+  } else {
+    im = std::sin(th) - th;
+  }
+  return std::hypot(re, im) / std::sqrt(D);
+}
+double rel_measure(DeviationMeasure m, double xi, double r) {
+  switch (m) {
+    case DeviationMeasure::amplitude: return rel_amplitude(xi, r);
+    case DeviationMeasure::form: return rel_form(xi, r);
+    case DeviationMeasure::form_lag: return rel_form_lag(xi, r);
+  }
+  return nan;
+}
+
+// Bisection for the root of a function that is < 0 at lo and >= 0 at hi, to machine precision.
+template <class F>
+double bisect(F&& f, double lo, double hi) {
+  for (int i = 0; i < 400; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;
+    (f(mid) >= 0 ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+void require_positive(double v, const std::string& parameter, const std::string& rule) {
+  if (!std::isfinite(v)) throw InputError(parameter, format_value(v), "must be a finite number");
+  if (!(v > 0)) throw InputError(parameter, format_value(v), rule);
+}
+}  // namespace
+
+DeviationMeasure parse_measure(const std::string& name) {
+  if (name == "amplitude") return DeviationMeasure::amplitude;
+  if (name == "form") return DeviationMeasure::form;
+  if (name == "form-lag" || name == "form_lag") return DeviationMeasure::form_lag;
+  throw InputError("--measure", name, "is not a deviation measure: use amplitude, form or form-lag");
+}
+
+const char* to_string(DeviationMeasure m) {
+  switch (m) {
+    case DeviationMeasure::amplitude: return "amplitude";
+    case DeviationMeasure::form: return "form";
+    case DeviationMeasure::form_lag: return "form-lag";
+  }
+  return "?";
+}
+
+double steady_deviation(const Probe& p, DeviationMeasure m, double A, double w) {
+  return A * rel_measure(m, p.damping_ratio, w / p.natural_frequency_rad_s);
+}
+
+double resonance_velocity(const Probe& p, double spacing_m) {
+  const auto c = characteristics(p);
+  return c.resonance_frequency_hz * spacing_m;  // NaN when there is no peak
+}
+
+AllowableVelocity allowable_velocity(const Probe& p, DeviationMeasure m, double A, double l, double tol) {
+  validate(p);
+  require_positive(A, "amplitude", "must be > 0");
+  require_positive(l, "spacing", "must be > 0");
+  require_positive(tol, "tolerance", "must be > 0");
+  const double xi = p.damping_ratio;
+  const double T = tol / A;
+  const double v_per_r = l * p.natural_frequency_rad_s / two_pi;  // v = r w_n l / (2 pi)
+  auto g = [&](double r) { return std::fabs(rel_measure(m, xi, r)) - T; };
+  AllowableVelocity out;
+  auto found = [&](double r) {
+    out.velocity_m_s = r * v_per_r;
+    out.message = fmt::format("deviation reaches the tolerance at {} (f = {:.6g} Hz)",
+                              format_quantity(out.velocity_m_s, Quantity::velocity),
+                              r * p.natural_frequency_rad_s / two_pi);
+    return out;
+  };
+  auto unbounded = [&](const std::string& why) {
+    out.status = Status::unbounded;
+    out.velocity_m_s = inf;
+    out.message = why;
+    return out;
+  };
+  // The deviation starts at 0 at r = 0 and rises monotonically up to r_star, where it is largest
+  // (amplitude: the resonance peak r^2 = 1 - 2 xi^2 for xi < 1/sqrt 2; form: r^2 = (1 + sqrt(1 + 8 xi^2))/2,
+  // from d/dq |H - 1|^2 ∝ 2q - 2q^2 + 4 xi^2); beyond it the amplitude deviation falls to -A (|.| then
+  // rises again to A) and the form deviation falls to A. So the first crossing is in (0, r_star], or
+  // for the amplitude measure beyond the peak where |H| = 1 - tol/A.
+  if (m == DeviationMeasure::amplitude) {
+    if (xi < std::numbers::sqrt2 / 2) {
+      const double r_peak = std::sqrt(1 - 2 * xi * xi);
+      if (g(r_peak) >= 0) return found(bisect(g, 0.0, r_peak));
+    }
+    // |H| decreasing from here: |dev| = A (1 - |H|) rises monotonically to A.
+    if (T >= 1) return unbounded("the amplitude deviation never exceeds the amplitude itself; tolerance >= amplitude");
+    double lo = xi < std::numbers::sqrt2 / 2 ? std::sqrt(1 - 2 * xi * xi) : 0.0, hi = std::max(1.0, 2 * lo);
+    auto gd = [&](double r) { return -rel_amplitude(xi, r) - T; };  // in the falling branch dev < 0
+    while (gd(hi) < 0) hi *= 2;
+    return found(bisect(gd, lo, hi));
+  }
+  if (m == DeviationMeasure::form) {
+    const double r_star = std::sqrt(0.5 * (1 + std::sqrt(1 + 8 * xi * xi)));
+    if (g(r_star) >= 0) return found(bisect(g, 0.0, r_star));
+    return unbounded(fmt::format("the form deviation never exceeds {} at any velocity (largest {})",
+                                 format_quantity(tol, Quantity::length),
+                                 format_quantity(A * rel_form(xi, r_star), Quantity::length)));
+  }
+  // form-lag: no monotone structure beyond low frequency (e^{j w tau} winds). Scan a logarithmic
+  // grid (400 points per decade, and 1e-3 xi steps around resonance) for the first grid point at or
+  // above the tolerance, then bisect between it and the previous one.
+  double prev = 0.0;
+  const double r_min = 1e-9, r_max = 1e4;
+  const double step = std::pow(10.0, 1.0 / 400);
+  for (double r = r_min; r <= r_max; r *= step) {
+    double next = r * step;
+    // refine near resonance where the peak width is ~xi
+    double sub = (r > 0.5 && r < 2) ? std::max(1.0, std::ceil((next - r) / (1e-3 * xi))) : 1.0;
+    sub = std::min(sub, 1e5);
+    for (double j = 0; j < sub; ++j) {
+      double rr = r + (next - r) * j / sub;
+      if (g(rr) >= 0) return found(bisect(g, prev, rr));
+      prev = rr;
+    }
+  }
+  return unbounded(fmt::format("the lag-corrected form deviation stays below {} up to {}",
+                               format_quantity(tol, Quantity::length),
+                               format_quantity(r_max * v_per_r, Quantity::velocity)));
+}
+
+CurvePoint curve_point(const Probe& p, double A, double l, double v) {
+  const double w = two_pi * v / l;
+  const double r = w / p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const auto H = frequency_response(p, w);
+  CurvePoint c;
+  c.velocity_m_s = v;
+  c.frequency_hz = v / l;
+  c.amplitude_m = A * std::abs(H);
+  c.amplitude_deviation_m = A * rel_amplitude(xi, r);
+  c.form_deviation_m = A * rel_form(xi, r);
+  c.form_lag_deviation_m = A * rel_form_lag(xi, r);
+  c.phase_rad = std::arg(H);
+  return c;
+}
+
+void validate(const CurveInput& in) {
+  require_positive(in.amplitude_m, "amplitude", "must be > 0");
+  require_positive(in.spacing_m, "spacing", "must be > 0");
+  require_positive(in.velocity_min_m_s, "velocities (low end)", "must be > 0");
+  require_positive(in.velocity_max_m_s, "velocities (high end)", "must be > 0");
+  if (!(in.velocity_max_m_s > in.velocity_min_m_s))
+    throw InputError("velocities", fmt::format("{:g}:{:g} m/s", in.velocity_min_m_s, in.velocity_max_m_s),
+                     "must have the high end above the low end");
+  if (in.points < 2) throw InputError("points", std::to_string(in.points), "must be >= 2");
+  require_positive(in.tolerance_m, "tolerance", "must be > 0");
+}
+
+CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
+  validate(p);
+  validate(in);
+  CurveResult r;
+  r.points.resize(in.points);
+  const double dv = (in.velocity_max_m_s - in.velocity_min_m_s) / static_cast<double>(in.points - 1);
+  for (std::size_t i = 0; i < in.points; ++i)
+    r.points[i] = curve_point(p, in.amplitude_m, in.spacing_m, in.velocity_min_m_s + dv * static_cast<double>(i));
+  r.resonance_velocity_m_s = resonance_velocity(p, in.spacing_m);
+  r.allowable = allowable_velocity(p, in.measure, in.amplitude_m, in.spacing_m, in.tolerance_m);
+  // Stages, clipped to the curve's range: I [v_min, v_allow], II [v_allow, v_res], III [v_res, v_max].
+  const double lo = in.velocity_min_m_s, hi = in.velocity_max_m_s;
+  const double va = std::clamp(r.allowable.velocity_m_s, lo, hi);
+  const double vr = std::isnan(r.resonance_velocity_m_s) ? hi : std::clamp(r.resonance_velocity_m_s, lo, hi);
+  if (va > lo) r.stages.push_back({1, lo, va});
+  if (vr > va) r.stages.push_back({2, va, vr});
+  if (hi > std::max(vr, va) && !std::isnan(r.resonance_velocity_m_s)) r.stages.push_back({3, std::max(vr, va), hi});
+  return r;
+}
+
+TransientMax transient_max(const Probe& p, double A, double l, double v, int periods) {
+  validate(p);
+  require_positive(A, "amplitude", "must be > 0");
+  require_positive(l, "spacing", "must be > 0");
+  require_positive(v, "velocity", "must be > 0");
+  if (periods < 1) throw InputError("periods", std::to_string(periods), "must be >= 1");
+  const double w = two_pi * v / l;
+  const double T = periods * l / v;
+  const double dt = std::min(two_pi / p.natural_frequency_rad_s, two_pi / w) / 400;
+  const std::size_t n = static_cast<std::size_t>(std::ceil(T / dt)) + 1;
+  TransientMax out{-inf, 0, 0};
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = std::min(T, dt * static_cast<double>(k));
+    const double zm = sine_response_from_rest(p, A, w, t);
+    out.max_indicated_m = std::max(out.max_indicated_m, zm);
+    out.form_deviation_m = std::max(out.form_deviation_m, std::fabs(zm - A * std::sin(w * t)));
+  }
+  out.amplitude_deviation_m = out.max_indicated_m - A;
+  return out;
+}
+
+std::vector<PeakHeight> period_peaks(const SimulationResult& r, double l) {
+  require_positive(l, "spacing", "must be > 0");
+  const auto& S = r.series;
+  if (S.x.empty()) throw InputError("simulation", "no series", "must keep its series to find peaks");
+  std::vector<PeakHeight> out;
+  const double x_end = S.x.back();
+  const int complete = static_cast<int>(std::floor(x_end / l * (1 + 1e-12)));
+  out.reserve(static_cast<std::size_t>(std::max(0, complete)));
+  std::size_t i = 0;
+  for (int k = 1; k <= complete; ++k) {
+    const double a = (k - 1) * l, b = k * l;
+    PeakHeight best{k, nan, nan, -inf};
+    while (i < S.x.size() && S.x[i] < a) ++i;
+    std::size_t j = i;
+    for (; j < S.x.size() && S.x[j] <= b; ++j)
+      if (S.z_m[j] > best.indicated_height_m) best = {k, S.x[j], S.v[j], S.z_m[j]};
+    if (std::isfinite(best.indicated_height_m)) out.push_back(best);
+  }
+  return out;
+}
+
+std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const AccelInput& in) {
+  validate(p);
+  require_positive(in.amplitude_m, "amplitude", "must be > 0");
+  require_positive(in.spacing_m, "spacing", "must be > 0");
+  require_positive(in.velocity_m_s, "velocity", "must be > 0");
+  if (in.accelerations_m_s2.empty()) throw InputError("acceleration", "(none)", "give at least one acceleration");
+  if (in.first_peak < 1 || in.last_peak <= in.first_peak)
+    throw InputError("peaks", fmt::format("{},{}", in.first_peak, in.last_peak),
+                     "must be two period indices FIRST,LAST with 1 <= FIRST < LAST");
+  const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
+  const double length = in.length_m > 0 ? in.length_m : in.last_peak * in.spacing_m;
+  std::vector<AccelPoint> out;
+  for (double a : in.accelerations_m_s2) {
+    require_positive(a, "acceleration", "must be > 0");
+    Motion m = accel_motion(a, in.velocity_m_s);
+    SimulationOptions opt;
+    opt.length_m = length;
+    opt.time_step_s = in.time_step_s;
+    SimulationResult r = simulate(p, surf, m, opt);
+    AccelPoint pt;
+    pt.acceleration_m_s2 = a;
+    pt.all_peaks = period_peaks(r, in.spacing_m);
+    if (static_cast<int>(pt.all_peaks.size()) < in.last_peak)
+      throw InputError("peaks", std::to_string(in.last_peak),
+                       fmt::format("is beyond the scan: only {} complete periods in {}", pt.all_peaks.size(),
+                                   format_quantity(length, Quantity::length)));
+    const auto& f = pt.all_peaks[static_cast<std::size_t>(in.first_peak - 1)];
+    const auto& l = pt.all_peaks[static_cast<std::size_t>(in.last_peak - 1)];
+    pt.peaks = {f, l};
+    pt.delta_amplitude_m = l.indicated_height_m - f.indicated_height_m;
+    out.push_back(std::move(pt));
+  }
+  return out;
+}
+
+double local_deviation(const Probe& p, DeviationMeasure m, double slope, double curv, double v, double a) {
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const double zdot = slope * v;                    // dz/dt
+  const double zddot = curv * v * v + slope * a;    // d2z/dt2
+  if (m == DeviationMeasure::form_lag) return -zddot / (wn * wn);
+  return -group_delay(p) * zdot - (1 - 4 * xi * xi) * zddot / (wn * wn);
+}
+
+}  // namespace scanbound

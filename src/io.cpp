@@ -1,0 +1,209 @@
+#include "scanbound/io.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "scanbound/error.hpp"
+
+namespace scanbound {
+
+namespace {
+std::string trim(std::string_view s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream ss(line);
+  while (std::getline(ss, cell, sep)) out.push_back(trim(cell));
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
+// "x_mm" -> ("x", "mm"); "x [mm]" / "x (mm)" -> ("x", "mm"); "x" -> ("x", "").
+std::pair<std::string, std::string> split_header(const std::string& cell) {
+  auto open = cell.find_first_of("[(");
+  if (open != std::string::npos) {
+    auto close = cell.find_first_of("])", open);
+    std::string unit = cell.substr(open + 1, close == std::string::npos ? std::string::npos
+                                                                        : close - open - 1);
+    return {trim(cell.substr(0, open)), trim(unit)};
+  }
+  auto us = cell.find('_');
+  if (us == std::string::npos) return {cell, ""};
+  return {cell.substr(0, us), header_unit_to_unit(cell.substr(us + 1))};
+}
+}  // namespace
+
+std::string header_unit_to_unit(const std::string& hu) {
+  // mm_s -> mm/s, mm_s2 -> mm/s^2, m_s3 -> m/s^3, mm_min -> mm/min
+  std::string u = hu;
+  auto us = u.find('_');
+  if (us == std::string::npos) return u;
+  std::string num = u.substr(0, us), den = u.substr(us + 1);
+  if (den == "s2") den = "s^2";
+  if (den == "s3") den = "s^3";
+  return num + "/" + den;
+}
+
+const CsvColumn& CsvTable::column(const std::string& name, const std::string& origin) const {
+  for (const auto& c : columns)
+    if (c.name == name) return c;
+  std::string present;
+  for (const auto& c : columns) present += (present.empty() ? "" : ", ") + c.name;
+  throw InputError(origin, present, fmt::format("has no column '{}' (columns present: {})", name, present));
+}
+
+bool CsvTable::has(const std::string& name) const {
+  for (const auto& c : columns)
+    if (c.name == name) return true;
+  return false;
+}
+
+CsvTable parse_csv(const std::string& text, const std::string& origin) {
+  std::istringstream in(text);
+  std::string line;
+  size_t lineno = 0;
+  CsvTable table;
+  bool have_header = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    if (lineno == 1 && t.size() >= 3 && static_cast<unsigned char>(t[0]) == 0xEF) t = t.substr(3);  // BOM
+    auto cells = split(t, ',');
+    if (!have_header) {
+      // The header must name every column with a unit.
+      for (const auto& c : cells) {
+        double dummy;
+        auto [p, ec] = std::from_chars(c.data(), c.data() + c.size(), dummy);
+        if (ec == std::errc() && !c.empty())
+          throw InputError(origin, t,
+                           "has no header: the first line must name the columns with units, e.g. "
+                           "x_mm,z_um or t_s,z_um");
+        auto [name, unit] = split_header(c);
+        if (name.empty() || unit.empty())
+          throw InputError(origin, t,
+                           fmt::format("has a header cell '{}' without a unit: name each column "
+                                       "with its unit, e.g. x_mm,z_um or t_s,z_um",
+                                       c));
+        table.columns.push_back({name, unit, {}});
+      }
+      have_header = true;
+      continue;
+    }
+    if (cells.size() != table.columns.size())
+      throw InputError(origin, t,
+                       fmt::format("line {} has {} cells; the header has {} columns", lineno,
+                                   cells.size(), table.columns.size()));
+    for (size_t i = 0; i < cells.size(); ++i) {
+      const std::string& c = cells[i];
+      double v = 0;
+      const char* b = c.data();
+      const char* e = c.data() + c.size();
+      if (b != e && *b == '+') ++b;
+      auto [p, ec] = std::from_chars(b, e, v);
+      if (ec != std::errc() || p != e || c.empty())
+        throw InputError(origin, c,
+                         fmt::format("line {}, column '{}': cell is not a number", lineno,
+                                     table.columns[i].name));
+      if (!std::isfinite(v))
+        throw InputError(origin, c,
+                         fmt::format("line {}, column '{}': cell is not finite (NaN or inf)", lineno,
+                                     table.columns[i].name));
+      table.columns[i].values.push_back(v);
+    }
+  }
+  if (!have_header)
+    throw InputError(origin, "", "is empty: expected a header with units (e.g. x_mm,z_um) and rows");
+  return table;
+}
+
+CsvTable read_csv(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw InputError("file", path, "does not exist");
+  if (std::filesystem::is_directory(path, ec)) throw InputError("file", path, "is a directory, not a CSV file");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError("file", path, "cannot be read");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string text = ss.str();
+  if (text.find('\0') != std::string::npos)
+    throw InputError("file", path, "is not a text CSV file (it holds NUL bytes)");
+  return parse_csv(text, path);
+}
+
+std::vector<double> to_si(const CsvColumn& c, Quantity q, const std::string& origin) {
+  double f = unit_factor(c.unit, q, origin + " column '" + c.name + "' unit");
+  std::vector<double> out(c.values.size());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = c.values[i] * f;
+  return out;
+}
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  fs::path p(path);
+  fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError("output file", path, fmt::format("cannot be written: folder '{}' does not exist", dir.string()));
+  fs::path tmp = dir / (".scanbound-tmp-" + std::to_string(::getpid()) + "-" + p.filename().string());
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw InputError("output file", path, "cannot be written: the folder is not writable");
+    f << content;
+    f.flush();
+    if (!f) {
+      fs::remove(tmp, ec);
+      throw InputError("output file", path, "could not be written completely (disk full?)");
+    }
+  }
+  fs::rename(tmp, p, ec);
+  if (ec) {
+    fs::remove(tmp);
+    throw InputError("output file", path, "cannot be written: " + ec.message());
+  }
+}
+
+std::string format_csv(const std::vector<std::string>& header,
+                       const std::vector<const std::vector<double>*>& columns) {
+  std::string out;
+  for (size_t i = 0; i < header.size(); ++i) out += (i ? "," : "") + header[i];
+  out += '\n';
+  size_t n = columns.empty() ? 0 : columns.front()->size();
+  out.reserve(out.size() + n * columns.size() * 16);
+  char buf[32];
+  for (size_t r = 0; r < n; ++r) {
+    for (size_t c = 0; c < columns.size(); ++c) {
+      if (c) out += ',';
+      auto [p, ec] = std::to_chars(buf, buf + sizeof buf, (*columns[c])[r]);
+      out.append(buf, p);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void require_strictly_increasing(const std::vector<double>& axis, const std::string& parameter) {
+  for (size_t i = 1; i < axis.size(); ++i)
+    if (!(axis[i] > axis[i - 1]))
+      throw InputError(parameter, fmt::format("{:g} after {:g}", axis[i], axis[i - 1]),
+                       fmt::format("at row {} is not strictly increasing: the axis must increase "
+                                   "from row to row (sort it and remove repeated values)",
+                                   i + 1));
+}
+
+}  // namespace scanbound

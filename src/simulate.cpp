@@ -1,0 +1,177 @@
+#include "scanbound/simulate.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "detail/foh.hpp"
+#include "scanbound/error.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound {
+
+DiscreteSystem discretize_foh(const Probe& p, double dt) {
+  validate(p);
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw InputError("time-step", format_value(dt), "must be a finite time > 0");
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  // State x = [z_m, dz_m/dt]:  x' = A x + B u,  A = [[0, 1], [-w_n^2, -2 xi w_n]],  B = [0, w_n^2].
+  // Augmented matrix for an input linear over the step, u(s) = u_k + (u_{k+1} - u_k) s/dt:
+  //   M = [[A dt, B dt, 0], [0, 0, 1], [0, 0, 0]],
+  //   expm(M) = [[phi, gamma0, gamma1], [0, 1, 1], [0, 0, 1]]
+  // with phi = e^{A dt}, gamma0 = int_0^dt e^{A s} ds B, gamma1 = int_0^dt e^{A (dt - s)} B s/dt ds.
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  M(0, 1) = dt;
+  M(1, 0) = -wn * wn * dt;
+  M(1, 1) = -2 * xi * wn * dt;
+  M(1, 2) = wn * wn * dt;
+  M(2, 3) = 1.0;
+  Eigen::Matrix4d E = M.exp();
+  DiscreteSystem s;
+  s.phi = E.block<2, 2>(0, 0);
+  s.gamma0 = E.block<2, 1>(0, 2);
+  s.gamma1 = E.block<2, 1>(0, 3);
+  s.time_step_s = dt;
+  return s;
+}
+
+void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::span<double> output) {
+  if (output.size() != input.size())
+    throw InputError("output", std::to_string(output.size()), "must have the size of the input");
+  // Reading u_{k+1} happens before writing output k, so output may alias input.
+  detail::run_foh(
+      sys, input.size(), [&](std::size_t k) { return input[k]; },
+      [&](std::size_t k, double zm, double) { output[k] = zm; });
+}
+
+std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input) {
+  std::vector<double> out(input.size());
+  filter_foh(sys, input, out);
+  return out;
+}
+
+double choose_time_step(const Probe& p, const Surface& s, const Motion& m) {
+  validate(p);
+  const double tn = 2 * std::numbers::pi / p.natural_frequency_rad_s;
+  double dt = tn / 40;
+  const double feature = s.shortest_feature();
+  const double vmax = m.max_velocity();
+  if (std::isfinite(feature) && vmax > 0) {
+    // Analytic content: 40 steps per shortest period. A sampled profile is linear between its
+    // samples, so one step per sample interval resolves it (exact at uniform velocity when aligned).
+    const double per = s.sampled() ? 1.0 : 40.0;
+    dt = std::min(dt, feature / vmax / per);
+  }
+  return dt;
+}
+
+SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
+  validate(p);
+  double length = opt.length_m > 0 ? opt.length_m : s.length();
+  if (!(opt.length_m >= 0) || !std::isfinite(opt.length_m))
+    throw InputError("length", format_value(opt.length_m), "must be a finite length > 0");
+  double duration = opt.duration_s;
+  if (!(duration >= 0) || !std::isfinite(duration))
+    throw InputError("duration", format_value(duration), "must be a finite time >= 0");
+  if (duration == 0) {
+    if (!(length > 0))
+      throw InputError("length", "0",
+                       "is required: the surface has no natural length; give --length (e.g. 10mm)");
+    duration = m.time_at(length);
+    if (!std::isfinite(duration))
+      throw InputError("motion", m.description(),
+                       fmt::format("never reaches the scan length {}", format_quantity(length, Quantity::length)));
+  }
+  if (opt.time_step_s != 0 && !(opt.time_step_s > 0 && std::isfinite(opt.time_step_s)))
+    throw InputError("time-step", format_value(opt.time_step_s), "must be a finite time > 0");
+  double dt = opt.time_step_s > 0 ? opt.time_step_s : choose_time_step(p, s, m);
+  const double steps = std::ceil(duration / dt - 1e-9);
+  if (steps + 1 > static_cast<double>(opt.max_samples))
+    throw InputError("time-step", format_quantity(dt, Quantity::time),
+                     fmt::format("gives {:.3g} samples over {}, more than the limit {}: use a larger "
+                                 "--time-step or a shorter --length",
+                                 steps + 1, format_quantity(duration, Quantity::time), opt.max_samples));
+  const std::size_t n = static_cast<std::size_t>(std::max(1.0, steps)) + 1;
+  if (duration > 0) dt = duration / static_cast<double>(n - 1);
+  const DiscreteSystem sys = discretize_foh(p, dt);
+  const double x0 = s.start();
+
+  SimulationResult r;
+  r.samples = n;
+  r.duration_s = dt * static_cast<double>(n - 1);
+  r.time_step_s = dt;
+  auto& S = r.series;
+  if (opt.keep_series) {
+    for (auto* v : {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e}) v->resize(n);
+  }
+  double max_abs = -1, max_pos = 0, sum_sq = 0;
+  detail::run_foh(
+      sys, n,
+      [&](std::size_t k) { return s.height(x0 + m.position(dt * static_cast<double>(k))); },
+      [&](std::size_t k, double zm, double z) {
+        const double t = dt * static_cast<double>(k);
+        const double e = zm - z;
+        sum_sq += e * e;
+        if (std::fabs(e) > max_abs) {
+          max_abs = std::fabs(e);
+          max_pos = x0 + m.position(t);
+        }
+        if (opt.keep_series) {
+          S.t[k] = t;
+          S.x[k] = x0 + m.position(t);
+          S.v[k] = m.velocity(t);
+          S.a[k] = m.acceleration(t);
+          S.z[k] = z;
+          S.z_m[k] = zm;
+          S.e[k] = e;
+        }
+      });
+  r.max_abs_deviation_m = max_abs;
+  r.max_abs_deviation_position_m = max_pos;
+  r.rms_deviation_m = std::sqrt(sum_sq / static_cast<double>(n));
+  return r;
+}
+
+double sine_response_from_rest(const Probe& p, double A, double w, double t) {
+  validate(p);
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const std::complex<double> H = frequency_response(p, w);
+  const double g = std::abs(H), phi = std::arg(H);
+  // Steady state y_ss = A|H| sin(w t + phi); the transient y_h cancels its initial value and slope:
+  //   y_h(0) = -A|H| sin(phi),  y_h'(0) = -A|H| w cos(phi).
+  const double y0 = -A * g * std::sin(phi), v0 = -A * g * w * std::cos(phi);
+  const double sigma = xi * wn;
+  // y_h = e^{-sigma t} [ y0 C(t) + (v0 + sigma y0) S(t) ] with
+  //   xi < 1: C = cos(w_d t), S = sin(w_d t)/w_d,  w_d = w_n sqrt(1 - xi^2)
+  //   xi = 1: C = 1,          S = t
+  //   xi > 1: C = cosh(mu t), S = sinh(mu t)/mu,   mu = w_n sqrt(xi^2 - 1)
+  double eC, eS;  // e^{-sigma t} C(t), e^{-sigma t} S(t)
+  if (xi < 1) {
+    const double wd = wn * std::sqrt((1 - xi) * (1 + xi));
+    const double decay = std::exp(-sigma * t);
+    eC = decay * std::cos(wd * t);
+    eS = decay * std::sin(wd * t) / wd;
+  } else if (xi == 1) {
+    const double decay = std::exp(-sigma * t);
+    eC = decay;
+    eS = decay * t;
+  } else {
+    const double mu = wn * std::sqrt((xi - 1) * (xi + 1));
+    if (mu * t < 20) {
+      const double decay = std::exp(-sigma * t);
+      eC = decay * std::cosh(mu * t);
+      eS = decay * std::sinh(mu * t) / mu;
+    } else {
+      // sigma - mu = w_n / (xi + sqrt(xi^2 - 1)) without cancellation.
+      const double slow = std::exp(-wn / (xi + std::sqrt((xi - 1) * (xi + 1))) * t);
+      const double fast = std::exp(-(sigma + mu) * t);
+      eC = 0.5 * (slow + fast);
+      eS = 0.5 * (slow - fast) / mu;
+    }
+  }
+  return A * g * std::sin(w * t + phi) + y0 * eC + (v0 + sigma * y0) * eS;
+}
+
+}  // namespace scanbound

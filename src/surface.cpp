@@ -1,0 +1,322 @@
+#include "scanbound/surface.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "detail/models.hpp"
+#include "detail/spec.hpp"
+#include "scanbound/error.hpp"
+#include "scanbound/io.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound {
+
+namespace {
+constexpr double two_pi = 2 * std::numbers::pi;
+
+struct FlatModel final : detail::SurfaceModel {
+  double height(double) const override { return 0; }
+  double slope(double) const override { return 0; }
+  double curvature(double) const override { return 0; }
+  double length() const override { return 0; }
+  double shortest_feature() const override { return std::numeric_limits<double>::infinity(); }
+  std::string description() const override { return "flat"; }
+};
+
+struct SineModel final : detail::SurfaceModel {
+  double A, l, phase, len, k;
+  SineModel(double a, double sp, double ph, double ln) : A(a), l(sp), phase(ph), len(ln), k(two_pi / sp) {}
+  double height(double x) const override { return A * std::sin(k * x + phase); }
+  double slope(double x) const override { return A * k * std::cos(k * x + phase); }
+  double curvature(double x) const override { return -A * k * k * std::sin(k * x + phase); }
+  double length() const override { return len; }
+  double shortest_feature() const override { return l; }
+  std::string description() const override {
+    return fmt::format("sine, amplitude {} ({} peak-to-valley), spacing {}{}",
+                       format_quantity(A, Quantity::length), format_quantity(2 * A, Quantity::length),
+                       format_quantity(l, Quantity::length),
+                       phase != 0 ? fmt::format(", phase {:g} rad", phase) : "");
+  }
+};
+
+struct BumpModel final : detail::SurfaceModel {
+  double h, w, x0, total;
+  BumpModel(double hh, double ww, double xx, double tt) : h(hh), w(ww), x0(xx), total(tt) {}
+  bool inside(double x) const { return x >= x0 && x <= x0 + w; }
+  double height(double x) const override {
+    return inside(x) ? 0.5 * h * (1 - std::cos(two_pi * (x - x0) / w)) : 0;
+  }
+  double slope(double x) const override {
+    return inside(x) ? 0.5 * h * (two_pi / w) * std::sin(two_pi * (x - x0) / w) : 0;
+  }
+  double curvature(double x) const override {
+    // One-sided at the ends: the curvature jumps from 0 to h/2 (2 pi/w)^2 at x0 and x0 + w.
+    return inside(x) ? 0.5 * h * (two_pi / w) * (two_pi / w) * std::cos(two_pi * (x - x0) / w) : 0;
+  }
+  double length() const override { return total; }
+  double shortest_feature() const override { return w; }
+  std::string description() const override {
+    return fmt::format("raised-cosine bump {} high over {} from x = {} ({} long)",
+                       format_quantity(h, Quantity::length), format_quantity(w, Quantity::length),
+                       format_quantity(x0, Quantity::length), format_quantity(total, Quantity::length));
+  }
+};
+
+struct TiltModel final : detail::SurfaceModel {
+  double m;
+  explicit TiltModel(double s) : m(s) {}
+  double height(double x) const override { return m * x; }
+  double slope(double) const override { return m; }
+  double curvature(double) const override { return 0; }
+  double length() const override { return 0; }
+  double shortest_feature() const override { return std::numeric_limits<double>::infinity(); }
+  std::string description() const override { return fmt::format("tilt, slope {:g}", m); }
+};
+
+struct SumModel final : detail::SurfaceModel {
+  std::vector<Surface> parts;
+  std::string name;
+  explicit SumModel(std::vector<Surface> p, std::string n = "") : parts(std::move(p)), name(std::move(n)) {}
+  double height(double x) const override {
+    double s = 0;
+    for (const auto& p : parts) s += p.height(x);
+    return s;
+  }
+  double slope(double x) const override {
+    double s = 0;
+    for (const auto& p : parts) s += p.slope(x);
+    return s;
+  }
+  double curvature(double x) const override {
+    double s = 0;
+    for (const auto& p : parts) s += p.curvature(x);
+    return s;
+  }
+  double length() const override {
+    double l = 0;
+    for (const auto& p : parts) l = std::max(l, p.length());
+    return l;
+  }
+  double shortest_feature() const override {
+    double l = std::numeric_limits<double>::infinity();
+    for (const auto& p : parts) l = std::min(l, p.shortest_feature());
+    return l;
+  }
+  std::string description() const override {
+    if (!name.empty()) return name;
+    std::string d;
+    for (const auto& p : parts) d += (d.empty() ? "" : " + ") + p.description();
+    return d;
+  }
+  std::vector<Surface> components() const override { return parts; }
+};
+
+struct SampledModel final : detail::SurfaceModel {
+  SampledProfile prof;
+  std::vector<double> d1, d2;  // finite-difference slope and curvature at the samples
+  std::string desc;
+  double min_dx = 0;
+  SampledModel(SampledProfile p, std::string d) : prof(std::move(p)), desc(std::move(d)) {
+    const auto& x = prof.x;
+    const auto& z = prof.z;
+    const size_t n = x.size();
+    d1.resize(n);
+    d2.assign(n, 0.0);
+    min_dx = std::numeric_limits<double>::infinity();
+    for (size_t i = 1; i < n; ++i) min_dx = std::min(min_dx, x[i] - x[i - 1]);
+    // Three-point differences on a non-uniform grid (exact for quadratics).
+    for (size_t i = 0; i < n; ++i) {
+      if (n == 2) {
+        d1[i] = (z[1] - z[0]) / (x[1] - x[0]);
+        continue;
+      }
+      size_t j = std::clamp<size_t>(i, 1, n - 2);
+      const double h0 = x[j] - x[j - 1], h1 = x[j + 1] - x[j];
+      const double s0 = (z[j] - z[j - 1]) / h0, s1 = (z[j + 1] - z[j]) / h1;
+      const double curv = 2 * (s1 - s0) / (h0 + h1);
+      d2[i] = curv;
+      // slope of the interpolating parabola through j-1, j, j+1 evaluated at x[i]
+      d1[i] = (s0 * h1 + s1 * h0) / (h0 + h1) + curv * (x[i] - x[j]);
+    }
+  }
+  // Segment index and fraction, clamped to the span.
+  std::pair<size_t, double> locate(double xq) const {
+    const auto& x = prof.x;
+    if (xq <= x.front()) return {0, 0.0};
+    if (xq >= x.back()) return {x.size() - 2, 1.0};
+    size_t i = static_cast<size_t>(std::upper_bound(x.begin(), x.end(), xq) - x.begin()) - 1;
+    return {i, (xq - x[i]) / (x[i + 1] - x[i])};
+  }
+  static double lerp(const std::vector<double>& v, size_t i, double f) { return v[i] + f * (v[i + 1] - v[i]); }
+  double height(double xq) const override {
+    auto [i, f] = locate(xq);
+    return lerp(prof.z, i, f);
+  }
+  double slope(double xq) const override {
+    auto [i, f] = locate(xq);
+    return lerp(d1, i, f);
+  }
+  double curvature(double xq) const override {
+    auto [i, f] = locate(xq);
+    return lerp(d2, i, f);
+  }
+  double length() const override { return prof.x.back() - prof.x.front(); }
+  double start() const override { return prof.x.front(); }
+  double shortest_feature() const override { return min_dx; }
+  std::string description() const override { return desc; }
+  const SampledProfile* sampled() const override { return &prof; }
+};
+
+void require_positive(double v, const std::string& parameter, const std::string& rule) {
+  if (!std::isfinite(v)) throw InputError(parameter, format_value(v), "must be a finite number");
+  if (!(v > 0)) throw InputError(parameter, format_value(v), rule);
+}
+
+}  // namespace
+
+Surface::Surface() : model_(std::make_shared<FlatModel>()) {}
+Surface::Surface(std::shared_ptr<const detail::SurfaceModel> m) : model_(std::move(m)) {}
+double Surface::height(double x) const { return model_->height(x); }
+double Surface::slope(double x) const { return model_->slope(x); }
+double Surface::curvature(double x) const { return model_->curvature(x); }
+double Surface::length() const { return model_->length(); }
+double Surface::shortest_feature() const { return model_->shortest_feature(); }
+double Surface::start() const { return model_->start(); }
+std::string Surface::description() const { return model_->description(); }
+const SampledProfile* Surface::sampled() const { return model_->sampled(); }
+std::vector<Surface> Surface::components() const {
+  auto c = model_->components();
+  if (c.empty()) return {*this};
+  return c;
+}
+
+Surface sine_surface(double amplitude_m, double spacing_m, double phase_rad, double length_m) {
+  if (!std::isfinite(amplitude_m)) throw InputError("amplitude", format_value(amplitude_m), "must be finite");
+  require_positive(spacing_m, "spacing", "must be > 0 (the sine's period along x)");
+  if (!std::isfinite(phase_rad)) throw InputError("phase", format_value(phase_rad), "must be finite");
+  if (!(length_m >= 0)) throw InputError("length", format_value(length_m), "must be >= 0");
+  return Surface(std::make_shared<SineModel>(amplitude_m, spacing_m, phase_rad, length_m));
+}
+
+Surface bump_surface(double height_m, double width_m, double start_m, double total_length_m) {
+  if (!std::isfinite(height_m)) throw InputError("height", format_value(height_m), "must be finite");
+  require_positive(width_m, "width", "must be > 0");
+  if (!(start_m >= 0) || !std::isfinite(start_m)) throw InputError("start", format_value(start_m), "must be >= 0");
+  if (total_length_m == 0) total_length_m = start_m + width_m + start_m;
+  if (!(total_length_m >= start_m + width_m))
+    throw InputError("length", format_value(total_length_m), "must be at least start + width");
+  return Surface(std::make_shared<BumpModel>(height_m, width_m, start_m, total_length_m));
+}
+
+Surface tilt_surface(double slope) {
+  if (!std::isfinite(slope)) throw InputError("slope", format_value(slope), "must be finite");
+  return Surface(std::make_shared<TiltModel>(slope));
+}
+
+Surface sum_surface(const std::vector<Surface>& parts) {
+  if (parts.empty()) return Surface();
+  if (parts.size() == 1) return parts.front();
+  return Surface(std::make_shared<SumModel>(parts));
+}
+
+Surface sampled_surface(SampledProfile p, std::string description) {
+  if (p.x.size() != p.z.size())
+    throw InputError("profile", fmt::format("{} x and {} z values", p.x.size(), p.z.size()),
+                     "must have as many heights as positions");
+  if (p.x.size() < 2)
+    throw InputError("profile", fmt::format("{} rows", p.x.size()), "must have at least 2 samples");
+  for (size_t i = 0; i < p.x.size(); ++i)
+    if (!std::isfinite(p.x[i]) || !std::isfinite(p.z[i]))
+      throw InputError("profile", fmt::format("row {}", i + 1), "holds a value that is not finite");
+  require_strictly_increasing(p.x, "profile x");
+  return Surface(std::make_shared<SampledModel>(std::move(p), std::move(description)));
+}
+
+std::vector<std::string> builtin_surface_names() { return {"paper-sine", "paper-arc", "paper-runout"}; }
+
+namespace {
+Surface builtin_surface(const std::string& name) {
+  if (name == "paper-sine") return sine_surface(40e-6, 2e-3, 0, 10e-3);
+  if (name == "paper-arc") return bump_surface(200e-6, 30e-3, 30e-3, 90e-3);
+  if (name == "paper-runout") return sine_surface(1e-6, 170e-6, 0, 0);
+  throw InputError("surface", name, "is not a known surface");
+}
+
+Surface parse_component(const std::string& spec_text) {
+  auto spec = detail::parse_spec(spec_text, "surface");
+  const std::string& kind = spec.kind;
+  for (const auto& n : builtin_surface_names())
+    if (kind == n) {
+      spec.require_no_params();
+      return builtin_surface(n);
+    }
+  if (kind == "sine") {
+    spec.allow({"amplitude", "peak-to-valley", "spacing", "phase", "length"});
+    double A;
+    if (spec.has("amplitude") == spec.has("peak-to-valley"))
+      throw InputError("surface", spec_text,
+                       "needs exactly one of amplitude=.. (semi-amplitude) or peak-to-valley=..");
+    if (spec.has("amplitude"))
+      A = spec.quantity("amplitude", Quantity::length);
+    else
+      A = spec.quantity("peak-to-valley", Quantity::length) / 2;
+    double l = spec.quantity("spacing", Quantity::length);
+    double phase = spec.has("phase") ? spec.number("phase") : 0.0;
+    double len = spec.has("length") ? spec.quantity("length", Quantity::length) : 0.0;
+    return sine_surface(A, l, phase, len);
+  }
+  if (kind == "bump") {
+    spec.allow({"height", "width", "start", "length"});
+    double h = spec.quantity("height", Quantity::length);
+    double w = spec.quantity("width", Quantity::length);
+    double x0 = spec.has("start") ? spec.quantity("start", Quantity::length) : w;
+    double len = spec.has("length") ? spec.quantity("length", Quantity::length) : 0;
+    return bump_surface(h, w, x0, len);
+  }
+  if (kind == "tilt") {
+    spec.allow({"slope"});
+    return tilt_surface(spec.number("slope"));
+  }
+  if (kind.ends_with(".csv") || kind.find('/') != std::string::npos) return load_surface_csv(spec_text);
+  throw InputError("surface", kind,
+                   "is not a known surface kind: use sine:amplitude=..,spacing=.., bump:height=..,width=.., "
+                   "tilt:slope=.., paper-sine, paper-arc, paper-runout, a sum A+B, or a FILE.csv");
+}
+}  // namespace
+
+Surface parse_surface_spec(const std::string& spec) {
+  if (spec.ends_with(".csv")) return load_surface_csv(spec);
+  std::vector<Surface> parts;
+  size_t start = 0;
+  while (true) {
+    size_t plus = spec.find('+', start);
+    // A '+' inside an exponent ("1e+3um") is not a separator.
+    while (plus != std::string::npos && plus > 0 && (spec[plus - 1] == 'e' || spec[plus - 1] == 'E') &&
+           plus + 1 < spec.size() && std::isdigit(static_cast<unsigned char>(spec[plus + 1])))
+      plus = spec.find('+', plus + 1);
+    parts.push_back(parse_component(spec.substr(start, plus == std::string::npos ? std::string::npos : plus - start)));
+    if (plus == std::string::npos) break;
+    start = plus + 1;
+  }
+  return sum_surface(parts);
+}
+
+Surface load_surface_csv(const std::string& path) {
+  CsvTable t = read_csv(path);
+  if (t.columns.size() < 2)
+    throw InputError(path, fmt::format("{} column(s)", t.columns.size()),
+                     "must have an x column and a z column, e.g. header x_mm,z_um");
+  const CsvColumn& xc = t.has("x") ? t.column("x", path) : t.columns[0];
+  const CsvColumn& zc = t.has("z") ? t.column("z", path) : t.columns[1];
+  if (t.rows() < 2)
+    throw InputError(path, fmt::format("{} row(s)", t.rows()), "must have at least 2 rows of samples");
+  SampledProfile p{to_si(xc, Quantity::length, path), to_si(zc, Quantity::length, path)};
+  require_strictly_increasing(p.x, path + " column x");
+  return sampled_surface(std::move(p), "sampled profile " + path);
+}
+
+}  // namespace scanbound

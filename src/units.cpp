@@ -1,0 +1,231 @@
+#include "scanbound/units.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "scanbound/error.hpp"
+
+namespace scanbound {
+
+namespace {
+
+struct UnitEntry {
+  const char* name;
+  double factor;  // SI value of one unit
+};
+
+const std::vector<UnitEntry>& units_of(Quantity q) {
+  static const std::vector<UnitEntry> length = {
+      {"nm", 1e-9}, {"um", 1e-6}, {"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}};
+  static const std::vector<UnitEntry> velocity = {
+      {"um/s", 1e-6}, {"mm/s", 1e-3}, {"m/s", 1.0}, {"mm/min", 1e-3 / 60}, {"m/min", 1.0 / 60}};
+  static const std::vector<UnitEntry> acceleration = {
+      {"um/s^2", 1e-6}, {"mm/s^2", 1e-3}, {"m/s^2", 1.0}, {"g", 9.80665}};
+  static const std::vector<UnitEntry> jerk = {{"mm/s^3", 1e-3}, {"m/s^3", 1.0}};
+  static const std::vector<UnitEntry> frequency = {
+      {"Hz", 1.0}, {"kHz", 1e3}, {"MHz", 1e6}, {"rad/s", 1.0 / (2 * std::numbers::pi)}};
+  static const std::vector<UnitEntry> time = {
+      {"ns", 1e-9}, {"us", 1e-6}, {"ms", 1e-3}, {"s", 1.0}, {"min", 60.0}};
+  static const std::vector<UnitEntry> inertia = {
+      {"kg*m^2", 1.0}, {"kg*mm^2", 1e-6}, {"g*mm^2", 1e-9}, {"g*cm^2", 1e-7}};
+  static const std::vector<UnitEntry> rot_stiff = {
+      {"N*m/rad", 1.0}, {"N*mm/rad", 1e-3}, {"mN*m/rad", 1e-3}};
+  static const std::vector<UnitEntry> lin_stiff = {
+      {"N/m", 1.0}, {"N/mm", 1e3}, {"N/um", 1e6}, {"mN/mm", 1.0}};
+  static const std::vector<UnitEntry> rot_damp = {
+      {"N*m*s/rad", 1.0}, {"N*mm*s/rad", 1e-3}, {"mN*m*s/rad", 1e-3}};
+  static const std::vector<UnitEntry> angle = {
+      {"rad", 1.0}, {"mrad", 1e-3}, {"deg", std::numbers::pi / 180}};
+  switch (q) {
+    case Quantity::length: return length;
+    case Quantity::velocity: return velocity;
+    case Quantity::acceleration: return acceleration;
+    case Quantity::jerk: return jerk;
+    case Quantity::frequency: return frequency;
+    case Quantity::time: return time;
+    case Quantity::inertia: return inertia;
+    case Quantity::rotational_stiffness: return rot_stiff;
+    case Quantity::linear_stiffness: return lin_stiff;
+    case Quantity::rotational_damping: return rot_damp;
+    case Quantity::angle: return angle;
+  }
+  return length;
+}
+
+std::string trim(std::string_view s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+// Canonical spelling: µ/μ -> u, '·' and ' ' -> '*' or removed, "²" -> "^2", "s2" -> "s^2".
+std::string normalize_unit(std::string u) {
+  auto replace_all = [&](const std::string& from, const std::string& to) {
+    size_t pos = 0;
+    while ((pos = u.find(from, pos)) != std::string::npos) {
+      u.replace(pos, from.size(), to);
+      pos += to.size();
+    }
+  };
+  replace_all("\xC2\xB5", "u");   // µ MICRO SIGN
+  replace_all("\xCE\xBC", "u");   // μ GREEK SMALL LETTER MU
+  replace_all("\xC2\xB7", "*");   // · MIDDLE DOT
+  replace_all("\xC2\xB2", "^2");  // ²
+  replace_all("\xC2\xB3", "^3");  // ³
+  replace_all(" ", "");
+  replace_all("**", "^");
+  if (u.size() >= 2 && (u.ends_with("s2") || u.ends_with("s3")) && !u.ends_with("^2") &&
+      u.find('/') != std::string::npos)
+    u.insert(u.size() - 1, "^");
+  if (u.ends_with("m2") && u.find('*') != std::string::npos) u.insert(u.size() - 1, "^");
+  if (u == "hz" || u == "HZ") u = "Hz";
+  if (u == "khz") u = "kHz";
+  if (u == "sec") u = "s";
+  return u;
+}
+
+}  // namespace
+
+const char* quantity_name(Quantity q) {
+  switch (q) {
+    case Quantity::length: return "length";
+    case Quantity::velocity: return "velocity";
+    case Quantity::acceleration: return "acceleration";
+    case Quantity::jerk: return "jerk";
+    case Quantity::frequency: return "frequency";
+    case Quantity::time: return "time";
+    case Quantity::inertia: return "moment of inertia";
+    case Quantity::rotational_stiffness: return "rotational stiffness";
+    case Quantity::linear_stiffness: return "stiffness";
+    case Quantity::rotational_damping: return "rotational damping";
+    case Quantity::angle: return "angle";
+  }
+  return "quantity";
+}
+
+std::string accepted_units(Quantity q) {
+  std::string s;
+  for (const auto& u : units_of(q)) {
+    if (!s.empty()) s += ", ";
+    s += u.name;
+  }
+  if (q == Quantity::length || q == Quantity::velocity || q == Quantity::acceleration ||
+      q == Quantity::time)
+    s += " (µ may be written for u)";
+  return s;
+}
+
+double unit_factor(std::string_view unit, Quantity q, std::string_view parameter) {
+  std::string u = normalize_unit(trim(unit));
+  for (const auto& e : units_of(q))
+    if (u == e.name) return e.factor;
+  throw InputError(std::string(parameter), std::string(unit),
+                   fmt::format("has an unknown {} unit: use one of {}", quantity_name(q),
+                               accepted_units(q)));
+}
+
+double parse_quantity(std::string_view text_in, Quantity q, std::string_view parameter) {
+  std::string text = trim(text_in);
+  const std::string param(parameter);
+  if (text.empty())
+    throw InputError(param, text, fmt::format("is empty: give a {} with a unit, e.g. 1{}",
+                                              quantity_name(q), units_of(q)[1].name));
+  // Longest numeric prefix.
+  double value = 0;
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (*begin == '+') ++begin;
+  auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (ec != std::errc() || ptr == begin) {
+    // from_chars does not accept "nan"/"inf" with a unit reliably on every library: detect them.
+    std::string lower;
+    for (char c : text) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (lower.starts_with("nan") || lower.starts_with("inf") || lower.starts_with("-inf"))
+      throw InputError(param, text, "is not a finite number");
+    throw InputError(param, text,
+                     fmt::format("is not a {} (a number followed by a unit: {})", quantity_name(q),
+                                 accepted_units(q)));
+  }
+  if (!std::isfinite(value)) throw InputError(param, text, "is not a finite number");
+  std::string unit = trim(std::string_view(ptr, static_cast<size_t>(end - ptr)));
+  if (unit.empty())
+    throw InputError(param, text,
+                     fmt::format("is a bare number: a {} needs a unit, one of {}", quantity_name(q),
+                                 accepted_units(q)));
+  return value * unit_factor(unit, q, parameter);
+}
+
+std::pair<double, double> parse_range(std::string_view text, Quantity q, std::string_view parameter,
+                                      bool positive_only) {
+  std::string t = trim(text);
+  auto colon = t.find(':');
+  if (colon == std::string::npos)
+    throw InputError(std::string(parameter), t,
+                     fmt::format("is not a range: write LOW:HIGH with units, e.g. 2{0}:600{0}",
+                                 units_of(q)[1].name));
+  double lo = parse_quantity(std::string_view(t).substr(0, colon), q, parameter);
+  double hi = parse_quantity(std::string_view(t).substr(colon + 1), q, parameter);
+  if (positive_only && lo <= 0)
+    throw InputError(std::string(parameter), t, "must start above zero");
+  if (!(hi > lo))
+    throw InputError(std::string(parameter), t, "must have its upper end above its lower end");
+  return {lo, hi};
+}
+
+double parse_number(std::string_view text_in, std::string_view parameter) {
+  std::string text = trim(text_in);
+  double value = 0;
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (begin != end && *begin == '+') ++begin;
+  auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (ec != std::errc() || ptr != end || text.empty())
+    throw InputError(std::string(parameter), text, "is not a number");
+  if (!std::isfinite(value)) throw InputError(std::string(parameter), text, "is not a finite number");
+  return value;
+}
+
+std::string format_quantity(double v, Quantity q, int significant) {
+  if (!std::isfinite(v)) return fmt::format("{}", v);
+  const auto& table = units_of(q);
+  // Pick the largest unit (by factor) that keeps |v|/factor >= 1; the time/length tables are in
+  // increasing order of factor. Frequencies are shown in Hz (or kHz).
+  const UnitEntry* best = nullptr;
+  for (const auto& e : table) {
+    if (q == Quantity::frequency && std::string(e.name) == "rad/s") continue;
+    if (q == Quantity::velocity && std::string(e.name).find("min") != std::string::npos) continue;
+    if (q == Quantity::acceleration && std::string(e.name) == "g") continue;
+    if (q == Quantity::time && std::string(e.name) == "min") continue;
+    if (q == Quantity::length && std::string(e.name) == "cm") continue;
+    if (!best) best = &e;
+    if (std::fabs(v) >= e.factor * 0.9999) best = &e;
+  }
+  if (!best) best = &table.front();
+  std::string name = best->name;
+  if (name.starts_with("u")) name = "\xC2\xB5" + name.substr(1);
+  return fmt::format("{:.{}g} {}", v / best->factor, significant, name);
+}
+
+std::string format_value(double v) { return fmt::format("{:g}", v); }
+
+const char* to_string(Status s) {
+  switch (s) {
+    case Status::ok: return "ok";
+    case Status::unbounded: return "unbounded";
+    case Status::infeasible: return "infeasible";
+    case Status::not_converged: return "not_converged";
+    case Status::too_few_cycles: return "too_few_cycles";
+    case Status::low_snr: return "low_snr";
+    case Status::no_oscillation: return "no_oscillation";
+    case Status::overdamped: return "overdamped";
+  }
+  return "unknown";
+}
+
+}  // namespace scanbound

@@ -1,0 +1,62 @@
+#pragma once
+// Test helpers: run the built scanbound program and capture its output.
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace scanbound::test {
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+// Runs `scanbound ARGS` (ARGS passed to /bin/sh as written) and captures stdout and stderr.
+inline CliResult run_cli(const std::string& args) {
+  static int counter = 0;
+  auto dir = std::filesystem::temp_directory_path() / ("scanbound-cli-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto out_path = dir / ("out" + std::to_string(counter) + ".txt");
+  auto err_path = dir / ("err" + std::to_string(counter++) + ".txt");
+  std::string cmd = std::string("'") + SCANBOUND_CLI + "' " + args + " >'" + out_path.string() +
+                    "' 2>'" + err_path.string() + "' </dev/null";
+  int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto slurp = [](const std::filesystem::path& p) {
+    std::ifstream f(p);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(out_path);
+  r.err = slurp(err_path);
+  std::filesystem::remove(out_path);
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+inline std::string source_path(const std::string& rel) { return std::string(SCANBOUND_SOURCE_DIR) + "/" + rel; }
+
+// A fresh temporary directory for a test's files.
+inline std::filesystem::path temp_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() /
+             ("scanbound-test-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream f(p);
+  f << text;
+}
+
+}  // namespace scanbound::test
