@@ -249,8 +249,26 @@ std::vector<PeakHeight> period_peaks(const SimulationResult& r, double l) {
     PeakHeight best{k, nan, nan, -inf};
     while (i < S.x.size() && S.x[i] < a) ++i;
     std::size_t j = i;
+    std::size_t jbest = S.x.size();
     for (; j < S.x.size() && S.x[j] <= b; ++j)
-      if (S.z_m[j] > best.indicated_height_m) best = {k, S.x[j], S.v[j], S.z_m[j]};
+      if (S.z_m[j] > best.indicated_height_m) {
+        best = {k, S.x[j], S.v[j], S.z_m[j]};
+        jbest = j;
+      }
+    // Refine an interior maximum by the parabola through the three samples around it:
+    //   delta = (y_- - y_+) / (2 (y_- - 2 y_0 + y_+)),  y_max = y_0 - (y_- - y_+) delta / 4.
+    if (jbest > 0 && jbest + 1 < S.x.size() && S.x[jbest - 1] >= a && S.x[jbest + 1] <= b) {
+      const double ym = S.z_m[jbest - 1], y0 = S.z_m[jbest], yp = S.z_m[jbest + 1];
+      const double den = ym - 2 * y0 + yp;
+      if (den < 0) {
+        const double delta = 0.5 * (ym - yp) / den;
+        best.indicated_height_m = y0 - 0.25 * (ym - yp) * delta;
+        const std::size_t side = delta < 0 ? jbest - 1 : jbest + 1;
+        const double f = std::fabs(delta);
+        best.position_m = S.x[jbest] + f * (S.x[side] - S.x[jbest]);
+        best.velocity_m_s = S.v[jbest] + f * (S.v[side] - S.v[jbest]);
+      }
+    }
     if (std::isfinite(best.indicated_height_m)) out.push_back(best);
   }
   return out;

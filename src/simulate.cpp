@@ -55,13 +55,14 @@ std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double
 double choose_time_step(const Probe& p, const Surface& s, const Motion& m) {
   validate(p);
   const double tn = 2 * std::numbers::pi / p.natural_frequency_rad_s;
-  double dt = tn / 40;
+  double dt = tn / 100;
   const double feature = s.shortest_feature();
   const double vmax = m.max_velocity();
   if (std::isfinite(feature) && vmax > 0) {
-    // Analytic content: 40 steps per shortest period. A sampled profile is linear between its
-    // samples, so one step per sample interval resolves it (exact at uniform velocity when aligned).
-    const double per = s.sampled() ? 1.0 : 40.0;
+    // Analytic content: 100 steps per shortest period (the sampled maximum of a sine then lies
+    // within 5e-4 of the true one). A sampled profile is linear between its samples, so one step per
+    // sample interval resolves it (exact at uniform velocity when aligned).
+    const double per = s.sampled() ? 1.0 : 100.0;
     dt = std::min(dt, feature / vmax / per);
   }
   return dt;

@@ -35,6 +35,7 @@ struct SineModel final : detail::SurfaceModel {
   double curvature(double x) const override { return -A * k * k * std::sin(k * x + phase); }
   double length() const override { return len; }
   double shortest_feature() const override { return l; }
+  double period() const override { return l; }
   std::string description() const override {
     return fmt::format("sine, amplitude {} ({} peak-to-valley), spacing {}{}",
                        format_quantity(A, Quantity::length), format_quantity(2 * A, Quantity::length),
@@ -113,6 +114,17 @@ struct SumModel final : detail::SurfaceModel {
     return d;
   }
   std::vector<Surface> components() const override { return parts; }
+  double period() const override {
+    double P = 0;
+    for (const auto& p : parts) P = std::max(P, p.period());
+    for (const auto& p : parts) {
+      const double q = p.period();
+      if (q <= 0) return 0;
+      const double ratio = P / q;
+      if (std::fabs(ratio - std::round(ratio)) > 1e-9 * ratio) return 0;
+    }
+    return P;
+  }
 };
 
 struct SampledModel final : detail::SurfaceModel {
@@ -186,6 +198,7 @@ double Surface::curvature(double x) const { return model_->curvature(x); }
 double Surface::length() const { return model_->length(); }
 double Surface::shortest_feature() const { return model_->shortest_feature(); }
 double Surface::start() const { return model_->start(); }
+double Surface::period() const { return model_->period(); }
 std::string Surface::description() const { return model_->description(); }
 const SampledProfile* Surface::sampled() const { return model_->sampled(); }
 std::vector<Surface> Surface::components() const {

@@ -88,7 +88,8 @@ struct PeakHeight {
   double velocity_m_s;        // v there [m/s]
   double indicated_height_m;  // A_k = max z_m over the period [m]
 };
-// A_k for every complete period of a simulated scan over a periodic surface of spacing l.
+// A_k for every complete period of a simulated scan over a periodic surface of spacing l; the
+// sampled maximum is refined by a parabola through its two neighbours.
 std::vector<PeakHeight> period_peaks(const SimulationResult& r, double spacing_m);
 
 struct AccelInput {

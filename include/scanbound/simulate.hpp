@@ -57,7 +57,8 @@ struct SimulationResult {
   double rms_deviation_m = 0;            // sqrt(mean e^2) [m]
 };
 
-// dt = min(T_n, shortest_feature / v_max) / 40, where T_n = 2 pi / w_n [s].
+// dt = min(T_n / 100, shortest_feature / v_max / 100) with T_n = 2 pi / w_n [s]; for a sampled
+// profile the second term is sample spacing / v_max (one step per sample interval).
 double choose_time_step(const Probe& p, const Surface& s, const Motion& m);
 SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m,
                           const SimulationOptions& opt = {});

@@ -28,6 +28,9 @@ class Surface {
   // Shortest length scale of its content [m] (sine spacing, bump width, sample spacing); used to
   // choose simulation steps and grids.
   double shortest_feature() const;
+  // Period [m] of a periodic surface (a sine, or a sum of sines whose spacings divide the longest);
+  // 0 if not periodic.
+  double period() const;
   // Start of the surface [m] (first sample for sampled profiles, else 0).
   double start() const;
   std::string description() const;

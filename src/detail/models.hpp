@@ -15,6 +15,7 @@ struct SurfaceModel {
   virtual double length() const = 0;
   virtual double shortest_feature() const = 0;
   virtual double start() const { return 0; }
+  virtual double period() const { return 0; }
   virtual std::string description() const = 0;
   virtual const SampledProfile* sampled() const { return nullptr; }
   virtual std::vector<Surface> components() const { return {}; }

@@ -1,0 +1,108 @@
+// scanbound curve: the velocity-amplitude curve of a sine surface (paper Fig. 4b, 5), its stages,
+// resonance and allowable velocity.
+#include "scanbound/deviation.hpp"
+
+#include "common.hpp"
+
+namespace scanbound::cli {
+namespace {
+
+struct CurveOptions {
+  std::string amplitude, peak_to_valley, spacing, velocities = "2mm/s:600mm/s", tolerance = "1um",
+                                                  measure = "amplitude";
+  std::size_t points = 600;
+};
+
+const char* roman(int s) { return s == 1 ? "I" : s == 2 ? "II" : "III"; }
+
+void run(const GlobalOptions& g, const CurveOptions& o) {
+  check_output_path(g.output, "-o", {".csv"});
+  CurveInput in;
+  in.amplitude_m = amplitude_option(o.amplitude, o.peak_to_valley);
+  in.spacing_m = quantity_option(o.spacing, Quantity::length, "--spacing");
+  auto [lo, hi] = parse_range(o.velocities, Quantity::velocity, "--velocities");
+  in.velocity_min_m_s = lo;
+  in.velocity_max_m_s = hi;
+  in.points = o.points;
+  in.tolerance_m = quantity_option(o.tolerance, Quantity::length, "--tolerance");
+  in.measure = parse_measure(o.measure);
+  const Probe p = g.load_probe();
+  const CurveResult r = velocity_amplitude_curve(p, in);
+
+  if (!g.output.empty()) {
+    std::vector<double> v, f, a, da, df, dl, ph;
+    for (const auto& c : r.points) {
+      v.push_back(c.velocity_m_s);
+      f.push_back(c.frequency_hz);
+      a.push_back(c.amplitude_m);
+      da.push_back(c.amplitude_deviation_m);
+      df.push_back(c.form_deviation_m);
+      dl.push_back(c.form_lag_deviation_m);
+      ph.push_back(c.phase_rad);
+    }
+    write_series_csv(g.output,
+                     {"velocity_m_s", "frequency_hz", "amplitude_m", "amplitude_deviation_m", "form_deviation_m",
+                      "form_lag_deviation_m", "phase_rad"},
+                     {&v, &f, &a, &da, &df, &dl, &ph});
+  }
+  if (g.json) {
+    nlohmann::json j;
+    j["probe"] = p.name;
+    j["amplitude_m"] = in.amplitude_m;
+    j["spacing_m"] = in.spacing_m;
+    j["tolerance_m"] = in.tolerance_m;
+    j["measure"] = to_string(in.measure);
+    j["resonance_velocity_m_s"] = num(r.resonance_velocity_m_s);
+    j["allowable_velocity_m_s"] = num(r.allowable.velocity_m_s);
+    j["allowable_status"] = to_string(r.allowable.status);
+    j["stages"] = nlohmann::json::array();
+    for (const auto& s : r.stages) j["stages"].push_back({{"stage", s.stage}, {"from_m_s", s.from_m_s}, {"to_m_s", s.to_m_s}});
+    j["points"] = nlohmann::json::array();
+    for (const auto& c : r.points)
+      j["points"].push_back({{"velocity_m_s", c.velocity_m_s},
+                             {"frequency_hz", c.frequency_hz},
+                             {"amplitude_m", c.amplitude_m},
+                             {"amplitude_deviation_m", c.amplitude_deviation_m},
+                             {"form_deviation_m", c.form_deviation_m},
+                             {"form_lag_deviation_m", c.form_lag_deviation_m},
+                             {"phase_rad", c.phase_rad}});
+    print_json(j);
+    return;
+  }
+  auto L = [](double v) { return format_quantity(v, Quantity::length); };
+  auto V = [](double v) { return std::isfinite(v) ? format_quantity(v, Quantity::velocity) : std::string("none"); };
+  fmt::print("velocity-amplitude curve: probe {}, sine amplitude {} ({} peak-to-valley), spacing {}\n", p.name,
+             L(in.amplitude_m), L(2 * in.amplitude_m), L(in.spacing_m));
+  fmt::print("  resonance velocity   {}  (f = {:.6g} Hz)\n", V(r.resonance_velocity_m_s),
+             r.resonance_velocity_m_s / in.spacing_m);
+  fmt::print("  allowable velocity   {}  for |{} deviation| <= {}{}\n", V(r.allowable.velocity_m_s),
+             to_string(in.measure), L(in.tolerance_m),
+             r.allowable.status == Status::ok ? "" : " (" + r.allowable.message + ")");
+  for (const auto& s : r.stages)
+    fmt::print("  stage {:<3}           {} .. {}\n", roman(s.stage), V(s.from_m_s), V(s.to_m_s));
+  fmt::print("  {:>12} {:>10} {:>14} {:>14} {:>14} {:>14}\n", "v [mm/s]", "f [Hz]", "A_m [um]", "A_m-A [um]",
+             "form [um]", "form-lag [um]");
+  const std::size_t step = std::max<std::size_t>(1, r.points.size() / 12);
+  for (std::size_t i = 0; i < r.points.size(); i += step) {
+    const auto& c = r.points[i];
+    fmt::print("  {:>12.5g} {:>10.5g} {:>14.6g} {:>14.6g} {:>14.6g} {:>14.6g}\n", c.velocity_m_s * 1e3, c.frequency_hz,
+               c.amplitude_m * 1e6, c.amplitude_deviation_m * 1e6, c.form_deviation_m * 1e6, c.form_lag_deviation_m * 1e6);
+  }
+  if (!g.output.empty()) fmt::print("  {} points written to {}\n", r.points.size(), g.output);
+}
+
+const CommandRegistration reg(20, [](CLI::App& app, GlobalOptions& g) {
+  auto o = std::make_shared<CurveOptions>();
+  auto* sub = app.add_subcommand("curve", "Velocity-amplitude curve of a sine surface: stages, resonance, allowable velocity");
+  sub->add_option("--amplitude", o->amplitude, "Sine semi-amplitude A, e.g. 40um");
+  sub->add_option("--peak-to-valley", o->peak_to_valley, "Sine peak-to-valley height 2A, e.g. 80um");
+  sub->add_option("--spacing", o->spacing, "Sine spacing (period) l, e.g. 2mm")->required();
+  sub->add_option("--velocities", o->velocities, "Velocity range LOW:HIGH, e.g. 2mm/s:600mm/s")->capture_default_str();
+  sub->add_option("--points", o->points, "Number of velocities (linearly spaced)")->capture_default_str()->check(CLI::Range(2, 100000000));
+  sub->add_option("--tolerance", o->tolerance, "Deviation tolerance, e.g. 1um")->capture_default_str();
+  sub->add_option("--measure", o->measure, "Deviation measure: amplitude (the paper's), form or form-lag")->capture_default_str();
+  sub->callback([&g, o] { run(g, *o); });
+});
+
+}  // namespace
+}  // namespace scanbound::cli

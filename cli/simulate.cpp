@@ -1,0 +1,108 @@
+// scanbound simulate: exact simulation of what the probe indicates for a surface scanned with a motion.
+#include "scanbound/deviation.hpp"
+#include "scanbound/simulate.hpp"
+
+#include "common.hpp"
+
+namespace scanbound::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string surface = "paper-sine", motion = "uniform:velocity=30mm/s", length, time_step, tolerance;
+};
+
+void run(const GlobalOptions& g, const SimulateOptions& o) {
+  check_output_path(g.output, "-o", {".csv"});
+  const Surface s = parse_surface_spec(o.surface);
+  double length = o.length.empty() ? s.length() : quantity_option(o.length, Quantity::length, "--length");
+  if (!(length > 0))
+    throw InputError("--length", o.length.empty() ? "(missing)" : o.length,
+                     "is required for a surface without a natural length: give e.g. --length 10mm");
+  if (s.sampled() && length > s.length() * (1 + 1e-12))
+    throw InputError("--length", format_quantity(length, Quantity::length),
+                     fmt::format("is longer than the sampled profile ({})", format_quantity(s.length(), Quantity::length)));
+  const Motion m = parse_motion_spec(o.motion, length);
+  SimulationOptions opt;
+  opt.length_m = length;
+  if (!o.time_step.empty()) opt.time_step_s = quantity_option(o.time_step, Quantity::time, "--time-step");
+  double tolerance = 0;
+  if (!o.tolerance.empty()) {
+    tolerance = quantity_option(o.tolerance, Quantity::length, "--tolerance");
+    if (!(tolerance > 0)) throw InputError("--tolerance", o.tolerance, "must be > 0");
+  }
+  const Probe p = g.load_probe();
+  const SimulationResult r = simulate(p, s, m, opt);
+  const double period = s.period();
+  std::vector<PeakHeight> peaks;
+  if (period > 0) peaks = period_peaks(r, period);
+
+  if (!g.output.empty()) {
+    const auto& S = r.series;
+    write_series_csv(g.output, {"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m"},
+                     {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e});
+  }
+  if (g.json) {
+    nlohmann::json j;
+    j["probe"] = p.name;
+    j["surface"] = s.description();
+    j["motion"] = m.description();
+    j["length_m"] = length;
+    j["duration_s"] = r.duration_s;
+    j["samples"] = r.samples;
+    j["time_step_s"] = r.time_step_s;
+    j["max_abs_deviation_m"] = r.max_abs_deviation_m;
+    j["max_abs_deviation_position_m"] = r.max_abs_deviation_position_m;
+    j["rms_deviation_m"] = r.rms_deviation_m;
+    if (tolerance > 0) {
+      j["tolerance_m"] = tolerance;
+      j["within_tolerance"] = r.max_abs_deviation_m <= tolerance;
+    }
+    j["peaks"] = nlohmann::json::array();
+    for (const auto& pk : peaks)
+      j["peaks"].push_back({{"index", pk.index},
+                            {"position_m", pk.position_m},
+                            {"velocity_m_s", pk.velocity_m_s},
+                            {"indicated_height_m", pk.indicated_height_m}});
+    print_json(j);
+    return;
+  }
+  fmt::print("simulation: probe {}\n  surface  {}\n  motion   {}\n", p.name, s.description(), m.description());
+  fmt::print("  length {}, duration {}, {} samples at dt = {}\n", format_quantity(length, Quantity::length),
+             format_quantity(r.duration_s, Quantity::time), r.samples, format_quantity(r.time_step_s, Quantity::time));
+  fmt::print("  max |z_m - z| = {} at x = {}; rms {}\n", format_quantity(r.max_abs_deviation_m, Quantity::length),
+             format_quantity(r.max_abs_deviation_position_m, Quantity::length),
+             format_quantity(r.rms_deviation_m, Quantity::length));
+  if (tolerance > 0)
+    fmt::print("  tolerance {}: {}\n", format_quantity(tolerance, Quantity::length),
+               r.max_abs_deviation_m <= tolerance ? "within" : "EXCEEDED");
+  if (!peaks.empty()) {
+    fmt::print("  indicated peak height per period:\n");
+    const std::size_t step = std::max<std::size_t>(1, peaks.size() / 10);
+    for (std::size_t i = 0; i < peaks.size(); i += step)
+      fmt::print("    A_{:<4} = {} at x = {}, v = {}\n", peaks[i].index,
+                 format_quantity(peaks[i].indicated_height_m, Quantity::length, 8),
+                 format_quantity(peaks[i].position_m, Quantity::length),
+                 format_quantity(peaks[i].velocity_m_s, Quantity::velocity));
+  }
+  if (!g.output.empty()) fmt::print("  series written to {}\n", g.output);
+}
+
+const CommandRegistration reg(40, [](CLI::App& app, GlobalOptions& g) {
+  auto o = std::make_shared<SimulateOptions>();
+  auto* sub = app.add_subcommand("simulate", "Exact simulation of the indicated profile for a surface and a motion");
+  sub->add_option("--surface", o->surface,
+                  "Surface: sine:amplitude=40um,spacing=2mm | bump:height=..,width=.. | paper-sine | paper-arc | "
+                  "paper-runout | A+B | FILE.csv (header with units, e.g. x_mm,z_um)")
+      ->capture_default_str();
+  sub->add_option("--motion", o->motion,
+                  "Motion: uniform:velocity=30mm/s | accel:acceleration=200mm/s^2,velocity=60mm/s | "
+                  "trapezoid:velocity=..,acceleration=.. | plan:FILE.csv")
+      ->capture_default_str();
+  sub->add_option("--length", o->length, "Scan length (default: the surface's own length)");
+  sub->add_option("--time-step", o->time_step, "Time step (default: from w_n and the surface content)");
+  sub->add_option("--tolerance", o->tolerance, "Tolerance to compare the deviation with, e.g. 1um");
+  sub->callback([&g, o] { run(g, *o); });
+});
+
+}  // namespace
+}  // namespace scanbound::cli
