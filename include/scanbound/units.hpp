@@ -39,7 +39,7 @@ std::pair<double, double> parse_range(std::string_view text, Quantity q, std::st
 double unit_factor(std::string_view unit, Quantity q, std::string_view parameter);
 
 // Human-readable formatting with a unit chosen for the magnitude ("0.3 µm", "48.1 mm/s").
-std::string format_quantity(double si_value, Quantity q, int significant = 4);
+std::string format_quantity(double value_si, Quantity q, int significant = 4);
 
 // Parses a plain finite number (no unit) for a dimensionless parameter; throws InputError.
 double parse_number(std::string_view text, std::string_view parameter);
