@@ -27,15 +27,15 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
   AccelInput in;
   in.amplitude_m = amplitude_option(o.amplitude, o.peak_to_valley);
-  in.spacing_m = quantity_option(o.spacing, Quantity::length, "--spacing");
-  in.velocity_m_s = quantity_option(o.velocity, Quantity::velocity, "--velocity");
+  in.spacing_m = positive_quantity_option(o.spacing, Quantity::length, "--spacing");
+  in.velocity_m_s = positive_quantity_option(o.velocity, Quantity::velocity, "--velocity");
   in.accelerations_m_s2.clear();
   if (o.accelerations.empty())
     throw InputError("--acceleration", "(missing)", "is required: give one or more, e.g. --acceleration 50mm/s^2");
-  for (const auto& a : o.accelerations) in.accelerations_m_s2.push_back(parse_quantity(a, Quantity::acceleration, "--acceleration"));
+  for (const auto& a : o.accelerations) in.accelerations_m_s2.push_back(positive_quantity_option(a, Quantity::acceleration, "--acceleration"));
   std::tie(in.first_peak, in.last_peak) = parse_peaks(o.peaks);
-  if (!o.length.empty()) in.length_m = quantity_option(o.length, Quantity::length, "--length");
-  if (!o.time_step.empty()) in.time_step_s = quantity_option(o.time_step, Quantity::time, "--time-step");
+  if (!o.length.empty()) in.length_m = positive_quantity_option(o.length, Quantity::length, "--length");
+  if (!o.time_step.empty()) in.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
   const Probe p = g.load_probe();
   const auto pts = acceleration_amplitude_curve(p, in);
 

@@ -27,7 +27,7 @@ struct GlobalOptions {
   bool keep_plot_script = false;       // --keep-plot-script
   int exit_code = exit_ok;             // set by a command whose status is not ok
 
-  Probe load_probe() const { return resolve_probe(probe); }
+  Probe load_probe() const;
 };
 
 using CommandSetup = std::function<void(CLI::App& app, GlobalOptions& global)>;

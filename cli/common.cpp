@@ -4,6 +4,10 @@
 
 namespace scanbound::cli {
 
+Probe GlobalOptions::load_probe() const {
+  return with_option("--probe", [&] { return resolve_probe(probe); });
+}
+
 void check_output_path(const std::string& path, const std::string& option,
                        const std::vector<std::string>& extensions) {
   if (path.empty()) return;

@@ -25,6 +25,28 @@ inline double quantity_option(const std::string& text, Quantity q, const std::st
   return parse_quantity(text, q, option);
 }
 
+// Same, and the value must be > 0.
+inline double positive_quantity_option(const std::string& text, Quantity q, const std::string& option) {
+  const double v = quantity_option(text, q, option);
+  if (!(v > 0)) throw InputError(option, text, fmt::format("must be a {} > 0", quantity_name(q)));
+  return v;
+}
+
+// Runs f(); an InputError it throws is re-thrown with the option's name in front of its parameter,
+// so "file 'x.csv' does not exist" reads "--surface file 'x.csv' does not exist".
+template <class F>
+auto with_option(const std::string& option, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    if (e.parameter().starts_with("--")) throw;
+    const std::string word = option.substr(2);  // "--motion" -> "motion"
+    if (e.parameter().starts_with(word))
+      throw InputError(option + e.parameter().substr(word.size()), e.value(), e.rule());
+    throw InputError(option + " " + e.parameter(), e.value(), e.rule());
+  }
+}
+
 // Checks, before any work, that an output path can be written (folder exists) so a failure comes
 // before the computation; the file itself is written atomically afterwards.
 void check_output_path(const std::string& path, const std::string& option,

@@ -19,12 +19,12 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
   CurveInput in;
   in.amplitude_m = amplitude_option(o.amplitude, o.peak_to_valley);
-  in.spacing_m = quantity_option(o.spacing, Quantity::length, "--spacing");
+  in.spacing_m = positive_quantity_option(o.spacing, Quantity::length, "--spacing");
   auto [lo, hi] = parse_range(o.velocities, Quantity::velocity, "--velocities");
   in.velocity_min_m_s = lo;
   in.velocity_max_m_s = hi;
   in.points = o.points;
-  in.tolerance_m = quantity_option(o.tolerance, Quantity::length, "--tolerance");
+  in.tolerance_m = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   in.measure = parse_measure(o.measure);
   const Probe p = g.load_probe();
   const CurveResult r = velocity_amplitude_curve(p, in);

@@ -13,23 +13,20 @@ struct SimulateOptions {
 
 void run(const GlobalOptions& g, const SimulateOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
-  const Surface s = parse_surface_spec(o.surface);
-  double length = o.length.empty() ? s.length() : quantity_option(o.length, Quantity::length, "--length");
+  const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
+  double length = o.length.empty() ? s.length() : positive_quantity_option(o.length, Quantity::length, "--length");
   if (!(length > 0))
     throw InputError("--length", o.length.empty() ? "(missing)" : o.length,
                      "is required for a surface without a natural length: give e.g. --length 10mm");
   if (s.sampled() && length > s.length() * (1 + 1e-12))
     throw InputError("--length", format_quantity(length, Quantity::length),
                      fmt::format("is longer than the sampled profile ({})", format_quantity(s.length(), Quantity::length)));
-  const Motion m = parse_motion_spec(o.motion, length);
+  const Motion m = with_option("--motion", [&] { return parse_motion_spec(o.motion, length); });
   SimulationOptions opt;
   opt.length_m = length;
-  if (!o.time_step.empty()) opt.time_step_s = quantity_option(o.time_step, Quantity::time, "--time-step");
+  if (!o.time_step.empty()) opt.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
   double tolerance = 0;
-  if (!o.tolerance.empty()) {
-    tolerance = quantity_option(o.tolerance, Quantity::length, "--tolerance");
-    if (!(tolerance > 0)) throw InputError("--tolerance", o.tolerance, "must be > 0");
-  }
+  if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   const Probe p = g.load_probe();
   const SimulationResult r = simulate(p, s, m, opt);
   const double period = s.period();
