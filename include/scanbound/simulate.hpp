@@ -57,6 +57,10 @@ struct SimulationResult {
   double rms_deviation_m = 0;            // sqrt(mean e^2) [m]
 };
 
+// Accuracy: the simulation is exact for the piecewise-linear input through the samples. For smooth
+// analytic input of angular frequency w, the hold's interpolation error is about (w dt)^2/12 of the
+// amplitude; at the default step that is about (w_n dt)^2/12 = 3e-4 of the deviation itself (for
+// w < w_n). Set SimulationOptions::time_step_s for more.
 // dt = min(T_n / 100, shortest_feature / v_max / 100) with T_n = 2 pi / w_n [s]; for a sampled
 // profile the second term is sample spacing / v_max (one step per sample interval).
 double choose_time_step(const Probe& p, const Surface& s, const Motion& m);
