@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "scanbound/plot.hpp"
 
 namespace scanbound::cli {
 namespace {
@@ -67,12 +68,14 @@ const CommandRegistration reg(10, [](CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand("probe", "Show the probe's derived quantities (-o FILE.toml saves it as a probe file)");
   sub->callback([&g] {
     check_output_path(g.output, "-o", {".toml"});
+    plot::check_plot_path(g.plot);
     const Probe p = g.load_probe();
     if (g.json)
       print_json(probe_json(p));
     else
       print_text(p);
     if (!g.output.empty()) save_probe_file(p, g.output);
+    if (!g.plot.empty()) plot::render(plot::probe_bode_figure({p}), g.plot, {g.keep_plot_script});
   });
 });
 

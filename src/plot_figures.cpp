@@ -1,0 +1,382 @@
+// Plot builders: the engine's results as figures (display units: µm, mm, mm/s, mm/s², Hz, dB, deg).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "scanbound/error.hpp"
+#include "scanbound/plot.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound::plot {
+
+namespace {
+constexpr double two_pi = 2 * std::numbers::pi;
+
+std::string um(double m, int sig = 3) { return fmt::format("{:.{}g} µm", m * to_um, sig); }
+std::string mm_s(double v, int sig = 4) { return fmt::format("{:.{}g} mm/s", v * to_mm, sig); }
+
+std::vector<double> scaled(const std::vector<double>& v, double k) {
+  std::vector<double> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i] * k;
+  return out;
+}
+
+Series line(std::string label, std::vector<double> x, std::vector<double> y, std::string color = "",
+            bool dashed = false, double width = 1.5) {
+  Series s;
+  s.label = std::move(label);
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.color = std::move(color);
+  s.dashed = dashed;
+  s.width = width;
+  return s;
+}
+
+const char* roman(int stage) { return stage == 1 ? "I" : stage == 2 ? "II" : "III"; }
+const char* stage_color(int stage) { return stage == 1 ? "#55aa55" : stage == 2 ? "#ddaa33" : "#cc5555"; }
+
+void add_stages_and_markers(Panel& pn, const CurveResult& r) {
+  for (const auto& st : r.stages) {
+    Band b;
+    b.x_from = st.from_m_s * to_mm;
+    b.x_to = st.to_m_s * to_mm;
+    b.label = std::string("stage ") + roman(st.stage);
+    b.color = stage_color(st.stage);
+    pn.bands.push_back(b);
+  }
+  if (std::isfinite(r.resonance_velocity_m_s))
+    pn.markers.push_back({r.resonance_velocity_m_s * to_mm, "resonance " + mm_s(r.resonance_velocity_m_s), "#cc0000"});
+  if (r.allowable.status == Status::ok && std::isfinite(r.allowable.velocity_m_s))
+    pn.markers.push_back({r.allowable.velocity_m_s * to_mm, "allowable " + mm_s(r.allowable.velocity_m_s), "#1f5fbf"});
+}
+
+double measure_value(const CurvePoint& c, DeviationMeasure m) {
+  switch (m) {
+    case DeviationMeasure::amplitude: return c.amplitude_deviation_m;
+    case DeviationMeasure::form: return c.form_deviation_m;
+    case DeviationMeasure::form_lag: return c.form_lag_deviation_m;
+  }
+  return 0;
+}
+}  // namespace
+
+void decimate_minmax(const std::vector<double>& x, const std::vector<double>& y, std::size_t buckets,
+                     std::vector<double>& xo, std::vector<double>& yo) {
+  const std::size_t n = std::min(x.size(), y.size());
+  xo.clear();
+  yo.clear();
+  if (n <= 4 * buckets || buckets == 0) {
+    xo.assign(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n));
+    yo.assign(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(n));
+    return;
+  }
+  const std::size_t per = (n + buckets - 1) / buckets;
+  for (std::size_t b = 0; b < n; b += per) {
+    const std::size_t e = std::min(n, b + per);
+    std::size_t imin = b, imax = b;
+    for (std::size_t i = b; i < e; ++i) {
+      if (y[i] < y[imin]) imin = i;
+      if (y[i] > y[imax]) imax = i;
+    }
+    std::size_t idx[4] = {b, std::min(imin, imax), std::max(imin, imax), e - 1};
+    std::size_t last = static_cast<std::size_t>(-1);
+    for (std::size_t i : idx) {
+      if (i == last) continue;
+      xo.push_back(x[i]);
+      yo.push_back(y[i]);
+      last = i;
+    }
+  }
+}
+
+Figure probe_bode_figure(const std::vector<Probe>& probes, double f_min, double f_max) {
+  if (probes.empty()) throw InputError("probes", "(none)", "give at least one probe to draw");
+  double fn_lo = INFINITY, fn_hi = 0;
+  for (const auto& p : probes) {
+    validate(p);
+    const double fn = p.natural_frequency_rad_s / two_pi;
+    fn_lo = std::min(fn_lo, fn);
+    fn_hi = std::max(fn_hi, fn);
+  }
+  if (!(f_min > 0)) f_min = fn_lo / 100;
+  if (!(f_max > f_min)) f_max = fn_hi * 10;
+  Figure f;
+  f.title = probes.size() == 1 ? "Bode diagram of probe " + probes[0].name + ", H(s) = z_m/z"
+                               : "Bode diagram, H(s) = z_m/z";
+  Panel mag, ph;
+  mag.title = "magnitude";
+  mag.x_label = "frequency f [Hz]";
+  mag.y_label = "|H| [dB]";
+  mag.log_x = true;
+  mag.legend = "bottom left";
+  ph.title = "phase";
+  ph.x_label = "frequency f [Hz]";
+  ph.y_label = "arg H [deg]";
+  ph.log_x = true;
+  ph.legend = "bottom left";
+  const std::size_t n = 1200;
+  for (const auto& p : probes) {
+    const auto c = characteristics(p);
+    std::vector<double> fx(n), db(n), deg(n);
+    // Log grid plus points clustered at the peak so its height is drawn right.
+    for (std::size_t i = 0; i < n; ++i) fx[i] = f_min * std::pow(f_max / f_min, static_cast<double>(i) / (n - 1));
+    if (std::isfinite(c.resonance_frequency_hz)) {
+      for (int k = -200; k <= 200; ++k) {
+        const double fr = c.resonance_frequency_hz * (1 + 4 * c.damping_ratio * k / 200.0);
+        if (fr > f_min && fr < f_max) fx.push_back(fr);
+      }
+      std::sort(fx.begin(), fx.end());
+    }
+    db.resize(fx.size());
+    deg.resize(fx.size());
+    for (std::size_t i = 0; i < fx.size(); ++i) {
+      const auto H = frequency_response(p, two_pi * fx[i]);
+      db[i] = 20 * std::log10(std::abs(H));
+      deg[i] = std::arg(H) * 180 / std::numbers::pi;
+    }
+    const std::string label = fmt::format("{} (f_n = {:.5g} Hz, ξ = {:.4g})", p.name, c.natural_frequency_hz, c.damping_ratio);
+    mag.series.push_back(line(label, fx, db));
+    ph.series.push_back(line(label, fx, deg));
+    if (std::isfinite(c.resonance_frequency_hz)) {
+      const std::string m = fmt::format("peak {:.5g} Hz, {:.3g} dB", c.resonance_frequency_hz, 20 * std::log10(c.peak_gain));
+      mag.markers.push_back({c.resonance_frequency_hz, probes.size() == 1 ? m : "", "#cc0000"});
+    }
+  }
+  ph.y_min = -185;
+  ph.y_max = 5;
+  f.panels = {mag, ph};
+  return f;
+}
+
+Figure curve_figure(const Probe& p, const CurveInput& in, const CurveResult& r) {
+  Figure f;
+  f.title = fmt::format("Velocity-amplitude curve: {}, sine A = {} (peak-to-valley {}), l = {} mm", p.name,
+                        um(in.amplitude_m), um(2 * in.amplitude_m), in.spacing_m * to_mm);
+  std::vector<double> v, am, dev;
+  for (const auto& c : r.points) {
+    v.push_back(c.velocity_m_s * to_mm);
+    am.push_back(c.amplitude_m * to_um);
+    dev.push_back(std::fabs(measure_value(c, in.measure)) * to_um);
+  }
+  Panel a;
+  a.title = "steady-state indicated amplitude";
+  a.x_label = "scan velocity v [mm/s]";
+  a.y_label = "indicated amplitude A_m [µm]";
+  a.series.push_back(line("A_m = A |H(j 2π v/l)|", v, am, "#1f77b4", false, 2));
+  a.hlines.push_back({in.amplitude_m * to_um, "true amplitude A = " + um(in.amplitude_m), "#555555"});
+  add_stages_and_markers(a, r);
+  Panel d;
+  d.title = fmt::format("{} deviation against the tolerance", to_string(in.measure));
+  d.x_label = "scan velocity v [mm/s]";
+  d.y_label = fmt::format("|{} deviation| [µm]", to_string(in.measure));
+  d.log_y = true;
+  d.series.push_back(line(fmt::format("|{} deviation|", to_string(in.measure)), v, dev, "#ff7f0e", false, 2));
+  d.hlines.push_back({in.tolerance_m * to_um, "tolerance " + um(in.tolerance_m), "#d62728"});
+  add_stages_and_markers(d, r);
+  d.legend = "bottom right";
+  f.panels = {a, d};
+  return f;
+}
+
+Figure curve_family_figure(const Probe& p, const std::vector<CurveInput>& inputs,
+                           const std::vector<CurveResult>& curves, const std::vector<std::string>& labels,
+                           const std::string& title) {
+  Figure f;
+  f.title = title.empty() ? "Velocity-amplitude curves, probe " + p.name : title;
+  Panel a;
+  a.title = "steady-state indicated amplitude";
+  a.x_label = "scan velocity v [mm/s]";
+  a.y_label = "indicated amplitude A_m [µm]";
+  a.legend = "top right";
+  Panel d;
+  d.title = "amplitude deviation A_m - A";
+  d.x_label = "scan velocity v [mm/s]";
+  d.y_label = "|A_m - A| [µm]";
+  d.log_y = true;
+  d.legend = "bottom right";
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    std::vector<double> v, am, dev;
+    for (const auto& c : curves[k].points) {
+      v.push_back(c.velocity_m_s * to_mm);
+      am.push_back(c.amplitude_m * to_um);
+      dev.push_back(std::fabs(c.amplitude_deviation_m) * to_um);
+    }
+    const std::string lab = k < labels.size() ? labels[k] : fmt::format("curve {}", k + 1);
+    a.series.push_back(line(lab, v, am));
+    d.series.push_back(line(lab, v, dev));
+    if (std::isfinite(curves[k].resonance_velocity_m_s))
+      a.markers.push_back({curves[k].resonance_velocity_m_s * to_mm, "", "#cc0000"});
+  }
+  if (!inputs.empty()) d.hlines.push_back({inputs[0].tolerance_m * to_um, "tolerance " + um(inputs[0].tolerance_m)});
+  f.panels = {a, d};
+  return f;
+}
+
+TransientCurve transient_curve(const Probe& p, double A, double l, double v0, double v1, std::size_t points,
+                               int periods) {
+  if (points < 2) throw InputError("points", std::to_string(points), "must be >= 2");
+  TransientCurve c;
+  for (std::size_t i = 0; i < points; ++i) {
+    const double v = v0 + (v1 - v0) * static_cast<double>(i) / static_cast<double>(points - 1);
+    c.velocity_m_s.push_back(v);
+    c.transient.push_back(transient_max(p, A, l, v, periods));
+    c.steady_deviation_m.push_back(steady_deviation(p, DeviationMeasure::amplitude, A, two_pi * v / l));
+  }
+  return c;
+}
+
+Figure transient_figure(const Probe& p, double A, double l, const std::vector<double>& shown, int periods,
+                        const TransientCurve& c, double tol) {
+  Figure f;
+  f.title = fmt::format("Start-up oscillation from rest: {}, sine A = {}, l = {} mm, first {} periods", p.name,
+                        um(A), l * to_mm, periods);
+  Panel z;
+  z.title = "indicated height z_m from rest (closed form)";
+  z.x_label = "position x [mm]";
+  z.y_label = "z_m - z [µm]";
+  z.legend = "top right";
+  const int per_period = 400;
+  const std::size_t n = static_cast<std::size_t>(periods * per_period) + 1;
+  for (double v : shown) {
+    const double w = two_pi * v / l;
+    std::vector<double> x(n), e(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = l * periods * static_cast<double>(i) / static_cast<double>(n - 1);
+      const double t = xi / v;
+      x[i] = xi * to_mm;
+      e[i] = (sine_response_from_rest(p, A, w, t) - A * std::sin(w * t)) * to_um;
+    }
+    z.series.push_back(line("v = " + mm_s(v), x, e));
+  }
+  Panel m;
+  m.title = "maximum amplitude deviation: with the transient and steady state";
+  m.x_label = "scan velocity v [mm/s]";
+  m.y_label = "max z_m - A [µm]";
+  std::vector<double> v, tr, st;
+  for (std::size_t i = 0; i < c.velocity_m_s.size(); ++i) {
+    v.push_back(c.velocity_m_s[i] * to_mm);
+    tr.push_back(c.transient[i].amplitude_deviation_m * to_um);
+    st.push_back(c.steady_deviation_m[i] * to_um);
+  }
+  m.series.push_back(line(fmt::format("with the start-up transient (first {} periods)", periods), v, tr, "#ff7f0e", false, 2));
+  m.series.push_back(line("steady state A(|H| - 1)", v, st, "#1f77b4", true, 2));
+  if (tol > 0) m.hlines.push_back({tol * to_um, "tolerance " + um(tol)});
+  f.panels = {z, m};
+  return f;
+}
+
+Figure accel_figure(const Probe& p, const AccelInput& in, const std::vector<AccelPoint>& points) {
+  Figure f;
+  f.title = fmt::format("Accelerated scan from rest to {}: {}, sine A = {}, l = {} mm", mm_s(in.velocity_m_s), p.name,
+                        um(in.amplitude_m), in.spacing_m * to_mm);
+  Panel z, env, da;
+  z.title = "indicated profile z_m";
+  z.x_label = "position x [mm]";
+  z.y_label = "z_m [µm]";
+  z.legend = "bottom right";
+  env.title = fmt::format("envelope: period peaks A_k - A, chosen peaks {} and {}", in.first_peak, in.last_peak);
+  env.x_label = "position of the peak x_k [mm]";
+  env.y_label = "A_k - A [µm]";
+  da.title = fmt::format("ΔA = A_{} - A_{} against acceleration", in.last_peak, in.first_peak);
+  da.x_label = "acceleration a [mm/s²]";
+  da.y_label = "ΔA [µm]";
+  const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
+  const double length = in.length_m > 0 ? in.length_m : in.last_peak * in.spacing_m;
+  std::vector<double> ax, dy;
+  int k = 0;
+  static const char* const colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"};
+  for (const auto& pt : points) {
+    const std::string color = colors[k++ % 6];
+    const std::string lab = fmt::format("a = {:.4g} mm/s², ΔA = {}", pt.acceleration_m_s2 * to_mm, um(pt.delta_amplitude_m));
+    SimulationOptions opt;
+    opt.length_m = length;
+    opt.time_step_s = in.time_step_s;
+    const SimulationResult r = simulate(p, surf, accel_motion(pt.acceleration_m_s2, in.velocity_m_s), opt);
+    std::vector<double> xd, zd;
+    decimate_minmax(r.series.x, r.series.z_m, 3000, xd, zd);
+    z.series.push_back(line(lab, scaled(xd, to_mm), scaled(zd, to_um), color, false, 1.0));
+    std::vector<double> px, py;
+    for (const auto& pk : pt.all_peaks) {
+      px.push_back(pk.position_m * to_mm);
+      py.push_back((pk.indicated_height_m - in.amplitude_m) * to_um);
+    }
+    Series e = line(lab, px, py, color, true, 1.5);
+    e.style = Style::linespoints;
+    e.point_size = 0.5;
+    env.series.push_back(e);
+    std::vector<double> cx, cy;
+    for (const auto& pk : pt.peaks) {
+      cx.push_back(pk.position_m * to_mm);
+      cy.push_back((pk.indicated_height_m - in.amplitude_m) * to_um);
+    }
+    Series c = line(k == 1 ? fmt::format("chosen peaks {}, {}", in.first_peak, in.last_peak) : "", cx, cy, "#000000");
+    c.style = Style::points;
+    c.point_size = 1.3;
+    env.series.push_back(c);
+    ax.push_back(pt.acceleration_m_s2 * to_mm);
+    dy.push_back(pt.delta_amplitude_m * to_um);
+  }
+  Series s = line("ΔA (exact simulation)", ax, dy, "#d62728", false, 2);
+  s.style = Style::linespoints;
+  da.series.push_back(s);
+  f.panels = {z, env, da};
+  f.columns = 1;
+  return f;
+}
+
+Figure accel_family_figure(const std::vector<std::vector<AccelPoint>>& points, const std::vector<std::string>& labels,
+                           const std::string& title) {
+  Figure f;
+  f.title = title;
+  Panel da;
+  da.title = "peak deviation ΔA against acceleration";
+  da.x_label = "acceleration a [mm/s²]";
+  da.y_label = "ΔA [µm]";
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    std::vector<double> ax, dy;
+    for (const auto& pt : points[k]) {
+      ax.push_back(pt.acceleration_m_s2 * to_mm);
+      dy.push_back(pt.delta_amplitude_m * to_um);
+    }
+    Series s = line(k < labels.size() ? labels[k] : fmt::format("case {}", k + 1), ax, dy);
+    s.style = Style::linespoints;
+    da.series.push_back(s);
+  }
+  f.panels = {da};
+  return f;
+}
+
+Figure simulation_figure(const SimulationResult& r, double tol, const std::string& title) {
+  const auto& S = r.series;
+  if (S.x.empty()) throw InputError("simulation", "no series", "must keep its series to be drawn");
+  Figure f;
+  f.title = title;
+  Panel pr, dv;
+  pr.title = "true and indicated profile";
+  pr.x_label = "position x [mm]";
+  pr.y_label = "height [µm]";
+  pr.legend = "top right";
+  std::vector<double> xd, yd;
+  decimate_minmax(S.x, S.z, 4000, xd, yd);
+  pr.series.push_back(line("true profile z", scaled(xd, to_mm), scaled(yd, to_um), "#555555", false, 2.5));
+  decimate_minmax(S.x, S.z_m, 4000, xd, yd);
+  pr.series.push_back(line("indicated z_m", scaled(xd, to_mm), scaled(yd, to_um), "#1f77b4", true, 1.5));
+  dv.title = fmt::format("deviation e = z_m - z (max |e| = {} at x = {:.4g} mm)", um(r.max_abs_deviation_m),
+                         r.max_abs_deviation_position_m * to_mm);
+  dv.x_label = "position x [mm]";
+  dv.y_label = "deviation e [µm]";
+  dv.legend = "top right";
+  decimate_minmax(S.x, S.e, 4000, xd, yd);
+  dv.series.push_back(line("deviation e", scaled(xd, to_mm), scaled(yd, to_um), "#ff7f0e", false, 1.5));
+  if (tol > 0 && std::isfinite(tol)) {
+    dv.hlines.push_back({tol * to_um, "tolerance ±" + um(tol), "#d62728"});
+    dv.hlines.push_back({-tol * to_um, "", "#d62728"});
+  }
+  f.panels = {pr, dv};
+  return f;
+}
+
+}  // namespace scanbound::plot
