@@ -313,7 +313,9 @@ double local_deviation(const Probe& p, DeviationMeasure m, double slope, double 
   const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
   const double zdot = slope * v;                    // dz/dt
   const double zddot = curv * v * v + slope * a;    // d2z/dt2
-  if (m == DeviationMeasure::form_lag) return -zddot / (wn * wn);
+  // form_lag: e^{s tau} H = (1 + tau s + tau^2 s^2/2)(1 - tau s + (tau^2 - 1/w_n^2) s^2) + O(s^3)
+  //                     = 1 + (tau^2/2 - 1/w_n^2) s^2 + O(s^3),  tau^2/2 = 2 xi^2/w_n^2
+  if (m == DeviationMeasure::form_lag) return -(1 - 2 * xi * xi) * zddot / (wn * wn);
   return -group_delay(p) * zdot - (1 - 4 * xi * xi) * zddot / (wn * wn);
 }
 

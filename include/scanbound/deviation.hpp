@@ -113,7 +113,8 @@ std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const Accel
 // Local (quasi-static) model, valid well below w_n. With dz/dt = z' v, d2z/dt2 = z'' v^2 + z' a,
 // the expansion H = 1 - tau s + (tau^2 - 1/w_n^2) s^2 + O(s^3) gives
 //   form:      e ~ -tau dz/dt - (1 - 4 xi^2) d2z/dt2 / w_n^2
-//   form_lag:  e(t + tau) - lag ~ -d2z/dt2 / w_n^2
+//   form_lag:  e(t + tau) - lag ~ -(1 - 2 xi^2) d2z/dt2 / w_n^2
+//              (e^{s tau} H = 1 + (tau^2/2 - 1/w_n^2) s^2 + O(s^3): the tau^2 terms do not cancel)
 // (amplitude is treated as form). Returns the signed estimate [m].
 double local_deviation(const Probe& p, DeviationMeasure m, double slope, double curvature_1_m,
                        double velocity_m_s, double acceleration_m_s2);

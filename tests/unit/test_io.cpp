@@ -1,0 +1,122 @@
+// Files: CSV with units in the header, SI conversion, atomic writes (no partial file on failure).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <random>
+#include <string>
+
+#include "scanbound/error.hpp"
+#include "scanbound/io.hpp"
+#include "support.hpp"
+
+using namespace scanbound;
+namespace fs = std::filesystem;
+
+namespace {
+void expect_input_error(const std::function<void()>& f, const std::vector<std::string>& fragments) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    for (const auto& s : fragments) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' missing in: " << msg;
+  }
+}
+}  // namespace
+
+TEST(Io, HeaderUnits) {
+  EXPECT_EQ(header_unit_to_unit("mm"), "mm");
+  EXPECT_EQ(header_unit_to_unit("um"), "um");
+  EXPECT_EQ(header_unit_to_unit("mm_s"), "mm/s");
+  EXPECT_EQ(header_unit_to_unit("mm_s2"), "mm/s^2");
+  EXPECT_EQ(header_unit_to_unit("m_s3"), "m/s^3");
+  EXPECT_EQ(header_unit_to_unit("mm_min"), "mm/min");
+  const CsvTable t = parse_csv("t_s,x_mm,v_mm_s,a_m_s2,z_um\n1,2,3,4,5\n", "mem");
+  ASSERT_EQ(t.columns.size(), 5u);
+  EXPECT_EQ(t.columns[0].name, "t");
+  EXPECT_EQ(t.columns[2].name, "v");
+  EXPECT_EQ(t.columns[2].unit, "mm/s");
+  EXPECT_EQ(t.columns[3].unit, "m/s^2");
+  EXPECT_EQ(t.rows(), 1u);
+  EXPECT_DOUBLE_EQ(to_si(t.column("t", "mem"), Quantity::time, "mem")[0], 1.0);
+  EXPECT_DOUBLE_EQ(to_si(t.column("x", "mem"), Quantity::length, "mem")[0], 2e-3);
+  EXPECT_DOUBLE_EQ(to_si(t.column("v", "mem"), Quantity::velocity, "mem")[0], 3e-3);
+  EXPECT_DOUBLE_EQ(to_si(t.column("a", "mem"), Quantity::acceleration, "mem")[0], 4.0);
+  EXPECT_DOUBLE_EQ(to_si(t.column("z", "mem"), Quantity::length, "mem")[0], 5e-6);
+  EXPECT_TRUE(t.has("z"));
+  EXPECT_FALSE(t.has("y"));
+  expect_input_error([&] { t.column("y", "mem"); }, {"mem", "'y'", "t, x, v, a, z"});
+  expect_input_error([&] { to_si(t.column("x", "mem"), Quantity::time, "mem"); }, {"mem", "'x'", "unit"});
+}
+
+TEST(Io, CsvErrorsNameTheFileAndLine) {
+  expect_input_error([] { parse_csv("", "f.csv"); }, {"f.csv", "empty"});
+  expect_input_error([] { parse_csv("1,2\n3,4\n", "f.csv"); }, {"f.csv", "no header"});
+  expect_input_error([] { parse_csv("x,z\n1,2\n", "f.csv"); }, {"f.csv", "without a unit"});
+  expect_input_error([] { parse_csv("x_mm,z_um\n1,2\n3,four\n", "f.csv"); }, {"f.csv", "four", "line 3", "'z'"});
+  expect_input_error([] { parse_csv("x_mm,z_um\n1,2\n3,\n", "f.csv"); }, {"f.csv", "line 3"});
+  expect_input_error([] { parse_csv("x_mm,z_um\n1,2\n3,inf\n", "f.csv"); }, {"f.csv", "line 3", "finite"});
+  expect_input_error([] { parse_csv("x_mm,z_um\n1,2,3\n", "f.csv"); }, {"f.csv", "line 2", "3 cells"});
+  expect_input_error([] { parse_csv("x_mm,z_um\n1 2,3\n", "f.csv"); }, {"f.csv"});
+  expect_input_error([] { read_csv("/nonexistent-dir/x.csv"); }, {"/nonexistent-dir/x.csv", "does not exist"});
+  const auto dir = test::temp_dir("io-bin");
+  const auto bin = (dir / "bin.csv").string();
+  test::write_text(bin, std::string("x_mm,z_um\n1,\0\n", 14));
+  expect_input_error([&] { read_csv(bin); }, {bin});
+  fs::remove_all(dir);
+}
+
+TEST(Io, StrictlyIncreasing) {
+  EXPECT_NO_THROW(require_strictly_increasing({0, 1, 2}, "x"));
+  EXPECT_NO_THROW(require_strictly_increasing({}, "x"));
+  expect_input_error([] { require_strictly_increasing({0, 1, 1}, "profile x"); }, {"profile x", "row 3"});
+  expect_input_error([] { require_strictly_increasing({0, 2, 1, 3}, "profile x"); }, {"profile x", "row 3"});
+  expect_input_error([] { require_strictly_increasing({0, NAN}, "profile x"); }, {"row 2"});
+}
+
+TEST(Io, FormattedCsvReadsBackExactly) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<double> a(100), b(100);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    a[i] = U(rng) * std::pow(10.0, static_cast<int>(i % 20) - 10);
+    b[i] = static_cast<double>(i) * 1e-4;
+  }
+  const std::string text = format_csv({"x_m", "e_m"}, {&b, &a});
+  EXPECT_EQ(text.substr(0, 8), "x_m,e_m\n");
+  const CsvTable t = parse_csv(text, "mem");
+  ASSERT_EQ(t.rows(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(t.column("e", "mem").values[i], a[i]);  // shortest round-trip representation
+    EXPECT_EQ(t.column("x", "mem").values[i], b[i]);
+  }
+}
+
+TEST(Io, AtomicWrite) {
+  const auto dir = test::temp_dir("io-atomic");
+  const auto p = (dir / "out.csv").string();
+  write_file_atomic(p, "hello\n");
+  {
+    std::ifstream f(p);
+    std::string s;
+    std::getline(f, s);
+    EXPECT_EQ(s, "hello");
+  }
+  // overwrite replaces the whole content
+  write_file_atomic(p, "x");
+  EXPECT_EQ(fs::file_size(p), 1u);
+  // a missing folder: InputError naming the path, and nothing is created
+  const auto bad = (dir / "no-such-folder" / "out.csv").string();
+  expect_input_error([&] { write_file_atomic(bad, "data"); }, {bad, "does not exist"});
+  EXPECT_FALSE(fs::exists(dir / "no-such-folder"));
+  // no temporary file is left behind
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    (void)e;
+    ++n;
+  }
+  EXPECT_EQ(n, 1u);
+  fs::remove_all(dir);
+}

@@ -1,0 +1,215 @@
+// Motions: uniform, accel (paper Eq. 8), trapezoid/triangle and velocity tables against their
+// closed-form kinematics; time_at as the inverse of position; bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <random>
+#include <string>
+
+#include "scanbound/error.hpp"
+#include "scanbound/motion.hpp"
+#include "support.hpp"
+
+using namespace scanbound;
+namespace fs = std::filesystem;
+
+namespace {
+struct Kin {
+  double x, v, a;
+};
+
+void expect_kinematics(const Motion& m, double t, Kin ref, double L) {
+  EXPECT_NEAR(m.position(t), ref.x, 1e-12 * L) << "t = " << t;
+  EXPECT_NEAR(m.velocity(t), ref.v, 1e-12 * std::max(1.0, std::fabs(ref.v))) << "t = " << t;
+  EXPECT_NEAR(m.acceleration(t), ref.a, 1e-12 * std::max(1.0, std::fabs(ref.a))) << "t = " << t;
+}
+
+void expect_input_error(const std::function<void()>& f, const std::vector<std::string>& fragments) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    for (const auto& s : fragments) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' missing in: " << msg;
+  }
+}
+
+// position(time_at(x)) = x, and time_at(position(t)) = t while moving.
+void expect_inverse(const Motion& m, double L, double T) {
+  for (int i = 0; i <= 200; ++i) {
+    const double x = L * i / 200.0;
+    const double t = m.time_at(x);
+    ASSERT_TRUE(std::isfinite(t)) << x;
+    EXPECT_NEAR(m.position(t), x, 1e-12 * L) << x;
+  }
+  for (int i = 1; i < 200; ++i) {
+    const double t = T * i / 200.0;
+    if (m.velocity(t) <= 0) continue;
+    EXPECT_NEAR(m.time_at(m.position(t)), t, 1e-9 * T) << t;
+  }
+}
+}  // namespace
+
+TEST(Motion, Uniform) {
+  const Motion m = uniform_motion(0.03);
+  for (double t : {0.0, 0.1, 1.7}) expect_kinematics(m, t, {0.03 * t, 0.03, 0.0}, 1.0);
+  EXPECT_NEAR(m.time_at(0.01), 0.01 / 0.03, 1e-15);
+  EXPECT_DOUBLE_EQ(m.max_velocity(), 0.03);
+  EXPECT_FALSE(m.is_table());
+  expect_inverse(m, 0.05, 0.05 / 0.03);
+}
+
+TEST(Motion, AccelThenUniformIsPaperEq8) {
+  const double a = 0.2, v = 0.06;
+  const Motion m = accel_motion(a, v);
+  const double t1 = v / a, d = v * v / (2 * a);
+  for (double t = 0; t < 1.0; t += 0.0123) {
+    const Kin ref = t < t1 ? Kin{0.5 * a * t * t, a * t, a} : Kin{d + v * (t - t1), v, 0.0};
+    expect_kinematics(m, t, ref, 0.1);
+  }
+  // time_at: sqrt(2x/a) while accelerating, then t1 + (x - d)/v
+  for (double x : {1e-6, 1e-3, d, d + 1e-3, 0.05}) {
+    const double tref = x <= d ? std::sqrt(2 * x / a) : t1 + (x - d) / v;
+    EXPECT_NEAR(m.time_at(x), tref, 1e-12) << x;
+  }
+  EXPECT_DOUBLE_EQ(m.max_velocity(), v);
+  expect_inverse(m, 0.05, 1.0);
+}
+
+TEST(Motion, Trapezoid) {
+  const double v = 0.1, a = 2.0, L = 20e-3;
+  const Motion m = trapezoid_motion(v, a, L);
+  const double t1 = v / a, d = v * v / (2 * a), tc = (L - 2 * d) / v, T = 2 * t1 + tc;
+  for (double t = 0; t < T + 0.05; t += T / 97) {
+    Kin ref;
+    if (t < t1)
+      ref = {0.5 * a * t * t, a * t, a};
+    else if (t < t1 + tc)
+      ref = {d + v * (t - t1), v, 0};
+    else if (t < T) {
+      const double u = t - t1 - tc;
+      ref = {L - d + v * u - 0.5 * a * u * u, v - a * u, -a};
+    } else
+      ref = {L, 0, 0};
+    expect_kinematics(m, t, ref, L);
+  }
+  EXPECT_NEAR(m.time_at(L), T, 1e-12);
+  EXPECT_NEAR(m.time_at(L - d / 2), T - std::sqrt(d / a), 1e-12);  // from rest at L backwards: x = a u^2/2
+  EXPECT_FALSE(std::isfinite(m.time_at(L * 1.01)));  // it stops at L
+  expect_inverse(m, L, T);
+}
+
+TEST(Motion, TrapezoidTooShortIsATriangle) {
+  const double v = 0.1, a = 0.5, L = 10e-3;  // v^2/a = 20 mm > L
+  const Motion m = trapezoid_motion(v, a, L);
+  const double vp = std::sqrt(a * L), th = vp / a, T = 2 * th;
+  EXPECT_NEAR(m.max_velocity(), vp, 1e-12);
+  for (double t = 0; t < T; t += T / 41) {
+    const Kin ref = t < th ? Kin{0.5 * a * t * t, a * t, a}
+                           : Kin{L / 2 + vp * (t - th) - 0.5 * a * (t - th) * (t - th), vp - a * (t - th), -a};
+    expect_kinematics(m, t, ref, L);
+  }
+  EXPECT_NEAR(m.time_at(L), 2 * std::sqrt(L / a), 1e-12);
+  expect_inverse(m, L, T);
+}
+
+TEST(Motion, VelocityTableHasVSquaredLinearInX) {
+  const std::vector<double> xs = {0.0, 2e-3, 5e-3, 6e-3, 10e-3};
+  const std::vector<double> vs = {0.0, 0.04, 0.01, 0.03, 0.0};
+  const Motion m = table_motion(xs, vs);
+  EXPECT_TRUE(m.is_table());
+  EXPECT_DOUBLE_EQ(m.max_velocity(), 0.04);
+  // segment times 2 dx / (v_i + v_{i+1}) and, inside a segment, v(x)^2 = v_i^2 + (v_{i+1}^2 - v_i^2)(x - x_i)/dx
+  double t = 0;
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+    const double dx = xs[i + 1] - xs[i];
+    const double ai = (vs[i + 1] * vs[i + 1] - vs[i] * vs[i]) / (2 * dx);
+    EXPECT_NEAR(m.time_at(xs[i]), t, 1e-12);
+    for (double f : {0.1, 0.5, 0.77}) {
+      const double x = xs[i] + f * dx;
+      const double vx = std::sqrt(vs[i] * vs[i] + (vs[i + 1] * vs[i + 1] - vs[i] * vs[i]) * f);
+      const double tx = t + 2 * (x - xs[i]) / (vs[i] + vx);
+      EXPECT_NEAR(m.time_at(x), tx, 1e-12) << x;
+      EXPECT_NEAR(m.velocity(tx), vx, 1e-12) << x;
+      EXPECT_NEAR(m.acceleration(tx), ai, 1e-12) << x;
+      EXPECT_NEAR(m.position(tx), x, 1e-15) << x;
+    }
+    t += 2 * dx / (vs[i] + vs[i + 1]);
+  }
+  EXPECT_NEAR(m.time_at(10e-3), t, 1e-12);
+  EXPECT_NEAR(m.position(t + 1), 10e-3, 1e-15);
+  expect_inverse(m, 10e-3, t);
+
+  // a table starting at x_0 != 0 is shifted so that the motion starts at x = 0
+  const Motion s = table_motion({5e-3, 7e-3}, {0.02, 0.02});
+  EXPECT_NEAR(s.time_at(2e-3), 0.1, 1e-12);
+  // a table ending with a positive velocity continues uniformly
+  EXPECT_NEAR(s.time_at(4e-3), 0.2, 1e-12);
+}
+
+TEST(Motion, RandomTablesInvertExactly) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(0.1, 1.0);
+  for (int rep = 0; rep < 20; ++rep) {
+    std::vector<double> xs{0.0}, vs{U(rng) * 0.05};
+    for (int i = 0; i < 30; ++i) {
+      xs.push_back(xs.back() + U(rng) * 1e-3);
+      vs.push_back(U(rng) * 0.05);
+    }
+    const Motion m = table_motion(xs, vs);
+    expect_inverse(m, xs.back(), m.time_at(xs.back()));
+  }
+}
+
+TEST(Motion, BadInput) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  expect_input_error([] { uniform_motion(0); }, {"velocity", "0"});
+  expect_input_error([] { uniform_motion(-0.01); }, {"velocity", "-0.01"});
+  expect_input_error([&] { uniform_motion(nan); }, {"velocity", "nan"});
+  expect_input_error([] { accel_motion(0, 0.1); }, {"acceleration"});
+  expect_input_error([] { accel_motion(0.1, -1); }, {"velocity"});
+  expect_input_error([] { trapezoid_motion(0.1, 0.2, 0); }, {"length"});
+  expect_input_error([] { trapezoid_motion(0.1, -0.2, 1); }, {"acceleration"});
+  expect_input_error([] { table_motion({0, 1e-3}, {0.1}); }, {"velocity table"});
+  expect_input_error([] { table_motion({0}, {0.1}); }, {"at least 2"});
+  expect_input_error([] { table_motion({0, 1e-3, 1e-3}, {0.1, 0.1, 0.1}); }, {"strictly increasing"});
+  expect_input_error([] { table_motion({0, 1e-3}, {0.1, -0.1}); }, {"velocity table v", "-0.1"});
+  expect_input_error([] { table_motion({0, 1e-3, 2e-3}, {0.1, 0, 0}); }, {"zero velocities"});
+
+  // specs
+  EXPECT_NEAR(parse_motion_spec("uniform:velocity=30mm/s", 0).velocity(1), 0.03, 1e-15);
+  EXPECT_NEAR(parse_motion_spec("accel:acceleration=200mm/s^2,velocity=60mm/s", 0).time_at(9e-3), 0.3, 1e-12);
+  EXPECT_NEAR(parse_motion_spec("trapezoid:velocity=60mm/s,acceleration=200mm/s^2", 20e-3).time_at(20e-3),
+              2 * 0.3 + (20e-3 - 18e-3) / 0.06, 1e-12);
+  EXPECT_NEAR(parse_motion_spec("trapezoid:velocity=60mm/s,acceleration=200mm/s^2,length=20mm", 0).time_at(20e-3),
+              2 * 0.3 + (20e-3 - 18e-3) / 0.06, 1e-12);
+  expect_input_error([] { parse_motion_spec("uniform:velocity=30", 0); }, {"velocity", "30", "unit"});
+  expect_input_error([] { parse_motion_spec("uniform:velocity=30mm", 0); }, {"velocity", "unit"});
+  expect_input_error([] { parse_motion_spec("uniform:velocity=0mm/s", 0); }, {"velocity", "0"});
+  expect_input_error([] { parse_motion_spec("uniform:velocity=inf mm/s", 0); }, {"velocity", "finite"});
+  expect_input_error([] { parse_motion_spec("uniform", 0); }, {"velocity", "required"});
+  expect_input_error([] { parse_motion_spec("uniform:speed=3mm/s", 0); }, {"speed"});
+  expect_input_error([] { parse_motion_spec("jerk:velocity=3mm/s", 0); }, {"jerk", "not a known motion kind"});
+  expect_input_error([] { parse_motion_spec("accel:velocity=60mm/s", 0); }, {"acceleration", "required"});
+  expect_input_error([] { parse_motion_spec("trapezoid:velocity=60mm/s,acceleration=200mm/s^2", 0); }, {"length"});
+}
+
+TEST(Motion, TableFromCsv) {
+  const auto dir = test::temp_dir("motion-csv");
+  const auto p = (dir / "plan.csv").string();
+  test::write_text(p, "x_mm,v_mm_s\n0,10\n2,30\n4,30\n");
+  const Motion m = load_motion_table_csv(p);
+  // 0 -> 2 mm: v^2 linear from 10 to 30 mm/s, time 2 dx/(v0 + v1) = 4 mm / 40 mm/s = 0.1 s
+  EXPECT_NEAR(m.time_at(2e-3), 0.1, 1e-12);
+  EXPECT_NEAR(m.time_at(4e-3), 0.1 + 2e-3 / 0.03, 1e-12);
+  EXPECT_NEAR(parse_motion_spec("plan:" + p, 0).time_at(4e-3), 0.1 + 2e-3 / 0.03, 1e-12);
+  const auto q = (dir / "bad.csv").string();
+  test::write_text(q, "x_mm,speed_mm_s\n0,10\n2,30\n");
+  expect_input_error([&] { load_motion_table_csv(q); }, {q, "x and v"});
+  const auto r = (dir / "badunit.csv").string();
+  test::write_text(r, "x_mm,v_mm\n0,10\n2,30\n");
+  expect_input_error([&] { load_motion_table_csv(r); }, {r, "unit"});
+  fs::remove_all(dir);
+}
