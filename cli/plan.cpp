@@ -1,0 +1,208 @@
+// scanbound plan: the fastest velocity profile whose verified deviation stays inside a tolerance.
+#include <filesystem>
+#include <set>
+
+#include "common.hpp"
+#include "scanbound/filter.hpp"
+#include "scanbound/plan.hpp"
+
+namespace scanbound::cli {
+namespace {
+
+struct PlanOptions {
+  std::string surface = "paper-arc";
+  std::string tolerance = "0.08um", max_velocity = "200mm/s", max_acceleration = "200mm/s^2";
+  std::string max_jerk, min_velocity, start_velocity, end_velocity, cutoff, length;
+  std::string measure = "form";
+  std::string filtered_output;
+  std::size_t grid_points = 0;
+  int max_iterations = 40;
+  bool no_baselines = false;
+};
+
+double speed_up(double base, double plan) { return base / plan; }
+
+nlohmann::json baseline_json(const Baseline& b, bool with_velocity) {
+  nlohmann::json j;
+  if (with_velocity) j["velocity_m_s"] = num(b.velocity_m_s);
+  j["scan_time_s"] = num(b.scan_time_s);
+  j["max_deviation_m"] = num(b.max_deviation_m);
+  j["max_deviation_position_m"] = num(b.max_deviation_position_m);
+  j["status"] = to_string(b.status);
+  j["description"] = b.description;
+  return j;
+}
+
+std::string ql(double v) { return format_quantity(v, Quantity::length); }
+std::string qv(double v) { return format_quantity(v, Quantity::velocity); }
+std::string qt(double v) { return format_quantity(v, Quantity::time); }
+
+void print_text(const Probe& p, const std::string& spec, const PlanInput& in, const PlanResult& r,
+                const std::string& output, const std::string& filtered) {
+  fmt::print("scan plan: probe {} (f_n = {:.5g} Hz, xi = {:.4g}), surface {}\n", p.name,
+             p.natural_frequency_rad_s / (2 * std::numbers::pi), p.damping_ratio, spec);
+  fmt::print("  limits: tolerance {} ({} measure), v_max {}, a_max {}{}{}\n", ql(in.tolerance_m), to_string(in.measure),
+             qv(in.max_velocity_m_s), format_quantity(in.max_acceleration_m_s2, Quantity::acceleration),
+             in.min_velocity_m_s > 0 ? ", v_min " + qv(in.min_velocity_m_s) : std::string(),
+             in.max_jerk_m_s3 > 0 ? ", jerk " + format_quantity(in.max_jerk_m_s3, Quantity::jerk) : std::string());
+  fmt::print("  deviation measured against {}\n", r.reference);
+  fmt::print("  status: {}: {}\n", to_string(r.status), r.message);
+  if (r.status == Status::infeasible) {
+    if (std::isfinite(r.infeasible_position_m)) fmt::print("  infeasible at x = {}\n", ql(r.infeasible_position_m));
+    if (std::isfinite(r.smallest_deviation_m))
+      fmt::print("  smallest achievable deviation there: {}\n", ql(r.smallest_deviation_m));
+    return;
+  }
+  fmt::print("  scan time {} over {} ({} knots, {} iteration{})\n", qt(r.scan_time_s),
+             ql(r.x_m.back() - r.x_m.front()), r.x_m.size(), r.iterations, r.iterations == 1 ? "" : "s");
+  fmt::print("  verified max deviation {} at x = {} (tolerance {})\n", ql(r.max_deviation_m),
+             ql(r.max_deviation_position_m), ql(r.tolerance_m));
+  auto base = [&](const char* name, const std::optional<Baseline>& b) {
+    if (!b) return;
+    if (b->status == Status::infeasible) {
+      fmt::print("  {:<22} infeasible (no velocity meets the tolerance)\n", name);
+      return;
+    }
+    fmt::print("  {:<22} {}{} , max deviation {}  -> plan is {:.3f}x faster ({:+.1f} % time)\n", name, qt(b->scan_time_s),
+               std::isfinite(b->velocity_m_s) ? fmt::format(" at {}", qv(b->velocity_m_s)) : std::string(),
+               ql(b->max_deviation_m), speed_up(b->scan_time_s, r.scan_time_s),
+               100 * (r.scan_time_s - b->scan_time_s) / b->scan_time_s);
+  };
+  fmt::print("  baselines (verified by simulation):\n");
+  base("constant velocity", r.constant_velocity);
+  base("paper's strategy", r.paper_strategy);
+  base("paper as published", r.paper_as_published);
+  fmt::print("  binding constraint along the scan:\n");
+  const std::size_t shown = std::min<std::size_t>(r.segments.size(), 24);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const auto& s = r.segments[i];
+    fmt::print("    {:>10} .. {:<10} {:<12} v up to {}\n", ql(s.from_m), ql(s.to_m), to_string(s.binding), qv(s.max_velocity_m_s));
+  }
+  if (shown < r.segments.size()) {
+    double len[4] = {0, 0, 0, 0};
+    for (const auto& s : r.segments) len[static_cast<int>(s.binding)] += s.to_m - s.from_m;
+    const double L = r.x_m.back() - r.x_m.front();
+    fmt::print("    ... {} segments in all: tolerance {:.0f} %, velocity {:.0f} %, acceleration {:.0f} %, jerk {:.0f} % of the length\n",
+               r.segments.size(), 100 * len[0] / L, 100 * len[1] / L, 100 * len[2] / L, 100 * len[3] / L);
+  }
+  if (!output.empty()) fmt::print("  plan written to {} (replay: scanbound simulate --surface {} --motion plan:{})\n",
+                                  output, filtered.empty() ? (r.cutoff_m > 0 ? "FILTERED.csv" : spec) : filtered, output);
+  if (!filtered.empty()) fmt::print("  filtered profile written to {}\n", filtered);
+}
+
+void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
+  check_output_path(g.output, "-o", {".csv"});
+  check_output_path(o.filtered_output, "--filtered-output", {".csv"});
+  PlanInput in;
+  in.tolerance_m = quantity_option(o.tolerance, Quantity::length, "--tolerance");
+  in.max_velocity_m_s = quantity_option(o.max_velocity, Quantity::velocity, "--max-velocity");
+  in.max_acceleration_m_s2 = quantity_option(o.max_acceleration, Quantity::acceleration, "--max-acceleration");
+  if (!o.max_jerk.empty()) in.max_jerk_m_s3 = quantity_option(o.max_jerk, Quantity::jerk, "--max-jerk");
+  if (!o.min_velocity.empty()) in.min_velocity_m_s = quantity_option(o.min_velocity, Quantity::velocity, "--min-velocity");
+  if (!o.start_velocity.empty()) in.start_velocity_m_s = quantity_option(o.start_velocity, Quantity::velocity, "--start-velocity");
+  if (!o.end_velocity.empty()) in.end_velocity_m_s = quantity_option(o.end_velocity, Quantity::velocity, "--end-velocity");
+  if (!o.length.empty()) in.length_m = positive_quantity_option(o.length, Quantity::length, "--length");
+  if (!o.cutoff.empty()) {
+    if (o.cutoff == "0" || o.cutoff == "none") {
+      in.cutoff_m = 0;
+    } else {
+      in.cutoff_m = quantity_option(o.cutoff, Quantity::length, "--cutoff");
+      if (!(in.cutoff_m > 0)) throw InputError("--cutoff", o.cutoff, "must be a length > 0 (or none for no smoothing)");
+    }
+  }
+  in.measure = parse_measure(o.measure);
+  in.grid_points = o.grid_points;
+  in.max_iterations = o.max_iterations;
+  in.baselines = !o.no_baselines;
+  if (o.surface == "paper-arc") in.published = paper_arc_published_strategy();
+  const std::set<std::string> named = {"tolerance", "max-velocity", "min-velocity", "max-acceleration", "max-jerk",
+                                       "start-velocity", "end-velocity", "cutoff", "length", "measure",
+                                       "grid-points", "max-iterations"};
+  try {
+    validate(in);
+  } catch (const InputError& e) {
+    if (named.count(e.parameter())) throw InputError("--" + e.parameter(), e.value(), e.rule());
+    throw;
+  }
+  const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
+  const Probe p = g.load_probe();
+  PlanResult r;
+  try {
+    r = plan_scan(p, s, in);
+  } catch (const InputError& e) {
+    if (named.count(e.parameter())) throw InputError("--" + e.parameter(), e.value(), e.rule());
+    throw;
+  }
+  const bool have_plan = r.status != Status::infeasible && r.x_m.size() >= 2;
+  if (have_plan && !g.output.empty())
+    write_series_csv(g.output, {"x_m", "t_s", "v_m_s", "a_m_s2", "e_m"}, {&r.x_m, &r.t_s, &r.v_m_s, &r.a_m_s2, &r.e_m});
+  if (!o.filtered_output.empty() && r.surface.sampled()) {
+    const auto* fp = r.surface.sampled();
+    write_series_csv(o.filtered_output, {"x_m", "z_m"}, {&fp->x, &fp->z});
+  }
+  if (r.status != Status::ok) gm.exit_code = exit_status;
+  if (g.json) {
+    nlohmann::json j;
+    j["status"] = to_string(r.status);
+    j["message"] = r.message;
+    j["probe"] = p.name;
+    j["surface"] = o.surface;
+    j["measure"] = to_string(in.measure);
+    j["reference"] = r.reference;
+    j["scan_time_s"] = num(r.scan_time_s);
+    j["max_deviation_m"] = num(r.max_deviation_m);
+    j["max_deviation_position_m"] = num(r.max_deviation_position_m);
+    j["tolerance_m"] = r.tolerance_m;
+    j["iterations"] = r.iterations;
+    j["cutoff_m"] = r.cutoff_m;
+    j["knots"] = r.x_m.size();
+    j["max_velocity_m_s"] = in.max_velocity_m_s;
+    j["max_acceleration_m_s2"] = in.max_acceleration_m_s2;
+    if (r.status == Status::infeasible) {
+      j["infeasible_position_m"] = num(r.infeasible_position_m);
+      j["infeasible_from_m"] = num(r.infeasible_from_m);
+      j["infeasible_to_m"] = num(r.infeasible_to_m);
+      j["smallest_deviation_m"] = num(r.smallest_deviation_m);
+    }
+    nlohmann::json b = nlohmann::json::object();
+    if (r.constant_velocity) b["constant_velocity"] = baseline_json(*r.constant_velocity, true);
+    if (r.paper_strategy) b["paper_strategy"] = baseline_json(*r.paper_strategy, false);
+    if (r.paper_as_published) b["paper_as_published"] = baseline_json(*r.paper_as_published, false);
+    j["baselines"] = b;
+    j["segments"] = nlohmann::json::array();
+    for (const auto& sg : r.segments)
+      j["segments"].push_back({{"from_m", sg.from_m}, {"to_m", sg.to_m}, {"max_velocity_m_s", sg.max_velocity_m_s},
+                               {"binding", to_string(sg.binding)}});
+    print_json(j);
+  } else {
+    print_text(p, o.surface, in, r, have_plan ? g.output : std::string(), o.filtered_output);
+  }
+}
+
+const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
+  auto o = std::make_shared<PlanOptions>();
+  auto* sub = app.add_subcommand(
+      "plan", "Fastest velocity profile v(x) whose simulated deviation stays inside a tolerance (default: paper-arc with the paper's limits)");
+  sub->add_option("--surface", o->surface,
+                  "Surface: paper-arc | paper-sine | sine:amplitude=..,spacing=.. | bump:.. | A+B | FILE.csv (sampled profile)")
+      ->capture_default_str();
+  sub->add_option("--tolerance", o->tolerance, "Deviation bound, e.g. 0.08um")->capture_default_str();
+  sub->add_option("--max-velocity", o->max_velocity, "Machine's maximum velocity")->capture_default_str();
+  sub->add_option("--max-acceleration", o->max_acceleration, "Machine's maximum acceleration")->capture_default_str();
+  sub->add_option("--max-jerk", o->max_jerk, "Jerk limit, e.g. 5m/s^3 (default: none)");
+  sub->add_option("--min-velocity", o->min_velocity, "Smallest scan velocity (default 0)");
+  sub->add_option("--start-velocity", o->start_velocity, "Velocity at x = 0 (default 0)");
+  sub->add_option("--end-velocity", o->end_velocity, "Velocity at x = L (default 0)");
+  sub->add_option("--measure", o->measure, "Deviation measure: form (z_m - z) or form-lag (after the lag tau)")->capture_default_str();
+  sub->add_option("--cutoff", o->cutoff,
+                  "ISO 16610-21 Gaussian cutoff for sampled profiles (default 0.25mm; none = no smoothing)");
+  sub->add_option("--length", o->length, "Scan length (default: the surface's length)");
+  sub->add_option("--grid-points", o->grid_points, "Planning grid knots (default: the samples, or automatic)");
+  sub->add_option("--max-iterations", o->max_iterations, "Verification/tightening rounds")->capture_default_str();
+  sub->add_flag("--no-baselines", o->no_baselines, "Skip the baselines");
+  sub->add_option("--filtered-output", o->filtered_output, "Write the filtered profile (what the plan is verified against) as CSV");
+  sub->callback([&g, o] { run(g, *o, g); });
+});
+
+}  // namespace
+}  // namespace scanbound::cli

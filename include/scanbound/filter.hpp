@@ -1,0 +1,45 @@
+#pragma once
+// ISO 16610-21 Gaussian profile filter (linear profile filter, mean line of the long-wave component).
+//
+// Weighting function (ISO 16610-21 eq. 1), cutoff wavelength lambda_c [m]:
+//   s(x) = 1/(alpha lambda_c) exp(-pi (x/(alpha lambda_c))^2),   alpha = sqrt(ln 2 / pi) ~ 0.4697
+// Amplitude transmission of the mean line for a sine of wavelength lambda:
+//   a(lambda) = exp(-pi (alpha lambda_c / lambda)^2)   (50 % at lambda = lambda_c)
+// The filtered profile is the mean line w(x) = integral s(x - t) z(t) dt; what the planner calls
+// "the filtered profile" is that mean line (it keeps the form and waviness longer than lambda_c and
+// removes the short-wave content, i.e. the noise whose curvature would otherwise dominate).
+#include <vector>
+
+#include "scanbound/surface.hpp"
+
+namespace scanbound {
+
+// alpha = sqrt(ln 2 / pi) [1].
+double gaussian_filter_alpha();
+
+// Transmission a(lambda) of the mean line for wavelength lambda [m] at cutoff lambda_c [m] [1].
+double gaussian_transmission(double wavelength_m, double cutoff_m);
+
+struct GaussianFilterOptions {
+  double cutoff_m = 0.25e-3;  // lambda_c [m]
+  // Truncation of the weighting function at +-truncation * lambda_c [1]. ISO 16610-21 allows the
+  // truncation constant to be chosen; at 1.0 the discarded tail weight is below 1e-6.
+  double truncation = 1.0;
+};
+
+// Mean line of a sampled profile (x_i, z_i), returned at the same positions [m].
+// Uniformly sampled profiles (spacing constant to 1e-6 relative) are convolved with the sampled
+// weighting function (FFT for long kernels, direct sum otherwise); non-uniform ones with the
+// weighting function integrated by the trapezoidal rule over the actual spacing.
+// End effects: near the ends the kernel is cut by the profile's extent; the weights that remain are
+// renormalised to sum 1 (zero-order end correction, ISO 16610-28 style), so a constant profile stays
+// constant up to the ends.
+// Errors (InputError): fewer than 2 samples, x not strictly increasing, non-finite values, cutoff
+// not > 0, cutoff longer than the profile.
+std::vector<double> gaussian_filter(const std::vector<double>& x_m, const std::vector<double>& z_m,
+                                    const GaussianFilterOptions& opt = {});
+
+// The same for a SampledProfile; returns the filtered profile on the same positions.
+SampledProfile gaussian_filter(const SampledProfile& p, const GaussianFilterOptions& opt = {});
+
+}  // namespace scanbound

@@ -1,0 +1,151 @@
+#pragma once
+// The scan plan (DESIGN.md section 4): the fastest velocity profile v(x) over [0, L] whose verified
+// deviation stays inside a tolerance, under the machine's limits.
+//
+// Method (src/plan.cpp, src/detail/topp.cpp hold the math):
+//  1. Planning pass, on a grid x_0 < ... < x_{N-1}: s = v^2 at the knots, u = a = (s_{i+1} - s_i)/(2 dx)
+//     constant on each interval (the table_motion convention), constraints at both ends of every
+//     interval (v_min <= v <= v_max, |u| <= a_max, |e_local| <= tolerance), solved exactly by
+//     reachability analysis (TOPP-RA: backward controllable sets, forward greedy pass; every stage is a
+//     2-variable LP solved in closed form by Fourier-Motzkin elimination).
+//  2. Verification: the plan is simulated exactly (engine `simulate`, table_motion) and the chosen
+//     deviation measure computed along the whole scan. Where it exceeds the tolerance the bound is
+//     tightened locally and the plan made again, until it holds (PlanResult::iterations).
+//  3. Baselines, verified the same way: fastest constant velocity, the paper's strategy, and (when
+//     given) the paper's published choice.
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scanbound/deviation.hpp"
+#include "scanbound/error.hpp"
+#include "scanbound/motion.hpp"
+#include "scanbound/probe.hpp"
+#include "scanbound/surface.hpp"
+
+namespace scanbound {
+
+// Default ISO 16610-21 cutoff for sampled profiles [m] (0.25 mm: a standard cutoff of the ISO series
+// 0.08/0.25/0.8/2.5/8 mm that keeps 98.9 % of a 2 mm waviness and removes sample-scale noise).
+inline constexpr double default_plan_cutoff_m = 0.25e-3;
+
+// The paper's as-published strategy: a_max over the flats, one uniform velocity across a feature.
+struct PublishedStrategy {
+  double feature_from_m = 30e-3;        // start of the feature [m] (surface coordinates)
+  double feature_to_m = 60e-3;          // end of the feature [m]
+  double feature_velocity_m_s = 0.04;   // uniform velocity across the feature [m/s]
+  double acceleration_m_s2 = 0.2;       // acceleration over the flats [m/s^2]
+  double max_velocity_m_s = 0.2;        // top speed on the flats [m/s]
+};
+// The paper's choice for `paper-arc` (Sec. IV-C): 200 mm/s^2 over the flats, 40 mm/s across the arc.
+PublishedStrategy paper_arc_published_strategy();
+
+struct PlanInput {
+  double tolerance_m = 0.08e-6;          // deviation bound [m], > 0
+  double max_velocity_m_s = 0.2;         // v_max [m/s], > 0
+  double min_velocity_m_s = 0;           // v_min [m/s], 0 <= v_min <= v_max; relaxed only where the
+                                         // start/end velocity cannot reach it at a_max
+  double max_acceleration_m_s2 = 0.2;    // a_max [m/s^2], > 0
+  double max_jerk_m_s3 = 0;              // jerk limit [m/s^3]; 0 = none
+  double start_velocity_m_s = 0;         // v(0) [m/s], <= v_max
+  double end_velocity_m_s = 0;           // v(L) [m/s], <= v_max
+  DeviationMeasure measure = DeviationMeasure::form;  // form (default) or form_lag
+  // ISO 16610-21 cutoff for sampled profiles [m]: < 0 = default_plan_cutoff_m, 0 = no smoothing.
+  // Ignored for analytic surfaces (their slope and curvature are exact).
+  double cutoff_m = -1;
+  double length_m = 0;                   // scan length [m]; 0 = the surface's natural length
+  std::size_t grid_points = 0;           // planning grid; 0 = automatic (the samples of a sampled
+                                         // profile; >= 2001 points resolving the shortest feature)
+  int max_iterations = 40;               // verification/tightening rounds
+  bool baselines = true;                 // compute the constant-velocity and paper baselines
+  std::optional<PublishedStrategy> published;  // also verify the paper's published choice
+};
+// InputError for a violated rule (tolerance <= 0, v_max <= 0 or < v_min, a_max <= 0, jerk < 0,
+// start/end velocity < 0 or > v_max, cutoff < 0 handled as default, ...).
+void validate(const PlanInput& in);
+
+enum class Binding { tolerance, velocity, acceleration, jerk };
+const char* to_string(Binding b);
+
+struct PlanSegment {
+  double from_m = 0;                     // [m] surface coordinates
+  double to_m = 0;                       // [m]
+  double max_velocity_m_s = 0;           // largest v over the segment [m/s]
+  Binding binding = Binding::velocity;   // the constraint that limits the plan there
+};
+
+struct Baseline {
+  Status status = Status::ok;            // ok, infeasible (no velocity meets the tolerance), not_converged
+  double velocity_m_s = std::numeric_limits<double>::quiet_NaN();  // constant / feature velocity [m/s]
+  double scan_time_s = std::numeric_limits<double>::quiet_NaN();   // [s]
+  double max_deviation_m = std::numeric_limits<double>::quiet_NaN();           // verified [m]
+  double max_deviation_position_m = std::numeric_limits<double>::quiet_NaN();  // [m]
+  std::string description;
+  std::vector<double> x_m, v_m_s;        // the motion as a velocity table (x surface coordinates)
+};
+
+struct PlanResult {
+  Status status = Status::ok;            // ok, infeasible, not_converged
+  std::string message;                   // what happened and, if not ok, what to do
+  // The plan at the grid knots (surface coordinates). a_m_s2[i] is the constant acceleration on
+  // [x_i, x_{i+1}] (the last knot repeats the last interval's); e_m[i] the simulated deviation at the
+  // moment the stylus passes x_i; jerk_m_s3[i] the discrete jerk (a_i - a_{i-1}) / ((t_{i+1} - t_{i-1})/2).
+  std::vector<double> x_m, t_s, v_m_s, a_m_s2, e_m, jerk_m_s3;
+  double scan_time_s = std::numeric_limits<double>::quiet_NaN();             // [s]
+  double max_deviation_m = std::numeric_limits<double>::quiet_NaN();         // verified max |e| [m]
+  double max_deviation_position_m = std::numeric_limits<double>::quiet_NaN();  // x of it [m]
+  double tolerance_m = 0;                // [m]
+  int iterations = 0;                    // planning + verification rounds
+  DeviationMeasure measure = DeviationMeasure::form;
+  double cutoff_m = 0;                   // ISO cutoff used [m]; 0 = none (analytic or unfiltered)
+  std::string reference;                 // what the deviation is measured against
+  Surface surface;                       // the surface planned and verified against (filtered)
+  std::vector<PlanSegment> segments;     // binding constraint along the scan
+  double min_tightening = 1;             // smallest local factor applied to the tolerance [1]
+  // Infeasible: where, and the smallest deviation achievable there.
+  double infeasible_position_m = std::numeric_limits<double>::quiet_NaN();  // [m]
+  double infeasible_from_m = std::numeric_limits<double>::quiet_NaN();      // [m]
+  double infeasible_to_m = std::numeric_limits<double>::quiet_NaN();        // [m]
+  double smallest_deviation_m = std::numeric_limits<double>::quiet_NaN();   // [m]
+  std::optional<Baseline> constant_velocity, paper_strategy, paper_as_published;
+};
+
+// Plans, verifies and compares. Invalid input throws InputError; infeasible problems are a status.
+PlanResult plan_scan(const Probe& p, const Surface& s, const PlanInput& in);
+
+// The plan as a motion (table_motion over x - x_0), what `simulate --motion plan:FILE` replays.
+Motion plan_motion(const PlanResult& r);
+
+// ---- The planning pass alone, on a given grid (for tests and benchmarks) ----
+struct GridProblem {
+  std::vector<double> x_m;               // knots [m], strictly increasing, >= 2
+  std::vector<double> slope;             // z'(x_i) [1]
+  std::vector<double> curvature_1_m;     // z''(x_i) [1/m]
+  std::vector<double> tolerance_m;       // bound at each knot [m] (tightened tolerance)
+  std::vector<double> reference_s;       // s at which the sqrt(s) lag term is linearised [m^2/s^2];
+                                         // empty = the static limit at each knot
+};
+struct GridLimits {
+  double max_velocity_m_s = 0.2, min_velocity_m_s = 0, max_acceleration_m_s2 = 0.2;  // [m/s], [m/s^2]
+  double start_velocity_m_s = 0, end_velocity_m_s = 0;                                // [m/s]
+  DeviationMeasure measure = DeviationMeasure::form;
+};
+struct GridPlan {
+  Status status = Status::ok;            // ok or infeasible
+  std::size_t fail_index = 0;            // knot where the controllable set became empty
+  std::vector<double> s;                 // v^2 at the knots [m^2/s^2]
+  std::vector<double> u;                 // acceleration on each interval [m/s^2] (N-1 values)
+  double time_s = 0;                     // sum 2 dx / (v_i + v_{i+1}) [s]
+};
+// TOPP-RA on the grid with the local model. For `form`, the lag term tau |z'| sqrt(s) is handled
+// conservatively: where it increases |e| by the tangent sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r)) at the
+// reference r (exact at s = r), where it decreases |e| by the chord sqrt(s) >= s/sqrt(s_max) (exact at
+// 0 and s_max). Every plan it returns satisfies the exact nonlinear bound at every knot.
+GridPlan plan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim);
+
+// Static velocity limit at a knot: the largest v with |e_local(v, a = 0)| <= tol for all v' <= v [m/s].
+double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, double curvature_1_m,
+                             double tolerance_m);
+
+}  // namespace scanbound

@@ -1,0 +1,233 @@
+// The planning pass: time-optimal path parameterisation by reachability analysis (TOPP-RA,
+// Pham & Pham 2018) for the scan x in [0, L] under the local deviation model.
+//
+// Discretisation. Knots x_0 < ... < x_{N-1}, D_i = 2 (x_{i+1} - x_i). State s_i = v_i^2, control
+// u_i = a on [x_i, x_{i+1}] (constant acceleration: v^2 linear in x, exactly table_motion), so
+//   s_{i+1} = s_i + D_i u_i.
+// Constraints of stage i, all on (s_i, u_i):
+//   s_lo_i <= s_i <= s_hi_i                                  (v_min, v_max)
+//   -a_max <= u_i <= a_max
+//   |e(x_p, s_p, u_i)| <= T_p  for p = i (s_p = s_i) and p = i+1 (s_p = s_i + D_i u_i)
+// with the local model (include/scanbound/deviation.hpp, G = |z'|, C = sign(z') z''):
+//   e = -(tau G sqrt(s) + k C s + k G u),   form: tau = 2 xi/w_n, k = (1 - 4 xi^2)/w_n^2;
+//                                           form-lag: tau = 0, k = 1/w_n^2.
+// For form-lag every constraint is linear in (s, u). For form the term tau G sqrt(s) is replaced by
+// linear bounds that make the stage set smaller, never larger (conservative):
+//   where it adds to |e|  (e >= -T):  sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r))  (tangent at r, exact at s = r)
+//   where it reduces |e| (e <= T):   sqrt(s) >= s/sqrt(S), S = v_max^2       (chord, exact at 0 and S)
+// r is a reference s per knot: the static limit on the first pass, the previous pass's s afterwards
+// (sequential linearisation; each pass is feasible for the exact nonlinear constraint).
+//
+// Backward pass: K_{N-1} = {s_end}; K_i = {s : exists u with (s, u) in stage i and s + D_i u in K_{i+1}}.
+// Each K_i is an interval [lo, hi]: the projection onto s of a 2-variable polyhedron. It is computed
+// in closed form by Fourier-Motzkin elimination of u: rows alpha s + beta u <= gamma with beta > 0
+// bound u from above by P - Q s (P = gamma/beta, Q = alpha/beta), rows with beta < 0 from below;
+// every (lower, upper) pair gives (Q_up - Q_low) s <= P_up - P_low, rows with beta = 0 bound s.
+// Forward pass: s_0 = s_start (must lie in K_0); at each stage the greedy choice is the largest u
+// that keeps s_{i+1} in K_{i+1}: u = min over upper rows (P - Q s_i). This is time-optimal on the grid
+// for the (linearised) constraints (TOPP-RA, Theorem 1: the greedy forward pass through the
+// controllable sets maximises every s_i).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "scanbound/plan.hpp"
+
+namespace scanbound {
+
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+struct Row {
+  double alpha, beta, gamma;  // alpha s + beta u <= gamma
+};
+
+struct ModelCoefficients {
+  double tau, k;
+};
+ModelCoefficients coefficients(const Probe& p, DeviationMeasure m) {
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  if (m == DeviationMeasure::form_lag) return {0.0, 1.0 / (wn * wn)};
+  return {2 * xi / wn, (1 - 4 * xi * xi) / (wn * wn)};
+}
+
+// The two deviation rows of knot p in the variables (s_p, u): a s_p + b u <= c.
+struct KnotRows {
+  double a1, b1, c1;  // e >= -T side (tangent)
+  double a2, b2, c2;  // e <= T side (chord)
+};
+KnotRows knot_rows(const ModelCoefficients& mc, double g, double c, double T, double r, double S) {
+  const double G = std::fabs(g), C = g < 0 ? -c : c;
+  KnotRows k{};
+  const double sr = std::sqrt(r);
+  // tau G sqrt(s) + k C s + k G u <= T, tangent: (tau G/(2 sqrt r) + k C) s + k G u <= T - tau G sqrt(r)/2
+  k.a1 = (mc.tau > 0 ? mc.tau * G / (2 * sr) : 0.0) + mc.k * C;
+  k.b1 = mc.k * G;
+  k.c1 = T - (mc.tau > 0 ? mc.tau * G * sr / 2 : 0.0);
+  // -(tau G sqrt(s) + k C s + k G u) <= T, chord: (-tau G/sqrt(S) - k C) s - k G u <= T
+  k.a2 = -(mc.tau > 0 && S > 0 ? mc.tau * G / std::sqrt(S) : 0.0) - mc.k * C;
+  k.b2 = -mc.k * G;
+  k.c2 = T;
+  return k;
+}
+
+// Largest v such that |tau G v + k C v^2| <= T for all v' in [0, v].
+double static_limit(const ModelCoefficients& mc, double g, double c, double T) {
+  const double G = std::fabs(g), C = g < 0 ? -c : c;
+  const double b = mc.tau * G, q = mc.k * C;  // f(v) = b v + q v^2
+  if (q == 0) return b > 0 ? T / b : inf;
+  if (q > 0) return 2 * T / (b + std::sqrt(b * b + 4 * q * T));
+  // q < 0: f rises to b^2/(4|q|) at v = b/(2|q|), then falls through -T.
+  const double aq = -q;
+  if (b * b > 4 * aq * T) return 2 * T / (b + std::sqrt(b * b - 4 * aq * T));
+  return (b + std::sqrt(b * b + 4 * aq * T)) / (2 * aq);
+}
+
+struct StageRows {
+  Row rows[10];
+  int n = 0;
+  void add(double a, double b, double c) { rows[n++] = {a, b, c}; }
+};
+
+// Interval of s for which some u satisfies all rows (Fourier-Motzkin). Returns false if empty.
+bool project(const StageRows& st, double& lo, double& hi) {
+  lo = 0;
+  hi = inf;
+  for (int j = 0; j < st.n; ++j) {
+    const Row& r = st.rows[j];
+    if (r.beta != 0) continue;
+    if (r.alpha > 0) hi = std::min(hi, r.gamma / r.alpha);
+    else if (r.alpha < 0) lo = std::max(lo, r.gamma / r.alpha);
+    else if (r.gamma < 0) return false;
+  }
+  for (int j = 0; j < st.n; ++j) {
+    const Row& lr = st.rows[j];
+    if (!(lr.beta < 0)) continue;
+    const double Pl = lr.gamma / lr.beta, Ql = lr.alpha / lr.beta;
+    for (int m = 0; m < st.n; ++m) {
+      const Row& ur = st.rows[m];
+      if (!(ur.beta > 0)) continue;
+      const double Pu = ur.gamma / ur.beta, Qu = ur.alpha / ur.beta;
+      // Pl - Ql s <= Pu - Qu s  <=>  (Qu - Ql) s <= Pu - Pl
+      const double A = Qu - Ql, B = Pu - Pl;
+      const double scale = 1e-12 * (std::fabs(Pu) + std::fabs(Pl));
+      if (A > 0) hi = std::min(hi, (B + scale) / A);
+      else if (A < 0) lo = std::max(lo, (B + scale) / A);
+      else if (B < -scale) return false;
+    }
+  }
+  return lo <= hi * (1 + 1e-12) + 1e-300;
+}
+
+// Range of u at fixed s.
+void u_range(const StageRows& st, double s, double& ulo, double& uhi) {
+  ulo = -inf;
+  uhi = inf;
+  for (int j = 0; j < st.n; ++j) {
+    const Row& r = st.rows[j];
+    if (r.beta > 0) uhi = std::min(uhi, (r.gamma - r.alpha * s) / r.beta);
+    else if (r.beta < 0) ulo = std::max(ulo, (r.gamma - r.alpha * s) / r.beta);
+  }
+}
+
+}  // namespace
+
+double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, double curvature, double tol) {
+  return static_limit(coefficients(p, m), slope, curvature, tol);
+}
+
+GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim) {
+  const std::size_t n = gp.x_m.size();
+  GridPlan out;
+  if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n ||
+      (!gp.reference_s.empty() && gp.reference_s.size() != n))
+    throw InputError("grid problem", std::to_string(n) + " knots", "needs >= 2 knots and one slope, curvature and tolerance per knot");
+  const ModelCoefficients mc = coefficients(p, lim.measure);
+  const double smax = lim.max_velocity_m_s * lim.max_velocity_m_s;
+  const double vmin2 = lim.min_velocity_m_s * lim.min_velocity_m_s;
+  const double amax = lim.max_acceleration_m_s2;
+  const double s_start = lim.start_velocity_m_s * lim.start_velocity_m_s;
+  const double s_end = lim.end_velocity_m_s * lim.end_velocity_m_s;
+  const double x0 = gp.x_m.front(), L = gp.x_m.back() - x0;
+
+  auto s_lo_at = [&](std::size_t i) {
+    // v_min holds except where the start/end velocity cannot reach it at a_max.
+    const double xi = gp.x_m[i] - x0;
+    return std::min({vmin2, s_start + 2 * amax * xi, s_end + 2 * amax * (L - xi)});
+  };
+  auto ref_at = [&](std::size_t i) {
+    double r = gp.reference_s.empty()
+                   ? std::pow(std::min(lim.max_velocity_m_s,
+                                       static_limit(mc, gp.slope[i], gp.curvature_1_m[i], gp.tolerance_m[i])), 2)
+                   : gp.reference_s[i];
+    return std::max({r, 1e-6 * smax, 1e-30});
+  };
+  auto rows_at = [&](std::size_t i) {
+    return knot_rows(mc, gp.slope[i], gp.curvature_1_m[i], gp.tolerance_m[i], ref_at(i), smax);
+  };
+  auto build = [&](std::size_t i, const KnotRows& ki, const KnotRows& kn, double klo, double khi, StageRows& st) {
+    const double D = 2 * (gp.x_m[i + 1] - gp.x_m[i]);
+    st.n = 0;
+    st.add(0, 1, amax);
+    st.add(0, -1, amax);
+    st.add(1, 0, smax);
+    st.add(-1, 0, -s_lo_at(i));
+    st.add(1, D, khi);
+    st.add(-1, -D, -klo);
+    st.add(ki.a1, ki.b1, ki.c1);
+    st.add(ki.a2, ki.b2, ki.c2);
+    // knot i+1 with s_{i+1} = s + D u:  a (s + D u) + b u <= c
+    st.add(kn.a1, kn.a1 * D + kn.b1, kn.c1);
+    st.add(kn.a2, kn.a2 * D + kn.b2, kn.c2);
+  };
+
+  std::vector<double> klo(n), khi(n);
+  klo[n - 1] = khi[n - 1] = s_end;
+  StageRows st;
+  KnotRows next = rows_at(n - 1);
+  for (std::size_t i = n - 1; i-- > 0;) {
+    const KnotRows cur = rows_at(i);
+    build(i, cur, next, klo[i + 1], khi[i + 1], st);
+    double lo, hi;
+    if (!project(st, lo, hi)) {
+      out.status = Status::infeasible;
+      out.fail_index = i;
+      return out;
+    }
+    klo[i] = lo;
+    khi[i] = std::max(lo, hi);
+    next = cur;
+  }
+  if (s_start > khi[0] * (1 + 1e-9) + 1e-18 || s_start < klo[0] * (1 - 1e-9) - 1e-18) {
+    out.status = Status::infeasible;
+    out.fail_index = 0;
+    return out;
+  }
+  out.s.resize(n);
+  out.u.resize(n - 1);
+  out.s[0] = s_start;
+  KnotRows cur = rows_at(0);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const KnotRows nx = rows_at(i + 1);
+    build(i, cur, nx, klo[i + 1], khi[i + 1], st);
+    double ulo, uhi;
+    u_range(st, out.s[i], ulo, uhi);
+    double u = std::max(uhi, ulo);  // uhi >= ulo up to rounding when s_i lies in K_i
+    const double D = 2 * (gp.x_m[i + 1] - gp.x_m[i]);
+    double sn = std::clamp(out.s[i] + D * u, klo[i + 1], khi[i + 1]);
+    if (i + 2 == n) sn = s_end;
+    sn = std::max(sn, 0.0);
+    out.s[i + 1] = sn;
+    out.u[i] = (sn - out.s[i]) / D;
+    cur = nx;
+  }
+  double t = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double vs = std::sqrt(out.s[i]) + std::sqrt(out.s[i + 1]);
+    t += vs > 0 ? 2 * (gp.x_m[i + 1] - gp.x_m[i]) / vs : inf;
+  }
+  out.time_s = t;
+  return out;
+}
+
+}  // namespace scanbound

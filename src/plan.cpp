@@ -1,0 +1,691 @@
+// Scan planning driver: grid, ISO smoothing, planning pass (src/detail/topp.cpp), exact verification
+// with local tightening, baselines. The math of each step is written where it is implemented.
+#include "scanbound/plan.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "scanbound/filter.hpp"
+#include "scanbound/simulate.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound {
+
+namespace {
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::string q_len(double v) { return format_quantity(v, Quantity::length); }
+std::string q_vel(double v) { return format_quantity(v, Quantity::velocity); }
+
+void require_finite(double v, const std::string& parameter) {
+  if (!std::isfinite(v)) throw InputError(parameter, format_value(v), "must be a finite number");
+}
+
+// Deviation measured along a simulated scan: max |e| and where.
+struct Verified {
+  double max_abs = 0, position = nan, duration = nan;
+  std::vector<double> t, x, v, e;  // series (e = the chosen measure at t)
+};
+
+// form:     e(t) = z_m(t) - z(t)
+// form-lag: e(t) = z_m(t + tau) - z(t), tau = 2 xi / w_n, z_m between samples linearly interpolated;
+//           defined for t <= t_end - tau.
+Verified verify_motion(const Probe& p, const Surface& s, const Motion& m, double length, DeviationMeasure meas,
+                       bool keep) {
+  SimulationOptions opt;
+  opt.length_m = length;
+  opt.keep_series = true;
+  SimulationResult r = simulate(p, s, m, opt);
+  Verified out;
+  out.duration = r.duration_s;
+  auto& S = r.series;
+  const std::size_t n = S.t.size();
+  std::vector<double> e(n);
+  std::size_t count = n;
+  if (meas == DeviationMeasure::form_lag) {
+    const double tau = group_delay(p), dt = r.time_step_s;
+    count = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double tq = S.t[k] + tau;
+      const double fpos = tq / dt;
+      std::size_t j = static_cast<std::size_t>(fpos);
+      if (j + 1 >= n) break;
+      const double f = fpos - static_cast<double>(j);
+      e[k] = S.z_m[j] + f * (S.z_m[j + 1] - S.z_m[j]) - S.z[k];
+      ++count;
+    }
+    e.resize(count);
+  } else {
+    e = S.e;
+  }
+  double mx = -1;
+  for (std::size_t k = 0; k < count; ++k)
+    if (std::fabs(e[k]) > mx) {
+      mx = std::fabs(e[k]);
+      out.position = S.x[k];
+    }
+  out.max_abs = std::max(mx, 0.0);
+  if (keep) {
+    out.t = std::move(S.t);
+    out.x = std::move(S.x);
+    out.v = std::move(S.v);
+    out.t.resize(count);
+    out.x.resize(count);
+    out.v.resize(count);
+    out.e = std::move(e);
+  }
+  return out;
+}
+
+// Smallest |e| achievable at one knot under the local model for v^2 in [s_lo, s_hi], |a| <= a_max:
+//   e = -(tau G r + k C r^2 + k G a),  r = v.  Over a, |e| >= max(0, |tau G r + k C r^2| - |k| G a_max);
+//   over r, |tau G r + k C r^2| is smallest at an end of [r_lo, r_hi] or at its root r = -tau G/(k C).
+double smallest_knot_deviation(double tau, double k, double g, double c, double s_lo, double s_hi, double amax) {
+  const double G = std::fabs(g), C = g < 0 ? -c : c;
+  auto f = [&](double r) { return std::max(0.0, std::fabs(tau * G * r + k * C * r * r) - std::fabs(k) * G * amax); };
+  const double rlo = std::sqrt(s_lo), rhi = std::sqrt(s_hi);
+  double best = std::min(f(rlo), f(rhi));
+  if (k * C != 0) {
+    const double root = -tau * G / (k * C);
+    if (root > rlo && root < rhi) best = std::min(best, f(root));
+  }
+  return best;
+}
+
+struct Coeff {
+  double tau, k;
+};
+Coeff model_coefficients(const Probe& p, DeviationMeasure m) {
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  if (m == DeviationMeasure::form_lag) return {0.0, 1.0 / (wn * wn)};
+  return {2 * xi / wn, (1 - 4 * xi * xi) / (wn * wn)};
+}
+
+// Velocity table motion from knots in surface coordinates.
+Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
+  std::vector<double> xr(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) xr[i] = x[i] - x.front();
+  return table_motion(std::move(xr), v);
+}
+
+double table_time(const std::vector<double>& x, const std::vector<double>& v) {
+  double t = 0;
+  for (std::size_t i = 0; i + 1 < x.size(); ++i) t += 2 * (x[i + 1] - x[i]) / (v[i] + v[i + 1]);
+  return t;
+}
+
+}  // namespace
+
+const char* to_string(Binding b) {
+  switch (b) {
+    case Binding::tolerance: return "tolerance";
+    case Binding::velocity: return "velocity";
+    case Binding::acceleration: return "acceleration";
+    case Binding::jerk: return "jerk";
+  }
+  return "?";
+}
+
+PublishedStrategy paper_arc_published_strategy() { return PublishedStrategy{}; }
+
+void validate(const PlanInput& in) {
+  require_finite(in.tolerance_m, "tolerance");
+  if (!(in.tolerance_m > 0)) throw InputError("tolerance", format_value(in.tolerance_m), "must be > 0 (a deviation bound, e.g. 0.08um)");
+  require_finite(in.max_velocity_m_s, "max-velocity");
+  if (!(in.max_velocity_m_s > 0)) throw InputError("max-velocity", format_value(in.max_velocity_m_s), "must be > 0");
+  require_finite(in.min_velocity_m_s, "min-velocity");
+  if (!(in.min_velocity_m_s >= 0)) throw InputError("min-velocity", format_value(in.min_velocity_m_s), "must be >= 0");
+  if (in.max_velocity_m_s < in.min_velocity_m_s)
+    throw InputError("max-velocity", q_vel(in.max_velocity_m_s),
+                     fmt::format("must be >= the minimum velocity {}", q_vel(in.min_velocity_m_s)));
+  require_finite(in.max_acceleration_m_s2, "max-acceleration");
+  if (!(in.max_acceleration_m_s2 > 0)) throw InputError("max-acceleration", format_value(in.max_acceleration_m_s2), "must be > 0");
+  require_finite(in.max_jerk_m_s3, "max-jerk");
+  if (!(in.max_jerk_m_s3 >= 0)) throw InputError("max-jerk", format_value(in.max_jerk_m_s3), "must be > 0 (or 0 for no jerk limit)");
+  for (auto [v, name] : {std::pair{in.start_velocity_m_s, "start-velocity"}, std::pair{in.end_velocity_m_s, "end-velocity"}}) {
+    require_finite(v, name);
+    if (!(v >= 0)) throw InputError(name, format_value(v), "must be >= 0");
+    if (v > in.max_velocity_m_s)
+      throw InputError(name, q_vel(v), fmt::format("must not exceed the maximum velocity {}", q_vel(in.max_velocity_m_s)));
+  }
+  if (in.measure == DeviationMeasure::amplitude)
+    throw InputError("measure", "amplitude", "cannot be planned for: use form (default) or form-lag");
+  require_finite(in.cutoff_m, "cutoff");
+  require_finite(in.length_m, "length");
+  if (!(in.length_m >= 0)) throw InputError("length", format_value(in.length_m), "must be >= 0 (0 = the surface's length)");
+  if (in.grid_points == 1) throw InputError("grid-points", "1", "must be >= 2 (or 0 for automatic)");
+  if (in.max_iterations < 1) throw InputError("max-iterations", std::to_string(in.max_iterations), "must be >= 1");
+}
+
+Motion plan_motion(const PlanResult& r) {
+  if (r.x_m.size() < 2) throw InputError("plan", r.message, "holds no motion (the plan is not feasible)");
+  return table_from(r.x_m, r.v_m_s);
+}
+
+namespace {
+
+struct Context {
+  const Probe& p;
+  const PlanInput& in;
+  Surface surf;             // planning surface (filtered)
+  double x0 = 0, L = 0;     // start [m] and length [m]
+  std::vector<double> x, g, c;  // grid, slope, curvature
+  Coeff mc{};
+};
+
+struct Exceedance {
+  double from, to, ratio;
+};
+
+Verified verify_table(const Context& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep) {
+  return verify_motion(cx.p, cx.surf, table_from(x, v), cx.L, cx.in.measure, keep);
+}
+
+// ---- Baselines ----
+
+// Constant velocity with acceleration from and to rest at a_max (trapezoid), fastest v meeting the
+// tolerance in simulation: bracket from the local-model estimate, then bisection to 0.2 %.
+Baseline constant_velocity_baseline(const Context& cx) {
+  const auto& in = cx.in;
+  Baseline b;
+  b.description = "constant velocity, accelerating from and decelerating to rest at a_max";
+  double vloc = in.max_velocity_m_s;
+  for (std::size_t i = 0; i < cx.x.size(); ++i)
+    vloc = std::min(vloc, static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m));
+  auto run = [&](double v) {
+    return verify_motion(cx.p, cx.surf, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L), cx.L, in.measure, false);
+  };
+  double lo = nan, hi = nan;
+  Verified vlo;
+  double v = std::max(vloc, 1e-9 * in.max_velocity_m_s);
+  for (int k = 0; k < 60; ++k) {
+    Verified r = run(v);
+    if (r.max_abs <= in.tolerance_m) {
+      lo = v;
+      vlo = r;
+      break;
+    }
+    hi = v;
+    v *= std::clamp(0.98 * in.tolerance_m / r.max_abs, 0.1, 0.98);
+    if (v < 1e-9) break;
+  }
+  if (!std::isfinite(lo)) {
+    b.status = Status::infeasible;
+    return b;
+  }
+  if (!std::isfinite(hi)) {
+    if (lo >= in.max_velocity_m_s) {
+      hi = lo;
+    } else {
+      Verified r = run(in.max_velocity_m_s);
+      if (r.max_abs <= in.tolerance_m) {
+        lo = in.max_velocity_m_s;
+        vlo = r;
+        hi = lo;
+      } else {
+        hi = in.max_velocity_m_s;
+      }
+    }
+  }
+  while (hi > lo * 1.002) {
+    const double mid = std::sqrt(lo * hi);
+    Verified r = run(mid);
+    if (r.max_abs <= in.tolerance_m) {
+      lo = mid;
+      vlo = r;
+    } else {
+      hi = mid;
+    }
+  }
+  b.velocity_m_s = lo;
+  b.scan_time_s = vlo.duration;
+  b.max_deviation_m = vlo.max_abs;
+  b.max_deviation_position_m = vlo.position;
+  const double d = lo * lo / (2 * in.max_acceleration_m_s2);
+  if (2 * d >= cx.L) {
+    b.x_m = {cx.x0, cx.x0 + cx.L / 2, cx.x0 + cx.L};
+    const double vp = std::sqrt(in.max_acceleration_m_s2 * cx.L);
+    b.v_m_s = {0, vp, 0};
+  } else {
+    b.x_m = {cx.x0, cx.x0 + d, cx.x0 + cx.L - d, cx.x0 + cx.L};
+    b.v_m_s = {0, lo, lo, 0};
+  }
+  return b;
+}
+
+// Velocity table for "a_max and v_max over the flats, the given velocity cap on the features":
+// s_i = min(cap_i, s_{i-1} + 2 a dx) forward, then s_i = min(s_i, s_{i+1} + 2 a dx) backward
+// (the fastest a_max-limited profile under the caps), from rest to rest.
+std::vector<double> capped_profile(const std::vector<double>& x, std::vector<double> cap2, double a) {
+  const std::size_t n = x.size();
+  cap2.front() = 0;
+  cap2.back() = 0;
+  for (std::size_t i = 1; i < n; ++i) cap2[i] = std::min(cap2[i], cap2[i - 1] + 2 * a * (x[i] - x[i - 1]));
+  for (std::size_t i = n - 1; i-- > 0;) cap2[i] = std::min(cap2[i], cap2[i + 1] + 2 * a * (x[i + 1] - x[i]));
+  std::vector<double> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(std::max(cap2[i], 0.0));
+  return v;
+}
+
+// The paper's strategy: features are the runs of knots where the local model does not allow v_max at
+// a = 0 (static limit < v_max, i.e. curvature/slope matter); the rest are flats. Each feature is
+// crossed at its own allowable uniform velocity (the smallest static limit over the feature), flats
+// at a_max up to v_max. Verified by simulation; a feature whose deviation exceeds the tolerance has
+// its velocity scaled by 0.98 tol/e and the motion is verified again.
+Baseline paper_strategy_baseline(const Context& cx) {
+  const auto& in = cx.in;
+  Baseline b;
+  b.description = "paper's strategy: a_max/v_max over the flats, each feature at its allowable uniform velocity";
+  const std::size_t n = cx.x.size();
+  std::vector<int> feature(n, -1);
+  std::vector<double> fv;
+  std::vector<std::pair<double, double>> fspan;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double vs = static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m);
+    if (vs < in.max_velocity_m_s) {
+      if (i == 0 || feature[i - 1] < 0) {
+        fv.push_back(in.max_velocity_m_s);
+        fspan.push_back({cx.x[i], cx.x[i]});
+      }
+      feature[i] = static_cast<int>(fv.size()) - 1;
+      fv.back() = std::min(fv.back(), vs);
+      fspan.back().second = cx.x[i];
+    }
+  }
+  std::vector<double> v;
+  Verified r;
+  for (int it = 0; it < 40; ++it) {
+    std::vector<double> cap(n);
+    for (std::size_t i = 0; i < n; ++i)
+      cap[i] = feature[i] < 0 ? in.max_velocity_m_s * in.max_velocity_m_s : fv[feature[i]] * fv[feature[i]];
+    v = capped_profile(cx.x, cap, in.max_acceleration_m_s2);
+    r = verify_table(cx, cx.x, v, true);
+    if (r.max_abs <= in.tolerance_m) break;
+    // Scale the features over which (or nearest to which) the tolerance is exceeded.
+    std::vector<double> worst(fv.size(), 0.0);
+    for (std::size_t k = 0; k < r.e.size(); ++k) {
+      if (std::fabs(r.e[k]) <= in.tolerance_m) continue;
+      int best = -1;
+      double dist = inf;
+      for (std::size_t f = 0; f < fspan.size(); ++f) {
+        const double d = r.x[k] < fspan[f].first ? fspan[f].first - r.x[k]
+                         : r.x[k] > fspan[f].second ? r.x[k] - fspan[f].second : 0.0;
+        if (d < dist) {
+          dist = d;
+          best = static_cast<int>(f);
+        }
+      }
+      if (best >= 0) worst[best] = std::max(worst[best], std::fabs(r.e[k]));
+    }
+    bool changed = false;
+    for (std::size_t f = 0; f < fv.size(); ++f)
+      if (worst[f] > 0) {
+        fv[f] *= 0.98 * in.tolerance_m / worst[f];
+        changed = true;
+      }
+    if (!changed) {  // no feature to slow down (e.g. the flats' acceleration is the cause)
+      b.status = Status::not_converged;
+      break;
+    }
+  }
+  if (r.max_abs > in.tolerance_m && b.status == Status::ok) b.status = Status::not_converged;
+  b.velocity_m_s = fv.empty() ? in.max_velocity_m_s : *std::min_element(fv.begin(), fv.end());
+  b.scan_time_s = r.duration;
+  b.max_deviation_m = r.max_abs;
+  b.max_deviation_position_m = r.position;
+  b.description += fmt::format(" ({} feature{})", fv.size(), fv.size() == 1 ? "" : "s");
+  b.x_m = cx.x;
+  b.v_m_s = std::move(v);
+  return b;
+}
+
+Baseline published_baseline(const Context& cx, const PublishedStrategy& ps) {
+  Baseline b;
+  b.description = fmt::format("paper as published: {} over the flats, uniform {} across {}..{}",
+                              format_quantity(ps.acceleration_m_s2, Quantity::acceleration),
+                              q_vel(ps.feature_velocity_m_s), q_len(ps.feature_from_m), q_len(ps.feature_to_m));
+  const std::size_t n = cx.x.size();
+  std::vector<double> cap(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool inside = cx.x[i] >= ps.feature_from_m - 1e-12 && cx.x[i] <= ps.feature_to_m + 1e-12;
+    const double vc = inside ? ps.feature_velocity_m_s : ps.max_velocity_m_s;
+    cap[i] = vc * vc;
+  }
+  b.v_m_s = capped_profile(cx.x, cap, ps.acceleration_m_s2);
+  b.x_m = cx.x;
+  Verified r = verify_table(cx, cx.x, b.v_m_s, false);
+  b.velocity_m_s = ps.feature_velocity_m_s;
+  b.scan_time_s = r.duration;
+  b.max_deviation_m = r.max_abs;
+  b.max_deviation_position_m = r.position;
+  return b;
+}
+
+// Binding constraint of each interval: the constraint with the smallest relative slack
+//   tolerance: 1 - |e_local|/T at either end,  acceleration: 1 - |u|/a_max,
+//   velocity: 1 - v/v_max (or v/v_min - 1 at the minimum) at either end.
+std::vector<PlanSegment> binding_segments(const Context& cx, const std::vector<double>& s,
+                                          const std::vector<double>& u, const std::vector<double>& T) {
+  const auto& in = cx.in;
+  std::vector<PlanSegment> segs;
+  const double smax = in.max_velocity_m_s * in.max_velocity_m_s;
+  for (std::size_t i = 0; i + 1 < cx.x.size(); ++i) {
+    double slack_tol = inf;
+    for (std::size_t p : {i, i + 1}) {
+      const double e = local_deviation(cx.p, in.measure, cx.g[p], cx.c[p], std::sqrt(s[p]), u[i]);
+      slack_tol = std::min(slack_tol, 1 - std::fabs(e) / T[p]);
+    }
+    const double slack_acc = 1 - std::fabs(u[i]) / in.max_acceleration_m_s2;
+    double slack_vel = 1 - std::max(s[i], s[i + 1]) / smax;
+    if (in.min_velocity_m_s > 0) {
+      const double vm2 = in.min_velocity_m_s * in.min_velocity_m_s;
+      slack_vel = std::min(slack_vel, std::min(s[i], s[i + 1]) / vm2 - 1 < 0 ? inf : std::min(s[i], s[i + 1]) / vm2 - 1);
+    }
+    // Active constraints (slack below 1e-3), in the order tolerance, acceleration, velocity; an
+    // interval with none active (e.g. where the acceleration changes sign between knots) keeps the
+    // binding of the interval before it.
+    constexpr double active = 1e-3;
+    Binding bnd = segs.empty() ? Binding::acceleration : segs.back().binding;
+    if (slack_tol < active) bnd = Binding::tolerance;
+    else if (slack_acc < active) bnd = Binding::acceleration;
+    else if (slack_vel < active) bnd = Binding::velocity;
+    const double vmaxseg = std::sqrt(std::max(s[i], s[i + 1]));
+    if (!segs.empty() && segs.back().binding == bnd) {
+      segs.back().to_m = cx.x[i + 1];
+      segs.back().max_velocity_m_s = std::max(segs.back().max_velocity_m_s, vmaxseg);
+    } else {
+      segs.push_back({cx.x[i], cx.x[i + 1], vmaxseg, bnd});
+    }
+  }
+  return segs;
+}
+
+}  // namespace
+
+PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in) {
+  validate(p);
+  validate(in);
+  PlanResult res;
+  res.tolerance_m = in.tolerance_m;
+  res.measure = in.measure;
+  Context cx{p, in, surface, 0, 0, {}, {}, {}, {}};
+  cx.mc = model_coefficients(p, in.measure);
+  cx.x0 = surface.start();
+  cx.L = in.length_m > 0 ? in.length_m : surface.length();
+  if (!(cx.L > 0))
+    throw InputError("length", "0", "is required: the surface has no natural length; give --length (e.g. 10mm)");
+
+  // ---- Surface to plan against ----
+  const SampledProfile* sp = surface.sampled();
+  if (sp) {
+    if (sp->x.size() < 2) throw InputError("profile", std::to_string(sp->x.size()) + " samples", "must have at least 2 samples");
+    const double span = sp->x.back() - sp->x.front();
+    if (cx.L > span * (1 + 1e-12))
+      throw InputError("length", q_len(cx.L), fmt::format("is longer than the sampled profile ({})", q_len(span)));
+    const double cutoff = in.cutoff_m < 0 ? default_plan_cutoff_m : in.cutoff_m;
+    if (cutoff > 0) {
+      if (cutoff > span)
+        throw InputError("cutoff", q_len(cutoff),
+                         fmt::format("is longer than the profile ({}){}: give a shorter --cutoff, or 0 for no smoothing",
+                                     q_len(span), in.cutoff_m < 0 ? " (the default cutoff)" : ""));
+      GaussianFilterOptions fo;
+      fo.cutoff_m = cutoff;
+      cx.surf = sampled_surface(gaussian_filter(*sp, fo), surface.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
+      res.cutoff_m = cutoff;
+      res.reference = fmt::format("the ISO 16610-21 Gaussian mean line of the profile (cutoff {}), linearly interpolated", q_len(cutoff));
+    } else {
+      res.reference = "the sampled profile as given (no smoothing), linearly interpolated";
+    }
+  } else {
+    res.reference = "the analytic surface";
+  }
+  res.surface = cx.surf;
+
+  // ---- Grid ----
+  if (sp && in.grid_points == 0) {
+    for (double xv : cx.surf.sampled()->x)
+      if (xv <= cx.x0 + cx.L * (1 + 1e-12)) cx.x.push_back(std::min(xv, cx.x0 + cx.L));
+    if (cx.x.back() < cx.x0 + cx.L * (1 - 1e-12)) cx.x.push_back(cx.x0 + cx.L);
+  } else {
+    std::size_t n = in.grid_points;
+    if (n == 0) {
+      const double feat = surface.shortest_feature();
+      double nf = std::isfinite(feat) && feat > 0 ? std::ceil(cx.L / (feat / 400)) + 1 : 0;
+      n = static_cast<std::size_t>(std::clamp(nf, 2001.0, 400001.0));
+    }
+    cx.x.resize(n);
+    for (std::size_t i = 0; i < n; ++i) cx.x[i] = cx.x0 + cx.L * static_cast<double>(i) / static_cast<double>(n - 1);
+  }
+  const std::size_t n = cx.x.size();
+  cx.g.resize(n);
+  cx.c.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cx.g[i] = cx.surf.slope(cx.x[i]);
+    cx.c[i] = cx.surf.curvature(cx.x[i]);
+  }
+
+  // ---- Steps: a height change over an interval that slope and curvature do not account for ----
+  // Hermite's rule: z_{i+1} - z_i = dx (z'_i + z'_{i+1})/2 - dx^2 (z''_{i+1} - z''_i)/12 + O(dx^5).
+  // A remainder J is a jump; the indicated height is continuous, so |e| >= J/2 there at any speed.
+  {
+    double worst = 0, at = nan;
+    double zprev = cx.surf.height(cx.x[0]);
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      const double dx = cx.x[i + 1] - cx.x[i];
+      const double zn = cx.surf.height(cx.x[i + 1]);
+      const double J = std::fabs(zn - zprev - dx * (cx.g[i] + cx.g[i + 1]) / 2 + dx * dx * (cx.c[i + 1] - cx.c[i]) / 12);
+      if (J > worst) {
+        worst = J;
+        at = 0.5 * (cx.x[i] + cx.x[i + 1]);
+      }
+      zprev = zn;
+    }
+    if (worst / 2 > in.tolerance_m) {
+      res.status = Status::infeasible;
+      res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
+      res.smallest_deviation_m = worst / 2;
+      res.message = fmt::format(
+          "infeasible: the profile steps by about {} at x = {} (a discontinuity its slope does not "
+          "account for); the indicated height is continuous, so the deviation there is at least {} at "
+          "any speed > 0, above the tolerance {}. Smooth the profile (a sampled profile: --cutoff) or "
+          "raise the tolerance above {}.",
+          q_len(worst), q_len(at), q_len(worst / 2), q_len(in.tolerance_m), q_len(worst / 2));
+      return res;
+    }
+  }
+
+  // ---- Knots that no velocity in [v_min, v_max] and acceleration in [-a_max, a_max] can satisfy ----
+  {
+    const double s_start = in.start_velocity_m_s * in.start_velocity_m_s, s_end = in.end_velocity_m_s * in.end_velocity_m_s;
+    const double vmin2 = in.min_velocity_m_s * in.min_velocity_m_s, smax = in.max_velocity_m_s * in.max_velocity_m_s;
+    double worst = 0, at = nan, from = nan, to = nan;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = cx.x[i] - cx.x0;
+      const double slo = std::min({vmin2, s_start + 2 * in.max_acceleration_m_s2 * xi,
+                                   s_end + 2 * in.max_acceleration_m_s2 * (cx.L - xi)});
+      const double d = smallest_knot_deviation(cx.mc.tau, cx.mc.k, cx.g[i], cx.c[i], slo, smax, in.max_acceleration_m_s2);
+      if (d > in.tolerance_m) {
+        if (!std::isfinite(from)) from = cx.x[i];
+        to = cx.x[i];
+        if (d > worst) {
+          worst = d;
+          at = cx.x[i];
+        }
+      }
+    }
+    if (worst > 0) {
+      res.status = Status::infeasible;
+      res.infeasible_position_m = at;
+      res.infeasible_from_m = from;
+      res.infeasible_to_m = to;
+      res.smallest_deviation_m = worst;
+      res.message = fmt::format(
+          "infeasible: from x = {} to {} no velocity >= the minimum {} keeps the local-model deviation "
+          "within {}; the worst place is x = {}, where the smallest achievable deviation is {}. Lower "
+          "--min-velocity or raise --tolerance above {}.",
+          q_len(from), q_len(to), q_vel(in.min_velocity_m_s), q_len(in.tolerance_m), q_len(at), q_len(worst), q_len(worst));
+      return res;
+    }
+  }
+
+  // ---- Plan, verify, tighten ----
+  GridProblem gp;
+  gp.x_m = cx.x;
+  gp.slope = cx.g;
+  gp.curvature_1_m = cx.c;
+  std::vector<double> f(n, 1.0);  // local tightening factors: T_i = f_i tol
+  GridLimits lim;
+  lim.max_velocity_m_s = in.max_velocity_m_s;
+  lim.min_velocity_m_s = in.min_velocity_m_s;
+  lim.max_acceleration_m_s2 = in.max_acceleration_m_s2;
+  lim.start_velocity_m_s = in.start_velocity_m_s;
+  lim.end_velocity_m_s = in.end_velocity_m_s;
+  lim.measure = in.measure;
+  const double Tn = 2 * std::numbers::pi / p.natural_frequency_rad_s;
+  constexpr double min_factor = 1e-3;
+  GridPlan plan;
+  Verified ver;
+  std::vector<double> v(n);
+  bool done = false;
+  for (int it = 1; it <= in.max_iterations; ++it) {
+    res.iterations = it;
+    gp.tolerance_m.resize(n);
+    for (std::size_t i = 0; i < n; ++i) gp.tolerance_m[i] = f[i] * in.tolerance_m;
+    // Two linearisation passes of the sqrt(s) lag term: static reference, then the first pass's s.
+    gp.reference_s.clear();
+    plan = plan_on_grid(p, gp, lim);
+    if (plan.status == Status::ok && in.measure == DeviationMeasure::form) {
+      gp.reference_s = plan.s;
+      GridPlan second = plan_on_grid(p, gp, lim);
+      if (second.status == Status::ok && second.time_s <= plan.time_s) plan = std::move(second);
+    }
+    if (plan.status != Status::ok) {
+      res.status = Status::infeasible;
+      const double at = cx.x[plan.fail_index];
+      res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
+      res.message = fmt::format(
+          "infeasible: no velocity profile within the limits keeps the deviation within {} (controllable "
+          "set empty at x = {}{}). The velocity and acceleration limits cannot be met together there: "
+          "lower --min-velocity, raise --max-acceleration or the tolerance, or check the start/end velocities.",
+          q_len(in.tolerance_m), q_len(at), it > 1 ? fmt::format(", after {} tightening rounds", it - 1) : "");
+      res.smallest_deviation_m = nan;
+      return res;
+    }
+    for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(plan.s[i]);
+    for (std::size_t i = 1; i + 1 < n; ++i)
+      if (v[i] <= 0 && v[i - 1] <= 0) {
+        res.status = Status::infeasible;
+        res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = cx.x[i];
+        res.message = fmt::format("infeasible: the plan comes to rest at x = {} and cannot continue within the tolerance", q_len(cx.x[i]));
+        return res;
+      }
+    ver = verify_table(cx, cx.x, v, true);
+    if (ver.max_abs <= in.tolerance_m) {
+      done = true;
+      break;
+    }
+    if (it == in.max_iterations) break;
+    // Tightening: every run of samples with |e| > tol, at ratio r = max |e|/tol over the run, scales
+    // the factors of the knots from one natural period of travel before the run to a quarter period
+    // after it by 0.98/r (the deviation scales about linearly with the local bound: v ~ T where the
+    // lag term binds, v^2 ~ T where curvature binds).
+    std::vector<double> ratio(n, 1.0);
+    bool floor_hit = false;
+    for (std::size_t k = 0; k < ver.e.size();) {
+      if (std::fabs(ver.e[k]) <= in.tolerance_m) {
+        ++k;
+        continue;
+      }
+      std::size_t k0 = k;
+      double r = 0, vmx = 0;
+      while (k < ver.e.size() && std::fabs(ver.e[k]) > in.tolerance_m) {
+        r = std::max(r, std::fabs(ver.e[k]) / in.tolerance_m);
+        vmx = std::max(vmx, ver.v[k]);
+        ++k;
+      }
+      const double xa = ver.x[k0] - vmx * Tn, xb = ver.x[k - 1] + 0.25 * vmx * Tn;
+      std::size_t ja = static_cast<std::size_t>(std::lower_bound(cx.x.begin(), cx.x.end(), xa) - cx.x.begin());
+      std::size_t jb = static_cast<std::size_t>(std::upper_bound(cx.x.begin(), cx.x.end(), xb) - cx.x.begin());
+      ja = ja > 0 ? ja - 1 : 0;
+      jb = std::min(n - 1, jb);
+      for (std::size_t j = ja; j <= jb; ++j) ratio[j] = std::max(ratio[j], r);
+    }
+    double fmin = 1;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (ratio[j] > 1) f[j] *= 0.98 / ratio[j];
+      if (f[j] < min_factor) {
+        f[j] = min_factor;
+        floor_hit = true;
+      }
+      fmin = std::min(fmin, f[j]);
+    }
+    res.min_tightening = fmin;
+    if (floor_hit) {
+      res.status = Status::infeasible;
+      res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = ver.position;
+      res.smallest_deviation_m = ver.max_abs;
+      res.message = fmt::format(
+          "infeasible: near x = {} the simulated deviation ({}) stays above the tolerance although the "
+          "local bound there was tightened {:g}-fold; the surface changes faster than the probe can follow "
+          "at any usable speed. Raise the tolerance or smooth the profile.",
+          q_len(ver.position), q_len(ver.max_abs), 1 / min_factor);
+      break;
+    }
+  }
+
+  // ---- Result ----
+  res.x_m = cx.x;
+  res.v_m_s = v;
+  res.a_m_s2.assign(n, 0.0);
+  for (std::size_t i = 0; i + 1 < n; ++i) res.a_m_s2[i] = plan.u[i];
+  res.a_m_s2[n - 1] = n >= 2 ? plan.u[n - 2] : 0.0;
+  res.t_s.assign(n, 0.0);
+  for (std::size_t i = 0; i + 1 < n; ++i) res.t_s[i + 1] = res.t_s[i] + 2 * (cx.x[i + 1] - cx.x[i]) / (v[i] + v[i + 1]);
+  res.jerk_m_s3.assign(n, 0.0);
+  for (std::size_t i = 1; i + 1 < n; ++i)
+    res.jerk_m_s3[i] = (res.a_m_s2[i] - res.a_m_s2[i - 1]) / (0.5 * (res.t_s[i + 1] - res.t_s[i - 1]));
+  // Simulated deviation at the knots: the series sample nearest in time.
+  res.e_m.assign(n, nan);
+  if (!ver.t.empty()) {
+    const double dt = ver.t.size() > 1 ? ver.t[1] - ver.t[0] : 1;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double fpos = res.t_s[i] / dt;
+      std::size_t j = std::min(ver.e.size() - 1, static_cast<std::size_t>(std::max(0.0, fpos)));
+      if (j + 1 < ver.e.size()) {
+        const double fr = fpos - static_cast<double>(j);
+        res.e_m[i] = ver.e[j] + fr * (ver.e[j + 1] - ver.e[j]);
+      } else {
+        res.e_m[i] = ver.e[j];
+      }
+    }
+  }
+  res.scan_time_s = ver.duration;
+  res.max_deviation_m = ver.max_abs;
+  res.max_deviation_position_m = ver.position;
+  res.segments = binding_segments(cx, plan.s, plan.u, gp.tolerance_m);
+  if (done) {
+    res.status = Status::ok;
+    res.message = fmt::format("verified: max deviation {} <= tolerance {} after {} iteration{}", q_len(ver.max_abs),
+                              q_len(in.tolerance_m), res.iterations, res.iterations == 1 ? "" : "s");
+  } else if (res.status == Status::ok) {
+    res.status = Status::not_converged;
+    res.message = fmt::format(
+        "not converged: after {} iterations the simulated deviation is {} at x = {}, above the tolerance "
+        "{}; raise --max-iterations or the tolerance", res.iterations, q_len(ver.max_abs), q_len(ver.position),
+        q_len(in.tolerance_m));
+  }
+
+  if (in.baselines) {
+    res.constant_velocity = constant_velocity_baseline(cx);
+    res.paper_strategy = paper_strategy_baseline(cx);
+  }
+  if (in.published) res.paper_as_published = published_baseline(cx, *in.published);
+  (void)table_time;
+  return res;
+}
+
+}  // namespace scanbound
