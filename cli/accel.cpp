@@ -3,6 +3,7 @@
 #include "scanbound/deviation.hpp"
 
 #include "common.hpp"
+#include "scanbound/plot.hpp"
 
 namespace scanbound::cli {
 namespace {
@@ -25,6 +26,7 @@ std::pair<int, int> parse_peaks(const std::string& text) {
 
 void run(const GlobalOptions& g, const AccelOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
+  plot::check_plot_path(g.plot);
   AccelInput in;
   in.amplitude_m = amplitude_option(o.amplitude, o.peak_to_valley);
   in.spacing_m = positive_quantity_option(o.spacing, Quantity::length, "--spacing");
@@ -38,6 +40,7 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
   if (!o.time_step.empty()) in.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
   const Probe p = g.load_probe();
   const auto pts = acceleration_amplitude_curve(p, in);
+  if (!g.plot.empty()) plot::render(plot::accel_figure(p, in, pts), g.plot, {g.keep_plot_script});
 
   if (!g.output.empty()) {
     std::vector<double> acc, k, x, v, h;

@@ -3,6 +3,7 @@
 #include "scanbound/deviation.hpp"
 
 #include "common.hpp"
+#include "scanbound/plot.hpp"
 
 namespace scanbound::cli {
 namespace {
@@ -11,12 +12,15 @@ struct CurveOptions {
   std::string amplitude, peak_to_valley, spacing, velocities = "2mm/s:600mm/s", tolerance = "1um",
                                                   measure = "amplitude";
   std::size_t points = 600;
+  bool transient = false;     // --transient: start-up oscillation from rest (paper Fig. 4a)
+  int transient_periods = 10;  // --transient-periods
 };
 
 const char* roman(int s) { return s == 1 ? "I" : s == 2 ? "II" : "III"; }
 
 void run(const GlobalOptions& g, const CurveOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
+  plot::check_plot_path(g.plot);
   CurveInput in;
   in.amplitude_m = amplitude_option(o.amplitude, o.peak_to_valley);
   in.spacing_m = positive_quantity_option(o.spacing, Quantity::length, "--spacing");
@@ -28,6 +32,18 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   in.measure = parse_measure(o.measure);
   const Probe p = g.load_probe();
   const CurveResult r = velocity_amplitude_curve(p, in);
+  // --transient: transient-included maxima over the first periods from rest (closed form).
+  plot::TransientCurve tr;
+  if (o.transient)
+    tr = plot::transient_curve(p, in.amplitude_m, in.spacing_m, lo, hi, std::min<std::size_t>(in.points, 80),
+                               o.transient_periods);
+  if (!g.plot.empty()) {
+    const auto fig = o.transient ? plot::transient_figure(p, in.amplitude_m, in.spacing_m,
+                                                          {lo, lo + (hi - lo) / 3, lo + 2 * (hi - lo) / 3, hi},
+                                                          o.transient_periods, tr, in.tolerance_m)
+                                 : plot::curve_figure(p, in, r);
+    plot::render(fig, g.plot, {g.keep_plot_script});
+  }
 
   if (!g.output.empty()) {
     std::vector<double> v, f, a, da, df, dl, ph;
@@ -66,6 +82,16 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
                              {"form_deviation_m", c.form_deviation_m},
                              {"form_lag_deviation_m", c.form_lag_deviation_m},
                              {"phase_rad", c.phase_rad}});
+    if (o.transient) {
+      j["transient_periods"] = o.transient_periods;
+      j["transient"] = nlohmann::json::array();
+      for (std::size_t i = 0; i < tr.velocity_m_s.size(); ++i)
+        j["transient"].push_back({{"velocity_m_s", tr.velocity_m_s[i]},
+                                  {"max_indicated_m", tr.transient[i].max_indicated_m},
+                                  {"amplitude_deviation_m", tr.transient[i].amplitude_deviation_m},
+                                  {"form_deviation_m", tr.transient[i].form_deviation_m},
+                                  {"steady_amplitude_deviation_m", tr.steady_deviation_m[i]}});
+    }
     print_json(j);
     return;
   }
@@ -88,7 +114,16 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
     fmt::print("  {:>12.5g} {:>10.5g} {:>14.6g} {:>14.6g} {:>14.6g} {:>14.6g}\n", c.velocity_m_s * 1e3, c.frequency_hz,
                c.amplitude_m * 1e6, c.amplitude_deviation_m * 1e6, c.form_deviation_m * 1e6, c.form_lag_deviation_m * 1e6);
   }
+  if (o.transient) {
+    fmt::print("  start-up from rest, first {} periods: {:>12} {:>22} {:>18}\n", o.transient_periods, "v [mm/s]",
+               "max z_m - A [um]", "steady [um]");
+    const std::size_t ts = std::max<std::size_t>(1, tr.velocity_m_s.size() / 8);
+    for (std::size_t i = 0; i < tr.velocity_m_s.size(); i += ts)
+      fmt::print("  {:>50.5g} {:>22.6g} {:>18.6g}\n", tr.velocity_m_s[i] * 1e3,
+                 tr.transient[i].amplitude_deviation_m * 1e6, tr.steady_deviation_m[i] * 1e6);
+  }
   if (!g.output.empty()) fmt::print("  {} points written to {}\n", r.points.size(), g.output);
+  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
 const CommandRegistration reg(20, [](CLI::App& app, GlobalOptions& g) {
@@ -101,6 +136,10 @@ const CommandRegistration reg(20, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--points", o->points, "Number of velocities (linearly spaced)")->capture_default_str()->check(CLI::Range(2, 100000000));
   sub->add_option("--tolerance", o->tolerance, "Deviation tolerance, e.g. 1um")->capture_default_str();
   sub->add_option("--measure", o->measure, "Deviation measure: amplitude (the paper's), form or form-lag")->capture_default_str();
+  sub->add_flag("--transient", o->transient,
+                "Also the start-up oscillation from rest (paper Fig. 4a): transient-included maxima, and the figure");
+  sub->add_option("--transient-periods", o->transient_periods, "Periods from rest for --transient")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
   sub->callback([&g, o] { run(g, *o); });
 });
 

@@ -3,6 +3,7 @@
 #include "scanbound/simulate.hpp"
 
 #include "common.hpp"
+#include "scanbound/plot.hpp"
 
 namespace scanbound::cli {
 namespace {
@@ -13,6 +14,7 @@ struct SimulateOptions {
 
 void run(const GlobalOptions& g, const SimulateOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
+  plot::check_plot_path(g.plot);
   const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
   double length = o.length.empty() ? s.length() : positive_quantity_option(o.length, Quantity::length, "--length");
   if (!(length > 0))
@@ -32,6 +34,9 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
   const double period = s.period();
   std::vector<PeakHeight> peaks;
   if (period > 0) peaks = period_peaks(r, period);
+  if (!g.plot.empty())
+    plot::render(plot::simulation_figure(r, tolerance, fmt::format("Simulation: probe {}, {}, {}", p.name, s.description(), m.description())),
+                 g.plot, {g.keep_plot_script});
 
   if (!g.output.empty()) {
     const auto& S = r.series;

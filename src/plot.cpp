@@ -28,12 +28,21 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A gnuplot single-quoted string: no escapes are processed inside, a quote is doubled.
+// A gnuplot string. Single-quoted (no escapes processed, a quote doubled) unless it holds a line
+// break, then double-quoted with \n.
 std::string q(const std::string& s) {
+  if (s.find('\n') != std::string::npos) {
+    std::string out = "\"";
+    for (char c : s) {
+      if (c == '\n') out += "\\n";
+      else if (c == '"' || c == '\\') out += std::string("\\") + c;
+      else out += c;
+    }
+    return out + "\"";
+  }
   std::string out = "'";
   for (char c : s) {
     if (c == '\'') out += "''";
-    else if (c == '\n') out += ' ';
     else out += c;
   }
   return out + "'";
@@ -229,13 +238,21 @@ std::string gnuplot_script(const Figure& f, Format format, const std::string& de
       break;
   }
   s += "set output outfile\n";
-  s += fmt::format("set multiplot layout {},{} title {} font ',13'\n", rows, cols, q(f.title));
+  // Long figure titles are wrapped at a space near 95 characters.
+  std::string title = f.title;
+  for (std::size_t line_start = 0; title.size() - line_start > 95;) {
+    const std::size_t cut = title.rfind(' ', line_start + 95);
+    if (cut == std::string::npos || cut <= line_start) break;
+    title[cut] = '\n';
+    line_start = cut + 1;
+  }
+  s += fmt::format("set multiplot layout {},{} title {} font ',13'\n", rows, cols, q(title));
   int block = 0;
   for (const auto& p : f.panels) {
     s += "\n# panel: " + p.title + "\n";
     s += "reset\n";
     s += "set grid xtics ytics mxtics mytics lc rgb '#dddddd' lw 0.5\n";
-    s += "set mxtics\nset mytics\nset border lw 1\nset autoscale xfix\n";
+    s += "set mxtics\nset mytics\nset border lw 1\nset autoscale xfix\nset offsets 0, 0, graph 0.05, graph 0.05\n";
     s += "set title " + q(p.title) + "\n";
     s += "set xlabel " + q(p.x_label) + "\n";
     s += "set ylabel " + q(p.y_label) + "\n";
@@ -254,16 +271,17 @@ std::string gnuplot_script(const Figure& f, Format format, const std::string& de
                        obj, num(b.x_from), num(b.x_to), q(b.color), num(b.opacity));
       if (!b.label.empty()) {
         const double mid = p.log_x && b.x_from > 0 ? std::sqrt(b.x_from * b.x_to) : 0.5 * (b.x_from + b.x_to);
-        s += fmt::format("set label {} {} at {}, graph 0.06 center tc rgb '#336633'\n", obj, q(b.label), num(mid));
+        s += fmt::format("set label {} {} at {}, graph 0.96 center tc rgb '#336633'\n", obj, q(b.label), num(mid));
       }
       ++obj;
     }
-    for (const auto& m : p.markers) {
+    int marker_row = 0;
+  for (const auto& m : p.markers) {
       s += fmt::format("set arrow {} from {}, graph 0 to {}, graph 1 nohead dt 2 lw 1.2 lc rgb {}\n", obj, num(m.x),
                        num(m.x), q(m.color));
       if (!m.label.empty())
-        s += fmt::format("set label {} {} at {}, graph 0.9 left offset 0.4,0 tc rgb {} front\n", obj, q(m.label),
-                         num(m.x), q(m.color));
+        s += fmt::format("set label {} {} at {}, graph {} left offset 0.4,0 tc rgb {} front\n", obj, q(m.label),
+                         num(m.x), num(0.88 - 0.08 * (marker_row++ % 4)), q(m.color));
       ++obj;
     }
     std::vector<std::string> items;

@@ -166,6 +166,7 @@ Figure curve_figure(const Probe& p, const CurveInput& in, const CurveResult& r) 
   a.x_label = "scan velocity v [mm/s]";
   a.y_label = "indicated amplitude A_m [µm]";
   a.series.push_back(line("A_m = A |H(j 2π v/l)|", v, am, "#1f77b4", false, 2));
+  a.legend = "center right";
   a.hlines.push_back({in.amplitude_m * to_um, "true amplitude A = " + um(in.amplitude_m), "#555555"});
   add_stages_and_markers(a, r);
   Panel d;
@@ -234,7 +235,7 @@ Figure transient_figure(const Probe& p, double A, double l, const std::vector<do
   f.title = fmt::format("Start-up oscillation from rest: {}, sine A = {}, l = {} mm, first {} periods", p.name,
                         um(A), l * to_mm, periods);
   Panel z;
-  z.title = "indicated height z_m from rest (closed form)";
+  z.title = "deviation of the indicated height from rest (closed form)";
   z.x_label = "position x [mm]";
   z.y_label = "z_m - z [µm]";
   z.legend = "top right";
@@ -286,6 +287,7 @@ Figure accel_figure(const Probe& p, const AccelInput& in, const std::vector<Acce
   const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
   const double length = in.length_m > 0 ? in.length_m : in.last_peak * in.spacing_m;
   std::vector<double> ax, dy;
+  std::vector<Series> chosen;
   int k = 0;
   static const char* const colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"};
   for (const auto& pt : points) {
@@ -312,13 +314,15 @@ Figure accel_figure(const Probe& p, const AccelInput& in, const std::vector<Acce
       cx.push_back(pk.position_m * to_mm);
       cy.push_back((pk.indicated_height_m - in.amplitude_m) * to_um);
     }
-    Series c = line(k == 1 ? fmt::format("chosen peaks {}, {}", in.first_peak, in.last_peak) : "", cx, cy, "#000000");
+    Series c = line("", cx, cy, "#000000");
     c.style = Style::points;
     c.point_size = 1.3;
-    env.series.push_back(c);
+    chosen.push_back(c);
     ax.push_back(pt.acceleration_m_s2 * to_mm);
     dy.push_back(pt.delta_amplitude_m * to_um);
   }
+  if (!chosen.empty()) chosen.front().label = fmt::format("chosen peaks {}, {}", in.first_peak, in.last_peak);
+  env.series.insert(env.series.end(), chosen.begin(), chosen.end());
   Series s = line("ΔA (exact simulation)", ax, dy, "#d62728", false, 2);
   s.style = Style::linespoints;
   da.series.push_back(s);
