@@ -1,0 +1,161 @@
+// scanbound identify: a probe model (f_n, xi with uncertainties) from a free-decay recording.
+#include <filesystem>
+
+#include "common.hpp"
+#include "scanbound/identify.hpp"
+#include "scanbound/plot.hpp"
+
+namespace scanbound::cli {
+namespace {
+
+struct IdentifyCliOptions {
+  std::string file, column, time_column, release, end, name;
+  bool resample = false;
+};
+
+plot::Series make_series(std::string label, plot::Style style = plot::Style::lines) {
+  plot::Series s;
+  s.label = std::move(label);
+  s.style = style;
+  return s;
+}
+
+void plot_result(const GlobalOptions& g, const UniformSignal& s, const IdentifyResult& r) {
+  plot::Figure f;
+  f.title = fmt::format("Free decay {}: {}", s.origin, to_string(r.status));
+  plot::Panel p;
+  p.title = r.has_estimate()
+                ? fmt::format("f_n = {:.6g} Hz ± {:.2g} Hz, ξ = {:.5g} ± {:.2g}", r.natural_frequency_hz,
+                              r.natural_frequency_uncertainty_hz, r.damping_ratio, r.damping_ratio_uncertainty)
+                : std::string("no model");
+  p.x_label = "time t [s]";
+  p.y_label = "z [µm]";
+  plot::Series data = make_series("recording"), model = make_series("fitted model"), up = make_series("envelope"),
+               lo = make_series("");
+  data.color = "#888888";
+  model.color = "#d62728";
+  up.dashed = lo.dashed = true;
+  up.color = lo.color = "#1f77b4";
+  std::vector<double> t(s.values.size());
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = s.start_time_s + s.time_step_s * static_cast<double>(i);
+  std::vector<double> zu(s.values.size());
+  for (std::size_t i = 0; i < zu.size(); ++i) zu[i] = s.values[i] * plot::to_um;
+  plot::decimate_minmax(t, zu, 4000, data.x, data.y);
+  if (r.has_estimate()) {
+    const auto& seg = r.segment;
+    const std::size_t stride = std::max<std::size_t>(1, (seg.end_index - seg.start_index) / 20000);
+    for (std::size_t i = seg.start_index; i < seg.end_index; i += stride) {
+      const double ti = t[i], tau = ti - r.start_time_s;
+      model.x.push_back(ti);
+      model.y.push_back(r.model(ti) * plot::to_um);
+      const double base = r.offset_m + r.drift_m_s * tau, env = r.amplitude_m * std::exp(-r.decay_rate_1_s * tau);
+      up.x.push_back(ti);
+      up.y.push_back((base + env) * plot::to_um);
+      lo.x.push_back(ti);
+      lo.y.push_back((base - env) * plot::to_um);
+    }
+    p.markers.push_back({r.segment.release_time_s, "release"});
+  }
+  p.series = {data, model, up, lo};
+  p.legend = "top right";
+  f.panels = {p};
+  plot::render(f, g.plot, {g.keep_plot_script});
+}
+
+void run(GlobalOptions& g, const IdentifyCliOptions& o) {
+  check_output_path(g.output, "-o", {".toml"});
+  plot::check_plot_path(g.plot);
+  if (o.file.empty())
+    throw InputError("FILE", "(missing)", "is required: give the free-decay recording, a CSV like t_s,z_um");
+  IdentifyOptions opt;
+  if (!o.release.empty()) opt.release_time_s = quantity_option(o.release, Quantity::time, "--release");
+  if (!o.end.empty()) opt.end_time_s = quantity_option(o.end, Quantity::time, "--end");
+  SignalOptions so;
+  so.resample = o.resample;
+  so.min_samples = 64;
+  const UniformSignal s = load_signal_csv(o.file, so, o.column, o.time_column);
+  const IdentifyResult r = identify_free_decay(s, opt);
+  if (r.status != Status::ok) g.exit_code = exit_status;
+  std::string name = o.name.empty() ? std::filesystem::path(o.file).stem().string() : o.name;
+  const bool write = !g.output.empty() && r.status == Status::ok;
+  if (write) save_probe_file(identified_probe(r, name), g.output);
+  if (!g.plot.empty()) plot_result(g, s, r);
+
+  if (g.json) {
+    const auto& seg = r.segment;
+    nlohmann::json j;
+    j["file"] = o.file;
+    j["status"] = to_string(r.status);
+    j["message"] = r.message;
+    j["natural_frequency_hz"] = num(r.natural_frequency_hz);
+    j["natural_frequency_uncertainty_hz"] = num(r.natural_frequency_uncertainty_hz);
+    j["damping_ratio"] = num(r.damping_ratio);
+    j["damping_ratio_uncertainty"] = num(r.damping_ratio_uncertainty);
+    j["damped_frequency_hz"] = num(r.damped_frequency_hz);
+    j["damped_frequency_uncertainty_hz"] = num(r.damped_frequency_uncertainty_hz);
+    j["decay_rate_1_s"] = num(r.decay_rate_1_s);
+    j["quality_factor"] = num(r.quality_factor);
+    j["quality_factor_uncertainty"] = num(r.quality_factor_uncertainty);
+    j["amplitude_m"] = num(r.amplitude_m);
+    j["offset_m"] = num(r.offset_m);
+    j["drift_m_s"] = num(r.drift_m_s);
+    j["release_time_s"] = num(seg.release_time_s);
+    j["fit_start_s"] = num(seg.start_time_s);
+    j["fit_end_s"] = num(seg.end_time_s);
+    j["release_in_record"] = seg.release_in_record;
+    j["ends_in_noise"] = seg.ends_in_noise;
+    j["clipped_samples"] = seg.clipped_samples;
+    j["cycles_used"] = num(r.cycles_used);
+    j["samples_used"] = r.samples_used;
+    j["residual_rms_m"] = num(r.residual_rms_m);
+    j["snr_db"] = num(r.snr_db);
+    j["sample_rate_hz"] = num(r.sample_rate_hz);
+    j["resampled"] = s.resampled;
+    j["fft_frequency_hz"] = num(r.fft_frequency_hz);
+    j["envelope_decay_rate_1_s"] = num(r.envelope_decay_rate_1_s);
+    j["envelope_damping_ratio"] = num(r.envelope_damping_ratio);
+    j["segment"] = seg.description;
+    j["probe_file"] = write ? nlohmann::json(g.output) : nlohmann::json(nullptr);
+    print_json(j);
+    return;
+  }
+  fmt::print("free-decay identification of {} ({} samples at {:.6g} Hz{})\n", o.file, s.values.size(), s.sample_rate_hz(),
+             s.resampled ? ", resampled" : "");
+  if (!r.segment.description.empty()) fmt::print("  found: {}\n", r.segment.description);
+  if (std::isfinite(r.fft_frequency_hz)) {
+    fmt::print("  FFT peak {:.6g} Hz", r.fft_frequency_hz);
+    if (std::isfinite(r.envelope_damping_ratio))
+      fmt::print(", log-envelope xi w_n = {:.5g} 1/s (xi = {:.4g})", r.envelope_decay_rate_1_s, r.envelope_damping_ratio);
+    fmt::print("  (starting values)\n");
+  }
+  if (r.has_estimate()) {
+    fmt::print("  natural frequency  f_n = {:.8g} Hz ± {:.3g} Hz\n", r.natural_frequency_hz, r.natural_frequency_uncertainty_hz);
+    fmt::print("  damping ratio      xi  = {:.6g} ± {:.3g}\n", r.damping_ratio, r.damping_ratio_uncertainty);
+    fmt::print("  damped frequency   f_d = {:.8g} Hz ± {:.3g} Hz, Q = {:.5g} ± {:.3g}\n", r.damped_frequency_hz,
+               r.damped_frequency_uncertainty_hz, r.quality_factor, r.quality_factor_uncertainty);
+    fmt::print("  amplitude B = {}, offset {}, drift {}\n", format_quantity(r.amplitude_m, Quantity::length),
+               format_quantity(r.offset_m, Quantity::length), format_quantity(r.drift_m_s, Quantity::velocity));
+    fmt::print("  residual RMS {}, SNR {:.1f} dB, {:.1f} cycles, {} samples\n",
+               format_quantity(r.residual_rms_m, Quantity::length), r.snr_db, r.cycles_used, r.samples_used);
+  }
+  fmt::print("  status {}: {}\n", to_string(r.status), r.message);
+  if (write) fmt::print("  probe written to {} (use --probe {})\n", g.output, g.output);
+  else if (!g.output.empty()) fmt::print("  no probe file written: no trustworthy model\n");
+}
+
+const CommandRegistration reg(70, [](CLI::App& app, GlobalOptions& g) {
+  auto o = std::make_shared<IdentifyCliOptions>();
+  auto* sub = app.add_subcommand(
+      "identify", "Identify the probe (f_n, xi with uncertainties) from a free-decay recording; -o FILE.toml saves it");
+  sub->add_option("FILE", o->file, "Recording: CSV with a time and a height column, units in the header (t_s,z_um)");
+  sub->add_option("--column", o->column, "Signal column name (default z, else the first non-time column)");
+  sub->add_option("--time-column", o->time_column, "Time column name (default t, else the first column)");
+  sub->add_flag("--resample", o->resample, "Interpolate a non-uniformly sampled recording onto a uniform grid");
+  sub->add_option("--release", o->release, "Start of the free decay (default: detected), e.g. 12ms");
+  sub->add_option("--end", o->end, "End of the fit (default: where the decay sinks into the noise)");
+  sub->add_option("--name", o->name, "Name of the identified probe (default: the file's stem)");
+  sub->callback([&g, o] { run(g, *o); });
+});
+
+}  // namespace
+}  // namespace scanbound::cli

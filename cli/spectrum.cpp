@@ -1,0 +1,383 @@
+// scanbound spectrum: amplitude spectrum, Welch PSD or spectrogram of a recording or a simulated scan,
+// and the spectrum against velocity (--sweep) for a sine surface.
+#include <algorithm>
+#include <cmath>
+
+#include "common.hpp"
+#include "scanbound/motion.hpp"
+#include "scanbound/plot.hpp"
+#include "scanbound/simulate.hpp"
+#include "scanbound/spectrum.hpp"
+#include "scanbound/surface.hpp"
+
+namespace scanbound::cli {
+namespace {
+
+struct SpectrumCliOptions {
+  std::string file;
+  std::string surface, motion, length, time_step, signal = "response";
+  std::string window = "hann", zero_pad = "1", segment, overlap = "0.5";
+  std::string column, time_column;
+  bool resample = false, keep_mean = false, psd = false, spectrogram = false, sweep = false;
+  std::string amplitude, peak_to_valley, spacing, velocities, periods = "32";
+  std::size_t points = 20;
+};
+
+plot::Series make_series(std::string label, plot::Style style = plot::Style::lines) {
+  plot::Series s;
+  s.label = std::move(label);
+  s.style = style;
+  return s;
+}
+
+double fraction_option(const std::string& text, const std::string& option, double lo, double hi, bool hi_open) {
+  const double v = parse_number(text, option);
+  if (!(v >= lo) || (hi_open ? !(v < hi) : !(v <= hi)))
+    throw InputError(option, text, fmt::format("must be in [{}, {}{}", lo, hi, hi_open ? ")" : "]"));
+  return v;
+}
+
+// The signal to analyse: a recording or a simulated scan.
+struct Signal {
+  UniformSignal s;
+  std::string source;
+};
+
+Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
+  const bool sim = !o.surface.empty() || !o.motion.empty();
+  if (!o.file.empty() && sim)
+    throw InputError("FILE", o.file, "and --surface/--motion are both given: analyse a file or a simulated scan");
+  Signal out;
+  if (!o.file.empty()) {
+    SignalOptions so;
+    so.resample = o.resample;
+    so.min_samples = 8;
+    out.s = load_signal_csv(o.file, so, o.column, o.time_column);
+    out.source = o.file;
+    return out;
+  }
+  if (!sim)
+    throw InputError("FILE", "(missing)",
+                     "is required: give a recording (CSV t_s,z_um), or --surface and --motion for a simulated "
+                     "scan, or --sweep");
+  if (o.surface.empty() || o.motion.empty())
+    throw InputError(o.surface.empty() ? "--surface" : "--motion", "(missing)",
+                     "is required with --surface/--motion: give both, e.g. --surface paper-sine "
+                     "--motion uniform:velocity=30mm/s");
+  const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
+  double length = o.length.empty() ? s.length() : positive_quantity_option(o.length, Quantity::length, "--length");
+  if (!(length > 0))
+    throw InputError("--length", o.length.empty() ? "(missing)" : o.length,
+                     "is required for a surface without a natural length: give e.g. --length 10mm");
+  const Motion m = with_option("--motion", [&] { return parse_motion_spec(o.motion, length); });
+  SimulationOptions so;
+  so.length_m = length;
+  if (!o.time_step.empty()) so.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
+  const Probe p = g.load_probe();
+  const SimulationResult r = simulate(p, s, m, so);
+  const auto& S = r.series;
+  out.s.time_step_s = r.time_step_s;
+  out.s.origin = "simulation";
+  if (o.signal == "response") out.s.values = S.z_m;
+  else if (o.signal == "deviation") out.s.values = S.e;
+  else if (o.signal == "height") out.s.values = S.z;
+  else throw InputError("--signal", o.signal, "must be response, deviation or height");
+  out.source = fmt::format("simulated {} (probe {}, {}, {})", o.signal, p.name, s.description(), m.description());
+  return out;
+}
+
+std::size_t segment_samples(const SpectrumCliOptions& o, const UniformSignal& s, std::size_t fallback) {
+  if (o.segment.empty()) return std::min(fallback, s.values.size());
+  const double d = positive_quantity_option(o.segment, Quantity::time, "--segment");
+  const double k = std::round(d / s.time_step_s);
+  if (k < 8)
+    throw InputError("--segment", o.segment,
+                     fmt::format("is shorter than 8 samples at dt = {}: use a longer segment",
+                                 format_quantity(s.time_step_s, Quantity::time)));
+  if (k > static_cast<double>(s.values.size()))
+    throw InputError("--segment", o.segment,
+                     fmt::format("is longer than the signal ({}): use a shorter segment",
+                                 format_quantity(s.time_step_s * static_cast<double>(s.values.size()), Quantity::time)));
+  return static_cast<std::size_t>(k);
+}
+
+void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
+  check_output_path(g.output, "-o", {".csv"});
+  plot::check_plot_path(g.plot);
+  SweepInput in;
+  in.amplitude_m = amplitude_option(o.amplitude, o.peak_to_valley);
+  in.spacing_m = positive_quantity_option(o.spacing, Quantity::length, "--spacing");
+  if (o.velocities.empty())
+    throw InputError("--velocities", "(missing)", "is required with --sweep: give a range, e.g. 2mm/s:600mm/s");
+  const auto [vlo, vhi] = parse_range(o.velocities, Quantity::velocity, "--velocities");
+  if (o.points < 1) throw InputError("--points", std::to_string(o.points), "must be >= 1");
+  for (std::size_t i = 0; i < o.points; ++i)
+    in.velocities_m_s.push_back(o.points == 1 ? vlo : vlo + (vhi - vlo) * static_cast<double>(i) / static_cast<double>(o.points - 1));
+  in.periods = static_cast<int>(fraction_option(o.periods, "--periods", 4, 1e6, false));
+  in.window = parse_window(o.window);
+  const Probe p = g.load_probe();
+  const SweepResult r = spectrum_sweep(p, in);
+
+  if (!g.output.empty()) {
+    std::vector<double> v, fe, fd, ad, as, dfd, dad;
+    for (const auto& pt : r.points) {
+      v.push_back(pt.velocity_m_s);
+      fe.push_back(pt.excitation_frequency_hz);
+      fd.push_back(pt.dominant_frequency_hz);
+      ad.push_back(pt.dominant_amplitude_m);
+      as.push_back(pt.steady_amplitude_m);
+      dfd.push_back(pt.deviation_dominant_frequency_hz);
+      dad.push_back(pt.deviation_dominant_amplitude_m);
+    }
+    write_series_csv(g.output,
+                     {"velocity_m_s", "excitation_frequency_hz", "dominant_frequency_hz", "dominant_amplitude_m",
+                      "steady_amplitude_m", "deviation_dominant_frequency_hz", "deviation_dominant_amplitude_m"},
+                     {&v, &fe, &fd, &ad, &as, &dfd, &dad});
+  }
+  if (!g.plot.empty()) {
+    plot::Figure f;
+    f.title = fmt::format("Spectrum against velocity: probe {}, sine A = {}, l = {}", p.name,
+                          format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length));
+    f.columns = 2;
+    plot::Panel pf, pa;
+    pf.title = "dominant frequency";
+    pf.x_label = "velocity v [mm/s]";
+    pf.y_label = "frequency [Hz]";
+    pa.title = "dominant amplitude";
+    pa.x_label = "velocity v [mm/s]";
+    pa.y_label = "amplitude [µm]";
+    plot::Series sf = make_series("response z_m", plot::Style::linespoints), sl = make_series("v / l");
+    plot::Series sa = make_series("response z_m (spectrum)", plot::Style::linespoints), ss = make_series("A |H(j 2π v/l)|");
+    sl.dashed = ss.dashed = true;
+    for (const auto& pt : r.points) {
+      const double vmm = pt.velocity_m_s * plot::to_mm;
+      sf.x.push_back(vmm); sf.y.push_back(pt.dominant_frequency_hz);
+      sl.x.push_back(vmm); sl.y.push_back(pt.excitation_frequency_hz);
+      sa.x.push_back(vmm); sa.y.push_back(pt.dominant_amplitude_m * plot::to_um);
+      ss.x.push_back(vmm); ss.y.push_back(pt.steady_amplitude_m * plot::to_um);
+    }
+    pf.series = {sl, sf};
+    pa.series = {ss, sa};
+    if (std::isfinite(r.resonance_velocity_m_s)) {
+      pf.markers.push_back({r.resonance_velocity_m_s * plot::to_mm, "resonance"});
+      pa.markers.push_back({r.resonance_velocity_m_s * plot::to_mm, "resonance"});
+    }
+    f.panels = {pf, pa};
+    plot::render(f, g.plot, {g.keep_plot_script});
+  }
+  if (g.json) {
+    nlohmann::json j;
+    j["probe"] = p.name;
+    j["amplitude_m"] = in.amplitude_m;
+    j["spacing_m"] = in.spacing_m;
+    j["periods"] = in.periods;
+    j["window"] = to_string(in.window);
+    j["resonance_velocity_m_s"] = num(r.resonance_velocity_m_s);
+    j["points"] = nlohmann::json::array();
+    for (const auto& pt : r.points)
+      j["points"].push_back({{"velocity_m_s", pt.velocity_m_s},
+                             {"excitation_frequency_hz", pt.excitation_frequency_hz},
+                             {"dominant_frequency_hz", num(pt.dominant_frequency_hz)},
+                             {"dominant_amplitude_m", num(pt.dominant_amplitude_m)},
+                             {"steady_amplitude_m", num(pt.steady_amplitude_m)},
+                             {"deviation_dominant_frequency_hz", num(pt.deviation_dominant_frequency_hz)},
+                             {"deviation_dominant_amplitude_m", num(pt.deviation_dominant_amplitude_m)}});
+    print_json(j);
+    return;
+  }
+  fmt::print("spectrum against velocity: probe {}, sine A = {}, l = {} ({} periods analysed per velocity, {} window)\n",
+             p.name, format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length),
+             in.periods, to_string(in.window));
+  if (std::isfinite(r.resonance_velocity_m_s))
+    fmt::print("  resonance velocity {}\n", format_quantity(r.resonance_velocity_m_s, Quantity::velocity));
+  fmt::print("  {:>12} {:>12} {:>12} {:>14} {:>14} {:>14}\n", "v", "v/l [Hz]", "f_dom [Hz]", "A_dom", "A|H|", "e_dom");
+  for (const auto& pt : r.points)
+    fmt::print("  {:>12} {:>12.6g} {:>12.6g} {:>14} {:>14} {:>14}\n", format_quantity(pt.velocity_m_s, Quantity::velocity),
+               pt.excitation_frequency_hz, pt.dominant_frequency_hz, format_quantity(pt.dominant_amplitude_m, Quantity::length),
+               format_quantity(pt.steady_amplitude_m, Quantity::length),
+               format_quantity(pt.deviation_dominant_amplitude_m, Quantity::length));
+  if (!g.output.empty()) fmt::print("  points written to {}\n", g.output);
+}
+
+void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
+  if (o.sweep) return run_sweep(g, o);
+  if (o.psd && o.spectrogram) throw InputError("--psd", "--spectrogram", "cannot be combined: choose one");
+  check_output_path(g.output, "-o", {".csv"});
+  plot::check_plot_path(g.plot);
+  const Window window = parse_window(o.window);
+  const double pad = fraction_option(o.zero_pad, "--zero-pad", 1, 1024, false);
+  const double overlap = fraction_option(o.overlap, "--overlap", 0, 1, true);
+  const Signal sig = load_signal(g, o);
+  const UniformSignal& s = sig.s;
+  const double dt = s.time_step_s;
+
+  SpectrumOptions so;
+  so.window = window;
+  so.zero_padding = pad;
+  so.remove_mean = !o.keep_mean;
+  const AmplitudeSpectrum sp = amplitude_spectrum(s.values, dt, so);
+  const auto peaks = spectral_peaks(sp, 5, 1e-3);
+
+  nlohmann::json j;
+  j["source"] = sig.source;
+  j["samples"] = sp.samples;
+  j["sample_rate_hz"] = sp.sample_rate_hz;
+  j["duration_s"] = dt * static_cast<double>(sp.samples);
+  j["resampled"] = s.resampled;
+  j["window"] = to_string(window);
+  j["fft_length"] = sp.fft_length;
+  j["dominant_frequency_hz"] = num(sp.dominant.frequency_hz);
+  j["dominant_amplitude_m"] = num(sp.dominant.amplitude);
+  j["frequency_resolution_hz"] = sp.frequency_resolution_hz;
+  j["bin_spacing_hz"] = sp.bin_spacing_hz;
+  j["peaks"] = nlohmann::json::array();
+  for (const auto& pk : peaks) j["peaks"].push_back({{"frequency_hz", num(pk.frequency_hz)}, {"amplitude_m", num(pk.amplitude)}});
+
+  plot::Figure fig;
+  plot::Panel panel;
+  if (o.psd) {
+    WelchOptions wo;
+    wo.window = window;
+    wo.overlap = overlap;
+    wo.remove_mean = !o.keep_mean;
+    wo.segment_length = segment_samples(o, s, 256);
+    const PowerSpectralDensity psd = welch_psd(s.values, dt, wo);
+    double power = 0;
+    for (double v : psd.psd) power += v * psd.bin_spacing_hz;
+    j["psd"] = {{"segments", psd.segments},
+                {"segment_length", psd.segment_length},
+                {"segment_duration_s", dt * static_cast<double>(psd.segment_length)},
+                {"overlap", overlap},
+                {"bin_spacing_hz", psd.bin_spacing_hz},
+                {"total_power_m2", power},
+                {"rms_m", std::sqrt(power)}};
+    if (!g.output.empty()) write_series_csv(g.output, {"frequency_hz", "psd_m2_Hz"}, {&psd.frequency_hz, &psd.psd});
+    panel.title = "Welch power spectral density";
+    panel.y_label = "PSD [µm²/Hz]";
+    panel.log_y = true;
+    plot::Series se = make_series("");
+    se.x = psd.frequency_hz;
+    se.y = psd.psd;
+    for (auto& v : se.y) v = v > 0 ? v * 1e12 : NAN;
+    panel.series.push_back(se);
+    if (!g.json)
+      fmt::print("Welch PSD of {}: {} segments of {} ({} samples, {} window, overlap {}), total power {} rms\n",
+                 sig.source, psd.segments, format_quantity(dt * static_cast<double>(psd.segment_length), Quantity::time),
+                 psd.segment_length, to_string(window), overlap, format_quantity(std::sqrt(power), Quantity::length));
+  } else if (o.spectrogram) {
+    StftOptions st;
+    st.window = window;
+    st.overlap = overlap;
+    st.zero_padding = pad;
+    st.remove_mean = !o.keep_mean;
+    st.segment_length = segment_samples(o, s, 256);
+    const Spectrogram sg = spectrogram(s.values, dt, s.start_time_s, st);
+    nlohmann::json ridge = nlohmann::json::array();
+    for (std::size_t f = 0; f < sg.frames; ++f) {
+      std::size_t best = 1;
+      for (std::size_t k = 1; k < sg.bins; ++k)
+        if (sg.at(f, k) > sg.at(f, best)) best = k;
+      ridge.push_back({{"time_s", sg.time_s[f]}, {"dominant_frequency_hz", sg.frequency_hz[best]}, {"dominant_amplitude_m", sg.at(f, best)}});
+    }
+    j["spectrogram"] = {{"frames", sg.frames},
+                        {"bins", sg.bins},
+                        {"segment_duration_s", sg.segment_duration_s},
+                        {"hop_s", sg.hop_s},
+                        {"overlap", overlap},
+                        {"frequency_resolution_hz", sg.frequency_resolution_hz},
+                        {"ridge", ridge}};
+    if (!g.output.empty()) {
+      std::vector<double> tt, ff, aa;
+      tt.reserve(sg.amplitude.size());
+      ff.reserve(sg.amplitude.size());
+      for (std::size_t f = 0; f < sg.frames; ++f)
+        for (std::size_t k = 0; k < sg.bins; ++k) {
+          tt.push_back(sg.time_s[f]);
+          ff.push_back(sg.frequency_hz[k]);
+        }
+      aa = sg.amplitude;
+      write_series_csv(g.output, {"t_s", "frequency_hz", "amplitude_m"}, {&tt, &ff, &aa});
+    }
+    panel.title = "spectrogram";
+    panel.x_label = "time t [s]";
+    panel.y_label = "frequency [Hz]";
+    plot::HeatMap hm;
+    hm.x = sg.time_s;
+    hm.y = sg.frequency_hz;
+    hm.z.resize(sg.amplitude.size());
+    for (std::size_t f = 0; f < sg.frames; ++f)
+      for (std::size_t k = 0; k < sg.bins; ++k) hm.z[k * sg.frames + f] = sg.at(f, k) * plot::to_um;
+    hm.z_label = "amplitude [µm]";
+    panel.heatmaps.push_back(hm);
+    if (!g.json)
+      fmt::print("spectrogram of {}: {} frames of {} every {} ({} window), resolution {:.6g} Hz\n", sig.source, sg.frames,
+                 format_quantity(sg.segment_duration_s, Quantity::time), format_quantity(sg.hop_s, Quantity::time),
+                 to_string(window), sg.frequency_resolution_hz);
+  } else {
+    if (!g.output.empty()) write_series_csv(g.output, {"frequency_hz", "amplitude_m"}, {&sp.frequency_hz, &sp.amplitude});
+    panel.title = "amplitude spectrum";
+    panel.y_label = "amplitude [µm]";
+    plot::Series se = make_series("");
+    se.x = sp.frequency_hz;
+    se.y = sp.amplitude;
+    for (auto& v : se.y) v *= plot::to_um;
+    panel.series.push_back(se);
+    if (std::isfinite(sp.dominant.frequency_hz))
+      panel.markers.push_back({sp.dominant.frequency_hz, fmt::format("{:.5g} Hz", sp.dominant.frequency_hz)});
+  }
+  if (!g.plot.empty()) {
+    if (panel.x_label.empty()) panel.x_label = "frequency [Hz]";
+    panel.legend = "off";
+    fig.title = sig.source;
+    fig.panels = {panel};
+    plot::render(fig, g.plot, {g.keep_plot_script});
+  }
+  if (g.json) {
+    print_json(j);
+    return;
+  }
+  fmt::print("spectrum of {}: {} samples at {:.6g} Hz, {} window, FFT length {}\n", sig.source, sp.samples,
+             sp.sample_rate_hz, to_string(window), sp.fft_length);
+  fmt::print("  dominant frequency {:.8g} Hz, amplitude {} (resolution {:.4g} Hz, interpolated)\n",
+             sp.dominant.frequency_hz, format_quantity(sp.dominant.amplitude, Quantity::length, 6),
+             sp.frequency_resolution_hz);
+  for (std::size_t i = 1; i < peaks.size(); ++i)
+    fmt::print("  peak {:.8g} Hz, amplitude {}\n", peaks[i].frequency_hz, format_quantity(peaks[i].amplitude, Quantity::length, 6));
+  if (!g.output.empty()) fmt::print("  written to {}\n", g.output);
+}
+
+const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
+  auto o = std::make_shared<SpectrumCliOptions>();
+  auto* sub = app.add_subcommand(
+      "spectrum",
+      "Amplitude spectrum (dominant frequency and amplitude), Welch PSD or spectrogram of a recording or a simulated "
+      "scan; --sweep: spectrum against velocity for a sine surface");
+  sub->add_option("FILE", o->file, "Recording: CSV with a time and a height column, units in the header (t_s,z_um)");
+  sub->add_option("--column", o->column, "Signal column name (default z, else the first non-time column)");
+  sub->add_option("--time-column", o->time_column, "Time column name (default t, else the first column)");
+  sub->add_flag("--resample", o->resample, "Interpolate a non-uniformly sampled recording onto a uniform grid");
+  sub->add_option("--surface", o->surface, "Simulated scan: surface spec (as for simulate)");
+  sub->add_option("--motion", o->motion, "Simulated scan: motion spec (as for simulate)");
+  sub->add_option("--length", o->length, "Simulated scan: length (default: the surface's own)");
+  sub->add_option("--time-step", o->time_step, "Simulated scan: time step (default: automatic)");
+  sub->add_option("--signal", o->signal, "Simulated scan: response (z_m), deviation (z_m - z) or height (z)")
+      ->capture_default_str();
+  sub->add_option("--window", o->window, "Window: rectangular, hann or flat-top")->capture_default_str();
+  sub->add_option("--zero-pad", o->zero_pad, "Zero-padding factor (FFT length = factor x samples)")->capture_default_str();
+  sub->add_flag("--keep-mean", o->keep_mean, "Do not subtract the mean before the transform");
+  sub->add_flag("--psd", o->psd, "Welch power spectral density (-o writes frequency_hz,psd_m2_Hz)");
+  sub->add_flag("--spectrogram", o->spectrogram, "Short-time Fourier transform (-o writes t_s,frequency_hz,amplitude_m)");
+  sub->add_option("--segment", o->segment, "Segment length for --psd/--spectrogram, a time (default 256 samples)");
+  sub->add_option("--overlap", o->overlap, "Overlap of segments, a fraction in [0, 1)")->capture_default_str();
+  sub->add_flag("--sweep", o->sweep, "Spectrum against velocity for a sine surface (simulated scans)");
+  sub->add_option("--amplitude", o->amplitude, "--sweep: sine semi-amplitude, e.g. 40um");
+  sub->add_option("--peak-to-valley", o->peak_to_valley, "--sweep: sine peak-to-valley height, e.g. 80um");
+  sub->add_option("--spacing", o->spacing, "--sweep: sine spacing l, e.g. 2mm");
+  sub->add_option("--velocities", o->velocities, "--sweep: velocity range, e.g. 2mm/s:600mm/s");
+  sub->add_option("--points", o->points, "--sweep: number of velocities")->capture_default_str();
+  sub->add_option("--periods", o->periods, "--sweep: surface periods analysed per velocity")->capture_default_str();
+  sub->callback([&g, o] { run(g, *o); });
+});
+
+}  // namespace
+}  // namespace scanbound::cli

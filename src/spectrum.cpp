@@ -1,0 +1,519 @@
+#include "scanbound/spectrum.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <numeric>
+
+#include "detail/fft.hpp"
+#include "scanbound/deviation.hpp"
+#include "scanbound/error.hpp"
+#include "scanbound/io.hpp"
+#include "scanbound/motion.hpp"
+#include "scanbound/simulate.hpp"
+#include "scanbound/surface.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Cosine-sum coefficients a_m of w_j = sum_m (-1)^m a_m cos(2 pi m j / n).
+std::span<const double> window_coefficients(Window w) {
+  static constexpr double rect[] = {1.0};
+  static constexpr double hann[] = {0.5, 0.5};
+  static constexpr double flat[] = {0.21557895, 0.41663158, 0.277263158, 0.083578947, 0.006947368};
+  switch (w) {
+    case Window::rectangular: return rect;
+    case Window::hann: return hann;
+    case Window::flat_top: return flat;
+  }
+  return rect;
+}
+
+// Fills out[j] = (x[j] - mean) * w_j for j < n. cos(2 pi m j / n) comes from a rotation recurrence
+// (re-synchronised every 1024 samples, error ~1e-13) and Chebyshev's cos(m t) = 2 cos t cos((m-1)t)
+// - cos((m-2)t): no trigonometric call per sample, so windowing costs a fraction of the FFT.
+void apply_window(Window w, const double* x, std::size_t n, double mean, double* out) {
+  const auto a = window_coefficients(w);
+  if (a.size() == 1) {
+    for (std::size_t j = 0; j < n; ++j) out[j] = x[j] - mean;
+    return;
+  }
+  const double theta = 2 * kPi / static_cast<double>(n);
+  const std::complex<double> rot(std::cos(theta), std::sin(theta));
+  std::complex<double> z(1, 0);
+  for (std::size_t j = 0; j < n; ++j) {
+    if ((j & 1023) == 0) z = std::polar(1.0, theta * static_cast<double>(j));
+    const double c = z.real();
+    double wj = a[0];
+    double t_prev = 1, t_cur = c, sign = -1;  // T_{m-1}(c), T_m(c)
+    for (std::size_t m = 1; m < a.size(); ++m) {
+      if (m > 1) {
+        const double t_next = 2 * c * t_cur - t_prev;
+        t_prev = t_cur;
+        t_cur = t_next;
+      }
+      wj += sign * a[m] * t_cur;
+      sign = -sign;
+    }
+    out[j] = (x[j] - mean) * wj;
+    z *= rot;
+  }
+}
+
+void check_series(std::span<const double> x, double dt, std::size_t min_n, const char* what) {
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw InputError("time-step", format_value(dt), "must be a finite time > 0");
+  if (x.size() < min_n)
+    throw InputError(what, std::to_string(x.size()) + " samples", fmt::format("needs at least {} samples", min_n));
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x[i]))
+      throw InputError(what, format_value(x[i]), fmt::format("sample {} is not finite", i));
+}
+
+double mean_of(std::span<const double> x) {
+  return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
+}
+
+// Normalised Dirichlet kernel of length n: D(y) = (1/n) sum_j e^{2 pi i y j / n}
+//   = e^{i pi y (n-1)/n} sin(pi y) / (n sin(pi y / n)),  D(0) = 1.
+std::complex<double> dirichlet(double y, double n) {
+  const double s = std::sin(kPi * y / n);
+  const double mag = std::abs(s) < 1e-300 ? 1.0 : std::sin(kPi * y) / (n * s);
+  return std::polar(mag, kPi * y * (n - 1) / n);
+}
+
+// |K(x)| / a_0 for a complex tone at x unpadded bins from the evaluation frequency, for the
+// periodic cosine-sum window of length n (exact; the windowed DTFT of e^{2 pi i nu j/n} at bin k is
+// n [a_0 D(nu-k) + sum_m (-1)^m a_m/2 (D(nu-k+m) + D(nu-k-m))], with x = k - nu).
+double kernel_magnitude(Window w, double x, double n) {
+  const auto a = window_coefficients(w);
+  std::complex<double> k = a[0] * dirichlet(-x, n);
+  double sign = -1;
+  for (std::size_t m = 1; m < a.size(); ++m) {
+    const double md = static_cast<double>(m);
+    k += sign * a[m] / 2 * (dirichlet(-x + md, n) + dirichlet(-x - md, n));
+    sign = -sign;
+  }
+  return std::abs(k) / a[0];
+}
+
+}  // namespace
+
+Window parse_window(const std::string& name) {
+  if (name == "rectangular" || name == "rect" || name == "boxcar" || name == "none") return Window::rectangular;
+  if (name == "hann" || name == "hanning") return Window::hann;
+  if (name == "flat-top" || name == "flattop" || name == "flat_top") return Window::flat_top;
+  throw InputError("--window", name, "is not a window: use rectangular, hann or flat-top");
+}
+
+const char* to_string(Window w) {
+  switch (w) {
+    case Window::rectangular: return "rectangular";
+    case Window::hann: return "hann";
+    case Window::flat_top: return "flat-top";
+  }
+  return "?";
+}
+
+std::vector<double> window_samples(Window w, std::size_t n) {
+  std::vector<double> ones(n, 1.0), out(n);
+  if (n) apply_window(w, ones.data(), n, 0.0, out.data());
+  return out;
+}
+
+double coherent_gain(Window w) { return window_coefficients(w)[0]; }
+
+double equivalent_noise_bandwidth_bins(Window w) {
+  // For the periodic cosine-sum window: sum w^2 = n (a_0^2 + sum_{m>=1} a_m^2 / 2), sum w = n a_0.
+  const auto a = window_coefficients(w);
+  double s2 = a[0] * a[0];
+  for (std::size_t m = 1; m < a.size(); ++m) s2 += a[m] * a[m] / 2;
+  return s2 / (a[0] * a[0]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Signals
+
+UniformSignal make_uniform_signal(const std::vector<double>& t, const std::vector<double>& v,
+                                  const SignalOptions& opt, const std::string& origin) {
+  if (t.size() != v.size())
+    throw InputError(origin, fmt::format("{} times, {} values", t.size(), v.size()),
+                     "must have as many time stamps as values");
+  const std::size_t n = t.size();
+  if (n < std::max<std::size_t>(opt.min_samples, 2))
+    throw InputError(origin, fmt::format("{} samples", n),
+                     fmt::format("is too short: at least {} samples are needed (record longer or sample faster)",
+                                 std::max<std::size_t>(opt.min_samples, 2)));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(t[i]))
+      throw InputError(origin, format_value(t[i]), fmt::format("time stamp at row {} is not finite", i + 1));
+    if (!std::isfinite(v[i]))
+      throw InputError(origin, format_value(v[i]), fmt::format("value at row {} is not finite (NaN or inf)", i + 1));
+  }
+  for (std::size_t i = 1; i < n; ++i) {
+    if (t[i] == t[i - 1])
+      throw InputError(origin, format_value(t[i]) + " s",
+                       fmt::format("time stamp at row {} repeats row {}: times must increase strictly", i + 1, i));
+    if (t[i] < t[i - 1])
+      throw InputError(origin, format_value(t[i]) + " s",
+                       fmt::format("time stamp at row {} is smaller than row {} ({} s): times must increase "
+                                   "strictly (is the file sorted?)",
+                                   i + 1, i, format_value(t[i - 1])));
+  }
+  // Nominal grid by least squares t_i ~ t_0 + i dt; the jitter is the largest deviation from it.
+  const double nd = static_cast<double>(n);
+  const double im = (nd - 1) / 2;
+  double st = 0, sit = 0, sii = 0;
+  for (std::size_t i = 0; i < n; ++i) st += t[i];
+  const double tm = st / nd;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double di = static_cast<double>(i) - im;
+    sit += di * (t[i] - tm);
+    sii += di * di;
+  }
+  const double dt = sit / sii;
+  const double t0 = tm - dt * im;
+  double jitter = 0;
+  std::size_t worst = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = std::abs(t[i] - (t0 + dt * static_cast<double>(i))) / dt;
+    if (d > jitter) { jitter = d; worst = i; }
+  }
+  UniformSignal s;
+  s.origin = origin;
+  s.jitter = jitter;
+  if (jitter <= opt.max_jitter) {
+    s.start_time_s = t0;
+    s.time_step_s = dt;
+    s.values = v;
+  } else if (opt.resample) {
+    // Linear interpolation onto t_0 + i dt', dt' = the median step (a low-pass of the data between
+    // samples; say so when it matters).
+    std::vector<double> steps(n - 1);
+    for (std::size_t i = 1; i < n; ++i) steps[i - 1] = t[i] - t[i - 1];
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+    const double h = steps[steps.size() / 2];
+    const std::size_t m = static_cast<std::size_t>(std::floor((t.back() - t.front()) / h * (1 + 1e-12))) + 1;
+    if (m < opt.min_samples)
+      throw InputError(origin, fmt::format("{} samples after resampling", m),
+                       fmt::format("is too short: at least {} are needed", opt.min_samples));
+    s.values.resize(m);
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double ti = t.front() + h * static_cast<double>(i);
+      while (j + 2 < n && t[j + 1] < ti) ++j;
+      const double u = std::clamp((ti - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0);
+      s.values[i] = v[j] + u * (v[j + 1] - v[j]);
+    }
+    s.start_time_s = t.front();
+    s.time_step_s = h;
+    s.resampled = true;
+  } else {
+    throw InputError(origin, fmt::format("jitter {:.3g} %", 100 * jitter),
+                     fmt::format("is not uniformly sampled: the time stamp at row {} is {:.3g} % of a step "
+                                 "off the uniform grid (limit {:.3g} %); give --resample to interpolate onto a "
+                                 "uniform grid, or fix the recording",
+                                 worst + 1, 100 * jitter, 100 * opt.max_jitter));
+  }
+  if (!opt.allow_flat) {
+    const auto [lo, hi] = std::minmax_element(s.values.begin(), s.values.end());
+    if (*hi - *lo <= 1e-12 * std::max(std::abs(*hi), std::abs(*lo)) || *hi == *lo)
+      throw InputError(origin, format_value(*lo),
+                       "is a flat signal (all samples equal): nothing to analyse; check the column and the "
+                       "recording");
+  }
+  return s;
+}
+
+UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt, const std::string& column,
+                              const std::string& time_column) {
+  const CsvTable tab = read_csv(path);
+  if (tab.columns.size() < 2)
+    throw InputError(path, tab.columns.empty() ? std::string() : tab.columns.front().name,
+                     "needs a time column and a signal column, e.g. t_s,z_um");
+  const CsvColumn* tc = nullptr;
+  if (!time_column.empty()) tc = &tab.column(time_column, path);
+  else if (tab.has("t")) tc = &tab.column("t", path);
+  else tc = &tab.columns.front();
+  const CsvColumn* zc = nullptr;
+  if (!column.empty()) zc = &tab.column(column, path);
+  else if (tab.has("z")) zc = &tab.column("z", path);
+  else
+    for (const auto& c : tab.columns)
+      if (&c != tc) { zc = &c; break; }
+  if (zc == tc) throw InputError(path, zc->name, "is used as both time and signal column");
+  auto t = to_si(*tc, Quantity::time, path);
+  auto z = to_si(*zc, Quantity::length, path);
+  return make_uniform_signal(t, z, opt, path);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Amplitude spectrum
+
+AmplitudeSpectrum amplitude_spectrum(std::span<const double> x, double dt, const SpectrumOptions& opt) {
+  check_series(x, dt, 2, "signal");
+  if (!(opt.zero_padding >= 1) || !std::isfinite(opt.zero_padding))
+    throw InputError("--zero-pad", format_value(opt.zero_padding), "must be a factor >= 1");
+  const std::size_t n = x.size();
+  const std::size_t N = std::max<std::size_t>(n, static_cast<std::size_t>(std::ceil(opt.zero_padding * static_cast<double>(n) - 1e-9)));
+  detail::RealBuffer in(N);
+  detail::ComplexBuffer out(N / 2 + 1);
+  apply_window(opt.window, x.data(), n, opt.remove_mean ? mean_of(x) : 0.0, in.data());
+  std::fill(in.data() + n, in.data() + N, 0.0);
+  detail::rfft(N, in.data(), out.data());
+
+  AmplitudeSpectrum s;
+  s.samples = n;
+  s.fft_length = N;
+  s.window = opt.window;
+  s.sample_rate_hz = 1 / dt;
+  s.bin_spacing_hz = 1 / (static_cast<double>(N) * dt);
+  s.frequency_resolution_hz = 1 / (static_cast<double>(n) * dt);
+  const std::size_t bins = N / 2 + 1;
+  s.frequency_hz.resize(bins);
+  s.amplitude.resize(bins);
+  // One-sided amplitude: a tone A cos(2 pi f t) gives |X_k| = A/2 sum(w) at its bin, so
+  // A_k = 2 |X_k| / sum(w) with sum(w) = n a_0 (the coherent gain); DC and Nyquist are not doubled.
+  const double scale = 2 / (static_cast<double>(n) * coherent_gain(opt.window));
+  for (std::size_t k = 0; k < bins; ++k) {
+    s.frequency_hz[k] = static_cast<double>(k) * s.bin_spacing_hz;
+    s.amplitude[k] = std::abs(out[k]) * scale;
+  }
+  s.amplitude[0] /= 2;
+  if (N % 2 == 0 && bins > 1) s.amplitude[bins - 1] /= 2;
+
+  // Dominant: the largest bin in the band (never bin 0), interpolated.
+  std::size_t best = 0;
+  double best_a = -1;
+  for (std::size_t k = 1; k < bins; ++k) {
+    const double f = s.frequency_hz[k];
+    if (f < opt.min_frequency_hz || f > opt.max_frequency_hz) continue;
+    if (s.amplitude[k] > best_a) { best_a = s.amplitude[k]; best = k; }
+  }
+  if (best > 0) s.dominant = interpolate_peak(s, best);
+  return s;
+}
+
+SpectralPeak interpolate_peak(const AmplitudeSpectrum& s, std::size_t k) {
+  SpectralPeak p;
+  p.bin = k;
+  p.frequency_hz = s.frequency_hz.at(k);
+  p.amplitude = s.amplitude.at(k);
+  const std::size_t bins = s.amplitude.size();
+  if (k == 0 || k + 1 >= bins) return p;  // DC or Nyquist: no neighbours on both sides
+  const double n = static_cast<double>(s.samples);
+  const double h = n / static_cast<double>(s.fft_length);  // padded bin in unpadded bins
+  const double am = s.amplitude[k - 1], a0 = s.amplitude[k], ap = s.amplitude[k + 1];
+  if (!(a0 > 0)) return p;
+  double delta = 0;
+  if (std::max(am, ap) > 1e-12 * a0) {
+    // phi(delta) = ln|K(h - delta)| - ln|K(-h - delta)| increases with delta; bisection on
+    // [-h/2, h/2] for phi = ln(A_{k+1}/A_{k-1}) (the largest bin brackets the tone within h/2).
+    const double tiny = 1e-300;
+    const double target = std::log(std::max(ap, tiny)) - std::log(std::max(am, tiny));
+    auto phi = [&](double d) {
+      return std::log(std::max(kernel_magnitude(s.window, h - d, n), tiny)) -
+             std::log(std::max(kernel_magnitude(s.window, -h - d, n), tiny)) - target;
+    };
+    double lo = -h / 2, hi = h / 2;
+    double flo = phi(lo), fhi = phi(hi);
+    if (flo >= 0) delta = lo;
+    else if (fhi <= 0) delta = hi;
+    else {
+      for (int it = 0; it < 100 && hi - lo > 1e-15 * h; ++it) {
+        const double mid = (lo + hi) / 2;
+        const double fm = phi(mid);
+        if (fm > 0) hi = mid; else lo = mid;
+      }
+      delta = (lo + hi) / 2;
+    }
+  }
+  // The peak bin sits at x = -delta from the tone; its amplitude is A |K(-delta)|.
+  const double kmag = kernel_magnitude(s.window, -delta, n);
+  p.bin_offset = delta;
+  p.frequency_hz = s.frequency_hz[k] + delta * s.frequency_resolution_hz;
+  p.amplitude = kmag > 0 ? a0 / kmag : a0;
+  return p;
+}
+
+std::vector<SpectralPeak> spectral_peaks(const AmplitudeSpectrum& s, std::size_t max_count, double threshold,
+                                         double min_separation_bins) {
+  const auto& a = s.amplitude;
+  std::vector<std::size_t> cand;
+  const double top = a.size() > 1 ? *std::max_element(a.begin() + 1, a.end()) : 0.0;
+  for (std::size_t k = 1; k + 1 < a.size(); ++k)
+    if (a[k] >= a[k - 1] && a[k] > a[k + 1] && a[k] >= threshold * top) cand.push_back(k);
+  std::sort(cand.begin(), cand.end(), [&](std::size_t i, std::size_t j) { return a[i] > a[j]; });
+  const double h = static_cast<double>(s.samples) / static_cast<double>(s.fft_length);
+  std::vector<SpectralPeak> out;
+  for (std::size_t k : cand) {
+    if (out.size() >= max_count) break;
+    bool close = false;
+    for (const auto& p : out)
+      close = close || std::abs(static_cast<double>(p.bin) - static_cast<double>(k)) * h < min_separation_bins;
+    if (!close) out.push_back(interpolate_peak(s, k));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Welch PSD and STFT
+
+namespace {
+
+struct Segmentation {
+  std::size_t length, hop, count;
+};
+
+Segmentation segmentation(std::size_t n, std::size_t length, double overlap, const char* option) {
+  if (!(overlap >= 0 && overlap < 1))
+    throw InputError("--overlap", format_value(overlap), "must be a fraction in [0, 1)");
+  if (length < 2) throw InputError(option, std::to_string(length), "must be at least 2 samples");
+  if (length > n)
+    throw InputError(option, fmt::format("{} samples", length),
+                     fmt::format("is longer than the signal ({} samples): use a shorter segment", n));
+  std::size_t hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(static_cast<double>(length) * (1 - overlap))));
+  return {length, hop, (n - length) / hop + 1};
+}
+
+}  // namespace
+
+PowerSpectralDensity welch_psd(std::span<const double> x, double dt, const WelchOptions& opt) {
+  check_series(x, dt, 2, "signal");
+  const std::size_t L = opt.segment_length ? opt.segment_length : std::min<std::size_t>(x.size(), 256);
+  const auto seg = segmentation(x.size(), L, opt.overlap, "--segment");
+  const std::vector<double> w = window_samples(opt.window, L);
+  double sw2 = 0;
+  for (double v : w) sw2 += v * v;
+  detail::RealBuffer in(L);
+  detail::ComplexBuffer out(L / 2 + 1);
+  PowerSpectralDensity r;
+  r.segment_length = L;
+  r.segments = seg.count;
+  const std::size_t bins = L / 2 + 1;
+  r.psd.assign(bins, 0.0);
+  r.frequency_hz.resize(bins);
+  r.bin_spacing_hz = 1 / (static_cast<double>(L) * dt);
+  for (std::size_t k = 0; k < bins; ++k) r.frequency_hz[k] = static_cast<double>(k) * r.bin_spacing_hz;
+  for (std::size_t s = 0; s < seg.count; ++s) {
+    const double* xs = x.data() + s * seg.hop;
+    double m = 0;
+    if (opt.remove_mean) m = mean_of(std::span<const double>(xs, L));
+    for (std::size_t j = 0; j < L; ++j) in[j] = (xs[j] - m) * w[j];
+    detail::rfft(L, in.data(), out.data());
+    for (std::size_t k = 0; k < bins; ++k) r.psd[k] += std::norm(out[k]);
+  }
+  // Density: |X_k|^2 / (f_s sum w^2), doubled for 0 < k < L/2 (one-sided).
+  const double fs = 1 / dt;
+  for (std::size_t k = 0; k < bins; ++k) {
+    const bool single = k == 0 || (L % 2 == 0 && k == bins - 1);
+    r.psd[k] *= (single ? 1.0 : 2.0) / (fs * sw2 * static_cast<double>(seg.count));
+  }
+  return r;
+}
+
+Spectrogram spectrogram(std::span<const double> x, double dt, double t0, const StftOptions& opt) {
+  check_series(x, dt, 2, "signal");
+  if (!(opt.zero_padding >= 1) || !std::isfinite(opt.zero_padding))
+    throw InputError("--zero-pad", format_value(opt.zero_padding), "must be a factor >= 1");
+  const std::size_t L = opt.segment_length;
+  const auto seg = segmentation(x.size(), L, opt.overlap, "--segment");
+  const std::size_t N = std::max<std::size_t>(L, static_cast<std::size_t>(std::ceil(opt.zero_padding * static_cast<double>(L) - 1e-9)));
+  const std::vector<double> w = window_samples(opt.window, L);
+  detail::RealBuffer in(N);
+  detail::ComplexBuffer out(N / 2 + 1);
+  std::fill(in.data(), in.data() + N, 0.0);
+  Spectrogram r;
+  r.frames = seg.count;
+  r.bins = N / 2 + 1;
+  r.segment_duration_s = static_cast<double>(L) * dt;
+  r.hop_s = static_cast<double>(seg.hop) * dt;
+  r.frequency_resolution_hz = 1 / r.segment_duration_s;
+  r.frequency_hz.resize(r.bins);
+  for (std::size_t k = 0; k < r.bins; ++k) r.frequency_hz[k] = static_cast<double>(k) / (static_cast<double>(N) * dt);
+  r.time_s.resize(r.frames);
+  r.amplitude.resize(r.frames * r.bins);
+  const double scale = 2 / (static_cast<double>(L) * coherent_gain(opt.window));
+  for (std::size_t f = 0; f < seg.count; ++f) {
+    const double* xs = x.data() + f * seg.hop;
+    double m = 0;
+    if (opt.remove_mean) m = mean_of(std::span<const double>(xs, L));
+    for (std::size_t j = 0; j < L; ++j) in[j] = (xs[j] - m) * w[j];
+    detail::rfft(N, in.data(), out.data());
+    r.time_s[f] = t0 + (static_cast<double>(f * seg.hop) + static_cast<double>(L) / 2) * dt;
+    double* row = r.amplitude.data() + f * r.bins;
+    for (std::size_t k = 0; k < r.bins; ++k) row[k] = std::abs(out[k]) * scale;
+    row[0] /= 2;
+    if (N % 2 == 0) row[r.bins - 1] /= 2;
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Spectrum against velocity
+
+SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
+  validate(p);
+  if (!(in.amplitude_m > 0) || !std::isfinite(in.amplitude_m))
+    throw InputError("--amplitude", format_value(in.amplitude_m), "must be a length > 0");
+  if (!(in.spacing_m > 0) || !std::isfinite(in.spacing_m))
+    throw InputError("--spacing", format_value(in.spacing_m), "must be a length > 0");
+  if (in.velocities_m_s.empty()) throw InputError("--velocities", "(none)", "needs at least one velocity");
+  if (in.periods < 4) throw InputError("--periods", std::to_string(in.periods), "must be >= 4");
+  if (in.samples_per_period < 8)
+    throw InputError("samples_per_period", std::to_string(in.samples_per_period), "must be >= 8");
+  SweepResult r;
+  r.resonance_velocity_m_s = resonance_velocity(p, in.spacing_m);
+  const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const double tn = 2 * kPi / wn;
+  for (double v : in.velocities_m_s) {
+    if (!(v > 0) || !std::isfinite(v)) throw InputError("--velocities", format_value(v), "must be velocities > 0");
+    const double f = v / in.spacing_m;
+    const double period = 1 / f;
+    // The FOH discretization is exact at any step for the piecewise-linear input, so the step only
+    // has to resolve what is analysed: the excitation (and T_n while the transient is kept).
+    double dt = (in.skip_transient ? period : std::min(period, tn)) / in.samples_per_period;
+    // The start transient decays as e^{-xi w_n t} (for xi < 1; slower pole for xi > 1).
+    const double slow = xi < 1 ? xi * wn : wn * (xi - std::sqrt(xi * xi - 1));
+    const double t_skip = in.skip_transient ? 7 / slow : 0.0;
+    const double t_an = in.periods * period;
+    // Start the analysis at a whole number of steps; the window covers exactly `periods` periods.
+    const std::size_t steps_per_window = static_cast<std::size_t>(in.periods) * static_cast<std::size_t>(in.samples_per_period);
+    dt = t_an / static_cast<double>(steps_per_window);
+    const std::size_t skip = static_cast<std::size_t>(std::ceil(t_skip / dt));
+    SimulationOptions so;
+    so.time_step_s = dt;
+    so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
+    const SimulationResult sim = simulate(p, surf, uniform_motion(v), so);
+    const auto& S = sim.series;
+    const std::size_t n0 = std::min(skip, S.z_m.size() - 1);
+    std::span<const double> zm(S.z_m.data() + n0, S.z_m.size() - n0);
+    std::span<const double> e(S.e.data() + n0, S.e.size() - n0);
+    SpectrumOptions o;
+    o.window = in.window;
+    const auto sz = amplitude_spectrum(zm, sim.time_step_s, o);
+    const auto se = amplitude_spectrum(e, sim.time_step_s, o);
+    SweepPoint pt;
+    pt.velocity_m_s = v;
+    pt.excitation_frequency_hz = f;
+    pt.dominant_frequency_hz = sz.dominant.frequency_hz;
+    pt.dominant_amplitude_m = sz.dominant.amplitude;
+    pt.steady_amplitude_m = in.amplitude_m * std::abs(frequency_response(p, 2 * kPi * f));
+    pt.deviation_dominant_frequency_hz = se.dominant.frequency_hz;
+    pt.deviation_dominant_amplitude_m = se.dominant.amplitude;
+    pt.analysed_duration_s = static_cast<double>(zm.size()) * sim.time_step_s;
+    pt.samples = zm.size();
+    r.points.push_back(pt);
+  }
+  return r;
+}
+
+}  // namespace scanbound
