@@ -100,9 +100,10 @@ struct Coeff {
   double tau, k;
 };
 Coeff model_coefficients(const Probe& p, DeviationMeasure m) {
-  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  if (m == DeviationMeasure::form_lag) return {0.0, 1.0 / (wn * wn)};
-  return {2 * xi / wn, (1 - 4 * xi * xi) / (wn * wn)};
+  // The coefficients of the engine's local model e = -tau z' v - k (z'' v^2 + z' a), read off
+  // local_deviation itself so that planner and model cannot drift apart:
+  //   tau = -e(z' = 1, v = 1),  k = -e(z'' = 1, v = 1).
+  return {-local_deviation(p, m, 1.0, 0.0, 1.0, 0.0), -local_deviation(p, m, 0.0, 1.0, 1.0, 0.0)};
 }
 
 // Velocity table motion from knots in surface coordinates.

@@ -10,7 +10,8 @@
 //   |e(x_p, s_p, u_i)| <= T_p  for p = i (s_p = s_i) and p = i+1 (s_p = s_i + D_i u_i)
 // with the local model (include/scanbound/deviation.hpp, G = |z'|, C = sign(z') z''):
 //   e = -(tau G sqrt(s) + k C s + k G u),   form: tau = 2 xi/w_n, k = (1 - 4 xi^2)/w_n^2;
-//                                           form-lag: tau = 0, k = 1/w_n^2.
+//                                           form-lag: tau = 0, k = (1 - 2 xi^2)/w_n^2
+//   (the coefficients are read from the engine's local_deviation).
 // For form-lag every constraint is linear in (s, u). For form the term tau G sqrt(s) is replaced by
 // linear bounds that make the stage set smaller, never larger (conservative):
 //   where it adds to |e|  (e >= -T):  sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r))  (tangent at r, exact at s = r)
@@ -31,6 +32,7 @@
 #include <cmath>
 #include <limits>
 
+#include "scanbound/deviation.hpp"
 #include "scanbound/plan.hpp"
 
 namespace scanbound {
@@ -46,9 +48,10 @@ struct ModelCoefficients {
   double tau, k;
 };
 ModelCoefficients coefficients(const Probe& p, DeviationMeasure m) {
-  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  if (m == DeviationMeasure::form_lag) return {0.0, 1.0 / (wn * wn)};
-  return {2 * xi / wn, (1 - 4 * xi * xi) / (wn * wn)};
+  // The coefficients of the engine's local model e = -tau z' v - k (z'' v^2 + z' a), read off
+  // local_deviation itself so that planner and model cannot drift apart:
+  //   tau = -e(z' = 1, v = 1),  k = -e(z'' = 1, v = 1).
+  return {-local_deviation(p, m, 1.0, 0.0, 1.0, 0.0), -local_deviation(p, m, 0.0, 1.0, 1.0, 0.0)};
 }
 
 // The two deviation rows of knot p in the variables (s_p, u): a s_p + b u <= c.

@@ -1,0 +1,109 @@
+// ISO 16610-21 Gaussian profile filter against its closed-form transmission.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "scanbound/error.hpp"
+#include "scanbound/filter.hpp"
+
+using namespace scanbound;
+
+namespace {
+constexpr double pi = std::numbers::pi;
+
+// Amplitude of the filtered sine in the middle third of the profile, fitted by least squares to
+// a sin + b cos at the known wavelength.
+double filtered_amplitude(double wavelength, double cutoff, double dx, bool jitter = false) {
+  const double L = std::max(20 * cutoff, 20 * wavelength);
+  std::vector<double> x, z;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (double xv = 0; xv <= L; xv += dx) x.push_back(xv + (jitter && xv > 0 && xv + dx <= L ? u(rng) * dx : 0));
+  for (double xv : x) z.push_back(1e-6 * std::sin(2 * pi * xv / wavelength));
+  GaussianFilterOptions o;
+  o.cutoff_m = cutoff;
+  const auto w = gaussian_filter(x, z, o);
+  double ss = 0, sc = 0, cc = 0, ys = 0, yc = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] < L / 3 || x[i] > 2 * L / 3) continue;
+    const double s = std::sin(2 * pi * x[i] / wavelength), c = std::cos(2 * pi * x[i] / wavelength);
+    ss += s * s; sc += s * c; cc += c * c; ys += w[i] * s; yc += w[i] * c;
+  }
+  const double det = ss * cc - sc * sc;
+  const double a = (ys * cc - yc * sc) / det, b = (yc * ss - ys * sc) / det;
+  return std::hypot(a, b) / 1e-6;
+}
+}  // namespace
+
+TEST(GaussianFilter, AlphaAndFiftyPercentAtCutoff) {
+  EXPECT_NEAR(gaussian_filter_alpha(), 0.4697, 1e-4);
+  EXPECT_NEAR(gaussian_transmission(0.8e-3, 0.8e-3), 0.5, 1e-12);
+}
+
+// The ISO transmission a = exp(-pi (alpha lc / lambda)^2) for wavelengths around the cutoff, on the
+// direct path (short kernel), the FFT path (long kernel) and non-uniform spacing.
+TEST(GaussianFilter, TransmissionMatchesIsoClosedForm) {
+  const double lc = 0.25e-3;
+  for (double ratio : {0.5, 0.8, 1.0, 1.5, 3.0, 8.0}) {
+    const double lambda = ratio * lc;
+    const double expect = std::exp(-pi * std::pow(gaussian_filter_alpha() * lc / lambda, 2));
+    EXPECT_NEAR(filtered_amplitude(lambda, lc, lc / 40), expect, 2e-4) << "direct, ratio " << ratio;
+    EXPECT_NEAR(filtered_amplitude(lambda, lc, lc / 400), expect, 2e-4) << "FFT, ratio " << ratio;
+    EXPECT_NEAR(filtered_amplitude(lambda, lc, lc / 100, true), expect, 3e-3) << "non-uniform, ratio " << ratio;
+  }
+}
+
+TEST(GaussianFilter, ConstantAndLineKeptLineInTheInterior) {
+  std::vector<double> x, zc, zl;
+  for (int i = 0; i <= 5000; ++i) {
+    x.push_back(i * 1e-6);
+    zc.push_back(3e-6);
+    zl.push_back(2e-6 + 1e-3 * x.back());
+  }
+  GaussianFilterOptions o;
+  o.cutoff_m = 0.8e-3;
+  const auto wc = gaussian_filter(x, zc, o);
+  for (double v : wc) EXPECT_NEAR(v, 3e-6, 1e-18);  // renormalised to the ends
+  const auto wl = gaussian_filter(x, zl, o);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (x[i] >= o.cutoff_m && x[i] <= x.back() - o.cutoff_m) EXPECT_NEAR(wl[i], zl[i], 1e-15);
+}
+
+TEST(GaussianFilter, NoiseIsRemoved) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> nd(0, 0.1e-6);
+  std::vector<double> x, z;
+  for (int i = 0; i <= 20000; ++i) {
+    x.push_back(i * 0.5e-6);
+    z.push_back(nd(rng));
+  }
+  GaussianFilterOptions o;
+  o.cutoff_m = 0.25e-3;
+  const auto w = gaussian_filter(x, z, o);
+  double ss = 0;
+  for (std::size_t i = 1000; i + 1000 < w.size(); ++i) ss += w[i] * w[i];
+  // White noise of sigma through a Gaussian of width sigma_g = alpha lc/sqrt(2 pi): rms sigma sqrt(dx/(2 sqrt(pi) sigma_g)).
+  const double sg = gaussian_filter_alpha() * o.cutoff_m / std::sqrt(2 * pi);
+  const double expect = 0.1e-6 * std::sqrt(0.5e-6 / (2 * std::sqrt(pi) * sg));
+  EXPECT_NEAR(std::sqrt(ss / static_cast<double>(w.size() - 2000)), expect, 0.25 * expect);
+}
+
+TEST(GaussianFilter, BadInput) {
+  std::vector<double> x{0, 1e-3, 2e-3}, z{0, 0, 0};
+  GaussianFilterOptions o;
+  o.cutoff_m = 3e-3;
+  EXPECT_THROW(gaussian_filter(x, z, o), InputError);  // cutoff longer than the profile
+  o.cutoff_m = 0;
+  EXPECT_THROW(gaussian_filter(x, z, o), InputError);
+  o.cutoff_m = 1e-3;
+  EXPECT_THROW(gaussian_filter(std::vector<double>{0}, std::vector<double>{0}, o), InputError);
+  EXPECT_THROW(gaussian_filter(std::vector<double>{0, 0}, std::vector<double>{0, 1}, o), InputError);
+  try {
+    o.cutoff_m = 5e-3;
+    gaussian_filter(x, z, o);
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("longer than the profile"), std::string::npos) << e.what();
+  }
+}
