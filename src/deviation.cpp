@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "detail/huge_pages.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/units.hpp"
 
@@ -20,33 +21,40 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 //   |H| - 1     = (1 - D) / (sqrt(D) (1 + sqrt(D))),  1 - D = q (2 - q - 4 xi^2)   (no cancellation)
 //   |H - 1|     = r sqrt(r^2 + 4 xi^2) / sqrt(D)
 //   |H e^{j theta} - 1| = |e^{j theta} - (1 - r^2 + 2 j xi r)| / sqrt(D),  theta = w tau = 2 xi r
-double rel_amplitude(double xi, double r) {
+// q, D and sqrt(D) are computed once per r (Den) and shared by the three measures, so that a curve
+// point costs one sqrt(D) and the single-measure functions give bit-identical values to the curve.
+struct Den {
+  double q, D, sD;  // r^2, |1 - r^2 + 2 j xi r|^2, sqrt(D)
+};
+inline Den den(double xi, double r) {
   const double q = r * r;
   const double D = (1 - q) * (1 - q) + 4 * xi * xi * q;
-  const double sD = std::sqrt(D);
-  return q * (2 - q - 4 * xi * xi) / (sD * (1 + sD));
+  return {q, D, std::sqrt(D)};
 }
-double rel_form(double xi, double r) {
-  const double q = r * r;
-  const double D = (1 - q) * (1 - q) + 4 * xi * xi * q;
-  return r * std::sqrt(q + 4 * xi * xi) / std::sqrt(D);
+inline double rel_amplitude(double xi, const Den& d) {
+  return d.q * (2 - d.q - 4 * xi * xi) / (d.sD * (1 + d.sD));
 }
-double rel_form_lag(double xi, double r) {
-  const double q = r * r;
-  const double D = (1 - q) * (1 - q) + 4 * xi * xi * q;
+inline double rel_form(double xi, double r, const Den& d) { return r * std::sqrt(d.q + 4 * xi * xi) / d.sD; }
+inline double rel_form_lag(double xi, double r, const Den& d) {
   const double th = 2 * xi * r;
-  // Re: cos(th) - 1 + r^2 = r^2 - 2 sin^2(th/2);  Im: sin(th) - 2 xi r = sin(th) - th.
-  const double s = std::sin(0.5 * th);
-  const double re = q - 2 * s * s;
+  // Re: cos(th) - 1 + r^2 = r^2 - 2 sin^2(th/2);  Im: sin(th) - 2 xi r = sin(th) - th, with
+  // sin(th) = 2 sin(th/2) cos(th/2) (one sincos instead of two sines).
+  const double h = 0.5 * th;
+  const double s = std::sin(h);
+  const double re = d.q - 2 * s * s;
   double im;
   if (std::fabs(th) < 1e-2) {
     const double t2 = th * th;
     im = -th * t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42));
   } else {
-    im = std::sin(th) - th;
+    im = 2 * s * std::cos(h) - th;
   }
-  return std::hypot(re, im) / std::sqrt(D);
+  // |re|, |im| <= q + 2: re^2 + im^2 overflows only where D does, so no need for hypot's scaling.
+  return std::sqrt(re * re + im * im) / d.sD;
 }
+double rel_amplitude(double xi, double r) { return rel_amplitude(xi, den(xi, r)); }
+double rel_form(double xi, double r) { return rel_form(xi, r, den(xi, r)); }
+double rel_form_lag(double xi, double r) { return rel_form_lag(xi, r, den(xi, r)); }
 double rel_measure(DeviationMeasure m, double xi, double r) {
   switch (m) {
     case DeviationMeasure::amplitude: return rel_amplitude(xi, r);
@@ -167,19 +175,28 @@ AllowableVelocity allowable_velocity(const Probe& p, DeviationMeasure m, double 
                                format_quantity(r_max * v_per_r, Quantity::velocity)));
 }
 
-CurvePoint curve_point(const Probe& p, double A, double l, double v) {
+namespace {
+// One point of the curve from w_n [rad/s] and xi (the curve's inner loop; curve_point is the same).
+//   |H| = 1/sqrt(D),  arg H = -arg(1 - r^2 + 2 j xi r) = -atan2(2 xi r, 1 - r^2)
+inline CurvePoint steady_point(double wn, double xi, double A, double l, double v) {
   const double w = two_pi * v / l;
-  const double r = w / p.natural_frequency_rad_s, xi = p.damping_ratio;
-  const auto H = frequency_response(p, w);
+  const double r = w / wn;
+  const Den d = den(xi, r);
   CurvePoint c;
   c.velocity_m_s = v;
   c.frequency_hz = v / l;
-  c.amplitude_m = A * std::abs(H);
-  c.amplitude_deviation_m = A * rel_amplitude(xi, r);
-  c.form_deviation_m = A * rel_form(xi, r);
-  c.form_lag_deviation_m = A * rel_form_lag(xi, r);
-  c.phase_rad = std::arg(H);
+  c.amplitude_m = A / d.sD;
+  c.amplitude_deviation_m = A * rel_amplitude(xi, d);
+  c.form_deviation_m = A * rel_form(xi, r, d);
+  c.form_lag_deviation_m = A * rel_form_lag(xi, r, d);
+  c.phase_rad = -std::atan2(2 * xi * r, 1 - d.q);
   return c;
+}
+
+}  // namespace
+
+CurvePoint curve_point(const Probe& p, double A, double l, double v) {
+  return steady_point(p.natural_frequency_rad_s, p.damping_ratio, A, l, v);
 }
 
 void validate(const CurveInput& in) {
@@ -198,10 +215,14 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
   validate(p);
   validate(in);
   CurveResult r;
-  r.points.resize(in.points);
+  // reserve + push_back: each point is written once (resize would zero 56 bytes per point first).
+  r.points.reserve(in.points);
+  detail::advise_huge_pages(r.points.data(), in.points * sizeof(CurvePoint));
   const double dv = (in.velocity_max_m_s - in.velocity_min_m_s) / static_cast<double>(in.points - 1);
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
   for (std::size_t i = 0; i < in.points; ++i)
-    r.points[i] = curve_point(p, in.amplitude_m, in.spacing_m, in.velocity_min_m_s + dv * static_cast<double>(i));
+    r.points.push_back(
+        steady_point(wn, xi, in.amplitude_m, in.spacing_m, in.velocity_min_m_s + dv * static_cast<double>(i)));
   r.resonance_velocity_m_s = resonance_velocity(p, in.spacing_m);
   r.allowable = allowable_velocity(p, in.measure, in.amplitude_m, in.spacing_m, in.tolerance_m);
   // Stages, clipped to the curve's range: I [v_min, v_allow], II [v_allow, v_res], III [v_res, v_max].

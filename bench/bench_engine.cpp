@@ -1,0 +1,119 @@
+// Engine benchmarks (issue 2, "Speed"): the exact FOH simulation on 1e6 and 1e7 samples and the
+// velocity-amplitude curve for 1e6 velocities (target: under 50 ms).
+//
+//   filter_foh  the FOH recurrence alone, on a precomputed input (the job SciPy's lfilter/lsim do;
+//               bench/compare_scipy.py times those on the same system and input)
+//   simulate    the whole scan: surface z(x(t)) evaluated per sample, the recurrence, and the
+//               summary (max |e|, rms e), keep_series = false
+//   curve       velocity_amplitude_curve: per velocity |H|, arg H and the three steady deviations,
+//               plus the resonance and allowable velocity
+//
+// Probe paper-table1 (f_n = 160 Hz, xi = 0.02); surface: sine A = 40 um, l = 2 mm scanned at 30 mm/s
+// (15 Hz), time step 10 us (T_n / 625, much finer than the automatic T_n / 40, so that 1e7 samples
+// are a 100 s scan rather than an absurdly long one; the cost per sample does not depend on dt).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "scanbound/deviation.hpp"
+#include "scanbound/motion.hpp"
+#include "scanbound/probe.hpp"
+#include "scanbound/simulate.hpp"
+#include "scanbound/surface.hpp"
+
+namespace {
+
+using namespace scanbound;
+
+constexpr double kAmplitude = 40e-6;   // [m]
+constexpr double kSpacing = 2e-3;      // [m]
+constexpr double kVelocity = 30e-3;    // [m/s]
+constexpr double kTimeStep = 10e-6;    // [s]
+
+const Probe& probe() {
+  static const Probe p = builtin_probe("paper-table1");
+  return p;
+}
+
+// u_k = A sin(2 pi v t_k / l), t_k = k dt.
+std::vector<double> sine_input(std::size_t n) {
+  std::vector<double> u(n);
+  const double w = 2 * std::numbers::pi * kVelocity / kSpacing;
+  for (std::size_t k = 0; k < n; ++k) u[k] = kAmplitude * std::sin(w * kTimeStep * static_cast<double>(k));
+  return u;
+}
+
+void BM_filter(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const DiscreteSystem sys = discretize_foh(probe(), kTimeStep);
+  const std::vector<double> u = sine_input(n);
+  std::vector<double> y(n);
+  for (auto _ : state) {
+    filter_foh(sys, u, y);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+
+// The allocating overload: a fresh output vector per call (what lfilter does too).
+void BM_filter_alloc(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const DiscreteSystem sys = discretize_foh(probe(), kTimeStep);
+  const std::vector<double> u = sine_input(n);
+  for (auto _ : state) {
+    std::vector<double> y = filter_foh(sys, u);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+
+void BM_simulate(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const Surface s = sine_surface(kAmplitude, kSpacing);
+  const Motion m = uniform_motion(kVelocity);
+  SimulationOptions opt;
+  opt.time_step_s = kTimeStep;
+  opt.length_m = kVelocity * kTimeStep * static_cast<double>(n - 1);
+  opt.keep_series = false;
+  std::size_t samples = 0;
+  for (auto _ : state) {
+    SimulationResult r = simulate(probe(), s, m, opt);
+    samples = r.samples;
+    benchmark::DoNotOptimize(r.max_abs_deviation_m);
+    benchmark::DoNotOptimize(r.rms_deviation_m);
+  }
+  state.counters["samples"] = static_cast<double>(samples);
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(samples));
+}
+
+void BM_curve(benchmark::State& state) {
+  CurveInput in;  // the paper's A80/2 sine: A = 40 um, l = 2 mm, 2 mm/s .. 600 mm/s, tolerance 1 um
+  in.points = static_cast<std::size_t>(state.range(0));
+  in.measure = static_cast<DeviationMeasure>(state.range(1));
+  for (auto _ : state) {
+    CurveResult r = velocity_amplitude_curve(probe(), in);
+    benchmark::DoNotOptimize(r.points.data());
+    benchmark::DoNotOptimize(r.allowable.velocity_m_s);
+  }
+  state.SetLabel(to_string(in.measure));
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+
+}  // namespace
+
+BENCHMARK(BM_filter)->Name("filter_foh")->Arg(1'000'000)->Arg(10'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_filter_alloc)->Name("filter_foh_alloc")->Arg(1'000'000)->Arg(10'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_simulate)->Name("simulate")->Arg(1'000'000)->Arg(10'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_curve)
+    ->Name("curve")
+    ->Args({1'000'000, static_cast<int>(DeviationMeasure::amplitude)})
+    ->Args({1'000'000, static_cast<int>(DeviationMeasure::form)})
+    ->Args({1'000'000, static_cast<int>(DeviationMeasure::form_lag)})
+    ->ArgNames({"velocities", "measure"})
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
