@@ -1,11 +1,13 @@
 // Helper for bench/compare_scipy.py: writes the exactly discretised system, the input and
-// scanbound's output, and times scanbound on the same job in-process (std::chrono, best of --reps).
+// scanbound's output, and times scanbound on the same job in-process (best of --reps, wall clock by
+// std::chrono::steady_clock and process CPU time by CLOCK_PROCESS_CPUTIME_ID).
 //
 //   dump_system --out DIR [--samples 1000000,10000000] [--reps 5]
 //
 // For the largest N it writes DIR/input.f64 (u_k, N little-endian doubles; smaller runs use its
 // first samples) and DIR/output_<N>.f64 (z_m,k from filter_foh on the first N samples), and prints
-// one JSON object: the probe, dt, phi/gamma0/gamma1 of discretize_foh and per N the best times of
+// one JSON object: the probe, dt, phi/gamma0/gamma1 of discretize_foh and per N the best times
+// (wall *_s and CPU *_cpu_s) of
 //   filter_s    filter_foh(sys, u) on the precomputed input (allocates its output, as lfilter does)
 //   simulate_s  simulate() of the same scan with keep_series = false: the surface z(x(t)) evaluated
 //               per sample, the recurrence and the summary (max |e|, rms e)
@@ -24,6 +26,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <time.h>
 
 #include "scanbound/motion.hpp"
 #include "scanbound/probe.hpp"
@@ -46,13 +50,26 @@ void write_f64(const std::string& path, const std::vector<double>& v) {
   if (!f) throw std::runtime_error("cannot write " + path);
 }
 
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+struct Times {
+  double wall_s = std::numeric_limits<double>::infinity();  // best wall-clock time [s]
+  double cpu_s = std::numeric_limits<double>::infinity();   // best process CPU time [s]
+};
+
 template <class F>
-double best_time(int reps, F&& f) {
-  double best = std::numeric_limits<double>::infinity();
+Times best_time(int reps, F&& f) {
+  Times best;
   for (int i = 0; i < reps; ++i) {
+    const double c0 = cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    best.wall_s = std::min(best.wall_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    best.cpu_s = std::min(best.cpu_s, cpu_seconds() - c0);
   }
   return best;
 }
@@ -114,7 +131,7 @@ int main(int argc, char** argv) {
     for (std::size_t n : sizes) {
       const std::span<const double> in(u.data(), n);
       std::vector<double> y;
-      const double t_filter = best_time(reps, [&] { y = filter_foh(sys, in); });
+      const Times t_filter = best_time(reps, [&] { y = filter_foh(sys, in); });
       write_f64(out_dir + "/output_" + std::to_string(n) + ".f64", y);
 
       SimulationOptions opt;
@@ -122,12 +139,14 @@ int main(int argc, char** argv) {
       opt.length_m = kVelocity * kTimeStep * static_cast<double>(n - 1);
       opt.keep_series = false;
       SimulationResult r;
-      const double t_sim = best_time(reps, [&] { r = simulate(p, surf, motion, opt); });
+      const Times t_sim = best_time(reps, [&] { r = simulate(p, surf, motion, opt); });
 
       j["runs"].push_back({{"samples", n},
                            {"output_file", "output_" + std::to_string(n) + ".f64"},
-                           {"filter_s", t_filter},
-                           {"simulate_s", t_sim},
+                           {"filter_s", t_filter.wall_s},
+                           {"filter_cpu_s", t_filter.cpu_s},
+                           {"simulate_s", t_sim.wall_s},
+                           {"simulate_cpu_s", t_sim.cpu_s},
                            {"simulate_samples", r.samples},
                            {"simulate_max_abs_deviation_m", r.max_abs_deviation_m}});
     }

@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# Runs every benchmark executable BUILD/bench/bench_* (Google Benchmark), then bench/compare_scipy.py
+# (scanbound against SciPy's lsim and lfilter on the same system and input), and prints a summary.
+# Usage: bench/run.sh [BUILD_DIR]   (default: build; `make bench` passes $(BUILD))
+# Environment: BENCH_ARGS   extra arguments for every bench_* (e.g. --benchmark_filter=curve)
+#              BENCH_QUICK=1  compare_scipy.py on 1/10 of the samples (a quick check, not the figures)
+# Results: BUILD/bench-results/<name>.json (Google Benchmark JSON) and compare_scipy.txt.
+# Exit status: 1 if any benchmark or the comparison fails (a crash, or SciPy's output disagreeing);
+# speed targets that are missed are reported in the summary, not as a failure (machines are noisy).
+set -uo pipefail
+
+build=${1:-build}
+here=$(cd "$(dirname "$0")" && pwd)
+bench_dir=$build/bench
+results=$build/bench-results
+python=/usr/bin/python3
+
+if [ ! -d "$bench_dir" ]; then
+  echo "bench/run.sh: $bench_dir does not exist: build first (make bench)" >&2
+  exit 2
+fi
+mkdir -p "$results"
+
+echo "== scanbound benchmarks, $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+echo "== machine: $(nproc) cores, $(lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -1), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+
+failed=()
+ran=()
+shopt -s nullglob
+for exe in "$bench_dir"/bench_*; do
+  [ -f "$exe" ] && [ -x "$exe" ] || continue
+  name=$(basename "$exe")
+  echo
+  echo "== $name"
+  # shellcheck disable=SC2086
+  if "$exe" --benchmark_out="$results/$name.json" --benchmark_out_format=json ${BENCH_ARGS:-}; then
+    ran+=("$name")
+  else
+    echo "bench/run.sh: $name FAILED (exit $?)" >&2
+    failed+=("$name")
+  fi
+done
+if [ ${#ran[@]} -eq 0 ] && [ ${#failed[@]} -eq 0 ]; then
+  echo "bench/run.sh: no bench_* executable in $bench_dir" >&2
+  failed+=("(no benchmarks)")
+fi
+
+echo
+echo "== compare_scipy.py"
+quick=()
+[ "${BENCH_QUICK:-0}" = 1 ] && quick=(--quick)
+if "$python" "$here/compare_scipy.py" "$build" "${quick[@]}" | tee "$results/compare_scipy.txt"; then
+  :
+else
+  echo "bench/run.sh: compare_scipy.py FAILED" >&2
+  failed+=("compare_scipy.py")
+fi
+
+echo
+echo "================================ summary ================================"
+"$python" - "$results" "${ran[@]}" <<'EOF'
+import json, os, sys
+results, names = sys.argv[1], sys.argv[2:]
+to_ms = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
+for name in names:
+    path = os.path.join(results, name + ".json")
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"{name}: no readable results ({e})")
+        continue
+    print(f"{name}:")
+    for b in data.get("benchmarks", []):
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") not in ("mean", "median"):
+            continue
+        k = to_ms.get(b.get("time_unit", "ns"), 1e-6)
+        wall, cpu = b["real_time"] * k, b["cpu_time"] * k
+        line = f"  {b['name']:<44} {wall:10.3f} ms wall {cpu:10.3f} ms cpu"
+        ips = b.get("items_per_second")
+        if ips:
+            line += f"  {1e9 / ips:8.2f} ns/item"
+        if b.get("label"):
+            line += f"  {b['label']}"
+        print(line)
+        # issue 2: the velocity-amplitude curve for 1e6 velocities in under 50 ms
+        if b["name"].startswith("curve/velocities:1000000/measure:0"):
+            if wall < 50:
+                verdict = "meets"
+            elif cpu < 50:
+                verdict = "MISSES in wall time, meets in cpu time: the machine was busy"
+            else:
+                verdict = "MISSES"
+            print(f"  -> curve of 1e6 velocities: {wall:.1f} ms wall, {cpu:.1f} ms cpu (target < 50 ms: {verdict})")
+EOF
+if [ -f "$results/compare_scipy.txt" ]; then
+  echo "compare_scipy.py:"
+  grep -E "agreement|ratio" "$results/compare_scipy.txt" | sed 's/^ */  /'
+fi
+echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "FAILED: ${failed[*]}" >&2
+  exit 1
+fi
+echo "all benchmarks ran"
