@@ -114,6 +114,12 @@ struct SumModel final : detail::SurfaceModel {
     return d;
   }
   std::vector<Surface> components() const override { return parts; }
+  // A sampled component fixes where the scan starts (analytic parts start at 0).
+  double start() const override {
+    double s = 0;
+    for (const auto& p : parts) s = std::max(s, p.start());
+    return s;
+  }
   double period() const override {
     double P = 0;
     for (const auto& p : parts) P = std::max(P, p.period());

@@ -63,4 +63,46 @@ inline std::vector<double> odeint_response(double wn, double xi, const std::func
   return out;
 }
 
+// Indicated peak heights A_k = max z_m over each surface period (k-1) l <= x <= k l for a scan from
+// rest at constant acceleration acc up to vmax, then uniform, over z = A sin(2 pi x/l): Odeint on a
+// fine uniform time grid, each maximum refined by the parabola through its neighbours.
+struct ReferencePeak {
+  double x, v, height;  // position [m], velocity [m/s], A_k [m]
+};
+inline std::vector<ReferencePeak> odeint_accel_peaks(double wn, double xi, double A, double l, double acc, double vmax,
+                                                     int periods, int n = 200000) {
+  const double pi = 3.14159265358979323846;
+  const double t1 = vmax / acc, d = vmax * vmax / (2 * acc);
+  auto xof = [&](double t) { return t < t1 ? 0.5 * acc * t * t : d + vmax * (t - t1); };
+  auto vof = [&](double t) { return t < t1 ? acc * t : vmax; };
+  const double L = periods * l;
+  const double T = L <= d ? std::sqrt(2 * L / acc) : t1 + (L - d) / vmax;
+  std::vector<double> times(n + 1);
+  for (int k = 0; k <= n; ++k) times[k] = T * k / n;
+  const auto y = odeint_response(wn, xi, [&](double t) { return A * std::sin(2 * pi * xof(t) / l); }, times, {t1}, 0, 0,
+                                 OdeintSettings{1e-13, 1e-12, A});
+  std::vector<ReferencePeak> out;
+  for (int k = 1; k <= periods; ++k) {
+    int best = -1;
+    for (int j = 0; j <= n; ++j) {
+      const double x = xof(times[j]);
+      if (x < (k - 1) * l || x > k * l) continue;
+      if (best < 0 || y[j] > y[best]) best = j;
+    }
+    ReferencePeak pk{xof(times[best]), vof(times[best]), y[best]};
+    if (best > 0 && best < n) {
+      const double ym = y[best - 1], y0 = y[best], yp = y[best + 1], den = ym - 2 * y0 + yp;
+      if (den < 0) {
+        const double delta = 0.5 * (ym - yp) / den;
+        pk.height = y0 - 0.25 * (ym - yp) * delta;
+        const double t = times[best] + delta * (times[1] - times[0]);
+        pk.x = xof(t);
+        pk.v = vof(t);
+      }
+    }
+    out.push_back(pk);
+  }
+  return out;
+}
+
 }  // namespace scanbound::test

@@ -375,50 +375,6 @@ TEST(Transient, MaximumOverTheFirstPeriodsMatchesOdeint) {
 
 // ---- accelerated scans: period peaks and the acceleration-amplitude curve against Odeint ----------
 
-namespace {
-struct RefPeak {
-  double x, v, height;
-};
-// Peak heights A_k of z_m over each period (k-1) l <= x <= k l for a scan from rest at constant
-// acceleration a (to velocity vmax, then uniform) over z = A sin(2 pi x/l), by Odeint on a fine grid
-// with a parabolic refinement of each maximum.
-std::vector<RefPeak> odeint_peaks(const Probe& p, double A, double l, double acc, double vmax, int periods) {
-  const double t1 = vmax / acc, d = vmax * vmax / (2 * acc);
-  auto xof = [&](double t) { return t < t1 ? 0.5 * acc * t * t : d + vmax * (t - t1); };
-  auto vof = [&](double t) { return t < t1 ? acc * t : vmax; };
-  const double L = periods * l;
-  const double T = L <= d ? std::sqrt(2 * L / acc) : t1 + (L - d) / vmax;
-  const int n = 200000;
-  std::vector<double> times(n + 1);
-  for (int k = 0; k <= n; ++k) times[k] = T * k / n;
-  const auto y = odeint_response(p.natural_frequency_rad_s, p.damping_ratio,
-                                 [&](double t) { return A * std::sin(2 * pi * xof(t) / l); }, times, {t1}, 0, 0,
-                                 OdeintSettings{1e-13, 1e-12, A});
-  std::vector<RefPeak> out;
-  for (int k = 1; k <= periods; ++k) {
-    int best = -1;
-    for (int j = 0; j <= n; ++j) {
-      const double x = xof(times[j]);
-      if (x < (k - 1) * l || x > k * l) continue;
-      if (best < 0 || y[j] > y[best]) best = j;
-    }
-    RefPeak pk{xof(times[best]), vof(times[best]), y[best]};
-    if (best > 0 && best < n) {
-      const double ym = y[best - 1], y0 = y[best], yp = y[best + 1], den = ym - 2 * y0 + yp;
-      if (den < 0) {
-        const double delta = 0.5 * (ym - yp) / den;
-        pk.height = y0 - 0.25 * (ym - yp) * delta;
-        const double t = times[best] + delta * (times[1] - times[0]);
-        pk.x = xof(t);
-        pk.v = vof(t);
-      }
-    }
-    out.push_back(pk);
-  }
-  return out;
-}
-}  // namespace
-
 TEST(Accel, PeriodPeaksAndDeltaAMatchOdeint) {
   // The paper's Fig. 6-7 setting: A = 40 um, l = 2 mm, to 60 mm/s, peaks 1 and 5.
   const double A = 40e-6, l = 2e-3, vmax = 0.06;
@@ -442,7 +398,8 @@ TEST(Accel, PeriodPeaksAndDeltaAMatchOdeint) {
     ASSERT_EQ(curve.size(), 3u);
     for (const auto& pt : curve) {
       SCOPED_TRACE(::testing::Message() << p.name << " a = " << pt.acceleration_m_s2 << " dt " << dt);
-      const auto ref = odeint_peaks(p, A, l, pt.acceleration_m_s2, vmax, 5);
+      const auto ref = scanbound::test::odeint_accel_peaks(p.natural_frequency_rad_s, p.damping_ratio, A, l,
+                                                            pt.acceleration_m_s2, vmax, 5);
       ASSERT_EQ(pt.all_peaks.size(), 5u);
       for (int k = 0; k < 5; ++k) {
         const auto& pk = pt.all_peaks[k];

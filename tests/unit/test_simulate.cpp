@@ -413,6 +413,20 @@ TEST(Simulate, SampledProfileStartsAtItsFirstSample) {
   EXPECT_DOUBLE_EQ(r.series.z_m.front(), 1e-6);  // starts at equilibrium with z(x(0))
 }
 
+TEST(Simulate, SumWithASampledProfileStartsAtTheProfile) {
+  // profile on [5, 15] mm plus a small sine: the scan covers the profile, not [0, 10] mm
+  SampledProfile prof{{5e-3, 10e-3, 15e-3}, {0.0, 4e-6, 0.0}};
+  const Surface sum = sum_surface({sampled_surface(prof), sine_surface(0.1e-6, 1e-3)});
+  EXPECT_DOUBLE_EQ(sum.start(), 5e-3);
+  EXPECT_DOUBLE_EQ(sum.length(), 10e-3);
+  const SimulationResult r = simulate(probe_from_modal(500, 0.5), sum, uniform_motion(0.01));
+  EXPECT_DOUBLE_EQ(r.series.x.front(), 5e-3);
+  EXPECT_NEAR(r.series.x.back(), 15e-3, 1e-15);
+  EXPECT_NEAR(r.series.z.front(), 0.1e-6 * std::sin(2 * pi * 5.0), 1e-15);
+  const std::size_t mid = r.samples / 2;  // x = 10 mm: the profile's peak
+  EXPECT_NEAR(r.series.z[mid], 4e-6 + 0.1e-6 * std::sin(2 * pi * r.series.x[mid] / 1e-3), 1e-9);
+}
+
 // ---- series and summary --------------------------------------------------------------------------
 
 TEST(Simulate, SeriesAndSummary) {

@@ -1,0 +1,211 @@
+// CLI: the `probe` command and the global options (--probe, --json, -o), through the built program.
+// Values are checked against closed forms written here; every bad input must exit 2 with a message
+// naming the parameter, the value and the rule, and leave no output file behind.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+
+#include "support.hpp"
+
+using scanbound::test::run_cli;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr double pi = std::numbers::pi;
+
+std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+
+json parse_json(const scanbound::test::CliResult& r) {
+  try {
+    return json::parse(r.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "stdout is not one JSON object: " << e.what() << "\n" << r.out;
+    return json::object();
+  }
+}
+
+// Runs a command that must fail with exit 2 and a message holding every fragment.
+void expect_bad_input(const std::string& args, const std::vector<std::string>& fragments) {
+  SCOPED_TRACE(args);
+  const auto r = run_cli(args);
+  EXPECT_EQ(r.exit_code, 2) << "stdout: " << r.out << "\nstderr: " << r.err;
+  EXPECT_FALSE(r.err.empty());
+  for (const auto& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << "'" << f << "' missing in: " << r.err;
+}
+
+// Closed-form derived quantities of a second-order probe with w_n [rad/s], xi.
+void expect_derived(const json& j, double wn, double xi, double k0) {
+  const double fn = wn / (2 * pi);
+  EXPECT_NEAR(j.at("natural_frequency_hz").get<double>(), fn, 1e-9 * fn);
+  EXPECT_NEAR(j.at("angular_natural_frequency_rad_s").get<double>(), wn, 1e-9 * wn);
+  EXPECT_NEAR(j.at("damping_ratio").get<double>(), xi, 1e-12);
+  if (xi < 1)
+    EXPECT_NEAR(j.at("damped_frequency_hz").get<double>(), fn * std::sqrt(1 - xi * xi), 1e-9 * fn);
+  else
+    EXPECT_TRUE(j.at("damped_frequency_hz").is_null());
+  if (xi < std::sqrt(0.5)) {
+    EXPECT_NEAR(j.at("resonance_frequency_hz").get<double>(), fn * std::sqrt(1 - 2 * xi * xi), 1e-9 * fn);
+    EXPECT_NEAR(j.at("peak_gain").get<double>(), 1 / (2 * xi * std::sqrt(1 - xi * xi)), 1e-9 / xi);
+  } else {
+    EXPECT_TRUE(j.at("resonance_frequency_hz").is_null());
+    EXPECT_TRUE(j.at("peak_gain").is_null());
+  }
+  EXPECT_NEAR(j.at("static_gain").get<double>(), k0, 1e-12 * k0);
+  EXPECT_NEAR(j.at("group_delay_s").get<double>(), 2 * xi / wn, 1e-12 * 2 * xi / wn);
+  EXPECT_NEAR(j.at("quality_factor").get<double>(), 1 / (2 * xi), 1e-9 / xi);
+}
+}  // namespace
+
+TEST(CliProbe, DefaultIsPaperTable1WithCorrectedDamping) {
+  const auto r = run_cli("probe --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const json j = parse_json(r);
+  EXPECT_EQ(j.at("name"), "paper-table1");
+  expect_derived(j, std::sqrt(22.234 / 2.2e-5), 0.02, 574 * 0.05 * 0.026 / 22.234);
+  EXPECT_NEAR(j.at("natural_frequency_hz").get<double>(), 160.0, 0.01);
+  // the physical parameters with c = 2 xi sqrt(k_sp J) = 8.85e-4, not the printed 1.41e-4
+  EXPECT_NEAR(j.at("physical").at("damping_n_m_s_rad").get<double>(), 2 * 0.02 * std::sqrt(22.234 * 2.2e-5), 1e-12);
+  EXPECT_NE(j.at("note").get<std::string>().find("1.41e-4"), std::string::npos);
+}
+
+TEST(CliProbe, PresetsAndFiles) {
+  {
+    const auto r = run_cli("--probe paper-eq10 probe --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = parse_json(r);
+    expect_derived(j, std::sqrt(222300 / 0.22), 8.9573 / (2 * std::sqrt(222300 * 0.22)), 1.0);
+    EXPECT_NEAR(j.at("natural_frequency_hz").get<double>(), 159.98, 0.005);
+  }
+  {
+    const auto r = run_cli("probe --probe paper-prototype --json");  // options after the subcommand too
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    expect_derived(parse_json(r), 2 * pi * 144, 0.0225, 1.0);
+  }
+  for (const char* ex : {"examples/probe-modal.toml", "examples/probe-physical.toml", "examples/probe-transfer-function.toml"}) {
+    const auto r = run_cli("--probe '" + scanbound::test::source_path(ex) + "' probe --json");
+    EXPECT_EQ(r.exit_code, 0) << ex << ": " << r.err;
+    EXPECT_TRUE(parse_json(r).contains("natural_frequency_hz")) << ex;
+  }
+  // an over-damped probe: the quantities that do not exist are null
+  const auto dir = scanbound::test::temp_dir("cli-probe-files");
+  scanbound::test::write_text(dir / "slow.toml", "[modal]\nnatural_frequency = \"6283.185307179586 rad/s\"\ndamping_ratio = 1.5\nstatic_gain = 0.7\n");
+  const auto r = run_cli("--probe " + quote(dir / "slow.toml") + " --json probe");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json(r);
+  expect_derived(j, 6283.185307179586, 1.5, 0.7);
+  EXPECT_EQ(j.at("name"), "slow");
+  fs::remove_all(dir);
+}
+
+TEST(CliProbe, HumanReadableOutputHasUnits) {
+  const auto r = run_cli("probe");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"paper-table1", "160", "Hz", "rad/s", "0.02", "damping", "group delay", "quality factor"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << " missing in:\n" << r.out;
+  EXPECT_THROW(json::parse(r.out), json::exception);  // not JSON without --json
+}
+
+TEST(CliProbe, SavesAProbeFileThatLoadsBack) {
+  const auto dir = scanbound::test::temp_dir("cli-probe-save");
+  const auto out = dir / "eq10.toml";
+  const auto r = run_cli("--probe paper-eq10 -o " + quote(out) + " probe");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out));
+  const auto back = run_cli("--probe " + quote(out) + " probe --json");
+  ASSERT_EQ(back.exit_code, 0) << back.err;
+  expect_derived(parse_json(back), std::sqrt(222300 / 0.22), 8.9573 / (2 * std::sqrt(222300 * 0.22)), 1.0);
+  fs::remove_all(dir);
+}
+
+// ---- bad input ------------------------------------------------------------------------------------
+
+TEST(CliProbeErrors, UnknownPresetOrMissingFile) {
+  expect_bad_input("--probe paper-table9 probe", {"probe", "paper-table9", "paper-table1", "paper-eq10", "paper-prototype"});
+  expect_bad_input("--probe /nonexistent/probe.toml probe", {"/nonexistent/probe.toml", "does not exist"});
+  expect_bad_input("--probe missing.toml probe", {"missing.toml", "does not exist"});
+  expect_bad_input("--probe '' probe", {"probe"});
+}
+
+TEST(CliProbeErrors, BadProbeFiles) {
+  const auto dir = scanbound::test::temp_dir("cli-probe-bad");
+  struct Bad {
+    const char* name;
+    const char* text;
+    std::vector<std::string> fragments;
+  };
+  const std::vector<Bad> bad = {
+      {"contradictory.toml",
+       "[physical]\ninertia = \"2.2e-5 kg*m^2\"\ndamping = \"1.41e-4 N*m*s/rad\"\ndamping_ratio = 0.02\n"
+       "stiffness = \"22.234 N*m/rad\"\nstylus_length = \"50mm\"\nsensor_arm = \"26mm\"\ncontact_stiffness = \"574 N/m\"\n",
+       {"damping", "contradicts", "damping_ratio", "0.02"}},
+      {"nodamping.toml",
+       "[physical]\ninertia = \"2.2e-5 kg*m^2\"\nstiffness = \"22.234 N*m/rad\"\nstylus_length = \"50mm\"\n"
+       "sensor_arm = \"26mm\"\ncontact_stiffness = \"574 N/m\"\n",
+       {"damping", "required"}},
+      {"missingfn.toml", "[modal]\ndamping_ratio = 0.02\n", {"modal.natural_frequency", "required"}},
+      {"barefn.toml", "[modal]\nnatural_frequency = 160\ndamping_ratio = 0.02\n", {"modal.natural_frequency", "160", "units"}},
+      {"barestring.toml", "[modal]\nnatural_frequency = \"160\"\ndamping_ratio = 0.02\n", {"natural_frequency", "bare number"}},
+      {"badunit.toml", "[modal]\nnatural_frequency = \"160 furlong\"\ndamping_ratio = 0.02\n", {"natural_frequency", "furlong", "unit"}},
+      {"nanfn.toml", "[modal]\nnatural_frequency = \"nan Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "finite"}},
+      {"zeroxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0\n", {"damping", "0"}},
+      {"negxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = -0.02\n", {"damping", "-0.02"}},
+      {"zerofn.toml", "[modal]\nnatural_frequency = \"0Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "0"}},
+      {"negwn.toml", "[transfer_function]\nnumerator = [13.0]\ndenominator = [0.22, 8.9573, -222300.0]\n", {"denominator"}},
+      {"twotables.toml",
+       "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n[transfer_function]\nnumerator = [13.0]\n"
+       "denominator = [0.22, 8.9573, 222300.0]\n",
+       {"exactly one"}},
+      {"notables.toml", "name = \"x\"\n", {"exactly one"}},
+      {"unknownkey.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\nmass = \"1kg\"\n", {"mass", "not a known key"}},
+      {"syntax.toml", "[modal\n", {"TOML"}},
+  };
+  for (const auto& b : bad) {
+    const auto p = dir / b.name;
+    scanbound::test::write_text(p, b.text);
+    std::vector<std::string> frags = b.fragments;
+    // file-level errors name the file; field-level ones name the field (modal.natural_frequency, ...)
+    const std::string n = b.name;
+    if (n == "twotables.toml" || n == "notables.toml" || n == "syntax.toml") frags.push_back(n);
+    expect_bad_input("--probe " + quote(p) + " probe", frags);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CliProbeErrors, OutputPathsFailEarlyAndLeaveNoFile) {
+  const auto dir = scanbound::test::temp_dir("cli-probe-out");
+  // a folder that does not exist
+  const auto missing = dir / "no-such-folder" / "p.toml";
+  expect_bad_input("-o " + quote(missing) + " probe", {"-o", missing.string(), "does not exist"});
+  EXPECT_FALSE(fs::exists(dir / "no-such-folder"));
+  // the wrong extension for a probe file
+  expect_bad_input("-o " + quote(dir / "p.csv") + " probe", {"-o", "p.csv", ".toml"});
+  EXPECT_FALSE(fs::exists(dir / "p.csv"));
+  // a directory
+  expect_bad_input("-o " + quote(dir) + " probe", {"-o"});
+  // a bad probe with a good output path: no file is written
+  expect_bad_input("--probe nope -o " + quote(dir / "p.toml") + " probe", {"nope"});
+  EXPECT_FALSE(fs::exists(dir / "p.toml"));
+  // nothing else was left in the folder (no temporary files)
+  EXPECT_TRUE(fs::is_empty(dir));
+  // --plot with an unsupported extension or a missing folder
+  expect_bad_input("--plot " + quote(dir / "fig.bmp") + " probe", {"--plot", "fig.bmp"});
+  expect_bad_input("--plot " + quote(dir / "no-such-folder" / "fig.svg") + " probe", {"--plot", "does not exist"});
+  EXPECT_TRUE(fs::is_empty(dir));
+  fs::remove_all(dir);
+}
+
+TEST(CliGlobal, UsageErrorsExitTwo) {
+  expect_bad_input("", {});                          // a subcommand is required
+  expect_bad_input("frobnicate", {});                // unknown subcommand (CLI11 says "A subcommand is required")
+  expect_bad_input("probe --colour red", {"colour"});  // unknown option
+  expect_bad_input("--probe", {"probe"});            // option without its value
+  const auto h = run_cli("--help");
+  EXPECT_EQ(h.exit_code, 0);
+  for (const char* s : {"probe", "curve", "accel", "simulate", "--json", "--probe"}) EXPECT_NE(h.out.find(s), std::string::npos) << s;
+}
