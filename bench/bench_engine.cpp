@@ -6,7 +6,8 @@
 //   simulate    the whole scan: surface z(x(t)) evaluated per sample, the recurrence, and the
 //               summary (max |e|, rms e), keep_series = false
 //   curve       velocity_amplitude_curve: per velocity |H|, arg H and the three steady deviations,
-//               plus the resonance and allowable velocity
+//               plus the resonance and allowable velocity (split over the hardware threads; its
+//               cpu column is the whole process's CPU time)
 //
 // Probe paper-table1 (f_n = 160 Hz, xi = 0.02); surface: sine A = 40 um, l = 2 mm scanned at 30 mm/s
 // (15 Hz), time step 10 us (T_n / 625, much finer than the automatic T_n / 40, so that 1e7 samples
@@ -114,6 +115,8 @@ BENCHMARK(BM_curve)
     ->Args({1'000'000, static_cast<int>(DeviationMeasure::form)})
     ->Args({1'000'000, static_cast<int>(DeviationMeasure::form_lag)})
     ->ArgNames({"velocities", "measure"})
+    ->MeasureProcessCPUTime()  // the curve splits large runs over the hardware threads
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

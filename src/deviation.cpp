@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <system_error>
+#include <thread>
+#include <vector>
 
 #include "detail/huge_pages.hpp"
 #include "scanbound/error.hpp"
@@ -215,14 +218,38 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
   validate(p);
   validate(in);
   CurveResult r;
-  // reserve + push_back: each point is written once (resize would zero 56 bytes per point first).
-  r.points.reserve(in.points);
-  detail::advise_huge_pages(r.points.data(), in.points * sizeof(CurvePoint));
-  const double dv = (in.velocity_max_m_s - in.velocity_min_m_s) / static_cast<double>(in.points - 1);
+  const std::size_t n = in.points;
+  r.points.reserve(n);
+  detail::advise_huge_pages(r.points.data(), n * sizeof(CurvePoint));
+  const double dv = (in.velocity_max_m_s - in.velocity_min_m_s) / static_cast<double>(n - 1);
   const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  for (std::size_t i = 0; i < in.points; ++i)
-    r.points.push_back(
-        steady_point(wn, xi, in.amplitude_m, in.spacing_m, in.velocity_min_m_s + dv * static_cast<double>(i)));
+  auto point = [&](std::size_t i) {
+    return steady_point(wn, xi, in.amplitude_m, in.spacing_m, in.velocity_min_m_s + dv * static_cast<double>(i));
+  };
+  // The points are independent: a large curve is split over the hardware threads. Every point is
+  // computed by the same code whatever the split, so the result does not depend on it.
+  constexpr std::size_t min_points_per_thread = std::size_t{1} << 16;
+  const std::size_t threads =
+      std::min<std::size_t>({std::max(1u, std::thread::hardware_concurrency()), 8, n / min_points_per_thread});
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < n; ++i) r.points.push_back(point(i));  // each point written once
+  } else {
+    r.points.resize(n);
+    auto fill = [&](std::size_t a, std::size_t b) {
+      for (std::size_t i = a; i < b; ++i) r.points[i] = point(i);
+    };
+    const std::size_t chunk = (n + threads - 1) / threads;
+    std::size_t done = chunk;  // [0, chunk) is this thread's part
+    {
+      std::vector<std::jthread> pool;
+      try {
+        for (std::size_t a = chunk; a < n; a += chunk, done = a) pool.emplace_back(fill, a, std::min(n, a + chunk));
+      } catch (const std::system_error&) {  // no more threads: this thread computes the rest
+      }
+      fill(0, chunk);
+      if (done < n) fill(done, n);
+    }  // joins
+  }
   r.resonance_velocity_m_s = resonance_velocity(p, in.spacing_m);
   r.allowable = allowable_velocity(p, in.measure, in.amplitude_m, in.spacing_m, in.tolerance_m);
   // Stages, clipped to the curve's range: I [v_min, v_allow], II [v_allow, v_res], III [v_res, v_max].
