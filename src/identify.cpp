@@ -321,8 +321,6 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
   const double t0 = rec.start_time_s;
   auto time_of = [&](double i) { return t0 + i * dt; };
 
-  IdentifyResult res;
-  res.sample_rate_hz = fs;
 
   // Scaled data: y = (z - median) / max|z - median|.
   Data d;
@@ -349,7 +347,7 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
   // Step 1: a first frequency from the strongest frame of the spectrogram of the first differences
   // (differencing removes offset, drift and the slow contact segment; the frame localises a decay
   // that fills only part of the record).
-  double f1 = kNaN;
+  double f1 = kNaN, f1_raw = kNaN;
   {
     std::vector<double> dy(n - 1);
     for (std::size_t i = 0; i + 1 < n; ++i) dy[i] = d.y[i + 1] - d.y[i];
@@ -360,316 +358,417 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
     so.segment_length = L;
     so.overlap = 0.5;
     const Spectrogram sg = spectrogram(dy, dt, 0, so);
-    double best = -1;
-    std::size_t best_frame = 0;
+    // Score a^2 / (median over frames of that bin): the median is the noise floor at that frequency
+    // when most frames hold noise (differencing tilts it towards Nyquist), and a^2 keeps the score of
+    // a decay that fills the whole record led by its amplitude. The raw maximum is the fallback.
+    std::vector<double> floor_k(sg.bins, 0.0), col(sg.frames);
+    for (std::size_t k = 0; k < sg.bins; ++k) {
+      for (std::size_t f = 0; f < sg.frames; ++f) col[f] = sg.at(f, k);
+      floor_k[k] = percentile(col, 0.5);
+    }
+    double top = 0;
+    for (double v : sg.amplitude) top = std::max(top, v);
+    double best = -1, best_raw = -1;
+    std::size_t best_frame = 0, raw_frame = 0, best_bin = 2, raw_bin = 2;
     for (std::size_t f = 0; f < sg.frames; ++f)
-      for (std::size_t k = 2; k < sg.bins; ++k)
-        if (sg.at(f, k) > best) { best = sg.at(f, k); best_frame = f; }
+      for (std::size_t k = 2; k < sg.bins; ++k) {
+        const double a = sg.at(f, k), score = a * a / (floor_k[k] + 1e-12 * top);
+        if (score > best) { best = score; best_frame = f; best_bin = k; }
+        if (a > best_raw) { best_raw = a; raw_frame = f; raw_bin = k; }
+      }
     const std::size_t hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(static_cast<double>(L) * 0.5)));
+    auto refine = [&](std::size_t frame, std::size_t bin) {
+      SpectrumOptions o;
+      o.window = Window::hann;
+      o.zero_padding = 4;
+      o.min_frequency_hz = (static_cast<double>(bin) - 1.5) * fs / static_cast<double>(L);
+      o.max_frequency_hz = (static_cast<double>(bin) + 1.5) * fs / static_cast<double>(L);
+      return amplitude_spectrum(std::span<const double>(dy.data() + frame * hop, L), dt, o).dominant.frequency_hz;
+    };
+    f1 = refine(best_frame, best_bin);
+    f1_raw = refine(raw_frame, raw_bin);
+  }
+  // Second estimate: the frame where the first differences vary most, and the Hann spectrum of the
+  // signal itself there (its straight line removed): white noise stays white, where differencing
+  // lifts it towards the Nyquist frequency.
+  double f1b = kNaN;
+  {
+    std::size_t L = 64;
+    while (L * 2 <= std::min<std::size_t>(4096, n / 4)) L *= 2;
+    L = std::min(L, n);
+    const std::size_t hop = std::max<std::size_t>(1, L / 2);
+    double best = -1;
+    std::size_t best_start = 0;
+    for (std::size_t a = 0; a + L <= n; a += hop) {
+      double s1 = 0, s2 = 0;
+      for (std::size_t i = a + 1; i < a + L; ++i) {
+        const double v = d.y[i] - d.y[i - 1];
+        s1 += v;
+        s2 += v * v;
+      }
+      const double var = s2 - s1 * s1 / static_cast<double>(L - 1);
+      if (var > best) { best = var; best_start = a; }
+    }
+    std::vector<double> frame(d.y.begin() + static_cast<std::ptrdiff_t>(best_start),
+                              d.y.begin() + static_cast<std::ptrdiff_t>(best_start + L));
+    const double slope = (frame.back() - frame.front()) / static_cast<double>(L - 1);
+    for (std::size_t i = 0; i < L; ++i) frame[i] -= slope * static_cast<double>(i);
     SpectrumOptions o;
     o.window = Window::hann;
     o.zero_padding = 4;
-    o.min_frequency_hz = 2 * fs / static_cast<double>(L);
-    const auto sp = amplitude_spectrum(std::span<const double>(dy.data() + best_frame * hop, L), dt, o);
-    f1 = sp.dominant.frequency_hz;
+    o.min_frequency_hz = 2.5 * fs / static_cast<double>(L);
+    f1b = amplitude_spectrum(frame, dt, o).dominant.frequency_hz;
   }
-  if (!(f1 > 0) || !std::isfinite(f1)) {
-    res.status = Status::no_oscillation;
-    res.message = "no oscillation found in the recording: check that it holds a free decay after a release "
-                  "and that the sampling rate is at least 5x the natural frequency";
-    return res;
-  }
-
-  // Step 2-3: envelope of the band-passed analytic signal; release, maximum and end of the decay.
-  const std::vector<double> env = band_envelope(d.y, dt, f1);
-  std::size_t i_max = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (d.w[i] > 0 && env[i] > env[i_max]) i_max = i;
-  const double e_max = env[i_max];
-  const double e_floor = percentile(env, 0.1);
-  std::size_t i_r50 = i_max;
-  while (i_r50 > 0 && env[i_r50 - 1] >= 0.5 * e_max) --i_r50;
-  std::size_t i_end = i_max;
-  while (i_end < n && env[i_end] >= std::max(3 * e_floor, 1e-12 * e_max)) ++i_end;
-  const double cycle = fs / f1;  // samples per cycle
-  const std::size_t cyc = static_cast<std::size_t>(std::ceil(cycle));
-  std::size_t i_s = std::min(i_r50 + cyc, n - 1);
-  if (std::isfinite(opt.release_time_s)) {
-    const double idx = std::ceil((opt.release_time_s - t0) / dt - 1e-9);
-    if (!(idx >= 0 && idx < static_cast<double>(n) - 16))
-      throw InputError("--release", format_quantity(opt.release_time_s, Quantity::time),
-                       "is outside the recording (or leaves fewer than 16 samples)");
-    i_s = static_cast<std::size_t>(idx);
-  }
-  if (std::isfinite(opt.end_time_s)) {
-    const double idx = std::floor((opt.end_time_s - t0) / dt + 1e-9) + 1;
-    if (!(idx > static_cast<double>(i_s) + 16 && idx <= static_cast<double>(n) + 1))
-      throw InputError("--end", format_quantity(opt.end_time_s, Quantity::time),
-                       "must lie inside the recording, at least 16 samples after the release");
-    i_end = std::min(n, static_cast<std::size_t>(idx));
-  }
-  i_end = std::max(i_end, std::min(n, i_s + 4 * cyc + 16));
-  if (i_end > n) i_end = n;
-  if (i_end <= i_s + 16) i_end = std::min(n, i_s + 64);
-
-  // Step 4: damped frequency from the FFT of the decay (rectangular window: the decay is its own
-  // taper), zero-padded, interpolated peak near f1.
-  double f_fft = f1;
-  {
-    const std::size_t len = i_end - i_s;
-    if (len >= 16) {
-      std::vector<double> seg(d.y.begin() + static_cast<std::ptrdiff_t>(i_s), d.y.begin() + static_cast<std::ptrdiff_t>(i_end));
-      SpectrumOptions o;
-      o.window = Window::rectangular;
-      o.zero_padding = std::max(8.0, 4096.0 / static_cast<double>(len));
-      o.min_frequency_hz = f1 / 2;
-      o.max_frequency_hz = 2 * f1;
-      const auto sp = amplitude_spectrum(seg, dt, o);
-      if (std::isfinite(sp.dominant.frequency_hz) && sp.dominant.frequency_hz > 0) f_fft = sp.dominant.frequency_hz;
+  // Steps 2-7 from a first frequency f1.
+  auto analyse = [&](double f1) -> IdentifyResult {
+    IdentifyResult res;
+    res.sample_rate_hz = fs;
+    if (!(f1 > 0) || !std::isfinite(f1)) {
+      res.status = Status::no_oscillation;
+      res.message = "no oscillation found in the recording: check that it holds a free decay after a release "
+                    "and that the sampling rate is at least 5x the natural frequency";
+      return res;
     }
-  }
-  res.fft_frequency_hz = f_fft;
 
-  // Step 5: decay rate from the log-envelope, ln E = ln B - sigma t, weighted by E^2 (the log's
-  // noise is ~ noise/E), away from the edges (one cycle) and above the noise floor.
-  double sigma0 = kNaN;
-  {
-    double sw = 0, st = 0, sl = 0, stt = 0, stl = 0;
-    std::size_t cnt = 0;
-    const std::size_t a = std::min(i_end, i_s + cyc), b = i_end > cyc ? i_end - cyc : 0;
-    for (std::size_t i = a; i < b; ++i) {
-      if (d.w[i] == 0 || !(env[i] > 3 * e_floor) || !(env[i] > 0)) continue;
-      const double wgt = env[i] * env[i], t = static_cast<double>(i - i_s) * dt, l = std::log(env[i]);
-      sw += wgt; st += wgt * t; sl += wgt * l; stt += wgt * t * t; stl += wgt * t * l;
-      ++cnt;
+    // Step 2-3: envelope of the band-passed analytic signal; release, maximum and end of the decay.
+    const std::vector<double> env = band_envelope(d.y, dt, f1);
+    std::size_t i_max = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (d.w[i] > 0 && env[i] > env[i_max]) i_max = i;
+    const double e_max = env[i_max];
+    const double e_floor = percentile(env, 0.1);
+    std::size_t i_r50 = i_max;
+    while (i_r50 > 0 && env[i_r50 - 1] >= 0.5 * e_max) --i_r50;
+    std::size_t i_end = i_max;
+    while (i_end < n && env[i_end] >= std::max(3 * e_floor, 1e-12 * e_max)) ++i_end;
+    const double cycle = fs / f1;  // samples per cycle
+    const std::size_t cyc = static_cast<std::size_t>(std::ceil(cycle));
+    std::size_t i_s = std::min(i_r50 + cyc, n - 1);
+    if (std::isfinite(opt.release_time_s)) {
+      const double idx = std::ceil((opt.release_time_s - t0) / dt - 1e-9);
+      if (!(idx >= 0 && idx < static_cast<double>(n) - 16))
+        throw InputError("--release", format_quantity(opt.release_time_s, Quantity::time),
+                         "is outside the recording (or leaves fewer than 16 samples)");
+      i_s = static_cast<std::size_t>(idx);
     }
-    const double den = sw * stt - st * st;
-    if (cnt >= 4 && den > 0) sigma0 = -(sw * stl - st * sl) / den;
-  }
-  const double omega0 = 2 * kPi * f_fft;
-  if (std::isfinite(sigma0) && sigma0 > 0) {
-    res.envelope_decay_rate_1_s = sigma0;
-    res.envelope_damping_ratio = sigma0 / std::hypot(sigma0, omega0);
-  }
-  if (!(sigma0 > 0) || !std::isfinite(sigma0)) sigma0 = 0.02 * omega0;
-  sigma0 = std::min(sigma0, 0.5 * omega0);
+    if (std::isfinite(opt.end_time_s)) {
+      const double idx = std::floor((opt.end_time_s - t0) / dt + 1e-9) + 1;
+      if (!(idx > static_cast<double>(i_s) + 16 && idx <= static_cast<double>(n) + 1))
+        throw InputError("--end", format_quantity(opt.end_time_s, Quantity::time),
+                         "must lie inside the recording, at least 16 samples after the release");
+      i_end = std::min(n, static_cast<std::size_t>(idx));
+    }
+    i_end = std::max(i_end, std::min(n, i_s + 4 * cyc + 16));
+    if (i_end > n) i_end = n;
+    if (i_end <= i_s + 16) i_end = std::min(n, i_s + 64);
 
-  // Step 6: Levenberg-Marquardt, then refine the release (walk back while the data follow the
-  // model) and the end (where the model's envelope falls to a tenth of the noise), refit.
-  const std::size_t first = std::max<std::size_t>(32, static_cast<std::size_t>(std::ceil(20 * cycle)));
-  Params p = linear_start(d, i_s, std::min(i_end, i_s + first), sigma0, omega0);
-  FitOutcome fit = fit_window(d, i_s, i_end, p, first);
-  int iterations = fit.iterations;
-  bool release_in_record = false, ends_in_noise = false;
-  double release_time = kNaN;
-  for (int round = 0; round < 3 && fit.ok; ++round) {
-    p = fit.p;
-    const Normal nm = accumulate(d, i_s, i_end, static_cast<double>(i_end - i_s) * dt, to_x(p, static_cast<double>(i_end - i_s) * dt));
-    const double s_res = std::sqrt(nm.ff / std::max(1.0, nm.m - 6));
-    std::size_t new_s = i_s, new_end = i_end;
-    if (!std::isfinite(opt.release_time_s)) {
-      const double thr = 5 * s_res + 1e-9;
-      std::size_t j = i_s;
-      bool stopped = false;
-      while (j > 0) {
-        const std::size_t i = j - 1;
-        const double tau = (static_cast<double>(i) - static_cast<double>(i_s)) * dt;
-        if (d.w[i] == 0 || std::abs(d.y[i] - eval_model(p, tau)) > thr) { stopped = true; break; }
-        --j;
+    // Step 4: damped frequency from the FFT of the decay (rectangular window: the decay is its own
+    // taper), zero-padded, interpolated peak near f1.
+    double f_fft = f1;
+    {
+      const std::size_t len = i_end - i_s;
+      if (len >= 16) {
+        std::vector<double> seg(d.y.begin() + static_cast<std::ptrdiff_t>(i_s), d.y.begin() + static_cast<std::ptrdiff_t>(i_end));
+        SpectrumOptions o;
+        o.window = Window::rectangular;
+        o.zero_padding = std::max(8.0, 4096.0 / static_cast<double>(len));
+        o.min_frequency_hz = f1 / 2;
+        o.max_frequency_hz = 2 * f1;
+        const auto sp = amplitude_spectrum(seg, dt, o);
+        if (std::isfinite(sp.dominant.frequency_hz) && sp.dominant.frequency_hz > 0) f_fft = sp.dominant.frequency_hz;
       }
-      release_in_record = stopped;
-      if (stopped) {
-        // Release from rest: the model's stationary point nearest to the first sample that fits,
-        //   d/dt e^{-sigma tau} cos(omega tau + phi) = 0  <=>  omega tau + phi = -atan(sigma/omega) + k pi.
-        const double phi = std::atan2(-p.b, p.a);
-        const double tau_j = (static_cast<double>(j) - static_cast<double>(i_s)) * dt;
-        const double base = -std::atan(p.sigma / p.omega) - phi;
-        const double k = std::round((p.omega * tau_j - base) / kPi);
-        double tau_r = (base + k * kPi) / p.omega;
-        if (std::abs(tau_r - tau_j) > 0.5 * kPi / p.omega) tau_r = tau_j;
-        release_time = time_of(static_cast<double>(i_s)) + tau_r;
-        const double idx = std::ceil((release_time - t0) / dt - 1e-9);
-        new_s = static_cast<std::size_t>(std::clamp(idx, static_cast<double>(j), static_cast<double>(i_s + cyc)));
+    }
+    res.fft_frequency_hz = f_fft;
+
+    // Step 5: decay rate from the log-envelope, ln E = ln B - sigma t, weighted by E^2 (the log's
+    // noise is ~ noise/E), away from the edges (one cycle) and above the noise floor.
+    double sigma0 = kNaN;
+    {
+      double sw = 0, st = 0, sl = 0, stt = 0, stl = 0;
+      std::size_t cnt = 0;
+      const std::size_t a = std::min(i_end, i_s + cyc), b = i_end > cyc ? i_end - cyc : 0;
+      for (std::size_t i = a; i < b; ++i) {
+        if (d.w[i] == 0 || !(env[i] > 3 * e_floor) || !(env[i] > 0)) continue;
+        const double wgt = env[i] * env[i], t = static_cast<double>(i - i_s) * dt, l = std::log(env[i]);
+        sw += wgt; st += wgt * t; sl += wgt * l; stt += wgt * t * t; stl += wgt * t * l;
+        ++cnt;
+      }
+      const double den = sw * stt - st * st;
+      if (cnt >= 4 && den > 0) sigma0 = -(sw * stl - st * sl) / den;
+    }
+    const double omega0 = 2 * kPi * f_fft;
+    if (std::isfinite(sigma0) && sigma0 > 0) {
+      res.envelope_decay_rate_1_s = sigma0;
+      res.envelope_damping_ratio = sigma0 / std::hypot(sigma0, omega0);
+    }
+    if (!(sigma0 > 0) || !std::isfinite(sigma0)) sigma0 = 0.02 * omega0;
+    sigma0 = std::min(sigma0, 0.5 * omega0);
+
+    // Step 6: Levenberg-Marquardt, then refine the release (walk back while the data follow the
+    // model) and the end (where the model's envelope falls to a tenth of the noise), refit.
+    const std::size_t first = std::max<std::size_t>(32, static_cast<std::size_t>(std::ceil(20 * cycle)));
+    Params p = linear_start(d, i_s, std::min(i_end, i_s + first), sigma0, omega0);
+    FitOutcome fit = fit_window(d, i_s, i_end, p, first);
+    int iterations = fit.iterations;
+    bool release_in_record = false, ends_in_noise = false;
+    double release_time = kNaN;
+    for (int round = 0; round < 12 && fit.ok; ++round) {
+      p = fit.p;
+      const double Tw = static_cast<double>(i_end - i_s) * dt;
+      const Vec6 xw = to_x(p, Tw);
+      const Normal nm = accumulate(d, i_s, i_end, Tw, xw);
+      const double s2_res = nm.ff / std::max(1.0, nm.m - 6);
+      const double s_res = std::sqrt(s2_res);
+      std::size_t new_s = i_s, new_end = i_end;
+      if (!std::isfinite(opt.release_time_s)) {
+        // A sample before the window belongs to the decay while it is within 5 standard deviations
+        // of the model's prediction there; the prediction's variance s^2 + j C j^T (C = s^2 N^{-1})
+        // grows as the model is extrapolated back (e^{+sigma |tau|}).
+        Mat6 Rw, Cx = Mat6::Zero();
+        Vec6 dsw;
+        if (cholesky_upper(nm.N, Rw, dsw)) {
+          const Mat6 Ri = Rw.triangularView<Eigen::Upper>().solve(Mat6::Identity());
+          Cx = s2_res * Ri * Ri.transpose();
+        }
+        std::size_t j = i_s;
+        bool stopped = false;
+        while (j > 0) {
+          const std::size_t i = j - 1;
+          const double tau = (static_cast<double>(i) - static_cast<double>(i_s)) * dt;
+          const double tx = tau / Tw, e = std::exp(-xw[2] * tx), c = std::cos(xw[3] * tx), sn = std::sin(xw[3] * tx);
+          const double osc = e * (xw[0] * c + xw[1] * sn);
+          Vec6 jr;
+          jr << e * c, e * sn, -tx * osc, tx * e * (xw[1] * c - xw[0] * sn), 1.0, tx;
+          // The window grows by at most half a cycle per round and is refitted, so the prediction
+          // sharpens as it grows.
+          const double thr = 5 * std::sqrt(s2_res + std::max(0.0, jr.dot(Cx * jr))) + 1e-9;
+          if (d.w[i] == 0 || std::abs(d.y[i] - eval_model(p, tau)) > thr) { stopped = true; break; }
+          --j;
+          if (i_s - j >= std::max<std::size_t>(1, cyc / 2)) break;
+        }
+        const bool limited = !stopped && j > 0;
+        release_in_record = stopped;
+        if (limited) {
+          new_s = j;  // more to check in the next round
+          release_in_record = true;
+        } else if (stopped) {
+          // Release from rest: the model's stationary point nearest to the first sample that fits,
+          //   d/dt e^{-sigma tau} cos(omega tau + phi) = 0  <=>  omega tau + phi = -atan(sigma/omega) + k pi.
+          const double phi = std::atan2(-p.b, p.a);
+          const double tau_j = (static_cast<double>(j) - static_cast<double>(i_s)) * dt;
+          const double base = -std::atan(p.sigma / p.omega) - phi;
+          const double k = std::round((p.omega * tau_j - base) / kPi);
+          double tau_r = (base + k * kPi) / p.omega;
+          if (std::abs(tau_r - tau_j) > 0.5 * kPi / p.omega) tau_r = tau_j;
+          release_time = time_of(static_cast<double>(i_s)) + tau_r;
+          const double idx = std::ceil((release_time - t0) / dt - 1e-9);
+          new_s = static_cast<std::size_t>(std::clamp(idx, static_cast<double>(j), static_cast<double>(i_s + cyc)));
+        } else {
+          new_s = 0;
+          release_time = t0;
+        }
       } else {
-        new_s = 0;
-        release_time = t0;
+        release_time = opt.release_time_s;
       }
+      if (!std::isfinite(opt.end_time_s)) {
+        const double B = std::hypot(p.a, p.b) * std::exp(-p.sigma * (static_cast<double>(new_s) - static_cast<double>(i_s)) * dt);
+        double tau_end = s_res > 0 && p.sigma > 0 ? std::log(std::max(B / (0.1 * s_res), 1.0)) / p.sigma : INFINITY;
+        const double idx = static_cast<double>(new_s) + std::ceil(tau_end / dt);
+        ends_in_noise = idx < static_cast<double>(n);
+        new_end = ends_in_noise ? static_cast<std::size_t>(idx) : n;
+        new_end = std::max(new_end, std::min(n, new_s + 64));
+      }
+      const double len_old = static_cast<double>(i_end - i_s);
+      const bool moved_start = new_s != i_s;
+      const bool moved_end = std::abs(static_cast<double>(new_end) - static_cast<double>(i_end)) > 0.05 * len_old;
+      if (!moved_start && !moved_end) break;
+      p = shift_origin(p, (static_cast<double>(new_s) - static_cast<double>(i_s)) * dt);
+      const std::size_t grow_from = std::min(i_end, new_end) - std::min(std::min(i_end, new_end), new_s);
+      i_s = new_s;
+      i_end = new_end;
+      fit = fit_window(d, i_s, i_end, p, std::max<std::size_t>(grow_from, 32));
+      iterations += fit.iterations;
+    }
+    res.iterations = iterations;
+
+    DecaySegment& seg = res.segment;
+    seg.start_index = i_s;
+    seg.end_index = i_end;
+    seg.start_time_s = time_of(static_cast<double>(i_s));
+    seg.end_time_s = time_of(static_cast<double>(i_end - 1));
+    seg.release_in_record = release_in_record;
+    seg.ends_in_noise = ends_in_noise;
+    seg.release_time_s = std::isfinite(release_time) ? release_time : seg.start_time_s;
+    for (std::size_t i = i_s; i < i_end; ++i) seg.clipped_samples += d.w[i] == 0;
+    res.start_time_s = seg.start_time_s;
+
+    if (!fit.ok) {
+      res.status = Status::no_oscillation;
+      res.message = "no free oscillation could be fitted: check that the recording holds a release followed by a "
+                    "free decay, and that the sampling rate is at least 5x the natural frequency";
+      return res;
+    }
+    p = fit.p;
+
+    // Step 7: statistics. Covariance of x = [a, b, s, w, c0, c1]: C = s^2 (J^T J)^{-1},
+    // s^2 = SSR / (m - 6); s = sigma T and w = omega T.
+    const double T = static_cast<double>(i_end - i_s) * dt;
+    const Vec6 x = to_x(p, T);
+    const Normal nm = accumulate(d, i_s, i_end, T, x);
+    const double dof = std::max(1.0, nm.m - 6);
+    const double s2 = nm.ff / dof;
+    Mat6 R;
+    Vec6 ds;
+    Mat6 C = Mat6::Constant(kNaN);
+    if (cholesky_upper(nm.N, R, ds)) {
+      const Mat6 Rinv = R.triangularView<Eigen::Upper>().solve(Mat6::Identity());
+      C = s2 * Rinv * Rinv.transpose();
+    }
+    // SSR of offset + drift alone over the same window: the oscillation's detection statistic.
+    double ssr_null;
+    {
+      Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d r = Eigen::Vector2d::Zero();
+      double yy = 0;
+      for (std::size_t i = i_s; i < i_end; ++i) {
+        if (d.w[i] == 0) continue;
+        const double tau = static_cast<double>(i - i_s) * dt / T;
+        const Eigen::Vector2d j(1.0, tau);
+        A += j * j.transpose();
+        r += j * d.y[i];
+        yy += d.y[i] * d.y[i];
+      }
+      const Eigen::Vector2d c = A.ldlt().solve(r);
+      ssr_null = std::max(0.0, yy - c.dot(r));
+    }
+    res.detection_statistic = s2 > 0 ? (ssr_null - nm.ff) / s2 : INFINITY;
+
+    const double sigma = p.sigma, omega = p.omega;
+    const double wn = std::hypot(sigma, omega);
+    const double xi = sigma / wn;
+    // Propagation: w_n = sqrt(sigma^2 + omega^2), xi = sigma / w_n;
+    //   d w_n = (sigma d sigma + omega d omega) / w_n,  d xi = (omega^2 d sigma - sigma omega d omega) / w_n^3.
+    Eigen::Matrix2d Cso;
+    Cso << C(2, 2), C(2, 3), C(3, 2), C(3, 3);
+    Cso /= T * T;
+    Eigen::Matrix2d G;
+    G << sigma / wn, omega / wn, omega * omega / (wn * wn * wn), -sigma * omega / (wn * wn * wn);
+    const Eigen::Matrix2d Cwx = G * Cso * G.transpose();
+    const double B = S * std::hypot(p.a, p.b);
+
+    res.natural_frequency_hz = wn / (2 * kPi);
+    res.natural_frequency_uncertainty_hz = std::sqrt(std::max(0.0, Cwx(0, 0))) / (2 * kPi);
+    res.damping_ratio = xi;
+    res.damping_ratio_uncertainty = std::sqrt(std::max(0.0, Cwx(1, 1)));
+    res.damped_frequency_hz = omega / (2 * kPi);
+    res.damped_frequency_uncertainty_hz = std::sqrt(std::max(0.0, Cso(1, 1))) / (2 * kPi);
+    res.decay_rate_1_s = sigma;
+    res.decay_rate_uncertainty_1_s = std::sqrt(std::max(0.0, Cso(0, 0)));
+    // Numerical floor: the fit resolves parameters to ~1e-13 relative (LM tolerances, rounding), so
+    // a noise-free recording gets uncertainties of 1e-12 relative rather than ~1e-16.
+    auto floor_u = [](double u, double v) { return std::hypot(u, 1e-12 * std::abs(v)); };
+    res.natural_frequency_uncertainty_hz = floor_u(res.natural_frequency_uncertainty_hz, res.natural_frequency_hz);
+    res.damping_ratio_uncertainty = floor_u(res.damping_ratio_uncertainty, xi);
+    res.damped_frequency_uncertainty_hz = floor_u(res.damped_frequency_uncertainty_hz, res.damped_frequency_hz);
+    res.decay_rate_uncertainty_1_s = floor_u(res.decay_rate_uncertainty_1_s, sigma);
+    res.quality_factor = 1 / (2 * xi);
+    res.quality_factor_uncertainty = res.damping_ratio_uncertainty / (2 * xi * xi);
+    res.amplitude_m = B;
+    res.phase_rad = std::atan2(-p.b, p.a);
+    res.offset_m = zref + S * p.c0;
+    res.drift_m_s = S * p.c1;
+    res.residual_rms_m = S * std::sqrt(nm.ff / std::max(1.0, nm.m));
+    res.snr_db = res.residual_rms_m > 0 ? 20 * std::log10(B / res.residual_rms_m) : INFINITY;
+    res.samples_used = static_cast<std::size_t>(nm.m);
+    res.cycles_used = res.damped_frequency_hz * static_cast<double>(i_end - i_s) * dt;
+
+    seg.description = fmt::format(
+        "{}; free decay fitted from {} to {} ({} samples, {:.1f} cycles){}{}",
+        release_in_record ? fmt::format("release at {} after a contact segment", format_quantity(seg.release_time_s, Quantity::time))
+                          : "the decay is already under way at the start of the record",
+        format_quantity(seg.start_time_s, Quantity::time), format_quantity(seg.end_time_s, Quantity::time), res.samples_used,
+        res.cycles_used, ends_in_noise ? ", where it sinks into the noise" : ", up to the end of the record",
+        seg.clipped_samples ? fmt::format("; {} clipped samples left out", seg.clipped_samples) : std::string());
+
+    const double oversampling = fs / res.natural_frequency_hz;
+    std::string sampling_note;
+    if (oversampling < 5)
+      sampling_note = fmt::format(" The sampling rate is only {:.3g}x f_n: record at >= 5x f_n ({} or more).", oversampling,
+                                  fmt_hz(5 * res.natural_frequency_hz));
+
+    const bool finite = res.has_estimate() && std::isfinite(res.natural_frequency_uncertainty_hz) &&
+                        std::isfinite(res.damping_ratio_uncertainty);
+    // An oscillation at or beyond the Nyquist frequency is an alias (at omega dt = 2 pi the model's
+    // samples are a pure exponential): no valid fit from this start.
+    const bool aliased = omega * dt > 0.9 * kPi;
+    if (aliased) res.detection_statistic = -1;
+    if (!finite || !(omega > 0) || aliased || res.detection_statistic < 50) {
+      res.status = Status::no_oscillation;
+      res.message = fmt::format(
+          "no free oscillation stands out of the noise (detection statistic {:.3g} < 50): check that the recording "
+          "holds a release followed by a free decay, that the column is the probe's output, and that the sampling rate "
+          "is at least 5x the natural frequency.{}",
+          res.detection_statistic, sampling_note);
+      const double keep_release = seg.release_time_s;
+      IdentifyResult empty;
+      empty.status = res.status;
+      empty.message = res.message;
+      empty.segment = seg;
+      empty.segment.release_time_s = keep_release;
+      empty.sample_rate_hz = fs;
+      empty.fft_frequency_hz = res.fft_frequency_hz;
+      empty.detection_statistic = res.detection_statistic;
+      empty.iterations = iterations;
+      return empty;
+    }
+    if (xi > opt.max_damping_ratio) {
+      res.status = Status::overdamped;
+      res.message = fmt::format(
+          "damping ratio {:.3g} > {:.3g}: the free decay shows too little oscillation to identify the probe reliably. "
+          "Identify it from a frequency response (sine sweep) or a step response instead, and enter the model with "
+          "modal values (f_n, xi) in a probe file.",
+          xi, opt.max_damping_ratio);
+    } else if (res.snr_db < opt.min_snr_db) {
+      res.status = Status::low_snr;
+      res.message = fmt::format(
+          "signal-to-noise ratio {:.3g} dB < {:.3g} dB: the estimates are not trustworthy. Release from a larger "
+          "deflection, shield or filter the sensor, or average several releases.{}",
+          res.snr_db, opt.min_snr_db, sampling_note);
+    } else if (res.cycles_used < opt.min_cycles) {
+      res.status = Status::too_few_cycles;
+      res.message = fmt::format(
+          "only {:.2g} cycles of free decay are usable (< {:.3g}): record longer after the release{}.{}",
+          res.cycles_used, opt.min_cycles,
+          ends_in_noise ? ", or reduce the noise so that more of the decay stands out of it" : "", sampling_note);
     } else {
-      release_time = opt.release_time_s;
+      res.status = Status::ok;
+      res.message = fmt::format("identified f_n = {} +- {:.2g} Hz, xi = {:.5g} +- {:.2g} from {:.1f} cycles at {:.1f} dB SNR.{}",
+                                fmt_hz(res.natural_frequency_hz), res.natural_frequency_uncertainty_hz, xi,
+                                res.damping_ratio_uncertainty, res.cycles_used, res.snr_db, sampling_note);
     }
-    if (!std::isfinite(opt.end_time_s)) {
-      const double B = std::hypot(p.a, p.b) * std::exp(-p.sigma * (static_cast<double>(new_s) - static_cast<double>(i_s)) * dt);
-      double tau_end = s_res > 0 && p.sigma > 0 ? std::log(std::max(B / (0.1 * s_res), 1.0)) / p.sigma : INFINITY;
-      const double idx = static_cast<double>(new_s) + std::ceil(tau_end / dt);
-      ends_in_noise = idx < static_cast<double>(n);
-      new_end = ends_in_noise ? static_cast<std::size_t>(idx) : n;
-      new_end = std::max(new_end, std::min(n, new_s + 64));
-    }
-    const double len_old = static_cast<double>(i_end - i_s);
-    const bool moved_start = new_s != i_s;
-    const bool moved_end = std::abs(static_cast<double>(new_end) - static_cast<double>(i_end)) > 0.05 * len_old;
-    if (!moved_start && !moved_end) break;
-    p = shift_origin(p, (static_cast<double>(new_s) - static_cast<double>(i_s)) * dt);
-    const std::size_t grow_from = std::min(i_end, new_end) - std::min(std::min(i_end, new_end), new_s);
-    i_s = new_s;
-    i_end = new_end;
-    fit = fit_window(d, i_s, i_end, p, std::max<std::size_t>(grow_from, 32));
-    iterations += fit.iterations;
-  }
-  res.iterations = iterations;
-
-  DecaySegment& seg = res.segment;
-  seg.start_index = i_s;
-  seg.end_index = i_end;
-  seg.start_time_s = time_of(static_cast<double>(i_s));
-  seg.end_time_s = time_of(static_cast<double>(i_end - 1));
-  seg.release_in_record = release_in_record;
-  seg.ends_in_noise = ends_in_noise;
-  seg.release_time_s = std::isfinite(release_time) ? release_time : seg.start_time_s;
-  for (std::size_t i = i_s; i < i_end; ++i) seg.clipped_samples += d.w[i] == 0;
-  res.start_time_s = seg.start_time_s;
-
-  if (!fit.ok) {
-    res.status = Status::no_oscillation;
-    res.message = "no free oscillation could be fitted: check that the recording holds a release followed by a "
-                  "free decay, and that the sampling rate is at least 5x the natural frequency";
     return res;
+  };
+
+  // A heavily damped, noisy decay in a long record can hide from the first estimate; if nothing
+  // stands out, try the others (raw spectrogram maximum, spectrum of the most agitated frame) and
+  // keep the outcome with the larger detection statistic.
+  IdentifyResult best = analyse(f1);
+  std::vector<double> tried = {f1};
+  // Last: a start well below every oscillation in the record; an overdamped return is fitted from
+  // there with a small w_d and a large xi (and pure noise still shows nothing).
+  const double f_low = 3 / (static_cast<double>(n) * dt);
+  for (double alt : {f1_raw, f1b, f_low}) {
+    if (best.status != Status::no_oscillation || !std::isfinite(alt)) break;
+    bool seen = false;
+    for (double f : tried) seen = seen || std::abs(alt / f - 1) < 0.02;
+    if (seen) continue;
+    tried.push_back(alt);
+    IdentifyResult other = analyse(alt);
+    const double a = std::isfinite(best.detection_statistic) ? best.detection_statistic : -1;
+    const double b = std::isfinite(other.detection_statistic) ? other.detection_statistic : -1;
+    if (other.status != Status::no_oscillation || b > a) best = std::move(other);
   }
-  p = fit.p;
-
-  // Step 7: statistics. Covariance of x = [a, b, s, w, c0, c1]: C = s^2 (J^T J)^{-1},
-  // s^2 = SSR / (m - 6); s = sigma T and w = omega T.
-  const double T = static_cast<double>(i_end - i_s) * dt;
-  const Vec6 x = to_x(p, T);
-  const Normal nm = accumulate(d, i_s, i_end, T, x);
-  const double dof = std::max(1.0, nm.m - 6);
-  const double s2 = nm.ff / dof;
-  Mat6 R;
-  Vec6 ds;
-  Mat6 C = Mat6::Constant(kNaN);
-  if (cholesky_upper(nm.N, R, ds)) {
-    const Mat6 Rinv = R.triangularView<Eigen::Upper>().solve(Mat6::Identity());
-    C = s2 * Rinv * Rinv.transpose();
-  }
-  // SSR of offset + drift alone over the same window: the oscillation's detection statistic.
-  double ssr_null;
-  {
-    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
-    Eigen::Vector2d r = Eigen::Vector2d::Zero();
-    double yy = 0;
-    for (std::size_t i = i_s; i < i_end; ++i) {
-      if (d.w[i] == 0) continue;
-      const double tau = static_cast<double>(i - i_s) * dt / T;
-      const Eigen::Vector2d j(1.0, tau);
-      A += j * j.transpose();
-      r += j * d.y[i];
-      yy += d.y[i] * d.y[i];
-    }
-    const Eigen::Vector2d c = A.ldlt().solve(r);
-    ssr_null = std::max(0.0, yy - c.dot(r));
-  }
-  res.detection_statistic = s2 > 0 ? (ssr_null - nm.ff) / s2 : INFINITY;
-
-  const double sigma = p.sigma, omega = p.omega;
-  const double wn = std::hypot(sigma, omega);
-  const double xi = sigma / wn;
-  // Propagation: w_n = sqrt(sigma^2 + omega^2), xi = sigma / w_n;
-  //   d w_n = (sigma d sigma + omega d omega) / w_n,  d xi = (omega^2 d sigma - sigma omega d omega) / w_n^3.
-  Eigen::Matrix2d Cso;
-  Cso << C(2, 2), C(2, 3), C(3, 2), C(3, 3);
-  Cso /= T * T;
-  Eigen::Matrix2d G;
-  G << sigma / wn, omega / wn, omega * omega / (wn * wn * wn), -sigma * omega / (wn * wn * wn);
-  const Eigen::Matrix2d Cwx = G * Cso * G.transpose();
-  const double B = S * std::hypot(p.a, p.b);
-
-  res.natural_frequency_hz = wn / (2 * kPi);
-  res.natural_frequency_uncertainty_hz = std::sqrt(std::max(0.0, Cwx(0, 0))) / (2 * kPi);
-  res.damping_ratio = xi;
-  res.damping_ratio_uncertainty = std::sqrt(std::max(0.0, Cwx(1, 1)));
-  res.damped_frequency_hz = omega / (2 * kPi);
-  res.damped_frequency_uncertainty_hz = std::sqrt(std::max(0.0, Cso(1, 1))) / (2 * kPi);
-  res.decay_rate_1_s = sigma;
-  res.decay_rate_uncertainty_1_s = std::sqrt(std::max(0.0, Cso(0, 0)));
-  // Numerical floor: the fit resolves parameters to ~1e-13 relative (LM tolerances, rounding), so
-  // a noise-free recording gets uncertainties of 1e-12 relative rather than ~1e-16.
-  auto floor_u = [](double u, double v) { return std::hypot(u, 1e-12 * std::abs(v)); };
-  res.natural_frequency_uncertainty_hz = floor_u(res.natural_frequency_uncertainty_hz, res.natural_frequency_hz);
-  res.damping_ratio_uncertainty = floor_u(res.damping_ratio_uncertainty, xi);
-  res.damped_frequency_uncertainty_hz = floor_u(res.damped_frequency_uncertainty_hz, res.damped_frequency_hz);
-  res.decay_rate_uncertainty_1_s = floor_u(res.decay_rate_uncertainty_1_s, sigma);
-  res.quality_factor = 1 / (2 * xi);
-  res.quality_factor_uncertainty = res.damping_ratio_uncertainty / (2 * xi * xi);
-  res.amplitude_m = B;
-  res.phase_rad = std::atan2(-p.b, p.a);
-  res.offset_m = zref + S * p.c0;
-  res.drift_m_s = S * p.c1;
-  res.residual_rms_m = S * std::sqrt(nm.ff / std::max(1.0, nm.m));
-  res.snr_db = res.residual_rms_m > 0 ? 20 * std::log10(B / res.residual_rms_m) : INFINITY;
-  res.samples_used = static_cast<std::size_t>(nm.m);
-  res.cycles_used = res.damped_frequency_hz * static_cast<double>(i_end - i_s) * dt;
-
-  seg.description = fmt::format(
-      "{}; free decay fitted from {} to {} ({} samples, {:.1f} cycles){}{}",
-      release_in_record ? fmt::format("release at {} after a contact segment", format_quantity(seg.release_time_s, Quantity::time))
-                        : "the decay is already under way at the start of the record",
-      format_quantity(seg.start_time_s, Quantity::time), format_quantity(seg.end_time_s, Quantity::time), res.samples_used,
-      res.cycles_used, ends_in_noise ? ", where it sinks into the noise" : ", up to the end of the record",
-      seg.clipped_samples ? fmt::format("; {} clipped samples left out", seg.clipped_samples) : std::string());
-
-  const double oversampling = fs / res.natural_frequency_hz;
-  std::string sampling_note;
-  if (oversampling < 5)
-    sampling_note = fmt::format(" The sampling rate is only {:.3g}x f_n: record at >= 5x f_n ({} or more).", oversampling,
-                                fmt_hz(5 * res.natural_frequency_hz));
-
-  const bool finite = res.has_estimate() && std::isfinite(res.natural_frequency_uncertainty_hz) &&
-                      std::isfinite(res.damping_ratio_uncertainty);
-  if (!finite || !(omega > 0) || res.detection_statistic < 50) {
-    res.status = Status::no_oscillation;
-    res.message = fmt::format(
-        "no free oscillation stands out of the noise (detection statistic {:.3g} < 50): check that the recording "
-        "holds a release followed by a free decay, that the column is the probe's output, and that the sampling rate "
-        "is at least 5x the natural frequency.{}",
-        res.detection_statistic, sampling_note);
-    const double keep_release = seg.release_time_s;
-    IdentifyResult empty;
-    empty.status = res.status;
-    empty.message = res.message;
-    empty.segment = seg;
-    empty.segment.release_time_s = keep_release;
-    empty.sample_rate_hz = fs;
-    empty.fft_frequency_hz = res.fft_frequency_hz;
-    empty.detection_statistic = res.detection_statistic;
-    empty.iterations = iterations;
-    return empty;
-  }
-  if (xi > opt.max_damping_ratio) {
-    res.status = Status::overdamped;
-    res.message = fmt::format(
-        "damping ratio {:.3g} > {:.3g}: the free decay shows too little oscillation to identify the probe reliably. "
-        "Identify it from a frequency response (sine sweep) or a step response instead, and enter the model with "
-        "modal values (f_n, xi) in a probe file.",
-        xi, opt.max_damping_ratio);
-  } else if (res.snr_db < opt.min_snr_db) {
-    res.status = Status::low_snr;
-    res.message = fmt::format(
-        "signal-to-noise ratio {:.3g} dB < {:.3g} dB: the estimates are not trustworthy. Release from a larger "
-        "deflection, shield or filter the sensor, or average several releases.{}",
-        res.snr_db, opt.min_snr_db, sampling_note);
-  } else if (res.cycles_used < opt.min_cycles) {
-    res.status = Status::too_few_cycles;
-    res.message = fmt::format(
-        "only {:.2g} cycles of free decay are usable (< {:.3g}): record longer after the release{}.{}",
-        res.cycles_used, opt.min_cycles,
-        ends_in_noise ? ", or reduce the noise so that more of the decay stands out of it" : "", sampling_note);
-  } else {
-    res.status = Status::ok;
-    res.message = fmt::format("identified f_n = {} +- {:.2g} Hz, xi = {:.5g} +- {:.2g} from {:.1f} cycles at {:.1f} dB SNR.{}",
-                              fmt_hz(res.natural_frequency_hz), res.natural_frequency_uncertainty_hz, xi,
-                              res.damping_ratio_uncertainty, res.cycles_used, res.snr_db, sampling_note);
-  }
-  return res;
+  return best;
 }
 
 Probe identified_probe(const IdentifyResult& r, const std::string& name) {
