@@ -307,39 +307,49 @@ SpectralPeak interpolate_peak(const AmplitudeSpectrum& s, std::size_t k) {
   p.frequency_hz = s.frequency_hz.at(k);
   p.amplitude = s.amplitude.at(k);
   const std::size_t bins = s.amplitude.size();
-  if (k == 0 || k + 1 >= bins) return p;  // DC or Nyquist: no neighbours on both sides
+  if (k == 0 || k + 1 >= bins || !(s.amplitude[k] > 0)) return p;  // DC or Nyquist: no neighbours
   const double n = static_cast<double>(s.samples);
   const double h = n / static_cast<double>(s.fft_length);  // padded bin in unpadded bins
-  const double am = s.amplitude[k - 1], a0 = s.amplitude[k], ap = s.amplitude[k + 1];
-  if (!(a0 > 0)) return p;
-  double delta = 0;
-  if (std::max(am, ap) > 1e-12 * a0) {
-    // phi(delta) = ln|K(h - delta)| - ln|K(-h - delta)| increases with delta; bisection on
-    // [-h/2, h/2] for phi = ln(A_{k+1}/A_{k-1}) (the largest bin brackets the tone within h/2).
-    const double tiny = 1e-300;
-    const double target = std::log(std::max(ap, tiny)) - std::log(std::max(am, tiny));
-    auto phi = [&](double d) {
-      return std::log(std::max(kernel_magnitude(s.window, h - d, n), tiny)) -
-             std::log(std::max(kernel_magnitude(s.window, -h - d, n), tiny)) - target;
-    };
-    double lo = -h / 2, hi = h / 2;
-    double flo = phi(lo), fhi = phi(hi);
-    if (flo >= 0) delta = lo;
-    else if (fhi <= 0) delta = hi;
-    else {
-      for (int it = 0; it < 100 && hi - lo > 1e-15 * h; ++it) {
-        const double mid = (lo + hi) / 2;
-        const double fm = phi(mid);
-        if (fm > 0) hi = mid; else lo = mid;
-      }
-      delta = (lo + hi) / 2;
+  // The bins k + j, |j| <= J (J covers one unpadded bin each side), against the kernel of a tone at
+  // offset delta:  A_{k+j} = c |K(j h - delta)|.  For each delta the best c is linear, leaving
+  //   r(delta) = sum A^2 - (sum A |K|)^2 / sum |K|^2,
+  // minimised over |delta| <= 1.5 h (a flat-top kernel ripples, so the largest bin need not be the
+  // nearest) by a grid and golden-section search. Zero for a lone tone at the true delta.
+  const long J = std::max(1L, std::lround(1.0 / h));
+  const long lo_j = -std::min<long>(J, static_cast<long>(k) - 0);
+  const long hi_j = std::min<long>(J, static_cast<long>(bins - 1 - k));
+  auto resid = [&](double delta) {
+    double saa = 0, sak = 0, skk = 0;
+    for (long j = lo_j; j <= hi_j; ++j) {
+      const double a = s.amplitude[static_cast<std::size_t>(static_cast<long>(k) + j)];
+      const double kk = kernel_magnitude(s.window, static_cast<double>(j) * h - delta, n);
+      saa += a * a;
+      sak += a * kk;
+      skk += kk * kk;
     }
+    return skk > 0 ? saa - sak * sak / skk : saa;
+  };
+  const double range = 1.5 * h;
+  const int grid = 60;
+  double best_d = 0, best_r = resid(0);
+  for (int i = 0; i <= grid; ++i) {
+    const double d = -range + 2 * range * i / grid;
+    const double r = resid(d);
+    if (r < best_r) { best_r = r; best_d = d; }
   }
+  double a = std::max(-range, best_d - 2 * range / grid), b = std::min(range, best_d + 2 * range / grid);
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = resid(x1), f2 = resid(x2);
+  for (int it = 0; it < 200 && b - a > 1e-13 * h; ++it) {
+    if (f1 < f2) { b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = resid(x1); }
+    else { a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = resid(x2); }
+  }
+  const double delta = (a + b) / 2;
   // The peak bin sits at x = -delta from the tone; its amplitude is A |K(-delta)|.
   const double kmag = kernel_magnitude(s.window, -delta, n);
   p.bin_offset = delta;
   p.frequency_hz = s.frequency_hz[k] + delta * s.frequency_resolution_hz;
-  p.amplitude = kmag > 0 ? a0 / kmag : a0;
+  p.amplitude = kmag > 0 ? s.amplitude[k] / kmag : s.amplitude[k];
   return p;
 }
 

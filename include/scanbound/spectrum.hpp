@@ -89,11 +89,11 @@ struct AmplitudeSpectrum {
 AmplitudeSpectrum amplitude_spectrum(std::span<const double> x, double time_step_s,
                                      const SpectrumOptions& opt = {});
 
-// Sub-bin interpolation of the local maximum at `bin`: the offset delta solves
-//   ln|K(h - delta)| - ln|K(-h - delta)| = ln A_{k+1} - ln A_{k-1}
-// with K the window's exact finite-length kernel (Dirichlet sums) and h = n/N the padded bin in
-// unpadded bins; amplitude A_k / |K(-delta)|. Exact for one tone (up to its negative-frequency image
-// and the leakage of other tones).
+// Sub-bin interpolation of the local maximum at `bin`: the window's exact finite-length kernel K
+// (Dirichlet sums) is fitted to the bins within one unpadded bin of it, A_{k+j} = c |K(j h - delta)|
+// (h = n/N, the padded bin in unpadded bins), by least squares in (c, delta); the amplitude is
+// A_k / |K(-delta)|. Exact for one tone (up to its negative-frequency image and the leakage of
+// other tones).
 SpectralPeak interpolate_peak(const AmplitudeSpectrum& s, std::size_t bin);
 // Up to max_count local maxima above threshold * (largest), largest first, each interpolated; peaks
 // closer than `min_separation_bins` (unpadded bins) to a larger one are dropped.
@@ -145,7 +145,8 @@ struct SweepInput {
   int periods = 32;                    // surface periods analysed per velocity
   bool skip_transient = true;          // analyse only after the start transient decayed (7/(xi w_n))
   Window window = Window::hann;
-  int samples_per_period = 40;         // simulation steps per excitation period (and per T_n if the transient is kept)
+  int samples_per_period = 200;        // simulation steps per excitation period (and per T_n if the transient is kept);
+                                       // the piecewise-linear input loses (pi/N)^2/3 of the amplitude: 8e-5 at 200
 };
 struct SweepPoint {
   double velocity_m_s = 0;                   // v [m/s]
