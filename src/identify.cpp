@@ -510,7 +510,7 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
     Params p = linear_start(d, i_s, std::min(i_end, i_s + first), sigma0, omega0);
     FitOutcome fit = fit_window(d, i_s, i_end, p, first);
     int iterations = fit.iterations;
-    bool release_in_record = false, ends_in_noise = false;
+    bool release_in_record = false, ends_in_noise = false, release_clipped = false;
     double release_time = kNaN;
     for (int round = 0; round < 12 && fit.ok; ++round) {
       p = fit.p;
@@ -542,7 +542,11 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
           // The window grows by at most half a cycle per round and is refitted, so the prediction
           // sharpens as it grows.
           const double thr = 5 * std::sqrt(s2_res + std::max(0.0, jr.dot(Cx * jr))) + 1e-9;
-          if (d.w[i] == 0 || std::abs(d.y[i] - eval_model(p, tau)) > thr) { stopped = true; break; }
+          if (d.w[i] == 0 || std::abs(d.y[i] - eval_model(p, tau)) > thr) {
+          stopped = true;
+          release_clipped = d.w[i] == 0;
+          break;
+        }
           --j;
           if (i_s - j >= std::max<std::size_t>(1, cyc / 2)) break;
         }
@@ -684,7 +688,11 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
 
     seg.description = fmt::format(
         "{}; free decay fitted from {} to {} ({} samples, {:.1f} cycles){}{}",
-        release_in_record ? fmt::format("release at {} after a contact segment", format_quantity(seg.release_time_s, Quantity::time))
+        release_in_record
+            ? (release_clipped ? fmt::format("the release is clipped: it lies at or before {} (the end of a clipped run)",
+                                             format_quantity(seg.release_time_s, Quantity::time))
+                               : fmt::format("release at {} after a contact segment",
+                                             format_quantity(seg.release_time_s, Quantity::time)))
                           : "the decay is already under way at the start of the record",
         format_quantity(seg.start_time_s, Quantity::time), format_quantity(seg.end_time_s, Quantity::time), res.samples_used,
         res.cycles_used, ends_in_noise ? ", where it sinks into the noise" : ", up to the end of the record",
