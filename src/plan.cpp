@@ -547,6 +547,8 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   lim.end_velocity_m_s = in.end_velocity_m_s;
   lim.measure = in.measure;
   const double Tn = 2 * std::numbers::pi / p.natural_frequency_rad_s;
+  const double feat = res.cutoff_m > 0 ? res.cutoff_m : cx.surf.shortest_feature();
+  const double reach = std::isfinite(feat) ? std::min(feat, cx.L) / 8 : 0.0;
   constexpr double min_factor = 1e-3;
   GridPlan plan;
   Verified ver;
@@ -555,14 +557,19 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   for (int it = 1; it <= in.max_iterations; ++it) {
     res.iterations = it;
     gp.tolerance_m.resize(n);
-    for (std::size_t i = 0; i < n; ++i) gp.tolerance_m[i] = f[i] * in.tolerance_m;
-    // Two linearisation passes of the sqrt(s) lag term: static reference, then the first pass's s.
-    gp.reference_s.clear();
+    gp.acceleration_m_s2.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      gp.tolerance_m[i] = f[i] * in.tolerance_m;
+      // The acceleration is tightened with the tolerance: its term k z' a and the ringing after each
+      // change of a scale with it, and a lower bound alone would make the plan dip and re-accelerate.
+      gp.acceleration_m_s2[i] = f[i] * in.max_acceleration_m_s2;
+    }
     plan = plan_on_grid(p, gp, lim);
-    if (plan.status == Status::ok && in.measure == DeviationMeasure::form) {
-      gp.reference_s = plan.s;
-      GridPlan second = plan_on_grid(p, gp, lim);
-      if (second.status == Status::ok && second.time_s <= plan.time_s) plan = std::move(second);
+    if (plan.status != Status::ok && it > 1) {
+      // The tightened acceleration can conflict with v_min or the end velocity: tighten only the
+      // tolerance then.
+      gp.acceleration_m_s2.clear();
+      plan = plan_on_grid(p, gp, lim);
     }
     if (plan.status != Status::ok) {
       res.status = Status::infeasible;
@@ -570,9 +577,12 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
       res.message = fmt::format(
           "infeasible: no velocity profile within the limits keeps the deviation within {} (controllable "
-          "set empty at x = {}{}). The velocity and acceleration limits cannot be met together there: "
-          "lower --min-velocity, raise --max-acceleration or the tolerance, or check the start/end velocities.",
-          q_len(in.tolerance_m), q_len(at), it > 1 ? fmt::format(", after {} tightening rounds", it - 1) : "");
+          "set empty at x = {}{}). {}",
+          q_len(in.tolerance_m), q_len(at), it > 1 ? fmt::format(", after {} tightening rounds", it - 1) : "",
+          plan.fail_index == 0 && in.start_velocity_m_s > 0
+              ? "The start velocity is too high to slow down in time for the first feature at a_max: lower --start-velocity."
+              : "The velocity, acceleration and end-velocity limits cannot be met together there: lower --min-velocity "
+                "or --end-velocity, raise --max-acceleration or the tolerance.");
       res.smallest_deviation_m = nan;
       return res;
     }
@@ -591,9 +601,10 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     }
     if (it == in.max_iterations) break;
     // Tightening: every run of samples with |e| > tol, at ratio r = max |e|/tol over the run, scales
-    // the factors of the knots from one natural period of travel before the run to a quarter period
-    // after it by 0.98/r (the deviation scales about linearly with the local bound: v ~ T where the
-    // lag term binds, v^2 ~ T where curvature binds).
+    // the factors of the knots from one natural period of travel (plus 1/8 of the shortest feature)
+    // before the run to a quarter period (plus 1/8 feature) after it by 0.99/r (the deviation scales
+    // about linearly with the local bound: v ~ T where the lag term binds, v^2 ~ T where curvature
+    // binds).
     std::vector<double> ratio(n, 1.0);
     bool floor_hit = false;
     for (std::size_t k = 0; k < ver.e.size();) {
@@ -608,7 +619,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
         vmx = std::max(vmx, ver.v[k]);
         ++k;
       }
-      const double xa = ver.x[k0] - vmx * Tn, xb = ver.x[k - 1] + 0.25 * vmx * Tn;
+      const double xa = ver.x[k0] - vmx * Tn - reach, xb = ver.x[k - 1] + 0.25 * vmx * Tn + reach;
       std::size_t ja = static_cast<std::size_t>(std::lower_bound(cx.x.begin(), cx.x.end(), xa) - cx.x.begin());
       std::size_t jb = static_cast<std::size_t>(std::upper_bound(cx.x.begin(), cx.x.end(), xb) - cx.x.begin());
       ja = ja > 0 ? ja - 1 : 0;
@@ -617,7 +628,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     }
     double fmin = 1;
     for (std::size_t j = 0; j < n; ++j) {
-      if (ratio[j] > 1) f[j] *= 0.98 / ratio[j];
+      if (ratio[j] > 1) f[j] *= 0.99 / ratio[j];
       if (f[j] < min_factor) {
         f[j] = min_factor;
         floor_hit = true;
@@ -685,6 +696,54 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     res.paper_strategy = paper_strategy_baseline(cx);
   }
   if (in.published) res.paper_as_published = published_baseline(cx, *in.published);
+
+  // The result is the fastest verified motion. On uniform content (a pure sine) the local model can
+  // be off systematically by a few per cent (it ignores the resonance amplification 1/(1 - r^2)); the
+  // local tightening then makes the plan slightly uneven, and the bisected constant velocity can be
+  // faster. In that case the constant-velocity trapezoid (verified) is returned as the plan.
+  for (const auto* b : {&res.constant_velocity, &res.paper_strategy}) {
+    if (res.status != Status::ok || !b->has_value() || (*b)->status != Status::ok) continue;
+    const Baseline& bl = **b;
+    if (!(bl.scan_time_s < res.scan_time_s) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
+    Verified vb = verify_table(cx, bl.x_m, bl.v_m_s, true);
+    if (vb.max_abs > in.tolerance_m) continue;
+    const std::size_t m = bl.x_m.size();
+    res.x_m = bl.x_m;
+    res.v_m_s = bl.v_m_s;
+    res.t_s.assign(m, 0.0);
+    res.a_m_s2.assign(m, 0.0);
+    for (std::size_t i = 0; i + 1 < m; ++i) {
+      res.t_s[i + 1] = res.t_s[i] + 2 * (bl.x_m[i + 1] - bl.x_m[i]) / (bl.v_m_s[i] + bl.v_m_s[i + 1]);
+      res.a_m_s2[i] = (bl.v_m_s[i + 1] * bl.v_m_s[i + 1] - bl.v_m_s[i] * bl.v_m_s[i]) / (2 * (bl.x_m[i + 1] - bl.x_m[i]));
+    }
+    res.a_m_s2[m - 1] = res.a_m_s2[m - 2];
+    res.jerk_m_s3.assign(m, 0.0);
+    for (std::size_t i = 1; i + 1 < m; ++i)
+      res.jerk_m_s3[i] = (res.a_m_s2[i] - res.a_m_s2[i - 1]) / (0.5 * (res.t_s[i + 1] - res.t_s[i - 1]));
+    res.e_m.assign(m, nan);
+    {
+      const double dt = vb.t.size() > 1 ? vb.t[1] - vb.t[0] : 1;
+      for (std::size_t i = 0; i < m; ++i)
+        res.e_m[i] = vb.e[std::min(vb.e.size() - 1, static_cast<std::size_t>(std::lround(res.t_s[i] / dt)))];
+    }
+    res.scan_time_s = vb.duration;
+    res.max_deviation_m = vb.max_abs;
+    res.max_deviation_position_m = vb.position;
+    res.segments.clear();
+    for (std::size_t i = 0; i + 1 < m; ++i) {
+      const Binding bd = std::fabs(res.a_m_s2[i]) > 0 ? Binding::acceleration
+                         : bl.v_m_s[i] >= in.max_velocity_m_s * (1 - 1e-9) ? Binding::velocity : Binding::tolerance;
+      if (!res.segments.empty() && res.segments.back().binding == bd) {
+        res.segments.back().to_m = bl.x_m[i + 1];
+        res.segments.back().max_velocity_m_s = std::max(res.segments.back().max_velocity_m_s, std::max(bl.v_m_s[i], bl.v_m_s[i + 1]));
+      } else {
+        res.segments.push_back({bl.x_m[i], bl.x_m[i + 1], std::max(bl.v_m_s[i], bl.v_m_s[i + 1]), bd});
+      }
+    }
+    res.message += fmt::format("; the {} motion (verified, {}) is faster than the tightened TOPP-RA plan on this "
+                               "uniform profile and is returned as the plan", b == &res.constant_velocity ? "constant-velocity" : "paper-strategy",
+                               q_len(vb.max_abs));
+  }
   (void)table_time;
   return res;
 }

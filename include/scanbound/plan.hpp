@@ -123,8 +123,8 @@ struct GridProblem {
   std::vector<double> slope;             // z'(x_i) [1]
   std::vector<double> curvature_1_m;     // z''(x_i) [1/m]
   std::vector<double> tolerance_m;       // bound at each knot [m] (tightened tolerance)
-  std::vector<double> reference_s;       // s at which the sqrt(s) lag term is linearised [m^2/s^2];
-                                         // empty = the static limit at each knot
+  std::vector<double> acceleration_m_s2; // |a| bound at each knot [m/s^2] (an interval takes the
+                                         // smaller of its ends); empty = the limit's a_max everywhere
 };
 struct GridLimits {
   double max_velocity_m_s = 0.2, min_velocity_m_s = 0, max_acceleration_m_s2 = 0.2;  // [m/s], [m/s^2]
@@ -139,9 +139,10 @@ struct GridPlan {
   double time_s = 0;                     // sum 2 dx / (v_i + v_{i+1}) [s]
 };
 // TOPP-RA on the grid with the local model. For `form`, the lag term tau |z'| sqrt(s) is handled
-// conservatively: where it increases |e| by the tangent sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r)) at the
-// reference r (exact at s = r), where it decreases |e| by the chord sqrt(s) >= s/sqrt(s_max) (exact at
-// 0 and s_max). Every plan it returns satisfies the exact nonlinear bound at every knot.
+// conservatively: where it increases |e| by a tangent sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r)), where it
+// decreases |e| by a chord sqrt(s) >= s/sqrt(S), with r and S placed where the bound binds (exact
+// there; src/detail/topp.cpp). Every plan it returns satisfies the exact nonlinear bound at every
+// knot with the interval's acceleration.
 GridPlan plan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim);
 
 // Static velocity limit at a knot: the largest v with |e_local(v, a = 0)| <= tol for all v' <= v [m/s].

@@ -15,9 +15,15 @@
 // For form-lag every constraint is linear in (s, u). For form the term tau G sqrt(s) is replaced by
 // linear bounds that make the stage set smaller, never larger (conservative):
 //   where it adds to |e|  (e >= -T):  sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r))  (tangent at r, exact at s = r)
-//   where it reduces |e| (e <= T):   sqrt(s) >= s/sqrt(S), S = v_max^2       (chord, exact at 0 and S)
-// r is a reference s per knot: the static limit on the first pass, the previous pass's s afterwards
-// (sequential linearisation; each pass is feasible for the exact nonlinear constraint).
+//   where it reduces |e| (e <= T):   sqrt(s) >= s/sqrt(S) for s <= S      (chord, exact at 0 and S)
+// The points are chosen where the bound matters, so the approximation is exact where it binds:
+//   backward pass, upper end of K_i: r = S = min(v_max^2, hi_{i+1} + D a_max) >= every s_i that can
+//     reach K_{i+1} (knot i), r = S = hi_{i+1} (knot i+1);
+//   backward pass, lower end (only when v_min or a positive end velocity make it > 0): r at
+//     max(lo_{i+1} - D a_max, s_lo_i) and lo_{i+1};
+//   forward pass: r = S = s_i at knot i (exact); at knot i+1 the chord over [s_i - D a_max, s_i + D a_max]
+//     and the tangent first at the largest reachable s_{i+1}, then twice at the resulting s_{i+1}.
+// Each K_i end point and each forward step is thus certified feasible for the exact nonlinear bound.
 //
 // Backward pass: K_{N-1} = {s_end}; K_i = {s : exists u with (s, u) in stage i and s + D_i u in K_{i+1}}.
 // Each K_i is an interval [lo, hi]: the projection onto s of a 2-variable polyhedron. It is computed
@@ -59,7 +65,8 @@ struct KnotRows {
   double a1, b1, c1;  // e >= -T side (tangent)
   double a2, b2, c2;  // e <= T side (chord)
 };
-KnotRows knot_rows(const ModelCoefficients& mc, double g, double c, double T, double r, double S) {
+KnotRows knot_rows(const ModelCoefficients& mc, double g, double c, double T, double r, double S1, double S2) {
+  // r: tangent point (> 0); [S1, S2]: the range of s at this knot, for the chord (S2 > 0).
   const double G = std::fabs(g), C = g < 0 ? -c : c;
   KnotRows k{};
   const double sr = std::sqrt(r);
@@ -67,10 +74,13 @@ KnotRows knot_rows(const ModelCoefficients& mc, double g, double c, double T, do
   k.a1 = (mc.tau > 0 ? mc.tau * G / (2 * sr) : 0.0) + mc.k * C;
   k.b1 = mc.k * G;
   k.c1 = T - (mc.tau > 0 ? mc.tau * G * sr / 2 : 0.0);
-  // -(tau G sqrt(s) + k C s + k G u) <= T, chord: (-tau G/sqrt(S) - k C) s - k G u <= T
-  k.a2 = -(mc.tau > 0 && S > 0 ? mc.tau * G / std::sqrt(S) : 0.0) - mc.k * C;
+  // -(tau G sqrt(s) + k C s + k G u) <= T with the chord sqrt(s) >= b + m s on [S1, S2],
+  // m = 1/(sqrt S1 + sqrt S2), b = sqrt(S1 S2) m:  (-tau G m - k C) s - k G u <= T + tau G b
+  const double q1 = std::sqrt(std::max(S1, 0.0)), q2 = std::sqrt(std::max(S2, 0.0));
+  const double m = q1 + q2 > 0 ? 1 / (q1 + q2) : 0.0, b = q1 * q2 * m;
+  k.a2 = -(mc.tau > 0 ? mc.tau * G * m : 0.0) - mc.k * C;
   k.b2 = -mc.k * G;
-  k.c2 = T;
+  k.c2 = T + (mc.tau > 0 ? mc.tau * G * b : 0.0);
   return k;
 }
 
@@ -87,7 +97,7 @@ double static_limit(const ModelCoefficients& mc, double g, double c, double T) {
 }
 
 struct StageRows {
-  Row rows[10];
+  Row rows[12];
   int n = 0;
   void add(double a, double b, double c) { rows[n++] = {a, b, c}; }
 };
@@ -142,8 +152,7 @@ double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, d
 GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim) {
   const std::size_t n = gp.x_m.size();
   GridPlan out;
-  if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n ||
-      (!gp.reference_s.empty() && gp.reference_s.size() != n))
+  if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n)
     throw InputError("grid problem", std::to_string(n) + " knots", "needs >= 2 knots and one slope, curvature and tolerance per knot");
   const ModelCoefficients mc = coefficients(p, lim.measure);
   const double smax = lim.max_velocity_m_s * lim.max_velocity_m_s;
@@ -152,27 +161,28 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
   const double s_start = lim.start_velocity_m_s * lim.start_velocity_m_s;
   const double s_end = lim.end_velocity_m_s * lim.end_velocity_m_s;
   const double x0 = gp.x_m.front(), L = gp.x_m.back() - x0;
+  const double rfloor = 1e-14 * smax;
 
   auto s_lo_at = [&](std::size_t i) {
     // v_min holds except where the start/end velocity cannot reach it at a_max.
     const double xi = gp.x_m[i] - x0;
     return std::min({vmin2, s_start + 2 * amax * xi, s_end + 2 * amax * (L - xi)});
   };
-  auto ref_at = [&](std::size_t i) {
-    double r = gp.reference_s.empty()
-                   ? std::pow(std::min(lim.max_velocity_m_s,
-                                       static_limit(mc, gp.slope[i], gp.curvature_1_m[i], gp.tolerance_m[i])), 2)
-                   : gp.reference_s[i];
-    return std::max({r, 1e-6 * smax, 1e-30});
+  auto rows_at = [&](std::size_t i, double r, double S1, double S2) {
+    return knot_rows(mc, gp.slope[i], gp.curvature_1_m[i], gp.tolerance_m[i], std::max(r, rfloor), S1, S2);
   };
-  auto rows_at = [&](std::size_t i) {
-    return knot_rows(mc, gp.slope[i], gp.curvature_1_m[i], gp.tolerance_m[i], ref_at(i), smax);
+  const bool per_knot_a = !gp.acceleration_m_s2.empty();
+  if (per_knot_a && gp.acceleration_m_s2.size() != n)
+    throw InputError("grid problem", std::to_string(gp.acceleration_m_s2.size()) + " accelerations", "needs one per knot");
+  auto a_of = [&](std::size_t i) {
+    return per_knot_a ? std::min({amax, gp.acceleration_m_s2[i], gp.acceleration_m_s2[i + 1]}) : amax;
   };
   auto build = [&](std::size_t i, const KnotRows& ki, const KnotRows& kn, double klo, double khi, StageRows& st) {
     const double D = 2 * (gp.x_m[i + 1] - gp.x_m[i]);
+    const double ai = a_of(i);
     st.n = 0;
-    st.add(0, 1, amax);
-    st.add(0, -1, amax);
+    st.add(0, 1, ai);
+    st.add(0, -1, ai);
     st.add(1, 0, smax);
     st.add(-1, 0, -s_lo_at(i));
     st.add(1, D, khi);
@@ -187,19 +197,53 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
   std::vector<double> klo(n), khi(n);
   klo[n - 1] = khi[n - 1] = s_end;
   StageRows st;
-  KnotRows next = rows_at(n - 1);
   for (std::size_t i = n - 1; i-- > 0;) {
-    const KnotRows cur = rows_at(i);
-    build(i, cur, next, klo[i + 1], khi[i + 1], st);
+    const double D = 2 * (gp.x_m[i + 1] - gp.x_m[i]);
+    const double rh = std::min(smax, khi[i + 1] + D * amax);
+    // Upper end: first with r = S = rh (valid for every s_i), then twice with the tangent at the
+    // found end point and the chords over [hi, rh] (the rows s >= hi keep them valid; hi is feasible
+    // for the refined rows, so the end point can only grow).
+    build(i, rows_at(i, rh, 0, rh), rows_at(i + 1, khi[i + 1], 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
     double lo, hi;
     if (!project(st, lo, hi)) {
       out.status = Status::infeasible;
       out.fail_index = i;
       return out;
     }
+    if (mc.tau > 0) {
+      for (int pass = 0; pass < 2 && hi > 0; ++pass) {
+        double ulo, uhi;
+        u_range(st, hi, ulo, uhi);
+        const double s1 = std::clamp(hi + D * std::max(uhi, ulo), klo[i + 1], khi[i + 1]);
+        const double n1lo = std::max(klo[i + 1], hi - D * amax);
+        build(i, rows_at(i, hi, hi, rh), rows_at(i + 1, s1, n1lo, khi[i + 1]), klo[i + 1], khi[i + 1], st);
+        st.add(-1, 0, -hi);
+        double lo2, hi2;
+        if (!project(st, lo2, hi2) || hi2 < hi) break;
+        hi = hi2;
+      }
+    }
+    const double slo = s_lo_at(i);
+    if (klo[i + 1] > 0 || slo > 0) {
+      const double rl = std::max(slo, klo[i + 1] - D * amax);
+      build(i, rows_at(i, rl, 0, rh), rows_at(i + 1, klo[i + 1], 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
+      double lo2, hi2;
+      if (!project(st, lo2, hi2)) {
+        out.status = Status::infeasible;
+        out.fail_index = i;
+        return out;
+      }
+      lo = lo2;
+    } else {
+      lo = 0;  // s = 0, u = 0 is feasible (e = 0) and reaches 0 in K_{i+1}
+    }
+    if (lo > hi * (1 + 1e-12) + 1e-300) {
+      out.status = Status::infeasible;
+      out.fail_index = i;
+      return out;
+    }
     klo[i] = lo;
     khi[i] = std::max(lo, hi);
-    next = cur;
   }
   if (s_start > khi[0] * (1 + 1e-9) + 1e-18 || s_start < klo[0] * (1 - 1e-9) - 1e-18) {
     out.status = Status::infeasible;
@@ -209,20 +253,26 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
   out.s.resize(n);
   out.u.resize(n - 1);
   out.s[0] = s_start;
-  KnotRows cur = rows_at(0);
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    const KnotRows nx = rows_at(i + 1);
-    build(i, cur, nx, klo[i + 1], khi[i + 1], st);
-    double ulo, uhi;
-    u_range(st, out.s[i], ulo, uhi);
-    double u = std::max(uhi, ulo);  // uhi >= ulo up to rounding when s_i lies in K_i
+    const double si = out.s[i];
     const double D = 2 * (gp.x_m[i + 1] - gp.x_m[i]);
-    double sn = std::clamp(out.s[i] + D * u, klo[i + 1], khi[i + 1]);
+    // Knot i exactly (tangent and chord at s_i); knot i+1 with the chord over the s_{i+1} that
+    // |u| <= a_max allows and the tangent refined at the resulting s_{i+1}.
+    const KnotRows ki = rows_at(i, si, si, std::max(si, rfloor));
+    const double n1lo = std::max(0.0, si - D * amax), n1hi = std::min(smax, si + D * amax);
+    double r1 = std::min(n1hi, khi[i + 1]), u = 0;
+    for (int pass = 0; pass < (mc.tau > 0 ? 3 : 1); ++pass) {
+      build(i, ki, rows_at(i + 1, r1, n1lo, n1hi), klo[i + 1], khi[i + 1], st);
+      double ulo, uhi;
+      u_range(st, si, ulo, uhi);
+      u = std::max(uhi, ulo);  // uhi >= ulo up to rounding when s_i lies in K_i
+      r1 = std::max(si + D * u, 0.0);
+    }
+    double sn = std::clamp(si + D * u, klo[i + 1], khi[i + 1]);
     if (i + 2 == n) sn = s_end;
     sn = std::max(sn, 0.0);
     out.s[i + 1] = sn;
-    out.u[i] = (sn - out.s[i]) / D;
-    cur = nx;
+    out.u[i] = (sn - si) / D;
   }
   double t = 0;
   for (std::size_t i = 0; i + 1 < n; ++i) {

@@ -1,0 +1,361 @@
+// The scan planner: verified deviation, limits, baselines, optimality against an exhaustive dynamic
+// program, infeasibility. References: the engine simulation at a finer time step (not the planner's
+// own verification run), an independent Boost.Odeint integration of the probe ODE, and a dynamic
+// program over a fine velocity grid written here.
+#include <gtest/gtest.h>
+
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+#include <iostream>
+#include <numbers>
+#include <random>
+
+#include "scanbound/deviation.hpp"
+#include "scanbound/filter.hpp"
+#include "scanbound/plan.hpp"
+#include "scanbound/simulate.hpp"
+
+using namespace scanbound;
+
+namespace {
+constexpr double pi = std::numbers::pi;
+
+Probe probe() { return builtin_probe("paper-table1"); }
+
+struct Case {
+  std::string name;
+  Surface surface;
+  double tolerance;
+  bool uniform;  // uniform content (one sine): the plan need not be strictly faster than the baselines
+};
+
+Surface random_smooth(unsigned seed, double length) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> sp(1.5e-3, 12e-3), amp(2e-6, 30e-6), ph(0, 2 * pi);
+  std::vector<Surface> parts;
+  for (int k = 0; k < 5; ++k) parts.push_back(sine_surface(amp(rng), sp(rng), ph(rng), length));
+  return sum_surface(parts);
+}
+
+Surface noisy_sampled() {
+  // 40 um semi-amplitude waviness at 4 mm plus a 10 um harmonic at 1.3 mm, sampled every 1 um over
+  // 12 mm, with 20 nm white noise; the planner smooths it at the default cutoff.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0, 20e-9);
+  SampledProfile p;
+  for (int i = 0; i <= 12000; ++i) {
+    const double x = i * 1e-6;
+    p.x.push_back(x);
+    p.z.push_back(40e-6 * std::sin(2 * pi * x / 4e-3) + 10e-6 * std::sin(2 * pi * x / 1.3e-3 + 0.4) + nd(rng));
+  }
+  return sampled_surface(p, "noisy sampled waviness");
+}
+
+std::vector<Case> corpus() {
+  return {
+      {"sine 2mm", sine_surface(40e-6, 2e-3, 0, 10e-3), 0.2e-6, true},
+      {"sine 5mm", sine_surface(40e-6, 5e-3, 0, 20e-3), 0.1e-6, false},
+      {"sine 0.5mm", sine_surface(2e-6, 0.5e-3, 0, 4e-3), 0.1e-6, true},
+      {"paper-sine", parse_surface_spec("paper-sine"), 0.5e-6, false},
+      {"paper-arc", parse_surface_spec("paper-arc"), 0.08e-6, false},
+      {"paper-runout", sine_surface(1e-6, 170e-6, 0, 2e-3), 0.02e-6, true},
+      {"harmonics", parse_surface_spec("sine:amplitude=30um,spacing=6mm,length=18mm+sine:amplitude=6um,spacing=2mm+sine:amplitude=1um,spacing=1mm"), 0.1e-6, false},
+      {"random 1", random_smooth(1, 20e-3), 0.1e-6, false},
+      {"random 2", random_smooth(2, 20e-3), 0.1e-6, false},
+      {"noisy sampled", noisy_sampled(), 0.1e-6, false},
+  };
+}
+
+// Independent check of a plan: the engine simulation at a quarter of the planner's time step, with
+// the measure computed here.
+double resimulated_deviation(const Probe& p, const PlanResult& r, DeviationMeasure m) {
+  const Motion mo = plan_motion(r);
+  SimulationOptions opt;
+  opt.length_m = r.x_m.back() - r.x_m.front();
+  opt.time_step_s = choose_time_step(p, r.surface, mo) / 4;
+  const auto s = simulate(p, r.surface, mo, opt);
+  if (m == DeviationMeasure::form) return s.max_abs_deviation_m;
+  const double tau = group_delay(p), dt = s.time_step_s;
+  double mx = 0;
+  for (std::size_t k = 0; k < s.series.t.size(); ++k) {
+    const double f = (s.series.t[k] + tau) / dt;
+    const std::size_t j = static_cast<std::size_t>(f);
+    if (j + 1 >= s.series.t.size()) break;
+    const double zm = s.series.z_m[j] + (f - j) * (s.series.z_m[j + 1] - s.series.z_m[j]);
+    mx = std::max(mx, std::fabs(zm - s.series.z[k]));
+  }
+  return mx;
+}
+
+void check_limits(const PlanResult& r, const PlanInput& in, const std::string& name) {
+  const std::size_t n = r.x_m.size();
+  ASSERT_GE(n, 2u);
+  EXPECT_NEAR(r.v_m_s.front(), in.start_velocity_m_s, 1e-12) << name;
+  EXPECT_NEAR(r.v_m_s.back(), in.end_velocity_m_s, 1e-12) << name;
+  double vmax = 0, amax = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    vmax = std::max(vmax, r.v_m_s[i]);
+    EXPECT_GE(r.v_m_s[i], 0) << name;
+    if (i + 1 < n) {
+      // acceleration from the knots themselves: v^2 linear in x
+      const double a = (r.v_m_s[i + 1] * r.v_m_s[i + 1] - r.v_m_s[i] * r.v_m_s[i]) / (2 * (r.x_m[i + 1] - r.x_m[i]));
+      amax = std::max(amax, std::fabs(a));
+    }
+  }
+  EXPECT_LE(vmax, in.max_velocity_m_s * (1 + 1e-9)) << name;
+  EXPECT_LE(amax, in.max_acceleration_m_s2 * (1 + 1e-6)) << name;
+}
+}  // namespace
+
+TEST(Plan, CorpusVerifiedWithinToleranceAndLimitsAndFasterThanBaselines) {
+  const Probe p = probe();
+  for (const auto& c : corpus()) {
+    for (DeviationMeasure m : {DeviationMeasure::form, DeviationMeasure::form_lag}) {
+      if (m == DeviationMeasure::form_lag && c.name != "paper-arc" && c.name != "sine 2mm" && c.name != "noisy sampled") continue;
+      PlanInput in;
+      in.tolerance_m = c.tolerance;
+      in.measure = m;
+      const std::string name = c.name + " / " + to_string(m);
+      const PlanResult r = plan_scan(p, c.surface, in);
+      ASSERT_EQ(r.status, Status::ok) << name << ": " << r.message;
+      EXPECT_LE(r.max_deviation_m, c.tolerance) << name;
+      const double re = resimulated_deviation(p, r, m);
+      EXPECT_LE(re, c.tolerance * 1.01) << name << " (finer time step)";
+      check_limits(r, in, name);
+      ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
+      EXPECT_LE(r.constant_velocity->max_deviation_m, c.tolerance) << name;
+      EXPECT_LE(r.paper_strategy->max_deviation_m, c.tolerance) << name;
+      EXPECT_LE(r.scan_time_s, r.constant_velocity->scan_time_s) << name;
+      EXPECT_LE(r.scan_time_s, r.paper_strategy->scan_time_s) << name;
+      if (!c.uniform) {
+        EXPECT_LT(r.scan_time_s, r.constant_velocity->scan_time_s * (1 - 1e-3)) << name;
+        EXPECT_LT(r.scan_time_s, r.paper_strategy->scan_time_s * (1 - 1e-3)) << name;
+      }
+      std::cout << name << ": plan " << r.scan_time_s << " s, constant " << r.constant_velocity->scan_time_s
+                << " s, paper strategy " << r.paper_strategy->scan_time_s << " s, iterations " << r.iterations
+                << ", max dev " << r.max_deviation_m << " m\n";
+    }
+  }
+}
+
+TEST(Plan, StartAndEndVelocitiesAndMinimumVelocity) {
+  const Probe p = probe();
+  PlanInput in;
+  // On a flat start and end (paper-arc): a moving start from the probe's equilibrium state is a
+  // transient only where the surface has slope.
+  in.tolerance_m = 0.08e-6;
+  in.start_velocity_m_s = 0.05;
+  in.end_velocity_m_s = 0.03;
+  in.min_velocity_m_s = 0.02;
+  const PlanResult r = plan_scan(p, parse_surface_spec("paper-arc"), in);
+  ASSERT_EQ(r.status, Status::ok) << r.message;
+  check_limits(r, in, "start/end");
+  for (double v : r.v_m_s) EXPECT_GE(v, in.min_velocity_m_s * (1 - 1e-9));
+  EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01);
+}
+
+// Paper-arc with the paper's limits and 0.08 um: the plan beats the paper's strategy and the
+// published choice; all three verified by an independent Boost.Odeint integration.
+TEST(Plan, PaperArcBeatsPaperStrategy) {
+  const Probe p = probe();
+  PlanInput in;  // defaults: 0.08 um, 200 mm/s, 200 mm/s^2, form
+  in.published = paper_arc_published_strategy();
+  const Surface s = parse_surface_spec("paper-arc");
+  const PlanResult r = plan_scan(p, s, in);
+  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_TRUE(r.paper_strategy && r.paper_as_published && r.constant_velocity);
+  EXPECT_LT(r.scan_time_s, r.paper_strategy->scan_time_s);
+  EXPECT_LT(r.scan_time_s, r.paper_as_published->scan_time_s);
+  std::cout << "paper-arc: plan " << r.scan_time_s << " s; paper strategy " << r.paper_strategy->scan_time_s
+            << " s (plan " << 100 * (1 - r.scan_time_s / r.paper_strategy->scan_time_s) << " % shorter); published "
+            << r.paper_as_published->scan_time_s << " s (" << 100 * (1 - r.scan_time_s / r.paper_as_published->scan_time_s)
+            << " % shorter); constant " << r.constant_velocity->scan_time_s << " s\n";
+  // Odeint: z_m'' + 2 xi w_n z_m' + w_n^2 z_m = w_n^2 z(x(t)) with the plan's x(t) computed here from
+  // its knots (constant acceleration between them).
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const auto& X = r.x_m;
+  const auto& V = r.v_m_s;
+  std::vector<double> T(X.size(), 0.0);
+  for (std::size_t i = 0; i + 1 < X.size(); ++i) T[i + 1] = T[i] + 2 * (X[i + 1] - X[i]) / (V[i] + V[i + 1]);
+  auto pos = [&](double t) {
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(T.begin(), T.end(), t) - T.begin());
+    i = i == 0 ? 0 : std::min(i - 1, T.size() - 2);
+    const double a = (V[i + 1] * V[i + 1] - V[i] * V[i]) / (2 * (X[i + 1] - X[i]));
+    const double tau = t - T[i];
+    return X[i] + V[i] * tau + 0.5 * a * tau * tau;
+  };
+  using State = std::array<double, 2>;
+  State st{0.0, 0.0};
+  double maxe = 0;
+  auto rhs = [&](const State& y, State& dy, double t) {
+    dy[0] = y[1];
+    dy[1] = wn * wn * (s.height(pos(t)) - y[0]) - 2 * xi * wn * y[1];
+  };
+  namespace ode = boost::numeric::odeint;
+  auto stepper = ode::make_dense_output(1e-14, 1e-10, ode::runge_kutta_dopri5<State>());
+  const double dt = 2e-5;
+  ode::integrate_const(stepper, rhs, st, 0.0, T.back(), dt, [&](const State& y, double t) {
+    maxe = std::max(maxe, std::fabs(y[0] - s.height(pos(t))));
+  });
+  EXPECT_LE(maxe, in.tolerance_m * 1.01);
+  EXPECT_NEAR(maxe, r.max_deviation_m, 0.02 * in.tolerance_m);
+}
+
+// ---- Optimality against an exhaustive dynamic program ----
+namespace {
+// DP over knots i and velocity levels v_j = j dv (j = 0..M): from (i, v_j) to (i+1, v_k) when
+// a = (v_k^2 - v_j^2)/(2 dx) satisfies |a| <= a_max and the exact local model |e| <= tol holds at both
+// knots with that a; cost 2 dx/(v_j + v_k). Start and end levels are the start/end velocities.
+// For `form` the model e = -(tau z' v + k z'' v^2 + k z' a) can cancel at isolated knots (lag against
+// curvature), which opens a second, faster speed band that exists only at those knots and not between
+// them (the simulation rejects it). The DP therefore requires the bound for every speed v' in [0, v]
+// at that knot (the band reached from rest), which is the set the planner's interval K_i describes.
+bool ok_at(const Probe& p, DeviationMeasure m, double g, double c, double v, double a, double tol) {
+  if (std::fabs(local_deviation(p, m, g, c, v, a)) > tol) return false;
+  if (m == DeviationMeasure::form_lag) return true;
+  // quadratic in v': check v' = 0 and the vertex
+  const double tau = -local_deviation(p, m, 1, 0, 1, 0), k = -local_deviation(p, m, 0, 1, 1, 0);
+  if (std::fabs(local_deviation(p, m, g, c, 0, a)) > tol) return false;
+  if (k * c != 0) {
+    const double vv = -tau * g / (2 * k * c);
+    if (vv > 0 && vv < v && std::fabs(local_deviation(p, m, g, c, vv, a)) > tol) return false;
+  }
+  return true;
+}
+double dp_time(const Probe& p, DeviationMeasure m, const std::vector<double>& x, const std::vector<double>& g,
+               const std::vector<double>& c, double tol, double vmax, double amax, int M) {
+  const std::size_t n = x.size();
+  const double dv = vmax / M;
+  std::vector<double> cost(M + 1, INFINITY), next(M + 1);
+  cost[0] = 0;
+  std::vector<char> ok_here(M + 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    std::fill(next.begin(), next.end(), INFINITY);
+    const double dx = x[i + 1] - x[i];
+    for (int j = 0; j <= M; ++j) {
+      if (!std::isfinite(cost[j])) continue;
+      const double vj = j * dv;
+      const double klo = std::sqrt(std::max(0.0, vj * vj - 2 * amax * dx)) / dv;
+      const double khi = std::sqrt(vj * vj + 2 * amax * dx) / dv;
+      for (int k = std::max(0, static_cast<int>(std::ceil(klo - 1e-9))); k <= std::min(M, static_cast<int>(khi + 1e-9)); ++k) {
+        if (i + 2 == n && k != 0) continue;
+        const double vk = k * dv;
+        if (vj + vk <= 0) continue;
+        const double a = (vk * vk - vj * vj) / (2 * dx);
+        if (std::fabs(a) > amax * (1 + 1e-12)) continue;
+        if (!ok_at(p, m, g[i], c[i], vj, a, tol)) continue;
+        if (!ok_at(p, m, g[i + 1], c[i + 1], vk, a, tol)) continue;
+        next[k] = std::min(next[k], cost[j] + 2 * dx / (vj + vk));
+      }
+    }
+    std::swap(cost, next);
+  }
+  return cost[0];
+}
+}  // namespace
+
+TEST(Plan, OptimalWithinHalfPercentOfExhaustiveDynamicProgram) {
+  const Probe p = probe();
+  struct Grid {
+    std::string name;
+    Surface s;
+    double L, tol, vmax, amax;
+    std::size_t n;
+  };
+  const std::vector<Grid> grids = {
+      {"paper-arc", parse_surface_spec("paper-arc"), 90e-3, 0.08e-6, 0.2, 0.2, 61},
+      {"sine 4mm", sine_surface(40e-6, 4e-3, 0.3, 12e-3), 12e-3, 0.1e-6, 0.2, 0.5, 121},
+      {"harmonics", parse_surface_spec("sine:amplitude=20um,spacing=6mm,length=12mm+sine:amplitude=3um,spacing=2mm"), 12e-3, 0.05e-6, 0.2, 1.0, 121},
+  };
+  for (const auto& gr : grids) {
+    for (DeviationMeasure m : {DeviationMeasure::form, DeviationMeasure::form_lag}) {
+      GridProblem gp;
+      for (std::size_t i = 0; i < gr.n; ++i) {
+        const double x = gr.L * i / (gr.n - 1);
+        gp.x_m.push_back(x);
+        gp.slope.push_back(gr.s.slope(x));
+        gp.curvature_1_m.push_back(gr.s.curvature(x));
+        gp.tolerance_m.push_back(gr.tol);
+      }
+      GridLimits lim;
+      lim.max_velocity_m_s = gr.vmax;
+      lim.max_acceleration_m_s2 = gr.amax;
+      lim.measure = m;
+      GridPlan plan = plan_on_grid(p, gp, lim);
+      ASSERT_EQ(plan.status, Status::ok);
+      // Every knot satisfies the exact (nonlinear) model with the interval's acceleration.
+      for (std::size_t i = 0; i + 1 < gr.n; ++i)
+        for (std::size_t q : {i, i + 1})
+          EXPECT_LE(std::fabs(local_deviation(p, m, gp.slope[q], gp.curvature_1_m[q], std::sqrt(plan.s[q]), plan.u[i])),
+                    gr.tol * (1 + 1e-9));
+      const double dp = dp_time(p, m, gp.x_m, gp.slope, gp.curvature_1_m, gr.tol, gr.vmax, gr.amax, 2000);
+      std::cout << gr.name << " / " << to_string(m) << ": TOPP-RA " << plan.time_s << " s, DP " << dp << " s ("
+                << 100 * (plan.time_s / dp - 1) << " %)\n";
+      EXPECT_LE(std::fabs(plan.time_s / dp - 1), 0.005) << gr.name << " " << to_string(m);
+    }
+  }
+}
+
+// ---- Infeasible problems ----
+TEST(Plan, StepInProfileIsInfeasibleWithLocation) {
+  SampledProfile sp;
+  for (int i = 0; i <= 2000; ++i) {
+    sp.x.push_back(i * 5e-6);
+    sp.z.push_back(i * 5e-6 >= 4e-3 ? 20e-6 : 0.0);  // a 20 um step at x = 4 mm
+  }
+  PlanInput in;
+  in.cutoff_m = 0;  // unsmoothed: the step stays a step
+  const PlanResult r = plan_scan(probe(), sampled_surface(sp), in);
+  EXPECT_EQ(r.status, Status::infeasible);
+  EXPECT_NEAR(r.infeasible_position_m, 4e-3, 10e-6);
+  EXPECT_GT(r.smallest_deviation_m, in.tolerance_m);
+  EXPECT_NE(r.message.find("step"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.x_m.empty());
+}
+
+TEST(Plan, OverTightToleranceIsInfeasibleWithLocation) {
+  PlanInput in;
+  in.tolerance_m = 0.08e-6;
+  in.min_velocity_m_s = 0.15;  // the arc needs < 0.1 m/s in places
+  const PlanResult r = plan_scan(probe(), parse_surface_spec("paper-arc"), in);
+  ASSERT_EQ(r.status, Status::infeasible);
+  EXPECT_GE(r.infeasible_position_m, 30e-3);
+  EXPECT_LE(r.infeasible_position_m, 60e-3);
+  // Smallest achievable deviation at the worst knot, by brute force over v in [v_min, v_max] with the
+  // best acceleration: min_v max(0, |e(v, a = 0)| - |e(v = 0, a_max)|) (the a-term is k z' a).
+  const Probe p = probe();
+  const Surface s = parse_surface_spec("paper-arc");
+  const double x = r.infeasible_position_m;
+  const double g = s.slope(x), c = s.curvature(x);
+  const double ea = std::fabs(local_deviation(p, in.measure, g, 0, 0, in.max_acceleration_m_s2));
+  double best = INFINITY;
+  // v_min is relaxed where it cannot be reached from rest at a_max (here the arc begins 30 mm in)
+  const double vlo = std::min({in.min_velocity_m_s, std::sqrt(2 * in.max_acceleration_m_s2 * x),
+                               std::sqrt(2 * in.max_acceleration_m_s2 * (90e-3 - x))});
+  for (int k = 0; k <= 200000; ++k) {
+    const double v = vlo + (in.max_velocity_m_s - vlo) * k / 200000.0;
+    best = std::min(best, std::max(0.0, std::fabs(local_deviation(p, in.measure, g, c, v, 0)) - ea));
+  }
+  EXPECT_NEAR(r.smallest_deviation_m, best, 1e-4 * best);
+  EXPECT_GT(r.smallest_deviation_m, in.tolerance_m);
+}
+
+TEST(Plan, BadInputThrows) {
+  const Surface s = parse_surface_spec("paper-arc");
+  auto bad = [&](auto edit) {
+    PlanInput in;
+    edit(in);
+    EXPECT_THROW(plan_scan(probe(), s, in), InputError);
+  };
+  bad([](PlanInput& in) { in.tolerance_m = 0; });
+  bad([](PlanInput& in) { in.tolerance_m = -1e-6; });
+  bad([](PlanInput& in) { in.max_velocity_m_s = 0; });
+  bad([](PlanInput& in) { in.min_velocity_m_s = 0.3; });
+  bad([](PlanInput& in) { in.max_acceleration_m_s2 = 0; });
+  bad([](PlanInput& in) { in.start_velocity_m_s = 0.3; });
+  bad([](PlanInput& in) { in.end_velocity_m_s = 0.3; });
+  SampledProfile sp{{0, 1e-3, 2e-3}, {0, 1e-6, 0}};
+  PlanInput in;
+  in.cutoff_m = 5e-3;
+  EXPECT_THROW(plan_scan(probe(), sampled_surface(sp), in), InputError);
+}
