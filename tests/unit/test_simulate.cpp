@@ -178,7 +178,7 @@ TEST(Foh, ExactForPiecewiseLinearInputAtAnyStep) {
     for (double dt_tn : {0.01, 0.37, 2.0}) {  // steps of 1 %, 37 % and 200 % of the natural period
       SCOPED_TRACE(::testing::Message() << "xi " << xi << " dt/T_n " << dt_tn);
       const double dt = dt_tn * 2 * pi / wn;
-      std::vector<double> u(150);
+      std::vector<double> u(151);
       for (auto& x : u) x = N(rng);
       const DiscreteSystem sys = discretize_foh(p, dt);
       EXPECT_DOUBLE_EQ(sys.time_step_s, dt);
@@ -197,6 +197,12 @@ TEST(Foh, ExactForPiecewiseLinearInputAtAnyStep) {
       double err = 0;
       for (std::size_t k = 0; k < u.size(); ++k) err = std::max(err, std::fabs(y[k] - ref[k]));
       EXPECT_LE(err, 1e-9 * max_abs(u));
+      // causal: any prefix (odd and even lengths, 1, 2, 3 samples) gives the same values
+      for (std::size_t n : {1u, 2u, 3u, 4u, 5u, 150u}) {
+        const auto yp = filter_foh(sys, std::span<const double>(u.data(), n));
+        ASSERT_EQ(yp.size(), n);
+        for (std::size_t k = 0; k < n; ++k) EXPECT_NEAR(yp[k], ref[k], 1e-9 * max_abs(u)) << "n " << n << " k " << k;
+      }
       // in place (output aliases input)
       std::vector<double> w = u;
       filter_foh(sys, w, w);
