@@ -3,6 +3,7 @@
 #include <set>
 
 #include "common.hpp"
+#include "scanbound/plot.hpp"
 #include "scanbound/filter.hpp"
 #include "scanbound/plan.hpp"
 
@@ -93,6 +94,7 @@ void print_text(const Probe& p, const std::string& spec, const PlanInput& in, co
 void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   check_output_path(g.output, "-o", {".csv"});
   check_output_path(o.filtered_output, "--filtered-output", {".csv"});
+  plot::check_plot_path(g.plot);
   PlanInput in;
   in.tolerance_m = quantity_option(o.tolerance, Quantity::length, "--tolerance");
   in.max_velocity_m_s = quantity_option(o.max_velocity, Quantity::velocity, "--max-velocity");
@@ -141,6 +143,10 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
     write_series_csv(o.filtered_output, {"x_m", "z_m"}, {&fp->x, &fp->z});
   }
   if (r.status != Status::ok) gm.exit_code = exit_status;
+  if (have_plan && !g.plot.empty())
+    plot::render(plot::plan_figure(r, fmt::format("Scan plan: probe {}, surface {}, tolerance {}", p.name, o.surface,
+                                                  format_quantity(r.tolerance_m, Quantity::length))),
+                 g.plot, {g.keep_plot_script});
   if (g.json) {
     nlohmann::json j;
     j["status"] = to_string(r.status);

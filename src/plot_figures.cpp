@@ -383,4 +383,151 @@ Figure simulation_figure(const SimulationResult& r, double tol, const std::strin
   return f;
 }
 
+Figure sweep_figure(const Probe& p, const SweepInput& in, const SweepResult& sw, const std::string& title) {
+  Figure f;
+  f.title = title;
+  Panel c, d;
+  c.title = "dominant frequency of z_m (FFT of simulated scans)";
+  c.x_label = "scan velocity v [mm/s]";
+  c.y_label = "dominant frequency [Hz]";
+  d.title = "amplitude at the dominant frequency";
+  d.x_label = "scan velocity v [mm/s]";
+  d.y_label = "amplitude [µm]";
+  d.legend = "top right";
+  Series fs, fl, as, ac;
+  fs.label = "FFT of the simulated scan";
+  fs.style = Style::points;
+  fs.color = "#1f77b4";
+  fl.label = "f = v/l";
+  fl.dashed = true;
+  fl.color = "#555555";
+  as.label = "FFT of the simulated scan";
+  as.style = Style::points;
+  as.color = "#1f77b4";
+  ac.label = "closed form A|H(j 2π v/l)|";
+  ac.dashed = true;
+  ac.color = "#555555";
+  double vmin = INFINITY, vmax = 0;
+  for (const auto& pt : sw.points) {
+    fs.x.push_back(pt.velocity_m_s * to_mm);
+    fs.y.push_back(pt.dominant_frequency_hz);
+    fl.x.push_back(pt.velocity_m_s * to_mm);
+    fl.y.push_back(pt.excitation_frequency_hz);
+    as.x.push_back(pt.velocity_m_s * to_mm);
+    as.y.push_back(pt.dominant_amplitude_m * to_um);
+    vmin = std::min(vmin, pt.velocity_m_s);
+    vmax = std::max(vmax, pt.velocity_m_s);
+  }
+  for (int i = 0; i <= 800 && vmax > vmin; ++i) {
+    const double v = vmin + (vmax - vmin) * i / 800.0;
+    ac.x.push_back(v * to_mm);
+    ac.y.push_back(curve_point(p, in.amplitude_m, in.spacing_m, v).amplitude_m * to_um);
+  }
+  c.series = {fs, fl};
+  d.series = {as, ac};
+  if (std::isfinite(sw.resonance_velocity_m_s) && sw.resonance_velocity_m_s < vmax) {
+    d.markers.push_back({sw.resonance_velocity_m_s * to_mm, "resonance " + mm_s(sw.resonance_velocity_m_s)});
+  }
+  f.panels = {c, d};
+  return f;
+}
+
+Figure spectrum_figure(const AmplitudeSpectrum& s, const std::string& title, const std::string& signal_label) {
+  Figure f;
+  f.title = title;
+  Panel pn;
+  pn.title = fmt::format("amplitude spectrum ({} window, resolution {:.3g} Hz)", to_string(s.window), s.frequency_resolution_hz);
+  pn.x_label = "frequency f [Hz]";
+  pn.y_label = "amplitude [µm]";
+  pn.legend = "top right";
+  Series sr = line(signal_label, s.frequency_hz, scaled(s.amplitude, to_um), "#1f77b4", false, 1.2);
+  pn.series.push_back(sr);
+  if (std::isfinite(s.dominant.frequency_hz)) {
+    pn.markers.push_back({s.dominant.frequency_hz,
+                          fmt::format("dominant {:.5g} Hz, {}", s.dominant.frequency_hz, um(s.dominant.amplitude, 4))});
+    // Zoom to the part that holds the content: up to 4x the dominant frequency (at least 10 bins).
+    pn.x_max = std::min(s.frequency_hz.empty() ? 0.0 : s.frequency_hz.back(),
+                        std::max(4 * s.dominant.frequency_hz, 10 * s.bin_spacing_hz));
+    pn.x_min = 0;
+  }
+  f.panels = {pn};
+  return f;
+}
+
+Figure spectrogram_figure(const Spectrogram& s, const std::string& title, double fmax) {
+  Figure f;
+  f.title = title;
+  Panel pn;
+  pn.title = fmt::format("spectrogram (frames {:.3g} s, hop {:.3g} s, resolution {:.3g} Hz)", s.segment_duration_s,
+                         s.hop_s, s.frequency_resolution_hz);
+  pn.x_label = "time t [s]";
+  pn.y_label = "frequency f [Hz]";
+  pn.legend = "off";
+  HeatMap h;
+  h.z_label = "amplitude [µm]";
+  h.x = s.time_s;
+  std::size_t nb = s.bins;
+  if (fmax > 0)
+    while (nb > 2 && s.frequency_hz[nb - 1] > fmax) --nb;
+  h.y.assign(s.frequency_hz.begin(), s.frequency_hz.begin() + static_cast<std::ptrdiff_t>(nb));
+  h.z.resize(h.x.size() * nb);
+  for (std::size_t b = 0; b < nb; ++b)
+    for (std::size_t t = 0; t < s.frames; ++t) h.z[b * s.frames + t] = s.at(t, b) * to_um;
+  pn.heatmaps.push_back(h);
+  f.panels = {pn};
+  return f;
+}
+
+Figure plan_figure(const PlanResult& r, const std::string& title) {
+  Figure f;
+  f.title = title;
+  Panel pr, vp, dv;
+  pr.title = "profile the plan is verified against" + (r.cutoff_m > 0 ? fmt::format(" (ISO 16610-21, cutoff {:.3g} mm)", r.cutoff_m * to_mm) : std::string());
+  pr.x_label = "position x [mm]";
+  pr.y_label = "height z [µm]";
+  pr.legend = "top right";
+  const double x0 = r.x_m.empty() ? 0 : r.x_m.front(), x1 = r.x_m.empty() ? 0 : r.x_m.back();
+  {
+    std::vector<double> x, z;
+    for (int i = 0; i <= 2000; ++i) {
+      const double xi = x0 + (x1 - x0) * i / 2000.0;
+      x.push_back(xi * to_mm);
+      z.push_back(r.surface.height(xi) * to_um);
+    }
+    pr.series.push_back(line("surface z(x)", x, z, "#555555", false, 2));
+  }
+  vp.title = fmt::format("velocity along the scan: plan {:.4g} s", r.scan_time_s);
+  vp.x_label = "position x [mm]";
+  vp.y_label = "velocity v [mm/s]";
+  vp.legend = "top right";
+  vp.series.push_back(line(fmt::format("plan ({:.4g} s)", r.scan_time_s), scaled(r.x_m, to_mm), scaled(r.v_m_s, to_mm), "#1f77b4", false, 2.2));
+  auto add_baseline = [&](const std::optional<Baseline>& b, const std::string& name, const std::string& color) {
+    if (!b || b->x_m.size() < 2) return;
+    vp.series.push_back(line(fmt::format("{} ({:.4g} s, max |e| {})", name, b->scan_time_s, um(b->max_deviation_m)),
+                             scaled(b->x_m, to_mm), scaled(b->v_m_s, to_mm), color, true, 1.5));
+  };
+  add_baseline(r.constant_velocity, "constant velocity", "#ff7f0e");
+  add_baseline(r.paper_strategy, "paper's strategy", "#2ca02c");
+  add_baseline(r.paper_as_published, "paper as published", "#9467bd");
+  for (const auto& sg : r.segments) {
+    if (sg.binding != Binding::tolerance) continue;
+    Band b;
+    b.x_from = sg.from_m * to_mm;
+    b.x_to = sg.to_m * to_mm;
+    b.color = "#d62728";
+    b.opacity = 0.10;
+    vp.bands.push_back(b);
+  }
+  if (!vp.bands.empty()) vp.bands.front().label = "tolerance binding";
+  dv.title = fmt::format("simulated deviation: max |e| = {} at x = {:.4g} mm", um(r.max_deviation_m), r.max_deviation_position_m * to_mm);
+  dv.x_label = "position x [mm]";
+  dv.y_label = "deviation e [µm]";
+  dv.legend = "top right";
+  dv.series.push_back(line("plan, exact simulation", scaled(r.x_m, to_mm), scaled(r.e_m, to_um), "#1f77b4", false, 1.2));
+  dv.hlines.push_back({r.tolerance_m * to_um, "tolerance ±" + um(r.tolerance_m), "#d62728"});
+  dv.hlines.push_back({-r.tolerance_m * to_um, "", "#d62728"});
+  f.panels = {pr, vp, dv};
+  return f;
+}
+
 }  // namespace scanbound::plot

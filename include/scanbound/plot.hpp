@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "scanbound/deviation.hpp"
+#include "scanbound/plan.hpp"
+#include "scanbound/spectrum.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 
@@ -179,5 +181,18 @@ Figure accel_family_figure(const std::vector<std::vector<AccelPoint>>& points,
 // Simulation: true and indicated profile against x, and the deviation against ±tolerance
 // (tolerance_m NaN or <= 0: no tolerance lines).
 Figure simulation_figure(const SimulationResult& r, double tolerance_m, const std::string& title);
+
+// Spectrum against velocity (paper Fig. 4c-d, 13, 15): dominant frequency of z_m against velocity
+// with f = v/l, and its amplitude with the closed form A|H|.
+Figure sweep_figure(const Probe& p, const SweepInput& in, const SweepResult& r, const std::string& title);
+
+// Amplitude spectrum [µm against Hz], dominant peak marked.
+Figure spectrum_figure(const AmplitudeSpectrum& s, const std::string& title, const std::string& signal_label);
+// Spectrogram as a heat map (paper Fig. 16): time [s] x frequency [Hz], amplitude [µm].
+Figure spectrogram_figure(const Spectrogram& s, const std::string& title, double max_frequency_hz = 0);
+
+// The scan plan: the profile it is verified against, v(x) of the plan and the baselines, the binding
+// constraint shaded, and the simulated deviation against ±tolerance.
+Figure plan_figure(const PlanResult& r, const std::string& title);
 
 }  // namespace scanbound::plot

@@ -1,0 +1,49 @@
+// scanbound report -o report.html: one self-contained HTML page with every analysis (src/report.cpp).
+#include "common.hpp"
+#include <filesystem>
+
+#include "scanbound/plot.hpp"
+#include "scanbound/report.hpp"
+
+namespace scanbound::cli {
+namespace {
+
+struct ReportOptions {
+  std::string surface = "paper-arc", tolerance = "0.08um", max_velocity = "200mm/s", max_acceleration = "200mm/s^2",
+              amplitude, spacing;
+};
+
+const CommandRegistration reg(95, [](CLI::App& app, GlobalOptions& g) {
+  auto o = std::make_shared<ReportOptions>();
+  auto* sub = app.add_subcommand("report", "One self-contained HTML report of every analysis (-o report.html)");
+  sub->add_option("--surface", o->surface, "Surface to plan (as for plan/simulate)")->capture_default_str();
+  sub->add_option("--tolerance", o->tolerance, "Deviation tolerance")->capture_default_str();
+  sub->add_option("--max-velocity", o->max_velocity, "Machine's maximum velocity")->capture_default_str();
+  sub->add_option("--max-acceleration", o->max_acceleration, "Machine's maximum acceleration")->capture_default_str();
+  sub->add_option("--amplitude", o->amplitude, "Sine semi-amplitude for the curve/accel/spectrum sections (default: from the surface)");
+  sub->add_option("--spacing", o->spacing, "Sine spacing for those sections (default: the surface's period or shortest feature)");
+  sub->callback([&g, o] {
+    if (g.output.empty()) throw InputError("-o", "(missing)", "is required: give the HTML file to write, e.g. -o report.html");
+    check_output_path(g.output, "-o", {".html", ".htm"});
+    plot::check_plot_path((std::filesystem::path(g.output).parent_path() / "figure.svg").string(), "-o");
+    ReportInput in;
+    in.surface_spec = o->surface;
+    in.tolerance_m = positive_quantity_option(o->tolerance, Quantity::length, "--tolerance");
+    in.max_velocity_m_s = positive_quantity_option(o->max_velocity, Quantity::velocity, "--max-velocity");
+    in.max_acceleration_m_s2 = positive_quantity_option(o->max_acceleration, Quantity::acceleration, "--max-acceleration");
+    if (!o->amplitude.empty()) in.sine_amplitude_m = positive_quantity_option(o->amplitude, Quantity::length, "--amplitude");
+    if (!o->spacing.empty()) in.sine_spacing_m = positive_quantity_option(o->spacing, Quantity::length, "--spacing");
+    in.probe = g.load_probe();
+    const auto r = build_report(in);
+    write_file_atomic(g.output, r.html);
+    if (g.json) {
+      print_json({{"report", g.output}, {"figures", r.figures}, {"allowable_velocity_m_s", num(r.allowable_velocity_m_s)},
+                  {"plan_scan_time_s", num(r.plan_time_s)}});
+      return;
+    }
+    fmt::print("report written to {} ({} figures)\n", g.output, r.figures);
+  });
+});
+
+}  // namespace
+}  // namespace scanbound::cli

@@ -1,0 +1,251 @@
+// Figures through gnuplot: output formats, labels and legends in the SVG, kept scripts that re-run,
+// warnings and failures of gnuplot as errors, a missing gnuplot, no partial files.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "browser.hpp"
+#include "scanbound/error.hpp"
+#include "scanbound/plot.hpp"
+#include "support.hpp"
+
+namespace fs = std::filesystem;
+using namespace scanbound;
+using namespace scanbound::plot;
+using scanbound::test::slurp;
+
+namespace {
+
+Figure sample_figure() {
+  Figure f;
+  f.title = "Sample figure µm";
+  Panel a;
+  a.title = "first panel";
+  a.x_label = "scan velocity v [mm/s]";
+  a.y_label = "deviation [µm]";
+  Series s;
+  s.label = "curve one";
+  for (int i = 0; i < 50; ++i) {
+    s.x.push_back(i);
+    s.y.push_back(i * i * 0.01);
+  }
+  a.series.push_back(s);
+  s.label = "curve two";
+  s.dashed = true;
+  for (auto& y : s.y) y *= 0.5;
+  s.y[10] = NAN;  // a gap: the line breaks, no warning
+  a.series.push_back(s);
+  a.hlines.push_back({10, "tolerance 10 µm"});
+  a.bands.push_back({5, 20, "stage I"});
+  a.markers.push_back({30, "resonance 30 mm/s"});
+  Panel b;
+  b.title = "heat map";
+  b.x_label = "time t [s]";
+  b.y_label = "frequency f [Hz]";
+  b.legend = "off";
+  HeatMap h;
+  h.z_label = "amplitude [µm]";
+  for (int i = 0; i < 8; ++i) h.x.push_back(i * 0.1);
+  for (int j = 0; j < 6; ++j) h.y.push_back(j * 10.0);
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 8; ++i) h.z.push_back(i + j);
+  b.heatmaps.push_back(h);
+  f.panels = {a, b};
+  return f;
+}
+
+// Files in a folder (to check that nothing temporary is left behind).
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.insert(e.path().filename().string());
+  return out;
+}
+
+struct EnvGuard {
+  std::string name;
+  std::string old;
+  bool had;
+  EnvGuard(std::string n, const std::string& value) : name(std::move(n)) {
+    const char* o = std::getenv(name.c_str());
+    had = o != nullptr;
+    if (had) old = o;
+    ::setenv(name.c_str(), value.c_str(), 1);
+  }
+  ~EnvGuard() {
+    if (had) ::setenv(name.c_str(), old.c_str(), 1);
+    else ::unsetenv(name.c_str());
+  }
+};
+
+// A stand-in gnuplot that runs the real one, then adds a warning on stderr (exit status 0).
+fs::path warning_gnuplot(const fs::path& dir) {
+  const fs::path p = dir / "gnuplot-warns";
+  scanbound::test::write_text(p, "#!/bin/sh\n" + find_gnuplot() + " \"$@\"\necho 'warning: injected by the test' >&2\n");
+  fs::permissions(p, fs::perms::owner_all);
+  return p;
+}
+fs::path failing_gnuplot(const fs::path& dir) {
+  const fs::path p = dir / "gnuplot-fails";
+  scanbound::test::write_text(p, "#!/bin/sh\necho 'line 1: simulated failure' >&2\nexit 1\n");
+  fs::permissions(p, fs::perms::owner_all);
+  return p;
+}
+
+}  // namespace
+
+TEST(Plot, FormatFromExtension) {
+  EXPECT_EQ(format_from_path("a/b.svg"), Format::svg);
+  EXPECT_EQ(format_from_path("b.png"), Format::png);
+  EXPECT_EQ(format_from_path("b.pdf"), Format::pdf);
+  for (const std::string bad : {"b.jpg", "b", "b.SVG", "b.svg.txt"}) {
+    try {
+      format_from_path(bad);
+      FAIL() << bad;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(bad), std::string::npos) << m;
+      EXPECT_NE(m.find(".svg, .png or .pdf"), std::string::npos) << m;
+    }
+  }
+}
+
+TEST(Plot, SvgHoldsLabelsLegendAndTitle) {
+  const auto dir = scanbound::test::temp_dir("plot-svg");
+  const auto path = dir / "fig.svg";
+  render(sample_figure(), path.string());
+  const std::string svg = slurp(path);
+  ASSERT_GT(svg.size(), 1000u);
+  for (const char* text : {"Sample figure µm", "first panel", "scan velocity v [mm/s]", "deviation [µm]", "curve one",
+                           "curve two", "tolerance 10 µm", "stage I", "resonance 30 mm/s", "time t [s]",
+                           "frequency f [Hz]", "amplitude [µm]"})
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
+  EXPECT_NE(svg.find("<image"), std::string::npos) << "heat map drawn as an image";
+  EXPECT_EQ(listing(dir), (std::set<std::string>{"fig.svg"})) << "no temporary file left";
+}
+
+TEST(Plot, PngAndPdfAreReal) {
+  const auto dir = scanbound::test::temp_dir("plot-formats");
+  render(sample_figure(), (dir / "f.png").string());
+  render(sample_figure(), (dir / "f.pdf").string());
+  const std::string png = slurp(dir / "f.png"), pdf = slurp(dir / "f.pdf");
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(pdf.substr(0, 5), "%PDF-");
+  scanbound::test::Screenshot s;
+  ASSERT_TRUE(scanbound::test::decode_png((dir / "f.png").string(), s));
+  EXPECT_EQ(s.width, 900);
+  EXPECT_GT(s.distinct_colours, 20u);
+  EXPECT_GT(s.non_white_fraction, 0.02);
+}
+
+TEST(Plot, KeptScriptRedrawsWithoutWarnings) {
+  const auto dir = scanbound::test::temp_dir("plot-keep");
+  render(sample_figure(), (dir / "fig.svg").string(), {true});
+  ASSERT_TRUE(fs::exists(dir / "fig.gp"));
+  ASSERT_TRUE(fs::exists(dir / "fig.dat"));
+  fs::remove(dir / "fig.svg");
+  // The user's way: from the folder, `gnuplot fig.gp`; exit 0 and nothing on stderr.
+  const std::string cmd = "cd '" + dir.string() + "' && '" + find_gnuplot() + "' fig.gp 2>stderr.txt";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(slurp(dir / "stderr.txt"), "");
+  EXPECT_NE(slurp(dir / "fig.svg").find("curve one"), std::string::npos);
+}
+
+TEST(Plot, GnuplotWarningIsAnErrorAndLeavesTheOldFile) {
+  const auto dir = scanbound::test::temp_dir("plot-warn");
+  const auto path = dir / "fig.svg";
+  scanbound::test::write_text(path, "old");
+  EnvGuard g("SCANBOUND_GNUPLOT", warning_gnuplot(dir).string());
+  try {
+    render(sample_figure(), path.string());
+    FAIL() << "a gnuplot warning must fail";
+  } catch (const PlotError& e) {
+    EXPECT_NE(std::string(e.what()).find("warning: injected"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slurp(path), "old") << "the figure is replaced only when gnuplot succeeded";
+  EXPECT_EQ(listing(dir), (std::set<std::string>{"fig.svg", "gnuplot-warns"}));
+}
+
+TEST(Plot, GnuplotFailureIsAnError) {
+  const auto dir = scanbound::test::temp_dir("plot-fail");
+  EnvGuard g("SCANBOUND_GNUPLOT", failing_gnuplot(dir).string());
+  try {
+    render(sample_figure(), (dir / "fig.png").string());
+    FAIL();
+  } catch (const PlotError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("exit status 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("simulated failure"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(dir / "fig.png"));
+}
+
+TEST(Plot, MissingGnuplotSaysWhatToInstall) {
+  const auto dir = scanbound::test::temp_dir("plot-missing");
+  {
+    EnvGuard g("SCANBOUND_GNUPLOT", (dir / "no-such-gnuplot").string());
+    try {
+      check_plot_path((dir / "f.svg").string());
+      FAIL();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("apt-get install gnuplot-nox"), std::string::npos) << e.what();
+    }
+  }
+  {
+    EnvGuard g("PATH", (dir / "empty").string());
+    ::unsetenv("SCANBOUND_GNUPLOT");
+    try {
+      render(sample_figure(), (dir / "f.svg").string());
+      FAIL();
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("not found in PATH"), std::string::npos) << m;
+      EXPECT_NE(m.find("make deps"), std::string::npos) << m;
+    }
+  }
+  EXPECT_TRUE(listing(dir).empty());
+}
+
+TEST(Plot, UnwritableFolder) {
+  EXPECT_THROW(check_plot_path("/nonexistent-folder/f.svg"), InputError);
+  const auto dir = scanbound::test::temp_dir("plot-dir");
+  EXPECT_THROW(check_plot_path(dir.string() + ".svg/"), InputError);
+  fs::create_directories(dir / "d.svg");
+  EXPECT_THROW(check_plot_path((dir / "d.svg").string()), InputError);
+}
+
+TEST(Plot, DecimationKeepsEveryExtreme) {
+  // Independent reference: the min and max of every bucket-sized window survive.
+  std::vector<double> x, y;
+  for (int i = 0; i < 100000; ++i) {
+    x.push_back(i);
+    y.push_back(std::sin(i * 0.001) + ((i % 997) == 0 ? 5.0 : 0.0) - ((i % 1511) == 0 ? 7.0 : 0.0));
+  }
+  std::vector<double> xo, yo;
+  decimate_minmax(x, y, 500, xo, yo);
+  EXPECT_LE(xo.size(), 4 * 500u + 4);
+  EXPECT_DOUBLE_EQ(*std::max_element(yo.begin(), yo.end()), *std::max_element(y.begin(), y.end()));
+  EXPECT_DOUBLE_EQ(*std::min_element(yo.begin(), yo.end()), *std::min_element(y.begin(), y.end()));
+  for (std::size_t i = 0; i < x.size(); i += 997) {  // every spike is kept
+    if (i % 1511 == 0) continue;
+    EXPECT_NE(std::find(xo.begin(), xo.end(), x[i]), xo.end()) << i;
+  }
+  EXPECT_TRUE(std::is_sorted(xo.begin(), xo.end()));
+  EXPECT_EQ(xo.front(), 0);
+  EXPECT_EQ(xo.back(), 99999);
+}
+
+TEST(Plot, BodeFigureOfThePaperProbe) {
+  // The magnitude drawn at the peak equals the closed-form peak gain 1/(2 xi sqrt(1 - xi^2)).
+  const Probe p = builtin_probe("paper-eq10");
+  const Figure f = probe_bode_figure({p});
+  ASSERT_EQ(f.panels.size(), 2u);
+  const auto& mag = f.panels[0].series.at(0);
+  const double xi = p.damping_ratio;
+  const double peak_db = 20 * std::log10(1 / (2 * xi * std::sqrt(1 - xi * xi)));
+  EXPECT_NEAR(*std::max_element(mag.y.begin(), mag.y.end()), peak_db, 1e-3);
+  const auto& ph = f.panels[1].series.at(0);
+  EXPECT_NEAR(ph.y.front(), 0, 1.0);
+  EXPECT_NEAR(ph.y.back(), -180, 2.0);
+}
