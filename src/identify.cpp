@@ -466,12 +466,16 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
     // taper), zero-padded, interpolated peak near f1.
     double f_fft = f1;
     {
-      const std::size_t len = i_end - i_s;
+      // At most the decay's first 2^16 samples: the LM continuation starts on 20 cycles, so this
+      // start needs far less than their resolution; the FFT length is a power of two >= 4x the segment.
+      const std::size_t len = std::min<std::size_t>(i_end - i_s, 65536);
       if (len >= 16) {
-        std::vector<double> seg(d.y.begin() + static_cast<std::ptrdiff_t>(i_s), d.y.begin() + static_cast<std::ptrdiff_t>(i_end));
+        std::vector<double> seg(d.y.begin() + static_cast<std::ptrdiff_t>(i_s), d.y.begin() + static_cast<std::ptrdiff_t>(i_s + len));
+        std::size_t nfft = 4096;
+        while (nfft < 4 * len) nfft *= 2;
         SpectrumOptions o;
         o.window = Window::rectangular;
-        o.zero_padding = std::max(8.0, 4096.0 / static_cast<double>(len));
+        o.zero_padding = static_cast<double>(nfft) / static_cast<double>(len);
         o.min_frequency_hz = f1 / 2;
         o.max_frequency_hz = 2 * f1;
         const auto sp = amplitude_spectrum(seg, dt, o);
@@ -507,20 +511,26 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
     // Step 6: Levenberg-Marquardt, then refine the release (walk back while the data follow the
     // model) and the end (where the model's envelope falls to a tenth of the noise), refit.
     const std::size_t first = std::max<std::size_t>(32, static_cast<std::size_t>(std::ceil(20 * cycle)));
+    // The release is searched with fits of the decay's start only (at most 8x the first window), so
+    // a long record is fitted in full only once the start is settled, and again only if the end moves.
+    const std::size_t w_rel = 8 * first;
+    bool settled = std::isfinite(opt.release_time_s);
+    auto fit_end = [&] { return settled ? i_end : std::min(i_end, i_s + w_rel); };
     Params p = linear_start(d, i_s, std::min(i_end, i_s + first), sigma0, omega0);
-    FitOutcome fit = fit_window(d, i_s, i_end, p, first);
+    FitOutcome fit = fit_window(d, i_s, fit_end(), p, first);
     int iterations = fit.iterations;
     bool release_in_record = false, ends_in_noise = false, release_clipped = false;
-    double release_time = kNaN;
-    for (int round = 0; round < 12 && fit.ok; ++round) {
+    double release_time = settled ? opt.release_time_s : kNaN;
+    for (int round = 0; round < 16 && fit.ok; ++round) {
       p = fit.p;
-      const double Tw = static_cast<double>(i_end - i_s) * dt;
+      const std::size_t e_fit = fit_end();
+      const double Tw = static_cast<double>(e_fit - i_s) * dt;
       const Vec6 xw = to_x(p, Tw);
-      const Normal nm = accumulate(d, i_s, i_end, Tw, xw);
+      const Normal nm = accumulate(d, i_s, e_fit, Tw, xw);
       const double s2_res = nm.ff / std::max(1.0, nm.m - 6);
       const double s_res = std::sqrt(s2_res);
       std::size_t new_s = i_s, new_end = i_end;
-      if (!std::isfinite(opt.release_time_s)) {
+      if (!settled) {
         // A sample before the window belongs to the decay while it is within 5 standard deviations
         // of the model's prediction there; the prediction's variance s^2 + j C j^T (C = s^2 N^{-1})
         // grows as the model is extrapolated back (e^{+sigma |tau|}).
@@ -571,10 +581,15 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
           new_s = 0;
           release_time = t0;
         }
-      } else {
-        release_time = opt.release_time_s;
+        if (new_s == i_s) {
+          // The start is settled: fit the whole decay from the start's solution.
+          settled = true;
+          fit = fit_window(d, i_s, i_end, p, e_fit - i_s);
+          iterations += fit.iterations;
+          continue;
+        }
       }
-      if (!std::isfinite(opt.end_time_s)) {
+      if (settled && !std::isfinite(opt.end_time_s)) {
         const double B = std::hypot(p.a, p.b) * std::exp(-p.sigma * (static_cast<double>(new_s) - static_cast<double>(i_s)) * dt);
         double tau_end = s_res > 0 && p.sigma > 0 ? std::log(std::max(B / (0.1 * s_res), 1.0)) / p.sigma : INFINITY;
         const double idx = static_cast<double>(new_s) + std::ceil(tau_end / dt);
@@ -587,10 +602,15 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
       const bool moved_end = std::abs(static_cast<double>(new_end) - static_cast<double>(i_end)) > 0.05 * len_old;
       if (!moved_start && !moved_end) break;
       p = shift_origin(p, (static_cast<double>(new_s) - static_cast<double>(i_s)) * dt);
-      const std::size_t grow_from = std::min(i_end, new_end) - std::min(std::min(i_end, new_end), new_s);
+      const std::size_t old_fit = e_fit - i_s;
       i_s = new_s;
       i_end = new_end;
-      fit = fit_window(d, i_s, i_end, p, std::max<std::size_t>(grow_from, 32));
+      const std::size_t grow_from = std::min(old_fit, fit_end() - i_s);
+      fit = fit_window(d, i_s, fit_end(), p, std::max<std::size_t>(grow_from, 32));
+      iterations += fit.iterations;
+    }
+    if (!settled && fit.ok) {  // rounds exhausted while the start still moved: fit the whole decay
+      fit = fit_window(d, i_s, i_end, fit.p, fit_end() - i_s);
       iterations += fit.iterations;
     }
     res.iterations = iterations;

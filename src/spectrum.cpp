@@ -8,6 +8,11 @@
 #include <numbers>
 #include <numeric>
 
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+#include <cstdint>
+
 #include "detail/fft.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
@@ -75,6 +80,40 @@ void check_series(std::span<const double> x, double dt, std::size_t min_n, const
   for (std::size_t i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i]))
       throw InputError(what, format_value(x[i]), fmt::format("sample {} is not finite", i));
+}
+
+// Large arrays are first touched page by page; asking for transparent huge pages (Linux, when THP
+// is in "madvise" mode) turns 512 page faults into one. Advisory only: ignored where unsupported.
+void advise_huge_pages(void* p, std::size_t bytes) {
+#ifdef __linux__
+  constexpr std::uintptr_t huge = 2u << 20;
+  if (bytes < 4 * huge) return;
+  const auto a = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
+  const auto b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
+  if (b > a) madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
+// Per-thread transform buffers, reused across calls: a fresh 1e7-sample buffer costs more in page
+// faults than the FFT itself (the memory is kept, like FFTW's plans, for the thread's lifetime).
+struct Scratch {
+  detail::RealBuffer in;
+  detail::ComplexBuffer out;
+};
+Scratch& scratch(std::size_t n_in, std::size_t n_out) {
+  thread_local Scratch s;
+  if (s.in.size() < n_in) {
+    s.in = detail::RealBuffer(n_in);
+    advise_huge_pages(s.in.data(), n_in * sizeof(double));
+  }
+  if (s.out.size() < n_out) {
+    s.out = detail::ComplexBuffer(n_out);
+    advise_huge_pages(s.out.data(), n_out * sizeof(std::complex<double>));
+  }
+  return s;
 }
 
 double mean_of(std::span<const double> x) {
@@ -263,11 +302,12 @@ AmplitudeSpectrum amplitude_spectrum(std::span<const double> x, double dt, const
     throw InputError("--zero-pad", format_value(opt.zero_padding), "must be a factor >= 1");
   const std::size_t n = x.size();
   const std::size_t N = std::max<std::size_t>(n, static_cast<std::size_t>(std::ceil(opt.zero_padding * static_cast<double>(n) - 1e-9)));
-  detail::RealBuffer in(N);
-  detail::ComplexBuffer out(N / 2 + 1);
-  apply_window(opt.window, x.data(), n, opt.remove_mean ? mean_of(x) : 0.0, in.data());
-  std::fill(in.data() + n, in.data() + N, 0.0);
-  detail::rfft(N, in.data(), out.data());
+  Scratch& buf = scratch(N, N / 2 + 1);
+  double* in = buf.in.data();
+  const std::complex<double>* out = buf.out.data();
+  apply_window(opt.window, x.data(), n, opt.remove_mean ? mean_of(x) : 0.0, in);
+  std::fill(in + n, in + N, 0.0);
+  detail::rfft(N, in, buf.out.data());
 
   AmplitudeSpectrum s;
   s.samples = n;
@@ -277,14 +317,18 @@ AmplitudeSpectrum amplitude_spectrum(std::span<const double> x, double dt, const
   s.bin_spacing_hz = 1 / (static_cast<double>(N) * dt);
   s.frequency_resolution_hz = 1 / (static_cast<double>(n) * dt);
   const std::size_t bins = N / 2 + 1;
-  s.frequency_hz.resize(bins);
-  s.amplitude.resize(bins);
+  // (filled by push_back after reserve: resize would first zero 2 x 8 bytes per bin for nothing)
+  s.frequency_hz.reserve(bins);
+  s.amplitude.reserve(bins);
+  advise_huge_pages(s.frequency_hz.data(), bins * sizeof(double));
+  advise_huge_pages(s.amplitude.data(), bins * sizeof(double));
   // One-sided amplitude: a tone A cos(2 pi f t) gives |X_k| = A/2 sum(w) at its bin, so
   // A_k = 2 |X_k| / sum(w) with sum(w) = n a_0 (the coherent gain); DC and Nyquist are not doubled.
   const double scale = 2 / (static_cast<double>(n) * coherent_gain(opt.window));
   for (std::size_t k = 0; k < bins; ++k) {
-    s.frequency_hz[k] = static_cast<double>(k) * s.bin_spacing_hz;
-    s.amplitude[k] = std::abs(out[k]) * scale;
+    s.frequency_hz.push_back(static_cast<double>(k) * s.bin_spacing_hz);
+    const double re = out[k].real(), im = out[k].imag();
+    s.amplitude.push_back(std::sqrt(re * re + im * im) * scale);  // |X_k| without hypot's overflow care
   }
   s.amplitude[0] /= 2;
   if (N % 2 == 0 && bins > 1) s.amplitude[bins - 1] /= 2;
