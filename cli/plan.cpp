@@ -47,7 +47,9 @@ void print_text(const Probe& p, const std::string& spec, const PlanInput& in, co
              in.min_velocity_m_s > 0 ? ", v_min " + qv(in.min_velocity_m_s) : std::string(),
              in.max_jerk_m_s3 > 0 ? ", jerk " + format_quantity(in.max_jerk_m_s3, Quantity::jerk) : std::string());
   fmt::print("  deviation measured against {}\n", r.reference);
-  fmt::print("  status: {}: {}\n", to_string(r.status), r.message);
+  fmt::print("  status: {}\n", r.message.starts_with(to_string(r.status))
+                                  ? r.message
+                                  : std::string(to_string(r.status)) + ": " + r.message);
   if (r.status == Status::infeasible) {
     if (std::isfinite(r.infeasible_position_m)) fmt::print("  infeasible at x = {}\n", ql(r.infeasible_position_m));
     if (std::isfinite(r.smallest_deviation_m))
@@ -64,7 +66,7 @@ void print_text(const Probe& p, const std::string& spec, const PlanInput& in, co
       fmt::print("  {:<22} infeasible (no velocity meets the tolerance)\n", name);
       return;
     }
-    fmt::print("  {:<22} {}{} , max deviation {}  -> plan is {:.3f}x faster ({:+.1f} % time)\n", name, qt(b->scan_time_s),
+    fmt::print("  {:<22} {}{}, max deviation {}  -> plan is {:.3f}x faster ({:+.1f} % time)\n", name, qt(b->scan_time_s),
                std::isfinite(b->velocity_m_s) ? fmt::format(" at {}", qv(b->velocity_m_s)) : std::string(),
                ql(b->max_deviation_m), speed_up(b->scan_time_s, r.scan_time_s),
                100 * (r.scan_time_s - b->scan_time_s) / b->scan_time_s);

@@ -473,12 +473,27 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   // Hermite's rule: z_{i+1} - z_i = dx (z'_i + z'_{i+1})/2 - dx^2 (z''_{i+1} - z''_i)/12 + O(dx^5).
   // A remainder J is a jump; the indicated height is continuous, so |e| >= J/2 there at any speed.
   {
+    // An unsmoothed sampled profile has no slope of its own between samples: there the rise of an
+    // interval is compared with what the chord slopes of its two neighbours predict,
+    //   J_i = |dz_i - dx_i (m_{i-1} + m_{i+1})/2|,  m = chord slope (O(dx^3) times the third
+    //   derivative for smooth data).
+    const bool raw = sp && res.cutoff_m == 0;
+    std::vector<double> zk(n);
+    for (std::size_t i = 0; i < n; ++i) zk[i] = cx.surf.height(cx.x[i]);
+    auto chord = [&](std::size_t i) { return (zk[i + 1] - zk[i]) / (cx.x[i + 1] - cx.x[i]); };
     double worst = 0, at = nan;
-    double zprev = cx.surf.height(cx.x[0]);
+    double zprev = zk[0];
     for (std::size_t i = 0; i + 1 < n; ++i) {
       const double dx = cx.x[i + 1] - cx.x[i];
-      const double zn = cx.surf.height(cx.x[i + 1]);
-      const double J = std::fabs(zn - zprev - dx * (cx.g[i] + cx.g[i + 1]) / 2 + dx * dx * (cx.c[i + 1] - cx.c[i]) / 12);
+      const double zn = zk[i + 1];
+      double J;
+      if (raw) {
+        const double ml = i > 0 ? chord(i - 1) : (i + 2 < n ? chord(i + 1) : 0.0);
+        const double mr = i + 2 < n ? chord(i + 1) : ml;
+        J = std::fabs(zn - zprev - dx * (ml + mr) / 2);
+      } else {
+        J = std::fabs(zn - zprev - dx * (cx.g[i] + cx.g[i + 1]) / 2 + dx * dx * (cx.c[i + 1] - cx.c[i]) / 12);
+      }
       if (J > worst) {
         worst = J;
         at = 0.5 * (cx.x[i] + cx.x[i + 1]);
@@ -743,6 +758,26 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     res.message += fmt::format("; the {} motion (verified, {}) is faster than the tightened TOPP-RA plan on this "
                                "uniform profile and is returned as the plan", b == &res.constant_velocity ? "constant-velocity" : "paper-strategy",
                                q_len(vb.max_abs));
+  }
+  // Jerk: the planning pass does not model it (piecewise-constant acceleration). The discrete jerk
+  // of the result is checked against the limit and a violation is reported, never hidden.
+  if (in.max_jerk_m_s3 > 0 && res.status == Status::ok) {
+    double jmax = 0, at = nan;
+    for (std::size_t i = 0; i < res.jerk_m_s3.size(); ++i)
+      if (std::fabs(res.jerk_m_s3[i]) > jmax) {
+        jmax = std::fabs(res.jerk_m_s3[i]);
+        at = res.x_m[i];
+      }
+    if (jmax > in.max_jerk_m_s3) {
+      res.status = Status::not_converged;
+      res.message = fmt::format(
+          "jerk limit not met: the plan's discrete jerk reaches {} at x = {} (limit {}); this version plans "
+          "with piecewise-constant acceleration and only checks the jerk: lower --max-acceleration or drop --max-jerk",
+          format_quantity(jmax, Quantity::jerk), q_len(at), format_quantity(in.max_jerk_m_s3, Quantity::jerk));
+    } else {
+      res.message += fmt::format("; discrete jerk <= {} (limit {})", format_quantity(jmax, Quantity::jerk),
+                                 format_quantity(in.max_jerk_m_s3, Quantity::jerk));
+    }
   }
   (void)table_time;
   return res;

@@ -47,7 +47,8 @@ struct PlanInput {
   double min_velocity_m_s = 0;           // v_min [m/s], 0 <= v_min <= v_max; relaxed only where the
                                          // start/end velocity cannot reach it at a_max
   double max_acceleration_m_s2 = 0.2;    // a_max [m/s^2], > 0
-  double max_jerk_m_s3 = 0;              // jerk limit [m/s^3]; 0 = none
+  double max_jerk_m_s3 = 0;              // jerk limit [m/s^3]; 0 = none. Checked on the result's
+                                         // discrete jerk, not planned for (status not_converged if violated)
   double start_velocity_m_s = 0;         // v(0) [m/s], <= v_max
   double end_velocity_m_s = 0;           // v(L) [m/s], <= v_max
   DeviationMeasure measure = DeviationMeasure::form;  // form (default) or form_lag

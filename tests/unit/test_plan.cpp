@@ -308,7 +308,8 @@ TEST(Plan, StepInProfileIsInfeasibleWithLocation) {
   const PlanResult r = plan_scan(probe(), sampled_surface(sp), in);
   EXPECT_EQ(r.status, Status::infeasible);
   EXPECT_NEAR(r.infeasible_position_m, 4e-3, 10e-6);
-  EXPECT_GT(r.smallest_deviation_m, in.tolerance_m);
+  // the indicated height is continuous: at least half the 20 um jump at any speed
+  EXPECT_NEAR(r.smallest_deviation_m, 10e-6, 1e-9);
   EXPECT_NE(r.message.find("step"), std::string::npos) << r.message;
   EXPECT_TRUE(r.x_m.empty());
 }

@@ -1,0 +1,83 @@
+// Scan planner benchmarks.
+//  BM_PlanAndVerify_1e6: a 1e6-point sampled profile (ISO-filtered, planned on its samples, verified by
+//    the engine simulation with local tightening until it holds), baselines off. Target < 1 s.
+//  BM_PlanningPass/N: the TOPP-RA pass alone on N knots (1e4 .. 1e7), with the O(N) fit.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "scanbound/plan.hpp"
+
+using namespace scanbound;
+
+namespace {
+// Waviness (40 um at 4 mm, 8 um at 1.1 mm) plus 10 nm noise, sampled every dx over n points.
+SampledProfile profile(std::size_t n, double dx) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nd(0, 10e-9);
+  SampledProfile p;
+  p.x.resize(n);
+  p.z.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = static_cast<double>(i) * dx;
+    p.x[i] = x;
+    p.z[i] = 40e-6 * std::sin(2 * std::numbers::pi * x / 4e-3) + 8e-6 * std::sin(2 * std::numbers::pi * x / 1.1e-3 + 1) + nd(rng);
+  }
+  return p;
+}
+}  // namespace
+
+static void BM_PlanAndVerify_1e6(benchmark::State& state) {
+  const Probe p = builtin_probe("paper-table1");
+  // 1e6 samples at 0.1 um over 100 mm
+  const Surface surf = sampled_surface(profile(1'000'000, 0.1e-6));
+  PlanInput in;
+  in.tolerance_m = 0.1e-6;
+  in.baselines = false;
+  double t = 0, e = 0;
+  int it = 0;
+  for (auto _ : state) {
+    const PlanResult r = plan_scan(p, surf, in);
+    benchmark::DoNotOptimize(r.scan_time_s);
+    t = r.scan_time_s;
+    e = r.max_deviation_m;
+    it = r.iterations;
+    if (r.status != Status::ok) state.SkipWithError(r.message.c_str());
+  }
+  state.counters["scan_time_s"] = t;
+  state.counters["max_dev_nm"] = e * 1e9;
+  state.counters["iterations"] = it;
+}
+BENCHMARK(BM_PlanAndVerify_1e6)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+static void BM_PlanningPass(benchmark::State& state) {
+  const Probe p = builtin_probe("paper-table1");
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  const double L = 100e-3;
+  GridProblem gp;
+  gp.x_m.resize(n);
+  gp.slope.resize(n);
+  gp.curvature_1_m.resize(n);
+  gp.tolerance_m.assign(n, 0.1e-6);
+  const double k1 = 2 * std::numbers::pi / 4e-3, k2 = 2 * std::numbers::pi / 1.1e-3;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = L * static_cast<double>(i) / static_cast<double>(n - 1);
+    gp.x_m[i] = x;
+    gp.slope[i] = 40e-6 * k1 * std::cos(k1 * x) + 8e-6 * k2 * std::cos(k2 * x + 1);
+    gp.curvature_1_m[i] = -40e-6 * k1 * k1 * std::sin(k1 * x) - 8e-6 * k2 * k2 * std::sin(k2 * x + 1);
+  }
+  GridLimits lim;
+  double t = 0;
+  for (auto _ : state) {
+    const GridPlan g = plan_on_grid(p, gp, lim);
+    benchmark::DoNotOptimize(g.time_s);
+    t = g.time_s;
+  }
+  state.counters["scan_time_s"] = t;
+  state.counters["ns_per_knot"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert) ;
+  state.SetComplexityN(static_cast<int64_t>(n));
+}
+BENCHMARK(BM_PlanningPass)->RangeMultiplier(10)->Range(10'000, 10'000'000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+BENCHMARK_MAIN();
