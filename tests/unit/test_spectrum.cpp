@@ -108,7 +108,8 @@ TEST(Spectrum, MultiToneRecovery) {
   // interpolation is what brings it within 2 %.
   SpectrumOptions o;
   const auto s = amplitude_spectrum(x, 1 / fs, o);
-  const auto* p = nearest(spectral_peaks(s, 4, 1e-3, 8), ts[1].frequency_hz);
+  const auto hann_peaks = spectral_peaks(s, 4, 1e-3, 8);
+  const auto* p = nearest(hann_peaks, ts[1].frequency_hz);
   EXPECT_GT(std::abs(s.amplitude[p->bin] / 0.3 - 1), 0.1);
 }
 
