@@ -292,6 +292,26 @@ TEST(Curve, PointsStagesAndValidation) {
   bad([](CurveInput& b) { b.tolerance_m = -1e-6; }, "tolerance");
 }
 
+TEST(Curve, LargeCurvesAreComputedPointByPoint) {
+  // >= 2^17 points are split over threads: every point must still be the one of its velocity.
+  const Probe p = probe_from_modal(300, 0.05);
+  CurveInput in;
+  in.points = (std::size_t{1} << 17) + 5;
+  in.velocity_min_m_s = 1e-3;
+  in.velocity_max_m_s = 2.0;
+  const CurveResult c = velocity_amplitude_curve(p, in);
+  ASSERT_EQ(c.points.size(), in.points);
+  const double wn = p.natural_frequency_rad_s;
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const double v = 1e-3 + (2.0 - 1e-3) * static_cast<double>(i) / static_cast<double>(in.points - 1);
+    const auto& pt = c.points[i];
+    ASSERT_NEAR(pt.velocity_m_s, v, 1e-12) << i;
+    const cd H = H_of(wn, 0.05, 2 * pi * v / in.spacing_m);
+    ASSERT_NEAR(pt.amplitude_m, in.amplitude_m * std::abs(H), 1e-12 * in.amplitude_m * std::abs(H)) << i;
+    ASSERT_NEAR(pt.form_deviation_m, in.amplitude_m * std::abs(H - 1.0), 1e-12 * in.amplitude_m * std::abs(H)) << i;
+  }
+}
+
 // ---- seeded property sweep ----------------------------------------------------------------------
 
 TEST(Property, SeededSweepOverProbesSurfacesAndVelocities) {
