@@ -150,7 +150,7 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
         const std::size_t lo = i >= M ? 0 : M - i;                       // kernel index range
         const std::size_t hi = std::min(2 * M, M + (n - 1 - i));
         double acc = 0;
-        for (std::size_t j = lo; j <= hi; ++j) acc += w[j] * z[i + M - j];
+        for (std::size_t j = lo; j <= hi; ++j) acc += w[j] * z[i + j - M];  // w is symmetric: w[j] = w[2M - j]
         y[i] = acc;
       }
     } else {
