@@ -13,12 +13,7 @@ struct IdentifyCliOptions {
   bool resample = false;
 };
 
-plot::Series make_series(std::string label, plot::Style style = plot::Style::lines) {
-  plot::Series s;
-  s.label = std::move(label);
-  s.style = style;
-  return s;
-}
+using plot::make_series;
 
 void plot_result(const GlobalOptions& g, const UniformSignal& s, const IdentifyResult& r) {
   plot::Figure f;

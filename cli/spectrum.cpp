@@ -23,12 +23,7 @@ struct SpectrumCliOptions {
   std::size_t points = 20;
 };
 
-plot::Series make_series(std::string label, plot::Style style = plot::Style::lines) {
-  plot::Series s;
-  s.label = std::move(label);
-  s.style = style;
-  return s;
-}
+using plot::make_series;
 
 double fraction_option(const std::string& text, const std::string& option, double lo, double hi, bool hi_open) {
   const double v = parse_number(text, option);

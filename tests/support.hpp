@@ -7,7 +7,12 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <functional>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <vector>
+
+#include "scanbound/error.hpp"
 #include <unistd.h>
 
 namespace scanbound::test {
@@ -57,6 +62,17 @@ inline std::filesystem::path temp_dir(const std::string& name) {
 inline void write_text(const std::filesystem::path& p, const std::string& text) {
   std::ofstream f(p);
   f << text;
+}
+
+// Expects f() to throw InputError whose message holds every fragment (parameter, value, rule).
+inline void expect_input_error(const std::function<void()>& f, const std::vector<std::string>& fragments) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError";
+  } catch (const scanbound::InputError& e) {
+    const std::string msg = e.what();
+    for (const auto& s : fragments) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' missing in: " << msg;
+  }
 }
 
 }  // namespace scanbound::test

@@ -44,6 +44,14 @@ struct Series {
   double point_size = 0.8;    // for points / linespoints
 };
 
+// A series with its legend label and style, data to be filled in.
+inline Series make_series(std::string label, Style style = Style::lines) {
+  Series s;
+  s.label = std::move(label);
+  s.style = style;
+  return s;
+}
+
 // A shaded vertical band from x_from to x_to (e.g. a stage of the velocity-amplitude curve).
 struct Band {
   double x_from = 0, x_to = 0;  // display units

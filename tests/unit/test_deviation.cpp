@@ -4,6 +4,8 @@
 // acceleration-amplitude curve against Boost.Odeint; the local model against the exact simulation.
 #include <gtest/gtest.h>
 
+#include "support.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -67,15 +69,7 @@ double closed_allowable_r(DeviationMeasure m, double xi, double T) {
   return nan;
 }
 
-void expect_input_error(const std::function<void()>& f, const std::vector<std::string>& fragments) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& s : fragments) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' missing in: " << msg;
-  }
-}
+using scanbound::test::expect_input_error;
 
 const DeviationMeasure kMeasures[] = {DeviationMeasure::amplitude, DeviationMeasure::form, DeviationMeasure::form_lag};
 }  // namespace

@@ -15,15 +15,7 @@ using namespace scanbound;
 namespace fs = std::filesystem;
 
 namespace {
-void expect_input_error(const std::function<void()>& f, const std::vector<std::string>& fragments) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& s : fragments) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' missing in: " << msg;
-  }
-}
+using scanbound::test::expect_input_error;
 }  // namespace
 
 TEST(Io, HeaderUnits) {

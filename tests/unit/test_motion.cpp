@@ -26,15 +26,7 @@ void expect_kinematics(const Motion& m, double t, Kin ref, double L) {
   EXPECT_NEAR(m.acceleration(t), ref.a, 1e-12 * std::max(1.0, std::fabs(ref.a))) << "t = " << t;
 }
 
-void expect_input_error(const std::function<void()>& f, const std::vector<std::string>& fragments) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& s : fragments) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' missing in: " << msg;
-  }
-}
+using scanbound::test::expect_input_error;
 
 // position(time_at(x)) = x, and time_at(position(t)) = t while moving.
 void expect_inverse(const Motion& m, double L, double T) {

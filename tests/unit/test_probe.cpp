@@ -39,15 +39,7 @@ double argmax_gain(double wn, double xi, double lo, double hi) {
   return 0.5 * (a + b);
 }
 
-void expect_input_error(const std::function<void()>& f, const std::vector<std::string>& fragments) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& s : fragments) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' missing in: " << msg;
-  }
-}
+using scanbound::test::expect_input_error;
 }  // namespace
 
 TEST(Probe, ModalDerivedQuantities) {

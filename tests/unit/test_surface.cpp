@@ -36,15 +36,7 @@ void expect_derivatives_match(const Surface& s, double x, double h, double scale
   EXPECT_NEAR(s.curvature(x), d2(z, x, h), 1e-5 * scale_curv) << "x = " << x;
 }
 
-void expect_input_error(const std::function<void()>& f, const std::vector<std::string>& fragments) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& s : fragments) EXPECT_NE(msg.find(s), std::string::npos) << "'" << s << "' missing in: " << msg;
-  }
-}
+using scanbound::test::expect_input_error;
 }  // namespace
 
 TEST(Surface, SineHeightSlopeCurvature) {
