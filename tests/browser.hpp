@@ -81,7 +81,10 @@ inline std::vector<std::string> failed_loads(const std::string& log) {
   std::vector<std::string> out;
   std::istringstream in(log);
   std::string line;
-  static const std::regex bad(R"(net::ERR_|Failed to load|ERR_FILE_NOT_FOUND|Not allowed to load local resource|404)");
+  // "404" only as an HTTP status word: chromium's log lines start with a time stamp such as
+  // 1214/082404.642521, which holds the digits 404 (a CI run failed on exactly that).
+  static const std::regex bad(
+      R"(net::ERR_|Failed to load|ERR_FILE_NOT_FOUND|Not allowed to load local resource|(^|[^0-9.])404([^0-9.]|$))");
   while (std::getline(in, line))
     if (std::regex_search(line, bad)) out.push_back(line);
   return out;
