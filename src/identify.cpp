@@ -360,7 +360,8 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
     const Spectrogram sg = spectrogram(dy, dt, 0, so);
     // Score a^2 / (median over frames of that bin): the median is the noise floor at that frequency
     // when most frames hold noise (differencing tilts it towards Nyquist), and a^2 keeps the score of
-    // a decay that fills the whole record led by its amplitude. The raw maximum is the fallback.
+    // a decay that fills the whole record led by its amplitude. The raw maximum is the fallback, and
+    // the second candidate when the two disagree (see the end of identify_free_decay).
     std::vector<double> floor_k(sg.bins, 0.0), col(sg.frames);
     for (std::size_t k = 0; k < sg.bins; ++k) {
       for (std::size_t f = 0; f < sg.frames; ++f) col[f] = sg.at(f, k);
@@ -782,6 +783,19 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
   // keep the outcome with the larger detection statistic.
   IdentifyResult best = analyse(f1);
   std::vector<double> tried = {f1};
+  // The score's floor (a bin's median over frames) is no floor when the decay fills half the frames
+  // or more: a heavily damped decay in a short record (xi = 0.2 sampled at 5x f_n: ~180 samples,
+  // 4 frames). The score is then a ratio of frames, alike in every bin, and its maximum may lie far
+  // below the decay's frequency; from there the fit can still converge, but on a wrong segment
+  // (a release found cycles late, or the contact segment fitted as an overdamped return). So when
+  // the raw maximum disagrees, it is analysed too, and the outcome that explains more of the
+  // recording (the larger detection statistic) is kept.
+  if (best.status != Status::no_oscillation && std::isfinite(f1_raw) && std::abs(f1_raw / f1 - 1) >= 0.02) {
+    tried.push_back(f1_raw);
+    IdentifyResult other = analyse(f1_raw);
+    if (other.status != Status::no_oscillation && other.detection_statistic > best.detection_statistic)
+      best = std::move(other);
+  }
   // Last: a start well below every oscillation in the record; an overdamped return is fitted from
   // there with a small w_d and a large xi (and pure noise still shows nothing).
   const double f_low = 3 / (static_cast<double>(n) * dt);

@@ -2,9 +2,16 @@
 // (free_decay_synth.hpp), with seeded noise.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <random>
+#include <vector>
 
 #include "free_decay_synth.hpp"
 #include "scanbound/identify.hpp"
@@ -25,6 +32,86 @@ IdentifyResult identify(const DecaySpec& p, const IdentifyOptions& opt = {}) {
 std::string describe(const DecaySpec& p) {
   return "f_n " + std::to_string(p.natural_frequency_hz) + " Hz, xi " + std::to_string(p.damping_ratio) + ", fs/f_n " +
          std::to_string(p.sampling_ratio) + ", noise " + std::to_string(p.noise) + ", seed " + std::to_string(p.seed);
+}
+
+// Cramér-Rao lower bound of the free-decay model, independent of src/identify.cpp.
+//
+// After the release (u = t - t_r >= 0) the synthetic recording is
+//   y(u) = B e^{-xi w_n u} cos(w_d u + phi) + c + d u,   w_n = 2 pi f_n, w_d = w_n sqrt(1 - xi^2),
+// theta = (f_n, xi, B, phi, c, d), plus white Gaussian noise of standard deviation sigma. The Fisher
+// information of theta is F = J^T J / sigma^2, J_ik = dy(u_i)/d theta_k at the true theta over the
+// samples after the release, and every unbiased estimator has Cov >= F^{-1}. With
+// E = e^{-xi w_n u}, C = cos(w_d u + phi), S = sin(w_d u + phi):
+//   dy/d(xi w_n) = -u B E C,  dy/d w_d = -u B E S,
+//   d(xi w_n)/d f_n = 2 pi xi,  d w_d/d f_n = 2 pi sqrt(1 - xi^2),
+//   d(xi w_n)/d xi = w_n,  d w_d/d xi = -w_n xi / sqrt(1 - xi^2),
+//   dy/dB = E C,  dy/d phi = -B E S,  dy/dc = 1,  dy/dd = u.
+// The columns are scaled by (f_n, xi, B, 1, B, B/u_max), so that F^{-1}(0,0) and F^{-1}(1,1) are
+// the relative variances of f_n and xi and F is well conditioned.
+struct DecayCrb {
+  double natural_frequency_rel = 0;  // sqrt(CRB(f_n)) / f_n [1]
+  double damping_ratio_rel = 0;      // sqrt(CRB(xi)) / xi [1]
+  std::size_t samples = 0;           // samples after the release
+  double jacobian_check = 0;         // max |analytic - central difference| / max |column|
+};
+
+DecayCrb decay_crb(DecaySpec p, double noise_sd_m) {
+  p.noise = 0;
+  const auto rec = make_decay(p);
+  const double fn = p.natural_frequency_hz, xi = p.damping_ratio, B = rec.amplitude_m;
+  const double phi0 = -std::atan(xi / std::sqrt(1 - xi * xi)) + (p.deflection_m < 0 ? std::numbers::pi : 0.0);
+  const double c0 = p.offset_m + p.drift_m_s * rec.release_time_s, d0 = p.drift_m_s;
+  std::vector<double> u;
+  std::vector<double> z;
+  for (std::size_t i = 0; i < rec.t.size(); ++i)
+    if (rec.t[i] >= rec.release_time_s) {
+      u.push_back(rec.t[i] - rec.release_time_s);
+      z.push_back(rec.z[i]);
+    }
+  const std::size_t m = u.size();
+  const double umax = u.back();
+  using Vec = Eigen::Matrix<double, 6, 1>;
+  const Vec scale = (Vec() << fn, xi, B, 1.0, B, B / umax).finished();
+  const Vec theta0 = (Vec() << fn, xi, B, phi0, c0, d0).finished();
+  auto model = [](const Vec& th, double uu) {
+    const double wn = 2 * std::numbers::pi * th[0], wd = wn * std::sqrt(1 - th[1] * th[1]);
+    return th[2] * std::exp(-th[1] * wn * uu) * std::cos(wd * uu + th[3]) + th[4] + th[5] * uu;
+  };
+  Eigen::MatrixXd J(m, 6), Jcd(m, 6);
+  const double wn = 2 * std::numbers::pi * fn, sg = xi * wn, wd = wn * std::sqrt(1 - xi * xi);
+  double model_error = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double E = std::exp(-sg * u[i]), C = std::cos(wd * u[i] + phi0), S = std::sin(wd * u[i] + phi0);
+    const double dys = -u[i] * B * E * C, dyw = -u[i] * B * E * S;
+    const auto r = static_cast<Eigen::Index>(i);
+    J(r, 0) = dys * 2 * std::numbers::pi * xi + dyw * 2 * std::numbers::pi * std::sqrt(1 - xi * xi);
+    J(r, 1) = dys * wn - dyw * wn * xi / std::sqrt(1 - xi * xi);
+    J(r, 2) = E * C;
+    J(r, 3) = -B * E * S;
+    J(r, 4) = 1;
+    J(r, 5) = u[i];
+    model_error = std::max(model_error, std::abs(model(theta0, u[i]) - z[i]));
+    for (int k = 0; k < 6; ++k) {
+      Vec hi = theta0, lo = theta0;
+      const double h = 1e-6 * scale[k];
+      hi[k] += h;
+      lo[k] -= h;
+      Jcd(r, k) = (model(hi, u[i]) - model(lo, u[i])) / (2 * h);
+    }
+  }
+  // The model with these theta is the recording (noise-free) after the release.
+  EXPECT_LT(model_error, 1e-12 * B) << "the CRB's model is not the synthetic recording";
+  const Eigen::MatrixXd Js = J * scale.asDiagonal();
+  const Eigen::MatrixXd Jcds = Jcd * scale.asDiagonal();
+  DecayCrb out;
+  for (int k = 0; k < 6; ++k)
+    out.jacobian_check = std::max(out.jacobian_check, (Js.col(k) - Jcds.col(k)).cwiseAbs().maxCoeff() / Js.col(k).cwiseAbs().maxCoeff());
+  const Eigen::Matrix<double, 6, 6> F = Js.transpose() * Js / (noise_sd_m * noise_sd_m);
+  const Eigen::Matrix<double, 6, 6> Cov = F.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  out.natural_frequency_rel = std::sqrt(Cov(0, 0));
+  out.damping_ratio_rel = std::sqrt(Cov(1, 1));
+  out.samples = m;
+  return out;
 }
 
 }  // namespace
@@ -87,6 +174,162 @@ TEST(Identify, HeavyDampingPrecisionWhereTheDataAllowIt) {
   p.noise = 0.01;
   const auto r = identify(p);
   EXPECT_GT(r.natural_frequency_uncertainty_hz / r.natural_frequency_hz, 2 * 5e-4);
+}
+
+// Is the 0.05 % / 2 % target at 40 dB out of reach for heavy damping because of the data or because
+// of our estimator? The Cramér-Rao bound (decay_crb above, independent of src/identify.cpp) of the
+// recordings the tests above use (make_decay's defaults: the decay down to 60 dB below B but at most
+// 300 cycles, then a 20-cycle tail; release 0.37 of a step after a sample; all samples after the
+// release), with noise sigma = B / 100 (SNR 40 dB). It bounds every unbiased estimator from these
+// samples; it scales as sigma, so the SNR at which k sqrt(CRB) equals the target is
+// 40 dB + 20 log10(k max(sqrt(CRB_f)/0.05 %, sqrt(CRB_xi)/2 %)): k = 1, and k = 2 (an efficient
+// estimator then meets the target in 95 % of the trials). The rows are the table in
+// docs/identify.md ("Accuracy").
+struct CrbRow {
+  double damping_ratio, sampling_ratio;
+  double f_pct, xi_pct;    // sqrt(CRB)/value at 40 dB [%]
+  double snr1_db, snr2_db;  // SNR at which 1 and 2 sqrt(CRB) meet the target [dB]
+};
+constexpr CrbRow kCrbAt40dB[] = {
+    {0.002, 5, 0.0004, 0.2028, 20.1, 26.1},  {0.002, 20, 0.0002, 0.1014, 14.1, 20.1},
+    {0.02, 5, 0.0127, 0.6391, 30.1, 36.1},   {0.02, 20, 0.0063, 0.3175, 24.0, 30.0},
+    {0.0225, 5, 0.0151, 0.6786, 30.6, 36.6}, {0.0225, 20, 0.0076, 0.3368, 24.5, 30.5},
+    {0.05, 5, 0.0505, 1.024, 40.1, 46.1},    {0.05, 20, 0.0253, 0.5022, 34.1, 40.1},
+    {0.1, 5, 0.1460, 1.484, 49.3, 55.3},     {0.1, 20, 0.0730, 0.7083, 43.3, 49.3},
+    {0.2, 5, 0.4530, 2.230, 59.1, 65.2},     {0.2, 20, 0.2232, 0.9823, 53.0, 59.0},
+};
+
+TEST(Identify, CramerRaoBoundSaysWhereTheTargetIsReachable) {
+  const double target_f = 5e-4, target_xi = 0.02;
+  std::printf("Cramer-Rao bound at 40 dB   xi   fs/f_n  sd(f_n)/f_n  sd(xi)/xi  samples  SNR for 1 sd | 2 sd = target\n");
+  for (const CrbRow& row : kCrbAt40dB) {
+    DecaySpec p;
+    p.damping_ratio = row.damping_ratio;
+    p.sampling_ratio = row.sampling_ratio;
+    SCOPED_TRACE(describe(p));
+    const DecayCrb c = decay_crb(p, 0.01 * make_decay(p).amplitude_m);
+    EXPECT_LT(c.jacobian_check, 1e-6) << "analytic Jacobian vs central differences";
+    const double excess = std::max(c.natural_frequency_rel / target_f, c.damping_ratio_rel / target_xi);
+    const double snr1 = 40 + 20 * std::log10(excess), snr2 = snr1 + 20 * std::log10(2.0);
+    std::printf("%28s %6.4g %5.0f %11.4f %% %9.4f %% %8zu %9.1f dB | %.1f dB\n", "", row.damping_ratio,
+                row.sampling_ratio, 100 * c.natural_frequency_rel, 100 * c.damping_ratio_rel, c.samples, snr1, snr2);
+    EXPECT_NEAR(100 * c.natural_frequency_rel, row.f_pct, 0.005 * row.f_pct + 5e-5);
+    EXPECT_NEAR(100 * c.damping_ratio_rel, row.xi_pct, 0.005 * row.xi_pct);
+    EXPECT_NEAR(snr1, row.snr1_db, 0.051);
+    EXPECT_NEAR(snr2, row.snr2_db, 0.051);
+    // The same samples per cycle, the same bound relative to f_n and xi: it holds over 20 Hz - 2 kHz.
+    for (double fn : {20.0, 2000.0}) {
+      DecaySpec o = p;
+      o.natural_frequency_hz = fn;
+      const DecayCrb co = decay_crb(o, 0.01 * make_decay(o).amplitude_m);
+      EXPECT_NEAR(co.natural_frequency_rel / c.natural_frequency_rel, 1, 1e-6);
+      EXPECT_NEAR(co.damping_ratio_rel / c.damping_ratio_rel, 1, 1e-6);
+    }
+    if (row.damping_ratio <= 0.0225) {
+      // Light damping (PrecisionAcrossTheRangeAt40dB asserts the target): 2 sd within it.
+      EXPECT_LT(2 * c.natural_frequency_rel, target_f);
+      EXPECT_LT(2 * c.damping_ratio_rel, target_xi);
+    } else if (row.damping_ratio >= 0.1) {
+      // The bound itself exceeds 0.05 %: every unbiased estimator misses the target in more than
+      // 32 % of the trials at 40 dB.
+      EXPECT_GT(c.natural_frequency_rel, target_f);
+    } else {
+      // xi = 0.05 is at the limit: the bound lies between half the target (20x: 95 % of trials
+      // within it) and the target (5x: 68 %).
+      EXPECT_GT(c.natural_frequency_rel, 0.45 * target_f);
+      EXPECT_LT(c.natural_frequency_rel, 1.1 * target_f);
+    }
+    // HeavyDampingPrecisionWhereTheDataAllowIt checks the heavy cases to the target at 70 dB: 3 sd
+    // are within it there.
+    EXPECT_LT(3 * c.natural_frequency_rel * std::pow(10.0, -30.0 / 20), target_f);
+    EXPECT_LT(3 * c.damping_ratio_rel * std::pow(10.0, -30.0 / 20), target_xi);
+  }
+}
+
+// Our estimator against that bound, at 40 dB over the grid xi = 0.002 - 0.2, 5x and 20x, N = 40
+// seeded trials per case (f_n 20, 144, 2000 Hz in turn: the relative bound does not depend on f_n).
+// For an unbiased efficient estimator with Gaussian errors e_k (in units of sqrt(CRB)):
+//  * Q = sum e_k^2 ~ chi^2_N, so sqrt(Q/N) (the RMS error about the truth, bias included) lies within
+//    sqrt(chi^2_N(p)/N) for p = 5e-5 and 1 - 5e-5 (two-sided 1e-4, so < 0.5 % that one of the 20
+//    fails by chance; Wilson-Hilferty: [0.59, 1.45] for N = 40), and the mean error within
+//    +-3.89/sqrt(N). Over all 400 trials pooled the same test is sharp: [0.865, 1.14].
+//  * no |e_k| > 5 (gross failure: probability 6e-7 per estimate, 5e-4 over the 800).
+//  * the reported u = s sqrt((J^T J)^{-1}) at the estimate, s^2 = SSR/(m - 6) ~ sigma^2 chi^2_{m-6}/(m-6)
+//    with m >= 64 samples in the fit: per trial u/sqrt(CRB) lies in [0.6, 1.5] (P(s/sigma < 0.6)
+//    = 2e-6, P(> 1.5) = 2e-7 at m = 64; J at the estimate differs from J at the truth by a few %),
+//    and its mean over the N trials within [0.9, 1.1] (the mean of s/sigma has sd 1.5 % at m = 64).
+// Over 600 trials per case the RMS error was 0.93-1.07 sqrt(CRB) (0.99 for f_n, 0.98 for xi over all
+// 6000), the mean u 0.99-1.03 sqrt(CRB): the estimator is efficient, so where the bound exceeds the
+// target at 40 dB (xi >= 0.1; xi = 0.05 at the limit) no estimator could meet it. (Before the raw
+// spectrogram maximum was analysed as a second start, 2 of 40 trials at xi = 0.2, 5x failed grossly:
+// a release found 2 cycles late, an "overdamped" fit of the contact segment; this test failed.)
+TEST(Identify, EstimatorReachesTheCramerRaoBound) {
+  const int N = 40;
+  const double z = 3.8906;  // standard normal quantile 1 - 5e-5
+  // chi^2_k quantile (Wilson-Hilferty), z the standard normal quantile.
+  auto chi2 = [](double k, double zq) { return k * std::pow(1 - 2 / (9 * k) + zq * std::sqrt(2 / (9 * k)), 3); };
+  auto rms_lo = [&](double k) { return std::sqrt(chi2(k, -z) / k); };
+  auto rms_hi = [&](double k) { return std::sqrt(chi2(k, z) / k); };
+  double Qf_all = 0, Qx_all = 0;
+  int n_all = 0;
+  unsigned seed = 7000;
+  std::printf("our estimate / sqrt(CRB), %d trials:  xi  fs/f_n  RMS error f_n, xi   mean error f_n, xi   mean u f_n, xi\n", N);
+  for (double xi : {0.002, 0.02, 0.05, 0.1, 0.2})
+    for (double q : {5.0, 20.0}) {
+      DecaySpec p;
+      p.damping_ratio = xi;
+      p.sampling_ratio = q;
+      p.noise = 0.01;
+      const DecayCrb c = decay_crb(p, 0.01 * make_decay(p).amplitude_m);
+      double Qf = 0, Qx = 0, mf = 0, mx = 0, uf = 0, ux = 0;
+      for (int k = 0; k < N; ++k) {
+        const double fn = std::array{20.0, 144.0, 2000.0}[static_cast<std::size_t>(k % 3)];
+        p.natural_frequency_hz = fn;
+        p.drift_m_s = 1e-7 * fn;
+        p.seed = seed++;
+        const auto r = identify(p);
+        SCOPED_TRACE(describe(p));
+        ASSERT_EQ(r.status, Status::ok) << r.message;
+        const double ef = (r.natural_frequency_hz / fn - 1) / c.natural_frequency_rel;
+        const double ex = (r.damping_ratio / xi - 1) / c.damping_ratio_rel;
+        EXPECT_LT(std::abs(ef), 5);
+        EXPECT_LT(std::abs(ex), 5);
+        const double rf = r.natural_frequency_uncertainty_hz / fn / c.natural_frequency_rel;
+        const double rx = r.damping_ratio_uncertainty / xi / c.damping_ratio_rel;
+        EXPECT_GT(rf, 0.6);
+        EXPECT_LT(rf, 1.5);
+        EXPECT_GT(rx, 0.6);
+        EXPECT_LT(rx, 1.5);
+        Qf += ef * ef;
+        Qx += ex * ex;
+        mf += ef / N;
+        mx += ex / N;
+        uf += rf / N;
+        ux += rx / N;
+      }
+      std::printf("%37s %5.3g %5.0f %10.3f %5.3f %12.3f %6.3f %12.3f %6.3f\n", "", xi, q, std::sqrt(Qf / N),
+                  std::sqrt(Qx / N), mf, mx, uf, ux);
+      SCOPED_TRACE(describe(p));
+      EXPECT_GT(std::sqrt(Qf / N), rms_lo(N));
+      EXPECT_LT(std::sqrt(Qf / N), rms_hi(N));
+      EXPECT_GT(std::sqrt(Qx / N), rms_lo(N));
+      EXPECT_LT(std::sqrt(Qx / N), rms_hi(N));
+      EXPECT_LT(std::abs(mf), z / std::sqrt(N));
+      EXPECT_LT(std::abs(mx), z / std::sqrt(N));
+      EXPECT_GT(uf, 0.9);
+      EXPECT_LT(uf, 1.1);
+      EXPECT_GT(ux, 0.9);
+      EXPECT_LT(ux, 1.1);
+      Qf_all += Qf;
+      Qx_all += Qx;
+      n_all += N;
+    }
+  std::printf("pooled over %d trials: RMS error f_n %.3f, xi %.3f sqrt(CRB) (bounds %.3f - %.3f)\n", n_all,
+              std::sqrt(Qf_all / n_all), std::sqrt(Qx_all / n_all), rms_lo(n_all), rms_hi(n_all));
+  EXPECT_GT(std::sqrt(Qf_all / n_all), rms_lo(n_all));
+  EXPECT_LT(std::sqrt(Qf_all / n_all), rms_hi(n_all));
+  EXPECT_GT(std::sqrt(Qx_all / n_all), rms_lo(n_all));
+  EXPECT_LT(std::sqrt(Qx_all / n_all), rms_hi(n_all));
 }
 
 TEST(Identify, NoiseFreeDecayToMachinePrecision) {
