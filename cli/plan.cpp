@@ -166,6 +166,13 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
     j["knots"] = r.x_m.size();
     j["max_velocity_m_s"] = in.max_velocity_m_s;
     j["max_acceleration_m_s2"] = in.max_acceleration_m_s2;
+    if (in.max_jerk_m_s3 > 0) {
+      double jm = 0;
+      for (double v : r.jerk_m_s3) jm = std::max(jm, std::fabs(v));
+      j["max_jerk_m_s3"] = in.max_jerk_m_s3;
+      j["plan_max_jerk_m_s3"] = jm;
+      j["jerk_window_s"] = r.jerk_window_s;
+    }
     if (r.status == Status::infeasible) {
       j["infeasible_position_m"] = num(r.infeasible_position_m);
       j["infeasible_from_m"] = num(r.infeasible_from_m);

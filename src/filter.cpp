@@ -8,6 +8,7 @@
 #include <mutex>
 #include <numbers>
 
+#include "detail/huge_pages.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/units.hpp"
@@ -45,45 +46,67 @@ std::size_t good_fft_size(std::size_t m) {
   return best;
 }
 
-// Linear convolution y_i = sum_{j=-M..M} w_{j+M} z_{i-j} (z = 0 outside [0, N)), via FFTW.
+// Linear convolution y_i = sum_{j=-M..M} w_{j+M} z_{i-j} (z = 0 outside [0, N)), via FFTW, by
+// overlap-save in blocks of B >= 4 K samples (K = 2M + 1 kernel taps), so that the buffers stay small
+// and are reused instead of one transform of the whole profile. With c = z * w the full convolution
+// (c_m = sum_j w_j z_{m-j}) and a block of B samples seg_t = z_{s - (K-1) + t}, the circular
+// convolution r_t = sum_j w_j seg_{(t-j) mod B} equals c_{s - (K-1) + t} for t >= K - 1 (no index
+// wraps), so each block yields L = B - K + 1 values c_s .. c_{s+L-1}; y_i = c_{i+M}.
 std::vector<double> convolve_fft(const std::vector<double>& z, const std::vector<double>& w) {
-  const std::size_t n = z.size(), k = w.size(), M = (k - 1) / 2;
-  const std::size_t P = good_fft_size(n + k - 1);
-  const std::size_t C = P / 2 + 1;
-  FftwBuffer bz(sizeof(double) * P), bw(sizeof(double) * P);
-  FftwBuffer fz(sizeof(fftw_complex) * C), fw(sizeof(fftw_complex) * C);
-  auto* rz = static_cast<double*>(bz.p);
-  auto* rw = static_cast<double*>(bw.p);
-  auto* cz = static_cast<fftw_complex*>(fz.p);
-  auto* cw = static_cast<fftw_complex*>(fw.p);
-  fftw_plan pz, pw, pinv;
+  const std::size_t n = z.size(), K = w.size(), M = (K - 1) / 2;
+  std::size_t B = 4096;
+  while (B < 4 * K) B <<= 1;
+  const std::size_t whole = good_fft_size(n + K - 1);
+  if (B >= whole) B = whole;  // one block holds everything (L = B - K + 1 >= n)
+  const std::size_t L = B - K + 1, C = B / 2 + 1;
+  FftwBuffer bseg(sizeof(double) * B), bout(sizeof(double) * B);
+  FftwBuffer bspec(sizeof(fftw_complex) * C), bw(sizeof(fftw_complex) * C);
+  auto* seg = static_cast<double*>(bseg.p);
+  auto* out = static_cast<double*>(bout.p);
+  auto* spec = static_cast<fftw_complex*>(bspec.p);
+  auto* wspec = static_cast<fftw_complex*>(bw.p);
+  fftw_plan fwd, inv;
   {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    const int pn = static_cast<int>(P);
-    pz = fftw_plan_dft_r2c_1d(pn, rz, cz, FFTW_ESTIMATE);
-    pw = fftw_plan_dft_r2c_1d(pn, rw, cw, FFTW_ESTIMATE);
-    pinv = fftw_plan_dft_c2r_1d(pn, cz, rz, FFTW_ESTIMATE);
+    const int pn = static_cast<int>(B);
+    fwd = fftw_plan_dft_r2c_1d(pn, seg, spec, FFTW_ESTIMATE);
+    inv = fftw_plan_dft_c2r_1d(pn, spec, out, FFTW_ESTIMATE);
   }
-  std::fill(rz, rz + P, 0.0);
-  std::fill(rw, rw + P, 0.0);
-  std::copy(z.begin(), z.end(), rz);
-  std::copy(w.begin(), w.end(), rw);
-  fftw_execute(pz);
-  fftw_execute(pw);
+  std::fill(seg, seg + B, 0.0);
+  std::copy(w.begin(), w.end(), seg);
+  fftw_execute(fwd);
+  const double scale = 1.0 / static_cast<double>(B);  // FFTW's inverse is unnormalised
   for (std::size_t i = 0; i < C; ++i) {
-    const double re = cz[i][0] * cw[i][0] - cz[i][1] * cw[i][1];
-    const double im = cz[i][0] * cw[i][1] + cz[i][1] * cw[i][0];
-    cz[i][0] = re;
-    cz[i][1] = im;
+    wspec[i][0] = spec[i][0] * scale;
+    wspec[i][1] = spec[i][1] * scale;
   }
-  fftw_execute(pinv);  // full convolution of length n + k - 1, unnormalised (factor P)
-  std::vector<double> y(n);
-  for (std::size_t i = 0; i < n; ++i) y[i] = rz[i + M] / static_cast<double>(P);
+  std::vector<double> y;
+  detail::resize_with_huge_pages(y, n);
+  for (std::size_t s = M; s < n + M; s += L) {
+    // seg_t = z_{s - (K-1) + t}, zero outside [0, n)
+    const std::ptrdiff_t first = static_cast<std::ptrdiff_t>(s) - static_cast<std::ptrdiff_t>(K - 1);
+    for (std::size_t t = 0; t < B; ++t) {
+      const std::ptrdiff_t idx = first + static_cast<std::ptrdiff_t>(t);
+      seg[t] = idx >= 0 && idx < static_cast<std::ptrdiff_t>(n) ? z[static_cast<std::size_t>(idx)] : 0.0;
+    }
+    fftw_execute(fwd);
+    for (std::size_t i = 0; i < C; ++i) {
+      const double re = spec[i][0] * wspec[i][0] - spec[i][1] * wspec[i][1];
+      const double im = spec[i][0] * wspec[i][1] + spec[i][1] * wspec[i][0];
+      spec[i][0] = re;
+      spec[i][1] = im;
+    }
+    fftw_execute(inv);
+    for (std::size_t t = K - 1; t < B; ++t) {
+      const std::size_t m = s + t - (K - 1);
+      if (m >= n + M) break;
+      y[m - M] = out[t];
+    }
+  }
   {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-    fftw_destroy_plan(pz);
-    fftw_destroy_plan(pw);
-    fftw_destroy_plan(pinv);
+    fftw_destroy_plan(fwd);
+    fftw_destroy_plan(inv);
   }
   return y;
 }
@@ -129,7 +152,6 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
   for (std::size_t i = 1; i < n && uniform; ++i)
     uniform = std::fabs((x[i] - x[i - 1]) - mean_dx) <= 1e-6 * mean_dx;
 
-  std::vector<double> out(n);
   if (uniform) {
     // Sampled weights w_j = exp(-pi (j dx / (alpha lambda_c))^2), j = -M..M; the factor
     // dx/(alpha lambda_c) cancels in the normalisation by the in-range weight sum.
@@ -145,7 +167,7 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
     for (std::size_t j = 0; j < w.size(); ++j) cum[j + 1] = cum[j] + w[j];
     std::vector<double> y;
     if (M <= 48) {
-      y.assign(n, 0.0);
+      detail::resize_with_huge_pages(y, n);
       for (std::size_t i = 0; i < n; ++i) {
         const std::size_t lo = i >= M ? 0 : M - i;                       // kernel index range
         const std::size_t hi = std::min(2 * M, M + (n - 1 - i));
@@ -160,10 +182,12 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t lo = i >= M ? 0 : M - i;
       const std::size_t hi = std::min(2 * M, M + (n - 1 - i));
-      out[i] = y[i] / (cum[hi + 1] - cum[lo]);
+      y[i] /= cum[hi + 1] - cum[lo];
     }
-    return out;
+    return y;
   }
+  std::vector<double> out;
+  detail::resize_with_huge_pages(out, n);
   // Non-uniform spacing: w(x_i) = sum_j s(x_i - x_j) z_j q_j / sum_j s(x_i - x_j) q_j with the
   // trapezoidal quadrature weights q_j = (x_{j+1} - x_{j-1}) / 2 (half intervals at the ends).
   std::vector<double> q(n);
@@ -185,7 +209,11 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
 }
 
 SampledProfile gaussian_filter(const SampledProfile& p, const GaussianFilterOptions& opt) {
-  return SampledProfile{p.x, gaussian_filter(p.x, p.z, opt)};
+  SampledProfile r;
+  detail::resize_with_huge_pages(r.x, p.x.size());
+  std::copy(p.x.begin(), p.x.end(), r.x.begin());
+  r.z = gaussian_filter(p.x, p.z, opt);
+  return r;
 }
 
 }  // namespace scanbound

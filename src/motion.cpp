@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "detail/models.hpp"
+#include "detail/search.hpp"
 #include "detail/spec.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
@@ -50,10 +52,15 @@ struct PiecewiseModel final : detail::MotionModel {
   std::vector<double> t, x, v, a;  // knots; a[i] applies on [t_i, t_{i+1})
   std::string desc;
   bool table = false;
+  // Last segment found: a simulation asks for increasing times, so the answer is almost always this
+  // segment or the next. Only a guess, checked before use (relaxed atomic: safe to share).
+  mutable std::atomic<size_t> hint{0};
   size_t segment_by_time(double tq) const {
     if (tq <= t.front()) return 0;
-    size_t i = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), tq) - t.begin()) - 1;
-    return std::min(i, t.size() - 1);
+    if (t.size() < 2 || tq >= t.back()) return t.size() - 1;
+    const size_t i = detail::interval_from(t, tq, hint.load(std::memory_order_relaxed));
+    hint.store(i, std::memory_order_relaxed);
+    return i;
   }
   double position(double tq) const override {
     if (tq <= 0) return 0;

@@ -35,10 +35,11 @@ struct Verified {
 // form-lag: e(t) = z_m(t + tau) - z(t), tau = 2 xi / w_n, z_m between samples linearly interpolated;
 //           defined for t <= t_end - tau.
 Verified verify_motion(const Probe& p, const Surface& s, const Motion& m, double length, DeviationMeasure meas,
-                       bool keep) {
+                       bool keep, double time_step = 0) {
   SimulationOptions opt;
   opt.length_m = length;
   opt.keep_series = true;
+  opt.time_step_s = time_step;
   SimulationResult r = simulate(p, s, m, opt);
   Verified out;
   out.duration = r.duration_s;
@@ -113,11 +114,6 @@ Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
   return table_motion(std::move(xr), v);
 }
 
-double table_time(const std::vector<double>& x, const std::vector<double>& v) {
-  double t = 0;
-  for (std::size_t i = 0; i + 1 < x.size(); ++i) t += 2 * (x[i + 1] - x[i]) / (v[i] + v[i + 1]);
-  return t;
-}
 
 }  // namespace
 
@@ -153,6 +149,9 @@ void validate(const PlanInput& in) {
     if (v > in.max_velocity_m_s)
       throw InputError(name, q_vel(v), fmt::format("must not exceed the maximum velocity {}", q_vel(in.max_velocity_m_s)));
   }
+  if (in.max_jerk_m_s3 > 0 && (in.start_velocity_m_s > 0 || in.end_velocity_m_s > 0))
+    throw InputError("max-jerk", format_quantity(in.max_jerk_m_s3, Quantity::jerk),
+                     "is planned for scans from rest to rest: give --start-velocity 0 and --end-velocity 0, or drop --max-jerk");
   if (in.measure == DeviationMeasure::amplitude)
     throw InputError("measure", "amplitude", "cannot be planned for: use form (default) or form-lag");
   require_finite(in.cutoff_m, "cutoff");
@@ -176,14 +175,44 @@ struct Context {
   double x0 = 0, L = 0;     // start [m] and length [m]
   std::vector<double> x, g, c;  // grid, slope, curvature
   Coeff mc{};
+  // Verification stepping of a smoothed sampled profile (verify_with); step_length_m = 0: the
+  // engine's default.
+  double step_length_m = 0;       // lambda_c / 300 [m]
+  double max_curvature_1_m = 0;   // max |z''| over the grid [1/m]
+  double max_slope = 0;           // max |z'| over the grid [1]
+  double sample_dx_m = 0;         // smallest sample interval [m]
 };
 
 struct Exceedance {
   double from, to, ratio;
 };
 
+// The verification step. The engine's default for a sampled profile is one step per sample
+// interval (exact for the piecewise-linear input at uniform velocity). A profile smoothed at cutoff
+// lambda_c holds no content shorter than about lambda_c/3 (ISO 16610-21 transmission
+// exp(-pi (alpha lambda_c/lambda)^2) = 0.2 % there), so it is stepped like an analytic surface, for
+// a motion of top speed V:
+//   dt <= T_n / 100,   V dt <= lambda_c / 300   (100 steps per shortest retained wavelength),
+//   dt <= sqrt(8e-3 T / (V^2 C + a_max G)): the first-order hold's error, at most
+//        dt^2 max|d^2 z_m/dt^2| / 8 with d^2 z_m/dt^2 = v^2 z'' + a z', stays below 1e-3 of the
+//        tolerance T (C = max|z''|, G = max|z'| over the grid);
+// never finer than one step per sample interval (the default). Between its samples the smoothed
+// profile is linear with slope changes of order dx z'', which the same bound covers.
+Verified verify_with(const Context& cx, const Motion& m, bool keep) {
+  double dt = 0;
+  const double V = m.max_velocity();
+  if (cx.step_length_m > 0 && V > 0) {
+    const double Tn = 2 * std::numbers::pi / cx.p.natural_frequency_rad_s;
+    dt = std::min(Tn / 100, cx.step_length_m / V);
+    const double zdd = V * V * cx.max_curvature_1_m + cx.in.max_acceleration_m_s2 * cx.max_slope;
+    if (zdd > 0) dt = std::min(dt, std::sqrt(8e-3 * cx.in.tolerance_m / zdd));
+    dt = std::max(dt, cx.sample_dx_m / V);
+  }
+  return verify_motion(cx.p, cx.surf, m, cx.L, cx.in.measure, keep, dt);
+}
+
 Verified verify_table(const Context& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep) {
-  return verify_motion(cx.p, cx.surf, table_from(x, v), cx.L, cx.in.measure, keep);
+  return verify_with(cx, table_from(x, v), keep);
 }
 
 // ---- Baselines ----
@@ -198,7 +227,7 @@ Baseline constant_velocity_baseline(const Context& cx) {
   for (std::size_t i = 0; i < cx.x.size(); ++i)
     vloc = std::min(vloc, static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m));
   auto run = [&](double v) {
-    return verify_motion(cx.p, cx.surf, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L), cx.L, in.measure, false);
+    return verify_with(cx, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L), false);
   };
   double lo = nan, hi = nan;
   Verified vlo;
@@ -261,12 +290,15 @@ Baseline constant_velocity_baseline(const Context& cx) {
 // Velocity table for "a_max and v_max over the flats, the given velocity cap on the features":
 // s_i = min(cap_i, s_{i-1} + 2 a dx) forward, then s_i = min(s_i, s_{i+1} + 2 a dx) backward
 // (the fastest a_max-limited profile under the caps), from rest to rest.
-std::vector<double> capped_profile(const std::vector<double>& x, std::vector<double> cap2, double a) {
+// A per-knot bound a_knot (optional) limits an interval to the smaller of its ends.
+std::vector<double> capped_profile(const std::vector<double>& x, std::vector<double> cap2, double a,
+                                   const std::vector<double>* a_knot = nullptr) {
   const std::size_t n = x.size();
   cap2.front() = 0;
   cap2.back() = 0;
-  for (std::size_t i = 1; i < n; ++i) cap2[i] = std::min(cap2[i], cap2[i - 1] + 2 * a * (x[i] - x[i - 1]));
-  for (std::size_t i = n - 1; i-- > 0;) cap2[i] = std::min(cap2[i], cap2[i + 1] + 2 * a * (x[i + 1] - x[i]));
+  auto a_of = [&](std::size_t i) { return a_knot ? std::min({a, (*a_knot)[i], (*a_knot)[i + 1]}) : a; };
+  for (std::size_t i = 1; i < n; ++i) cap2[i] = std::min(cap2[i], cap2[i - 1] + 2 * a_of(i - 1) * (x[i] - x[i - 1]));
+  for (std::size_t i = n - 1; i-- > 0;) cap2[i] = std::min(cap2[i], cap2[i + 1] + 2 * a_of(i) * (x[i + 1] - x[i]));
   std::vector<double> v(n);
   for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(std::max(cap2[i], 0.0));
   return v;
@@ -366,11 +398,173 @@ Baseline published_baseline(const Context& cx, const PublishedStrategy& ps) {
   return b;
 }
 
+// Discrete jerk of a velocity table at its interior knots: a_i is the constant acceleration of
+// [x_i, x_{i+1}] (v^2 linear in x), j_i = (a_i - a_{i-1}) / ((t_{i+1} - t_{i-1}) / 2).
+std::vector<double> discrete_jerk(const std::vector<double>& x, const std::vector<double>& v) {
+  const std::size_t n = x.size();
+  std::vector<double> j(n, 0.0);
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const double a0 = (v[i] * v[i] - v[i - 1] * v[i - 1]) / (2 * (x[i] - x[i - 1]));
+    const double a1 = (v[i + 1] * v[i + 1] - v[i] * v[i]) / (2 * (x[i + 1] - x[i]));
+    const double dt = (x[i] - x[i - 1]) / (v[i - 1] + v[i]) + (x[i + 1] - x[i]) / (v[i] + v[i + 1]);
+    j[i] = (a1 - a0) / dt;
+  }
+  return j;
+}
+
+// Jerk limit. The planning pass gives piecewise-constant acceleration (unbounded jerk); the limit is
+// imposed on its result by a time-domain moving average, the FIR jerk limiter of CNC interpolators:
+//   X(t) = (1/T) int_{t-T/2}^{t+T/2} x(s) ds,   V(t) = (x(t + T/2) - x(t - T/2)) / T.
+// If |a| <= A for x(t), then |dV/dt| = |v(t+T/2) - v(t-T/2)| / T <= A and
+// |d^2V/dt^2| = |a(t+T/2) - a(t-T/2)| / T <= 2 A / T: T = 2 A / j_max bounds the jerk always, and
+// T = A / j_max where a changes by at most A within a window (onto or off an acceleration ramp; the
+// limiter starts there and lengthens T where the check finds more); v_max and v_min hold because V
+// is a mean of v. The mean runs ahead of slow places by up to V_p T (V_p the top speed), so first
+// the caps are eroded: on the knots where the plan is held by the tolerance or the velocity limit
+// (not on its acceleration ramps), cap_i = s_i, elsewhere v_max^2, and
+//   cap'(x) = min { cap(y) : |y - x| <= V_p Te },  Te >= T,
+// then the fastest profile under cap' with the plan's acceleration bounds (capped_profile) is averaged.
+// Every position the window of time t covers lies within V_p T of X(t), so V(t) <= v_cap'(x(s)) for
+// s in the window, <= v_cap(X(t)): the smoothed plan is nowhere faster than the plan's caps. The
+// profile starts and ends at rest, held before and after (x = 0 for s < 0, x = L after the end).
+// The result is sampled back onto the knots (v^2 linear in x between them, the table convention);
+// its discrete jerk is checked and both windows lengthened by the excess until it holds.
+struct JerkLimited {
+  std::vector<double> v;   // velocity at the knots [m/s]
+  double window_s = 0;     // T [s]
+  double max_jerk = 0;     // max |discrete jerk| [m/s^3]
+};
+JerkLimited jerk_limited(const std::vector<double>& x, const std::vector<double>& v_plan,
+                         const std::vector<bool>& capped, double a_max, const std::vector<double>& a_knot,
+                         double v_max, double j_max) {
+  const std::size_t n = x.size();
+  double vp = 0;
+  for (double vi : v_plan) vp = std::max(vp, vi);
+  JerkLimited out;
+  double factor = 1;  // lengthens both windows if sampling the mean back onto the knots added jerk
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    // Erosion of the caps over |y - x| <= V_p Te, Te = a_max / j_max (times the factor): sliding-
+    // window minimum (monotone deque), O(n).
+    const double Te = factor * a_max / j_max;
+    const double reach = vp * Te;
+    std::vector<double> cap(n), ero(n);
+    for (std::size_t i = 0; i < n; ++i) cap[i] = capped[i] ? v_plan[i] * v_plan[i] : v_max * v_max;
+    {
+      std::vector<std::size_t> dq(n);
+      std::size_t head = 0, tail = 0, next = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        while (next < n && x[next] <= x[i] + reach) {
+          while (tail > head && cap[dq[tail - 1]] >= cap[next]) --tail;
+          dq[tail++] = next++;
+        }
+        while (x[dq[head]] < x[i] - reach) ++head;
+        ero[i] = cap[dq[head]];
+      }
+    }
+    const std::vector<double> w = capped_profile(x, ero, a_max, a_knot.empty() ? nullptr : &a_knot);
+    // The window: T = A_w / j_max for the acceleration the profile reaches (A_w <= a_max, the bounds
+    // may be tightened locally), no longer than the erosion window. It bounds the jerk where a
+    // changes by up to A_w (onto or off a ramp); a reversal from +A_w to -A_w within T can reach
+    // twice that, which the check below finds and answers with longer windows.
+    double Aw = 0;
+    for (std::size_t i = 0; i + 1 < n; ++i)
+      Aw = std::max(Aw, std::fabs(w[i + 1] * w[i + 1] - w[i] * w[i]) / (2 * (x[i + 1] - x[i])));
+    const double T = Aw > 0 ? factor * Aw / j_max : Te;
+    // The motion of w: knot times t_i, interval accelerations, and the running integral
+    // F(t) = int_0^t x(s) ds at the knots (x piecewise quadratic in t, F piecewise cubic).
+    const double x0 = x.front(), L = x.back() - x0;
+    std::vector<double> t(n, 0.0), acc(n, 0.0), F(n, 0.0);
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      const double dx = x[i + 1] - x[i];
+      const double dt = 2 * dx / (w[i] + w[i + 1]);
+      acc[i] = (w[i + 1] * w[i + 1] - w[i] * w[i]) / (2 * dx);
+      t[i + 1] = t[i] + dt;
+      F[i + 1] = F[i] + (x[i] - x0) * dt + w[i] * dt * dt / 2 + acc[i] * dt * dt * dt / 6;
+    }
+    const double tend = t[n - 1];
+    // x(s) and F(s) with a moving segment pointer (queries come in increasing s).
+    struct Cursor {
+      std::size_t i = 0;
+    };
+    auto eval = [&](Cursor& c, double sq, double& xs, double& Fs) {
+      if (sq <= 0) {
+        xs = 0;
+        Fs = 0;
+        return;
+      }
+      if (sq >= tend) {
+        xs = L;
+        Fs = F[n - 1] + L * (sq - tend);
+        return;
+      }
+      while (c.i + 2 < n && t[c.i + 1] <= sq) ++c.i;
+      const double d = sq - t[c.i];
+      xs = (x[c.i] - x0) + w[c.i] * d + acc[c.i] * d * d / 2;
+      Fs = F[c.i] + (x[c.i] - x0) * d + w[c.i] * d * d / 2 + acc[c.i] * d * d * d / 6;
+    };
+    // Sample the averaged motion on a uniform time grid fine enough for the knots and the window,
+    // then read V off at each knot position (linear in X between samples; X is increasing).
+    const double span = tend + T;
+    const std::size_t K = std::max<std::size_t>(4 * n, static_cast<std::size_t>(std::ceil(span / (T / 200)))) + 1;
+    const double dts = span / static_cast<double>(K - 1);
+    Cursor cm, cp;
+    std::vector<double> vn(n, 0.0);
+    std::size_t knot = 1;
+    double Xprev = 0, Vprev = 0;
+    for (std::size_t k = 0; k < K && knot + 1 < n; ++k) {
+      const double tc = -T / 2 + dts * static_cast<double>(k);
+      double xm, Fm, xp, Fp;
+      eval(cm, tc - T / 2, xm, Fm);
+      eval(cp, tc + T / 2, xp, Fp);
+      const double X = (Fp - Fm) / T, V = (xp - xm) / T;
+      while (knot + 1 < n && x[knot] - x0 <= X) {
+        const double f = X > Xprev ? (x[knot] - x0 - Xprev) / (X - Xprev) : 1.0;
+        vn[knot] = std::min(v_max, Vprev + f * (V - Vprev));
+        ++knot;
+      }
+      Xprev = X;
+      Vprev = V;
+    }
+    // Reading V off between samples can exceed a_max by rounding (~1e-5): a last forward/backward
+    // a_max pass under the sampled values (it only lowers v). Only the machine's a_max: the locally
+    // tightened bounds a_knot shape the profile before the mean, which spreads them by design.
+    std::vector<double> s2(n);
+    for (std::size_t i = 0; i < n; ++i) s2[i] = vn[i] * vn[i];
+    out.v = capped_profile(x, std::move(s2), a_max);
+    out.window_s = T;
+    const std::vector<double> j = discrete_jerk(x, out.v);
+    out.max_jerk = 0;
+    for (double ji : j) out.max_jerk = std::max(out.max_jerk, std::fabs(ji));
+    if (out.max_jerk <= j_max) break;
+    factor *= 1.02 * out.max_jerk / j_max;
+  }
+  return out;
+}
+
+// The plan's motion from a velocity table: knot times, interval accelerations (v^2 linear in x;
+// the last knot repeats the last interval's) and the discrete jerk.
+void fill_motion(PlanResult& res, const std::vector<double>& x, const std::vector<double>& v) {
+  const std::size_t m = x.size();
+  res.x_m = x;
+  res.v_m_s = v;
+  res.t_s.assign(m, 0.0);
+  res.a_m_s2.assign(m, 0.0);
+  for (std::size_t i = 0; i + 1 < m; ++i) {
+    res.t_s[i + 1] = res.t_s[i] + 2 * (x[i + 1] - x[i]) / (v[i] + v[i + 1]);
+    res.a_m_s2[i] = (v[i + 1] * v[i + 1] - v[i] * v[i]) / (2 * (x[i + 1] - x[i]));
+  }
+  res.a_m_s2[m - 1] = m >= 2 ? res.a_m_s2[m - 2] : 0.0;
+  res.jerk_m_s3 = discrete_jerk(x, v);
+}
+
 // Binding constraint of each interval: the constraint with the smallest relative slack
 //   tolerance: 1 - |e_local|/T at either end,  acceleration: 1 - |u|/a_max,
-//   velocity: 1 - v/v_max (or v/v_min - 1 at the minimum) at either end.
+//   velocity: 1 - v/v_max (or v/v_min - 1 at the minimum) at either end,
+//   jerk (with a limit): where the jerk limiter held the plan below the planning pass's profile
+//   s_free (by more than 0.2 % in v^2 at either end), or |j| >= 95 % of j_max.
 std::vector<PlanSegment> binding_segments(const Context& cx, const std::vector<double>& s,
-                                          const std::vector<double>& u, const std::vector<double>& T) {
+                                          const std::vector<double>& u, const std::vector<double>& T,
+                                          const std::vector<double>& jerk, const std::vector<double>& s_free) {
   const auto& in = cx.in;
   std::vector<PlanSegment> segs;
   const double smax = in.max_velocity_m_s * in.max_velocity_m_s;
@@ -386,12 +580,19 @@ std::vector<PlanSegment> binding_segments(const Context& cx, const std::vector<d
       const double vm2 = in.min_velocity_m_s * in.min_velocity_m_s;
       slack_vel = std::min(slack_vel, std::min(s[i], s[i + 1]) / vm2 - 1 < 0 ? inf : std::min(s[i], s[i + 1]) / vm2 - 1);
     }
-    // Active constraints (slack below 1e-3), in the order tolerance, acceleration, velocity; an
-    // interval with none active (e.g. where the acceleration changes sign between knots) keeps the
-    // binding of the interval before it.
+    bool jerk_active = false;
+    if (in.max_jerk_m_s3 > 0) {
+      jerk_active = std::max(std::fabs(jerk[i]), std::fabs(jerk[i + 1])) >= 0.95 * in.max_jerk_m_s3;
+      if (!s_free.empty())
+        jerk_active |= s[i] < s_free[i] * (1 - 2e-3) || s[i + 1] < s_free[i + 1] * (1 - 2e-3);
+    }
+    // Active constraints (slack below 1e-3), in the order tolerance, jerk, acceleration, velocity;
+    // an interval with none active (e.g. where the acceleration changes sign between knots) keeps
+    // the binding of the interval before it.
     constexpr double active = 1e-3;
     Binding bnd = segs.empty() ? Binding::acceleration : segs.back().binding;
     if (slack_tol < active) bnd = Binding::tolerance;
+    else if (jerk_active) bnd = Binding::jerk;
     else if (slack_acc < active) bnd = Binding::acceleration;
     else if (slack_vel < active) bnd = Binding::velocity;
     const double vmaxseg = std::sqrt(std::max(s[i], s[i + 1]));
@@ -435,7 +636,8 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
                                      q_len(span), in.cutoff_m < 0 ? " (the default cutoff)" : ""));
       GaussianFilterOptions fo;
       fo.cutoff_m = cutoff;
-      cx.surf = sampled_surface(gaussian_filter(*sp, fo), surface.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
+          auto filt = gaussian_filter(*sp, fo);
+          cx.surf = sampled_surface(std::move(filt), surface.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
       res.cutoff_m = cutoff;
       res.reference = fmt::format("the ISO 16610-21 Gaussian mean line of the profile (cutoff {}), linearly interpolated", q_len(cutoff));
     } else {
@@ -447,17 +649,23 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   res.surface = cx.surf;
 
   // ---- Grid ----
-  if (sp && in.grid_points == 0) {
+  // Automatic grid: 400 knots per shortest feature (an analytic surface's shortest period, a smoothed
+  // profile's cutoff), at least 2001, at most 400001; an unsmoothed sampled profile, or a smoothed
+  // one whose samples are coarser than that, is planned on its own samples.
+  const auto auto_knots = [&](double feat) {
+    const double nf = std::isfinite(feat) && feat > 0 ? std::ceil(cx.L / (feat / 400)) + 1 : 0;
+    return static_cast<std::size_t>(std::clamp(nf, 2001.0, 400001.0));
+  };
+  std::size_t samples_in_range = 0;
+  if (sp)
+    for (double xv : cx.surf.sampled()->x) samples_in_range += xv <= cx.x0 + cx.L * (1 + 1e-12);
+  if (sp && in.grid_points == 0 && (res.cutoff_m == 0 || auto_knots(res.cutoff_m) >= samples_in_range)) {
     for (double xv : cx.surf.sampled()->x)
       if (xv <= cx.x0 + cx.L * (1 + 1e-12)) cx.x.push_back(std::min(xv, cx.x0 + cx.L));
     if (cx.x.back() < cx.x0 + cx.L * (1 - 1e-12)) cx.x.push_back(cx.x0 + cx.L);
   } else {
     std::size_t n = in.grid_points;
-    if (n == 0) {
-      const double feat = surface.shortest_feature();
-      double nf = std::isfinite(feat) && feat > 0 ? std::ceil(cx.L / (feat / 400)) + 1 : 0;
-      n = static_cast<std::size_t>(std::clamp(nf, 2001.0, 400001.0));
-    }
+    if (n == 0) n = auto_knots(sp ? res.cutoff_m : surface.shortest_feature());
     cx.x.resize(n);
     for (std::size_t i = 0; i < n; ++i) cx.x[i] = cx.x0 + cx.L * static_cast<double>(i) / static_cast<double>(n - 1);
   }
@@ -467,6 +675,14 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   for (std::size_t i = 0; i < n; ++i) {
     cx.g[i] = cx.surf.slope(cx.x[i]);
     cx.c[i] = cx.surf.curvature(cx.x[i]);
+  }
+  if (sp && res.cutoff_m > 0) {  // verification stepping of a smoothed profile (verify_with)
+    cx.step_length_m = res.cutoff_m / 300;
+    cx.sample_dx_m = cx.surf.shortest_feature();
+    for (std::size_t i = 0; i < n; ++i) {
+      cx.max_curvature_1_m = std::max(cx.max_curvature_1_m, std::fabs(cx.c[i]));
+      cx.max_slope = std::max(cx.max_slope, std::fabs(cx.g[i]));
+    }
   }
 
   // ---- Steps: a height change over an interval that slope and curvature do not account for ----
@@ -602,6 +818,22 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       return res;
     }
     for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(plan.s[i]);
+    if (in.max_jerk_m_s3 > 0) {
+      // The caps of the jerk limiter: knots held by the tolerance (local bound active at either
+      // adjacent interval's acceleration) or by v_max; the rest are acceleration ramps.
+      const double smax = in.max_velocity_m_s * in.max_velocity_m_s;
+      std::vector<bool> capped(n, false);
+      for (std::size_t i = 0; i < n; ++i) {
+        double e = 0;
+        for (std::size_t q : {i > 0 ? i - 1 : i, std::min(i, n - 2)})
+          e = std::max(e, std::fabs(local_deviation(p, in.measure, cx.g[i], cx.c[i], v[i], plan.u[q])));
+        capped[i] = e >= (1 - 1e-3) * gp.tolerance_m[i] || plan.s[i] >= smax * (1 - 1e-6);
+      }
+      const JerkLimited jl = jerk_limited(cx.x, v, capped, in.max_acceleration_m_s2, gp.acceleration_m_s2,
+                                          in.max_velocity_m_s, in.max_jerk_m_s3);
+      v = jl.v;
+      res.jerk_window_s = jl.window_s;
+    }
     for (std::size_t i = 1; i + 1 < n; ++i)
       if (v[i] <= 0 && v[i - 1] <= 0) {
         res.status = Status::infeasible;
@@ -617,20 +849,22 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     if (it == in.max_iterations) break;
     // Tightening: every run of samples with |e| > tol, at ratio r = max |e|/tol over the run, scales
     // the factors of the knots from one natural period of travel (plus 1/8 of the shortest feature)
-    // before the run to a quarter period (plus 1/8 feature) after it by 0.99/r (the deviation scales
+    // before the run to a quarter period (plus 1/8 feature) after it by 0.97/r (the deviation scales
     // about linearly with the local bound: v ~ T where the lag term binds, v^2 ~ T where curvature
-    // binds).
+    // binds; the 3 % margin saves rounds: on the 1e6-sample benchmark profile 5 rounds instead of 8
+    // at 0.99/r, for a 0.7 % longer scan).
     std::vector<double> ratio(n, 1.0);
     bool floor_hit = false;
+    const double th = in.tolerance_m;
     for (std::size_t k = 0; k < ver.e.size();) {
-      if (std::fabs(ver.e[k]) <= in.tolerance_m) {
+      if (std::fabs(ver.e[k]) <= th) {
         ++k;
         continue;
       }
       std::size_t k0 = k;
       double r = 0, vmx = 0;
-      while (k < ver.e.size() && std::fabs(ver.e[k]) > in.tolerance_m) {
-        r = std::max(r, std::fabs(ver.e[k]) / in.tolerance_m);
+      while (k < ver.e.size() && std::fabs(ver.e[k]) > th) {
+        r = std::max(r, std::fabs(ver.e[k]) / th);
         vmx = std::max(vmx, ver.v[k]);
         ++k;
       }
@@ -643,7 +877,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     }
     double fmin = 1;
     for (std::size_t j = 0; j < n; ++j) {
-      if (ratio[j] > 1) f[j] *= 0.99 / ratio[j];
+      if (ratio[j] > 1) f[j] *= 0.97 / ratio[j];
       if (f[j] < min_factor) {
         f[j] = min_factor;
         floor_hit = true;
@@ -665,16 +899,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   }
 
   // ---- Result ----
-  res.x_m = cx.x;
-  res.v_m_s = v;
-  res.a_m_s2.assign(n, 0.0);
-  for (std::size_t i = 0; i + 1 < n; ++i) res.a_m_s2[i] = plan.u[i];
-  res.a_m_s2[n - 1] = n >= 2 ? plan.u[n - 2] : 0.0;
-  res.t_s.assign(n, 0.0);
-  for (std::size_t i = 0; i + 1 < n; ++i) res.t_s[i + 1] = res.t_s[i] + 2 * (cx.x[i + 1] - cx.x[i]) / (v[i] + v[i + 1]);
-  res.jerk_m_s3.assign(n, 0.0);
-  for (std::size_t i = 1; i + 1 < n; ++i)
-    res.jerk_m_s3[i] = (res.a_m_s2[i] - res.a_m_s2[i - 1]) / (0.5 * (res.t_s[i + 1] - res.t_s[i - 1]));
+  fill_motion(res, cx.x, v);
   // Simulated deviation at the knots: the series sample nearest in time.
   res.e_m.assign(n, nan);
   if (!ver.t.empty()) {
@@ -693,7 +918,12 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   res.scan_time_s = ver.duration;
   res.max_deviation_m = ver.max_abs;
   res.max_deviation_position_m = ver.position;
-  res.segments = binding_segments(cx, plan.s, plan.u, gp.tolerance_m);
+  {
+    std::vector<double> s2(n);
+    for (std::size_t i = 0; i < n; ++i) s2[i] = v[i] * v[i];
+    res.segments = binding_segments(cx, s2, res.a_m_s2, gp.tolerance_m, res.jerk_m_s3,
+                                    in.max_jerk_m_s3 > 0 ? plan.s : std::vector<double>{});
+  }
   if (done) {
     res.status = Status::ok;
     res.message = fmt::format("verified: max deviation {} <= tolerance {} after {} iteration{}", q_len(ver.max_abs),
@@ -717,24 +947,13 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   // local tightening then makes the plan slightly uneven, and the bisected constant velocity can be
   // faster. In that case the constant-velocity trapezoid (verified) is returned as the plan.
   for (const auto* b : {&res.constant_velocity, &res.paper_strategy}) {
-    if (res.status != Status::ok || !b->has_value() || (*b)->status != Status::ok) continue;
+    if (res.status != Status::ok || !b->has_value() || (*b)->status != Status::ok || in.max_jerk_m_s3 > 0) continue;
     const Baseline& bl = **b;
     if (!(bl.scan_time_s < res.scan_time_s) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
     Verified vb = verify_table(cx, bl.x_m, bl.v_m_s, true);
     if (vb.max_abs > in.tolerance_m) continue;
     const std::size_t m = bl.x_m.size();
-    res.x_m = bl.x_m;
-    res.v_m_s = bl.v_m_s;
-    res.t_s.assign(m, 0.0);
-    res.a_m_s2.assign(m, 0.0);
-    for (std::size_t i = 0; i + 1 < m; ++i) {
-      res.t_s[i + 1] = res.t_s[i] + 2 * (bl.x_m[i + 1] - bl.x_m[i]) / (bl.v_m_s[i] + bl.v_m_s[i + 1]);
-      res.a_m_s2[i] = (bl.v_m_s[i + 1] * bl.v_m_s[i + 1] - bl.v_m_s[i] * bl.v_m_s[i]) / (2 * (bl.x_m[i + 1] - bl.x_m[i]));
-    }
-    res.a_m_s2[m - 1] = res.a_m_s2[m - 2];
-    res.jerk_m_s3.assign(m, 0.0);
-    for (std::size_t i = 1; i + 1 < m; ++i)
-      res.jerk_m_s3[i] = (res.a_m_s2[i] - res.a_m_s2[i - 1]) / (0.5 * (res.t_s[i + 1] - res.t_s[i - 1]));
+    fill_motion(res, bl.x_m, bl.v_m_s);
     res.e_m.assign(m, nan);
     {
       const double dt = vb.t.size() > 1 ? vb.t[1] - vb.t[0] : 1;
@@ -759,8 +978,8 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
                                "uniform profile and is returned as the plan", b == &res.constant_velocity ? "constant-velocity" : "paper-strategy",
                                q_len(vb.max_abs));
   }
-  // Jerk: the planning pass does not model it (piecewise-constant acceleration). The discrete jerk
-  // of the result is checked against the limit and a violation is reported, never hidden.
+  // Jerk: the limiter (jerk_limited) bounds the discrete jerk of the plan; the baselines are not
+  // jerk-limited. The result's jerk is checked and a violation reported, never hidden.
   if (in.max_jerk_m_s3 > 0 && res.status == Status::ok) {
     double jmax = 0, at = nan;
     for (std::size_t i = 0; i < res.jerk_m_s3.size(); ++i)
@@ -768,18 +987,17 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
         jmax = std::fabs(res.jerk_m_s3[i]);
         at = res.x_m[i];
       }
-    if (jmax > in.max_jerk_m_s3) {
+    if (jmax > in.max_jerk_m_s3 * (1 + 1e-9)) {
       res.status = Status::not_converged;
-      res.message = fmt::format(
-          "jerk limit not met: the plan's discrete jerk reaches {} at x = {} (limit {}); this version plans "
-          "with piecewise-constant acceleration and only checks the jerk: lower --max-acceleration or drop --max-jerk",
-          format_quantity(jmax, Quantity::jerk), q_len(at), format_quantity(in.max_jerk_m_s3, Quantity::jerk));
+      res.message = fmt::format("jerk limit not met: the plan's discrete jerk reaches {} at x = {} (limit {})",
+                                format_quantity(jmax, Quantity::jerk), q_len(at),
+                                format_quantity(in.max_jerk_m_s3, Quantity::jerk));
     } else {
-      res.message += fmt::format("; discrete jerk <= {} (limit {})", format_quantity(jmax, Quantity::jerk),
-                                 format_quantity(in.max_jerk_m_s3, Quantity::jerk));
+      res.message += fmt::format("; discrete jerk <= {} (limit {}, averaging window {})",
+                                 format_quantity(jmax, Quantity::jerk), format_quantity(in.max_jerk_m_s3, Quantity::jerk),
+                                 format_quantity(res.jerk_window_s, Quantity::time));
     }
   }
-  (void)table_time;
   return res;
 }
 

@@ -3,11 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <numbers>
 
+#include "detail/huge_pages.hpp"
 #include "detail/models.hpp"
+#include "detail/search.hpp"
 #include "detail/spec.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
@@ -142,8 +145,8 @@ struct SampledModel final : detail::SurfaceModel {
     const auto& x = prof.x;
     const auto& z = prof.z;
     const size_t n = x.size();
-    d1.resize(n);
-    d2.assign(n, 0.0);
+    detail::resize_with_huge_pages(d1, n);
+    detail::resize_with_huge_pages(d2, n);
     min_dx = std::numeric_limits<double>::infinity();
     for (size_t i = 1; i < n; ++i) min_dx = std::min(min_dx, x[i] - x[i - 1]);
     // Three-point differences on a non-uniform grid (exact for quadratics).
@@ -162,11 +165,14 @@ struct SampledModel final : detail::SurfaceModel {
     }
   }
   // Segment index and fraction, clamped to the span.
+  // Last interval found (a scan asks for increasing x): a guess, checked before use (relaxed atomic).
+  mutable std::atomic<size_t> hint{0};
   std::pair<size_t, double> locate(double xq) const {
     const auto& x = prof.x;
     if (xq <= x.front()) return {0, 0.0};
     if (xq >= x.back()) return {x.size() - 2, 1.0};
-    size_t i = static_cast<size_t>(std::upper_bound(x.begin(), x.end(), xq) - x.begin()) - 1;
+    const size_t i = detail::interval_from(x, xq, hint.load(std::memory_order_relaxed));
+    hint.store(i, std::memory_order_relaxed);
     return {i, (xq - x[i]) / (x[i + 1] - x[i])};
   }
   static double lerp(const std::vector<double>& v, size_t i, double f) { return v[i] + f * (v[i + 1] - v[i]); }

@@ -47,8 +47,10 @@ struct PlanInput {
   double min_velocity_m_s = 0;           // v_min [m/s], 0 <= v_min <= v_max; relaxed only where the
                                          // start/end velocity cannot reach it at a_max
   double max_acceleration_m_s2 = 0.2;    // a_max [m/s^2], > 0
-  double max_jerk_m_s3 = 0;              // jerk limit [m/s^3]; 0 = none. Checked on the result's
-                                         // discrete jerk, not planned for (status not_converged if violated)
+  double max_jerk_m_s3 = 0;              // jerk limit [m/s^3]; 0 = none. Bounds the plan's discrete
+                                         // jerk (PlanResult::jerk_m_s3) by a time-domain moving average of
+                                         // the planned motion (src/plan.cpp, jerk_limited); needs start and
+                                         // end at rest. The baselines are not jerk-limited.
   double start_velocity_m_s = 0;         // v(0) [m/s], <= v_max
   double end_velocity_m_s = 0;           // v(L) [m/s], <= v_max
   DeviationMeasure measure = DeviationMeasure::form;  // form (default) or form_lag
@@ -104,6 +106,7 @@ struct PlanResult {
   Surface surface;                       // the surface planned and verified against (filtered)
   std::vector<PlanSegment> segments;     // binding constraint along the scan
   double min_tightening = 1;             // smallest local factor applied to the tolerance [1]
+  double jerk_window_s = 0;              // averaging window of the jerk limiter [s]; 0 = no jerk limit
   // Infeasible: where, and the smallest deviation achievable there.
   double infeasible_position_m = std::numeric_limits<double>::quiet_NaN();  // [m]
   double infeasible_from_m = std::numeric_limits<double>::quiet_NaN();      // [m]

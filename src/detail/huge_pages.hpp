@@ -32,3 +32,15 @@ inline void advise_huge_pages([[maybe_unused]] const void* data, [[maybe_unused]
 }
 
 }  // namespace scanbound::detail
+
+namespace scanbound::detail {
+
+// v.resize(n) for an empty vector, with the storage advised for huge pages before the first touch.
+template <class Vector>
+void resize_with_huge_pages(Vector& v, std::size_t n) {
+  v.reserve(n);
+  advise_huge_pages(v.data(), n * sizeof(typename Vector::value_type));
+  v.resize(n);
+}
+
+}  // namespace scanbound::detail

@@ -90,6 +90,42 @@ TEST(GaussianFilter, NoiseIsRemoved) {
   EXPECT_NEAR(std::sqrt(ss / static_cast<double>(w.size() - 2000)), expect, 0.25 * expect);
 }
 
+// The long-kernel path (overlap-save FFT blocks) against the filter's definition summed directly in
+// the test: w_i = sum_j s_j z_{i+j} / sum_j s_j over the in-range offsets |j dx| <= lambda_c,
+// s_j = exp(-pi (j dx / (alpha lambda_c))^2). 2e5 samples and 2001 taps span many blocks, with the
+// end corrections at both ends.
+TEST(GaussianFilter, LongKernelPathEqualsTheDirectSum) {
+  const double dx = 0.25e-6, lc = 0.25e-3;
+  const std::size_t n = 200'000;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0, 1e-6);
+  std::vector<double> x(n), z(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = static_cast<double>(i) * dx;
+    z[i] = 5e-6 * std::sin(2 * pi * x[i] / 1e-3) + nd(rng);
+  }
+  GaussianFilterOptions o;
+  o.cutoff_m = lc;
+  const auto w = gaussian_filter(x, z, o);
+  const double ac = gaussian_filter_alpha() * lc;
+  const long M = static_cast<long>(std::floor(lc / dx));
+  ASSERT_GT(M, 48);  // the FFT path
+  double worst = 0;
+  for (std::size_t i = 0; i < n; i += (i < 3000 || i + 3000 > n) ? 1 : 97) {
+    double num = 0, den = 0;
+    for (long j = -M; j <= M; ++j) {
+      const long k = static_cast<long>(i) + j;
+      if (k < 0 || k >= static_cast<long>(n)) continue;
+      const double d = static_cast<double>(j) * dx / ac;
+      const double sj = std::exp(-pi * d * d);
+      num += sj * z[static_cast<std::size_t>(k)];
+      den += sj;
+    }
+    worst = std::max(worst, std::fabs(w[i] - num / den));
+  }
+  EXPECT_LT(worst, 1e-12 * 5e-6) << "largest difference " << worst << " m";
+}
+
 TEST(GaussianFilter, BadInput) {
   std::vector<double> x{0, 1e-3, 2e-3}, z{0, 0, 0};
   GaussianFilterOptions o;

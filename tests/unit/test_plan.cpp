@@ -154,6 +154,90 @@ TEST(Plan, StartAndEndVelocitiesAndMinimumVelocity) {
   EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01);
 }
 
+// Discrete jerk of a velocity table, recomputed here from the knots (v^2 linear in x between them):
+// j_i = (a_i - a_{i-1}) / ((t_{i+1} - t_{i-1}) / 2), t from dx / mean velocity.
+double max_discrete_jerk(const PlanResult& r) {
+  double jm = 0;
+  const auto& x = r.x_m;
+  const auto& v = r.v_m_s;
+  for (std::size_t i = 1; i + 1 < x.size(); ++i) {
+    const double a0 = (v[i] * v[i] - v[i - 1] * v[i - 1]) / (2 * (x[i] - x[i - 1]));
+    const double a1 = (v[i + 1] * v[i + 1] - v[i] * v[i]) / (2 * (x[i + 1] - x[i]));
+    const double t0 = 2 * (x[i] - x[i - 1]) / (v[i - 1] + v[i]), t1 = 2 * (x[i + 1] - x[i]) / (v[i] + v[i + 1]);
+    jm = std::max(jm, std::fabs(a1 - a0) / ((t0 + t1) / 2));
+  }
+  return jm;
+}
+
+// A jerk limit is planned: the verified plan keeps the discrete jerk within the limit at every knot,
+// with the velocity and acceleration limits, rest to rest, within the tolerance (also at a finer
+// time step), no faster than the plan without the limit, and says where the jerk binds.
+TEST(Plan, JerkLimitIsPlannedAndHeldAtEveryKnot) {
+  const Probe p = probe();
+  struct JCase {
+    std::string name;
+    Surface s;
+    double tol, jerk;
+  };
+  const std::vector<JCase> cases = {
+      {"paper-arc", parse_surface_spec("paper-arc"), 0.08e-6, 20},
+      {"paper-arc, 5 m/s^3", parse_surface_spec("paper-arc"), 0.08e-6, 5},
+      {"random 1", random_smooth(1, 20e-3), 0.1e-6, 10},
+      {"noisy sampled", noisy_sampled(), 0.1e-6, 10},
+  };
+  for (const auto& c : cases) {
+    PlanInput in;
+    in.tolerance_m = c.tol;
+    in.baselines = false;
+    const PlanResult free = plan_scan(p, c.s, in);
+    ASSERT_EQ(free.status, Status::ok) << c.name << ": " << free.message;
+    ASSERT_GT(max_discrete_jerk(free), c.jerk) << c.name << ": the case must need the limit";
+    in.max_jerk_m_s3 = c.jerk;
+    const PlanResult r = plan_scan(p, c.s, in);
+    ASSERT_EQ(r.status, Status::ok) << c.name << ": " << r.message;
+    EXPECT_LE(max_discrete_jerk(r), c.jerk * (1 + 1e-9)) << c.name;
+    EXPECT_LE(r.max_deviation_m, c.tol) << c.name;
+    EXPECT_LE(resimulated_deviation(p, r, in.measure), c.tol * 1.01) << c.name << " (finer time step)";
+    check_limits(r, in, c.name);
+    EXPECT_GE(r.scan_time_s, free.scan_time_s * (1 - 1e-9)) << c.name;
+    // The averaging window lies between a_max/j (a step of a_max) and about 2 a_max/j (a reversal).
+    EXPECT_GE(r.jerk_window_s, 0.5 * in.max_acceleration_m_s2 / c.jerk) << c.name;
+    EXPECT_LE(r.jerk_window_s, 2.5 * in.max_acceleration_m_s2 / c.jerk) << c.name;
+    bool jerk_binds = false;
+    for (const auto& sg : r.segments) jerk_binds |= sg.binding == Binding::jerk;
+    EXPECT_TRUE(jerk_binds) << c.name;
+    std::cout << c.name << ": jerk limit " << c.jerk << " m/s^3: plan " << r.scan_time_s << " s (without "
+              << free.scan_time_s << " s), max jerk " << max_discrete_jerk(r) << " m/s^3, iterations " << r.iterations
+              << ", max dev " << r.max_deviation_m << " m\n";
+  }
+}
+
+// A profile sampled finer than the planning grid (0.1 um samples, lc = 0.25 mm: 400 knots per
+// cutoff) is planned on a uniform grid and verified at the coarser step of a smoothed profile; an
+// independent simulation at a quarter of the engine's per-sample step agrees with the tolerance.
+TEST(Plan, FineSampledProfileOnACoarserGridAndStep) {
+  const Probe p = probe();
+  std::mt19937 rng(4);
+  std::normal_distribution<double> nd(0, 10e-9);
+  SampledProfile sp;
+  for (int i = 0; i <= 40000; ++i) {
+    const double x = i * 0.1e-6;
+    sp.x.push_back(x);
+    sp.z.push_back(20e-6 * std::sin(2 * pi * x / 2e-3) + 4e-6 * std::sin(2 * pi * x / 0.7e-3 + 1) + nd(rng));
+  }
+  PlanInput in;
+  in.tolerance_m = 0.1e-6;
+  const PlanResult r = plan_scan(p, sampled_surface(sp), in);
+  ASSERT_EQ(r.status, Status::ok) << r.message;
+  EXPECT_EQ(r.x_m.size(), 6401u);  // 4 mm / (0.25 mm / 400) + 1
+  EXPECT_LE(r.max_deviation_m, in.tolerance_m);
+  EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01);
+  check_limits(r, in, "fine sampled");
+  ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
+  EXPECT_LT(r.scan_time_s, r.constant_velocity->scan_time_s);
+  EXPECT_LE(r.scan_time_s, r.paper_strategy->scan_time_s);
+}
+
 // Paper-arc with the paper's limits and 0.08 um: the plan beats the paper's strategy and the
 // published choice; all three verified by an independent Boost.Odeint integration.
 TEST(Plan, PaperArcBeatsPaperStrategy) {
@@ -355,6 +439,11 @@ TEST(Plan, BadInputThrows) {
   bad([](PlanInput& in) { in.max_acceleration_m_s2 = 0; });
   bad([](PlanInput& in) { in.start_velocity_m_s = 0.3; });
   bad([](PlanInput& in) { in.end_velocity_m_s = 0.3; });
+  bad([](PlanInput& in) { in.max_jerk_m_s3 = -1; });
+  bad([](PlanInput& in) {  // a jerk-limited plan runs from rest to rest
+    in.max_jerk_m_s3 = 10;
+    in.start_velocity_m_s = 0.01;
+  });
   SampledProfile sp{{0, 1e-3, 2e-3}, {0, 1e-6, 0}};
   PlanInput in;
   in.cutoff_m = 5e-3;
