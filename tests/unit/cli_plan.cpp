@@ -54,6 +54,30 @@ TEST(CliPlan, JsonKeysCsvAndReplayAgree) {
   EXPECT_NEAR(js["duration_s"].get<double>(), j["scan_time_s"].get<double>(), 1e-9);
 }
 
+TEST(CliPlan, JerkLimitedPlanKeysAndReplay) {
+  const auto dir = scanbound::test::temp_dir("cli-plan-jerk");
+  const auto csv = (dir / "plan.csv").string();
+  const auto r = run_cli("plan --max-jerk 20m/s^3 --json -o '" + csv + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok") << j["message"];
+  EXPECT_DOUBLE_EQ(j["max_jerk_m_s3"].get<double>(), 20.0);
+  EXPECT_LE(j["plan_max_jerk_m_s3"].get<double>(), 20.0 * (1 + 1e-9));
+  EXPECT_GT(j["jerk_window_s"].get<double>(), 0.0);
+  bool jerk = false;
+  for (const auto& sg : j["segments"]) jerk |= sg["binding"] == "jerk";
+  EXPECT_TRUE(jerk);
+  const auto s = run_cli("simulate --surface paper-arc --motion 'plan:" + csv + "' --json");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  const auto js = nlohmann::json::parse(s.out);
+  EXPECT_NEAR(js["max_abs_deviation_m"].get<double>(), j["max_deviation_m"].get<double>(), 1e-6 * 0.08e-6);
+  // A jerk-limited plan runs from rest to rest.
+  const auto bad = run_cli("plan --max-jerk 20m/s^3 --start-velocity 10mm/s -o '" + (dir / "bad.csv").string() + "'");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("max-jerk"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "bad.csv"));
+}
+
 TEST(CliPlan, SampledProfileReportsCutoffAndReplaysOnFilteredProfile) {
   const auto dir = scanbound::test::temp_dir("cli-plan-sampled");
   std::string text = "x_mm,z_um\n";

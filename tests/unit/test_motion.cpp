@@ -2,6 +2,7 @@
 // closed-form kinematics; time_at as the inverse of position; bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -204,4 +205,40 @@ TEST(Motion, TableFromCsv) {
   test::write_text(r, "x_mm,v_mm\n0,10\n2,30\n");
   expect_input_error([&] { load_motion_table_csv(r); }, {r, "unit"});
   fs::remove_all(dir);
+}
+
+// A velocity table remembers the segment of its last query (a simulation asks for increasing t);
+// queries in any order give the position and velocity computed here from the knots by bisection.
+TEST(Motion, TableQueriesInAnyOrderMatchBisection) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> dxd(1e-6, 20e-6), vd(0.001, 0.2), u(0, 1);
+  std::vector<double> xs{0}, vs{0.05};
+  for (int i = 1; i < 3000; ++i) {
+    xs.push_back(xs.back() + dxd(rng));
+    vs.push_back(vd(rng));
+  }
+  const Motion m = table_motion(xs, vs);
+  // Knot times and accelerations: v^2 linear in x, t_{i+1} = t_i + 2 dx / (v_i + v_{i+1}).
+  std::vector<double> t{0}, a;
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+    a.push_back((vs[i + 1] * vs[i + 1] - vs[i] * vs[i]) / (2 * (xs[i + 1] - xs[i])));
+    t.push_back(t.back() + 2 * (xs[i + 1] - xs[i]) / (vs[i] + vs[i + 1]));
+  }
+  auto ref = [&](double q, double& x, double& v) {
+    const std::size_t i = std::min(t.size() - 2, static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), q) - t.begin()) - 1);
+    const double d = q - t[i];
+    x = xs[i] + vs[i] * d + a[i] * d * d / 2;
+    v = vs[i] + a[i] * d;
+  };
+  const double T = t.back();
+  std::vector<double> qs;
+  for (int k = 0; k < 20000; ++k) qs.push_back(T * u(rng) * 0.999999);
+  for (int k = 1; k < 20000; ++k) qs.push_back(T * k / 20000.0);
+  for (int k = 1; k < 2000; ++k) qs.push_back(T * (1 - k / 2000.0));
+  for (double q : qs) {
+    double x, v;
+    ref(q, x, v);
+    ASSERT_NEAR(m.position(q), x, 1e-15 + 1e-12 * x) << "t = " << q;
+    ASSERT_NEAR(m.velocity(q), v, 1e-12) << "t = " << q;
+  }
 }

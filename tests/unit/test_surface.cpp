@@ -2,6 +2,7 @@
 // paper's examples by their definitions; sums; sampled profiles (interpolation, CSV loading errors).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -280,4 +281,32 @@ TEST(SurfaceCsv, BadFiles) {
   expect_input_error([&] { load_surface_csv(onecol); }, {onecol, "column"});
   expect_input_error([&] { load_surface_csv(dir.string()); }, {"directory"});
   fs::remove_all(dir);
+}
+
+// The sampled surface remembers where its last query fell (a scan asks for increasing x); queries in
+// any order, near and far, give the interpolation of the interval found by plain bisection here.
+TEST(Surface, SampledQueriesInAnyOrderMatchBisection) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> gap(0.2e-6, 3e-6), u(0, 1);
+  SampledProfile p;
+  double x = -1e-3;
+  for (int i = 0; i < 5000; ++i) {
+    p.x.push_back(x);
+    p.z.push_back(1e-6 * std::sin(x * 3e3) + 1e-7 * u(rng));
+    x += gap(rng);
+  }
+  const Surface s = sampled_surface(p);
+  auto reference = [&](double q) {
+    if (q <= p.x.front()) return p.z.front();
+    if (q >= p.x.back()) return p.z.back();
+    const std::size_t i = static_cast<std::size_t>(std::upper_bound(p.x.begin(), p.x.end(), q) - p.x.begin()) - 1;
+    return p.z[i] + (q - p.x[i]) / (p.x[i + 1] - p.x[i]) * (p.z[i + 1] - p.z[i]);
+  };
+  const double lo = p.x.front() - 1e-4, hi = p.x.back() + 1e-4;
+  std::vector<double> qs;
+  for (int k = 0; k < 20000; ++k) qs.push_back(lo + (hi - lo) * u(rng));                // random jumps
+  for (int k = 0; k < 20000; ++k) qs.push_back(lo + (hi - lo) * k / 20000.0);           // a forward scan
+  for (int k = 0; k < 2000; ++k) qs.push_back(hi - (hi - lo) * k / 2000.0);             // a backward one
+  for (std::size_t k = 0; k < 200; ++k) qs.push_back(p.x[k * 20]);                      // exactly on knots
+  for (double q : qs) ASSERT_DOUBLE_EQ(s.height(q), reference(q)) << "x = " << q;
 }
