@@ -13,50 +13,6 @@ struct IdentifyCliOptions {
   bool resample = false;
 };
 
-using plot::make_series;
-
-void plot_result(const GlobalOptions& g, const UniformSignal& s, const IdentifyResult& r) {
-  plot::Figure f;
-  f.title = fmt::format("Free decay {}: {}", s.origin, to_string(r.status));
-  plot::Panel p;
-  p.title = r.has_estimate()
-                ? fmt::format("f_n = {:.6g} Hz ± {:.2g} Hz, ξ = {:.5g} ± {:.2g}", r.natural_frequency_hz,
-                              r.natural_frequency_uncertainty_hz, r.damping_ratio, r.damping_ratio_uncertainty)
-                : std::string("no model");
-  p.x_label = "time t [s]";
-  p.y_label = "z [µm]";
-  plot::Series data = make_series("recording"), model = make_series("fitted model"), up = make_series("envelope"),
-               lo = make_series("");
-  data.color = "#888888";
-  model.color = "#d62728";
-  up.dashed = lo.dashed = true;
-  up.color = lo.color = "#1f77b4";
-  std::vector<double> t(s.values.size());
-  for (std::size_t i = 0; i < t.size(); ++i) t[i] = s.start_time_s + s.time_step_s * static_cast<double>(i);
-  std::vector<double> zu(s.values.size());
-  for (std::size_t i = 0; i < zu.size(); ++i) zu[i] = s.values[i] * plot::to_um;
-  plot::decimate_minmax(t, zu, 4000, data.x, data.y);
-  if (r.has_estimate()) {
-    const auto& seg = r.segment;
-    const std::size_t stride = std::max<std::size_t>(1, (seg.end_index - seg.start_index) / 20000);
-    for (std::size_t i = seg.start_index; i < seg.end_index; i += stride) {
-      const double ti = t[i], tau = ti - r.start_time_s;
-      model.x.push_back(ti);
-      model.y.push_back(r.model(ti) * plot::to_um);
-      const double base = r.offset_m + r.drift_m_s * tau, env = r.amplitude_m * std::exp(-r.decay_rate_1_s * tau);
-      up.x.push_back(ti);
-      up.y.push_back((base + env) * plot::to_um);
-      lo.x.push_back(ti);
-      lo.y.push_back((base - env) * plot::to_um);
-    }
-    p.markers.push_back({r.segment.release_time_s, "release"});
-  }
-  p.series = {data, model, up, lo};
-  p.legend = "top right";
-  f.panels = {p};
-  plot::render(f, g.plot, {g.keep_plot_script});
-}
-
 void run(GlobalOptions& g, const IdentifyCliOptions& o) {
   check_output_path(g.output, "-o", {".toml"});
   plot::check_plot_path(g.plot);
@@ -74,7 +30,9 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
   std::string name = o.name.empty() ? std::filesystem::path(o.file).stem().string() : o.name;
   const bool write = !g.output.empty() && r.status == Status::ok;
   if (write) save_probe_file(identified_probe(r, name), g.output);
-  if (!g.plot.empty()) plot_result(g, s, r);
+  if (!g.plot.empty())
+    plot::render(plot::identify_figure(s, r, fmt::format("Free-decay identification of {}: {}", o.file, to_string(r.status))),
+                 g.plot, {g.keep_plot_script});
 
   if (g.json) {
     const auto& seg = r.segment;

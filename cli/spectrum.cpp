@@ -23,8 +23,6 @@ struct SpectrumCliOptions {
   std::size_t points = 20;
 };
 
-using plot::make_series;
-
 double fraction_option(const std::string& text, const std::string& option, double lo, double hi, bool hi_open) {
   const double v = parse_number(text, option);
   if (!(v >= lo) || (hi_open ? !(v < hi) : !(v <= hi)))
@@ -36,6 +34,7 @@ double fraction_option(const std::string& text, const std::string& option, doubl
 struct Signal {
   UniformSignal s;
   std::string source;
+  std::string label;  // legend entry of its spectrum
 };
 
 Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
@@ -49,6 +48,7 @@ Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
     so.min_samples = 8;
     out.s = load_signal_csv(o.file, so, o.column, o.time_column);
     out.source = o.file;
+    out.label = "recording";
     return out;
   }
   if (!sim)
@@ -73,10 +73,18 @@ Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
   const auto& S = r.series;
   out.s.time_step_s = r.time_step_s;
   out.s.origin = "simulation";
-  if (o.signal == "response") out.s.values = S.z_m;
-  else if (o.signal == "deviation") out.s.values = S.e;
-  else if (o.signal == "height") out.s.values = S.z;
-  else throw InputError("--signal", o.signal, "must be response, deviation or height");
+  if (o.signal == "response") {
+    out.s.values = S.z_m;
+    out.label = "simulated response z_m";
+  } else if (o.signal == "deviation") {
+    out.s.values = S.e;
+    out.label = "simulated deviation e = z_m - z";
+  } else if (o.signal == "height") {
+    out.s.values = S.z;
+    out.label = "simulated height z";
+  } else {
+    throw InputError("--signal", o.signal, "must be response, deviation or height");
+  }
   out.source = fmt::format("simulated {} (probe {}, {}, {})", o.signal, p.name, s.description(), m.description());
   return out;
 }
@@ -129,37 +137,12 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
                       "steady_amplitude_m", "deviation_dominant_frequency_hz", "deviation_dominant_amplitude_m"},
                      {&v, &fe, &fd, &ad, &as, &dfd, &dad});
   }
-  if (!g.plot.empty()) {
-    plot::Figure f;
-    f.title = fmt::format("Spectrum against velocity: probe {}, sine A = {}, l = {}", p.name,
-                          format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length));
-    f.columns = 2;
-    plot::Panel pf, pa;
-    pf.title = "dominant frequency";
-    pf.x_label = "velocity v [mm/s]";
-    pf.y_label = "frequency [Hz]";
-    pa.title = "dominant amplitude";
-    pa.x_label = "velocity v [mm/s]";
-    pa.y_label = "amplitude [µm]";
-    plot::Series sf = make_series("response z_m", plot::Style::linespoints), sl = make_series("v / l");
-    plot::Series sa = make_series("response z_m (spectrum)", plot::Style::linespoints), ss = make_series("A |H(j 2π v/l)|");
-    sl.dashed = ss.dashed = true;
-    for (const auto& pt : r.points) {
-      const double vmm = pt.velocity_m_s * plot::to_mm;
-      sf.x.push_back(vmm); sf.y.push_back(pt.dominant_frequency_hz);
-      sl.x.push_back(vmm); sl.y.push_back(pt.excitation_frequency_hz);
-      sa.x.push_back(vmm); sa.y.push_back(pt.dominant_amplitude_m * plot::to_um);
-      ss.x.push_back(vmm); ss.y.push_back(pt.steady_amplitude_m * plot::to_um);
-    }
-    pf.series = {sl, sf};
-    pa.series = {ss, sa};
-    if (std::isfinite(r.resonance_velocity_m_s)) {
-      pf.markers.push_back({r.resonance_velocity_m_s * plot::to_mm, "resonance"});
-      pa.markers.push_back({r.resonance_velocity_m_s * plot::to_mm, "resonance"});
-    }
-    f.panels = {pf, pa};
-    plot::render(f, g.plot, {g.keep_plot_script});
-  }
+  if (!g.plot.empty())
+    plot::render(plot::sweep_figure(p, in, r,
+                                    fmt::format("Spectrum against velocity: probe {}, sine A = {}, l = {}", p.name,
+                                                format_quantity(in.amplitude_m, Quantity::length),
+                                                format_quantity(in.spacing_m, Quantity::length))),
+                 g.plot, {g.keep_plot_script});
   if (g.json) {
     nlohmann::json j;
     j["probe"] = p.name;
@@ -228,8 +211,9 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
   j["peaks"] = nlohmann::json::array();
   for (const auto& pk : peaks) j["peaks"].push_back({{"frequency_hz", num(pk.frequency_hz)}, {"amplitude_m", num(pk.amplitude)}});
 
+  // The figure is built before -o is written, so a figure that cannot be drawn leaves no output.
+  const bool plot = !g.plot.empty();
   plot::Figure fig;
-  plot::Panel panel;
   if (o.psd) {
     WelchOptions wo;
     wo.window = window;
@@ -246,15 +230,8 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
                 {"bin_spacing_hz", psd.bin_spacing_hz},
                 {"total_power_m2", power},
                 {"rms_m", std::sqrt(power)}};
+    if (plot) fig = plot::psd_figure(psd, "Power spectral density of " + sig.source, sig.label);
     if (!g.output.empty()) write_series_csv(g.output, {"frequency_hz", "psd_m2_Hz"}, {&psd.frequency_hz, &psd.psd});
-    panel.title = "Welch power spectral density";
-    panel.y_label = "PSD [µm²/Hz]";
-    panel.log_y = true;
-    plot::Series se = make_series("");
-    se.x = psd.frequency_hz;
-    se.y = psd.psd;
-    for (auto& v : se.y) v = v > 0 ? v * 1e12 : NAN;
-    panel.series.push_back(se);
     if (!g.json)
       fmt::print("Welch PSD of {}: {} segments of {} ({} samples, {} window, overlap {}), total power {} rms\n",
                  sig.source, psd.segments, format_quantity(dt * static_cast<double>(psd.segment_length), Quantity::time),
@@ -281,6 +258,7 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
                         {"overlap", overlap},
                         {"frequency_resolution_hz", sg.frequency_resolution_hz},
                         {"ridge", ridge}};
+    if (plot) fig = plot::spectrogram_figure(sg, "Spectrogram of " + sig.source);
     if (!g.output.empty()) {
       std::vector<double> tt, ff, aa;
       tt.reserve(sg.amplitude.size());
@@ -293,40 +271,15 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
       aa = sg.amplitude;
       write_series_csv(g.output, {"t_s", "frequency_hz", "amplitude_m"}, {&tt, &ff, &aa});
     }
-    panel.title = "spectrogram";
-    panel.x_label = "time t [s]";
-    panel.y_label = "frequency [Hz]";
-    plot::HeatMap hm;
-    hm.x = sg.time_s;
-    hm.y = sg.frequency_hz;
-    hm.z.resize(sg.amplitude.size());
-    for (std::size_t f = 0; f < sg.frames; ++f)
-      for (std::size_t k = 0; k < sg.bins; ++k) hm.z[k * sg.frames + f] = sg.at(f, k) * plot::to_um;
-    hm.z_label = "amplitude [µm]";
-    panel.heatmaps.push_back(hm);
     if (!g.json)
       fmt::print("spectrogram of {}: {} frames of {} every {} ({} window), resolution {:.6g} Hz\n", sig.source, sg.frames,
                  format_quantity(sg.segment_duration_s, Quantity::time), format_quantity(sg.hop_s, Quantity::time),
                  to_string(window), sg.frequency_resolution_hz);
   } else {
+    if (plot) fig = plot::spectrum_figure(sp, "Amplitude spectrum of " + sig.source, sig.label);
     if (!g.output.empty()) write_series_csv(g.output, {"frequency_hz", "amplitude_m"}, {&sp.frequency_hz, &sp.amplitude});
-    panel.title = "amplitude spectrum";
-    panel.y_label = "amplitude [µm]";
-    plot::Series se = make_series("");
-    se.x = sp.frequency_hz;
-    se.y = sp.amplitude;
-    for (auto& v : se.y) v *= plot::to_um;
-    panel.series.push_back(se);
-    if (std::isfinite(sp.dominant.frequency_hz))
-      panel.markers.push_back({sp.dominant.frequency_hz, fmt::format("{:.5g} Hz", sp.dominant.frequency_hz)});
   }
-  if (!g.plot.empty()) {
-    if (panel.x_label.empty()) panel.x_label = "frequency [Hz]";
-    panel.legend = "off";
-    fig.title = sig.source;
-    fig.panels = {panel};
-    plot::render(fig, g.plot, {g.keep_plot_script});
-  }
+  if (plot) plot::render(fig, g.plot, {g.keep_plot_script});
   if (g.json) {
     print_json(j);
     return;

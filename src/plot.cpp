@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -252,7 +253,10 @@ std::string gnuplot_script(const Figure& f, Format format, const std::string& de
     s += "\n# panel: " + p.title + "\n";
     s += "reset\n";
     s += "set grid xtics ytics mxtics mytics lc rgb '#dddddd' lw 0.5\n";
-    s += "set mxtics\nset mytics\nset border lw 1\nset autoscale xfix\nset offsets 0, 0, graph 0.05, graph 0.05\n";
+    const bool heat_map = std::any_of(p.heatmaps.begin(), p.heatmaps.end(), [](const HeatMap& h) { return drawable(h); });
+    s += "set mxtics\nset mytics\nset border lw 1\nset autoscale xfix\n";
+    // Curves get 5 % room above and below; a heat map fills its axes exactly (no empty margin).
+    s += heat_map ? "set offsets 0, 0, 0, 0\n" : "set offsets 0, 0, graph 0.05, graph 0.05\n";
     s += "set title " + q(p.title) + "\n";
     s += "set xlabel " + q(p.x_label) + "\n";
     s += "set ylabel " + q(p.y_label) + "\n";
@@ -276,7 +280,7 @@ std::string gnuplot_script(const Figure& f, Format format, const std::string& de
       ++obj;
     }
     int marker_row = 0;
-  for (const auto& m : p.markers) {
+    for (const auto& m : p.markers) {
       s += fmt::format("set arrow {} from {}, graph 0 to {}, graph 1 nohead dt 2 lw 1.2 lc rgb {}\n", obj, num(m.x),
                        num(m.x), q(m.color));
       if (!m.label.empty())

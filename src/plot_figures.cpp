@@ -393,7 +393,7 @@ Figure sweep_figure(const Probe& p, const SweepInput& in, const SweepResult& sw,
   d.title = "amplitude at the dominant frequency";
   d.x_label = "scan velocity v [mm/s]";
   d.y_label = "amplitude [µm]";
-  d.legend = "top right";
+  d.legend = "top left";  // the resonance peak and its label are on the right
   Series fs, fl, as, ac;
   fs.label = "FFT of the simulated scan";
   fs.style = Style::points;
@@ -445,16 +445,51 @@ Figure spectrum_figure(const AmplitudeSpectrum& s, const std::string& title, con
   if (std::isfinite(s.dominant.frequency_hz)) {
     pn.markers.push_back({s.dominant.frequency_hz,
                           fmt::format("dominant {:.5g} Hz, {}", s.dominant.frequency_hz, um(s.dominant.amplitude, 4))});
-    // Zoom to the part that holds the content: up to 4x the dominant frequency (at least 10 bins).
+    // The other peaks as points; zoom to the part that holds them all.
+    double highest = s.dominant.frequency_hz;
+    Series others = line("", {}, {}, "#d62728");
+    others.style = Style::points;
+    others.point_size = 1.1;
+    for (const auto& pk : spectral_peaks(s, 5, 1e-3)) {
+      if (!std::isfinite(pk.frequency_hz) || std::fabs(pk.frequency_hz - s.dominant.frequency_hz) < 0.5 * s.bin_spacing_hz)
+        continue;
+      others.x.push_back(pk.frequency_hz);
+      others.y.push_back(pk.amplitude * to_um);
+      highest = std::max(highest, pk.frequency_hz);
+    }
+    if (!others.x.empty()) {
+      others.label = others.x.size() == 1 ? fmt::format("peak {:.5g} Hz, {}", others.x[0], um(others.y[0] / to_um, 3))
+                                          : fmt::format("{} other peaks", others.x.size());
+      pn.series.push_back(others);
+    }
     pn.x_max = std::min(s.frequency_hz.empty() ? 0.0 : s.frequency_hz.back(),
-                        std::max(4 * s.dominant.frequency_hz, 10 * s.bin_spacing_hz));
+                        std::max({4 * s.dominant.frequency_hz, 1.5 * highest, 10 * s.bin_spacing_hz}));
     pn.x_min = 0;
   }
   f.panels = {pn};
   return f;
 }
 
+Figure psd_figure(const PowerSpectralDensity& s, const std::string& title, const std::string& signal_label) {
+  Figure f;
+  f.title = title;
+  Panel pn;
+  pn.title = fmt::format("Welch power spectral density ({} segments of {} samples, bin spacing {:.3g} Hz)", s.segments,
+                         s.segment_length, s.bin_spacing_hz);
+  pn.x_label = "frequency f [Hz]";
+  pn.y_label = "PSD [µm²/Hz]";
+  pn.log_y = true;  // zeros and negative values are left out (a log axis cannot show them)
+  pn.legend = "top right";
+  pn.series.push_back(line(signal_label, s.frequency_hz, scaled(s.psd, to_um * to_um), "#1f77b4", false, 1.2));
+  f.panels = {pn};
+  return f;
+}
+
 Figure spectrogram_figure(const Spectrogram& s, const std::string& title, double fmax) {
+  if (s.frames < 2 || s.bins < 2)
+    throw InputError("spectrogram", fmt::format("{} frame(s) of {} bins", s.frames, s.bins),
+                     "needs at least 2 frames and 2 bins to be drawn as a heat map: use a shorter --segment or a "
+                     "larger --overlap");
   Figure f;
   f.title = title;
   Panel pn;
@@ -463,18 +498,114 @@ Figure spectrogram_figure(const Spectrogram& s, const std::string& title, double
   pn.x_label = "time t [s]";
   pn.y_label = "frequency f [Hz]";
   pn.legend = "off";
+  std::size_t nb = s.bins;
+  if (!(fmax > 0)) {
+    // Automatic: up to 1.5x the highest frequency where some frame reaches 1 % of the largest amplitude.
+    double peak = 0;
+    for (double a : s.amplitude) peak = std::max(peak, a);
+    std::size_t top = 1;
+    for (std::size_t b = 1; b < s.bins; ++b)
+      for (std::size_t t = 0; t < s.frames; ++t)
+        if (s.at(t, b) >= 0.01 * peak) {
+          top = b;
+          break;
+        }
+    const double df = s.frequency_hz[1] - s.frequency_hz[0];
+    fmax = std::max(1.5 * s.frequency_hz[top], 10 * df);
+  }
+  while (nb > 2 && s.frequency_hz[nb - 1] > fmax) --nb;
   HeatMap h;
   h.z_label = "amplitude [µm]";
   h.x = s.time_s;
-  std::size_t nb = s.bins;
-  if (fmax > 0)
-    while (nb > 2 && s.frequency_hz[nb - 1] > fmax) --nb;
   h.y.assign(s.frequency_hz.begin(), s.frequency_hz.begin() + static_cast<std::ptrdiff_t>(nb));
   h.z.resize(h.x.size() * nb);
   for (std::size_t b = 0; b < nb; ++b)
     for (std::size_t t = 0; t < s.frames; ++t) h.z[b * s.frames + t] = s.at(t, b) * to_um;
   pn.heatmaps.push_back(h);
   f.panels = {pn};
+  return f;
+}
+
+Figure identify_figure(const UniformSignal& s, const IdentifyResult& r, const std::string& title) {
+  if (s.values.empty()) throw InputError("recording", "no samples", "must hold samples to be drawn");
+  Figure f;
+  f.title = title;
+  const bool est = r.has_estimate();
+  const auto& seg = r.segment;
+  const std::size_t n = s.values.size();
+  std::vector<double> t(n), zu(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    t[i] = s.start_time_s + s.time_step_s * static_cast<double>(i);
+    zu[i] = s.values[i] * to_um;
+  }
+
+  Panel d;
+  d.title = est ? fmt::format("free decay: f_n = {:.6g} Hz ± {:.2g} Hz, ξ = {:.5g} ± {:.2g}", r.natural_frequency_hz,
+                              r.natural_frequency_uncertainty_hz, r.damping_ratio, r.damping_ratio_uncertainty)
+                : std::string("recording (no model identified)");
+  d.x_label = "time t [s]";
+  d.y_label = "z [µm]";
+  d.legend = "top right";
+  Series data = line("recording", {}, {}, "#888888", false, 1.0);
+  decimate_minmax(t, zu, 4000, data.x, data.y);
+  d.series.push_back(data);
+  if (est) {
+    Series model = line("fitted model", {}, {}, "#d62728", false, 1.2);
+    Series up = line("envelope: offset + drift ± B exp(-ξ ω_n t)", {}, {}, "#1f77b4", true, 1.5);
+    Series lo = line("", {}, {}, "#1f77b4", true, 1.5);
+    const std::size_t stride = std::max<std::size_t>(1, (seg.end_index - seg.start_index) / 20000);
+    for (std::size_t i = seg.start_index; i < seg.end_index && i < n; i += stride) {
+      const double ti = t[i], tau = ti - r.start_time_s;
+      model.x.push_back(ti);
+      model.y.push_back(r.model(ti) * to_um);
+      const double base = r.offset_m + r.drift_m_s * tau, env = r.amplitude_m * std::exp(-r.decay_rate_1_s * tau);
+      up.x.push_back(ti);
+      up.y.push_back((base + env) * to_um);
+      lo.x.push_back(ti);
+      lo.y.push_back((base - env) * to_um);
+    }
+    d.series.push_back(model);
+    d.series.push_back(up);
+    d.series.push_back(lo);
+    if (std::isfinite(seg.release_time_s))
+      d.markers.push_back({seg.release_time_s, fmt::format("release {:.4g} s", seg.release_time_s)});
+  }
+
+  // Spectrum of the fitted segment (the whole record without one), zero-padded 4x for a smooth curve.
+  std::size_t i0 = 0, i1 = n;
+  if (est && seg.end_index > seg.start_index + 8 && seg.end_index <= n) {
+    i0 = seg.start_index;
+    i1 = seg.end_index;
+  }
+  SpectrumOptions so;
+  so.zero_padding = 4;
+  const std::vector<double> part(s.values.begin() + static_cast<std::ptrdiff_t>(i0),
+                                 s.values.begin() + static_cast<std::ptrdiff_t>(i1));
+  const AmplitudeSpectrum sp = amplitude_spectrum(part, s.time_step_s, so);
+  Panel fp;
+  fp.title = fmt::format("amplitude spectrum of the {} ({} window, resolution {:.3g} Hz)",
+                         est ? "fitted segment" : "recording", to_string(sp.window), sp.frequency_resolution_hz);
+  fp.x_label = "frequency f [Hz]";
+  fp.y_label = "amplitude [µm]";
+  fp.legend = "top right";
+  fp.series.push_back(line(est ? "recording, fitted segment" : "recording", sp.frequency_hz, scaled(sp.amplitude, to_um),
+                           "#888888", false, 1.5));
+  double f_mark = sp.dominant.frequency_hz;
+  if (est) {
+    std::vector<double> m(i1 - i0);
+    for (std::size_t i = i0; i < i1; ++i) m[i - i0] = r.model(t[i]);
+    const AmplitudeSpectrum ms = amplitude_spectrum(m, s.time_step_s, so);
+    fp.series.push_back(line("fitted model", ms.frequency_hz, scaled(ms.amplitude, to_um), "#d62728", true, 1.5));
+    f_mark = r.damped_frequency_hz;
+    fp.markers.push_back({r.damped_frequency_hz, fmt::format("f_d = {:.6g} Hz (fit)", r.damped_frequency_hz)});
+  } else if (std::isfinite(sp.dominant.frequency_hz)) {
+    fp.markers.push_back({sp.dominant.frequency_hz, fmt::format("FFT peak {:.5g} Hz", sp.dominant.frequency_hz)});
+  }
+  if (std::isfinite(f_mark) && !sp.frequency_hz.empty()) {
+    fp.x_min = 0;
+    fp.x_max = std::min(sp.frequency_hz.back(), std::max(3 * f_mark, 10 * sp.frequency_resolution_hz));
+  }
+  f.panels = {d, fp};
   return f;
 }
 

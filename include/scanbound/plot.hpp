@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "scanbound/deviation.hpp"
+#include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
 #include "scanbound/spectrum.hpp"
 #include "scanbound/probe.hpp"
@@ -43,14 +44,6 @@ struct Series {
   bool dashed = false;
   double point_size = 0.8;    // for points / linespoints
 };
-
-// A series with its legend label and style, data to be filled in.
-inline Series make_series(std::string label, Style style = Style::lines) {
-  Series s;
-  s.label = std::move(label);
-  s.style = style;
-  return s;
-}
 
 // A shaded vertical band from x_from to x_to (e.g. a stage of the velocity-amplitude curve).
 struct Band {
@@ -194,10 +187,23 @@ Figure simulation_figure(const SimulationResult& r, double tolerance_m, const st
 // with f = v/l, and its amplitude with the closed form A|H|.
 Figure sweep_figure(const Probe& p, const SweepInput& in, const SweepResult& r, const std::string& title);
 
-// Amplitude spectrum [µm against Hz], dominant peak marked.
+// Amplitude spectrum [µm against Hz] of a height signal [m]: the dominant peak marked, the other
+// peaks of spectral_peaks (up to 4, above 1e-3 of the dominant) as points; the frequency axis ends
+// at 1.5x the highest of them (at least 4x the dominant, 10 bins; at most Nyquist).
 Figure spectrum_figure(const AmplitudeSpectrum& s, const std::string& title, const std::string& signal_label);
-// Spectrogram as a heat map (paper Fig. 16): time [s] x frequency [Hz], amplitude [µm].
+// Welch power spectral density [µm²/Hz, log axis] against frequency [Hz] of a height signal [m].
+Figure psd_figure(const PowerSpectralDensity& s, const std::string& title, const std::string& signal_label);
+// Spectrogram as a heat map (paper Fig. 16): time [s] x frequency [Hz], colour = amplitude [µm]
+// (colour box labelled). max_frequency_hz <= 0: automatic, 1.5x the highest frequency where some
+// frame reaches 1 % of the largest amplitude (at least 10 bins, at most Nyquist). InputError when the
+// spectrogram has fewer than 2 frames (nothing to draw as a map: a shorter segment gives more).
 Figure spectrogram_figure(const Spectrogram& s, const std::string& title, double max_frequency_hz = 0);
+
+// Free-decay identification (paper Fig. 9): the recording with the fitted model and its envelope
+// (offset + drift ± B e^{-xi w_n t}) and the release marked; and the amplitude spectrum of the
+// fitted segment, recording and model, with the identified damped frequency f_d marked. Without an
+// estimate: the recording and its spectrum only. `s` is the recording identify_free_decay was given.
+Figure identify_figure(const UniformSignal& s, const IdentifyResult& r, const std::string& title);
 
 // The scan plan: the profile it is verified against, v(x) of the plan and the baselines, the binding
 // constraint shaded, and the simulated deviation against ±tolerance.

@@ -1,12 +1,15 @@
-// --plot on every command, --keep-plot-script, bad plot paths, gnuplot missing at run time, and the
-// HTML report opened in headless Chromium.
+// --plot on every command (spectrum in each mode, identify included), gnuplot's exit status and
+// stderr recorded for each figure, --keep-plot-script, bad plot paths, gnuplot missing or warning at
+// run time, and the HTML report opened in headless Chromium.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <regex>
 
 #include "browser.hpp"
+#include "scanbound/plot.hpp"
 #include "support.hpp"
 
 namespace fs = std::filesystem;
@@ -20,6 +23,18 @@ struct Case {
   std::string args;                  // before --plot
   std::vector<std::string> texts;    // must be in the SVG (axis labels, legend entries, titles)
 };
+
+// Built by appending: `"'" + p.string() + "'"` here makes GCC 12 warn a false -Wrestrict
+// (memcpy "may overlap") once it is inlined into the tests below.
+std::string quoted(const fs::path& p) {
+  std::string s = "'";
+  s += p.string();
+  s += '\'';
+  return s;
+}
+
+const std::string decay_prototype = quoted(fs::path(scanbound::test::source_path("examples/decay-prototype.csv")));
+const std::string decay_clipped = quoted(fs::path(scanbound::test::source_path("examples/decay-clipped.csv")));
 
 const std::vector<Case>& cases() {
   static const std::vector<Case> c = {
@@ -41,26 +56,75 @@ const std::vector<Case>& cases() {
       {"plan", "plan",
        {"Scan plan: probe paper-table1, surface paper-arc", "velocity v [mm/s]", "plan (", "constant velocity (",
         "paper's strategy (", "paper as published (", "tolerance ±0.08 µm", "deviation e [µm]"}},
+      // spectrum: the amplitude spectrum (a 30 mm/s scan of the 2 mm sine: 15 Hz, and the probe's
+      // own 160 Hz ring as a second peak), the Welch PSD, the sweep (Fig. 4c-d, 13, 15) and the
+      // spectrogram as a heat map (Fig. 16) of an accelerated scan and of a recording.
+      {"spectrum", "spectrum --surface paper-sine --motion uniform:velocity=30mm/s",
+       {"Amplitude spectrum of simulated response (probe paper-table1", "amplitude spectrum (hann window, resolution 3 Hz)",
+        "frequency f [Hz]", "amplitude [µm]", "simulated response z_m", "dominant 15 Hz, 40.35 µm", "peak 159.73 Hz"}},
+      {"spectrum-psd", "spectrum --surface paper-sine --motion uniform:velocity=30mm/s --psd",
+       {"Power spectral density of simulated response", "Welch power spectral density (40 segments of 256 samples",
+        "frequency f [Hz]", "PSD [µm²/Hz]", "simulated response z_m"}},
+      {"spectrum-sweep", "spectrum --sweep --amplitude 40um --spacing 2mm --velocities 10mm/s:400mm/s --points 5",
+       {"Spectrum against velocity: probe paper-table1, sine A = 40 µm, l = 2 mm", "scan velocity v [mm/s]",
+        "dominant frequency of z_m", "dominant frequency [Hz]", "amplitude at the dominant frequency", "amplitude [µm]",
+        "FFT of the simulated scan", "f = v/l", "closed form A|H(j 2π v/l)|", "resonance 319.9 mm/s"}},
+      {"spectrum-spectrogram",
+       "spectrum --surface paper-sine --motion accel:acceleration=200mm/s^2,velocity=200mm/s --spectrogram --segment 50ms "
+       "--overlap 0.75",
+       {"Spectrogram of simulated response (probe paper-table1", "spectrogram (frames 0.05 s, hop 0.0125 s, resolution 20 Hz)",
+        "time t [s]", "frequency f [Hz]", "amplitude [µm]", "<image"}},
+      {"spectrum-spectrogram-recording", "spectrum " + decay_prototype + " --spectrogram",
+       {"Spectrogram of ", "decay-prototype.csv", "spectrogram (frames 0.0512 s, hop 0.0256 s", "time t [s]",
+        "frequency f [Hz]", "amplitude [µm]", "<image"}},
+      // identify (Fig. 9): the decay with the fit and its envelope, and the spectrum of the fitted segment.
+      {"identify", "identify " + decay_prototype,
+       {"Free-decay identification of ", "decay-prototype.csv: ok", "free decay: f_n = 143.99", "time t [s]", "z [µm]",
+        "recording", "fitted model", "envelope: offset + drift ± B exp(-ξ ω_n t)", "release 0.1003 s",
+        "amplitude spectrum of the fitted segment (hann window", "frequency f [Hz]", "amplitude [µm]",
+        "recording, fitted segment", "f_d = 143.9"}},
+      {"identify-clipped", "identify " + decay_clipped,
+       {"decay-clipped.csv: ok", "free decay: f_n = 849.9", "fitted model", "envelope: offset + drift",
+        "amplitude spectrum of the fitted segment", "f_d = 849.9"}},
   };
   return c;
 }
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-
 }  // namespace
+
+// A stand-in gnuplot that runs the real one and records its stderr and exit status in `rec`
+// (stderr is passed on, so scanbound still sees it).
+static fs::path recording_gnuplot(const fs::path& rec) {
+  const fs::path p = rec / "gnuplot-recorded";
+  const std::string r = rec.string();
+  scanbound::test::write_text(p, "#!/bin/sh\n'" + scanbound::plot::find_gnuplot() + "' \"$@\" 2>'" + r +
+                                     "/stderr'\nrc=$?\ncat '" + r + "/stderr' >&2\necho $rc >'" + r +
+                                     "/status'\nexit $rc\n");
+  fs::permissions(p, fs::perms::owner_all);
+  return p;
+}
 
 TEST(CliPlot, EveryCommandDrawsItsFigure) {
   const auto dir = scanbound::test::temp_dir("cli-plot");
+  const auto rec = scanbound::test::temp_dir("cli-plot-gnuplot");
+  ::setenv("SCANBOUND_GNUPLOT", recording_gnuplot(rec).c_str(), 1);
   for (const auto& c : cases()) {
     const auto fig = dir / (c.name + ".svg");
+    fs::remove(rec / "stderr");
+    fs::remove(rec / "status");
     const auto r = run_cli(c.args + " --plot " + quoted(fig));
     ASSERT_EQ(r.exit_code, 0) << c.name << ": " << r.err;
     EXPECT_EQ(r.err, "") << c.name;
+    // gnuplot itself: it ran, exited 0 and printed nothing on stderr (no warning).
+    ASSERT_TRUE(fs::exists(rec / "status")) << c.name << ": gnuplot did not run";
+    EXPECT_EQ(slurp(rec / "status"), "0\n") << c.name;
+    EXPECT_EQ(slurp(rec / "stderr"), "") << c.name;
     ASSERT_TRUE(fs::exists(fig)) << c.name;
     const std::string svg = slurp(fig);
     EXPECT_GT(svg.size(), 5000u) << c.name;
     for (const auto& t : c.texts) EXPECT_NE(svg.find(t), std::string::npos) << c.name << ": '" << t << "' missing";
   }
+  ::unsetenv("SCANBOUND_GNUPLOT");
   // Nothing else in the folder: no temporary files, no script unless asked.
   std::size_t n = 0;
   for (const auto& e : fs::directory_iterator(dir)) n += e.path().extension() == ".svg" ? 0 : 1;
@@ -73,6 +137,60 @@ TEST(CliPlot, PngAndPdfByExtension) {
   ASSERT_EQ(run_cli("probe --plot " + quoted(dir / "b.pdf")).exit_code, 0);
   EXPECT_EQ(slurp(dir / "b.png").substr(1, 3), "PNG");
   EXPECT_EQ(slurp(dir / "b.pdf").substr(0, 5), "%PDF-");
+}
+
+// The fraction of a PNG's pixels in the columns [from, to) (fractions of its width) whose colour is
+// strong (max - min channel > 80): the heat map's palette, not the grey and black of axes and text.
+static double coloured_fraction(const fs::path& png, double from, double to) {
+  png_image img{};
+  img.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&img, png.c_str())) return -1;
+  img.format = PNG_FORMAT_RGB;
+  std::vector<unsigned char> buf(PNG_IMAGE_SIZE(img));
+  if (!png_image_finish_read(&img, nullptr, buf.data(), 0, nullptr)) return -1;
+  const std::size_t w = img.width, x0 = static_cast<std::size_t>(from * w), x1 = static_cast<std::size_t>(to * w);
+  std::size_t k = 0, n = 0;
+  for (std::size_t y = 0; y < img.height; ++y)
+    for (std::size_t x = x0; x < x1; ++x, ++n) {
+      const unsigned char* p = &buf[3 * (y * w + x)];
+      k += std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 80 ? 1 : 0;
+    }
+  return n ? static_cast<double>(k) / static_cast<double>(n) : -1;
+}
+
+TEST(CliPlot, SpectrogramPngIsAHeatMap) {
+  // The accelerated scan of Fig. 16: its band, rising from 0 to 100 Hz, fills much of the map.
+  const auto dir = scanbound::test::temp_dir("cli-plot-spectrogram");
+  const auto png = dir / "sg.png";
+  const auto r = run_cli(
+      "spectrum --surface paper-sine --motion accel:acceleration=200mm/s^2,velocity=200mm/s --spectrogram --segment 50ms "
+      "--overlap 0.75 --plot " + quoted(png));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const std::string bytes = slurp(png);
+  ASSERT_GT(bytes.size(), 8000u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  scanbound::test::Screenshot s;
+  ASSERT_TRUE(scanbound::test::decode_png(png.string(), s));
+  EXPECT_EQ(s.width, 900);
+  EXPECT_GT(s.distinct_colours, 100u) << "a colour gradient, not a few line colours";
+  // Painted in the palette's oranges and reds: the map (left 80 % of the figure; a figure of curves
+  // has about 1 % there, this one 8 %) and the colour box (right 20 %; 11 %).
+  EXPECT_GT(coloured_fraction(png, 0, 0.8), 0.04);
+  EXPECT_GT(coloured_fraction(png, 0.8, 1), 0.05);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1) << "only the figure";
+}
+
+TEST(CliPlot, SpectrogramOfOneFrameIsAnInputError) {
+  // A 0.3 s segment of a 0.33 s scan gives one frame: nothing to draw as a map. Nothing is written,
+  // not even the -o table (the figure is built before it).
+  const auto dir = scanbound::test::temp_dir("cli-plot-one-frame");
+  const auto r = run_cli("spectrum --surface paper-sine --motion uniform:velocity=30mm/s --spectrogram --segment 300ms -o " +
+                         quoted(dir / "sg.csv") + " --plot " + quoted(dir / "sg.svg"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("at least 2 frames"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--segment"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(dir));
 }
 
 TEST(CliPlot, KeepPlotScriptRedraws) {
@@ -133,16 +251,28 @@ TEST(CliPlot, GnuplotMissingAtRunTime) {
 }
 
 TEST(CliPlot, GnuplotWarningFailsTheCommand) {
+  // A gnuplot that draws the figure, exits 0 and warns on stderr: every command fails (exit 1,
+  // gnuplot quoted) and leaves no figure.
   const auto dir = scanbound::test::temp_dir("cli-plot-warn");
   const auto fake = dir / "gnuplot-warns";
   scanbound::test::write_text(fake, "#!/bin/sh\ngnuplot \"$@\"\necho 'warning: injected' >&2\n");
   fs::permissions(fake, fs::perms::owner_all);
   ::setenv("SCANBOUND_GNUPLOT", fake.c_str(), 1);
-  const auto r = run_cli("probe --plot " + quoted(dir / "b.svg"));
+  const std::vector<std::pair<std::string, std::string>> cmds = {
+      {"probe.svg", "probe"},
+      {"spectrum.svg", "spectrum --surface paper-sine --motion uniform:velocity=30mm/s"},
+      {"sweep.svg", "spectrum --sweep --amplitude 40um --spacing 2mm --velocities 10mm/s:400mm/s --points 3"},
+      {"spectrogram.svg", "spectrum " + decay_prototype + " --spectrogram"},
+      {"identify.svg", "identify " + decay_prototype}};
+  for (const auto& [name, cmd] : cmds) {
+    const auto fig = dir / name;
+    const auto r = run_cli(cmd + " --plot " + quoted(fig));
+    EXPECT_EQ(r.exit_code, 1) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("gnuplot warned"), std::string::npos) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("warning: injected"), std::string::npos) << cmd << ": " << r.err;
+    EXPECT_FALSE(fs::exists(fig)) << cmd;
+  }
   ::unsetenv("SCANBOUND_GNUPLOT");
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("warning: injected"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir / "b.svg"));
 }
 
 TEST(CliReport, SelfContainedPageInTheBrowser) {

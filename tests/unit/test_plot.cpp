@@ -1,11 +1,17 @@
 // Figures through gnuplot: output formats, labels and legends in the SVG, kept scripts that re-run,
-// warnings and failures of gnuplot as errors, a missing gnuplot, no partial files.
+// warnings and failures of gnuplot as errors, a missing gnuplot, no partial files; the spectrogram
+// heat map, the spectrum's zoom and the identification figure checked against what they draw.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
+#include <random>
 
 #include "browser.hpp"
+#include "free_decay_synth.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/plot.hpp"
 #include "support.hpp"
@@ -13,6 +19,7 @@
 namespace fs = std::filesystem;
 using namespace scanbound;
 using namespace scanbound::plot;
+using scanbound::test::expect_input_error;
 using scanbound::test::slurp;
 
 namespace {
@@ -248,4 +255,162 @@ TEST(Plot, BodeFigureOfThePaperProbe) {
   const auto& ph = f.panels[1].series.at(0);
   EXPECT_NEAR(ph.y.front(), 0, 1.0);
   EXPECT_NEAR(ph.y.back(), -180, 2.0);
+}
+
+TEST(Plot, SpectrogramFigureIsTheStftAsAHeatMap) {
+  // 2 um at 50 Hz for the first second, then 1 um at 120 Hz; 2 kHz for 2 s.
+  const double dt = 1 / 2000.0;
+  std::vector<double> x(4000);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double t = static_cast<double>(i) * dt;
+    x[i] = t < 1 ? 2e-6 * std::sin(2 * std::numbers::pi * 50 * t) : 1e-6 * std::sin(2 * std::numbers::pi * 120 * t);
+  }
+  StftOptions so;
+  so.segment_length = 200;  // 10 Hz resolution
+  const Spectrogram sg = spectrogram(x, dt, 0, so);
+  const Figure f = spectrogram_figure(sg, "two tones");
+  ASSERT_EQ(f.panels.size(), 1u);
+  const Panel& p = f.panels[0];
+  EXPECT_EQ(p.x_label, "time t [s]");
+  EXPECT_EQ(p.y_label, "frequency f [Hz]");
+  ASSERT_EQ(p.heatmaps.size(), 1u);
+  const HeatMap& h = p.heatmaps[0];
+  EXPECT_EQ(h.z_label, "amplitude [µm]");
+  ASSERT_EQ(h.x, sg.time_s);
+  // Automatic frequency range: nothing above it reaches 1 % of the largest amplitude, and it ends
+  // within 1.5x the highest frequency that does (the frame across the switch at 1 s splatters past
+  // 120 Hz), far below Nyquist (1 kHz).
+  const double peak = *std::max_element(sg.amplitude.begin(), sg.amplitude.end());
+  double top = 0;
+  for (std::size_t b = 0; b < sg.bins; ++b)
+    for (std::size_t t = 0; t < sg.frames; ++t)
+      if (sg.at(t, b) >= 0.01 * peak) top = std::max(top, sg.frequency_hz[b]);
+  ASSERT_GE(h.y.size(), 13u);
+  EXPECT_GE(h.y.back(), 120.0);
+  EXPECT_GE(h.y.back(), top);
+  EXPECT_LE(h.y.back(), 1.5 * top);
+  EXPECT_LT(h.y.back(), 400.0);
+  // Every cell is the STFT amplitude in µm; each frame's largest cell is its tone.
+  for (std::size_t t = 0; t < sg.frames; ++t) {
+    std::size_t best = 0;
+    for (std::size_t b = 0; b < h.y.size(); ++b) {
+      ASSERT_DOUBLE_EQ(h.z[b * h.x.size() + t], sg.at(t, b) * 1e6);
+      if (h.z[b * h.x.size() + t] > h.z[best * h.x.size() + t]) best = b;
+    }
+    const double tc = sg.time_s[t];
+    if (tc + sg.segment_duration_s / 2 < 1) {
+      EXPECT_DOUBLE_EQ(h.y[best], 50.0) << tc;
+    } else if (tc - sg.segment_duration_s / 2 > 1) {
+      EXPECT_DOUBLE_EQ(h.y[best], 120.0) << tc;
+    }
+  }
+  // An explicit limit.
+  const Figure g = spectrogram_figure(sg, "two tones", 60);
+  EXPECT_LE(g.panels[0].heatmaps[0].y.back(), 60.0);
+  // gnuplot: an image with a labelled colour box, axes fitted to the map (no 5 % margin).
+  const std::string gp = gnuplot_script(f, Format::svg, "f.dat", "f.svg");
+  EXPECT_NE(gp.find("with image"), std::string::npos);
+  EXPECT_NE(gp.find("set cblabel 'amplitude [µm]'"), std::string::npos);
+  EXPECT_NE(gp.find("set offsets 0, 0, 0, 0"), std::string::npos);
+  const auto dir = scanbound::test::temp_dir("plot-spectrogram");
+  render(f, (dir / "sg.svg").string());
+  const std::string svg = slurp(dir / "sg.svg");
+  for (const char* text : {"two tones", "time t [s]", "frequency f [Hz]", "amplitude [µm]", "<image"})
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
+  // One frame is no map.
+  so.segment_length = 4000;
+  expect_input_error([&] { spectrogram_figure(spectrogram(x, dt, 0, so), "one frame"); },
+                     {"spectrogram", "1 frame", "at least 2 frames", "--segment"});
+}
+
+TEST(Plot, SpectrumFigureZoomsToItsPeaks) {
+  // 3 um at 40 Hz and 0.2 um at 400 Hz: the axis reaches past the small peak, which is drawn as a point.
+  const double dt = 1 / 4000.0;
+  std::vector<double> x(8000);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double t = static_cast<double>(i) * dt;
+    x[i] = 3e-6 * std::sin(2 * std::numbers::pi * 40 * t) + 0.2e-6 * std::sin(2 * std::numbers::pi * 400 * t);
+  }
+  const AmplitudeSpectrum s = amplitude_spectrum(x, dt);
+  const Figure f = spectrum_figure(s, "two tones", "signal");
+  const Panel& p = f.panels.at(0);
+  EXPECT_EQ(p.x_label, "frequency f [Hz]");
+  EXPECT_EQ(p.y_label, "amplitude [µm]");
+  ASSERT_EQ(p.markers.size(), 1u);
+  EXPECT_NEAR(p.markers[0].x, 40, 1e-3);
+  ASSERT_EQ(p.series.size(), 2u);
+  ASSERT_EQ(p.series[1].x.size(), 1u);
+  EXPECT_NEAR(p.series[1].x[0], 400, 1e-2);
+  EXPECT_NEAR(p.series[1].y[0], 0.2, 0.2 * 0.02);
+  EXPECT_GE(p.x_max, 400);
+  EXPECT_LE(p.x_max, 600 + 1e-9);
+}
+
+TEST(Plot, IdentifyFigureShowsDecayFitEnvelopeAndSpectrum) {
+  scanbound::test::DecaySpec spec;  // the prototype: 144 Hz, xi = 0.0225, 1 % noise
+  const auto rec = scanbound::test::make_decay(spec);
+  const UniformSignal s = make_uniform_signal(rec.t, rec.z);
+  const IdentifyResult r = identify_free_decay(s);
+  ASSERT_EQ(r.status, Status::ok) << r.message;
+  const Figure f = identify_figure(s, r, "decay");
+  ASSERT_EQ(f.panels.size(), 2u);
+  const Panel& d = f.panels[0];
+  EXPECT_EQ(d.x_label, "time t [s]");
+  EXPECT_EQ(d.y_label, "z [µm]");
+  ASSERT_EQ(d.series.size(), 4u);
+  EXPECT_EQ(d.series[0].label, "recording");
+  EXPECT_EQ(d.series[1].label, "fitted model");
+  EXPECT_EQ(d.series[2].label.rfind("envelope", 0), 0u);
+  // The model lies inside its envelope: |z - (offset + drift)| <= B e^{-sigma t} (cos of the model).
+  const auto& m = d.series[1];
+  const auto& up = d.series[2];
+  const auto& lo = d.series[3];
+  ASSERT_EQ(m.x.size(), up.x.size());
+  for (std::size_t i = 0; i < m.x.size(); ++i) {
+    ASSERT_LE(m.y[i], up.y[i] + 1e-9) << i;
+    ASSERT_GE(m.y[i], lo.y[i] - 1e-9) << i;
+  }
+  ASSERT_EQ(d.markers.size(), 1u);
+  EXPECT_NEAR(d.markers[0].x, rec.release_time_s, 2 * rec.time_step_s);
+  // The spectrum of the fitted segment peaks at f_d, recording and model alike.
+  const Panel& sp = f.panels[1];
+  EXPECT_EQ(sp.x_label, "frequency f [Hz]");
+  EXPECT_EQ(sp.y_label, "amplitude [µm]");
+  ASSERT_EQ(sp.series.size(), 2u);
+  for (const auto& sr : sp.series) {
+    const auto k = std::max_element(sr.y.begin(), sr.y.end()) - sr.y.begin();
+    EXPECT_NEAR(sr.x[static_cast<std::size_t>(k)], r.damped_frequency_hz, 1.0) << sr.label;
+  }
+  ASSERT_EQ(sp.markers.size(), 1u);
+  EXPECT_DOUBLE_EQ(sp.markers[0].x, r.damped_frequency_hz);
+  EXPECT_GE(sp.x_max, 2 * r.damped_frequency_hz);
+  const auto dir = scanbound::test::temp_dir("plot-identify");
+  render(f, (dir / "id.svg").string());
+  const std::string svg = slurp(dir / "id.svg");
+  for (const char* text : {"decay", "recording", "fitted model", "envelope", "recording, fitted segment", "f_d = "})
+    EXPECT_NE(svg.find(text), std::string::npos) << text;
+}
+
+TEST(Plot, IdentifyFigureWithoutAModel) {
+  // Noise only: no model, so the recording and its spectrum alone, and the figure still draws.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> nd(0, 1e-6);
+  std::vector<double> t(2000), z(2000);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    t[i] = static_cast<double>(i) / 5000;
+    z[i] = nd(rng);
+  }
+  const UniformSignal s = make_uniform_signal(t, z);
+  const IdentifyResult r = identify_free_decay(s);
+  ASSERT_FALSE(r.has_estimate()) << r.message;
+  const Figure f = identify_figure(s, r, "noise");
+  ASSERT_EQ(f.panels.size(), 2u);
+  EXPECT_EQ(f.panels[0].title, "recording (no model identified)");
+  ASSERT_EQ(f.panels[0].series.size(), 1u);
+  EXPECT_TRUE(f.panels[0].markers.empty());
+  ASSERT_EQ(f.panels[1].series.size(), 1u);
+  EXPECT_EQ(f.panels[1].series[0].label, "recording");
+  const auto dir = scanbound::test::temp_dir("plot-identify-none");
+  render(f, (dir / "id.svg").string());
+  EXPECT_NE(slurp(dir / "id.svg").find("amplitude spectrum of the recording"), std::string::npos);
 }
