@@ -113,17 +113,24 @@ bool project(const StageRows& st, double& lo, double& hi) {
     else if (r.alpha < 0) lo = std::max(lo, r.gamma / r.alpha);
     else if (r.gamma < 0) return false;
   }
+  // Each row with beta != 0 as a bound u <= P - Q s (beta > 0) or u >= P - Q s (beta < 0).
+  double Pu[12], Qu[12], Pl[12], Ql[12];
+  int nu = 0, nl = 0;
   for (int j = 0; j < st.n; ++j) {
-    const Row& lr = st.rows[j];
-    if (!(lr.beta < 0)) continue;
-    const double Pl = lr.gamma / lr.beta, Ql = lr.alpha / lr.beta;
-    for (int m = 0; m < st.n; ++m) {
-      const Row& ur = st.rows[m];
-      if (!(ur.beta > 0)) continue;
-      const double Pu = ur.gamma / ur.beta, Qu = ur.alpha / ur.beta;
+    const Row& r = st.rows[j];
+    if (r.beta > 0) {
+      Pu[nu] = r.gamma / r.beta;
+      Qu[nu++] = r.alpha / r.beta;
+    } else if (r.beta < 0) {
+      Pl[nl] = r.gamma / r.beta;
+      Ql[nl++] = r.alpha / r.beta;
+    }
+  }
+  for (int j = 0; j < nl; ++j) {
+    for (int m = 0; m < nu; ++m) {
       // Pl - Ql s <= Pu - Qu s  <=>  (Qu - Ql) s <= Pu - Pl
-      const double A = Qu - Ql, B = Pu - Pl;
-      const double scale = 1e-12 * (std::fabs(Pu) + std::fabs(Pl));
+      const double A = Qu[m] - Ql[j], B = Pu[m] - Pl[j];
+      const double scale = 1e-12 * (std::fabs(Pu[m]) + std::fabs(Pl[j]));
       if (A > 0) hi = std::min(hi, (B + scale) / A);
       else if (A < 0) lo = std::max(lo, (B + scale) / A);
       else if (B < -scale) return false;
@@ -220,7 +227,9 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
         st.add(-1, 0, -hi);
         double lo2, hi2;
         if (!project(st, lo2, hi2) || hi2 < hi) break;
+        const bool moved = hi2 > hi * (1 + 1e-12);
         hi = hi2;
+        if (!moved) break;  // the refined rows did not move the end point: a second pass cannot either
       }
     }
     const double slo = s_lo_at(i);
