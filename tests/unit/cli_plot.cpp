@@ -108,6 +108,9 @@ TEST(CliPlot, EveryCommandDrawsItsFigure) {
   const auto dir = scanbound::test::temp_dir("cli-plot");
   const auto rec = scanbound::test::temp_dir("cli-plot-gnuplot");
   ::setenv("SCANBOUND_GNUPLOT", recording_gnuplot(rec).c_str(), 1);
+  struct Unset {  // also when an ASSERT below returns early: later tests must find the real gnuplot
+    ~Unset() { ::unsetenv("SCANBOUND_GNUPLOT"); }
+  } unset;
   for (const auto& c : cases()) {
     const auto fig = dir / (c.name + ".svg");
     fs::remove(rec / "stderr");
@@ -124,7 +127,6 @@ TEST(CliPlot, EveryCommandDrawsItsFigure) {
     EXPECT_GT(svg.size(), 5000u) << c.name;
     for (const auto& t : c.texts) EXPECT_NE(svg.find(t), std::string::npos) << c.name << ": '" << t << "' missing";
   }
-  ::unsetenv("SCANBOUND_GNUPLOT");
   // Nothing else in the folder: no temporary files, no script unless asked.
   std::size_t n = 0;
   for (const auto& e : fs::directory_iterator(dir)) n += e.path().extension() == ".svg" ? 0 : 1;
