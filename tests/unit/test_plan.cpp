@@ -37,18 +37,25 @@ Surface random_smooth(unsigned seed, double length) {
   return sum_surface(parts);
 }
 
+// Two waves a1 sin(2 pi x/l1) + a2 sin(2 pi x/l2 + phase) sampled every dx (n intervals), with
+// white noise of the given deviation (seeded).
+SampledProfile two_waves(int n, double dx, double a1, double l1, double a2, double l2, double phase, double noise,
+                         unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> nd(0, noise);
+  SampledProfile p;
+  for (int i = 0; i <= n; ++i) {
+    const double x = i * dx;
+    p.x.push_back(x);
+    p.z.push_back(a1 * std::sin(2 * pi * x / l1) + a2 * std::sin(2 * pi * x / l2 + phase) + nd(rng));
+  }
+  return p;
+}
+
 Surface noisy_sampled() {
   // 40 um semi-amplitude waviness at 4 mm plus a 10 um harmonic at 1.3 mm, sampled every 1 um over
   // 12 mm, with 20 nm white noise; the planner smooths it at the default cutoff.
-  std::mt19937 rng(11);
-  std::normal_distribution<double> nd(0, 20e-9);
-  SampledProfile p;
-  for (int i = 0; i <= 12000; ++i) {
-    const double x = i * 1e-6;
-    p.x.push_back(x);
-    p.z.push_back(40e-6 * std::sin(2 * pi * x / 4e-3) + 10e-6 * std::sin(2 * pi * x / 1.3e-3 + 0.4) + nd(rng));
-  }
-  return sampled_surface(p, "noisy sampled waviness");
+  return sampled_surface(two_waves(12000, 1e-6, 40e-6, 4e-3, 10e-6, 1.3e-3, 0.4, 20e-9, 11), "noisy sampled waviness");
 }
 
 std::vector<Case> corpus() {
@@ -217,14 +224,7 @@ TEST(Plan, JerkLimitIsPlannedAndHeldAtEveryKnot) {
 // independent simulation at a quarter of the engine's per-sample step agrees with the tolerance.
 TEST(Plan, FineSampledProfileOnACoarserGridAndStep) {
   const Probe p = probe();
-  std::mt19937 rng(4);
-  std::normal_distribution<double> nd(0, 10e-9);
-  SampledProfile sp;
-  for (int i = 0; i <= 40000; ++i) {
-    const double x = i * 0.1e-6;
-    sp.x.push_back(x);
-    sp.z.push_back(20e-6 * std::sin(2 * pi * x / 2e-3) + 4e-6 * std::sin(2 * pi * x / 0.7e-3 + 1) + nd(rng));
-  }
+  const SampledProfile sp = two_waves(40000, 0.1e-6, 20e-6, 2e-3, 4e-6, 0.7e-3, 1, 10e-9, 4);
   PlanInput in;
   in.tolerance_m = 0.1e-6;
   const PlanResult r = plan_scan(p, sampled_surface(sp), in);
