@@ -89,6 +89,15 @@ Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
   return out;
 }
 
+// Default spectrogram frame: the power of two nearest below n/16 samples, 64 to 8192 (about 30
+// frames at the default 50 % overlap, so that a scan's sweep through the band shows as a ridge; a
+// fixed 256 samples gave 2-bin-wide bands on long simulated scans).
+std::size_t default_spectrogram_segment(std::size_t n) {
+  std::size_t L = 64;
+  while (L * 2 <= n / 16 && L < 8192) L *= 2;
+  return L;
+}
+
 std::size_t segment_samples(const SpectrumCliOptions& o, const UniformSignal& s, std::size_t fallback) {
   if (o.segment.empty()) return std::min(fallback, s.values.size());
   const double d = positive_quantity_option(o.segment, Quantity::time, "--segment");
@@ -242,7 +251,7 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
     st.overlap = overlap;
     st.zero_padding = pad;
     st.remove_mean = !o.keep_mean;
-    st.segment_length = segment_samples(o, s, 256);
+    st.segment_length = segment_samples(o, s, default_spectrogram_segment(s.values.size()));
     const Spectrogram sg = spectrogram(s.values, dt, s.start_time_s, st);
     nlohmann::json ridge = nlohmann::json::array();
     for (std::size_t f = 0; f < sg.frames; ++f) {
@@ -315,7 +324,8 @@ const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
   sub->add_flag("--keep-mean", o->keep_mean, "Do not subtract the mean before the transform");
   sub->add_flag("--psd", o->psd, "Welch power spectral density (-o writes frequency_hz,psd_m2_Hz)");
   sub->add_flag("--spectrogram", o->spectrogram, "Short-time Fourier transform (-o writes t_s,frequency_hz,amplitude_m)");
-  sub->add_option("--segment", o->segment, "Segment length for --psd/--spectrogram, a time (default 256 samples)");
+  sub->add_option("--segment", o->segment, "Segment length for --psd/--spectrogram, a time (default: 256 samples for --psd; for --spectrogram "
+                  "the power of two nearest below 1/16 of the signal, 64 to 8192 samples)");
   sub->add_option("--overlap", o->overlap, "Overlap of segments, a fraction in [0, 1)")->capture_default_str();
   sub->add_flag("--sweep", o->sweep, "Spectrum against velocity for a sine surface (simulated scans)");
   sub->add_option("--amplitude", o->amplitude, "--sweep: sine semi-amplitude, e.g. 40um");

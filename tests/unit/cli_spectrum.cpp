@@ -94,6 +94,12 @@ TEST(CliSpectrum, PsdAndSpectrogram) {
   EXPECT_EQ(first_line(sg), "t_s,frequency_hz,amplitude_m");
   EXPECT_EQ(count_lines(sg), 1 + frames * bins);
   for (const auto& pt : j["spectrogram"]["ridge"]) EXPECT_NEAR(pt["dominant_frequency_hz"].get<double>(), 90, 10.0);
+  // Default frame: the power of two nearest below n/16 = 4000/16 = 250 samples, i.e. 128.
+  r = run_cli("spectrum " + csv + " --spectrogram --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["spectrogram"]["segment_duration_s"].get<double>(), 128 * 0.5e-3, 1e-12);
+  EXPECT_EQ(j["spectrogram"]["frames"], (4000u - 128u) / 64u + 1u);
   fs::remove_all(dir);
 }
 
