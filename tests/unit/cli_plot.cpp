@@ -75,7 +75,7 @@ const std::vector<Case>& cases() {
        {"Spectrogram of simulated response (probe paper-table1", "spectrogram (frames 0.05 s, hop 0.0125 s, resolution 20 Hz)",
         "time t [s]", "frequency f [Hz]", "amplitude [µm]", "<image"}},
       {"spectrum-spectrogram-recording", "spectrum " + decay_prototype + " --spectrogram",
-       {"Spectrogram of ", "decay-prototype.csv", "spectrogram (frames 0.0512 s, hop 0.0256 s", "time t [s]",
+       {"Spectrogram of ", "decay-prototype.csv", "spectrogram (frames 0.0256 s, hop 0.0128 s", "time t [s]",
         "frequency f [Hz]", "amplitude [µm]", "<image"}},
       // identify (Fig. 9): the decay with the fit and its envelope, and the spectrum of the fitted segment.
       {"identify", "identify " + decay_prototype,
