@@ -38,19 +38,32 @@ inline double rel_amplitude(double xi, const Den& d) {
   return d.q * (2 - d.q - 4 * xi * xi) / (d.sD * (1 + d.sD));
 }
 inline double rel_form(double xi, double r, const Den& d) { return r * std::sqrt(d.q + 4 * xi * xi) / d.sD; }
+// sin h and cos h for |h| <= 1/2 by their Taylor series to h^17 / h^18 (remainders below 2e-20 and
+// 3e-22 there: exact to rounding), a third of the cost of sincos on a curve's inner loop.
+inline void small_sincos(double h, double& s, double& c) {
+  const double h2 = h * h;
+  s = h * (1 - h2 / 6 * (1 - h2 / 20 * (1 - h2 / 42 * (1 - h2 / 72 * (1 - h2 / 110 * (1 - h2 / 156 * (1 - h2 / 210 * (1 - h2 / 272))))))));
+  c = 1 - h2 / 2 * (1 - h2 / 12 * (1 - h2 / 30 * (1 - h2 / 56 * (1 - h2 / 90 * (1 - h2 / 132 * (1 - h2 / 182 * (1 - h2 / 240 * (1 - h2 / 306))))))));
+}
 inline double rel_form_lag(double xi, double r, const Den& d) {
   const double th = 2 * xi * r;
   // Re: cos(th) - 1 + r^2 = r^2 - 2 sin^2(th/2);  Im: sin(th) - 2 xi r = sin(th) - th, with
   // sin(th) = 2 sin(th/2) cos(th/2) (one sincos instead of two sines).
   const double h = 0.5 * th;
-  const double s = std::sin(h);
+  double s, c;
+  if (std::fabs(h) <= 0.5) {
+    small_sincos(h, s, c);
+  } else {
+    s = std::sin(h);
+    c = std::cos(h);
+  }
   const double re = d.q - 2 * s * s;
   double im;
   if (std::fabs(th) < 1e-2) {
     const double t2 = th * th;
     im = -th * t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42));
   } else {
-    im = 2 * s * std::cos(h) - th;
+    im = 2 * s * c - th;
   }
   // |re|, |im| <= q + 2: re^2 + im^2 overflows only where D does, so no need for hypot's scaling.
   return std::sqrt(re * re + im * im) / d.sD;

@@ -35,7 +35,11 @@ struct AllowableVelocity {
 AllowableVelocity allowable_velocity(const Probe& p, DeviationMeasure m, double amplitude_m,
                                      double spacing_m, double tolerance_m);
 
+// One point of a velocity-amplitude curve. Filled in whole by curve_point / the curve; its default
+// constructor leaves the fields unset on purpose, so that a curve of 1e6 points is not zeroed
+// serially before the threads write it (velocity_amplitude_curve's resize costs nothing).
 struct CurvePoint {
+  CurvePoint() noexcept {}  // NOLINT: fields are written by the producer, never read unset
   double velocity_m_s;            // v [m/s]
   double frequency_hz;            // excitation f = v/l [Hz]
   double amplitude_m;             // steady indicated amplitude A|H| [m]

@@ -173,7 +173,9 @@ void check_allowable(const Probe& p, DeviationMeasure m, double A, double l, dou
   }
   ASSERT_EQ(av.status, Status::ok) << av.message;
   const double r = 2 * pi * av.velocity_m_s / l / wn;
-  if (m != DeviationMeasure::form_lag) EXPECT_NEAR(r, r_closed, rel * r_closed);
+  if (m != DeviationMeasure::form_lag) {
+    EXPECT_NEAR(r, r_closed, rel * r_closed);
+  }
   // residual: |deviation| at the allowable velocity equals the tolerance
   EXPECT_NEAR(std::fabs(A * direct(m, xi, r)), tol, rel * tol);
   // ... and it is the first crossing: below it the deviation stays under the tolerance

@@ -68,7 +68,9 @@ TEST(GaussianFilter, ConstantAndLineKeptLineInTheInterior) {
   for (double v : wc) EXPECT_NEAR(v, 3e-6, 1e-18);  // renormalised to the ends
   const auto wl = gaussian_filter(x, zl, o);
   for (std::size_t i = 0; i < x.size(); ++i)
-    if (x[i] >= o.cutoff_m && x[i] <= x.back() - o.cutoff_m) EXPECT_NEAR(wl[i], zl[i], 1e-15);
+    if (x[i] >= o.cutoff_m && x[i] <= x.back() - o.cutoff_m) {
+      EXPECT_NEAR(wl[i], zl[i], 1e-15);
+    }
 }
 
 TEST(GaussianFilter, NoiseIsRemoved) {
