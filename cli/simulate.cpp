@@ -98,7 +98,7 @@ const CommandRegistration reg(40, [](CLI::App& app, GlobalOptions& g) {
       ->capture_default_str();
   sub->add_option("--motion", o->motion,
                   "Motion: uniform:velocity=30mm/s | accel:acceleration=200mm/s^2,velocity=60mm/s | "
-                  "trapezoid:velocity=..,acceleration=.. | plan:FILE.csv")
+                  "trapezoid:velocity=..,acceleration=.. | scurve:velocity=..,acceleration=..,jerk=5m/s^3 | plan:FILE.csv")
       ->capture_default_str();
   sub->add_option("--length", o->length, "Scan length (default: the surface's own length)");
   sub->add_option("--time-step", o->time_step, "Time step (default: from w_n and the surface content)");

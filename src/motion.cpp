@@ -96,6 +96,54 @@ struct PiecewiseModel final : detail::MotionModel {
   bool is_table() const override { return table; }
 };
 
+// Piecewise-constant jerk: knots (t_i, x_i, v_i, a_i) and segment jerks j_i, exact cubics
+//   x = x_i + v_i tau + a_i tau^2/2 + j_i tau^3/6,  v = v_i + a_i tau + j_i tau^2/2,  a = a_i + j_i tau.
+// After the last knot the motion rests at its last position (the S-curve ends at rest).
+struct JerkModel final : detail::MotionModel {
+  std::vector<double> t, x, v, a, j;  // j[i] applies on [t_i, t_{i+1})
+  std::string desc;
+  mutable std::atomic<size_t> hint{0};
+  size_t segment(double tq) const {
+    const size_t i = detail::interval_from(t, tq, hint.load(std::memory_order_relaxed));
+    hint.store(i, std::memory_order_relaxed);
+    return i;
+  }
+  double position(double tq) const override {
+    if (tq <= 0) return 0;
+    if (tq >= t.back()) return x.back();
+    const size_t i = segment(tq);
+    const double d = tq - t[i];
+    return x[i] + d * (v[i] + d * (a[i] / 2 + d * j[i] / 6));
+  }
+  double velocity(double tq) const override {
+    if (tq <= 0 || tq >= t.back()) return 0;
+    const size_t i = segment(tq);
+    const double d = tq - t[i];
+    return std::max(0.0, v[i] + d * (a[i] + d * j[i] / 2));
+  }
+  double acceleration(double tq) const override {
+    if (tq < 0 || tq >= t.back()) return 0;
+    const size_t i = segment(tq);
+    return a[i] + j[i] * (tq - t[i]);
+  }
+  // x(t) is nondecreasing (v >= 0): the segment by x, then bisection of the cubic in it.
+  double time_at(double xq) const override {
+    if (xq <= 0) return 0;
+    // The end is ill-conditioned (x(t_end) - x(t) ~ J tau^3 / 6): the end position answers t_end.
+    if (xq >= x.back()) return xq - x.back() < 1e-12 * std::max(1.0, x.back()) ? t.back() : inf;
+    size_t i = static_cast<size_t>(std::upper_bound(x.begin(), x.end(), xq) - x.begin());
+    i = i == 0 ? 0 : std::min(i - 1, x.size() - 2);
+    double lo = 0, hi = t[i + 1] - t[i];
+    for (int k = 0; k < 200 && hi - lo > 1e-15 * (t[i] + hi); ++k) {
+      const double m = 0.5 * (lo + hi);
+      (x[i] + m * (v[i] + m * (a[i] / 2 + m * j[i] / 6)) < xq ? lo : hi) = m;
+    }
+    return t[i] + 0.5 * (lo + hi);
+  }
+  double max_velocity() const override { return *std::max_element(v.begin(), v.end()); }
+  std::string description() const override { return desc; }
+};
+
 // Builds knots from (x_i, v_i) with v^2 linear in x between knots.
 std::shared_ptr<PiecewiseModel> from_velocity_table(const std::vector<double>& xs,
                                                     const std::vector<double>& vs) {
@@ -160,6 +208,64 @@ Motion trapezoid_motion(double v, double a, double L) {
   return Motion(m);
 }
 
+Motion scurve_motion(double v, double a, double jerk, double L) {
+  require_positive(v, "velocity", "must be > 0");
+  require_positive(a, "acceleration", "must be > 0");
+  require_positive(jerk, "jerk", "must be > 0");
+  require_positive(L, "length", "must be > 0");
+  // Acceleration from rest to V: jerk +J for Tj, hold A' for Ta, jerk -J for Tj, with
+  //   V J >= A^2: Tj = A/J, Ta = V/A - A/J, A' = A;   otherwise Tj = sqrt(V/J), Ta = 0, A' = J Tj.
+  // By symmetry the mean velocity of the phase is V/2: d(V) = V (2 Tj + Ta) / 2, increasing in V.
+  auto phases = [&](double V, double& Tj, double& Ta, double& Ap) {
+    if (V * jerk >= a * a) {
+      Tj = a / jerk;
+      Ta = V / a - a / jerk;
+      Ap = a;
+    } else {
+      Tj = std::sqrt(V / jerk);
+      Ta = 0;
+      Ap = jerk * Tj;
+    }
+    return V * (2 * Tj + Ta) / 2;
+  };
+  double Tj, Ta, Ap;
+  double V = v;
+  if (2 * phases(V, Tj, Ta, Ap) > L) {  // no cruise: the largest V whose two phases fit in L
+    double lo = 0, hi = v;
+    for (int k = 0; k < 200 && hi - lo > 1e-15 * hi; ++k) {
+      const double m = 0.5 * (lo + hi);
+      (2 * phases(m, Tj, Ta, Ap) > L ? hi : lo) = m;
+    }
+    V = lo;
+  }
+  const double d = phases(V, Tj, Ta, Ap);
+  const double Tc = std::max(0.0, (L - 2 * d) / V);
+  auto m = std::make_shared<JerkModel>();
+  m->t = {0};
+  m->x = {0};
+  m->v = {0};
+  m->a = {0};
+  // Segments (duration, jerk); the state is integrated exactly along them.
+  const std::pair<double, double> segs[] = {{Tj, jerk}, {Ta, 0}, {Tj, -jerk}, {Tc, 0}, {Tj, -jerk}, {Ta, 0}, {Tj, jerk}};
+  for (auto [T, J] : segs) {
+    if (!(T > 0)) continue;
+    m->j.push_back(J);
+    const double x0 = m->x.back(), v0 = m->v.back(), a0 = m->a.back();
+    m->t.push_back(m->t.back() + T);
+    m->x.push_back(x0 + T * (v0 + T * (a0 / 2 + T * J / 6)));
+    m->v.push_back(std::max(0.0, v0 + T * (a0 + T * J / 2)));
+    m->a.push_back(a0 + J * T);
+  }
+  m->j.push_back(0);
+  m->x.back() = L;  // the integration ends at L up to rounding
+  m->v.back() = 0;
+  m->a.back() = 0;
+  m->desc = fmt::format("S-curve to {} at {}, jerk {} over {}", format_quantity(V, Quantity::velocity),
+                        format_quantity(Ap, Quantity::acceleration), format_quantity(jerk, Quantity::jerk),
+                        format_quantity(L, Quantity::length));
+  return Motion(m);
+}
+
 Motion table_motion(std::vector<double> x, std::vector<double> v) {
   if (x.size() != v.size())
     throw InputError("velocity table", fmt::format("{} positions, {} velocities", x.size(), v.size()),
@@ -208,9 +314,17 @@ Motion parse_motion_spec(const std::string& text, double length_m) {
     return trapezoid_motion(spec.quantity("velocity", Quantity::velocity),
                             spec.quantity("acceleration", Quantity::acceleration), L);
   }
+  if (spec.kind == "scurve") {
+    spec.allow({"acceleration", "velocity", "jerk", "length"});
+    double L = spec.has("length") ? spec.quantity("length", Quantity::length) : length_m;
+    if (!(L > 0))
+      throw InputError("motion scurve.length", format_value(L), "must be > 0: give --length or length=.. in the spec");
+    return scurve_motion(spec.quantity("velocity", Quantity::velocity),
+                         spec.quantity("acceleration", Quantity::acceleration), spec.quantity("jerk", Quantity::jerk), L);
+  }
   throw InputError("motion", spec.kind,
                    "is not a known motion kind: use uniform:velocity=.., accel:acceleration=..,velocity=.., "
-                   "trapezoid:velocity=..,acceleration=.., or plan:FILE.csv");
+                   "trapezoid:velocity=..,acceleration=.., scurve:velocity=..,acceleration=..,jerk=.., or plan:FILE.csv");
 }
 
 }  // namespace scanbound

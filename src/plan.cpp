@@ -215,78 +215,6 @@ Verified verify_table(const Context& cx, const std::vector<double>& x, const std
   return verify_with(cx, table_from(x, v), keep);
 }
 
-// ---- Baselines ----
-
-// Constant velocity with acceleration from and to rest at a_max (trapezoid), fastest v meeting the
-// tolerance in simulation: bracket from the local-model estimate, then bisection to 0.2 %.
-Baseline constant_velocity_baseline(const Context& cx) {
-  const auto& in = cx.in;
-  Baseline b;
-  b.description = "constant velocity, accelerating from and decelerating to rest at a_max";
-  double vloc = in.max_velocity_m_s;
-  for (std::size_t i = 0; i < cx.x.size(); ++i)
-    vloc = std::min(vloc, static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m));
-  auto run = [&](double v) {
-    return verify_with(cx, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L), false);
-  };
-  double lo = nan, hi = nan;
-  Verified vlo;
-  double v = std::max(vloc, 1e-9 * in.max_velocity_m_s);
-  for (int k = 0; k < 60; ++k) {
-    Verified r = run(v);
-    if (r.max_abs <= in.tolerance_m) {
-      lo = v;
-      vlo = r;
-      break;
-    }
-    hi = v;
-    v *= std::clamp(0.98 * in.tolerance_m / r.max_abs, 0.1, 0.98);
-    if (v < 1e-9) break;
-  }
-  if (!std::isfinite(lo)) {
-    b.status = Status::infeasible;
-    return b;
-  }
-  if (!std::isfinite(hi)) {
-    if (lo >= in.max_velocity_m_s) {
-      hi = lo;
-    } else {
-      Verified r = run(in.max_velocity_m_s);
-      if (r.max_abs <= in.tolerance_m) {
-        lo = in.max_velocity_m_s;
-        vlo = r;
-        hi = lo;
-      } else {
-        hi = in.max_velocity_m_s;
-      }
-    }
-  }
-  while (hi > lo * 1.002) {
-    const double mid = std::sqrt(lo * hi);
-    Verified r = run(mid);
-    if (r.max_abs <= in.tolerance_m) {
-      lo = mid;
-      vlo = r;
-    } else {
-      hi = mid;
-    }
-  }
-  b.velocity_m_s = lo;
-  b.scan_time_s = vlo.duration;
-  b.max_deviation_m = vlo.max_abs;
-  b.max_deviation_position_m = vlo.position;
-  const double d = lo * lo / (2 * in.max_acceleration_m_s2);
-  if (2 * d >= cx.L) {
-    b.x_m = {cx.x0, cx.x0 + cx.L / 2, cx.x0 + cx.L};
-    const double vp = std::sqrt(in.max_acceleration_m_s2 * cx.L);
-    b.v_m_s = {0, vp, 0};
-  } else {
-    b.x_m = {cx.x0, cx.x0 + d, cx.x0 + cx.L - d, cx.x0 + cx.L};
-    b.v_m_s = {0, lo, lo, 0};
-  }
-  return b;
-}
-
 // Velocity table for "a_max and v_max over the flats, the given velocity cap on the features":
 // s_i = min(cap_i, s_{i-1} + 2 a dx) forward, then s_i = min(s_i, s_{i+1} + 2 a dx) backward
 // (the fastest a_max-limited profile under the caps), from rest to rest.
@@ -302,100 +230,6 @@ std::vector<double> capped_profile(const std::vector<double>& x, std::vector<dou
   std::vector<double> v(n);
   for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(std::max(cap2[i], 0.0));
   return v;
-}
-
-// The paper's strategy: features are the runs of knots where the local model does not allow v_max at
-// a = 0 (static limit < v_max, i.e. curvature/slope matter); the rest are flats. Each feature is
-// crossed at its own allowable uniform velocity (the smallest static limit over the feature), flats
-// at a_max up to v_max. Verified by simulation; a feature whose deviation exceeds the tolerance has
-// its velocity scaled by 0.98 tol/e and the motion is verified again.
-Baseline paper_strategy_baseline(const Context& cx) {
-  const auto& in = cx.in;
-  Baseline b;
-  b.description = "paper's strategy: a_max/v_max over the flats, each feature at its allowable uniform velocity";
-  const std::size_t n = cx.x.size();
-  std::vector<int> feature(n, -1);
-  std::vector<double> fv;
-  std::vector<std::pair<double, double>> fspan;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double vs = static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m);
-    if (vs < in.max_velocity_m_s) {
-      if (i == 0 || feature[i - 1] < 0) {
-        fv.push_back(in.max_velocity_m_s);
-        fspan.push_back({cx.x[i], cx.x[i]});
-      }
-      feature[i] = static_cast<int>(fv.size()) - 1;
-      fv.back() = std::min(fv.back(), vs);
-      fspan.back().second = cx.x[i];
-    }
-  }
-  std::vector<double> v;
-  Verified r;
-  for (int it = 0; it < 40; ++it) {
-    std::vector<double> cap(n);
-    for (std::size_t i = 0; i < n; ++i)
-      cap[i] = feature[i] < 0 ? in.max_velocity_m_s * in.max_velocity_m_s : fv[feature[i]] * fv[feature[i]];
-    v = capped_profile(cx.x, cap, in.max_acceleration_m_s2);
-    r = verify_table(cx, cx.x, v, true);
-    if (r.max_abs <= in.tolerance_m) break;
-    // Scale the features over which (or nearest to which) the tolerance is exceeded.
-    std::vector<double> worst(fv.size(), 0.0);
-    for (std::size_t k = 0; k < r.e.size(); ++k) {
-      if (std::fabs(r.e[k]) <= in.tolerance_m) continue;
-      int best = -1;
-      double dist = inf;
-      for (std::size_t f = 0; f < fspan.size(); ++f) {
-        const double d = r.x[k] < fspan[f].first ? fspan[f].first - r.x[k]
-                         : r.x[k] > fspan[f].second ? r.x[k] - fspan[f].second : 0.0;
-        if (d < dist) {
-          dist = d;
-          best = static_cast<int>(f);
-        }
-      }
-      if (best >= 0) worst[best] = std::max(worst[best], std::fabs(r.e[k]));
-    }
-    bool changed = false;
-    for (std::size_t f = 0; f < fv.size(); ++f)
-      if (worst[f] > 0) {
-        fv[f] *= 0.98 * in.tolerance_m / worst[f];
-        changed = true;
-      }
-    if (!changed) {  // no feature to slow down (e.g. the flats' acceleration is the cause)
-      b.status = Status::not_converged;
-      break;
-    }
-  }
-  if (r.max_abs > in.tolerance_m && b.status == Status::ok) b.status = Status::not_converged;
-  b.velocity_m_s = fv.empty() ? in.max_velocity_m_s : *std::min_element(fv.begin(), fv.end());
-  b.scan_time_s = r.duration;
-  b.max_deviation_m = r.max_abs;
-  b.max_deviation_position_m = r.position;
-  b.description += fmt::format(" ({} feature{})", fv.size(), fv.size() == 1 ? "" : "s");
-  b.x_m = cx.x;
-  b.v_m_s = std::move(v);
-  return b;
-}
-
-Baseline published_baseline(const Context& cx, const PublishedStrategy& ps) {
-  Baseline b;
-  b.description = fmt::format("paper as published: {} over the flats, uniform {} across {}..{}",
-                              format_quantity(ps.acceleration_m_s2, Quantity::acceleration),
-                              q_vel(ps.feature_velocity_m_s), q_len(ps.feature_from_m), q_len(ps.feature_to_m));
-  const std::size_t n = cx.x.size();
-  std::vector<double> cap(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const bool inside = cx.x[i] >= ps.feature_from_m - 1e-12 && cx.x[i] <= ps.feature_to_m + 1e-12;
-    const double vc = inside ? ps.feature_velocity_m_s : ps.max_velocity_m_s;
-    cap[i] = vc * vc;
-  }
-  b.v_m_s = capped_profile(cx.x, cap, ps.acceleration_m_s2);
-  b.x_m = cx.x;
-  Verified r = verify_table(cx, cx.x, b.v_m_s, false);
-  b.velocity_m_s = ps.feature_velocity_m_s;
-  b.scan_time_s = r.duration;
-  b.max_deviation_m = r.max_abs;
-  b.max_deviation_position_m = r.position;
-  return b;
 }
 
 // Discrete jerk of a velocity table at its interior knots: a_i is the constant acceleration of
@@ -419,14 +253,18 @@ std::vector<double> discrete_jerk(const std::vector<double>& x, const std::vecto
 // |d^2V/dt^2| = |a(t+T/2) - a(t-T/2)| / T <= 2 A / T: T = 2 A / j_max bounds the jerk always, and
 // T = A / j_max where a changes by at most A within a window (onto or off an acceleration ramp; the
 // limiter starts there and lengthens T where the check finds more); v_max and v_min hold because V
-// is a mean of v. The mean runs ahead of slow places by up to V_p T (V_p the top speed), so first
-// the caps are eroded: on the knots where the plan is held by the tolerance or the velocity limit
-// (not on its acceleration ramps), cap_i = s_i, elsewhere v_max^2, and
-//   cap'(x) = min { cap(y) : |y - x| <= V_p Te },  Te >= T,
-// then the fastest profile under cap' with the plan's acceleration bounds (capped_profile) is averaged.
-// Every position the window of time t covers lies within V_p T of X(t), so V(t) <= v_cap'(x(s)) for
-// s in the window, <= v_cap(X(t)): the smoothed plan is nowhere faster than the plan's caps. The
-// profile starts and ends at rest, held before and after (x = 0 for s < 0, x = L after the end).
+// is a mean of v. The input is a set of caps (v^2 at the knots: where the plan is held by the
+// tolerance or the velocity limit cap_i = s_i, elsewhere v_max^2); the fastest profile under them
+// with the acceleration bounds (capped_profile) is averaged. The mean runs ahead of slow places by
+// up to V_p T (V_p the top speed). With `erode` the caps are first eroded,
+//   cap'(x) = min { cap(y) : |y - x| <= V_p Te },  Te >= T:
+// every position the window of time t covers lies within V_p T of X(t), so V(t) <= v_cap'(x(s)) for
+// s in the window, <= v_cap(X(t)): nowhere faster than the caps (the paper-strategy baseline, whose
+// features must be crossed no faster than their velocity). The plan does without: the caps there are
+// the local-model bound, which the verification and tightening rounds check anyway, and erosion over
+// +-V_p T (millimetres) costs far more time than the local tightening it saves (paper-arc at
+// 5 m/s^3: 1.538 s eroded, 1.522 s not). The profile starts and ends at rest, held before and after
+// (x = 0 for s < 0, x = L after the end).
 // The result is sampled back onto the knots (v^2 linear in x between them, the table convention);
 // its discrete jerk is checked and both windows lengthened by the excess until it holds.
 struct JerkLimited {
@@ -434,34 +272,37 @@ struct JerkLimited {
   double window_s = 0;     // T [s]
   double max_jerk = 0;     // max |discrete jerk| [m/s^3]
 };
-JerkLimited jerk_limited(const std::vector<double>& x, const std::vector<double>& v_plan,
-                         const std::vector<bool>& capped, double a_max, const std::vector<double>& a_knot,
-                         double v_max, double j_max) {
+// cap2: the caps (v^2 [m^2/s^2]) at the knots, v_max^2 where nothing but v_max holds; vp: a first
+// guess of the top speed V_p [m/s] (raised until the eroded profile does not exceed it).
+JerkLimited jerk_limited(const std::vector<double>& x, const std::vector<double>& cap2, double vp,
+                         double a_max, const std::vector<double>& a_knot, double j_max, bool erode = true) {
   const std::size_t n = x.size();
-  double vp = 0;
-  for (double vi : v_plan) vp = std::max(vp, vi);
   JerkLimited out;
   double factor = 1;  // lengthens both windows if sampling the mean back onto the knots added jerk
   for (int attempt = 0; attempt < 6; ++attempt) {
     // Erosion of the caps over |y - x| <= V_p Te, Te = a_max / j_max (times the factor): sliding-
-    // window minimum (monotone deque), O(n).
+    // window minimum (monotone deque), O(n); V_p must bound the speed of the eroded profile w.
     const double Te = factor * a_max / j_max;
-    const double reach = vp * Te;
-    std::vector<double> cap(n), ero(n);
-    for (std::size_t i = 0; i < n; ++i) cap[i] = capped[i] ? v_plan[i] * v_plan[i] : v_max * v_max;
-    {
+    std::vector<double> w;
+    for (int k = 0; k < 20; ++k) {
+      const double reach = erode ? vp * Te : 0.0;
+      std::vector<double> ero(n);
       std::vector<std::size_t> dq(n);
       std::size_t head = 0, tail = 0, next = 0;
       for (std::size_t i = 0; i < n; ++i) {
         while (next < n && x[next] <= x[i] + reach) {
-          while (tail > head && cap[dq[tail - 1]] >= cap[next]) --tail;
+          while (tail > head && cap2[dq[tail - 1]] >= cap2[next]) --tail;
           dq[tail++] = next++;
         }
         while (x[dq[head]] < x[i] - reach) ++head;
-        ero[i] = cap[dq[head]];
+        ero[i] = cap2[dq[head]];
       }
+      w = capped_profile(x, std::move(ero), a_max, a_knot.empty() ? nullptr : &a_knot);
+      const double wmax = *std::max_element(w.begin(), w.end());
+      if (wmax <= vp * (1 + 1e-12)) break;
+      vp = wmax;
     }
-    const std::vector<double> w = capped_profile(x, ero, a_max, a_knot.empty() ? nullptr : &a_knot);
+    const double v_max = std::sqrt(*std::max_element(cap2.begin(), cap2.end()));
     // The window: T = A_w / j_max for the acceleration the profile reaches (A_w <= a_max, the bounds
     // may be tightened locally), no longer than the erosion window. It bounds the jerk where a
     // changes by up to A_w (onto or off a ramp); a reversal from +A_w to -A_w within T can reach
@@ -539,6 +380,189 @@ JerkLimited jerk_limited(const std::vector<double>& x, const std::vector<double>
     factor *= 1.02 * out.max_jerk / j_max;
   }
   return out;
+}
+
+// ---- Baselines ----
+
+// Constant velocity with acceleration from and to rest at a_max (trapezoid), fastest v meeting the
+// tolerance in simulation: bracket from the local-model estimate, then bisection to 0.2 %.
+Baseline constant_velocity_baseline(const Context& cx) {
+  const auto& in = cx.in;
+  Baseline b;
+  b.description = "constant velocity, accelerating from and decelerating to rest at a_max";
+  double vloc = in.max_velocity_m_s;
+  for (std::size_t i = 0; i < cx.x.size(); ++i)
+    vloc = std::min(vloc, static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m));
+  // With a jerk limit the baseline obeys it like the plan: the trapezoid on the planning grid
+  // through the same jerk limiter (the same table representation, whose discrete jerk is what the
+  // limit is checked on).
+  const bool jerk = in.max_jerk_m_s3 > 0;
+  auto jerk_table = [&](double v) {
+    const std::vector<double> cap2(cx.x.size(), v * v);
+    return jerk_limited(cx.x, cap2, v, in.max_acceleration_m_s2, {}, in.max_jerk_m_s3).v;
+  };
+  auto run = [&](double v) {
+    return jerk ? verify_table(cx, cx.x, jerk_table(v), false)
+                : verify_with(cx, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L), false);
+  };
+  if (jerk) b.description = "constant velocity, ramps from and to rest at a_max through the jerk limiter";
+  double lo = nan, hi = nan;
+  Verified vlo;
+  double v = std::max(vloc, 1e-9 * in.max_velocity_m_s);
+  for (int k = 0; k < 60; ++k) {
+    Verified r = run(v);
+    if (r.max_abs <= in.tolerance_m) {
+      lo = v;
+      vlo = r;
+      break;
+    }
+    hi = v;
+    v *= std::clamp(0.98 * in.tolerance_m / r.max_abs, 0.1, 0.98);
+    if (v < 1e-9) break;
+  }
+  if (!std::isfinite(lo)) {
+    b.status = Status::infeasible;
+    return b;
+  }
+  if (!std::isfinite(hi)) {
+    if (lo >= in.max_velocity_m_s) {
+      hi = lo;
+    } else {
+      Verified r = run(in.max_velocity_m_s);
+      if (r.max_abs <= in.tolerance_m) {
+        lo = in.max_velocity_m_s;
+        vlo = r;
+        hi = lo;
+      } else {
+        hi = in.max_velocity_m_s;
+      }
+    }
+  }
+  while (hi > lo * 1.002) {
+    const double mid = std::sqrt(lo * hi);
+    Verified r = run(mid);
+    if (r.max_abs <= in.tolerance_m) {
+      lo = mid;
+      vlo = r;
+    } else {
+      hi = mid;
+    }
+  }
+  b.velocity_m_s = lo;
+  b.scan_time_s = vlo.duration;
+  b.max_deviation_m = vlo.max_abs;
+  b.max_deviation_position_m = vlo.position;
+  const double d = lo * lo / (2 * in.max_acceleration_m_s2);
+  if (jerk) {
+    b.x_m = cx.x;
+    b.v_m_s = jerk_table(lo);
+  } else if (2 * d >= cx.L) {
+    b.x_m = {cx.x0, cx.x0 + cx.L / 2, cx.x0 + cx.L};
+    const double vp = std::sqrt(in.max_acceleration_m_s2 * cx.L);
+    b.v_m_s = {0, vp, 0};
+  } else {
+    b.x_m = {cx.x0, cx.x0 + d, cx.x0 + cx.L - d, cx.x0 + cx.L};
+    b.v_m_s = {0, lo, lo, 0};
+  }
+  return b;
+}
+
+// The paper's strategy: features are the runs of knots where the local model does not allow v_max at
+// a = 0 (static limit < v_max, i.e. curvature/slope matter); the rest are flats. Each feature is
+// crossed at its own allowable uniform velocity (the smallest static limit over the feature), flats
+// at a_max up to v_max. Verified by simulation; a feature whose deviation exceeds the tolerance has
+// its velocity scaled by 0.98 tol/e and the motion is verified again.
+Baseline paper_strategy_baseline(const Context& cx) {
+  const auto& in = cx.in;
+  Baseline b;
+  b.description = "paper's strategy: a_max/v_max over the flats, each feature at its allowable uniform velocity";
+  const std::size_t n = cx.x.size();
+  std::vector<int> feature(n, -1);
+  std::vector<double> fv;
+  std::vector<std::pair<double, double>> fspan;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double vs = static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m);
+    if (vs < in.max_velocity_m_s) {
+      if (i == 0 || feature[i - 1] < 0) {
+        fv.push_back(in.max_velocity_m_s);
+        fspan.push_back({cx.x[i], cx.x[i]});
+      }
+      feature[i] = static_cast<int>(fv.size()) - 1;
+      fv.back() = std::min(fv.back(), vs);
+      fspan.back().second = cx.x[i];
+    }
+  }
+  std::vector<double> v;
+  Verified r;
+  for (int it = 0; it < 40; ++it) {
+    std::vector<double> cap(n);
+    for (std::size_t i = 0; i < n; ++i)
+      cap[i] = feature[i] < 0 ? in.max_velocity_m_s * in.max_velocity_m_s : fv[feature[i]] * fv[feature[i]];
+    v = capped_profile(cx.x, cap, in.max_acceleration_m_s2);
+    if (in.max_jerk_m_s3 > 0) {  // the same machine limits as the plan: its jerk limiter, caps = features and v_max
+      v = jerk_limited(cx.x, cap, *std::max_element(v.begin(), v.end()), in.max_acceleration_m_s2, {},
+                       in.max_jerk_m_s3).v;
+    }
+    r = verify_table(cx, cx.x, v, true);
+    if (r.max_abs <= in.tolerance_m) break;
+    // Scale the features over which (or nearest to which) the tolerance is exceeded.
+    std::vector<double> worst(fv.size(), 0.0);
+    for (std::size_t k = 0; k < r.e.size(); ++k) {
+      if (std::fabs(r.e[k]) <= in.tolerance_m) continue;
+      int best = -1;
+      double dist = inf;
+      for (std::size_t f = 0; f < fspan.size(); ++f) {
+        const double d = r.x[k] < fspan[f].first ? fspan[f].first - r.x[k]
+                         : r.x[k] > fspan[f].second ? r.x[k] - fspan[f].second : 0.0;
+        if (d < dist) {
+          dist = d;
+          best = static_cast<int>(f);
+        }
+      }
+      if (best >= 0) worst[best] = std::max(worst[best], std::fabs(r.e[k]));
+    }
+    bool changed = false;
+    for (std::size_t f = 0; f < fv.size(); ++f)
+      if (worst[f] > 0) {
+        fv[f] *= 0.98 * in.tolerance_m / worst[f];
+        changed = true;
+      }
+    if (!changed) {  // no feature to slow down (e.g. the flats' acceleration is the cause)
+      b.status = Status::not_converged;
+      break;
+    }
+  }
+  if (r.max_abs > in.tolerance_m && b.status == Status::ok) b.status = Status::not_converged;
+  b.velocity_m_s = fv.empty() ? in.max_velocity_m_s : *std::min_element(fv.begin(), fv.end());
+  b.scan_time_s = r.duration;
+  b.max_deviation_m = r.max_abs;
+  b.max_deviation_position_m = r.position;
+  b.description += fmt::format(" ({} feature{})", fv.size(), fv.size() == 1 ? "" : "s");
+  b.x_m = cx.x;
+  b.v_m_s = std::move(v);
+  return b;
+}
+
+Baseline published_baseline(const Context& cx, const PublishedStrategy& ps) {
+  Baseline b;
+  b.description = fmt::format("paper as published: {} over the flats, uniform {} across {}..{}",
+                              format_quantity(ps.acceleration_m_s2, Quantity::acceleration),
+                              q_vel(ps.feature_velocity_m_s), q_len(ps.feature_from_m), q_len(ps.feature_to_m));
+  const std::size_t n = cx.x.size();
+  std::vector<double> cap(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool inside = cx.x[i] >= ps.feature_from_m - 1e-12 && cx.x[i] <= ps.feature_to_m + 1e-12;
+    const double vc = inside ? ps.feature_velocity_m_s : ps.max_velocity_m_s;
+    cap[i] = vc * vc;
+  }
+  b.v_m_s = capped_profile(cx.x, cap, ps.acceleration_m_s2);
+  b.x_m = cx.x;
+  Verified r = verify_table(cx, cx.x, b.v_m_s, false);
+  b.velocity_m_s = ps.feature_velocity_m_s;
+  b.scan_time_s = r.duration;
+  b.max_deviation_m = r.max_abs;
+  b.max_deviation_position_m = r.position;
+  return b;
 }
 
 // The plan's motion from a velocity table: knot times, interval accelerations (v^2 linear in x;
@@ -829,8 +853,10 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
           e = std::max(e, std::fabs(local_deviation(p, in.measure, cx.g[i], cx.c[i], v[i], plan.u[q])));
         capped[i] = e >= (1 - 1e-3) * gp.tolerance_m[i] || plan.s[i] >= smax * (1 - 1e-6);
       }
-      const JerkLimited jl = jerk_limited(cx.x, v, capped, in.max_acceleration_m_s2, gp.acceleration_m_s2,
-                                          in.max_velocity_m_s, in.max_jerk_m_s3);
+      std::vector<double> cap2(n);
+      for (std::size_t i = 0; i < n; ++i) cap2[i] = capped[i] ? plan.s[i] : smax;
+      const JerkLimited jl = jerk_limited(cx.x, cap2, *std::max_element(v.begin(), v.end()), in.max_acceleration_m_s2,
+                                          gp.acceleration_m_s2, in.max_jerk_m_s3, /*erode=*/false);
       v = jl.v;
       res.jerk_window_s = jl.window_s;
     }
@@ -947,9 +973,14 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   // local tightening then makes the plan slightly uneven, and the bisected constant velocity can be
   // faster. In that case the constant-velocity trapezoid (verified) is returned as the plan.
   for (const auto* b : {&res.constant_velocity, &res.paper_strategy}) {
-    if (res.status != Status::ok || !b->has_value() || (*b)->status != Status::ok || in.max_jerk_m_s3 > 0) continue;
+    if (res.status != Status::ok || !b->has_value() || (*b)->status != Status::ok) continue;
     const Baseline& bl = **b;
     if (!(bl.scan_time_s < res.scan_time_s) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
+    if (in.max_jerk_m_s3 > 0) {  // as a table it must hold the jerk limit too
+      double jm = 0;
+      for (double jv : discrete_jerk(bl.x_m, bl.v_m_s)) jm = std::max(jm, std::fabs(jv));
+      if (jm > in.max_jerk_m_s3) continue;
+    }
     Verified vb = verify_table(cx, bl.x_m, bl.v_m_s, true);
     if (vb.max_abs > in.tolerance_m) continue;
     const std::size_t m = bl.x_m.size();
@@ -975,11 +1006,11 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       }
     }
     res.message += fmt::format("; the {} motion (verified, {}) is faster than the tightened TOPP-RA plan on this "
-                               "uniform profile and is returned as the plan", b == &res.constant_velocity ? "constant-velocity" : "paper-strategy",
+                               "profile and is returned as the plan", b == &res.constant_velocity ? "constant-velocity" : "paper-strategy",
                                q_len(vb.max_abs));
   }
-  // Jerk: the limiter (jerk_limited) bounds the discrete jerk of the plan; the baselines are not
-  // jerk-limited. The result's jerk is checked and a violation reported, never hidden.
+  // Jerk: the limiter (jerk_limited) bounds the discrete jerk of the plan (the constant-velocity
+  // baseline ramps by the S-curve; the paper strategy is not jerk-limited). The result's jerk is checked and a violation reported, never hidden.
   if (in.max_jerk_m_s3 > 0 && res.status == Status::ok) {
     double jmax = 0, at = nan;
     for (std::size_t i = 0; i < res.jerk_m_s3.size(); ++i)

@@ -33,6 +33,11 @@ Motion accel_motion(double acceleration_m_s2, double velocity_m_s);
 // Trapezoid over length L [m]: accelerate at a from rest to v, cruise, decelerate at a to rest at L.
 // If L is too short to reach v, a triangle with the peak velocity sqrt(a L).
 Motion trapezoid_motion(double velocity_m_s, double acceleration_m_s2, double length_m);
+// Jerk-limited trapezoid (S-curve) over length L [m]: from rest with jerk J [m/s^3] up to the
+// acceleration a [m/s^2], to the velocity v [m/s], cruise, and the mirror image down to rest at L
+// (x cubic in t on each of up to 7 pieces). If v is not reachable within a at jerk J the
+// acceleration peaks lower; if L is too short for v, the largest velocity that fits is used.
+Motion scurve_motion(double velocity_m_s, double acceleration_m_s2, double jerk_m_s3, double length_m);
 // Velocity table v_i [m/s] at positions x_i [m] (x_0 = 0, strictly increasing); between knots v^2 is
 // linear in x (constant acceleration), the planner's convention. v_i >= 0; only v_0 and the last
 // may be 0.
@@ -42,6 +47,7 @@ Motion table_motion(std::vector<double> x_m, std::vector<double> v_m_s);
 //   uniform:velocity=30mm/s
 //   accel:acceleration=200mm/s^2,velocity=60mm/s
 //   trapezoid:velocity=60mm/s,acceleration=200mm/s^2   (length taken from the scan length)
+//   scurve:velocity=60mm/s,acceleration=200mm/s^2,jerk=5m/s^3   (jerk-limited trapezoid, same length)
 //   plan:FILE.csv                                       (a plan written by `scanbound plan -o`)
 Motion parse_motion_spec(const std::string& spec, double length_m);
 // Loads a velocity table from CSV with columns x and v (units in the header, e.g. x_mm,v_mm_s).

@@ -50,7 +50,8 @@ struct PlanInput {
   double max_jerk_m_s3 = 0;              // jerk limit [m/s^3]; 0 = none. Bounds the plan's discrete
                                          // jerk (PlanResult::jerk_m_s3) by a time-domain moving average of
                                          // the planned motion (src/plan.cpp, jerk_limited); needs start and
-                                         // end at rest. The baselines are not jerk-limited.
+                                         // end at rest. The constant-velocity baseline then ramps by
+                                         // the S-curve; the paper strategy is not jerk-limited.
   double start_velocity_m_s = 0;         // v(0) [m/s], <= v_max
   double end_velocity_m_s = 0;           // v(L) [m/s], <= v_max
   DeviationMeasure measure = DeviationMeasure::form;  // form (default) or form_lag

@@ -242,3 +242,54 @@ TEST(Motion, TableQueriesInAnyOrderMatchBisection) {
     ASSERT_NEAR(m.velocity(q), v, 1e-12) << "t = " << q;
   }
 }
+
+// The S-curve: ends at rest at L, at most v, |a| <= a_max and |da/dt| <= J everywhere (checked on a
+// fine grid), position the integral of velocity, and the scan time of the closed forms
+//   a_max reached:  T = L/V + V/A + A/J;   not reached (V J < A^2):  T = L/V + 2 sqrt(V/J);
+// with no room for cruise, the velocity that fits (peak below v).
+TEST(Motion, SCurveKinematicsAndClosedFormTime) {
+  struct C {
+    double v, a, J, L, T;  // T < 0: no closed form (no cruise)
+  };
+  const std::vector<C> cases = {
+      {0.1, 2.0, 100, 20e-3, 20e-3 / 0.1 + 0.1 / 2.0 + 2.0 / 100},
+      {0.1, 2.0, 20, 20e-3, 20e-3 / 0.1 + 2 * std::sqrt(0.1 / 20)},
+      {0.2, 0.2, 5, 300e-3, 300e-3 / 0.2 + 0.2 / 0.2 + 0.2 / 5},
+      {0.2, 0.2, 5, 10e-3, -1},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(::testing::Message() << c.v << " m/s, " << c.a << " m/s^2, " << c.J << " m/s^3, " << c.L << " m");
+    const Motion m = scurve_motion(c.v, c.a, c.J, c.L);
+    const double T = m.time_at(c.L);
+    if (c.T > 0) {
+      EXPECT_NEAR(T, c.T, 1e-12 * c.T);
+    }
+    EXPECT_NEAR(m.position(T), c.L, 1e-12 * c.L);
+    EXPECT_NEAR(m.velocity(T), 0, 1e-9 * c.v);
+    EXPECT_LE(m.max_velocity(), c.v * (1 + 1e-12));
+    const int n = 200000;
+    const double h = T / n;
+    double integral = 0, vmax = 0;
+    for (int k = 0; k < n; ++k) {
+      const double t0 = k * h, t1 = t0 + h;
+      const double v0 = m.velocity(t0), v1 = m.velocity(t1), vm = m.velocity(t0 + h / 2);
+      integral += h * (v0 + 4 * vm + v1) / 6;  // Simpson: exact for the quadratic v of a piece
+      vmax = std::max(vmax, v1);
+      ASSERT_LE(std::fabs(m.acceleration(t0)), c.a * (1 + 1e-12));
+      ASSERT_LE(std::fabs(m.acceleration(t1) - m.acceleration(t0)), c.J * h * (1 + 1e-9) + 1e-15);
+      ASSERT_LE(std::fabs(v1 - v0), c.a * h * (1 + 1e-9));
+      if (k % 1000 == 0) {
+        ASSERT_NEAR(m.time_at(m.position(t0 + h / 2)), t0 + h / 2, 1e-9 * T);
+      }
+    }
+    EXPECT_NEAR(integral, c.L, 1e-6 * c.L);  // pieces do not align with the grid: O(h^2) there
+    if (c.T < 0) {
+      EXPECT_LT(vmax, c.v);
+    }
+  }
+  EXPECT_THROW(scurve_motion(0.1, 2.0, 0, 20e-3), InputError);
+  EXPECT_THROW(parse_motion_spec("scurve:velocity=100mm/s,acceleration=2m/s^2", 20e-3), InputError);  // no jerk
+  EXPECT_THROW(parse_motion_spec("scurve:velocity=100mm/s,acceleration=2m/s^2,jerk=100", 20e-3), InputError);
+  const Motion p = parse_motion_spec("scurve:velocity=100mm/s,acceleration=2m/s^2,jerk=100m/s^3", 20e-3);
+  EXPECT_NEAR(p.time_at(20e-3), cases[0].T, 1e-12);
+}

@@ -163,10 +163,8 @@ TEST(Plan, StartAndEndVelocitiesAndMinimumVelocity) {
 
 // Discrete jerk of a velocity table, recomputed here from the knots (v^2 linear in x between them):
 // j_i = (a_i - a_{i-1}) / ((t_{i+1} - t_{i-1}) / 2), t from dx / mean velocity.
-double max_discrete_jerk(const PlanResult& r) {
+double max_discrete_jerk(const std::vector<double>& x, const std::vector<double>& v) {
   double jm = 0;
-  const auto& x = r.x_m;
-  const auto& v = r.v_m_s;
   for (std::size_t i = 1; i + 1 < x.size(); ++i) {
     const double a0 = (v[i] * v[i] - v[i - 1] * v[i - 1]) / (2 * (x[i] - x[i - 1]));
     const double a1 = (v[i + 1] * v[i + 1] - v[i] * v[i]) / (2 * (x[i + 1] - x[i]));
@@ -175,6 +173,7 @@ double max_discrete_jerk(const PlanResult& r) {
   }
   return jm;
 }
+double max_discrete_jerk(const PlanResult& r) { return max_discrete_jerk(r.x_m, r.v_m_s); }
 
 // A jerk limit is planned: the verified plan keeps the discrete jerk within the limit at every knot,
 // with the velocity and acceleration limits, rest to rest, within the tolerance (also at a finer
@@ -200,6 +199,7 @@ TEST(Plan, JerkLimitIsPlannedAndHeldAtEveryKnot) {
     ASSERT_EQ(free.status, Status::ok) << c.name << ": " << free.message;
     ASSERT_GT(max_discrete_jerk(free), c.jerk) << c.name << ": the case must need the limit";
     in.max_jerk_m_s3 = c.jerk;
+    in.baselines = true;
     const PlanResult r = plan_scan(p, c.s, in);
     ASSERT_EQ(r.status, Status::ok) << c.name << ": " << r.message;
     EXPECT_LE(max_discrete_jerk(r), c.jerk * (1 + 1e-9)) << c.name;
@@ -210,6 +210,15 @@ TEST(Plan, JerkLimitIsPlannedAndHeldAtEveryKnot) {
     // The averaging window lies between a_max/j (a step of a_max) and about 2 a_max/j (a reversal).
     EXPECT_GE(r.jerk_window_s, 0.5 * in.max_acceleration_m_s2 / c.jerk) << c.name;
     EXPECT_LE(r.jerk_window_s, 2.5 * in.max_acceleration_m_s2 / c.jerk) << c.name;
+    // The baselines under the same limits (both through the jerk limiter): verified, within the
+    // jerk limit, and not faster.
+    ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
+    for (const auto* b : {&*r.constant_velocity, &*r.paper_strategy}) {
+      EXPECT_LE(b->max_deviation_m, c.tol) << c.name << ": " << b->description;
+      EXPECT_LE(max_discrete_jerk(b->x_m, b->v_m_s), c.jerk * (1 + 1e-9)) << c.name << ": " << b->description;
+    }
+    EXPECT_LE(r.scan_time_s, r.constant_velocity->scan_time_s) << c.name;
+    EXPECT_LE(r.scan_time_s, r.paper_strategy->scan_time_s) << c.name;
     bool jerk_binds = false;
     for (const auto& sg : r.segments) jerk_binds |= sg.binding == Binding::jerk;
     EXPECT_TRUE(jerk_binds) << c.name;

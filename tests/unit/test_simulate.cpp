@@ -227,27 +227,50 @@ TEST(Foh, ExactForPiecewiseLinearInputAtAnyStep) {
 namespace {
 // Own kinematics, independent of the engine's motion models.
 struct Profile {
-  // piecewise constant acceleration: segment start times, positions, velocities, accelerations
-  std::vector<double> t0, x0, v0, a;
+  // piecewise constant acceleration (or jerk, if j is given): segment start times, positions,
+  // velocities, accelerations, jerks
+  std::vector<double> t0, x0, v0, a, j;
   double x(double t) const {
     std::size_t i = 0;
     while (i + 1 < t0.size() && t >= t0[i + 1]) ++i;
     const double u = t - t0[i];
-    return x0[i] + v0[i] * u + 0.5 * a[i] * u * u;
+    return x0[i] + v0[i] * u + 0.5 * a[i] * u * u + (j.empty() ? 0.0 : j[i] * u * u * u / 6);
   }
 };
+// S-curve with a cruise, integrated here segment by segment: jerk +J, hold, -J (acceleration phase),
+// cruise, then the mirror image. a_max reached when V J >= A^2 (Tj = A/J), else Tj = sqrt(V/J).
+Profile scurve_profile(double V, double A, double J, double L) {
+  const double Tj = V * J >= A * A ? A / J : std::sqrt(V / J), Ta = V * J >= A * A ? V / A - A / J : 0.0;
+  const double Tc = (L - V * (2 * Tj + Ta)) / V;
+  Profile p;
+  double t = 0, x = 0, v = 0, a = 0;
+  for (auto [T, Jk] : {std::pair{Tj, J}, {Ta, 0.0}, {Tj, -J}, {Tc, 0.0}, {Tj, -J}, {Ta, 0.0}, {Tj, J}, {1.0, 0.0}}) {
+    p.t0.push_back(t);
+    p.x0.push_back(x);
+    p.v0.push_back(v);
+    p.a.push_back(a);
+    p.j.push_back(Jk);
+    x += v * T + a * T * T / 2 + Jk * T * T * T / 6;
+    v += a * T + Jk * T * T / 2;
+    a += Jk * T;
+    t += T;
+  }
+  p.v0.back() = 0;  // at rest after the end (rounding)
+  p.a.back() = 0;
+  return p;
+}
 Profile accel_profile(double acc, double v) {
   const double t1 = v / acc;
-  return {{0, t1}, {0, v * v / (2 * acc)}, {0, v}, {acc, 0}};
+  return {{0, t1}, {0, v * v / (2 * acc)}, {0, v}, {acc, 0}, {}};
 }
 Profile trapezoid_profile(double v, double acc, double L) {
   const double t1 = v / acc, d = v * v / (2 * acc);
   if (2 * d >= L) {
     const double vp = std::sqrt(acc * L), th = vp / acc;
-    return {{0, th, 2 * th}, {0, L / 2, L}, {0, vp, 0}, {acc, -acc, 0}};
+    return {{0, th, 2 * th}, {0, L / 2, L}, {0, vp, 0}, {acc, -acc, 0}, {}};
   }
   const double tc = (L - 2 * d) / v;
-  return {{0, t1, t1 + tc, 2 * t1 + tc}, {0, d, L - d, L}, {0, v, v, 0}, {acc, 0, -acc, 0}};
+  return {{0, t1, t1 + tc, 2 * t1 + tc}, {0, d, L - d, L}, {0, v, v, 0}, {acc, 0, -acc, 0}, {}};
 }
 
 struct ScanCase {
@@ -291,6 +314,9 @@ TEST(Foh, AcceleratedScansMatchOdeint) {
       {"accel 2m/s^2 to 250mm/s", accel_motion(2.0, 0.25), accel_profile(2.0, 0.25), 30e-3},
       {"trapezoid 100mm/s 2m/s^2 20mm", trapezoid_motion(0.1, 2.0, 20e-3), trapezoid_profile(0.1, 2.0, 20e-3), 20e-3},
       {"triangle 100mm/s 0.5m/s^2 10mm", trapezoid_motion(0.1, 0.5, 10e-3), trapezoid_profile(0.1, 0.5, 10e-3), 10e-3},
+      {"S-curve 100mm/s 2m/s^2 100m/s^3 20mm", scurve_motion(0.1, 2.0, 100, 20e-3), scurve_profile(0.1, 2.0, 100, 20e-3), 20e-3},
+      {"S-curve 100mm/s, 2m/s^2 not reached at 20m/s^3, 20mm", scurve_motion(0.1, 2.0, 20, 20e-3),
+       scurve_profile(0.1, 2.0, 20, 20e-3), 20e-3},
   };
   for (const Probe& p : {builtin_probe("paper-table1"), probe_from_modal(50, 1.3), probe_from_modal(300, 1.0)}) {
     for (const auto& c : cases) {
@@ -372,12 +398,12 @@ TEST(Foh, SampledProfileMatchesOdeint) {
     const SampledProfile prof = random_profile(rng, 8e-3, 10e-6, true);
     const double v = 0.2;  // dx/v = 50 us < T_n/100 = 62 us: one step per sample interval
     double dt = 0;
-    const double e = sampled_error(p, prof, uniform_motion(v), Profile{{0}, {0}, {v}, {0}}, 0, &dt);
+    const double e = sampled_error(p, prof, uniform_motion(v), Profile{{0}, {0}, {v}, {0}, {}}, 0, &dt);
     EXPECT_NEAR(dt, 10e-6 / v, 1e-9 * dt);
     EXPECT_LE(e, 1e-9 * zscale);
     // slower, so that T_n/100 < dx/v: the default step no longer lands on every knot
     const double v2 = 0.02;
-    const double e2 = sampled_error(p, prof, uniform_motion(v2), Profile{{0}, {0}, {v2}, {0}}, 0, &dt);
+    const double e2 = sampled_error(p, prof, uniform_motion(v2), Profile{{0}, {0}, {v2}, {0}, {}}, 0, &dt);
     std::printf("uniform grid, dx/v = %.3g s, default dt %.3g s: error %.3g m (%.2g of the height scale)\n",
                 10e-6 / v2, dt, e2, e2 / zscale);
     EXPECT_LE(e2, 1e-6 * zscale);
@@ -389,7 +415,7 @@ TEST(Foh, SampledProfileMatchesOdeint) {
     Motion m;
     Profile pr;
   };
-  for (const M& c : {M{"uniform 15mm/s", uniform_motion(0.015), Profile{{0}, {0}, {0.015}, {0}}},
+  for (const M& c : {M{"uniform 15mm/s", uniform_motion(0.015), Profile{{0}, {0}, {0.015}, {0}, {}}},
                      M{"accel 0.1m/s^2 to 30mm/s", accel_motion(0.1, 0.03), accel_profile(0.1, 0.03)}}) {
     SCOPED_TRACE(c.name);
     const double e1 = sampled_error(p, prof, c.m, c.pr, 2e-5);
