@@ -56,6 +56,22 @@ void check_output_path(const std::string& path, const std::string& option,
 void write_series_csv(const std::string& path, const std::vector<std::string>& header,
                       const std::vector<const std::vector<double>*>& columns);
 
+// Rows of result structs as CSV, one column per member: {{"velocity_m_s", &CurvePoint::velocity_m_s}, ...}.
+template <class Point>
+void write_points_csv(const std::string& path, const std::vector<Point>& points,
+                      const std::vector<std::pair<std::string, double Point::*>>& columns) {
+  std::vector<std::vector<double>> values(columns.size());
+  std::vector<std::string> header;
+  std::vector<const std::vector<double>*> refs;
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    values[k].reserve(points.size());
+    for (const auto& pt : points) values[k].push_back(pt.*(columns[k].second));
+    header.push_back(columns[k].first);
+    refs.push_back(&values[k]);
+  }
+  write_series_csv(path, header, refs);
+}
+
 // "amplitude" / "peak-to-valley" pair: exactly one must be given; returns the semi-amplitude [m].
 double amplitude_option(const std::string& amplitude, const std::string& peak_to_valley);
 

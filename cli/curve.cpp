@@ -46,20 +46,14 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   }
 
   if (!g.output.empty()) {
-    std::vector<double> v, f, a, da, df, dl, ph;
-    for (const auto& c : r.points) {
-      v.push_back(c.velocity_m_s);
-      f.push_back(c.frequency_hz);
-      a.push_back(c.amplitude_m);
-      da.push_back(c.amplitude_deviation_m);
-      df.push_back(c.form_deviation_m);
-      dl.push_back(c.form_lag_deviation_m);
-      ph.push_back(c.phase_rad);
-    }
-    write_series_csv(g.output,
-                     {"velocity_m_s", "frequency_hz", "amplitude_m", "amplitude_deviation_m", "form_deviation_m",
-                      "form_lag_deviation_m", "phase_rad"},
-                     {&v, &f, &a, &da, &df, &dl, &ph});
+    write_points_csv<CurvePoint>(g.output, r.points,
+                                 {{"velocity_m_s", &CurvePoint::velocity_m_s},
+                                  {"frequency_hz", &CurvePoint::frequency_hz},
+                                  {"amplitude_m", &CurvePoint::amplitude_m},
+                                  {"amplitude_deviation_m", &CurvePoint::amplitude_deviation_m},
+                                  {"form_deviation_m", &CurvePoint::form_deviation_m},
+                                  {"form_lag_deviation_m", &CurvePoint::form_lag_deviation_m},
+                                  {"phase_rad", &CurvePoint::phase_rad}});
   }
   if (g.json) {
     nlohmann::json j;

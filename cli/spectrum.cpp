@@ -131,20 +131,14 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
   const SweepResult r = spectrum_sweep(p, in);
 
   if (!g.output.empty()) {
-    std::vector<double> v, fe, fd, ad, as, dfd, dad;
-    for (const auto& pt : r.points) {
-      v.push_back(pt.velocity_m_s);
-      fe.push_back(pt.excitation_frequency_hz);
-      fd.push_back(pt.dominant_frequency_hz);
-      ad.push_back(pt.dominant_amplitude_m);
-      as.push_back(pt.steady_amplitude_m);
-      dfd.push_back(pt.deviation_dominant_frequency_hz);
-      dad.push_back(pt.deviation_dominant_amplitude_m);
-    }
-    write_series_csv(g.output,
-                     {"velocity_m_s", "excitation_frequency_hz", "dominant_frequency_hz", "dominant_amplitude_m",
-                      "steady_amplitude_m", "deviation_dominant_frequency_hz", "deviation_dominant_amplitude_m"},
-                     {&v, &fe, &fd, &ad, &as, &dfd, &dad});
+    write_points_csv<SweepPoint>(g.output, r.points,
+                                 {{"velocity_m_s", &SweepPoint::velocity_m_s},
+                                  {"excitation_frequency_hz", &SweepPoint::excitation_frequency_hz},
+                                  {"dominant_frequency_hz", &SweepPoint::dominant_frequency_hz},
+                                  {"dominant_amplitude_m", &SweepPoint::dominant_amplitude_m},
+                                  {"steady_amplitude_m", &SweepPoint::steady_amplitude_m},
+                                  {"deviation_dominant_frequency_hz", &SweepPoint::deviation_dominant_frequency_hz},
+                                  {"deviation_dominant_amplitude_m", &SweepPoint::deviation_dominant_amplitude_m}});
   }
   if (!g.plot.empty())
     plot::render(plot::sweep_figure(p, in, r,
