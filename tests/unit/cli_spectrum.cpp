@@ -132,6 +132,8 @@ TEST(CliSpectrum, Sweep) {
   EXPECT_NEAR(j["points"][0]["velocity_m_s"].get<double>(), 0.02, 1e-15);
   EXPECT_NEAR(j["points"][4]["velocity_m_s"].get<double>(), 0.4, 1e-15);
   EXPECT_EQ(count_lines(out), 6u);
+  EXPECT_EQ(first_line(out), "velocity_m_s,excitation_frequency_hz,dominant_frequency_hz,dominant_amplitude_m,"
+                             "steady_amplitude_m,deviation_dominant_frequency_hz,deviation_dominant_amplitude_m");
   fs::remove_all(dir);
 }
 
