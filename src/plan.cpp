@@ -299,7 +299,7 @@ JerkLimited jerk_limited(const std::vector<double>& x, const std::vector<double>
       }
       w = capped_profile(x, std::move(ero), a_max, a_knot.empty() ? nullptr : &a_knot);
       const double wmax = *std::max_element(w.begin(), w.end());
-      if (wmax <= vp * (1 + 1e-12)) break;
+      if (!erode || wmax <= vp * (1 + 1e-12)) break;
       vp = wmax;
     }
     const double v_max = std::sqrt(*std::max_element(cap2.begin(), cap2.end()));
@@ -660,8 +660,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
                                      q_len(span), in.cutoff_m < 0 ? " (the default cutoff)" : ""));
       GaussianFilterOptions fo;
       fo.cutoff_m = cutoff;
-          auto filt = gaussian_filter(*sp, fo);
-          cx.surf = sampled_surface(std::move(filt), surface.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
+      cx.surf = sampled_surface(gaussian_filter(*sp, fo), surface.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
       res.cutoff_m = cutoff;
       res.reference = fmt::format("the ISO 16610-21 Gaussian mean line of the profile (cutoff {}), linearly interpolated", q_len(cutoff));
     } else {
@@ -846,15 +845,13 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       // The caps of the jerk limiter: knots held by the tolerance (local bound active at either
       // adjacent interval's acceleration) or by v_max; the rest are acceleration ramps.
       const double smax = in.max_velocity_m_s * in.max_velocity_m_s;
-      std::vector<bool> capped(n, false);
+      std::vector<double> cap2(n, smax);
       for (std::size_t i = 0; i < n; ++i) {
         double e = 0;
         for (std::size_t q : {i > 0 ? i - 1 : i, std::min(i, n - 2)})
           e = std::max(e, std::fabs(local_deviation(p, in.measure, cx.g[i], cx.c[i], v[i], plan.u[q])));
-        capped[i] = e >= (1 - 1e-3) * gp.tolerance_m[i] || plan.s[i] >= smax * (1 - 1e-6);
+        if (e >= (1 - 1e-3) * gp.tolerance_m[i] || plan.s[i] >= smax * (1 - 1e-6)) cap2[i] = plan.s[i];
       }
-      std::vector<double> cap2(n);
-      for (std::size_t i = 0; i < n; ++i) cap2[i] = capped[i] ? plan.s[i] : smax;
       const JerkLimited jl = jerk_limited(cx.x, cap2, *std::max_element(v.begin(), v.end()), in.max_acceleration_m_s2,
                                           gp.acceleration_m_s2, in.max_jerk_m_s3, /*erode=*/false);
       v = jl.v;
@@ -881,16 +878,15 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     // at 0.99/r, for a 0.7 % longer scan).
     std::vector<double> ratio(n, 1.0);
     bool floor_hit = false;
-    const double th = in.tolerance_m;
     for (std::size_t k = 0; k < ver.e.size();) {
-      if (std::fabs(ver.e[k]) <= th) {
+      if (std::fabs(ver.e[k]) <= in.tolerance_m) {
         ++k;
         continue;
       }
       std::size_t k0 = k;
       double r = 0, vmx = 0;
-      while (k < ver.e.size() && std::fabs(ver.e[k]) > th) {
-        r = std::max(r, std::fabs(ver.e[k]) / th);
+      while (k < ver.e.size() && std::fabs(ver.e[k]) > in.tolerance_m) {
+        r = std::max(r, std::fabs(ver.e[k]) / in.tolerance_m);
         vmx = std::max(vmx, ver.v[k]);
         ++k;
       }

@@ -50,9 +50,7 @@ void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::s
 std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input) {
   // A large output buffer gets huge pages before its first touch (detail/huge_pages.hpp).
   std::vector<double> out;
-  out.reserve(input.size());
-  detail::advise_huge_pages(out.data(), input.size() * sizeof(double));
-  out.resize(input.size());
+  detail::resize_with_huge_pages(out, input.size());
   filter_foh(sys, input, out);
   return out;
 }
@@ -110,11 +108,7 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   r.time_step_s = dt;
   auto& S = r.series;
   if (opt.keep_series) {
-    for (auto* v : {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e}) {
-      v->reserve(n);
-      detail::advise_huge_pages(v->data(), n * sizeof(double));
-      v->resize(n);
-    }
+    for (auto* v : {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e}) detail::resize_with_huge_pages(*v, n);
   }
   double max_abs = -1, max_pos = 0, sum_sq = 0;
   detail::run_foh(

@@ -8,12 +8,8 @@
 #include <numbers>
 #include <numeric>
 
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
-#include <cstdint>
-
 #include "detail/fft.hpp"
+#include "detail/huge_pages.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
@@ -82,21 +78,6 @@ void check_series(std::span<const double> x, double dt, std::size_t min_n, const
       throw InputError(what, format_value(x[i]), fmt::format("sample {} is not finite", i));
 }
 
-// Large arrays are first touched page by page; asking for transparent huge pages (Linux, when THP
-// is in "madvise" mode) turns 512 page faults into one. Advisory only: ignored where unsupported.
-void advise_huge_pages(void* p, std::size_t bytes) {
-#ifdef __linux__
-  constexpr std::uintptr_t huge = 2u << 20;
-  if (bytes < 4 * huge) return;
-  const auto a = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
-  const auto b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
-  if (b > a) madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
-#else
-  (void)p;
-  (void)bytes;
-#endif
-}
-
 // Per-thread transform buffers, reused across calls: a fresh 1e7-sample buffer costs more in page
 // faults than the FFT itself (the memory is kept, like FFTW's plans, for the thread's lifetime).
 struct Scratch {
@@ -107,11 +88,11 @@ Scratch& scratch(std::size_t n_in, std::size_t n_out) {
   thread_local Scratch s;
   if (s.in.size() < n_in) {
     s.in = detail::RealBuffer(n_in);
-    advise_huge_pages(s.in.data(), n_in * sizeof(double));
+    detail::advise_huge_pages(s.in.data(), n_in * sizeof(double));
   }
   if (s.out.size() < n_out) {
     s.out = detail::ComplexBuffer(n_out);
-    advise_huge_pages(s.out.data(), n_out * sizeof(std::complex<double>));
+    detail::advise_huge_pages(s.out.data(), n_out * sizeof(std::complex<double>));
   }
   return s;
 }
@@ -320,8 +301,8 @@ AmplitudeSpectrum amplitude_spectrum(std::span<const double> x, double dt, const
   // (filled by push_back after reserve: resize would first zero 2 x 8 bytes per bin for nothing)
   s.frequency_hz.reserve(bins);
   s.amplitude.reserve(bins);
-  advise_huge_pages(s.frequency_hz.data(), bins * sizeof(double));
-  advise_huge_pages(s.amplitude.data(), bins * sizeof(double));
+  detail::advise_huge_pages(s.frequency_hz.data(), bins * sizeof(double));
+  detail::advise_huge_pages(s.amplitude.data(), bins * sizeof(double));
   // One-sided amplitude: a tone A cos(2 pi f t) gives |X_k| = A/2 sum(w) at its bin, so
   // A_k = 2 |X_k| / sum(w) with sum(w) = n a_0 (the coherent gain); DC and Nyquist are not doubled.
   const double scale = 2 / (static_cast<double>(n) * coherent_gain(opt.window));
