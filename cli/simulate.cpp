@@ -26,6 +26,7 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
   const Motion m = with_option("--motion", [&] { return parse_motion_spec(o.motion, length); });
   SimulationOptions opt;
   opt.length_m = length;
+  opt.local_estimate = true;
   if (!o.time_step.empty()) opt.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
   double tolerance = 0;
   if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
@@ -40,8 +41,8 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
 
   if (!g.output.empty()) {
     const auto& S = r.series;
-    write_series_csv(g.output, {"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m"},
-                     {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e});
+    write_series_csv(g.output, {"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m", "e_local_m"},
+                     {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e, &S.e_local});
   }
   if (g.json) {
     nlohmann::json j;
@@ -55,6 +56,8 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
     j["max_abs_deviation_m"] = r.max_abs_deviation_m;
     j["max_abs_deviation_position_m"] = r.max_abs_deviation_position_m;
     j["rms_deviation_m"] = r.rms_deviation_m;
+    j["local_max_abs_deviation_m"] = r.max_abs_local_deviation_m;
+    j["local_max_abs_deviation_position_m"] = r.max_abs_local_deviation_position_m;
     if (tolerance > 0) {
       j["tolerance_m"] = tolerance;
       j["within_tolerance"] = r.max_abs_deviation_m <= tolerance;
@@ -74,6 +77,9 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
   fmt::print("  max |z_m - z| = {} at x = {}; rms {}\n", format_quantity(r.max_abs_deviation_m, Quantity::length),
              format_quantity(r.max_abs_deviation_position_m, Quantity::length),
              format_quantity(r.rms_deviation_m, Quantity::length));
+  fmt::print("  local quasi-static estimate max |e| = {} at x = {} (no ringing; valid well below f_n)\n",
+             format_quantity(r.max_abs_local_deviation_m, Quantity::length),
+             format_quantity(r.max_abs_local_deviation_position_m, Quantity::length));
   if (tolerance > 0)
     fmt::print("  tolerance {}: {}\n", format_quantity(tolerance, Quantity::length),
                r.max_abs_deviation_m <= tolerance ? "within" : "EXCEEDED");

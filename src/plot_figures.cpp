@@ -375,6 +375,10 @@ Figure simulation_figure(const SimulationResult& r, double tol, const std::strin
   dv.legend = "top right";
   decimate_minmax(S.x, S.e, 4000, xd, yd);
   dv.series.push_back(line("deviation e", scaled(xd, to_mm), scaled(yd, to_um), "#ff7f0e", false, 1.5));
+  if (S.e_local.size() == S.x.size()) {
+    decimate_minmax(S.x, S.e_local, 4000, xd, yd);
+    dv.series.push_back(line("local quasi-static estimate", scaled(xd, to_mm), scaled(yd, to_um), "#2ca02c", true, 1.2));
+  }
   if (tol > 0 && std::isfinite(tol)) {
     dv.hlines.push_back({tol * to_um, "tolerance ±" + um(tol), "#d62728"});
     dv.hlines.push_back({-tol * to_um, "", "#d62728"});

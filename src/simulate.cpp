@@ -8,6 +8,7 @@
 
 #include "detail/foh.hpp"
 #include "detail/huge_pages.hpp"
+#include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/units.hpp"
 
@@ -109,8 +110,9 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   auto& S = r.series;
   if (opt.keep_series) {
     for (auto* v : {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e}) detail::resize_with_huge_pages(*v, n);
+    if (opt.local_estimate) detail::resize_with_huge_pages(S.e_local, n);
   }
-  double max_abs = -1, max_pos = 0, sum_sq = 0;
+  double max_abs = -1, max_pos = 0, sum_sq = 0, max_local = -1, max_local_pos = 0;
   detail::run_foh(
       sys, n,
       [&](std::size_t k) { return s.height(x0 + m.position(dt * static_cast<double>(k))); },
@@ -131,7 +133,22 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
           S.z_m[k] = zm;
           S.e[k] = e;
         }
+        if (opt.local_estimate) {
+          // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp)
+          const double x = x0 + m.position(t);
+          const double el = local_deviation(p, DeviationMeasure::form, s.slope(x), s.curvature(x), m.velocity(t),
+                                            m.acceleration(t));
+          if (std::fabs(el) > max_local) {
+            max_local = std::fabs(el);
+            max_local_pos = x;
+          }
+          if (opt.keep_series) S.e_local[k] = el;
+        }
       });
+  if (opt.local_estimate) {
+    r.max_abs_local_deviation_m = max_local;
+    r.max_abs_local_deviation_position_m = max_local_pos;
+  }
   r.max_abs_deviation_m = max_abs;
   r.max_abs_deviation_position_m = max_pos;
   r.rms_deviation_m = std::sqrt(sum_sq / static_cast<double>(n));

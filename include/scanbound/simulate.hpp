@@ -34,6 +34,8 @@ struct SimulationOptions {
   double time_step_s = 0;     // dt [s]; 0 = chosen by choose_time_step
   double duration_s = 0;      // simulated time [s]; 0 = until x reaches length_m
   bool keep_series = true;    // keep t, x, v, a, z, z_m, e (false: only the summary)
+  bool local_estimate = false;  // also evaluate the local quasi-static estimate e_local (form measure,
+                                // deviation.hpp local_deviation) at every sample, next to the exact e
   std::size_t max_samples = 50'000'000;  // refuse larger runs (InputError naming time-step)
 };
 
@@ -45,6 +47,7 @@ struct SimulationSeries {
   std::vector<double> z;    // true height [m]
   std::vector<double> z_m;  // indicated height [m]
   std::vector<double> e;    // deviation z_m - z [m]
+  std::vector<double> e_local;  // local quasi-static estimate of e [m] (only with local_estimate)
 };
 
 struct SimulationResult {
@@ -55,6 +58,9 @@ struct SimulationResult {
   double max_abs_deviation_m = 0;        // max |e| [m]
   double max_abs_deviation_position_m = 0;  // x where it occurs [m]
   double rms_deviation_m = 0;            // sqrt(mean e^2) [m]
+  // Only with SimulationOptions::local_estimate (else 0):
+  double max_abs_local_deviation_m = 0;           // max |e_local| [m]
+  double max_abs_local_deviation_position_m = 0;  // x where it occurs [m]
 };
 
 // Accuracy: the simulation is exact for the piecewise-linear input through the samples. For smooth

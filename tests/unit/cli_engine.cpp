@@ -322,13 +322,13 @@ TEST(CliSimulate, SineAtUniformVelocityAgainstTheClosedForm) {
   const std::size_t samples = static_cast<std::size_t>(std::ceil(L / v / 1e-5 - 1e-9)) + 1;
   EXPECT_EQ(j.at("samples").get<std::size_t>(), samples);
   const Csv c = read_csv_file(out);
-  EXPECT_EQ(c.header, (std::vector<std::string>{"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m"}));
+  EXPECT_EQ(c.header, (std::vector<std::string>{"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m", "e_local_m"}));
   ASSERT_EQ(c.rows.size(), samples);
   // Independent reference: the probe ODE from rest by Odeint at the series' times.
   std::vector<double> times;
   for (const auto& row : c.rows) times.push_back(row[0]);
   const auto ref = scanbound::test::odeint_response(kWn, kXi, [&](double t) { return A * std::sin(w * t); }, times);
-  double mx = 0, ss = 0;
+  double mx = 0, ss = 0, local_mx = 0;
   for (std::size_t k = 0; k < c.rows.size(); ++k) {
     const auto& row = c.rows[k];
     EXPECT_NEAR(row[1], v * row[0], 1e-12);
@@ -337,11 +337,16 @@ TEST(CliSimulate, SineAtUniformVelocityAgainstTheClosedForm) {
     EXPECT_NEAR(row[4], A * std::sin(w * row[0]), 1e-15);
     EXPECT_NEAR(row[5], ref[k], 1e-6 * A);
     EXPECT_NEAR(row[6], row[5] - row[4], 1e-18);
+    // the local estimate -tau z' v - (1 - 4 xi^2) z'' v^2 / w_n^2 (DESIGN.md section 3, 2nd-order coefficient)
+    const double local = -2 * kXi / kWn * A * w * std::cos(w * row[0]) + (1 - 4 * kXi * kXi) * A * w * w * std::sin(w * row[0]) / (kWn * kWn);
+    EXPECT_NEAR(row[7], local, 1e-12 * A);
+    local_mx = std::max(local_mx, std::fabs(local));
     mx = std::max(mx, std::fabs(ref[k] - A * std::sin(w * row[0])));
     ss += std::pow(ref[k] - A * std::sin(w * row[0]), 2);
   }
   EXPECT_NEAR(j.at("max_abs_deviation_m").get<double>(), mx, 1e-6 * A);
   EXPECT_NEAR(j.at("rms_deviation_m").get<double>(), std::sqrt(ss / static_cast<double>(samples)), 1e-6 * A);
+  EXPECT_NEAR(j.at("local_max_abs_deviation_m").get<double>(), local_mx, 1e-12 * A);
   // one peak per 2 mm period: the maximum of the reference over each period
   const auto& pk = j.at("peaks");
   ASSERT_EQ(pk.size(), 5u);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -506,6 +507,48 @@ TEST(Simulate, SeriesAndSummary) {
   const SimulationResult d = simulate(p, sine_surface(A, l), uniform_motion(0.01), od);
   EXPECT_EQ(d.samples, 501u);
   EXPECT_NEAR(d.duration_s, 0.05, 1e-15);
+}
+
+// The local quasi-static estimate next to the exact deviation. A sine at uniform velocity, with
+// damping heavy enough that the start-up transient has gone after 0.1 s. The estimate is the
+// expansion of H(s) - 1 to second order, L(s) = -tau s - (1 - 4 xi^2) s^2/w_n^2, so in the steady state
+// e - e_local = A Im[(H(jw) - 1 - L(jw)) e^{jwt}]: its maximum is A |H(jw) - 1 - L(jw)|, about
+// A |4 xi - 8 xi^3| r^3 (r = w/w_n; the next term of 1/(1 + 2 xi u + u^2) = 1 - 2 xi u + (4 xi^2 - 1) u^2 + ...).
+TEST(Simulate, LocalEstimateNextToTheExactDeviation) {
+  const double fn = 160, xi = 0.3, A = 40e-6, l = 2e-3;
+  const Probe p = probe_from_modal(fn, xi);
+  const double wn = 2 * pi * fn, tau = 2 * xi / wn, k = 2 * pi / l;
+  for (double v : {0.01, 0.02, 0.04}) {
+    SCOPED_TRACE(::testing::Message() << "v " << v);
+    SimulationOptions opt;
+    opt.length_m = 20e-3;
+    opt.local_estimate = true;
+    const SimulationResult r = simulate(p, sine_surface(A, l), uniform_motion(v), opt);
+    ASSERT_EQ(r.series.e_local.size(), r.samples);
+    const double w = k * v, rr = w / wn;
+    const std::complex<double> jw(0, w);
+    const std::complex<double> H = wn * wn / (jw * jw + 2 * xi * wn * jw + wn * wn);
+    const double residual = A * std::abs(H - 1.0 + tau * jw + (1 - 4 * xi * xi) * jw * jw / (wn * wn));
+    double worst = 0, mx = 0;
+    for (std::size_t i = 0; i < r.samples; ++i) {
+      const double x = r.series.x[i];
+      // the estimate from z' = A k cos(k x), z'' = -A k^2 sin(k x), a = 0
+      const double want = -tau * A * k * std::cos(k * x) * v - (1 - 4 * xi * xi) * (-A * k * k * std::sin(k * x)) * v * v / (wn * wn);
+      ASSERT_NEAR(r.series.e_local[i], want, 1e-12 * A);
+      mx = std::max(mx, std::fabs(want));
+      if (r.series.t[i] > 0.1) worst = std::max(worst, std::fabs(r.series.e[i] - r.series.e_local[i]));
+    }
+    EXPECT_NEAR(r.max_abs_local_deviation_m, mx, 1e-15);
+    EXPECT_NEAR(worst, residual, 2e-3 * residual);
+    EXPECT_NEAR(residual, A * std::fabs(4 * xi - 8 * xi * xi * xi) * rr * rr * rr, 0.2 * residual);  // third order
+    EXPECT_LT(worst, 0.05 * mx);  // a good estimate at r <= 0.125
+  }
+  // off by default
+  SimulationOptions off;
+  off.length_m = 4e-3;
+  const SimulationResult r = simulate(p, sine_surface(A, l), uniform_motion(0.01), off);
+  EXPECT_TRUE(r.series.e_local.empty());
+  EXPECT_EQ(r.max_abs_local_deviation_m, 0);
 }
 
 TEST(Simulate, BadInput) {
