@@ -97,16 +97,6 @@ double smallest_knot_deviation(double tau, double k, double g, double c, double 
   return best;
 }
 
-struct Coeff {
-  double tau, k;
-};
-Coeff model_coefficients(const Probe& p, DeviationMeasure m) {
-  // The coefficients of the engine's local model e = -tau z' v - k (z'' v^2 + z' a), read off
-  // local_deviation itself so that planner and model cannot drift apart:
-  //   tau = -e(z' = 1, v = 1),  k = -e(z'' = 1, v = 1).
-  return {-local_deviation(p, m, 1.0, 0.0, 1.0, 0.0), -local_deviation(p, m, 0.0, 1.0, 1.0, 0.0)};
-}
-
 // Velocity table motion from knots in surface coordinates.
 Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
   std::vector<double> xr(x.size());
@@ -174,7 +164,7 @@ struct Context {
   Surface surf;             // planning surface (filtered)
   double x0 = 0, L = 0;     // start [m] and length [m]
   std::vector<double> x, g, c;  // grid, slope, curvature
-  Coeff mc{};
+  LocalModel mc{};  // the local model's coefficients (deviation.hpp)
   // Verification stepping of a smoothed sampled profile (verify_with); step_length_m = 0: the
   // engine's default.
   double step_length_m = 0;       // lambda_c / 300 [m]
@@ -639,7 +629,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   res.tolerance_m = in.tolerance_m;
   res.measure = in.measure;
   Context cx{p, in, surface, 0, 0, {}, {}, {}, {}};
-  cx.mc = model_coefficients(p, in.measure);
+  cx.mc = local_model(p, in.measure);
   cx.x0 = surface.start();
   cx.L = in.length_m > 0 ? in.length_m : surface.length();
   if (!(cx.L > 0))
@@ -762,7 +752,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       const double xi = cx.x[i] - cx.x0;
       const double slo = std::min({vmin2, s_start + 2 * in.max_acceleration_m_s2 * xi,
                                    s_end + 2 * in.max_acceleration_m_s2 * (cx.L - xi)});
-      const double d = smallest_knot_deviation(cx.mc.tau, cx.mc.k, cx.g[i], cx.c[i], slo, smax, in.max_acceleration_m_s2);
+      const double d = smallest_knot_deviation(cx.mc.tau_s, cx.mc.k_s2, cx.g[i], cx.c[i], slo, smax, in.max_acceleration_m_s2);
       if (d > in.tolerance_m) {
         if (!std::isfinite(from)) from = cx.x[i];
         to = cx.x[i];

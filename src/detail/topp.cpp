@@ -11,7 +11,7 @@
 // with the local model (include/scanbound/deviation.hpp, G = |z'|, C = sign(z') z''):
 //   e = -(tau G sqrt(s) + k C s + k G u),   form: tau = 2 xi/w_n, k = (1 - 4 xi^2)/w_n^2;
 //                                           form-lag: tau = 0, k = (1 - 2 xi^2)/w_n^2
-//   (the coefficients are read from the engine's local_deviation).
+//   (the coefficients are the engine's local_model).
 // For form-lag every constraint is linear in (s, u). For form the term tau G sqrt(s) is replaced by
 // linear bounds that make the stage set smaller, never larger (conservative):
 //   where it adds to |e|  (e >= -T):  sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r))  (tangent at r, exact at s = r)
@@ -50,44 +50,34 @@ struct Row {
   double alpha, beta, gamma;  // alpha s + beta u <= gamma
 };
 
-struct ModelCoefficients {
-  double tau, k;
-};
-ModelCoefficients coefficients(const Probe& p, DeviationMeasure m) {
-  // The coefficients of the engine's local model e = -tau z' v - k (z'' v^2 + z' a), read off
-  // local_deviation itself so that planner and model cannot drift apart:
-  //   tau = -e(z' = 1, v = 1),  k = -e(z'' = 1, v = 1).
-  return {-local_deviation(p, m, 1.0, 0.0, 1.0, 0.0), -local_deviation(p, m, 0.0, 1.0, 1.0, 0.0)};
-}
-
 // The two deviation rows of knot p in the variables (s_p, u): a s_p + b u <= c.
 struct KnotRows {
   double a1, b1, c1;  // e >= -T side (tangent)
   double a2, b2, c2;  // e <= T side (chord)
 };
-KnotRows knot_rows(const ModelCoefficients& mc, double g, double c, double T, double r, double S1, double S2) {
+KnotRows knot_rows(const LocalModel& mc, double g, double c, double T, double r, double S1, double S2) {
   // r: tangent point (> 0); [S1, S2]: the range of s at this knot, for the chord (S2 > 0).
   const double G = std::fabs(g), C = g < 0 ? -c : c;
   KnotRows k{};
   const double sr = std::sqrt(r);
   // tau G sqrt(s) + k C s + k G u <= T, tangent: (tau G/(2 sqrt r) + k C) s + k G u <= T - tau G sqrt(r)/2
-  k.a1 = (mc.tau > 0 ? mc.tau * G / (2 * sr) : 0.0) + mc.k * C;
-  k.b1 = mc.k * G;
-  k.c1 = T - (mc.tau > 0 ? mc.tau * G * sr / 2 : 0.0);
+  k.a1 = (mc.tau_s > 0 ? mc.tau_s * G / (2 * sr) : 0.0) + mc.k_s2 * C;
+  k.b1 = mc.k_s2 * G;
+  k.c1 = T - (mc.tau_s > 0 ? mc.tau_s * G * sr / 2 : 0.0);
   // -(tau G sqrt(s) + k C s + k G u) <= T with the chord sqrt(s) >= b + m s on [S1, S2],
   // m = 1/(sqrt S1 + sqrt S2), b = sqrt(S1 S2) m:  (-tau G m - k C) s - k G u <= T + tau G b
   const double q1 = std::sqrt(std::max(S1, 0.0)), q2 = std::sqrt(std::max(S2, 0.0));
   const double m = q1 + q2 > 0 ? 1 / (q1 + q2) : 0.0, b = q1 * q2 * m;
-  k.a2 = -(mc.tau > 0 ? mc.tau * G * m : 0.0) - mc.k * C;
-  k.b2 = -mc.k * G;
-  k.c2 = T + (mc.tau > 0 ? mc.tau * G * b : 0.0);
+  k.a2 = -(mc.tau_s > 0 ? mc.tau_s * G * m : 0.0) - mc.k_s2 * C;
+  k.b2 = -mc.k_s2 * G;
+  k.c2 = T + (mc.tau_s > 0 ? mc.tau_s * G * b : 0.0);
   return k;
 }
 
 // Largest v such that |tau G v + k C v^2| <= T for all v' in [0, v].
-double static_limit(const ModelCoefficients& mc, double g, double c, double T) {
+double static_limit(const LocalModel& mc, double g, double c, double T) {
   const double G = std::fabs(g), C = g < 0 ? -c : c;
-  const double b = mc.tau * G, q = mc.k * C;  // f(v) = b v + q v^2
+  const double b = mc.tau_s * G, q = mc.k_s2 * C;  // f(v) = b v + q v^2
   if (q == 0) return b > 0 ? T / b : inf;
   if (q > 0) return 2 * T / (b + std::sqrt(b * b + 4 * q * T));
   // q < 0: f rises to b^2/(4|q|) at v = b/(2|q|), then falls through -T.
@@ -153,7 +143,7 @@ void u_range(const StageRows& st, double s, double& ulo, double& uhi) {
 }  // namespace
 
 double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, double curvature, double tol) {
-  return static_limit(coefficients(p, m), slope, curvature, tol);
+  return static_limit(local_model(p, m), slope, curvature, tol);
 }
 
 GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim) {
@@ -161,7 +151,7 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
   GridPlan out;
   if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n)
     throw InputError("grid problem", std::to_string(n) + " knots", "needs >= 2 knots and one slope, curvature and tolerance per knot");
-  const ModelCoefficients mc = coefficients(p, lim.measure);
+  const LocalModel mc = local_model(p, lim.measure);
   const double smax = lim.max_velocity_m_s * lim.max_velocity_m_s;
   const double vmin2 = lim.min_velocity_m_s * lim.min_velocity_m_s;
   const double amax = lim.max_acceleration_m_s2;
@@ -217,7 +207,7 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
       out.fail_index = i;
       return out;
     }
-    if (mc.tau > 0) {
+    if (mc.tau_s > 0) {
       for (int pass = 0; pass < 2 && hi > 0; ++pass) {
         double ulo, uhi;
         u_range(st, hi, ulo, uhi);
@@ -270,7 +260,7 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
     const KnotRows ki = rows_at(i, si, si, std::max(si, rfloor));
     const double n1lo = std::max(0.0, si - D * amax), n1hi = std::min(smax, si + D * amax);
     double r1 = std::min(n1hi, khi[i + 1]), u = 0;
-    for (int pass = 0; pass < (mc.tau > 0 ? 3 : 1); ++pass) {
+    for (int pass = 0; pass < (mc.tau_s > 0 ? 3 : 1); ++pass) {
       build(i, ki, rows_at(i + 1, r1, n1lo, n1hi), klo[i + 1], khi[i + 1], st);
       double ulo, uhi;
       u_range(st, si, ulo, uhi);
