@@ -93,8 +93,11 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   auto V = [](double v) { return std::isfinite(v) ? format_quantity(v, Quantity::velocity) : std::string("none"); };
   fmt::print("velocity-amplitude curve: probe {}, sine amplitude {} ({} peak-to-valley), spacing {}\n", p.name,
              L(in.amplitude_m), L(2 * in.amplitude_m), L(in.spacing_m));
-  fmt::print("  resonance velocity   {}  (f = {:.6g} Hz)\n", V(r.resonance_velocity_m_s),
-             r.resonance_velocity_m_s / in.spacing_m);
+  if (std::isfinite(r.resonance_velocity_m_s))
+    fmt::print("  resonance velocity   {}  (f = {:.6g} Hz)\n", V(r.resonance_velocity_m_s),
+               r.resonance_velocity_m_s / in.spacing_m);
+  else
+    fmt::print("  resonance velocity   none  (|H| has no peak: xi = {:.4g} >= 1/sqrt 2)\n", p.damping_ratio);
   fmt::print("  allowable velocity   {}  for |{} deviation| <= {}{}\n", V(r.allowable.velocity_m_s),
              to_string(in.measure), L(in.tolerance_m),
              r.allowable.status == Status::ok ? "" : " (" + r.allowable.message + ")");

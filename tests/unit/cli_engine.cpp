@@ -94,6 +94,30 @@ double r_form(double xi, double T) {
   const double a = 1 - T * T, B = 4 * xi * xi * a + 2 * T * T;
   return std::sqrt(2 * T * T / (B + std::sqrt(B * B + 4 * a * T * T)));
 }
+
+// The quantity after `label` in human-readable output, e.g. "110.5 nm" -> 1.105e-7 [SI]; NaN if absent.
+double quantity_after(const std::string& text, const std::string& label) {
+  const auto at = text.find(label);
+  if (at == std::string::npos) return std::nan("");
+  std::istringstream in(text.substr(at + label.size()));
+  double value;
+  std::string unit;
+  if (!(in >> value >> unit)) return std::nan("");
+  while (!unit.empty() && (unit.back() == ';' || unit.back() == ',')) unit.pop_back();
+  static const std::vector<std::pair<std::string, double>> factors = {
+      {"nm", 1e-9}, {"µm", 1e-6}, {"mm", 1e-3}, {"m", 1.0}, {"µm/s", 1e-6}, {"mm/s", 1e-3}, {"m/s", 1.0},
+      {"µs", 1e-6}, {"ms", 1e-3}, {"s", 1.0}};
+  for (const auto& [u, f] : factors)
+    if (unit == u) return value * f;
+  return std::nan("");
+}
+
+// The header of one acceleration's block in `accel` text output.
+std::string fmt_accel(double a_m_s2) {
+  std::ostringstream o;
+  o << "a = " << a_m_s2 * 1e3 << " mm/s^2";
+  return o.str();
+}
 }  // namespace
 
 // ---- curve -------------------------------------------------------------------------------------
@@ -164,11 +188,25 @@ TEST(CliCurve, UnboundedAllowableIsNull) {
   scanbound::test::write_text(dir / "heavy.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 2.0\n");
   const auto r = run_cli("--probe " + quote(dir / "heavy.toml") +
                          " curve --amplitude 1um --spacing 1mm --measure form --tolerance 5um --points 2 --json");
-  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
+  EXPECT_EQ(r.exit_code, 0) << r.err;  // an unbounded allowable velocity is an answer, not a failure
   const json j = json::parse(r.out);
   EXPECT_TRUE(j.at("allowable_velocity_m_s").is_null());
   EXPECT_EQ(j.at("allowable_status"), "unbounded");
   EXPECT_TRUE(j.at("resonance_velocity_m_s").is_null());  // no peak for xi >= 1/sqrt 2
+  // the whole range is stage I: the deviation stays within the tolerance everywhere
+  ASSERT_EQ(j.at("stages").size(), 1u);
+  EXPECT_EQ(j.at("stages")[0].at("stage"), 1);
+  EXPECT_NEAR(j.at("stages")[0].at("from_m_s").get<double>(), 2e-3, 1e-15);
+  EXPECT_NEAR(j.at("stages")[0].at("to_m_s").get<double>(), 0.6, 1e-15);
+  // the same in text: no nan, the reason given
+  const auto t = run_cli("--probe " + quote(dir / "heavy.toml") +
+                         " curve --amplitude 1um --spacing 1mm --measure form --tolerance 5um --points 2");
+  EXPECT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_EQ(t.out.find(" nan"), std::string::npos) << t.out;
+  for (const char* f : {"resonance velocity   none", "no peak", "allowable velocity   none", "never exceeds 5 µm",
+                        "stage I             2 mm/s .. 600 mm/s"})
+    EXPECT_NE(t.out.find(f), std::string::npos) << f << " missing in:\n" << t.out;
+  EXPECT_EQ(t.out.find("stage II"), std::string::npos) << t.out;
   fs::remove_all(dir);
 }
 
@@ -383,6 +421,62 @@ TEST(CliSimulate, PaperArcAgainstOdeint) {
   EXPECT_GT(reported, 0.1e-6);  // order 0.3 um (the paper's A200/30 figure), not zero
   std::printf("paper-arc at 100 mm/s: max |e| = %.5g um (Odeint %.5g um)\n", reported * 1e6, mx * 1e6);
   fs::remove_all(dir);
+}
+
+// The human-readable output carries the same numbers as the JSON, with units (4 significant digits).
+TEST(CliSimulate, HumanReadableOutputHasUnits) {
+  const std::string args = "simulate --surface paper-arc --motion trapezoid:velocity=100mm/s,acceleration=200mm/s^2 --tolerance 0.08um";
+  const json j = run_json(args + " --json");
+  const auto r = run_cli(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto near = [&](const std::string& label, double want) {
+    const double got = quantity_after(r.out, label);
+    EXPECT_NEAR(got, want, 1e-3 * std::fabs(want)) << label << " in:\n" << r.out;
+  };
+  near("max |z_m - z| = ", j.at("max_abs_deviation_m").get<double>());
+  near("at x = ", j.at("max_abs_deviation_position_m").get<double>());
+  near("; rms ", j.at("rms_deviation_m").get<double>());
+  near("local quasi-static estimate max |e| = ", j.at("local_max_abs_deviation_m").get<double>());
+  near("duration ", j.at("duration_s").get<double>());
+  near("length ", 0.09);
+  EXPECT_NE(r.out.find("tolerance 80 nm: EXCEEDED"), std::string::npos) << r.out;
+  EXPECT_FALSE(j.at("within_tolerance").get<bool>());
+  // a sine: the indicated peak height of each period, with units
+  const json s = run_json("simulate --surface paper-sine --motion uniform:velocity=30mm/s --json");
+  const auto t = run_cli("simulate --surface paper-sine --motion uniform:velocity=30mm/s");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("indicated peak height per period"), std::string::npos) << t.out;
+  const double a1 = quantity_after(t.out, "A_1    = ");
+  EXPECT_NEAR(a1, s.at("peaks")[0].at("indicated_height_m").get<double>(), 1e-7 * a1) << t.out;  // 8 digits
+}
+
+TEST(CliAccel, HumanReadableOutputHasUnits) {
+  const std::string args =
+      "accel --peak-to-valley 80um --spacing 2mm --velocity 60mm/s --acceleration 50mm/s^2 --acceleration 200mm/s^2";
+  const json j = run_json(args + " --json");
+  const auto r = run_cli(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto& pts = j.at("points");
+  ASSERT_EQ(pts.size(), 2u);
+  // one block per acceleration: "a = 50 mm/s^2    dA = A_5 - A_1 = 315.1 nm", then its two peaks
+  std::size_t from = 0;
+  for (const auto& pt : pts) {
+    const std::string head = fmt_accel(pt.at("acceleration_m_s2").get<double>());
+    from = r.out.find(head, from);
+    ASSERT_NE(from, std::string::npos) << head << " missing in:\n" << r.out;
+    const std::string block = r.out.substr(from);
+    const double dA = quantity_after(block, "dA = A_5 - A_1 = ");
+    EXPECT_NEAR(dA, pt.at("delta_amplitude_m").get<double>(), 1e-3 * std::fabs(dA)) << block;
+    for (const auto& pk : pt.at("peaks")) {
+      const std::string label = "peak   " + std::to_string(pk.at("index").get<int>()) + " at x = ";
+      EXPECT_NEAR(quantity_after(block, label), pk.at("position_m").get<double>(), 1e-3 * pk.at("position_m").get<double>()) << label;
+      const auto at = block.find(label);
+      ASSERT_NE(at, std::string::npos);
+      const std::string line = block.substr(at, block.find('\n', at) - at);
+      EXPECT_NEAR(quantity_after(line, "v = "), pk.at("velocity_m_s").get<double>(), 1e-3 * pk.at("velocity_m_s").get<double>()) << line;
+      EXPECT_NEAR(quantity_after(line, "indicated height "), pk.at("indicated_height_m").get<double>(), 1e-7 * 4e-5) << line;
+    }
+  }
 }
 
 TEST(CliSimulate, MotionsAndSampledProfiles) {
