@@ -18,10 +18,6 @@ namespace scanbound {
 namespace {
 constexpr double inf = std::numeric_limits<double>::infinity();
 
-void require_positive(double v, const std::string& parameter, const std::string& rule) {
-  if (!std::isfinite(v)) throw InputError(parameter, format_value(v), "must be a finite number");
-  if (!(v > 0)) throw InputError(parameter, format_value(v), rule);
-}
 
 // Distance d covered from velocity v0 at constant acceleration a: time tau solving
 // v0 tau + a tau^2 / 2 = d, in the cancellation-free form tau = 2 d / (v0 + sqrt(v0^2 + 2 a d)).
@@ -177,13 +173,13 @@ std::string Motion::description() const { return model_->description(); }
 bool Motion::is_table() const { return model_->is_table(); }
 
 Motion uniform_motion(double v) {
-  require_positive(v, "velocity", "must be > 0");
+  require_positive(v, Quantity::velocity, "velocity");
   return Motion(std::make_shared<UniformModel>(v));
 }
 
 Motion accel_motion(double a, double v) {
-  require_positive(a, "acceleration", "must be > 0");
-  require_positive(v, "velocity", "must be > 0");
+  require_positive(a, Quantity::acceleration, "acceleration");
+  require_positive(v, Quantity::velocity, "velocity");
   const double d = v * v / (2 * a);
   auto m = from_velocity_table({0.0, d}, {0.0, v});
   m->desc = fmt::format("from rest at {} to {}, then uniform", format_quantity(a, Quantity::acceleration),
@@ -192,9 +188,9 @@ Motion accel_motion(double a, double v) {
 }
 
 Motion trapezoid_motion(double v, double a, double L) {
-  require_positive(v, "velocity", "must be > 0");
-  require_positive(a, "acceleration", "must be > 0");
-  require_positive(L, "length", "must be > 0");
+  require_positive(v, Quantity::velocity, "velocity");
+  require_positive(a, Quantity::acceleration, "acceleration");
+  require_positive(L, Quantity::length, "length");
   const double d = v * v / (2 * a);
   std::shared_ptr<PiecewiseModel> m;
   if (2 * d >= L) {
@@ -209,10 +205,10 @@ Motion trapezoid_motion(double v, double a, double L) {
 }
 
 Motion scurve_motion(double v, double a, double jerk, double L) {
-  require_positive(v, "velocity", "must be > 0");
-  require_positive(a, "acceleration", "must be > 0");
-  require_positive(jerk, "jerk", "must be > 0");
-  require_positive(L, "length", "must be > 0");
+  require_positive(v, Quantity::velocity, "velocity");
+  require_positive(a, Quantity::acceleration, "acceleration");
+  require_positive(jerk, Quantity::jerk, "jerk");
+  require_positive(L, Quantity::length, "length");
   // Acceleration from rest to V: jerk +J for Tj, hold A' for Ta, jerk -J for Tj, with
   //   V J >= A^2: Tj = A/J, Ta = V/A - A/J, A' = A;   otherwise Tj = sqrt(V/J), Ta = 0, A' = J Tj.
   // By symmetry the mean velocity of the phase is V/2: d(V) = V (2 Tj + Ta) / 2, increasing in V.

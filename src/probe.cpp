@@ -19,23 +19,25 @@ namespace scanbound {
 namespace {
 constexpr double two_pi = 2 * std::numbers::pi;
 
-void require_positive(double v, const std::string& parameter, const std::string& what) {
+// The model's own values (w_n in rad/s, the dimensionless xi and K0); inputs with units go through
+// units.hpp's require_positive, which prints their unit.
+void require_positive_value(double v, const std::string& parameter, const std::string& what) {
   if (!std::isfinite(v)) throw InputError(parameter, format_value(v), "must be a finite number");
   if (!(v > 0)) throw InputError(parameter, format_value(v), "must be > 0 (" + what + ")");
 }
 }  // namespace
 
 void validate(const Probe& p) {
-  require_positive(p.natural_frequency_rad_s, "natural frequency w_n [rad/s]",
+  require_positive_value(p.natural_frequency_rad_s, "natural frequency w_n [rad/s]",
                    "a probe needs a positive natural frequency");
-  require_positive(p.damping_ratio, "damping ratio",
+  require_positive_value(p.damping_ratio, "damping ratio",
                    "xi <= 0 is an undamped or unstable probe; give xi > 0");
-  require_positive(p.static_gain, "static gain", "the indicated height must follow the surface");
+  require_positive_value(p.static_gain, "static gain", "the indicated height must follow the surface");
 }
 
 Probe probe_from_modal(double natural_frequency_hz, double damping_ratio, double static_gain,
                        std::string name) {
-  require_positive(natural_frequency_hz, "natural_frequency", "f_n in Hz");
+  require_positive(natural_frequency_hz, Quantity::frequency, "natural_frequency");
   Probe p;
   p.name = std::move(name);
   p.natural_frequency_rad_s = two_pi * natural_frequency_hz;
@@ -47,11 +49,11 @@ Probe probe_from_modal(double natural_frequency_hz, double damping_ratio, double
 }
 
 Probe probe_from_physical(const PhysicalInput& in, std::string name) {
-  require_positive(in.inertia_kg_m2, "inertia", "J in kg*m^2");
-  require_positive(in.stiffness_n_m_rad, "stiffness", "k_sp in N*m/rad");
-  require_positive(in.stylus_length_m, "stylus_length", "L_s in m");
-  require_positive(in.sensor_arm_m, "sensor_arm", "L_1 in m");
-  require_positive(in.contact_stiffness_n_m, "contact_stiffness", "k_s in N/m");
+  require_positive(in.inertia_kg_m2, Quantity::inertia, "inertia", "J");
+  require_positive(in.stiffness_n_m_rad, Quantity::rotational_stiffness, "stiffness", "k_sp");
+  require_positive(in.stylus_length_m, Quantity::length, "stylus_length", "L_s");
+  require_positive(in.sensor_arm_m, Quantity::length, "sensor_arm", "L_1");
+  require_positive(in.contact_stiffness_n_m, Quantity::linear_stiffness, "contact_stiffness", "k_s");
   const bool has_c = in.damping_n_m_s_rad >= 0 || std::isnan(in.damping_n_m_s_rad);
   const bool has_xi = in.damping_ratio >= 0 || std::isnan(in.damping_ratio);
   if (!has_c && !has_xi)
@@ -61,12 +63,12 @@ Probe probe_from_physical(const PhysicalInput& in, std::string name) {
   const double c_crit = 2 * std::sqrt(in.stiffness_n_m_rad * in.inertia_kg_m2);
   double xi = 0, c = 0;
   if (has_c) {
-    require_positive(in.damping_n_m_s_rad, "damping", "c in N*m*s/rad");
+    require_positive(in.damping_n_m_s_rad, Quantity::rotational_damping, "damping", "c");
     c = in.damping_n_m_s_rad;
     xi = c / c_crit;
   }
   if (has_xi) {
-    require_positive(in.damping_ratio, "damping_ratio", "xi");
+    require_positive_value(in.damping_ratio, "damping_ratio", "xi");
     if (has_c && std::fabs(in.damping_ratio - xi) > 0.01 * in.damping_ratio)
       throw InputError(
           "damping", fmt::format("{:g} N*m*s/rad", c),

@@ -195,10 +195,6 @@ struct SampledModel final : detail::SurfaceModel {
   const SampledProfile* sampled() const override { return &prof; }
 };
 
-void require_positive(double v, const std::string& parameter, const std::string& rule) {
-  if (!std::isfinite(v)) throw InputError(parameter, format_value(v), "must be a finite number");
-  if (!(v > 0)) throw InputError(parameter, format_value(v), rule);
-}
 
 }  // namespace
 
@@ -221,7 +217,7 @@ std::vector<Surface> Surface::components() const {
 
 Surface sine_surface(double amplitude_m, double spacing_m, double phase_rad, double length_m) {
   if (!std::isfinite(amplitude_m)) throw InputError("amplitude", format_value(amplitude_m), "must be finite");
-  require_positive(spacing_m, "spacing", "must be > 0 (the sine's period along x)");
+  require_positive(spacing_m, Quantity::length, "spacing", "the sine's period along x");
   if (!std::isfinite(phase_rad)) throw InputError("phase", format_value(phase_rad), "must be finite");
   if (!(length_m >= 0)) throw InputError("length", format_value(length_m), "must be >= 0");
   return Surface(std::make_shared<SineModel>(amplitude_m, spacing_m, phase_rad, length_m));
@@ -229,7 +225,7 @@ Surface sine_surface(double amplitude_m, double spacing_m, double phase_rad, dou
 
 Surface bump_surface(double height_m, double width_m, double start_m, double total_length_m) {
   if (!std::isfinite(height_m)) throw InputError("height", format_value(height_m), "must be finite");
-  require_positive(width_m, "width", "must be > 0");
+  require_positive(width_m, Quantity::length, "width");
   if (!(start_m >= 0) || !std::isfinite(start_m)) throw InputError("start", format_value(start_m), "must be >= 0");
   if (total_length_m == 0) total_length_m = start_m + width_m + start_m;
   if (!(total_length_m >= start_m + width_m))

@@ -191,6 +191,17 @@ double parse_number(std::string_view text_in, std::string_view parameter) {
   return value;
 }
 
+void require_positive(double v, Quantity q, std::string_view parameter, std::string_view note) {
+  if (v > 0 && std::isfinite(v)) return;
+  const std::string why = note.empty() ? std::string() : fmt::format(" ({})", note);
+  const std::string name = quantity_name(q);
+  const char* article = name.find_first_of("aeiou") == 0 ? "an" : "a";
+  if (!std::isfinite(v))
+    throw InputError(std::string(parameter), format_value(v), fmt::format("must be a finite {} > 0{}", name, why));
+  throw InputError(std::string(parameter), v == 0 ? std::string("0") : format_quantity(v, q),
+                   fmt::format("must be {} {} > 0{}", article, name, why));
+}
+
 std::string format_quantity(double v, Quantity q, int significant) {
   if (!std::isfinite(v)) return fmt::format("{}", v);
   const auto& table = units_of(q);

@@ -48,6 +48,14 @@ inline CliResult run_cli(const std::string& args) {
   return r;
 }
 
+// A path in single quotes for run_cli's shell command line.
+inline std::string quote(const std::filesystem::path& p) {
+  std::string q = "'";  // appended, not "'" + s + "'": g++ 12 warns falsely (-Wrestrict) on that form
+  q += p.string();
+  q += '\'';
+  return q;
+}
+
 inline std::string source_path(const std::string& rel) { return std::string(SCANBOUND_SOURCE_DIR) + "/" + rel; }
 
 // A fresh temporary directory for a test's files.

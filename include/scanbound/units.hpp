@@ -41,6 +41,10 @@ double unit_factor(std::string_view unit, Quantity q, std::string_view parameter
 // Human-readable formatting with a unit chosen for the magnitude ("0.3 µm", "48.1 mm/s").
 std::string format_quantity(double value_si, Quantity q, int significant = 4);
 
+// Checks that value_si is a finite q > 0. Otherwise throws InputError naming `parameter`, the value
+// with its unit and the rule ("velocity '-30 mm/s' must be a velocity > 0"); `note` says why, if given.
+void require_positive(double value_si, Quantity q, std::string_view parameter, std::string_view note = {});
+
 // Parses a plain finite number (no unit) for a dimensionless parameter; throws InputError.
 double parse_number(std::string_view text, std::string_view parameter);
 

@@ -15,6 +15,7 @@
 #include "reference/odeint_reference.hpp"
 #include "support.hpp"
 
+using scanbound::test::quote;
 using scanbound::test::run_cli;
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -26,7 +27,6 @@ constexpr double pi = std::numbers::pi;
 const double kWn = std::sqrt(22.234 / 2.2e-5);
 constexpr double kXi = 0.02;
 
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
 
 json run_json(const std::string& args, int expected_exit = 0) {
   const auto r = run_cli(args);
@@ -244,12 +244,12 @@ TEST(CliCurveErrors, EveryBadInput) {
   // zero / negative
   expect_bad_input("curve --amplitude 40um --spacing 0mm", {"--spacing", "0mm", "> 0"});
   expect_bad_input("curve --amplitude 40um --spacing -2mm", {"--spacing", "-2mm", "> 0"});
-  expect_bad_input("curve --amplitude 0um --spacing 2mm", {"--amplitude", "> 0"});
-  expect_bad_input("curve --amplitude -4um --spacing 2mm", {"--amplitude", "> 0"});
+  expect_bad_input("curve --amplitude 0um --spacing 2mm", {"--amplitude", "0um", "> 0"});
+  expect_bad_input("curve --amplitude -4um --spacing 2mm", {"--amplitude", "-4um", "> 0"});
   expect_bad_input(base + "--tolerance 0um", {"--tolerance", "0um", "> 0"});
   expect_bad_input(base + "--tolerance -1um", {"--tolerance", "-1um", "> 0"});
   // velocity range
-  expect_bad_input(base + "--velocities 0mm/s:600mm/s", {"--velocities", "above zero"});
+  expect_bad_input(base + "--velocities 0mm/s:600mm/s", {"--velocities", "0mm/s:600mm/s", "above zero"});
   expect_bad_input(base + "--velocities -2mm/s:600mm/s", {"--velocities", "above zero"});
   expect_bad_input(base + "--velocities 600mm/s:2mm/s", {"--velocities", "upper end"});
   expect_bad_input(base + "--velocities 5mm/s:5mm/s", {"--velocities", "upper end"});
@@ -258,6 +258,11 @@ TEST(CliCurveErrors, EveryBadInput) {
   expect_bad_input(base + "--velocities 2mm:600mm", {"--velocities", "unit"});
   // other options
   expect_bad_input(base + "--measure peak", {"--measure", "peak", "amplitude, form or form-lag"});
+  // inf for every kind of quantity option
+  expect_bad_input("curve --amplitude infum --spacing 2mm", {"--amplitude", "infum", "finite"});
+  expect_bad_input(base + "--tolerance infum", {"--tolerance", "infum", "finite"});
+  expect_bad_input(base + "--velocities 2mm/s:infmm/s", {"--velocities", "infmm/s", "finite"});
+  expect_bad_input(base + "--velocities nanmm/s:600mm/s", {"--velocities", "nanmm/s", "finite"});
   expect_bad_input(base + "--points 1", {"--points"});
   expect_bad_input(base + "--points many", {"--points"});
   expect_bad_input("curve --amplitude 40um --peak-to-valley 80um --spacing 2mm", {"--amplitude", "--peak-to-valley"});
@@ -328,19 +333,22 @@ TEST(CliAccelErrors, EveryBadInput) {
   expect_bad_input(base + "--acceleration 50mm/s", {"--acceleration", "unit"});
   expect_bad_input(base + "--acceleration 0mm/s^2", {"--acceleration", "> 0"});
   expect_bad_input(base + "--acceleration -50mm/s^2", {"--acceleration", "> 0"});
-  expect_bad_input(base + "--acceleration nanmm/s^2", {"--acceleration", "finite"});
+  expect_bad_input(base + "--acceleration nanmm/s^2", {"--acceleration", "nanmm/s^2", "finite"});
+  expect_bad_input(base + "--acceleration infmm/s^2", {"--acceleration", "infmm/s^2", "finite"});
+  expect_bad_input("accel --amplitude 40um --spacing 2mm --velocity infmm/s --acceleration 50mm/s^2", {"--velocity", "infmm/s", "finite"});
+  expect_bad_input("accel --amplitude 40um --spacing 2mm --velocity -60mm/s --acceleration 50mm/s^2", {"--velocity", "-60mm/s", "> 0"});
   expect_bad_input(base, {"--acceleration"});
   expect_bad_input("accel --amplitude 40um --spacing 2mm --velocity 60 --acceleration 50mm/s^2", {"--velocity", "unit"});
   expect_bad_input("accel --amplitude 40um --spacing 2mm --velocity 0mm/s --acceleration 50mm/s^2", {"--velocity", "> 0"});
   expect_bad_input("accel --amplitude 40um --spacing 0mm --velocity 60mm/s --acceleration 50mm/s^2", {"--spacing", "> 0"});
-  expect_bad_input("accel --amplitude 40um --spacing -1mm --velocity 60mm/s --acceleration 50mm/s^2", {"--spacing"});
+  expect_bad_input("accel --amplitude 40um --spacing -1mm --velocity 60mm/s --acceleration 50mm/s^2", {"--spacing", "-1mm", "> 0"});
   for (auto [peaks, shown] : std::vector<std::pair<std::string, std::string>>{
            {"5,1", "5,1"}, {"0,3", "0,3"}, {"3,3", "3,3"}, {"1.5,3", "1.5,3"}, {"x,2", "'x'"}, {"1", "'1'"}})
     expect_bad_input(base + "--acceleration 50mm/s^2 --peaks " + peaks, {"--peaks", shown});
   expect_bad_input(base + "--acceleration 50mm/s^2 --peaks 1,5 --length 4mm", {"peaks", "5", "beyond"});
   expect_bad_input(base + "--acceleration 50mm/s^2 --time-step 0us", {"--time-step", "> 0"});
   expect_bad_input(base + "--acceleration 50mm/s^2 --time-step 10", {"--time-step", "unit"});
-  expect_bad_input(base + "--acceleration 50mm/s^2 --length -3mm", {"--length"});
+  expect_bad_input(base + "--acceleration 50mm/s^2 --length -3mm", {"--length", "-3mm", "> 0"});
   const auto dir = scanbound::test::temp_dir("cli-accel-bad");
   expect_bad_input(base + "--acceleration 50 -o " + quote(dir / "a.csv"), {"--acceleration"});
   expect_bad_input(base + "--acceleration 50mm/s^2 -o " + quote(dir / "nofolder" / "a.csv"), {"-o", "does not exist"});
@@ -512,12 +520,24 @@ TEST(CliSimulateErrors, EveryBadInput) {
   expect_bad_input(sine + "--motion jerk:velocity=30mm/s" + o, {"--motion", "jerk", "kind"});
   expect_bad_input(sine + "--motion uniform:velocity=30" + o, {"velocity", "'30'", "unit"});
   expect_bad_input(sine + "--motion uniform:velocity=30mm" + o, {"velocity", "unit"});
-  expect_bad_input(sine + "--motion uniform:velocity=0mm/s" + o, {"velocity", "0"});
+  expect_bad_input(sine + "--motion uniform:velocity=0mm/s" + o, {"--motion", "velocity '0'", "must be a velocity > 0"});
   expect_bad_input(sine + "--motion uniform:velocity=nanmm/s" + o, {"velocity", "finite"});
+  expect_bad_input(sine + "--motion uniform:velocity=infmm/s" + o, {"velocity", "inf", "finite"});
+  expect_bad_input(sine + "--motion uniform:velocity=-30mm/s" + o, {"--motion", "velocity", "-30 mm/s", "must be a velocity > 0"});
+  expect_bad_input(sine + "--motion accel:acceleration=-1m/s^2,velocity=30mm/s" + o,
+                   {"--motion", "acceleration", "-1 m/s^2", "must be an acceleration > 0"});
+  expect_bad_input(sine + "--motion trapezoid:velocity=30mm/s,acceleration=0mm/s^2" + o,
+                   {"--motion", "acceleration '0'", "> 0"});
+  expect_bad_input("simulate --surface bump:height=1um,width=-1mm --length 10mm" + o, {"--surface", "width", "-1 mm", "must be a length > 0"});
+  expect_bad_input(sine + "--tolerance 0um" + o, {"--tolerance", "0um", "> 0"});
+  expect_bad_input(sine + "--tolerance -1um" + o, {"--tolerance", "-1um", "> 0"});
+  expect_bad_input(sine + "--tolerance 1" + o, {"--tolerance", "'1'", "unit"});
+  expect_bad_input(sine + "--tolerance infum" + o, {"--tolerance", "infum", "finite"});
+  expect_bad_input(sine.substr(0, sine.find("--length")) + "--length infmm" + o, {"--length", "infmm", "finite"});
   expect_bad_input(sine + "--motion accel:velocity=30mm/s" + o, {"acceleration", "required"});
   expect_bad_input("simulate --surface sine:amplitude=40um,spacing=2" + o, {"spacing", "unit"});
-  expect_bad_input("simulate --surface sine:amplitude=40um,spacing=0mm --length 1mm" + o, {"spacing", "0"});
-  expect_bad_input("simulate --surface sine:amplitude=40um,spacing=-2mm --length 1mm" + o, {"spacing"});
+  expect_bad_input("simulate --surface sine:amplitude=40um,spacing=0mm --length 1mm" + o, {"--surface", "spacing '0'", "must be a length > 0"});
+  expect_bad_input("simulate --surface sine:amplitude=40um,spacing=-2mm --length 1mm" + o, {"spacing", "-2 mm", "must be a length > 0"});
   expect_bad_input("simulate --surface sine:amplitude=40um,spacing=2mm" + o, {"--length"});  // no natural length
   expect_bad_input(sine.substr(0, sine.find("--length")) + "--length 0mm" + o, {"--length", "> 0"});
   expect_bad_input(sine.substr(0, sine.find("--length")) + "--length -1mm" + o, {"--length", "> 0"});
@@ -545,6 +565,10 @@ TEST(CliSimulateErrors, EveryBadInput) {
   expect_bad_input("simulate --surface " + quote(csv("nonincr.csv", "x_mm,z_um\n0,0\n2,1\n1,0\n")) + o,
                    {"nonincr.csv", "strictly increasing"});
   expect_bad_input("simulate --surface " + quote(csv("onerow.csv", "x_mm,z_um\n0,0\n")) + o, {"onerow.csv", "2 rows"});
+  expect_bad_input("simulate --surface " + quote(csv("equalx.csv", "x_mm,z_um\n0,0\n1,1\n1,2\n")) + o,
+                   {"equalx.csv", "strictly increasing"});
+  expect_bad_input("simulate --surface " + quote(csv("nanz.csv", "x_mm,z_um\n0,0\n1,nan\n")) + o, {"nanz.csv", "nan"});
+  expect_bad_input("simulate --surface " + quote(csv("headeronly.csv", "x_mm,z_um\n")) + o, {"headeronly.csv", "2 rows"});
   expect_bad_input("simulate --surface " + quote(csv("ok.csv", "x_mm,z_um\n0,0\n1,1\n")) + " --length 2mm" + o,
                    {"--length", "longer than the sampled profile"});
   // output path

@@ -3,14 +3,20 @@
 // naming the parameter, the value and the rule, and leave no output file behind.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 
 #include "support.hpp"
 
+using scanbound::test::quote;
 using scanbound::test::run_cli;
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -18,7 +24,6 @@ using nlohmann::json;
 namespace {
 constexpr double pi = std::numbers::pi;
 
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
 
 json parse_json(const scanbound::test::CliResult& r) {
   try {
@@ -129,7 +134,7 @@ TEST(CliProbeErrors, UnknownPresetOrMissingFile) {
   expect_bad_input("--probe paper-table9 probe", {"probe", "paper-table9", "paper-table1", "paper-eq10", "paper-prototype"});
   expect_bad_input("--probe /nonexistent/probe.toml probe", {"/nonexistent/probe.toml", "does not exist"});
   expect_bad_input("--probe missing.toml probe", {"missing.toml", "does not exist"});
-  expect_bad_input("--probe '' probe", {"probe"});
+  expect_bad_input("--probe '' probe", {"--probe", "''", "not a built-in probe", "paper-table1", ".toml"});
 }
 
 TEST(CliProbeErrors, BadProbeFiles) {
@@ -153,10 +158,34 @@ TEST(CliProbeErrors, BadProbeFiles) {
       {"barestring.toml", "[modal]\nnatural_frequency = \"160\"\ndamping_ratio = 0.02\n", {"natural_frequency", "bare number"}},
       {"badunit.toml", "[modal]\nnatural_frequency = \"160 furlong\"\ndamping_ratio = 0.02\n", {"natural_frequency", "furlong", "unit"}},
       {"nanfn.toml", "[modal]\nnatural_frequency = \"nan Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "finite"}},
-      {"zeroxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0\n", {"damping", "0"}},
-      {"negxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = -0.02\n", {"damping", "-0.02"}},
-      {"zerofn.toml", "[modal]\nnatural_frequency = \"0Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "0"}},
-      {"negwn.toml", "[transfer_function]\nnumerator = [13.0]\ndenominator = [0.22, 8.9573, -222300.0]\n", {"denominator"}},
+      {"zeroxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0\n", {"damping ratio", "'0'", "must be > 0", "xi > 0"}},
+      {"negxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = -0.02\n", {"damping ratio", "-0.02", "must be > 0"}},
+      {"zerofn.toml", "[modal]\nnatural_frequency = \"0Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "'0'", "must be a frequency > 0"}},
+      {"negfn.toml", "[modal]\nnatural_frequency = \"-160Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "-160 Hz", "must be a frequency > 0"}},
+      {"infxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = inf\n", {"damping", "inf", "finite"}},
+      {"noinertia.toml",
+       "[physical]\ndamping_ratio = 0.02\nstiffness = \"22.234 N*m/rad\"\nstylus_length = \"50mm\"\n"
+       "sensor_arm = \"26mm\"\ncontact_stiffness = \"574 N/m\"\n",
+       {"physical.inertia", "required", "kg*m^2"}},
+      {"noarm.toml",
+       "[physical]\ninertia = \"2.2e-5 kg*m^2\"\ndamping_ratio = 0.02\nstiffness = \"22.234 N*m/rad\"\n"
+       "stylus_length = \"50mm\"\ncontact_stiffness = \"574 N/m\"\n",
+       {"physical.sensor_arm", "required"}},
+      {"nocontact.toml",
+       "[physical]\ninertia = \"2.2e-5 kg*m^2\"\ndamping_ratio = 0.02\nstiffness = \"22.234 N*m/rad\"\n"
+       "stylus_length = \"50mm\"\nsensor_arm = \"26mm\"\n",
+       {"physical.contact_stiffness", "required"}},
+      {"negstylus.toml",
+       "[physical]\ninertia = \"2.2e-5 kg*m^2\"\ndamping_ratio = 0.02\nstiffness = \"22.234 N*m/rad\"\n"
+       "stylus_length = \"-50mm\"\nsensor_arm = \"26mm\"\ncontact_stiffness = \"574 N/m\"\n",
+       {"stylus_length", "-50 mm", "must be a length > 0"}},
+      {"barestiffness.toml",
+       "[physical]\ninertia = \"2.2e-5 kg*m^2\"\ndamping_ratio = 0.02\nstiffness = \"22.234\"\n"
+       "stylus_length = \"50mm\"\nsensor_arm = \"26mm\"\ncontact_stiffness = \"574 N/m\"\n",
+       {"stiffness", "22.234", "bare number", "N*m/rad"}},
+      {"negwn.toml", "[transfer_function]\nnumerator = [13.0]\ndenominator = [0.22, 8.9573, -222300.0]\n",
+       {"denominator", "-222300", "same sign", "w_n^2 = a0/a2 > 0"}},
+      {"negxitf.toml", "[transfer_function]\nnumerator = [13.0]\ndenominator = [0.22, -8.9573, 222300.0]\n", {"denominator", "-8.9573"}},
       {"twotables.toml",
        "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n[transfer_function]\nnumerator = [13.0]\n"
        "denominator = [0.22, 8.9573, 222300.0]\n",
@@ -208,4 +237,40 @@ TEST(CliGlobal, UsageErrorsExitTwo) {
   const auto h = run_cli("--help");
   EXPECT_EQ(h.exit_code, 0);
   for (const char* s : {"probe", "curve", "accel", "simulate", "--json", "--probe"}) EXPECT_NE(h.out.find(s), std::string::npos) << s;
+}
+
+// A write that fails part-way (a file-size limit, as a full disk would: EFBIG with SIGXFSZ ignored)
+// leaves neither a half-written file nor a temporary one, and an existing file is kept as it was.
+TEST(CliGlobal, WriteThatFailsPartWayLeavesNoFile) {
+  const auto dir = scanbound::test::temp_dir("cli-write-fails");
+  const auto script = dir / "run.sh";
+  for (bool existing : {false, true}) {
+    SCOPED_TRACE(existing ? "over an existing file" : "new file");
+    const auto out = dir / "series.csv";
+    if (existing) scanbound::test::write_text(out, "old\n");
+    // the series of paper-arc at 10 mm/s is about 10 MB; the limit is 64 KiB
+    scanbound::test::write_text(script, std::string("trap '' XFSZ\nulimit -f 64\n'") + SCANBOUND_CLI +
+                                            "' simulate --surface paper-arc --motion uniform:velocity=10mm/s -o " +
+                                            quote(out) + " 2>" + quote(dir / "err.txt") + "\n");
+    const int status = std::system(("sh " + quote(script)).c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_NE(WEXITSTATUS(status), 0);
+    std::ifstream e(dir / "err.txt");
+    const std::string err((std::istreambuf_iterator<char>(e)), std::istreambuf_iterator<char>());
+    EXPECT_NE(err.find(out.string()), std::string::npos) << err;
+    EXPECT_NE(err.find("could not be written"), std::string::npos) << err;
+    if (existing) {
+      std::ifstream f(out);
+      const std::string kept((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      EXPECT_EQ(kept, "old\n");
+    } else {
+      EXPECT_FALSE(fs::exists(out));
+    }
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      EXPECT_TRUE(name == "run.sh" || name == "err.txt" || name == "series.csv") << "left behind: " << name;
+    }
+    fs::remove(out);
+  }
+  fs::remove_all(dir);
 }

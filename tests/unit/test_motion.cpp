@@ -159,7 +159,7 @@ TEST(Motion, RandomTablesInvertExactly) {
 TEST(Motion, BadInput) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   expect_input_error([] { uniform_motion(0); }, {"velocity", "0"});
-  expect_input_error([] { uniform_motion(-0.01); }, {"velocity", "-0.01"});
+  expect_input_error([] { uniform_motion(-0.01); }, {"velocity", "-10 mm/s", "must be a velocity > 0"});
   expect_input_error([&] { uniform_motion(nan); }, {"velocity", "nan"});
   expect_input_error([] { accel_motion(0, 0.1); }, {"acceleration"});
   expect_input_error([] { accel_motion(0.1, -1); }, {"velocity"});

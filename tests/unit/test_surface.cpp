@@ -113,7 +113,7 @@ TEST(Surface, SpecParsing) {
   expect_input_error([] { parse_surface_spec("sine:amplitude=40,spacing=2mm"); }, {"amplitude", "40", "unit"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=2"); }, {"spacing", "unit"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=0mm"); }, {"spacing", "0"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=-2mm"); }, {"spacing", "-0.002"});
+  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=-2mm"); }, {"spacing", "-2 mm", "must be a length > 0"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=nanmm"); }, {"spacing", "finite"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um"); }, {"spacing", "required"});
   expect_input_error([] { parse_surface_spec("sine:spacing=2mm"); }, {"amplitude", "peak-to-valley"});
