@@ -34,6 +34,15 @@ target_include_directories(scanbound PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(scanbound PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
                                 PRIVATE PkgConfig::TOMLPP PkgConfig::FFTW3)
+# glibc's vector math library (libmvec, part of libc6-dev) for the simulation's block sine
+# (src/detail/vec_math.cpp); without it that file falls back to std::sin.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  find_library(SCANBOUND_LIBMVEC mvec)
+  if(SCANBOUND_LIBMVEC)
+    set_source_files_properties(src/detail/vec_math.cpp PROPERTIES COMPILE_DEFINITIONS SCANBOUND_LIBMVEC=1)
+    target_link_libraries(scanbound PRIVATE ${SCANBOUND_LIBMVEC})
+  endif()
+endif()
 
 # Command-line program: cli/*.cpp, each subcommand registers itself (cli/command.hpp).
 file(GLOB SCANBOUND_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)

@@ -32,6 +32,9 @@ struct UniformModel final : detail::MotionModel {
   double v;
   explicit UniformModel(double vv) : v(vv) {}
   double position(double t) const override { return v * t; }
+  void positions(std::span<const double> t, std::span<double> x) const override {
+    for (std::size_t i = 0; i < t.size(); ++i) x[i] = v * t[i];
+  }
   double velocity(double) const override { return v; }
   double acceleration(double) const override { return 0; }
   double time_at(double x) const override { return x / v; }
@@ -51,19 +54,35 @@ struct PiecewiseModel final : detail::MotionModel {
   // Last segment found: a simulation asks for increasing times, so the answer is almost always this
   // segment or the next. Only a guess, checked before use (relaxed atomic: safe to share).
   mutable std::atomic<size_t> hint{0};
-  size_t segment_by_time(double tq) const {
+  // From a hint h, updated to the segment found.
+  size_t segment_from(double tq, size_t& h) const {
     if (tq <= t.front()) return 0;
     if (t.size() < 2 || tq >= t.back()) return t.size() - 1;
-    const size_t i = detail::interval_from(t, tq, hint.load(std::memory_order_relaxed));
-    hint.store(i, std::memory_order_relaxed);
+    h = detail::interval_from(t, tq, h);
+    return h;
+  }
+  size_t segment_by_time(double tq) const {
+    size_t h = hint.load(std::memory_order_relaxed);
+    const size_t i = segment_from(tq, h);
+    hint.store(h, std::memory_order_relaxed);
     return i;
   }
-  double position(double tq) const override {
-    if (tq <= 0) return 0;
-    size_t i = segment_by_time(tq);
+  double position_in(double tq, size_t i) const {
     double tau = tq - t[i];
     double ai = i + 1 < t.size() ? a[i] : 0;
     return x[i] + v[i] * tau + 0.5 * ai * tau * tau;
+  }
+  double position(double tq) const override {
+    if (tq <= 0) return 0;
+    return position_in(tq, segment_by_time(tq));
+  }
+  void positions(std::span<const double> ts, std::span<double> xs) const override {
+    size_t h = hint.load(std::memory_order_relaxed);
+    for (size_t k = 0; k < ts.size(); ++k) {
+      const double tq = ts[k];
+      xs[k] = tq <= 0 ? 0.0 : position_in(tq, segment_from(tq, h));
+    }
+    hint.store(h, std::memory_order_relaxed);
   }
   double velocity(double tq) const override {
     if (tq <= 0) return v.front();
@@ -104,12 +123,30 @@ struct JerkModel final : detail::MotionModel {
     hint.store(i, std::memory_order_relaxed);
     return i;
   }
+  // x(tq) in segment i (t_i <= tq < t_{i+1}).
+  double position_in(double tq, size_t i) const {
+    const double d = tq - t[i];
+    return x[i] + d * (v[i] + d * (a[i] / 2 + d * j[i] / 6));
+  }
   double position(double tq) const override {
     if (tq <= 0) return 0;
     if (tq >= t.back()) return x.back();
-    const size_t i = segment(tq);
-    const double d = tq - t[i];
-    return x[i] + d * (v[i] + d * (a[i] / 2 + d * j[i] / 6));
+    return position_in(tq, segment(tq));
+  }
+  void positions(std::span<const double> ts, std::span<double> xs) const override {
+    size_t h = hint.load(std::memory_order_relaxed);
+    for (size_t k = 0; k < ts.size(); ++k) {
+      const double tq = ts[k];
+      if (tq <= 0) {
+        xs[k] = 0;
+      } else if (tq >= t.back()) {
+        xs[k] = x.back();
+      } else {
+        h = detail::interval_from(t, tq, h);
+        xs[k] = position_in(tq, h);
+      }
+    }
+    hint.store(h, std::memory_order_relaxed);
   }
   double velocity(double tq) const override {
     if (tq <= 0 || tq >= t.back()) return 0;
@@ -165,6 +202,12 @@ std::shared_ptr<PiecewiseModel> from_velocity_table(const std::vector<double>& x
 
 Motion::Motion(std::shared_ptr<const detail::MotionModel> m) : model_(std::move(m)) {}
 double Motion::position(double t) const { return model_->position(t); }
+void Motion::positions(std::span<const double> t, std::span<double> x) const {
+  if (x.size() != t.size())
+    throw InputError("positions", fmt::format("{} times, {} positions", t.size(), x.size()),
+                     "must have one position per time");
+  model_->positions(t, x);
+}
 double Motion::velocity(double t) const { return model_->velocity(t); }
 double Motion::acceleration(double t) const { return model_->acceleration(t); }
 double Motion::time_at(double x) const { return model_->time_at(x); }

@@ -2,8 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <type_traits>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "detail/foh.hpp"
@@ -112,46 +115,92 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
     for (auto* v : {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e}) detail::resize_with_huge_pages(*v, n);
     if (opt.local_estimate) detail::resize_with_huge_pages(S.e_local, n);
   }
-  double max_abs = -1, max_pos = 0, sum_sq = 0, max_local = -1, max_local_pos = 0;
-  detail::run_foh(
-      sys, n,
-      [&](std::size_t k) { return s.height(x0 + m.position(dt * static_cast<double>(k))); },
-      [&](std::size_t k, double zm, double z) {
-        const double t = dt * static_cast<double>(k);
-        const double e = zm - z;
-        sum_sq += e * e;
-        if (std::fabs(e) > max_abs) {
-          max_abs = std::fabs(e);
-          max_pos = x0 + m.position(t);
+  // The input is evaluated a block at a time: t_k = k dt, x_k = x0 + x(t_k) by Motion::positions,
+  // u_k = z(x_k) by Surface::heights (one virtual call per block instead of two per sample, and the
+  // sine's vector form), then the recurrence runs over the block with no call in its loop. The
+  // buffers are a ring of two blocks: the recurrence reads u_{k+1} before it hands over sample k, so
+  // sample k may lie in the block before the newest one, whose t_k and x_k are still in the other half.
+  constexpr std::size_t block = 1024, mask = 2 * block - 1;  // block even: see FohKernel
+  std::vector<double> tb(2 * block), xb(2 * block), zb(2 * block);
+  std::size_t next = 0;  // first sample not evaluated yet
+  auto fill = [&] {
+    const std::size_t len = std::min(block, n - next), off = next & mask;
+    const std::span<double> tt(tb.data() + off, len), xx(xb.data() + off, len), zz(zb.data() + off, len);
+    // k as a signed integer: the same double (k < 2^53), converted without unsigned fix-ups
+    for (std::size_t i = 0; i < len; ++i) tt[i] = dt * static_cast<double>(static_cast<std::int64_t>(next + i));
+    m.positions(tt, xx);
+    for (double& x : xx) x = x0 + x;
+    s.heights(xx, zz);
+    next += len;
+  };
+  const auto input = [&](std::size_t k) { return zb[k & mask]; };
+  // Summary: max |e| remembers its sample index only; its position x0 + x(t_k) is evaluated once at
+  // the end (the motion is deterministic, so this is the same value).
+  double max_abs_out = -1, sum_sq_out = 0, max_local = -1, max_local_pos = 0;
+  std::size_t max_k_out = n;
+  // keep_series and local_estimate are compile-time flags of the sink, so that the summary-only
+  // loop has no calls in it (a call clobbers every vector register: the state would live on the
+  // stack). The accumulators are locals of the loop's function, kept in registers.
+  auto run = [&](auto keep, auto local) {
+    double max_abs = -1, sum_sq = 0;
+    std::size_t max_k = n;
+    const auto sink = [&](std::size_t k, double zm, double z) {
+      const double e = zm - z;
+      sum_sq += e * e;
+      if (std::fabs(e) > max_abs) {
+        max_abs = std::fabs(e);
+        max_k = k;
+      }
+      if constexpr (keep) {
+        const double t = tb[k & mask];
+        S.t[k] = t;
+        S.x[k] = xb[k & mask];
+        S.v[k] = m.velocity(t);
+        S.a[k] = m.acceleration(t);
+        S.z[k] = z;
+        S.z_m[k] = zm;
+        S.e[k] = e;
+      }
+      if constexpr (local) {
+        // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp)
+        const double t = tb[k & mask], x = xb[k & mask];
+        const double el = local_deviation(p, DeviationMeasure::form, s.slope(x), s.curvature(x), m.velocity(t),
+                                          m.acceleration(t));
+        if (std::fabs(el) > max_local) {
+          max_local = std::fabs(el);
+          max_local_pos = x;
         }
-        if (opt.keep_series) {
-          S.t[k] = t;
-          S.x[k] = x0 + m.position(t);
-          S.v[k] = m.velocity(t);
-          S.a[k] = m.acceleration(t);
-          S.z[k] = z;
-          S.z_m[k] = zm;
-          S.e[k] = e;
-        }
-        if (opt.local_estimate) {
-          // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp)
-          const double x = x0 + m.position(t);
-          const double el = local_deviation(p, DeviationMeasure::form, s.slope(x), s.curvature(x), m.velocity(t),
-                                            m.acceleration(t));
-          if (std::fabs(el) > max_local) {
-            max_local = std::fabs(el);
-            max_local_pos = x;
-          }
-          if (opt.keep_series) S.e_local[k] = el;
-        }
-      });
+        if constexpr (keep) S.e_local[k] = el;
+      }
+    };
+    // advance() stops at an even k with k + 2 > next - 1; the next block is evaluated when the next
+    // two-step needs u_{k+2}. When the loop ends every input up to u_{n-1} has been evaluated (k is
+    // even and blocks end at multiples of the even block size), as finish's one-step tail needs.
+    fill();
+    detail::FohKernel foh(sys, input(0));
+    while (foh.index() + 2 <= n - 1) {
+      if (foh.index() + 2 >= next) fill();
+      foh.advance(next - 1, input, sink);
+    }
+    foh.finish(n, input, sink);
+    max_abs_out = max_abs;
+    sum_sq_out = sum_sq;
+    max_k_out = max_k;
+  };
+  using yes = std::true_type;
+  using no = std::false_type;
+  if (opt.keep_series)
+    opt.local_estimate ? run(yes{}, yes{}) : run(yes{}, no{});
+  else
+    opt.local_estimate ? run(no{}, yes{}) : run(no{}, no{});
+  const double max_pos = max_k_out < n ? x0 + m.position(dt * static_cast<double>(max_k_out)) : 0.0;
   if (opt.local_estimate) {
     r.max_abs_local_deviation_m = max_local;
     r.max_abs_local_deviation_position_m = max_local_pos;
   }
-  r.max_abs_deviation_m = max_abs;
+  r.max_abs_deviation_m = max_abs_out;
   r.max_abs_deviation_position_m = max_pos;
-  r.rms_deviation_m = std::sqrt(sum_sq / static_cast<double>(n));
+  r.rms_deviation_m = std::sqrt(sum_sq_out / static_cast<double>(n));
   return r;
 }
 

@@ -12,6 +12,7 @@
 #include "detail/models.hpp"
 #include "detail/search.hpp"
 #include "detail/spec.hpp"
+#include "detail/vec_math.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/units.hpp"
@@ -20,9 +21,13 @@ namespace scanbound {
 
 namespace {
 constexpr double two_pi = 2 * std::numbers::pi;
+// Block evaluations that need their input after writing part of the output go through chunks of
+// this many samples on the stack, so that z may alias x.
+constexpr std::size_t chunk = 256;
 
 struct FlatModel final : detail::SurfaceModel {
   double height(double) const override { return 0; }
+  void heights(std::span<const double>, std::span<double> z) const override { std::fill(z.begin(), z.end(), 0.0); }
   double slope(double) const override { return 0; }
   double curvature(double) const override { return 0; }
   double length() const override { return 0; }
@@ -34,6 +39,13 @@ struct SineModel final : detail::SurfaceModel {
   double A, l, phase, len, k;
   SineModel(double a, double sp, double ph, double ln) : A(a), l(sp), phase(ph), len(ln), k(two_pi / sp) {}
   double height(double x) const override { return A * std::sin(k * x + phase); }
+  // z_i = A sin(k x_i + phase): the arguments in one pass (the same products as height()), their
+  // sines by the block sine (detail/vec_math.hpp, within 4 ulp of std::sin), then the scaling.
+  void heights(std::span<const double> x, std::span<double> z) const override {
+    for (std::size_t i = 0; i < x.size(); ++i) z[i] = k * x[i] + phase;
+    detail::sin_block(z, z);
+    for (double& v : z) v = A * v;
+  }
   double slope(double x) const override { return A * k * std::cos(k * x + phase); }
   double curvature(double x) const override { return -A * k * k * std::sin(k * x + phase); }
   double length() const override { return len; }
@@ -53,6 +65,16 @@ struct BumpModel final : detail::SurfaceModel {
   bool inside(double x) const { return x >= x0 && x <= x0 + w; }
   double height(double x) const override {
     return inside(x) ? 0.5 * h * (1 - std::cos(two_pi * (x - x0) / w)) : 0;
+  }
+  // The same formula with the cosines of a chunk by the block cosine (detail/vec_math.hpp).
+  void heights(std::span<const double> x, std::span<double> z) const override {
+    double c[chunk];
+    for (std::size_t b = 0; b < x.size(); b += chunk) {
+      const std::size_t len = std::min(chunk, x.size() - b);
+      for (std::size_t i = 0; i < len; ++i) c[i] = two_pi * (x[b + i] - x0) / w;
+      detail::cos_block({c, len}, {c, len});
+      for (std::size_t i = 0; i < len; ++i) z[b + i] = inside(x[b + i]) ? 0.5 * h * (1 - c[i]) : 0;
+    }
   }
   double slope(double x) const override {
     return inside(x) ? 0.5 * h * (two_pi / w) * std::sin(two_pi * (x - x0) / w) : 0;
@@ -74,6 +96,9 @@ struct TiltModel final : detail::SurfaceModel {
   double m;
   explicit TiltModel(double s) : m(s) {}
   double height(double x) const override { return m * x; }
+  void heights(std::span<const double> x, std::span<double> z) const override {
+    for (std::size_t i = 0; i < x.size(); ++i) z[i] = m * x[i];
+  }
   double slope(double) const override { return m; }
   double curvature(double) const override { return 0; }
   double length() const override { return 0; }
@@ -89,6 +114,19 @@ struct SumModel final : detail::SurfaceModel {
     double s = 0;
     for (const auto& p : parts) s += p.height(x);
     return s;
+  }
+  // Per chunk: the parts' block heights added in the order height() adds them.
+  void heights(std::span<const double> x, std::span<double> z) const override {
+    double part[chunk], sum[chunk];
+    for (std::size_t b = 0; b < x.size(); b += chunk) {
+      const std::size_t len = std::min(chunk, x.size() - b);
+      std::fill(sum, sum + len, 0.0);
+      for (const auto& p : parts) {
+        p.heights(x.subspan(b, len), {part, len});
+        for (std::size_t i = 0; i < len; ++i) sum[i] += part[i];
+      }
+      std::copy(sum, sum + len, z.begin() + static_cast<std::ptrdiff_t>(b));
+    }
   }
   double slope(double x) const override {
     double s = 0;
@@ -167,18 +205,33 @@ struct SampledModel final : detail::SurfaceModel {
   // Segment index and fraction, clamped to the span.
   // Last interval found (a scan asks for increasing x): a guess, checked before use (relaxed atomic).
   mutable std::atomic<size_t> hint{0};
-  std::pair<size_t, double> locate(double xq) const {
+  // From a hint h, updated to the interval found.
+  std::pair<size_t, double> locate_from(double xq, size_t& h) const {
     const auto& x = prof.x;
     if (xq <= x.front()) return {0, 0.0};
     if (xq >= x.back()) return {x.size() - 2, 1.0};
-    const size_t i = detail::interval_from(x, xq, hint.load(std::memory_order_relaxed));
-    hint.store(i, std::memory_order_relaxed);
+    const size_t i = detail::interval_from(x, xq, h);
+    h = i;
     return {i, (xq - x[i]) / (x[i + 1] - x[i])};
+  }
+  std::pair<size_t, double> locate(double xq) const {
+    size_t h = hint.load(std::memory_order_relaxed);
+    const auto r = locate_from(xq, h);
+    hint.store(h, std::memory_order_relaxed);
+    return r;
   }
   static double lerp(const std::vector<double>& v, size_t i, double f) { return v[i] + f * (v[i + 1] - v[i]); }
   double height(double xq) const override {
     auto [i, f] = locate(xq);
     return lerp(prof.z, i, f);
+  }
+  void heights(std::span<const double> xs, std::span<double> z) const override {
+    size_t h = hint.load(std::memory_order_relaxed);
+    for (size_t k = 0; k < xs.size(); ++k) {
+      auto [i, f] = locate_from(xs[k], h);
+      z[k] = lerp(prof.z, i, f);
+    }
+    hint.store(h, std::memory_order_relaxed);
   }
   double slope(double xq) const override {
     auto [i, f] = locate(xq);
@@ -201,6 +254,12 @@ struct SampledModel final : detail::SurfaceModel {
 Surface::Surface() : model_(std::make_shared<FlatModel>()) {}
 Surface::Surface(std::shared_ptr<const detail::SurfaceModel> m) : model_(std::move(m)) {}
 double Surface::height(double x) const { return model_->height(x); }
+void Surface::heights(std::span<const double> x, std::span<double> z) const {
+  if (z.size() != x.size())
+    throw InputError("heights", fmt::format("{} positions, {} heights", x.size(), z.size()),
+                     "must have one height per position");
+  model_->heights(x, z);
+}
 double Surface::slope(double x) const { return model_->slope(x); }
 double Surface::curvature(double x) const { return model_->curvature(x); }
 double Surface::length() const { return model_->length(); }

@@ -2,6 +2,7 @@
 // Motions along the scan: position x(t) [m], velocity v(t) [m/s], acceleration a(t) [m/s^2], t [s].
 // Every motion starts at x = 0 at t = 0.
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,9 @@ class Motion {
  public:
   explicit Motion(std::shared_ptr<const detail::MotionModel> model);
   double position(double t_s) const;       // x(t) [m]
+  // x_m[i] = position(t_s[i]) for a block of times [s] (same sizes, else InputError; x_m may alias
+  // t_s), bit-identical to position(), without a virtual call per sample.
+  void positions(std::span<const double> t_s, std::span<double> x_m) const;
   double velocity(double t_s) const;       // v(t) [m/s]
   double acceleration(double t_s) const;   // a(t) [m/s^2]
   // Time at which x first reaches x_m [s]; +inf if never.

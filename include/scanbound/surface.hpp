@@ -1,6 +1,7 @@
 #pragma once
 // Surfaces z(x) along the scan direction [m], with slope dz/dx [1] and curvature d2z/dx2 [1/m].
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ class Surface {
   explicit Surface(std::shared_ptr<const detail::SurfaceModel> model);
 
   double height(double x_m) const;             // z(x) [m]
+  // z_m[i] = height(x_m[i]) for a block of positions [m] (same sizes, else InputError; z_m may alias
+  // x_m), without a virtual call per sample. Equal to height() to rounding: the sine and bump use
+  // the vector sine/cosine of glibc's libmvec (within 4 ulp), everything else is bit-identical.
+  void heights(std::span<const double> x_m, std::span<double> z_m) const;
   double slope(double x_m) const;              // dz/dx [1]
   double curvature(double x_m) const;          // d2z/dx2 [1/m]
   // Natural length of the surface [m]: the sampled span, the paper examples' length; 0 if unbounded.

@@ -1,5 +1,7 @@
 #pragma once
 // Internal polymorphic models behind the value types Surface and Motion.
+#include <cstddef>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -10,6 +12,12 @@ namespace scanbound::detail {
 struct SurfaceModel {
   virtual ~SurfaceModel() = default;
   virtual double height(double x) const = 0;
+  // z[i] = height(x[i]) (sizes equal; z may alias x). The default loops over height(); models
+  // override it with a loop free of per-sample virtual calls (the simulation evaluates its input in
+  // blocks through this).
+  virtual void heights(std::span<const double> x, std::span<double> z) const {
+    for (std::size_t i = 0; i < x.size(); ++i) z[i] = height(x[i]);
+  }
   virtual double slope(double x) const = 0;
   virtual double curvature(double x) const = 0;
   virtual double length() const = 0;
@@ -24,6 +32,11 @@ struct SurfaceModel {
 struct MotionModel {
   virtual ~MotionModel() = default;
   virtual double position(double t) const = 0;
+  // x[i] = position(t[i]) (sizes equal; x may alias t), to the bit. The default loops over
+  // position(); models override it with a tight loop.
+  virtual void positions(std::span<const double> t, std::span<double> x) const {
+    for (std::size_t i = 0; i < t.size(); ++i) x[i] = position(t[i]);
+  }
   virtual double velocity(double t) const = 0;
   virtual double acceleration(double t) const = 0;
   virtual double time_at(double x) const = 0;

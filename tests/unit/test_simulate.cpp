@@ -585,3 +585,158 @@ TEST(Simulate, BadInput) {
   EXPECT_THROW(simulate(bad, s, m, opts(10e-3, 0)), InputError);
   EXPECT_THROW(sine_response_from_rest(bad, 1e-6, 100, 0.1), InputError);
 }
+
+// Surface::heights and Motion::positions (the block forms simulate() evaluates its input with)
+// against height() and position() for every kind, over spans that start, end and cross the models'
+// pieces and the blocks' internal chunks, in increasing and in scrambled order, and in place.
+TEST(Simulate, BlockEvaluationAgreesWithTheScalarOne) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unif(0, 1);
+  SampledProfile prof;
+  for (double x = 1e-3; x < 12e-3; x += 0.5e-6 + 20e-6 * unif(rng)) {
+    prof.x.push_back(x);
+    prof.z.push_back(1e-6 * std::sin(x * 3e3) + 0.2e-6 * unif(rng));
+  }
+  struct SurfaceCase {
+    const char* name;
+    Surface s;
+    double scale;  // largest |z| [m]; the vector sine/cosine are within 4 ulp, the rest is exact
+    bool exact;
+  };
+  const std::vector<SurfaceCase> surfaces = {
+      {"flat", Surface(), 0, true},
+      {"sine", sine_surface(40e-6, 2e-3, 0.5), 40e-6, false},
+      {"bump", bump_surface(200e-6, 3e-3, 2e-3, 8e-3), 200e-6, false},
+      {"tilt", tilt_surface(0.01), 0, true},
+      {"sampled", sampled_surface(prof), 0, true},
+      {"sum", sum_surface({sine_surface(1e-6, 0.17e-3), bump_surface(5e-6, 2e-3, 1e-3, 6e-3), tilt_surface(-0.002),
+                           sampled_surface(prof)}),
+       1e-6 + 5e-6, false},
+  };
+  std::vector<double> xs;
+  for (double x = -1e-3; x < 14e-3; x += 0.3e-6 + 13e-6 * unif(rng)) xs.push_back(x);
+  std::vector<double> scrambled = xs;
+  std::shuffle(scrambled.begin(), scrambled.end(), rng);
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (const auto& c : surfaces) {
+    for (const auto* in : {&xs, &scrambled}) {
+      for (std::size_t block : {std::size_t{1}, std::size_t{3}, std::size_t{255}, std::size_t{256}, std::size_t{257},
+                                std::size_t{1024}, in->size()}) {
+        std::vector<double> z(in->size());
+        for (std::size_t b = 0; b < in->size(); b += block) {
+          const std::size_t len = std::min(block, in->size() - b);
+          c.s.heights(std::span<const double>(in->data() + b, len), std::span<double>(z.data() + b, len));
+        }
+        double worst = 0;
+        for (std::size_t i = 0; i < in->size(); ++i) {
+          const double ref = c.s.height((*in)[i]);
+          if (c.exact)
+            ASSERT_EQ(z[i], ref) << c.name << " at x = " << (*in)[i] << ", block " << block;
+          worst = std::max(worst, std::fabs(z[i] - ref));
+        }
+        EXPECT_LE(worst, 8 * eps * c.scale) << c.name << ", block " << block;
+      }
+    }
+    std::vector<double> inplace = xs;  // z aliasing x
+    c.s.heights(inplace, inplace);
+    for (std::size_t i = 0; i < xs.size(); ++i)
+      ASSERT_NEAR(inplace[i], c.s.height(xs[i]), 8 * eps * c.scale) << c.name << " in place at x = " << xs[i];
+    std::vector<double> short_out(xs.size() - 1);
+    EXPECT_THROW(c.s.heights(xs, short_out), InputError);
+  }
+
+  struct MotionCase {
+    const char* name;
+    Motion m;
+  };
+  const std::vector<MotionCase> motions = {
+      {"uniform", uniform_motion(0.03)},
+      {"accel", accel_motion(0.2, 0.06)},
+      {"trapezoid", trapezoid_motion(0.06, 0.2, 10e-3)},
+      {"triangle", trapezoid_motion(0.06, 0.2, 5e-3)},
+      {"scurve", scurve_motion(0.06, 0.2, 5, 10e-3)},
+      {"table", table_motion({0, 1e-3, 1.5e-3, 4e-3, 7e-3, 10e-3}, {0, 0.02, 0.05, 0.05, 0.01, 0})},
+  };
+  for (const auto& c : motions) {
+    const double T = c.m.time_at(10e-3);
+    std::vector<double> ts;
+    for (double t = -0.05 * T; t < 1.2 * T; t += T * (1e-5 + 2e-4 * unif(rng))) ts.push_back(t);
+    ts.push_back(0);
+    std::sort(ts.begin(), ts.end());
+    std::vector<double> tscr = ts;
+    std::shuffle(tscr.begin(), tscr.end(), rng);
+    for (const auto* in : {&ts, &tscr}) {
+      for (std::size_t block : {std::size_t{1}, std::size_t{2}, std::size_t{1000}, std::size_t{1024}, in->size()}) {
+        std::vector<double> x(in->size());
+        for (std::size_t b = 0; b < in->size(); b += block) {
+          const std::size_t len = std::min(block, in->size() - b);
+          c.m.positions(std::span<const double>(in->data() + b, len), std::span<double>(x.data() + b, len));
+        }
+        for (std::size_t i = 0; i < in->size(); ++i)
+          ASSERT_EQ(x[i], c.m.position((*in)[i])) << c.name << " at t = " << (*in)[i] << ", block " << block;
+      }
+    }
+    std::vector<double> inplace = ts;  // x aliasing t
+    c.m.positions(inplace, inplace);
+    for (std::size_t i = 0; i < ts.size(); ++i) ASSERT_EQ(inplace[i], c.m.position(ts[i])) << c.name << " in place";
+    std::vector<double> short_out(ts.size() - 1);
+    EXPECT_THROW(c.m.positions(ts, short_out), InputError);
+  }
+}
+
+// simulate() evaluates its input in blocks and runs the recurrence block by block: its series must
+// be t_k = k dt, x_k = x0 + x(t_k), z_k = z(x_k) (to the vector sine's rounding), and z_m exactly
+// filter_foh of that z (the same recurrence in one piece), across several block boundaries, with an
+// odd and an even number of samples (the latter ends with the recurrence's one-step tail); the
+// summary must be the max |e|, its position and the rms of the series.
+TEST(Simulate, BlockwiseEngineEqualsTheRecurrenceOnItsSeries) {
+  const Probe p = probe_from_modal(160, 0.02);
+  SampledProfile prof;
+  for (int i = 0; i <= 400; ++i) {
+    prof.x.push_back(2e-3 + 25e-6 * i);
+    prof.z.push_back(1e-6 * std::cos(0.07 * i * i));
+  }
+  const std::vector<std::pair<Surface, Motion>> cases = {
+      {sine_surface(40e-6, 2e-3, 0.5, 10e-3), trapezoid_motion(0.06, 0.2, 10e-3)},
+      {sum_surface({sampled_surface(prof), sine_surface(0.5e-6, 0.3e-3)}), table_motion({0, 4e-3, 10e-3}, {0.01, 0.03, 0.02})},
+  };
+  bool parity[2] = {false, false};
+  for (const auto& [s, m] : cases) {
+    for (int steps : {5000, 5001}) {
+      SimulationOptions opt;
+      opt.time_step_s = 40e-6;
+      opt.duration_s = 40e-6 * steps;
+      const SimulationResult r = simulate(p, s, m, opt);
+      ASSERT_GT(r.samples, 4 * 1024u);
+      parity[r.samples % 2] = true;
+      const auto& S = r.series;
+      const double dt = r.time_step_s, x0 = s.start();
+      double zmax = 0;
+      for (double z : S.z) zmax = std::max(zmax, std::fabs(z));
+      for (std::size_t k = 0; k < r.samples; ++k) {
+        ASSERT_EQ(S.t[k], dt * static_cast<double>(k));
+        ASSERT_EQ(S.x[k], x0 + m.position(S.t[k]));
+        ASSERT_NEAR(S.z[k], s.height(S.x[k]), 1e-14 * zmax);
+        ASSERT_EQ(S.e[k], S.z_m[k] - S.z[k]);
+      }
+      const std::vector<double> zm = filter_foh(discretize_foh(p, dt), S.z);
+      for (std::size_t k = 0; k < r.samples; ++k) ASSERT_EQ(S.z_m[k], zm[k]) << "sample " << k;
+      std::size_t kmax = 0;
+      double sum_sq = 0;
+      for (std::size_t k = 0; k < r.samples; ++k) {
+        if (std::fabs(S.e[k]) > std::fabs(S.e[kmax])) kmax = k;
+        sum_sq += S.e[k] * S.e[k];
+      }
+      EXPECT_EQ(r.max_abs_deviation_m, std::fabs(S.e[kmax]));
+      EXPECT_EQ(r.max_abs_deviation_position_m, S.x[kmax]);
+      EXPECT_EQ(r.rms_deviation_m, std::sqrt(sum_sq / static_cast<double>(r.samples)));
+      SimulationOptions summary = opt;
+      summary.keep_series = false;
+      const SimulationResult q = simulate(p, s, m, summary);
+      EXPECT_EQ(q.max_abs_deviation_m, r.max_abs_deviation_m);
+      EXPECT_EQ(q.max_abs_deviation_position_m, r.max_abs_deviation_position_m);
+      EXPECT_EQ(q.rms_deviation_m, r.rms_deviation_m);
+    }
+  }
+  EXPECT_TRUE(parity[0] && parity[1]) << "the durations should give an odd and an even sample count";
+}
