@@ -493,8 +493,16 @@ contact_stiffness = "574 N/m"
 
 TEST(ProbeFile, ExamplesLoad) {
   const Probe modal = load_probe_file(test::source_path("examples/probe-modal.toml"));
+  // the paper's prototype: f_n = 144 Hz, xi = 0.0225, K0 = 1, with its [uncertainty] table
   EXPECT_EQ(modal.source, "modal");
-  EXPECT_GT(modal.natural_frequency_rad_s, 0);
+  EXPECT_EQ(modal.name, "prototype-modal");
+  EXPECT_NEAR(modal.natural_frequency_rad_s, 2 * pi * 144.0, 1e-12 * 2 * pi * 144.0);
+  EXPECT_DOUBLE_EQ(modal.damping_ratio, 0.0225);
+  EXPECT_DOUBLE_EQ(modal.static_gain, 1.0);
+  ASSERT_TRUE(modal.uncertainty.has_value());
+  EXPECT_DOUBLE_EQ(modal.uncertainty->natural_frequency_hz, 0.5);
+  EXPECT_DOUBLE_EQ(modal.uncertainty->damping_ratio, 0.001);
+  EXPECT_EQ(modal.uncertainty->method, "free-decay fit (paper Fig. 9)");
 
   // Paper Table 1 with the corrected c = 8.85e-4 N m s/rad: xi = 0.02, f_n = 160 Hz
   const Probe phys = load_probe_file(test::source_path("examples/probe-physical.toml"));
