@@ -3,8 +3,8 @@
 //
 //   filter_foh  the FOH recurrence alone, on a precomputed input (the job SciPy's lfilter/lsim do;
 //               bench/compare_scipy.py times those on the same system and input)
-//   simulate    the whole scan: surface z(x(t)) evaluated per sample, the recurrence, and the
-//               summary (max |e|, rms e), keep_series = false
+//   simulate    the whole scan: positions x(t_k) and surface z(x_k) evaluated in blocks, the
+//               recurrence, and the summary (max |e|, its position, rms e), keep_series = false
 //   curve       velocity_amplitude_curve: per velocity |H|, arg H and the three steady deviations,
 //               plus the resonance and allowable velocity (split over the hardware threads; its
 //               cpu column is the whole process's CPU time)

@@ -14,6 +14,13 @@ same thing), and prints the speed ratios against the targets (issue 2): scanboun
 (1e7 samples) and >= 500x lsim (1e6 samples). Exit 1 if an output disagrees, 0 otherwise (a missed
 speed target is reported, not an error: machines are noisy).
 
+End to end (no target, reported): scanbound's simulate() of the 1e7-sample scan (positions, heights,
+recurrence and summary, keep_series = false, best of 5 in dump_system) against numpy/SciPy doing the
+same scan: x_k = v t_k, z_k = A sin(2 pi x_k / l + phase), then lfilter from the equilibrium (best of
+3; the summary max |e|, rms e is left out of SciPy's time, which favours SciPy). The agreement of the
+two summaries is checked too (limit TOL_SUMMARY of max |e|: max |e| is ~8 % of the amplitude here,
+so the ~2e-12 agreement of the outputs becomes a few 1e-11 of max |e| at most).
+
 Transfer function of the FOH recurrence (what lfilter needs). With c = gamma0 - gamma1, g = gamma1:
   x_{k+1} = phi x_k + c u_k + g u_{k+1},   y_k = x_k[0]
 Z-transform from rest: z X = phi X + (c + g z) U, so Y/U = e1' (zI - phi)^-1 (c + g z), and with
@@ -41,6 +48,7 @@ N_LSIM = 1_000_000
 TOL = 1e-9
 TARGET_LFILTER = 2.0
 TARGET_LSIM = 500.0
+TOL_SUMMARY = 1e-8
 
 
 def best_of(reps, f):
@@ -120,15 +128,22 @@ def main():
     d_ls = rel_diff(y_ls, y_sb[n_lsim])
     ok &= d_ls <= TOL
 
-    # the whole job including the input: numpy evaluates the sine, then lfilter
+    # end to end, the same scan as scanbound's simulate(): positions x_k = v t_k, heights
+    # z_k = A sin(2 pi x_k / l + phase), then lfilter from the equilibrium
     inp = info["input"]
-    w = 2 * np.pi * inp["velocity_m_s"] / inp["spacing_m"]
+    k_wave = 2 * np.pi / inp["spacing_m"]
 
     def numpy_job():
-        uu = inp["amplitude_m"] * np.sin(w * dt * np.arange(n_lfilter) + inp["phase_rad"])
-        return signal.lfilter(b, a, uu, zi=zi * uu[0])
+        x = inp["velocity_m_s"] * (dt * np.arange(n_lfilter))
+        z = inp["amplitude_m"] * np.sin(k_wave * x + inp["phase_rad"])
+        return z, signal.lfilter(b, a, z, zi=zi * z[0])[0]
 
-    t_np_job, _ = best_of(3, numpy_job)
+    t_np_job, (z_np, y_np) = best_of(3, numpy_job)
+    e_np = y_np - z_np
+    run_e2e = runs[n_lfilter]
+    d_max = abs(float(np.max(np.abs(e_np))) - run_e2e["simulate_max_abs_deviation_m"]) / run_e2e["simulate_max_abs_deviation_m"]
+    d_rms = abs(float(np.sqrt(np.mean(e_np * e_np))) - run_e2e["simulate_rms_deviation_m"]) / run_e2e["simulate_max_abs_deviation_m"]
+    ok &= d_max <= TOL_SUMMARY and d_rms <= TOL_SUMMARY
 
     def sb(n, what):
         return runs[n][what + "_s"], runs[n][what + "_cpu_s"]
@@ -146,12 +161,16 @@ def main():
               f"   {theirs_label:<19} {theirs[0] * 1e3:9.2f} ms ({theirs[1] * 1e3:8.2f} cpu)"
               f"   ratio {ratios[0]:7.4g}x wall, {ratios[1]:7.4g}x cpu  ({goal})")
 
-    print(f"  agreement: lfilter {d_lf:.2e}, lsim {d_ls:.2e} of the peak output (limit {TOL:g})")
+    print(f"  agreement: lfilter {d_lf:.2e}, lsim {d_ls:.2e} of the peak output (limit {TOL:g}); end to end "
+          f"max |e| {d_max:.2e}, rms e {d_rms:.2e} of max |e| (limit {TOL_SUMMARY:g})")
     row("filter_foh", n_lfilter, sb(n_lfilter, "filter"), "scipy lfilter", t_lfilter, TARGET_LFILTER)
     row("filter_foh", n_lsim, sb(n_lsim, "filter"), "scipy lsim", t_lsim, TARGET_LSIM)
-    row("simulate", n_lfilter, sb(n_lfilter, "simulate"), "numpy sin + lfilter", t_np_job, None)
+    row("simulate", n_lfilter, sb(n_lfilter, "simulate"), "numpy z(x) + lfilter", t_np_job, None)
+    e2e = (t_np_job[0] / runs[n_lfilter]["simulate_s"], t_np_job[1] / runs[n_lfilter]["simulate_cpu_s"])
+    print(f"  end-to-end ratio, {n_lfilter:.0e}-sample scan: scanbound simulate {e2e[0]:.3g}x wall, {e2e[1]:.3g}x cpu"
+          f" as fast as numpy x, z + scipy lfilter")
     print(f"  (scanbound: best of {reps} in-process runs of dump_system, filter_foh on the precomputed input"
-          f" into a new array; simulate = the whole scan, input evaluated per sample, keep_series = false;"
+          f" into a new array; simulate = the whole scan, input evaluated in blocks, keep_series = false;"
           f" lfilter and numpy: best of 3; lsim: one run)")
     if not ok:
         print("compare_scipy: FAILED: SciPy's output differs from scanbound's", file=sys.stderr)

@@ -9,8 +9,9 @@
 // one JSON object: the probe, dt, phi/gamma0/gamma1 of discretize_foh and per N the best times
 // (wall *_s and CPU *_cpu_s) of
 //   filter_s    filter_foh(sys, u) on the precomputed input (allocates its output, as lfilter does)
-//   simulate_s  simulate() of the same scan with keep_series = false: the surface z(x(t)) evaluated
-//               per sample, the recurrence and the summary (max |e|, rms e)
+//   simulate_s  simulate() of the same scan with keep_series = false, end to end: the positions
+//               x(t_k) and heights z(x_k) evaluated in blocks, the recurrence and the summary
+//               (max |e|, its position, rms e; also written, for compare_scipy's agreement check)
 // Input: u_k = A sin(2 pi v t_k / l + phase), t_k = k dt, A = 40 um, l = 2 mm, v = 30 mm/s,
 // phase = 0.5 rad (so that u_0 != 0 and the initial equilibrium matters), dt = 10 us, probe
 // paper-table1 (the same as bench_engine).
@@ -148,7 +149,9 @@ int main(int argc, char** argv) {
                            {"simulate_s", t_sim.wall_s},
                            {"simulate_cpu_s", t_sim.cpu_s},
                            {"simulate_samples", r.samples},
-                           {"simulate_max_abs_deviation_m", r.max_abs_deviation_m}});
+                           {"simulate_max_abs_deviation_m", r.max_abs_deviation_m},
+                           {"simulate_max_abs_deviation_position_m", r.max_abs_deviation_position_m},
+                           {"simulate_rms_deviation_m", r.rms_deviation_m}});
     }
     std::cout << j.dump(2) << "\n";
   } catch (const std::exception& e) {

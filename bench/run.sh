@@ -83,15 +83,18 @@ for name in names:
         if b.get("label"):
             line += f"  {b['label']}"
         print(line)
-        # issue 2: the velocity-amplitude curve for 1e6 velocities in under 50 ms
-        if b["name"].startswith("curve/velocities:1000000/measure:0"):
+        # issue 2: the velocity-amplitude curve for 1e6 velocities in under 50 ms, for each measure
+        # (0 amplitude, 1 form, 2 form-lag)
+        if b["name"].startswith("curve/velocities:1000000/measure:"):
+            measure = b["name"].split("measure:")[1].split("/")[0].split("_")[0]
             if wall < 50:
                 verdict = "meets"
             elif cpu < 50:
                 verdict = "MISSES in wall time, meets in cpu time: the machine was busy"
             else:
                 verdict = "MISSES"
-            print(f"  -> curve of 1e6 velocities: {wall:.1f} ms wall, {cpu:.1f} ms cpu (target < 50 ms: {verdict})")
+            print(f"  -> curve of 1e6 velocities, measure {measure} ({b.get('label', '')}): {wall:.1f} ms wall, "
+                  f"{cpu:.1f} ms cpu (target < 50 ms: {verdict})")
 EOF
 if [ -f "$results/compare_scipy.txt" ]; then
   echo "compare_scipy.py:"
