@@ -27,17 +27,24 @@ DiscreteSystem discretize_foh(const Probe& p, double dt) {
   //   M = [[A dt, B dt, 0], [0, 0, 1], [0, 0, 0]],
   //   expm(M) = [[phi, gamma0, gamma1], [0, 1, 1], [0, 0, 1]]
   // with phi = e^{A dt}, gamma0 = int_0^dt e^{A s} ds B, gamma1 = int_0^dt e^{A (dt - s)} B s/dt ds.
+  // A dt mixes entries dt and w_n^2 dt, whose ratio w_n^2 can be 1e11: the exponential is accurate
+  // relative to its norm, so the small entries (phi_01 ~ dt) would lose up to 11 digits at high w_n
+  // (a 48 kHz probe at dt = 1e-3/w_n drifted by 1.6e-5 of the amplitude). It is therefore taken in the
+  // scaled state y = S^{-1} x, S = diag(1, w_n), where every entry of the matrix is O(h), h = w_n dt:
+  //   A_s dt = [[0, h], [-h, -2 xi h]],  B_s dt = [0, h],
+  // and transformed back: phi = S phi_s S^{-1}, gamma = S gamma_s.
+  const double h = wn * dt;
   Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-  M(0, 1) = dt;
-  M(1, 0) = -wn * wn * dt;
-  M(1, 1) = -2 * xi * wn * dt;
-  M(1, 2) = wn * wn * dt;
+  M(0, 1) = h;
+  M(1, 0) = -h;
+  M(1, 1) = -2 * xi * h;
+  M(1, 2) = h;
   M(2, 3) = 1.0;
-  Eigen::Matrix4d E = M.exp();
+  const Eigen::Matrix4d E = M.exp();
   DiscreteSystem s;
-  s.phi = E.block<2, 2>(0, 0);
-  s.gamma0 = E.block<2, 1>(0, 2);
-  s.gamma1 = E.block<2, 1>(0, 3);
+  s.phi << E(0, 0), E(0, 1) / wn, wn * E(1, 0), E(1, 1);
+  s.gamma0 << E(0, 2), wn * E(1, 2);
+  s.gamma1 << E(0, 3), wn * E(1, 3);
   s.time_step_s = dt;
   return s;
 }

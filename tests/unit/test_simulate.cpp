@@ -159,12 +159,14 @@ TEST(Foh, SeededRandomCasesMatchTheClosedForm) {
   std::mt19937_64 rng(20260611);
   std::uniform_real_distribution<double> U(0, 1);
   auto logu = [&](double lo, double hi) { return lo * std::pow(hi / lo, U(rng)); };
-  for (int i = 0; i < 12; ++i) {
-    const double fn = logu(1, 1e5), xi = logu(1e-2, 5), r = logu(0.05, 5), A = logu(1e-7, 1e-3), l = logu(1e-5, 1e-1);
+  for (int i = 0; i < 24; ++i) {
+    const double fn = logu(1, 1e5), xi = logu(1e-4, 5), r = logu(0.05, 5), A = logu(1e-7, 1e-3), l = logu(1e-5, 1e-1);
     SCOPED_TRACE(::testing::Message() << "f_n " << fn << " xi " << xi << " r " << r << " A " << A << " l " << l);
     const Probe p = probe_from_modal(fn, xi);
     const double dt = 1e-3 / std::max(r, 1.0) / p.natural_frequency_rad_s;
-    EXPECT_LE(foh_vs_closed_form(p, A, l, r, 2, dt), 1e-6 * A);
+    const double err = foh_vs_closed_form(p, A, l, r, 2, dt);
+    std::printf("f_n %9.4g  xi %9.3g  r %6.3f  |delta|/A %.2e\n", fn, xi, r, err / A);
+    EXPECT_LE(err, 1e-6 * A);
   }
 }
 
@@ -630,8 +632,9 @@ TEST(Simulate, BlockEvaluationAgreesWithTheScalarOne) {
         double worst = 0;
         for (std::size_t i = 0; i < in->size(); ++i) {
           const double ref = c.s.height((*in)[i]);
-          if (c.exact)
+          if (c.exact) {
             ASSERT_EQ(z[i], ref) << c.name << " at x = " << (*in)[i] << ", block " << block;
+          }
           worst = std::max(worst, std::fabs(z[i] - ref));
         }
         EXPECT_LE(worst, 8 * eps * c.scale) << c.name << ", block " << block;
