@@ -470,9 +470,16 @@ Baseline paper_strategy_baseline(const Context& cx) {
   std::vector<int> feature(n, -1);
   std::vector<double> fv;
   std::vector<std::pair<double, double>> fspan;
+  // A knot is flat when the local model allows v_max there at a = 0 (the static limit) and when
+  // accelerating there at a_max cannot by itself exceed the tolerance: |k| |z'| a_max <= tol.
+  // Otherwise it belongs to a feature. (With the static limit alone, the inflection points of a bump
+  // were "flats" for a lightly damped probe, whose lag tau is small: the strategy accelerated on the
+  // slope there, and slowing the features could never repair that deviation.)
+  const double vmax = in.max_velocity_m_s, amax = in.max_acceleration_m_s2;
   for (std::size_t i = 0; i < n; ++i) {
     const double vs = static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m);
-    if (vs < in.max_velocity_m_s) {
+    const double accel_dev = std::fabs(cx.mc.k_s2) * std::fabs(cx.g[i]) * amax;
+    if (vs < vmax || accel_dev > in.tolerance_m) {
       if (i == 0 || feature[i - 1] < 0) {
         fv.push_back(in.max_velocity_m_s);
         fspan.push_back({cx.x[i], cx.x[i]});
@@ -517,7 +524,10 @@ Baseline paper_strategy_baseline(const Context& cx) {
         fv[f] *= 0.98 * in.tolerance_m / worst[f];
         changed = true;
       }
-    if (!changed) {  // no feature to slow down (e.g. the flats' acceleration is the cause)
+    // No feature to slow down (e.g. the flats' acceleration is the cause), or slowing them does not
+    // help: a feature below 1e-4 v_max would take the simulation beyond any sensible length.
+    if (changed && *std::min_element(fv.begin(), fv.end()) < 1e-4 * vmax) changed = false;
+    if (!changed) {
       b.status = Status::not_converged;
       break;
     }

@@ -200,9 +200,19 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
     // Upper end: first with r = S = rh (valid for every s_i), then twice with the tangent at the
     // found end point and the chords over [hi, rh] (the rows s >= hi keep them valid; hi is feasible
     // for the refined rows, so the end point can only grow).
-    build(i, rows_at(i, rh, 0, rh), rows_at(i + 1, khi[i + 1], 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
-    double lo, hi;
-    if (!project(st, lo, hi)) {
+    // The tangent at r lies above sqrt(s) for every s >= 0 (sqrt is concave), so the rows are valid
+    // for any r; r = rh is tight near the top but overstates the lag near s = 0 by tau G sqrt(rh)/2.
+    // Where that alone exceeds the tolerance (a large lag, tau G v_max >> T: a slow, heavily damped
+    // probe) the set comes out empty although slow motion is feasible, so the tangent point is moved
+    // down (r / 16 at a time) until the set is not empty; the passes below then refine it at hi.
+    double lo = 0, hi = 0;
+    bool found = false;
+    for (double r = rh; !found && r >= rfloor; r /= 16) {
+      build(i, rows_at(i, r, 0, rh), rows_at(i + 1, std::min(r, khi[i + 1]), 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
+      found = project(st, lo, hi);
+      if (mc.tau_s == 0) break;  // form-lag: the rows do not depend on r
+    }
+    if (!found) {
       out.status = Status::infeasible;
       out.fail_index = i;
       return out;

@@ -249,6 +249,35 @@ TEST(Plan, FineSampledProfileOnACoarserGridAndStep) {
 
 // Paper-arc with the paper's limits and 0.08 um: the plan beats the paper's strategy and the
 // published choice; all three verified by an independent Boost.Odeint integration.
+// Probes across the range on paper-arc, the paper's limits: the plan and both baselines converge,
+// verified within the tolerance. A lightly damped slow probe (20 Hz, xi = 1e-4) has a tiny lag, so
+// the local model allows v_max at a = 0 at the bump's inflection points; accelerating there at a_max
+// would exceed the tolerance through the slope term, so the paper strategy must count them as part
+// of the feature (it used to slow its features down to 5 um/s without converging).
+TEST(Plan, ProbesAcrossTheRangeGiveConvergedBaselines) {
+  const Surface s = parse_surface_spec("paper-arc");
+  struct C {
+    double fn, xi;
+  };
+  for (C c : {C{20, 1e-4}, C{20, 0.7}, C{2000, 0.3}, C{160, 2.0}}) {
+    const std::string name = "f_n " + std::to_string(c.fn) + " Hz, xi " + std::to_string(c.xi);
+    const Probe p = probe_from_modal(c.fn, c.xi);
+    PlanInput in;
+    const PlanResult r = plan_scan(p, s, in);
+    ASSERT_EQ(r.status, Status::ok) << name << ": " << r.message;
+    EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01) << name;
+    check_limits(r, in, name);
+    ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
+    for (const auto* b : {&*r.constant_velocity, &*r.paper_strategy}) {
+      EXPECT_EQ(b->status, Status::ok) << name << ": " << b->description;
+      EXPECT_LE(b->max_deviation_m, in.tolerance_m) << name << ": " << b->description;
+      EXPECT_LE(r.scan_time_s, b->scan_time_s) << name << ": " << b->description;
+    }
+    std::cout << name << ": plan " << r.scan_time_s << " s, constant " << r.constant_velocity->scan_time_s
+              << " s, paper strategy " << r.paper_strategy->scan_time_s << " s\n";
+  }
+}
+
 TEST(Plan, PaperArcBeatsPaperStrategy) {
   const Probe p = probe();
   PlanInput in;  // defaults: 0.08 um, 200 mm/s, 200 mm/s^2, form
