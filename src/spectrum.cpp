@@ -509,21 +509,41 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
   const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
   const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
   const double tn = 2 * kPi / wn;
-  for (double v : in.velocities_m_s) {
+  // The start transient decays as e^{-xi w_n t} (for xi < 1; the slower pole for xi > 1).
+  const double slow = xi < 1 ? xi * wn : wn * (xi - std::sqrt(xi * xi - 1));
+  const double t_skip = in.skip_transient ? 7 / slow : 0.0;
+  // Per velocity: the step and the samples skipped (while the transient decays) and analysed. The FOH
+  // discretization is exact at any step for the piecewise-linear input, so the step only has to
+  // resolve what is analysed: the excitation, and T_n while the transient is kept. Each excitation
+  // period has a whole number of steps, so that the window covers exactly `periods` periods.
+  struct Steps {
+    double dt;
+    std::size_t skip, window;
+  };
+  const SimulationOptions limits;
+  auto steps_for = [&](double v) {
     if (!(v > 0) || !std::isfinite(v)) throw InputError("--velocities", format_value(v), "must be velocities > 0");
+    const double period = in.spacing_m / v;
+    const double per_period = static_cast<double>(in.samples_per_period) * (in.skip_transient ? 1.0 : std::max(1.0, std::ceil(period / tn)));
+    const double window = static_cast<double>(in.periods) * per_period;
+    const double dt = period / per_period;
+    const double skip = std::ceil(t_skip / dt);
+    if (skip + window > static_cast<double>(limits.max_samples))
+      throw InputError("--velocities", format_quantity(v, Quantity::velocity),
+                       fmt::format("needs {:.3g} simulated samples: the probe's start transient (time constant {}) "
+                                   "is simulated for {} before the analysis, at {} steps per excitation period, "
+                                   "more than the limit {}; for a probe this slow or lightly damped use "
+                                   "`scanbound curve`, whose steady amplitude is the closed form",
+                                   skip + window, format_quantity(1 / slow, Quantity::time),
+                                   format_quantity(t_skip, Quantity::time), in.samples_per_period, limits.max_samples));
+    return Steps{dt, static_cast<std::size_t>(skip), static_cast<std::size_t>(window)};
+  };
+  for (double v : in.velocities_m_s) steps_for(v);  // every velocity checked before the first simulation
+  for (double v : in.velocities_m_s) {
     const double f = v / in.spacing_m;
-    const double period = 1 / f;
-    // The FOH discretization is exact at any step for the piecewise-linear input, so the step only
-    // has to resolve what is analysed: the excitation (and T_n while the transient is kept).
-    double dt = (in.skip_transient ? period : std::min(period, tn)) / in.samples_per_period;
-    // The start transient decays as e^{-xi w_n t} (for xi < 1; slower pole for xi > 1).
-    const double slow = xi < 1 ? xi * wn : wn * (xi - std::sqrt(xi * xi - 1));
-    const double t_skip = in.skip_transient ? 7 / slow : 0.0;
-    const double t_an = in.periods * period;
-    // Start the analysis at a whole number of steps; the window covers exactly `periods` periods.
-    const std::size_t steps_per_window = static_cast<std::size_t>(in.periods) * static_cast<std::size_t>(in.samples_per_period);
-    dt = t_an / static_cast<double>(steps_per_window);
-    const std::size_t skip = static_cast<std::size_t>(std::ceil(t_skip / dt));
+    const Steps st = steps_for(v);
+    const double dt = st.dt;
+    const std::size_t skip = st.skip, steps_per_window = st.window;
     SimulationOptions so;
     so.time_step_s = dt;
     so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);

@@ -9,6 +9,7 @@
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
+#include "support.hpp"
 
 using namespace scanbound;
 constexpr double kPi = std::numbers::pi;
@@ -254,6 +255,34 @@ TEST(Spectrum, SimulatedSineScanPeaksAtVOverL) {
   o.window = Window::flat_top;
   const auto s = amplitude_spectrum(sim.series.z_m, sim.time_step_s, o);
   EXPECT_NEAR(s.dominant.frequency_hz, 15.0, 15.0 * 1e-3);
+}
+
+// The sweep's sampling: periods x samples_per_period analysed samples after the transient; with the
+// transient kept (skip_transient = false) every step also resolves T_n, a whole number of steps per
+// excitation period; a probe whose transient would need more samples than the simulation's limit
+// is refused before any simulation, naming the velocity.
+TEST(Spectrum, SweepSamplingAndItsLimit) {
+  const Probe p = builtin_probe("paper-table1");  // T_n = 6.25 ms
+  SweepInput in;
+  in.velocities_m_s = {0.01, 0.2};  // excitation periods 200 ms and 10 ms
+  in.periods = 4;
+  const auto r = spectrum_sweep(p, in);
+  for (const auto& pt : r.points) EXPECT_EQ(pt.samples, 4u * 200u) << pt.velocity_m_s;
+  in.skip_transient = false;
+  const auto k = spectrum_sweep(p, in);
+  const double tn = 2 * kPi / p.natural_frequency_rad_s;
+  for (const auto& pt : k.points) {
+    const double period = in.spacing_m / pt.velocity_m_s;
+    const double per_period = 200 * std::ceil(period / tn);
+    EXPECT_EQ(pt.samples, static_cast<std::size_t>(4 * per_period)) << pt.velocity_m_s;
+    EXPECT_LE(pt.analysed_duration_s / static_cast<double>(pt.samples), tn / 200 * (1 + 1e-12));
+    EXPECT_NEAR(pt.analysed_duration_s, 4 * period, 1e-9 * period);
+  }
+  // 1 Hz, xi = 1e-4: the transient's 7 time constants are 1.1e4 s
+  SweepInput slow;
+  slow.velocities_m_s = {0.01, 0.2};
+  scanbound::test::expect_input_error([&] { spectrum_sweep(probe_from_modal(1.0, 1e-4), slow); },
+                     {"--velocities", "200 mm/s", "samples", "transient", "1592 s", "scanbound curve"});
 }
 
 TEST(Spectrum, SignalChecks) {
