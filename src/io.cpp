@@ -80,11 +80,15 @@ CsvTable parse_csv(const std::string& text, const std::string& origin) {
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (lineno == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // UTF-8 byte-order mark
     std::string t = trim(line);
     if (t.empty() || t[0] == '#') continue;
-    if (lineno == 1 && t.size() >= 3 && static_cast<unsigned char>(t[0]) == 0xEF) t = t.substr(3);  // BOM
     auto cells = split(t, ',');
     if (!have_header) {
+      if (const auto sep = t.find_first_of(";\t"); sep != std::string::npos && cells.size() == 1)
+        throw InputError(origin, t,
+                         fmt::format("has its columns separated by {}: separate them by commas, e.g. x_mm,z_um",
+                                     t[sep] == ';' ? "semicolons" : "tabs"));
       // The header must name every column with a unit.
       for (const auto& c : cells) {
         double dummy;

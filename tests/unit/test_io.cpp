@@ -52,6 +52,14 @@ TEST(Io, CsvErrorsNameTheFileAndLine) {
   expect_input_error([] { parse_csv("x_mm,z_um\n1,2\n3,inf\n", "f.csv"); }, {"f.csv", "line 3", "finite"});
   expect_input_error([] { parse_csv("x_mm,z_um\n1,2,3\n", "f.csv"); }, {"f.csv", "line 2", "3 cells"});
   expect_input_error([] { parse_csv("x_mm,z_um\n1 2,3\n", "f.csv"); }, {"f.csv"});
+  expect_input_error([] { parse_csv("x_mm;z_um\n1;2\n", "f.csv"); }, {"f.csv", "x_mm;z_um", "semicolons", "commas"});
+  expect_input_error([] { parse_csv("x_mm\tz_um\n1\t2\n", "f.csv"); }, {"f.csv", "tabs", "commas"});
+  // what is accepted: CRLF line ends, a byte-order mark, comment and blank lines, spaces around cells
+  const CsvTable ok = parse_csv("\xEF\xBB\xBF# scan 3\r\nx_mm, z_um\r\n0, 1\r\n\r\n2, +3\r\n", "f.csv");
+  ASSERT_EQ(ok.columns.size(), 2u);
+  EXPECT_EQ(ok.columns[0].name, "x");
+  EXPECT_EQ(ok.columns[1].unit, "um");
+  EXPECT_EQ(ok.columns[1].values, (std::vector<double>{1, 3}));
   expect_input_error([] { read_csv("/nonexistent-dir/x.csv"); }, {"/nonexistent-dir/x.csv", "does not exist"});
   const auto dir = test::temp_dir("io-bin");
   const auto bin = (dir / "bin.csv").string();
