@@ -15,6 +15,9 @@ option(SCANBOUND_BENCH "Build the benchmarks" ON)
 if(SCANBOUND_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # ASan's instrumentation makes g++ 12 report libstdc++'s own std::regex/std::function internals as
+  # "may be used uninitialized" (false positives, known with -fsanitize); the Release build keeps the warning.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 

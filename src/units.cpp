@@ -82,8 +82,8 @@ std::string normalize_unit(std::string u) {
   replace_all("**", "^");
   if (u.size() >= 2 && (u.ends_with("s2") || u.ends_with("s3")) && !u.ends_with("^2") &&
       u.find('/') != std::string::npos)
-    u.insert(u.size() - 1, "^");
-  if (u.ends_with("m2") && u.find('*') != std::string::npos) u.insert(u.size() - 1, "^");
+    u.insert(u.end() - 1, '^');  // (an iterator and a char: g++ 12 warns falsely on insert(pos, "^"))
+  if (u.ends_with("m2") && u.find('*') != std::string::npos) u.insert(u.end() - 1, '^');
   if (u == "hz" || u == "HZ") u = "Hz";
   if (u == "khz") u = "kHz";
   if (u == "sec") u = "s";
