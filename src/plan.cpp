@@ -713,9 +713,14 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   // A remainder J is a jump; the indicated height is continuous, so |e| >= J/2 there at any speed.
   {
     // An unsmoothed sampled profile has no slope of its own between samples: there the rise of an
-    // interval is compared with what the chord slopes of its two neighbours predict,
-    //   J_i = |dz_i - dx_i (m_{i-1} + m_{i+1})/2|,  m = chord slope (O(dx^3) times the third
-    //   derivative for smooth data).
+    // interval is compared with what the chord slopes of its two neighbours predict, each and their
+    // mean, and the smallest remainder counts:
+    //   J_i = min(|dz_i - dx_i (m_{i-1} + m_{i+1})/2|, |dz_i - dx_i m_{i-1}|, |dz_i - dx_i m_{i+1}|)
+    // (m = chord slope; the first is O(dx^3) times the third derivative for smooth data). A step
+    // disagrees with both neighbours; a kink (the slope changes at a sample: a polyline, a coarse
+    // profile) agrees with the neighbour on its own leg and is not a step: its deviation vanishes
+    // with the speed. The first and last interval have one neighbour only, which cannot tell a kink
+    // from a step; they are left to the verification.
     const bool raw = sp && res.cutoff_m == 0;
     std::vector<double> zk(n);
     for (std::size_t i = 0; i < n; ++i) zk[i] = cx.surf.height(cx.x[i]);
@@ -727,9 +732,12 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       const double zn = zk[i + 1];
       double J;
       if (raw) {
-        const double ml = i > 0 ? chord(i - 1) : (i + 2 < n ? chord(i + 1) : 0.0);
-        const double mr = i + 2 < n ? chord(i + 1) : ml;
-        J = std::fabs(zn - zprev - dx * (ml + mr) / 2);
+        if (i == 0 || i + 2 >= n) {
+          J = 0;
+        } else {
+          const double dz = zn - zprev, ml = chord(i - 1), mr = chord(i + 1);
+          J = std::min({std::fabs(dz - dx * (ml + mr) / 2), std::fabs(dz - dx * ml), std::fabs(dz - dx * mr)});
+        }
       } else {
         J = std::fabs(zn - zprev - dx * (cx.g[i] + cx.g[i + 1]) / 2 + dx * dx * (cx.c[i + 1] - cx.c[i]) / 12);
       }

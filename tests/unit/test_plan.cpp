@@ -436,6 +436,33 @@ TEST(Plan, StepInProfileIsInfeasibleWithLocation) {
   EXPECT_TRUE(r.x_m.empty());
 }
 
+// A polyline is not a step: a coarse, unsmoothed triangle wave (legs of 4 samples 0.25 mm apart,
+// 2 um high) has a kink at every apex, where the slope changes sign; its deviation vanishes with the
+// speed, so it is planned and verified, not called a step (the neighbours' mean chord slope alone
+// would have flagged every apex). A step between such kinks still is one.
+TEST(Plan, KinksOfAPolylineAreNotSteps) {
+  SampledProfile sp;
+  for (int i = 0; i <= 80; ++i) {
+    const int phase = i % 8;
+    sp.x.push_back(i * 0.25e-3);
+    sp.z.push_back(0.5e-6 * (phase <= 4 ? phase : 8 - phase));
+  }
+  PlanInput in;
+  in.cutoff_m = 0;
+  const Probe p = probe();
+  const PlanResult r = plan_scan(p, sampled_surface(sp), in);
+  ASSERT_EQ(r.status, Status::ok) << r.message;
+  EXPECT_LE(r.max_deviation_m, in.tolerance_m);
+  EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01);
+  // the same with a 5 um step inside a leg
+  for (std::size_t i = 0; i < sp.z.size(); ++i)
+    if (sp.x[i] > 10.1e-3) sp.z[i] += 5e-6;
+  const PlanResult s = plan_scan(p, sampled_surface(sp), in);
+  EXPECT_EQ(s.status, Status::infeasible);
+  EXPECT_NEAR(s.infeasible_position_m, 10.125e-3, 1e-9);
+  EXPECT_NE(s.message.find("step"), std::string::npos) << s.message;
+}
+
 TEST(Plan, OverTightToleranceIsInfeasibleWithLocation) {
   PlanInput in;
   in.tolerance_m = 0.08e-6;
