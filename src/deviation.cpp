@@ -91,10 +91,6 @@ double bisect(F&& f, double lo, double hi) {
   return hi;
 }
 
-void require_positive(double v, const std::string& parameter, const std::string& rule) {
-  if (!std::isfinite(v)) throw InputError(parameter, format_value(v), "must be a finite number");
-  if (!(v > 0)) throw InputError(parameter, format_value(v), rule);
-}
 }  // namespace
 
 DeviationMeasure parse_measure(const std::string& name) {
@@ -124,9 +120,9 @@ double resonance_velocity(const Probe& p, double spacing_m) {
 
 AllowableVelocity allowable_velocity(const Probe& p, DeviationMeasure m, double A, double l, double tol) {
   validate(p);
-  require_positive(A, "amplitude", "must be > 0");
-  require_positive(l, "spacing", "must be > 0");
-  require_positive(tol, "tolerance", "must be > 0");
+  require_positive(A, Quantity::length, "amplitude");
+  require_positive(l, Quantity::length, "spacing");
+  require_positive(tol, Quantity::length, "tolerance");
   const double xi = p.damping_ratio;
   const double T = tol / A;
   const double v_per_r = l * p.natural_frequency_rad_s / two_pi;  // v = r w_n l / (2 pi)
@@ -156,7 +152,13 @@ AllowableVelocity allowable_velocity(const Probe& p, DeviationMeasure m, double 
       if (g(r_peak) >= 0) return found(bisect(g, 0.0, r_peak));
     }
     // |H| decreasing from here: |dev| = A (1 - |H|) rises monotonically to A.
-    if (T >= 1) return unbounded("the amplitude deviation never exceeds the amplitude itself; tolerance >= amplitude");
+    if (T >= 1)
+      return unbounded(fmt::format(
+          "the amplitude deviation never exceeds {}: it is at most {} (at the resonance) and tends to -{} "
+          "(the amplitude) beyond it",
+          format_quantity(tol, Quantity::length),
+          format_quantity(xi < std::numbers::sqrt2 / 2 ? A * (rel_amplitude(xi, std::sqrt(1 - 2 * xi * xi))) : 0.0, Quantity::length),
+          format_quantity(A, Quantity::length)));
     double lo = xi < std::numbers::sqrt2 / 2 ? std::sqrt(1 - 2 * xi * xi) : 0.0, hi = std::max(1.0, 2 * lo);
     auto gd = [&](double r) { return -rel_amplitude(xi, r) - T; };  // in the falling branch dev < 0
     while (gd(hi) < 0) hi *= 2;
@@ -216,15 +218,15 @@ CurvePoint curve_point(const Probe& p, double A, double l, double v) {
 }
 
 void validate(const CurveInput& in) {
-  require_positive(in.amplitude_m, "amplitude", "must be > 0");
-  require_positive(in.spacing_m, "spacing", "must be > 0");
-  require_positive(in.velocity_min_m_s, "velocities (low end)", "must be > 0");
-  require_positive(in.velocity_max_m_s, "velocities (high end)", "must be > 0");
+  require_positive(in.amplitude_m, Quantity::length, "amplitude");
+  require_positive(in.spacing_m, Quantity::length, "spacing");
+  require_positive(in.velocity_min_m_s, Quantity::velocity, "velocities (low end)");
+  require_positive(in.velocity_max_m_s, Quantity::velocity, "velocities (high end)");
   if (!(in.velocity_max_m_s > in.velocity_min_m_s))
     throw InputError("velocities", fmt::format("{:g}:{:g} m/s", in.velocity_min_m_s, in.velocity_max_m_s),
                      "must have the high end above the low end");
   if (in.points < 2) throw InputError("points", std::to_string(in.points), "must be >= 2");
-  require_positive(in.tolerance_m, "tolerance", "must be > 0");
+  require_positive(in.tolerance_m, Quantity::length, "tolerance");
 }
 
 CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
@@ -277,9 +279,9 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
 
 TransientMax transient_max(const Probe& p, double A, double l, double v, int periods) {
   validate(p);
-  require_positive(A, "amplitude", "must be > 0");
-  require_positive(l, "spacing", "must be > 0");
-  require_positive(v, "velocity", "must be > 0");
+  require_positive(A, Quantity::length, "amplitude");
+  require_positive(l, Quantity::length, "spacing");
+  require_positive(v, Quantity::velocity, "velocity");
   if (periods < 1) throw InputError("periods", std::to_string(periods), "must be >= 1");
   const double w = two_pi * v / l;
   const double T = periods * l / v;
@@ -297,7 +299,7 @@ TransientMax transient_max(const Probe& p, double A, double l, double v, int per
 }
 
 std::vector<PeakHeight> period_peaks(const SimulationResult& r, double l) {
-  require_positive(l, "spacing", "must be > 0");
+  require_positive(l, Quantity::length, "spacing");
   const auto& S = r.series;
   if (S.x.empty()) throw InputError("simulation", "no series", "must keep its series to find peaks");
   std::vector<PeakHeight> out;
@@ -337,9 +339,9 @@ std::vector<PeakHeight> period_peaks(const SimulationResult& r, double l) {
 
 std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const AccelInput& in) {
   validate(p);
-  require_positive(in.amplitude_m, "amplitude", "must be > 0");
-  require_positive(in.spacing_m, "spacing", "must be > 0");
-  require_positive(in.velocity_m_s, "velocity", "must be > 0");
+  require_positive(in.amplitude_m, Quantity::length, "amplitude");
+  require_positive(in.spacing_m, Quantity::length, "spacing");
+  require_positive(in.velocity_m_s, Quantity::velocity, "velocity");
   if (in.accelerations_m_s2.empty()) throw InputError("acceleration", "(none)", "give at least one acceleration");
   if (in.first_peak < 1 || in.last_peak <= in.first_peak)
     throw InputError("peaks", fmt::format("{},{}", in.first_peak, in.last_peak),
@@ -348,7 +350,7 @@ std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const Accel
   const double length = in.length_m > 0 ? in.length_m : in.last_peak * in.spacing_m;
   std::vector<AccelPoint> out;
   for (double a : in.accelerations_m_s2) {
-    require_positive(a, "acceleration", "must be > 0");
+    require_positive(a, Quantity::acceleration, "acceleration");
     Motion m = accel_motion(a, in.velocity_m_s);
     SimulationOptions opt;
     opt.length_m = length;

@@ -220,13 +220,21 @@ TEST(Allowable, UnboundedAndBadInput) {
   // amplitude without a peak and tolerance >= amplitude
   const auto a = allowable_velocity(heavy, DeviationMeasure::amplitude, 1e-6, 1e-3, 1e-6);
   EXPECT_EQ(a.status, Status::unbounded);
+  // amplitude with a peak that stays below the tolerance: A (|H|_peak - 1) = A (1/(2 xi sqrt(1 - xi^2)) - 1)
+  const Probe p1 = builtin_probe("paper-table1");
+  const auto small = allowable_velocity(p1, DeviationMeasure::amplitude, 1e-9, 2e-3, 1e-6);
+  EXPECT_EQ(small.status, Status::unbounded);
+  const double peak_dev = 1e-9 * (1 / (2 * 0.02 * std::sqrt(1 - 0.02 * 0.02)) - 1);  // 24.01 nm
+  EXPECT_NEAR(peak_dev, 24.01e-9, 0.01e-9);
+  EXPECT_NE(small.message.find("at most 24.01 nm (at the resonance)"), std::string::npos) << small.message;
+  EXPECT_NE(small.message.find("-1 nm"), std::string::npos) << small.message;
   // form-lag with a huge tolerance
   const auto g = allowable_velocity(heavy, DeviationMeasure::form_lag, 1e-6, 1e-3, 1.0);
   EXPECT_EQ(g.status, Status::unbounded);
   const Probe p = builtin_probe("paper-table1");
   for (auto m : kMeasures) {
     expect_input_error([&] { allowable_velocity(p, m, 40e-6, 2e-3, 0); }, {"tolerance", "0"});
-    expect_input_error([&] { allowable_velocity(p, m, 40e-6, 2e-3, -1e-6); }, {"tolerance", "-1e-06"});
+    expect_input_error([&] { allowable_velocity(p, m, 40e-6, 2e-3, -1e-6); }, {"tolerance", "-1 µm", "must be a length > 0"});
     expect_input_error([&] { allowable_velocity(p, m, 40e-6, 2e-3, NAN); }, {"tolerance", "nan"});
     expect_input_error([&] { allowable_velocity(p, m, 40e-6, 0, 1e-6); }, {"spacing", "0"});
     expect_input_error([&] { allowable_velocity(p, m, 40e-6, -2e-3, 1e-6); }, {"spacing"});
