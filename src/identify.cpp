@@ -757,6 +757,16 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
           "Identify it from a frequency response (sine sweep) or a step response instead, and enter the model with "
           "modal values (f_n, xi) in a probe file.",
           xi, opt.max_damping_ratio);
+    } else if (!(xi > 2 * res.damping_ratio_uncertainty)) {
+      // A probe model needs xi > 0 (DESIGN.md section 1); an estimate within two standard
+      // uncertainties of zero (or below it) does not tell a free decay from a sustained oscillation.
+      res.status = Status::no_decay;
+      res.message = fmt::format(
+          "the oscillation at {} does not decay measurably over the fitted {} (xi = {:.3g} +- {:.2g}, not above "
+          "twice its uncertainty): a free decay must fall visibly within the record. Check that the probe was "
+          "released, not driven, and record longer after the release.",
+          fmt_hz(res.natural_frequency_hz), format_quantity(res.segment.end_time_s - res.segment.start_time_s, Quantity::time),
+          xi, res.damping_ratio_uncertainty);
     } else if (res.snr_db < opt.min_snr_db) {
       res.status = Status::low_snr;
       res.message = fmt::format(

@@ -199,7 +199,10 @@ UniformSignal make_uniform_signal(const std::vector<double>& t, const std::vecto
     sii += di * di;
   }
   const double dt = sit / sii;
-  const double t0 = tm - dt * im;
+  double t0 = tm - dt * im;
+  // The fitted start differs from the first time stamp by rounding only (5.6e-17 s for a record
+  // from t = 0): the time stamp, which is what the user wrote, is kept then.
+  if (std::abs(t0 - t.front()) <= 1e-6 * dt) t0 = t.front();
   double jitter = 0;
   std::size_t worst = 0;
   for (std::size_t i = 0; i < n; ++i) {

@@ -198,7 +198,7 @@ void require_positive(double v, Quantity q, std::string_view parameter, std::str
   const char* article = name.find_first_of("aeiou") == 0 ? "an" : "a";
   if (!std::isfinite(v))
     throw InputError(std::string(parameter), format_value(v), fmt::format("must be a finite {} > 0{}", name, why));
-  throw InputError(std::string(parameter), v == 0 ? std::string("0") : format_quantity(v, q),
+  throw InputError(std::string(parameter), format_quantity(v, q),
                    fmt::format("must be {} {} > 0{}", article, name, why));
 }
 
@@ -218,6 +218,9 @@ std::string format_quantity(double v, Quantity q, int significant) {
     if (std::fabs(v) >= e.factor * 0.9999) best = &e;
   }
   if (!best) best = &table.front();
+  if (v == 0)  // zero in the SI unit ("0 s", "0 m"), not in the smallest one ("0 ns")
+    for (const auto& e : table)
+      if (e.factor == 1) best = &e;
   std::string name = best->name;
   if (name.starts_with("u")) name = "\xC2\xB5" + name.substr(1);
   return fmt::format("{:.{}g} {}", v / best->factor, significant, name);
@@ -235,6 +238,7 @@ const char* to_string(Status s) {
     case Status::low_snr: return "low_snr";
     case Status::no_oscillation: return "no_oscillation";
     case Status::overdamped: return "overdamped";
+    case Status::no_decay: return "no_decay";
   }
   return "unknown";
 }

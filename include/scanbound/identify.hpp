@@ -15,8 +15,10 @@
 //      standard uncertainties from the covariance s^2 (J^T J)^{-1}, s^2 = residual sum of squares /
 //      (m - 6), propagated to f_n and xi.
 // Outcomes that are not errors are a Status with a message on what to do: too_few_cycles (< 5
-// cycles in the fit), low_snr (< 20 dB), no_oscillation, overdamped (xi > 0.3). Only `ok` gives a
-// probe model; too_few_cycles and low_snr still report the (untrustworthy) estimates.
+// cycles in the fit), low_snr (< 20 dB), no_oscillation, overdamped (xi > 0.3), no_decay (xi not
+// above twice its uncertainty: an oscillation that does not measurably decay, e.g. a driven one).
+// Only `ok` gives a probe model; too_few_cycles, low_snr and no_decay still report the
+// (untrustworthy) estimates.
 #include <cstddef>
 #include <limits>
 #include <string>

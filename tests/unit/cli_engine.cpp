@@ -520,14 +520,14 @@ TEST(CliSimulateErrors, EveryBadInput) {
   expect_bad_input(sine + "--motion jerk:velocity=30mm/s" + o, {"--motion", "jerk", "kind"});
   expect_bad_input(sine + "--motion uniform:velocity=30" + o, {"velocity", "'30'", "unit"});
   expect_bad_input(sine + "--motion uniform:velocity=30mm" + o, {"velocity", "unit"});
-  expect_bad_input(sine + "--motion uniform:velocity=0mm/s" + o, {"--motion", "velocity '0'", "must be a velocity > 0"});
+  expect_bad_input(sine + "--motion uniform:velocity=0mm/s" + o, {"--motion", "velocity '0 m/s'", "must be a velocity > 0"});
   expect_bad_input(sine + "--motion uniform:velocity=nanmm/s" + o, {"velocity", "finite"});
   expect_bad_input(sine + "--motion uniform:velocity=infmm/s" + o, {"velocity", "inf", "finite"});
   expect_bad_input(sine + "--motion uniform:velocity=-30mm/s" + o, {"--motion", "velocity", "-30 mm/s", "must be a velocity > 0"});
   expect_bad_input(sine + "--motion accel:acceleration=-1m/s^2,velocity=30mm/s" + o,
                    {"--motion", "acceleration", "-1 m/s^2", "must be an acceleration > 0"});
   expect_bad_input(sine + "--motion trapezoid:velocity=30mm/s,acceleration=0mm/s^2" + o,
-                   {"--motion", "acceleration '0'", "> 0"});
+                   {"--motion", "acceleration '0 m/s^2'", "> 0"});
   expect_bad_input("simulate --surface bump:height=1um,width=-1mm --length 10mm" + o, {"--surface", "width", "-1 mm", "must be a length > 0"});
   expect_bad_input(sine + "--tolerance 0um" + o, {"--tolerance", "0um", "> 0"});
   expect_bad_input(sine + "--tolerance -1um" + o, {"--tolerance", "-1um", "> 0"});
@@ -536,7 +536,7 @@ TEST(CliSimulateErrors, EveryBadInput) {
   expect_bad_input(sine.substr(0, sine.find("--length")) + "--length infmm" + o, {"--length", "infmm", "finite"});
   expect_bad_input(sine + "--motion accel:velocity=30mm/s" + o, {"acceleration", "required"});
   expect_bad_input("simulate --surface sine:amplitude=40um,spacing=2" + o, {"spacing", "unit"});
-  expect_bad_input("simulate --surface sine:amplitude=40um,spacing=0mm --length 1mm" + o, {"--surface", "spacing '0'", "must be a length > 0"});
+  expect_bad_input("simulate --surface sine:amplitude=40um,spacing=0mm --length 1mm" + o, {"--surface", "spacing '0 m'", "must be a length > 0"});
   expect_bad_input("simulate --surface sine:amplitude=40um,spacing=-2mm --length 1mm" + o, {"spacing", "-2 mm", "must be a length > 0"});
   expect_bad_input("simulate --surface sine:amplitude=40um,spacing=2mm" + o, {"--length"});  // no natural length
   expect_bad_input(sine.substr(0, sine.find("--length")) + "--length 0mm" + o, {"--length", "> 0"});

@@ -160,7 +160,7 @@ TEST(CliProbeErrors, BadProbeFiles) {
       {"nanfn.toml", "[modal]\nnatural_frequency = \"nan Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "finite"}},
       {"zeroxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0\n", {"damping ratio", "'0'", "must be > 0", "xi > 0"}},
       {"negxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = -0.02\n", {"damping ratio", "-0.02", "must be > 0"}},
-      {"zerofn.toml", "[modal]\nnatural_frequency = \"0Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "'0'", "must be a frequency > 0"}},
+      {"zerofn.toml", "[modal]\nnatural_frequency = \"0Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "'0 Hz'", "must be a frequency > 0"}},
       {"negfn.toml", "[modal]\nnatural_frequency = \"-160Hz\"\ndamping_ratio = 0.02\n", {"natural_frequency", "-160 Hz", "must be a frequency > 0"}},
       {"infxi.toml", "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = inf\n", {"damping", "inf", "finite"}},
       {"noinertia.toml",

@@ -509,6 +509,35 @@ TEST(Identify, NoOscillationInNoise) {
   EXPECT_THROW(identified_probe(r), InputError);
 }
 
+// A sustained oscillation (a driven probe, not a free decay) has xi within its uncertainty of 0:
+// no probe model (xi > 0 is required), status no_decay with the estimates and what to check. The
+// record starts at t = 0, and the fit is reported from 0 s (not from the least-squares rounding).
+TEST(Identify, SustainedOscillationIsNoDecay) {
+  std::mt19937_64 g(7);
+  std::normal_distribution<double> nd(0, 1e-9);
+  std::vector<double> t(5000), z(5000);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    t[i] = static_cast<double>(i) / 5000;
+    z[i] = 1e-6 * std::sin(2 * std::numbers::pi * 100 * t[i]) + nd(g);
+  }
+  const auto r = identify_free_decay(make_uniform_signal(t, z));
+  EXPECT_EQ(r.status, Status::no_decay) << r.message;
+  ASSERT_TRUE(r.has_estimate());
+  EXPECT_NEAR(r.natural_frequency_hz, 100, 1e-3);
+  EXPECT_LE(r.damping_ratio, 2 * r.damping_ratio_uncertainty);
+  EXPECT_NE(r.message.find("does not decay"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("released, not driven"), std::string::npos) << r.message;
+  EXPECT_THROW(identified_probe(r), InputError);
+  EXPECT_EQ(r.segment.start_time_s, 0.0);
+  EXPECT_NE(r.segment.description.find("fitted from 0 s to"), std::string::npos) << r.segment.description;
+  // the same oscillation decaying by half over the record is a free decay
+  const double sigma = std::log(2.0);
+  for (std::size_t i = 0; i < t.size(); ++i) z[i] = 1e-6 * std::exp(-sigma * t[i]) * std::sin(2 * std::numbers::pi * 100 * t[i]) + nd(g);
+  const auto d = identify_free_decay(make_uniform_signal(t, z));
+  EXPECT_EQ(d.status, Status::ok) << d.message;
+  EXPECT_NEAR(d.damping_ratio, sigma / (2 * std::numbers::pi * 100), 1e-3 * sigma / (2 * std::numbers::pi * 100));
+}
+
 TEST(Identify, OverdampedDecay) {
   for (double xi : {0.5, 2.0}) {
     DecaySpec p;

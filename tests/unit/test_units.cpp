@@ -172,6 +172,15 @@ TEST(Units, PlainNumbers) {
     EXPECT_THROW(parse_number(text, "damping_ratio"), InputError) << text;
 }
 
+TEST(Units, ZeroIsFormattedInTheSIUnit) {
+  EXPECT_EQ(format_quantity(0, Quantity::time), "0 s");
+  EXPECT_EQ(format_quantity(0, Quantity::length), "0 m");
+  EXPECT_EQ(format_quantity(0, Quantity::velocity), "0 m/s");
+  EXPECT_EQ(format_quantity(0, Quantity::acceleration), "0 m/s^2");
+  EXPECT_EQ(format_quantity(0, Quantity::frequency), "0 Hz");
+  EXPECT_EQ(format_quantity(1e-9, Quantity::time), "1 ns");  // small values keep their unit
+}
+
 TEST(Units, FormatQuantityRoundTripsThroughTheParser) {
   // What the program prints must be readable back (same value to the printed digits).
   const std::pair<double, Quantity> vals[] = {{3.2e-7, Quantity::length},    {0.048, Quantity::velocity},
