@@ -323,8 +323,11 @@ Motion table_motion(std::vector<double> x, std::vector<double> v) {
 
 Motion load_motion_table_csv(const std::string& path) {
   CsvTable t = read_csv(path);
-  if (!t.has("x") || !t.has("v"))
-    throw InputError(path, "", "must have columns x and v with units, e.g. x_mm,v_mm_s (a plan written by scanbound plan -o)");
+  if (!t.has("x") || !t.has("v")) {
+    std::string present;
+    for (const auto& c : t.columns) present += (present.empty() ? "" : ",") + c.name + "_" + c.unit;
+    throw InputError(path, present, "must have columns x and v with units, e.g. x_mm,v_mm_s (a plan written by scanbound plan -o)");
+  }
   auto x = to_si(t.column("x", path), Quantity::length, path);
   auto v = to_si(t.column("v", path), Quantity::velocity, path);
   require_strictly_increasing(x, path + " column x");

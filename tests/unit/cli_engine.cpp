@@ -569,6 +569,11 @@ TEST(CliSimulateErrors, EveryBadInput) {
                    {"equalx.csv", "strictly increasing"});
   expect_bad_input("simulate --surface " + quote(csv("nanz.csv", "x_mm,z_um\n0,0\n1,nan\n")) + o, {"nanz.csv", "nan"});
   expect_bad_input("simulate --surface " + quote(csv("headeronly.csv", "x_mm,z_um\n")) + o, {"headeronly.csv", "2 rows"});
+  // a velocity table that is not one
+  expect_bad_input(sine + "--motion plan:" + quote(csv("notaplan.csv", "x_mm,z_um\n0,0\n1,1\n")) + o,
+                   {"--motion", "notaplan.csv", "'x_mm,z_um'", "columns x and v", "x_mm,v_mm_s"});
+  expect_bad_input(sine + "--motion plan:" + quote(csv("stopplan.csv", "x_mm,v_mm_s\n0,0\n1,0\n2,5\n")) + o,
+                   {"--motion", "two consecutive zero velocities"});
   expect_bad_input("simulate --surface " + quote(csv("ok.csv", "x_mm,z_um\n0,0\n1,1\n")) + " --length 2mm" + o,
                    {"--length", "longer than the sampled profile"});
   // output path
