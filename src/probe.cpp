@@ -97,6 +97,9 @@ Probe probe_from_transfer_function(const TransferFunction& tf, std::string name)
                       {tf.a1, "denominator[1] (s)"}, {tf.a0, "denominator[2] (1)"}})
     if (!std::isfinite(v)) throw InputError(n, format_value(v), "must be a finite number");
   if (tf.b0 == 0) throw InputError("numerator", "0", "must be non-zero");
+  if (tf.a2 == 0)
+    throw InputError("denominator", fmt::format("[{:g}, {:g}, {:g}]", tf.a2, tf.a1, tf.a0),
+                     "must have a2 != 0: the probe is second order, b0 / (a2 s^2 + a1 s + a0)");
   if (!(tf.a2 > 0 && tf.a0 > 0) && !(tf.a2 < 0 && tf.a0 < 0))
     throw InputError("denominator", fmt::format("[{:g}, {:g}, {:g}]", tf.a2, tf.a1, tf.a0),
                      "must have a2 and a0 of the same sign (w_n^2 = a0/a2 > 0)");
@@ -275,6 +278,9 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
   if (tables != 1)
     throw InputError(origin, fmt::format("{} model tables", tables),
                      "must hold exactly one of the tables [modal], [physical], [transfer_function]");
+  for (const char* key : {"name", "note"})
+    if (auto n = doc.get(key); n && !n->is_string())
+      throw InputError(key, node_text(*n), "must be a string, e.g. name = \"my-probe\"");
   std::string name = doc["name"].value_or(std::filesystem::path(origin).stem().string());
   Probe p;
   if (auto t = doc["modal"].as_table()) {

@@ -185,6 +185,10 @@ TEST(CliProbeErrors, BadProbeFiles) {
        {"stiffness", "22.234", "bare number", "N*m/rad"}},
       {"negwn.toml", "[transfer_function]\nnumerator = [13.0]\ndenominator = [0.22, 8.9573, -222300.0]\n",
        {"denominator", "-222300", "same sign", "w_n^2 = a0/a2 > 0"}},
+      {"firstorder.toml", "[transfer_function]\nnumerator = [13.0]\ndenominator = [0.0, 8.9573, 222300.0]\n",
+       {"denominator", "a2 != 0", "second order"}},
+      {"numbername.toml", "name = 5\n[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n",
+       {"name", "'5'", "must be a string"}},
       {"negxitf.toml", "[transfer_function]\nnumerator = [13.0]\ndenominator = [0.22, -8.9573, 222300.0]\n", {"denominator", "-8.9573"}},
       {"twotables.toml",
        "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n[transfer_function]\nnumerator = [13.0]\n"
