@@ -48,6 +48,16 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // A word that is no command: CLI11 reports only that a subcommand is required; name the word
+    // and the commands instead.
+    if (app.get_subcommands().empty() && !app.remaining().empty()) {
+      std::string names;
+      for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      std::cerr << "scanbound: error: '" << app.remaining().front() << "' is not a command: give one of " << names
+                << " (scanbound --help lists them)\n";
+      return exit_input;
+    }
     int code = app.exit(e);
     return code == 0 ? 0 : exit_input;
   } catch (const scanbound::InputError& e) {

@@ -237,6 +237,8 @@ TEST(CliGlobal, UsageErrorsExitTwo) {
   expect_bad_input("", {});                          // a subcommand is required
   expect_bad_input("frobnicate", {});                // unknown subcommand (CLI11 says "A subcommand is required")
   expect_bad_input("probe --colour red", {"colour"});  // unknown option
+  expect_bad_input("frobnicate", {"'frobnicate'", "not a command", "probe", "curve", "plan", "identify"});  // unknown command
+  expect_bad_input("probe extra", {"extra", "not expected"});
   expect_bad_input("--probe", {"probe"});            // option without its value
   const auto h = run_cli("--help");
   EXPECT_EQ(h.exit_code, 0);
