@@ -378,7 +378,10 @@ Surface parse_surface_spec(const std::string& spec) {
     while (plus != std::string::npos && plus > 0 && (spec[plus - 1] == 'e' || spec[plus - 1] == 'E') &&
            plus + 1 < spec.size() && std::isdigit(static_cast<unsigned char>(spec[plus + 1])))
       plus = spec.find('+', plus + 1);
-    parts.push_back(parse_component(spec.substr(start, plus == std::string::npos ? std::string::npos : plus - start)));
+    const std::string term = spec.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
+    if (term.find_first_not_of(" \t") == std::string::npos && spec.find('+') != std::string::npos)
+      throw InputError("surface", spec, "has an empty term in its sum: write A+B with a surface on each side of '+'");
+    parts.push_back(parse_component(term));
     if (plus == std::string::npos) break;
     start = plus + 1;
   }

@@ -113,6 +113,8 @@ TEST(Surface, SpecParsing) {
   expect_input_error([] { parse_surface_spec("sine:amplitude=40,spacing=2mm"); }, {"amplitude", "40", "unit"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=2"); }, {"spacing", "unit"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=0mm"); }, {"spacing", "0"});
+  expect_input_error([] { parse_surface_spec("paper-sine+"); }, {"paper-sine+", "empty term", "A+B"});
+  expect_input_error([] { parse_surface_spec("+paper-arc"); }, {"+paper-arc", "empty term"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=-2mm"); }, {"spacing", "-2 mm", "must be a length > 0"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=nanmm"); }, {"spacing", "finite"});
   expect_input_error([] { parse_surface_spec("sine:amplitude=40um"); }, {"spacing", "required"});
