@@ -294,6 +294,18 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
              sp.frequency_resolution_hz);
   for (std::size_t i = 1; i < peaks.size(); ++i)
     fmt::print("  peak {:.8g} Hz, amplitude {}\n", peaks[i].frequency_hz, format_quantity(peaks[i].amplitude, Quantity::length, 6));
+  // A dominant "frequency" within two resolutions of 0 Hz is no oscillation the record resolves: a
+  // step (the release of a free decay), a drift or the record's own length. Say so, and name the
+  // strongest peak above it.
+  if (sp.dominant.frequency_hz < 2 * sp.frequency_resolution_hz) {
+    const auto above = std::find_if(peaks.begin(), peaks.end(),
+                                    [&](const SpectralPeak& pk) { return pk.frequency_hz >= 2 * sp.frequency_resolution_hz; });
+    fmt::print("  note: the dominant component lies within two resolutions of 0 Hz: a step, a drift or the record's length, "
+               "not an oscillation it resolves{}; for a free-decay recording use `scanbound identify`\n",
+               above == peaks.end() ? std::string()
+                                    : fmt::format(" (strongest oscillation: {:.8g} Hz, {})", above->frequency_hz,
+                                                  format_quantity(above->amplitude, Quantity::length, 6)));
+  }
   if (!g.output.empty()) fmt::print("  written to {}\n", g.output);
 }
 

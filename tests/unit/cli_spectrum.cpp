@@ -62,6 +62,17 @@ TEST(CliSpectrum, RecordingDominantAndCsv) {
     EXPECT_EQ(first_line(out), "frequency_hz,amplitude_m");
     EXPECT_EQ(count_lines(out), 1u + 2001u);
   }
+  // text: no note for resolved tones
+  const auto t = run_cli("spectrum " + csv);
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_EQ(t.out.find("note:"), std::string::npos) << t.out;
+  // A free-decay record: its largest component is the release step, within two resolutions of
+  // 0 Hz; the text says so and names the decay's oscillation (the prototype's 144 Hz).
+  const auto d = run_cli("spectrum " + scanbound::test::source_path("examples/decay-prototype.csv"));
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_NE(d.out.find("note: the dominant component lies within two resolutions of 0 Hz"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("strongest oscillation: 143."), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("scanbound identify"), std::string::npos) << d.out;
   // Zero padding refines the bin spacing, not the resolution.
   const auto r = run_cli("spectrum " + csv + " --zero-pad 4 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
