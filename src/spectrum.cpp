@@ -541,12 +541,11 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
                                    format_quantity(t_skip, Quantity::time), in.samples_per_period, limits.max_samples));
     return Steps{dt, static_cast<std::size_t>(skip), static_cast<std::size_t>(window)};
   };
-  for (double v : in.velocities_m_s) steps_for(v);  // every velocity checked before the first simulation
-  for (double v : in.velocities_m_s) {
-    const double f = v / in.spacing_m;
-    const Steps st = steps_for(v);
-    const double dt = st.dt;
-    const std::size_t skip = st.skip, steps_per_window = st.window;
+  std::vector<Steps> plan;  // every velocity checked before the first simulation
+  for (double v : in.velocities_m_s) plan.push_back(steps_for(v));
+  for (std::size_t iv = 0; iv < plan.size(); ++iv) {
+    const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
+    const auto [dt, skip, steps_per_window] = plan[iv];
     SimulationOptions so;
     so.time_step_s = dt;
     so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
