@@ -74,8 +74,9 @@ const CommandRegistration reg(10, [](CLI::App& app, GlobalOptions& g) {
       print_json(probe_json(p));
     else
       print_text(p);
-    if (!g.output.empty()) save_probe_file(p, g.output);
+    // The figure first: a probe file is written only when everything asked for could be made.
     if (!g.plot.empty()) plot::render(plot::probe_bode_figure({p}), g.plot, {g.keep_plot_script});
+    if (!g.output.empty()) save_probe_file(p, g.output);
   });
 });
 

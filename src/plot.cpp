@@ -29,24 +29,33 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A gnuplot string. Single-quoted (no escapes processed, a quote doubled) unless it holds a line
-// break, then double-quoted with \n.
+// Text from user data (probe names and notes, file names, units, labels) reaches gnuplot only as
+// single-quoted string constants: inside single quotes gnuplot processes no escape and no `backquote`
+// command substitution (inside double quotes it runs the backquoted text as a shell command, so
+// double quotes are never used for data). A quote is doubled. A line break cannot be written inside single quotes, so a
+// multi-line text is the concatenation 'line 1'."\n".'line 2' (the only double-quoted constant is
+// that fixed "\n"). Every other control character becomes a space.
 std::string q(const std::string& s) {
-  if (s.find('\n') != std::string::npos) {
-    std::string out = "\"";
-    for (char c : s) {
-      if (c == '\n') out += "\\n";
-      else if (c == '"' || c == '\\') out += std::string("\\") + c;
-      else out += c;
-    }
-    return out + "\"";
-  }
   std::string out = "'";
   for (char c : s) {
-    if (c == '\'') out += "''";
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') out += "'.\"\\n\".'";
+    else if (c == '\'') out += "''";
+    else if (u < 0x20 || u == 0x7f) out += ' ';
     else out += c;
   }
   return out + "'";
+}
+
+// Text for a gnuplot comment line: one line, so that nothing after a line break in the data can
+// become a command (and no trailing backslash continues the comment over the next line).
+std::string comment_text(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    out += (u < 0x20 || u == 0x7f || c == '\\') ? ' ' : c;
+  }
+  return out;
 }
 
 std::string num(double v) { return fmt::format("{:.10g}", v); }
@@ -181,7 +190,7 @@ std::string gnuplot_data(const Figure& f) {
   int block = 0;
   auto begin_block = [&](const std::string& what) {
     if (block > 0) out += "\n\n";
-    out += fmt::format("# block {}: {}\n", block++, what);
+    out += fmt::format("# block {}: {}\n", block++, comment_text(what));
   };
   for (const auto& p : f.panels) {
     for (const auto& s : p.series) {
@@ -221,9 +230,9 @@ std::string gnuplot_script(const Figure& f, Format format, const std::string& de
   const int w = f.width_px;
   const int h = f.height_px > 0 ? f.height_px : 330 * rows + (f.title.empty() ? 0 : 30);
   std::string s;
-  s += "# scanbound figure: " + f.title + "\n";
-  s += "# Re-draw with:  gnuplot " + fs::path(default_out).stem().string() +
-       ".gp   (from this folder; data in " + default_data + ")\n";
+  s += "# scanbound figure: " + comment_text(f.title) + "\n";
+  s += "# Re-draw with:  gnuplot " + comment_text(fs::path(default_out).stem().string()) +
+       ".gp   (from this folder; data in " + comment_text(default_data) + ")\n";
   s += "if (!exists(\"datafile\")) datafile = " + q(default_data) + "\n";
   s += "if (!exists(\"outfile\")) outfile = " + q(default_out) + "\n";
   s += "set encoding utf8\n";
@@ -250,7 +259,7 @@ std::string gnuplot_script(const Figure& f, Format format, const std::string& de
   s += fmt::format("set multiplot layout {},{} title {} font ',13'\n", rows, cols, q(title));
   int block = 0;
   for (const auto& p : f.panels) {
-    s += "\n# panel: " + p.title + "\n";
+    s += "\n# panel: " + comment_text(p.title) + "\n";
     s += "reset\n";
     s += "set grid xtics ytics mxtics mytics lc rgb '#dddddd' lw 0.5\n";
     const bool heat_map = std::any_of(p.heatmaps.begin(), p.heatmaps.end(), [](const HeatMap& h) { return drawable(h); });
