@@ -25,6 +25,22 @@ void require_positive_value(double v, const std::string& parameter, const std::s
   if (!std::isfinite(v)) throw InputError(parameter, format_value(v), "must be a finite number");
   if (!(v > 0)) throw InputError(parameter, format_value(v), "must be > 0 (" + what + ")");
 }
+
+// The range where the model's arithmetic holds. f_n in [1 mHz, 10 MHz]: the default step T_n/100
+// and the sample counts of a scan stay representable, and w_n^2 neither under- nor overflows in the
+// discretization. xi in [1e-6, 1e3]: the poles -xi w_n +- w_n sqrt(xi^2 - 1) and the slow time
+// constant ~2 xi / w_n stay finite and distinct in double precision (xi = 1e308 made xi^2 infinite
+// and every deviation 0). K0 in [1e-9, 1e9] m/m.
+constexpr double min_natural_frequency_hz = 1e-3, max_natural_frequency_hz = 1e7;
+constexpr double min_damping_ratio = 1e-6, max_damping_ratio = 1e3;
+constexpr double min_static_gain = 1e-9, max_static_gain = 1e9;
+
+void require_within(double v, double lo, double hi, const std::string& parameter, const std::string& shown,
+                    const std::string& what) {
+  if (!(v >= lo && v <= hi))
+    throw InputError(parameter, shown,
+                     fmt::format("is outside the model's range [{:g}, {:g}] {}", lo, hi, what));
+}
 }  // namespace
 
 void validate(const Probe& p) {
@@ -33,6 +49,13 @@ void validate(const Probe& p) {
   require_positive_value(p.damping_ratio, "damping ratio",
                    "xi <= 0 is an undamped or unstable probe; give xi > 0");
   require_positive_value(p.static_gain, "static gain", "the indicated height must follow the surface");
+  const double fn = p.natural_frequency_rad_s / two_pi;
+  require_within(fn, min_natural_frequency_hz, max_natural_frequency_hz, "natural frequency f_n",
+                 fmt::format("{:g} Hz", fn), "Hz: give a probe between 1 mHz and 10 MHz");
+  require_within(p.damping_ratio, min_damping_ratio, max_damping_ratio, "damping ratio", format_value(p.damping_ratio),
+                 "(xi = 1e-6 rings for 10^5 periods, xi = 1e3 is a first-order lag): give a xi in that range");
+  require_within(p.static_gain, min_static_gain, max_static_gain, "static gain", format_value(p.static_gain),
+                 "m/m: K0 is the indicated height per true height at DC, near 1 for a calibrated probe");
 }
 
 Probe probe_from_modal(double natural_frequency_hz, double damping_ratio, double static_gain,
@@ -278,6 +301,10 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
   if (tables != 1)
     throw InputError(origin, fmt::format("{} model tables", tables),
                      "must hold exactly one of the tables [modal], [physical], [transfer_function]");
+  for (const char* k : {"modal", "physical", "transfer_function"})
+    if (auto n = doc.get(k); n && !n->is_table())
+      throw InputError(k, node_text(*n),
+                       fmt::format("must be a table: write [{}] on a line of its own, then its keys (examples/probe-*.toml)", k));
   for (const char* key : {"name", "note"})
     if (auto n = doc.get(key); n && !n->is_string())
       throw InputError(key, node_text(*n), "must be a string, e.g. name = \"my-probe\"");

@@ -422,6 +422,21 @@ denominator = [0.22, 8.9573, 222300.0]
       {"2 model tables", "exactly one"});
 }
 
+// Issue 15 item 3: values where the model's arithmetic fails are refused with the range, not passed
+// on to give a "verified 0 m" or a -nan curve.
+TEST(Probe, ValuesOutsideTheModelsRangeAreRefused) {
+  expect_input_error([] { probe_from_modal(160, 1e308); }, {"damping ratio", "1e+308", "[1e-06, 1000]"});
+  expect_input_error([] { probe_from_modal(160, 1e-9); }, {"damping ratio", "1e-09", "[1e-06, 1000]"});
+  expect_input_error([] { probe_from_modal(1e-300, 0.02); }, {"natural frequency f_n", "1e-300 Hz", "[0.001, 1e+07]"});
+  expect_input_error([] { probe_from_modal(1e9, 0.02); }, {"natural frequency f_n", "1e+09 Hz", "1e+07"});
+  expect_input_error([] { probe_from_modal(160, 0.02, 1e12); }, {"static gain", "[1e-09, 1e+09]"});
+  // The ends of the range are a probe: a 1 mHz and a 10 MHz one, xi from 1e-6 to 1e3.
+  EXPECT_NO_THROW(probe_from_modal(1e-3, 1e-6));
+  EXPECT_NO_THROW(probe_from_modal(1e7, 1e3));
+  // A model key that is not a table ("modal = 5" gave f_n = 0 Hz and was written back unreadable).
+  expect_input_error([] { parse_probe_toml("modal = 5\n"); }, {"modal", "5", "must be a table"});
+}
+
 TEST(ProbeFile, UnknownKeysBareNumbersAndBadValues) {
   expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\nmass = 3\n"); },
                      {"modal", "mass", "not a known key"});
