@@ -1,17 +1,31 @@
 cmake_minimum_required(VERSION 3.25)
-project(scanbound VERSION 0.1.0 LANGUAGES CXX)
+project(scanbound VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Dynamic deviation of contact scanning probes and the fastest scan within a tolerance")
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release)
-endif()
-
+# Targets (docs/library.md):
+#   scanbound::core  the numerical library: units, io, probe, surface, motion, simulate, deviation,
+#                    filter, spectrum, identify, plan. Spawns no process, writes no HTML.
+#   scanbound::plot  figures (gnuplot), the HTML report and the paper check, on top of core.
+#   scanbound        the command-line program (target scanbound_cli).
+# A project that takes scanbound by add_subdirectory or find_package(scanbound) gets C++20 through
+# the targets' compile features; tests, CLI and examples are built only when scanbound is the
+# top-level project, benchmarks only when asked (make bench).
+option(SCANBOUND_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(SCANBOUND_BUILD_CLI "Build the scanbound command-line program" ${PROJECT_IS_TOP_LEVEL})
+option(SCANBOUND_BUILD_EXAMPLES "Build the example programs (examples/cpp)" ${PROJECT_IS_TOP_LEVEL})
+option(SCANBOUND_BUILD_BENCH "Build the benchmarks (make bench)" OFF)
 option(SCANBOUND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(SCANBOUND_TESTS "Build the tests" ON)
-option(SCANBOUND_BENCH "Build the benchmarks" ON)
+option(SCANBOUND_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
+
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE)
+    set(CMAKE_BUILD_TYPE Release)
+  endif()
+endif()
 if(SCANBOUND_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -19,44 +33,97 @@ if(SCANBOUND_SANITIZE)
   # "may be used uninitialized" (false positives, known with -fsanitize); the Release build keeps the warning.
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
+# Warnings for scanbound's own targets (directory scope: a parent project's flags are untouched).
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 # Dependencies: all from Debian (scripts/install-deps.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 
-# Library: every src/*.cpp and src/detail/*.cpp (new files are picked up on the next configure).
-file(GLOB SCANBOUND_SOURCES CONFIGURE_DEPENDS src/*.cpp src/detail/*.cpp)
-add_library(scanbound STATIC ${SCANBOUND_SOURCES})
-target_include_directories(scanbound PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(scanbound PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-                                PRIVATE PkgConfig::TOMLPP PkgConfig::FFTW3)
+include(GNUInstallDirs)
+
+# include/scanbound/version.hpp is generated from project(VERSION) into the build tree.
+configure_file(include/scanbound/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/scanbound/version.hpp @ONLY)
+
+# The figure layer: every other src/*.cpp and src/detail/*.cpp is core (new files are picked up on the
+# next configure).
+set(SCANBOUND_PLOT_SOURCES src/plot.cpp src/plot_figures.cpp src/report.cpp src/paper.cpp)
+file(GLOB SCANBOUND_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp src/detail/*.cpp)
+foreach(f ${SCANBOUND_PLOT_SOURCES})
+  list(REMOVE_ITEM SCANBOUND_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+endforeach()
+
+function(scanbound_library target export_name)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_include_directories(${target}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+           $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name} POSITION_INDEPENDENT_CODE ON)
+  add_library(scanbound::${export_name} ALIAS ${target})
+endfunction()
+
+add_library(scanbound_core STATIC ${SCANBOUND_CORE_SOURCES})
+scanbound_library(scanbound_core core)
+# Eigen is in a public header (simulate.hpp: the state-space matrices); the rest is private.
+target_link_libraries(scanbound_core PUBLIC Eigen3::Eigen
+                                     PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP PkgConfig::FFTW3)
 # glibc's vector math library (libmvec, part of libc6-dev) for the simulation's block sine
 # (src/detail/vec_math.cpp); without it that file falls back to std::sin.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   find_library(SCANBOUND_LIBMVEC mvec)
   if(SCANBOUND_LIBMVEC)
     set_source_files_properties(src/detail/vec_math.cpp PROPERTIES COMPILE_DEFINITIONS SCANBOUND_LIBMVEC=1)
-    target_link_libraries(scanbound PRIVATE ${SCANBOUND_LIBMVEC})
+    target_link_libraries(scanbound_core PRIVATE ${SCANBOUND_LIBMVEC})
   endif()
 endif()
 
-# Command-line program: cli/*.cpp, each subcommand registers itself (cli/command.hpp).
-file(GLOB SCANBOUND_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
-add_executable(scanbound_cli ${SCANBOUND_CLI_SOURCES})
-set_target_properties(scanbound_cli PROPERTIES OUTPUT_NAME scanbound)
-target_link_libraries(scanbound_cli PRIVATE scanbound CLI11::CLI11)
+add_library(scanbound_plot STATIC ${SCANBOUND_PLOT_SOURCES})
+scanbound_library(scanbound_plot plot)
+target_link_libraries(scanbound_plot PUBLIC scanbound_core PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 
-if(SCANBOUND_TESTS)
+# Command-line program: cli/*.cpp, each subcommand registers itself (cli/command.hpp).
+if(SCANBOUND_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  file(GLOB SCANBOUND_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
+  add_executable(scanbound_cli ${SCANBOUND_CLI_SOURCES})
+  set_target_properties(scanbound_cli PROPERTIES OUTPUT_NAME scanbound)
+  target_link_libraries(scanbound_cli PRIVATE scanbound_plot CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+endif()
+
+if(SCANBOUND_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(SCANBOUND_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/scanbound)
+  install(TARGETS scanbound_core scanbound_plot EXPORT scanboundTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY include/scanbound DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/scanbound/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/scanbound)
+  if(SCANBOUND_BUILD_CLI)
+    install(TARGETS scanbound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  install(EXPORT scanboundTargets NAMESPACE scanbound:: DESTINATION ${SCANBOUND_CMAKE_DIR})
+  configure_package_config_file(cmake/scanboundConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/scanboundConfig.cmake
+                                INSTALL_DESTINATION ${SCANBOUND_CMAKE_DIR})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/scanboundConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/scanboundConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/scanboundConfigVersion.cmake
+          DESTINATION ${SCANBOUND_CMAKE_DIR})
+  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/scanbound)
+endif()
+
+if(SCANBOUND_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(SCANBOUND_BENCH AND NOT SCANBOUND_SANITIZE)
+if(SCANBOUND_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp/CMakeLists.txt)
+  add_subdirectory(examples/cpp)
+endif()
+if(SCANBOUND_BUILD_BENCH AND NOT SCANBOUND_SANITIZE)
   add_subdirectory(bench)
 endif()

@@ -43,7 +43,10 @@ test-san: deps-test
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS) -LE nosan
 
-bench: deps-bench build
+# The benchmarks are off in a plain configure (SCANBOUND_BUILD_BENCH); this turns them on.
+bench: deps-bench configure
+	cmake -S . -B $(BUILD) -DSCANBOUND_BUILD_BENCH=ON
+	cmake --build $(BUILD) -j $(JOBS)
 	bench/run.sh $(BUILD)
 
 clean:

@@ -3,5 +3,5 @@ file(GLOB SCANBOUND_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 foreach(src ${SCANBOUND_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE scanbound benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE scanbound::plot fmt::fmt nlohmann_json::nlohmann_json benchmark::benchmark)
 endforeach()
