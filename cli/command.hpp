@@ -26,6 +26,7 @@ struct GlobalOptions {
   std::string plot;                    // --plot FILE.svg|png|pdf
   bool keep_plot_script = false;       // --keep-plot-script
   int exit_code = exit_ok;             // set by a command whose status is not ok
+  std::string command_line;            // the command as typed (recorded by `report`)
 
   Probe load_probe() const;
 };

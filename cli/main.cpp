@@ -31,6 +31,16 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   GlobalOptions global;
+  // The command as typed, each word shell-quoted when it needs it (the report records it).
+  global.command_line = "scanbound";
+  for (int i = 1; i < argc; ++i) {
+    const std::string w = argv[i];
+    const bool plain = !w.empty() && w.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789-_=+:,./^%@") == std::string::npos;
+    std::string quoted = "'";
+    for (char c : w) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    global.command_line += " " + (plain ? w : quoted + "'");
+  }
   app.add_option("--probe", global.probe,
                  "Probe: a preset (paper-table1, paper-eq10, paper-prototype) or a .toml probe file")
       ->capture_default_str();

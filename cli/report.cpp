@@ -10,7 +10,7 @@ namespace {
 
 struct ReportOptions {
   std::string surface = "paper-arc", tolerance = "0.08um", max_velocity = "200mm/s", max_acceleration = "200mm/s^2",
-              amplitude, spacing;
+              amplitude, spacing, measure = "form";
 };
 
 const CommandRegistration reg(95, [](CLI::App& app, GlobalOptions& g) {
@@ -22,6 +22,8 @@ const CommandRegistration reg(95, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--max-acceleration", o->max_acceleration, "Machine's maximum acceleration")->capture_default_str();
   sub->add_option("--amplitude", o->amplitude, "Sine semi-amplitude for the curve/accel/spectrum sections (default: from the surface)");
   sub->add_option("--spacing", o->spacing, "Sine spacing for those sections (default: the surface's period or shortest feature)");
+  sub->add_option("--measure", o->measure, "The one deviation measure of the whole report: amplitude, form or form-lag")
+      ->capture_default_str();
   sub->callback([&g, o] {
     if (g.output.empty()) throw InputError("-o", "(missing)", "is required: give the HTML file to write, e.g. -o report.html");
     check_output_path(g.output, "-o", {".html", ".htm"});
@@ -33,11 +35,20 @@ const CommandRegistration reg(95, [](CLI::App& app, GlobalOptions& g) {
     in.max_acceleration_m_s2 = positive_quantity_option(o->max_acceleration, Quantity::acceleration, "--max-acceleration");
     if (!o->amplitude.empty()) in.sine_amplitude_m = positive_quantity_option(o->amplitude, Quantity::length, "--amplitude");
     if (!o->spacing.empty()) in.sine_spacing_m = positive_quantity_option(o->spacing, Quantity::length, "--spacing");
+    in.measure = parse_measure(o->measure);
+    if (in.measure == DeviationMeasure::amplitude)
+      throw InputError("--measure", o->measure,
+                       "cannot be planned for, and the report keeps one measure throughout: use form (default) or form-lag");
+    in.command_line = g.command_line;
     in.probe = g.load_probe();
     const auto r = build_report(in);
     write_file_atomic(g.output, r.html);
     if (g.json) {
-      print_json({{"report", g.output}, {"figures", r.figures}, {"allowable_velocity_m_s", num(r.allowable_velocity_m_s)},
+      nlohmann::json wl = nlohmann::json::array();
+      for (const auto& w : r.wavelengths) wl.push_back({{"wavelength_m", num(w.wavelength_m)}, {"amplitude_m", num(w.amplitude_m)}});
+      print_json({{"report", g.output}, {"figures", r.figures}, {"measure", to_string(in.measure)},
+                  {"analysed_amplitude_m", num(r.analysed_amplitude_m)}, {"analysed_spacing_m", num(r.analysed_spacing_m)},
+                  {"dominant_wavelengths", wl}, {"allowable_velocity_m_s", num(r.allowable_velocity_m_s)},
                   {"plan_scan_time_s", num(r.plan_time_s)}});
       return;
     }

@@ -1,9 +1,13 @@
 #pragma once
-// One self-contained HTML report (docs/plots.md): probe summary, velocity-amplitude analysis,
-// acceleration analysis, spectra and the scan plan with its baselines. Figures are inline SVG drawn by
+// One self-contained HTML report (docs/plots.md): what it was made from (scanbound version, date,
+// command line, probe with its uncertainty), for a sampled profile its content (amplitude spectrum
+// and dominant wavelengths), the velocity-amplitude analysis, acceleration analysis, spectra and the
+// scan plan with its baselines, all in one deviation measure. Figures are inline SVG drawn by
 // gnuplot; the page loads nothing else (no network, no external file).
 #include <string>
+#include <vector>
 
+#include "scanbound/deviation.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
 
@@ -20,13 +24,31 @@ struct ReportInput {
   // feature).
   double sine_amplitude_m = 0;
   double sine_spacing_m = 0;
+  // The one deviation measure of the curve and the plan (stated on the page).
+  DeviationMeasure measure = DeviationMeasure::form;
+  std::string command_line;                // how the report was asked for, recorded on the page
+  std::string date;                        // recorded on the page; "" = today (UTC, YYYY-MM-DD)
 };
+
+// A wavelength found in a sampled profile's amplitude spectrum.
+struct ProfileWavelength {
+  double wavelength_m = 0;                 // 1 / spatial frequency [m]
+  double amplitude_m = 0;                  // semi-amplitude of that component [m]
+};
+// The dominant wavelengths of a sampled profile, largest amplitude first (at most `max_count`): the
+// profile is interpolated linearly onto a uniform grid at its median sample spacing, and the Hann
+// amplitude spectrum's peaks (src/spectrum.cpp, interpolated) between 2 / length (two periods in the
+// profile) and the Nyquist frequency are read as sines of semi-amplitude A at wavelength 1/f.
+std::vector<ProfileWavelength> dominant_wavelengths(const SampledProfile& profile, std::size_t max_count = 5);
 
 struct ReportSummary {
   std::string html;            // the page
   int figures = 0;             // inline figures
   double allowable_velocity_m_s = 0;  // of the analysed sine [m/s]
   double plan_time_s = 0;      // [s]
+  double analysed_amplitude_m = 0;  // semi-amplitude of the sine analysed by the curve sections [m]
+  double analysed_spacing_m = 0;    // its spacing [m]
+  std::vector<ProfileWavelength> wavelengths;  // a sampled profile's dominant wavelengths (else empty)
 };
 
 // Runs the analyses and builds the page.
