@@ -12,6 +12,8 @@
 
 #include "scanbound/error.hpp"
 
+#include "detail/temp_files.hpp"
+
 namespace scanbound {
 
 namespace {
@@ -159,17 +161,21 @@ std::vector<double> to_si(const CsvColumn& c, Quantity q, const std::string& ori
 
 void write_file_atomic(const std::string& path, const std::string& content) {
   namespace fs = std::filesystem;
-  fs::path p(path);
+  // The content goes to a temporary file next to the target, then replaces it by rename(2): a write
+  // that fails part-way (a full disk) or is interrupted (detail::TempGuard) leaves the old file as it
+  // was and no temporary behind. A symbolic link is followed, so the link stays a link.
+  const fs::path p = detail::output_target(path, "output file");
   fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw InputError("output file", path, fmt::format("cannot be written: folder '{}' does not exist", dir.string()));
   fs::path tmp = dir / (".scanbound-tmp-" + std::to_string(::getpid()) + "-" + p.filename().string());
+  detail::TempGuard guard(tmp);
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw InputError("output file", path, "cannot be written: the folder is not writable");
     f << content;
-    f.flush();
+    f.close();  // flushes: a full disk shows here
     if (!f) {
       fs::remove(tmp, ec);
       throw InputError("output file", path, "could not be written completely (disk full?)");

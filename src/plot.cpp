@@ -21,6 +21,8 @@
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
 
+#include "detail/temp_files.hpp"
+
 extern char** environ;
 
 namespace scanbound::plot {
@@ -126,6 +128,24 @@ int run_program(const std::vector<std::string>& args, const fs::path& log, int* 
     if (errno != EINTR) return -1;
   }
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+// Whether a figure ends as its format requires: an SVG with its closing </svg>, a PNG with its IEND
+// chunk (the last 12 bytes: length 0, "IEND", CRC ae 42 60 82), a PDF with %%EOF in its last kilobyte.
+bool figure_complete(const std::string& bytes, Format format) {
+  switch (format) {
+    case Format::svg: {
+      const auto end = bytes.find_last_not_of(" \t\r\n");
+      return end != std::string::npos && end >= 5 && bytes.compare(end - 5, 6, "</svg>") == 0;
+    }
+    case Format::png: {
+      static const char iend[] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', '\xae', '\x42', '\x60', '\x82'};
+      return bytes.size() >= 12 && bytes.compare(bytes.size() - 12, 12, std::string(iend, 12)) == 0;
+    }
+    case Format::pdf:
+      return bytes.find("%%EOF", bytes.size() > 1024 ? bytes.size() - 1024 : 0) != std::string::npos;
+  }
+  return false;
 }
 
 bool is_executable(const fs::path& p) {
@@ -339,13 +359,18 @@ void render(const Figure& f, const std::string& path, const RenderOptions& opt) 
   const Format format = format_from_path(path);
   check_plot_path(path);
   const std::string gnuplot = find_gnuplot();
-  fs::path target(path);
+  // A symbolic link is followed (the figure replaces its target; the link stays a link).
+  const fs::path target = detail::output_target(path, "--plot");
   fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
 
   // Script and data: in a private temporary folder (or next to the figure when kept).
   const std::string tag = unique_tag();
   fs::path work = fs::temp_directory_path() / ("scanbound-plot-" + tag);
   fs::create_directories(work);
+  // Interrupted (Ctrl-C): the handler removes the work folder's files, the folder and the figure's
+  // temporary (detail::TempGuard); otherwise Cleanup does.
+  const detail::TempGuard guard_dir(work, true), guard_gp(work / "figure.gp"), guard_dat(work / "figure.dat"),
+      guard_log(work / "gnuplot.log");
   struct Cleanup {
     fs::path dir, tmp_out;
     ~Cleanup() {
@@ -359,12 +384,19 @@ void render(const Figure& f, const std::string& path, const RenderOptions& opt) 
   const std::string stem = stem_of(path);
   const std::string data_name = fs::path(stem).filename().string() + ".dat";
   const std::string script = gnuplot_script(f, format, data_name, target.filename().string());
-  {
-    std::ofstream(work / "figure.dat", std::ios::binary) << data;
-    std::ofstream(work / "figure.gp", std::ios::binary) << script;
+  for (const auto& [name, text] : {std::pair{"figure.dat", &data}, std::pair{"figure.gp", &script}}) {
+    std::ofstream out(work / name, std::ios::binary);
+    out << *text;
+    out.close();
+    if (!out)
+      throw InputError("--plot", path,
+                       fmt::format("cannot be drawn: the temporary folder '{}' could not take the figure's {} "
+                                   "(disk full? set TMPDIR to another folder)",
+                                   work.string(), name == std::string("figure.dat") ? "data" : "script"));
   }
   fs::path tmp_out = dir / (".scanbound-tmp-" + tag + "-" + target.filename().string());
   cleanup.tmp_out = tmp_out;
+  const detail::TempGuard guard_out(tmp_out);
   const fs::path log = work / "gnuplot.log";
   auto gq = [](const std::string& s) { return q(s); };
   const std::string vars =
@@ -384,6 +416,13 @@ void render(const Figure& f, const std::string& path, const RenderOptions& opt) 
   std::error_code ec;
   if (!fs::is_regular_file(tmp_out, ec) || fs::file_size(tmp_out, ec) == 0)
     throw PlotError(fmt::format("gnuplot wrote no figure for '{}'", path));
+  // gnuplot exits 0 when its output could not be written completely (a full disk): the figure is
+  // taken only when it ends as its format must.
+  if (!figure_complete(read_all(tmp_out), format))
+    throw InputError("--plot", path,
+                     fmt::format("could not be written completely (disk full?): gnuplot's {} stops after {} bytes",
+                                 format == Format::svg ? "SVG" : format == Format::png ? "PNG" : "PDF",
+                                 fs::file_size(tmp_out, ec)));
   if (opt.keep_script) {
     write_file_atomic(stem + ".dat", data);
     write_file_atomic(stem + ".gp", script);
