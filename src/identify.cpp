@@ -322,16 +322,38 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
   auto time_of = [&](double i) { return t0 + i * dt; };
 
 
+  // Outliers: samples outside the record's central range [q_0.5%, q_99.5%] widened by three times
+  // its width W on either side. A free decay never leaves its own range by 3 W; a single absurd
+  // sample (a transmission error, -1e300) would otherwise set the scale and the spectrum. They are
+  // replaced by the line between their good neighbours for the spectral steps and left out of the
+  // fit (weight 0), and the result names them.
+  std::vector<double> z = rec.values;
+  std::vector<std::size_t> outliers;
+  {
+    const double q_lo = percentile(z, 0.005), q_hi = percentile(z, 0.995), W = q_hi - q_lo;
+    for (std::size_t i = 0; i < n; ++i)
+      if (z[i] < q_lo - 3 * W || z[i] > q_hi + 3 * W) outliers.push_back(i);
+    std::vector<bool> bad(n, false);
+    for (std::size_t i : outliers) bad[i] = true;
+    for (std::size_t i : outliers) {
+      std::size_t a = i, b = i;
+      while (a > 0 && bad[a]) --a;
+      while (b + 1 < n && bad[b]) ++b;
+      const double za = bad[a] ? z[b] : rec.values[a], zb = bad[b] ? za : rec.values[b];
+      z[i] = a == b ? za : za + (zb - za) * static_cast<double>(i - a) / static_cast<double>(b - a);
+    }
+  }
+
   // Scaled data: y = (z - median) / max|z - median|.
   Data d;
   d.dt = dt;
-  const double zref = percentile(rec.values, 0.5);
+  const double zref = percentile(z, 0.5);
   double S = 0;
-  for (double v : rec.values) S = std::max(S, std::abs(v - zref));
+  for (double v : z) S = std::max(S, std::abs(v - zref));
   if (!(S > 0))
     throw InputError(origin, format_value(zref), "is a flat signal (all samples equal): nothing to analyse");
   d.y.resize(n);
-  for (std::size_t i = 0; i < n; ++i) d.y[i] = (rec.values[i] - zref) / S;
+  for (std::size_t i = 0; i < n; ++i) d.y[i] = (z[i] - zref) / S;
 
   // Clipping: runs of >= 2 equal samples at the record's maximum or minimum (a saturated sensor).
   d.w.assign(n, 1.0);
@@ -343,6 +365,9 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
         if (d.y[i] == lim && d.y[i + 1] == lim) d.w[i] = d.w[i + 1] = 0;
     }
   }
+  for (std::size_t i : outliers) d.w[i] = 0;
+  const double clip_lo = zref + S * *std::min_element(d.y.begin(), d.y.end());
+  const double clip_hi = zref + S * *std::max_element(d.y.begin(), d.y.end());
 
   // Step 1: a first frequency from the strongest frame of the spectrogram of the first differences
   // (differencing removes offset, drift and the slow contact segment; the frame localises a decay
@@ -625,7 +650,33 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
     seg.ends_in_noise = ends_in_noise;
     seg.release_time_s = std::isfinite(release_time) ? release_time : seg.start_time_s;
     for (std::size_t i = i_s; i < i_end; ++i) seg.clipped_samples += d.w[i] == 0;
+    for (std::size_t i : outliers) seg.clipped_samples -= (i >= i_s && i < i_end && d.w[i] == 0) ? 1 : 0;
+    seg.outlier_samples = outliers.size();
     res.start_time_s = seg.start_time_s;
+
+    // Saturation: when more than half of the decay window sits at the record's extreme values, or too
+    // few samples are left to carry the six-parameter model (30, and 4 per cycle), the "fit" would
+    // only return its starting values (a decay clipped throughout, a square wave).
+    {
+      const std::size_t window = i_end - i_s, unclipped = window - std::min(window, seg.clipped_samples);
+      const double cycles = std::isfinite(f1) ? f1 * static_cast<double>(window) * dt : 0.0;
+      if (seg.clipped_samples > 0 &&
+          (2 * seg.clipped_samples > window || static_cast<double>(unclipped) < std::max(30.0, 4 * cycles))) {
+        IdentifyResult sat;
+        sat.status = Status::saturated;
+        sat.segment = seg;
+        sat.sample_rate_hz = fs;
+        sat.iterations = iterations;
+        sat.message = fmt::format(
+            "the recording is saturated: {} of the {} samples from {} to {} sit in runs at the record's extreme values "
+            "({} and {}: the sensor's range was exceeded), leaving {} usable samples, too few to fit the decay. Release "
+            "from a smaller deflection or widen the sensor's range.",
+            seg.clipped_samples, window, format_quantity(seg.start_time_s, Quantity::time),
+            format_quantity(seg.end_time_s, Quantity::time), format_quantity(clip_lo, Quantity::length),
+            format_quantity(clip_hi, Quantity::length), unclipped);
+        return sat;
+      }
+    }
 
     if (!fit.ok) {
       res.status = Status::no_oscillation;
@@ -718,6 +769,12 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
         format_quantity(seg.start_time_s, Quantity::time), format_quantity(seg.end_time_s, Quantity::time), res.samples_used,
         res.cycles_used, ends_in_noise ? ", where it sinks into the noise" : ", up to the end of the record",
         seg.clipped_samples ? fmt::format("; {} clipped samples left out", seg.clipped_samples) : std::string());
+    if (!outliers.empty())
+      seg.description += fmt::format(
+          "; {} outlier sample{} left out (outside the record's range by more than 3x its width), the first at {} "
+          "(sample {}, {})",
+          outliers.size(), outliers.size() == 1 ? "" : "s", format_quantity(time_of(static_cast<double>(outliers[0])), Quantity::time),
+          outliers[0] + 1, format_quantity(rec.values[outliers[0]], Quantity::length));
 
     const double oversampling = fs / res.natural_frequency_hz;
     std::string sampling_note;

@@ -239,6 +239,7 @@ const char* to_string(Status s) {
     case Status::no_oscillation: return "no_oscillation";
     case Status::overdamped: return "overdamped";
     case Status::no_decay: return "no_decay";
+    case Status::saturated: return "saturated";
   }
   return "unknown";
 }

@@ -16,7 +16,10 @@
 //      (m - 6), propagated to f_n and xi.
 // Outcomes that are not errors are a Status with a message on what to do: too_few_cycles (< 5
 // cycles in the fit), low_snr (< 20 dB), no_oscillation, overdamped (xi > 0.3), no_decay (xi not
-// above twice its uncertainty: an oscillation that does not measurably decay, e.g. a driven one).
+// above twice its uncertainty: an oscillation that does not measurably decay, e.g. a driven one),
+// saturated (more than half of the decay window clipped, or fewer than max(30, 4 per cycle) usable
+// samples: a sensor driven past its range). Outliers (samples far outside the record's range) are
+// left out and named in the segment's description.
 // Only `ok` gives a probe model; too_few_cycles, low_snr and no_decay still report the
 // (untrustworthy) estimates.
 #include <cstddef>
@@ -47,6 +50,8 @@ struct DecaySegment {
   bool release_in_record = false; // a contact segment before the release was found
   bool ends_in_noise = false;     // the decay sank into the noise before the record's end
   std::size_t clipped_samples = 0;  // samples left out of the fit as clipped (at the record's extreme)
+  std::size_t outlier_samples = 0;  // samples of the record outside its central range [q_0.5%, q_99.5%]
+                                    // by more than 3x its width: replaced for the spectra, left out of the fit
   std::string description;        // one sentence: what was found
 };
 

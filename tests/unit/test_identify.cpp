@@ -13,6 +13,8 @@
 #include <random>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "free_decay_synth.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/probe.hpp"
@@ -594,4 +596,46 @@ TEST(Identify, BadInputIsAnError) {
   auto ts = rec.t;
   for (auto& v : ts) v += 0.1 * U(g) * rec.time_step_s;
   EXPECT_NO_THROW(make_uniform_signal(ts, rec.z));
+}
+
+// Issue 15 item 2: a saturated record is not "ok"; an absurd sample is named, not fitted.
+TEST(Identify, DecayClippedThroughoutIsSaturated) {
+  DecaySpec p;
+  p.offset_m = 0;
+  p.drift_m_s = 0;
+  p.noise = 2e-4;
+  p.clip_m = 0.002 * p.deflection_m;  // the sensor's range: 60 um of travel clipped to +-60 nm
+  const auto r = identify(p);
+  EXPECT_EQ(r.status, Status::saturated) << r.message;
+  EXPECT_NE(r.message.find("saturated"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("extreme values"), std::string::npos) << r.message;
+  EXPECT_FALSE(r.has_estimate());
+  EXPECT_GT(r.segment.clipped_samples, 0u);
+}
+
+TEST(Identify, ClippedSquareWaveIsSaturated) {
+  // +-25 um switching at 144 Hz, 10 kHz sampling: only the two clipped levels.
+  std::vector<double> t, z;
+  for (int i = 0; i < 10000; ++i) {
+    t.push_back(i * 1e-4);
+    z.push_back(std::sin(2 * std::numbers::pi * 144 * i * 1e-4) >= 0 ? 25e-6 : -25e-6);
+  }
+  const auto r = identify_free_decay(make_uniform_signal(t, z));
+  EXPECT_EQ(r.status, Status::saturated) << r.message;
+}
+
+TEST(Identify, AnAbsurdSampleIsNamedAndLeftOut) {
+  DecaySpec p;
+  p.natural_frequency_hz = 850;
+  p.damping_ratio = 0.01;
+  p.noise = 0.002;
+  auto rec = make_decay(p);
+  const std::size_t k = rec.z.size() / 3;
+  rec.z[k] = -1e300 * 1e-6;  // -1e300 um
+  const auto r = identify_free_decay(make_uniform_signal(rec.t, rec.z));
+  ASSERT_EQ(r.status, Status::ok) << r.message;
+  EXPECT_NEAR(r.natural_frequency_hz, 850, 850 * 5e-4);
+  EXPECT_NEAR(r.damping_ratio, 0.01, 0.01 * 0.02);
+  EXPECT_EQ(r.segment.outlier_samples, 1u);
+  EXPECT_NE(r.segment.description.find(fmt::format("sample {}", k + 1)), std::string::npos) << r.segment.description;
 }
