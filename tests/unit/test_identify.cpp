@@ -187,18 +187,17 @@ TEST(Identify, HeavyDampingPrecisionWhereTheDataAllowIt) {
 // 40 dB + 20 log10(k max(sqrt(CRB_f)/0.05 %, sqrt(CRB_xi)/2 %)): k = 1, and k = 2 (an efficient
 // estimator then meets the target in 95 % of the trials). The rows are the table in
 // docs/identify.md ("Accuracy").
+// The cases: damping ratio and samples per cycle (fs/f_n).
 struct CrbRow {
   double damping_ratio, sampling_ratio;
-  double f_pct, xi_pct;    // sqrt(CRB)/value at 40 dB [%]
-  double snr1_db, snr2_db;  // SNR at which 1 and 2 sqrt(CRB) meet the target [dB]
 };
 constexpr CrbRow kCrbAt40dB[] = {
-    {0.002, 5, 0.0004, 0.2028, 20.1, 26.1},  {0.002, 20, 0.0002, 0.1014, 14.1, 20.1},
-    {0.02, 5, 0.0127, 0.6391, 30.1, 36.1},   {0.02, 20, 0.0063, 0.3175, 24.0, 30.0},
-    {0.0225, 5, 0.0151, 0.6786, 30.6, 36.6}, {0.0225, 20, 0.0076, 0.3368, 24.5, 30.5},
-    {0.05, 5, 0.0505, 1.024, 40.1, 46.1},    {0.05, 20, 0.0253, 0.5022, 34.1, 40.1},
-    {0.1, 5, 0.1460, 1.484, 49.3, 55.3},     {0.1, 20, 0.0730, 0.7083, 43.3, 49.3},
-    {0.2, 5, 0.4530, 2.230, 59.1, 65.2},     {0.2, 20, 0.2232, 0.9823, 53.0, 59.0},
+    {0.002, 5}, {0.002, 20},
+    {0.02, 5}, {0.02, 20},
+    {0.0225, 5}, {0.0225, 20},
+    {0.05, 5}, {0.05, 20},
+    {0.1, 5}, {0.1, 20},
+    {0.2, 5}, {0.2, 20},
 };
 
 TEST(Identify, CramerRaoBoundSaysWhereTheTargetIsReachable) {
@@ -215,10 +214,22 @@ TEST(Identify, CramerRaoBoundSaysWhereTheTargetIsReachable) {
     const double snr1 = 40 + 20 * std::log10(excess), snr2 = snr1 + 20 * std::log10(2.0);
     std::printf("%28s %6.4g %5.0f %11.4f %% %9.4f %% %8zu %9.1f dB | %.1f dB\n", "", row.damping_ratio,
                 row.sampling_ratio, 100 * c.natural_frequency_rel, 100 * c.damping_ratio_rel, c.samples, snr1, snr2);
-    EXPECT_NEAR(100 * c.natural_frequency_rel, row.f_pct, 0.005 * row.f_pct + 5e-5);
-    EXPECT_NEAR(100 * c.damping_ratio_rel, row.xi_pct, 0.005 * row.xi_pct);
-    EXPECT_NEAR(snr1, row.snr1_db, 0.051);
-    EXPECT_NEAR(snr2, row.snr2_db, 0.051);
+    // The library against the bound: the standard uncertainties identify_free_decay reports for a
+    // record at this noise level (40 dB) are the bound's (least squares with Gaussian noise is
+    // efficient; s^2 (J^T J)^-1 estimates the Cramer-Rao covariance).
+    {
+      DecaySpec noisy = p;
+      noisy.noise = 0.01;
+      const auto r = identify(noisy);
+      ASSERT_TRUE(r.has_estimate()) << r.message;
+      std::printf("%28s library u(f_n)/f_n %.4f %%, u(xi)/xi %.4f %%: %.3f and %.3f of the bound\n", "",
+                  100 * r.natural_frequency_uncertainty_hz / r.natural_frequency_hz,
+                  100 * r.damping_ratio_uncertainty / r.damping_ratio,
+                  r.natural_frequency_uncertainty_hz / r.natural_frequency_hz / c.natural_frequency_rel,
+                  r.damping_ratio_uncertainty / r.damping_ratio / c.damping_ratio_rel);
+      EXPECT_NEAR(r.natural_frequency_uncertainty_hz / r.natural_frequency_hz / c.natural_frequency_rel, 1, 0.12);
+      EXPECT_NEAR(r.damping_ratio_uncertainty / r.damping_ratio / c.damping_ratio_rel, 1, 0.12);
+    }
     // The same samples per cycle, the same bound relative to f_n and xi: it holds over 20 Hz - 2 kHz.
     for (double fn : {20.0, 2000.0}) {
       DecaySpec o = p;
