@@ -136,34 +136,47 @@ TEST(Probe, TransferFunction) {
 
 // ---- the paper's parameter faults, as documented facts ----------------------------------------
 
+// The paper's faults, each shown by what the library computes from the paper's printed numbers
+// (the numbers typed here are the paper's; every value compared is the library's).
 TEST(PaperFaults, Table1PrintedDampingIsXiTimesOneSixtyRadPerSecond) {
-  const double J = 2.2e-5, k = 22.234;
-  // Table 1 prints c = 1.41e-4: that is 2 xi w_n J with "w_n = 160" taken as rad/s.
-  EXPECT_NEAR(2 * 0.02 * 160 * J, 1.41e-4, 0.005e-4);
-  // With w_n in rad/s:
-  const double wn = std::sqrt(k / J);
-  EXPECT_NEAR(wn, 1005.3, 0.05);
-  EXPECT_NEAR(wn / (2 * pi), 160.0, 0.01);
-  EXPECT_NEAR(2 * 0.02 * wn * J, 8.85e-4, 0.005e-4);  // xi = 0.02 needs c = 8.85e-4
-  EXPECT_NEAR(1.41e-4 / (2 * std::sqrt(k * J)), 0.0032, 0.00005);  // the printed c means xi = 0.0032
-
-  // The preset is the corrected one: xi = 0.02, w_n = 1005.3 rad/s, c = 8.85e-4.
-  const Probe t1 = builtin_probe("paper-table1");
-  EXPECT_NEAR(t1.natural_frequency_rad_s, wn, 1e-9 * wn);
-  EXPECT_DOUBLE_EQ(t1.damping_ratio, 0.02);
-  ASSERT_TRUE(t1.physical.has_value());
-  EXPECT_NEAR(t1.physical->damping_n_m_s_rad, 8.846e-4, 0.001e-4);
-  EXPECT_NEAR(t1.static_gain, 574 * 0.05 * 0.026 / 22.234, 1e-12);
-  EXPECT_NE(t1.note.find("1.41e-4"), std::string::npos) << t1.note;
-  EXPECT_NE(t1.note.find("8.85e-4"), std::string::npos) << t1.note;
-
-  // Building Table 1's physical input with the printed c AND xi = 0.02 contradicts.
+  const double J = 2.2e-5, k = 22.234;  // Table 1
   PhysicalInput in;
   in.inertia_kg_m2 = J;
   in.stiffness_n_m_rad = k;
   in.stylus_length_m = 0.05;
   in.sensor_arm_m = 0.026;
   in.contact_stiffness_n_m = 574;
+  // Table 1's xi = 0.02 on its own J and k_sp: w_n = 1005.3 rad/s (160 Hz) and c = 8.85e-4.
+  in.damping_ratio = 0.02;
+  const Probe right = probe_from_physical(in);
+  EXPECT_NEAR(right.natural_frequency_rad_s, 1005.3, 0.05);
+  EXPECT_NEAR(characteristics(right).natural_frequency_hz, 160.0, 0.01);
+  ASSERT_TRUE(right.physical.has_value());
+  EXPECT_NEAR(right.physical->damping_n_m_s_rad, 8.85e-4, 0.005e-4);
+  // The printed c = 1.41e-4 alone means xi = 0.0032.
+  in.damping_ratio = -1;
+  in.damping_n_m_s_rad = 1.41e-4;
+  EXPECT_NEAR(probe_from_physical(in).damping_ratio, 0.0032, 0.00005);
+  // It is what xi = 0.02 gives on a probe whose w_n is 160 rad/s (k_sp = 160^2 J): "160" taken as rad/s.
+  PhysicalInput slip = in;
+  slip.damping_n_m_s_rad = -1;
+  slip.damping_ratio = 0.02;
+  slip.stiffness_n_m_rad = 160.0 * 160.0 * J;
+  const Probe p160 = probe_from_physical(slip);
+  EXPECT_NEAR(p160.natural_frequency_rad_s, 160.0, 1e-9);
+  EXPECT_NEAR(p160.physical->damping_n_m_s_rad, 1.41e-4, 0.005e-4);
+
+  // The preset is the corrected one: xi = 0.02, w_n = 1005.3 rad/s, c = 8.85e-4.
+  const Probe t1 = builtin_probe("paper-table1");
+  EXPECT_NEAR(t1.natural_frequency_rad_s, right.natural_frequency_rad_s, 1e-9 * right.natural_frequency_rad_s);
+  EXPECT_DOUBLE_EQ(t1.damping_ratio, 0.02);
+  ASSERT_TRUE(t1.physical.has_value());
+  EXPECT_NEAR(t1.physical->damping_n_m_s_rad, 8.846e-4, 0.001e-4);
+  EXPECT_NEAR(t1.static_gain, 574 * 0.05 * 0.026 / 22.234, 1e-12);  // K0 = k_s L_s L_1 / k_sp
+  EXPECT_NE(t1.note.find("1.41e-4"), std::string::npos) << t1.note;
+  EXPECT_NE(t1.note.find("8.85e-4"), std::string::npos) << t1.note;
+
+  // Building Table 1's physical input with the printed c AND xi = 0.02 contradicts.
   in.damping_n_m_s_rad = 1.41e-4;
   in.damping_ratio = 0.02;
   expect_input_error([&] { probe_from_physical(in); }, {"damping", "contradicts", "0.02", "0.003188"});
@@ -173,26 +186,26 @@ TEST(PaperFaults, Table1PrintedDampingIsXiTimesOneSixtyRadPerSecond) {
 }
 
 TEST(PaperFaults, Eq10IsA160HzProbeNotThe144HzPrototype) {
-  const double a2 = 0.22, a1 = 8.9573, a0 = 222300;
-  const double wn = std::sqrt(a0 / a2);
-  const double xi = a1 / (2 * std::sqrt(a0 * a2));
-  EXPECT_NEAR(wn / (2 * pi), 159.98, 0.005);
-  EXPECT_NEAR(xi, 0.02025, 0.000005);
+  // Eq. 10 as printed: G(s) = 13 / (0.22 s^2 + 8.9573 s + 222300).
+  const Probe eq10 = probe_from_transfer_function({13, 0.22, 8.9573, 222300});
+  EXPECT_NEAR(characteristics(eq10).natural_frequency_hz, 159.98, 0.005);
+  EXPECT_NEAR(eq10.damping_ratio, 0.02025, 0.000005);
   const Probe e = builtin_probe("paper-eq10");
-  EXPECT_NEAR(characteristics(e).natural_frequency_hz, 159.98, 0.005);
-  EXPECT_NEAR(e.damping_ratio, 0.02025, 0.000005);
-  EXPECT_GT(std::fabs(characteristics(e).natural_frequency_hz - 144.0), 15.0);
-  EXPECT_GT(std::fabs(e.damping_ratio - 0.0225), 0.002);
+  EXPECT_NEAR(characteristics(e).natural_frequency_hz, characteristics(eq10).natural_frequency_hz, 1e-9);
+  EXPECT_NEAR(e.damping_ratio, eq10.damping_ratio, 1e-12);
+  const Probe proto = builtin_probe("paper-prototype");
+  EXPECT_GT(std::fabs(characteristics(e).natural_frequency_hz - characteristics(proto).natural_frequency_hz), 15.0);
+  EXPECT_GT(std::fabs(e.damping_ratio - proto.damping_ratio), 0.002);
   EXPECT_NE(e.note.find("159.98"), std::string::npos) << e.note;
 
-  // "xi w_n = 3.204" gives 0.0225 only with w_n in Hz: 3.204/144 = 0.02225 (itself 1.1 % below the
-  // printed 0.0225, a rounding slip of the paper), while in rad/s 3.204/(2 pi 144) = 0.0035.
-  EXPECT_NEAR(3.204 / 144.0, 0.02225, 0.000001);
-  EXPECT_NEAR(3.204 / 144.0, 0.0225, 0.0003);
-  EXPECT_NEAR(3.204 / (2 * pi * 144.0), 0.0035, 0.00005);
-  const Probe proto = builtin_probe("paper-prototype");
+  // Sec. IV-A's "xi w_n = 3.204" for the 144 Hz / 0.0225 prototype: the library's xi w_n is 20.36 1/s;
+  // 3.204 gives 0.0225 only divided by f_n in Hz (0.02225, itself 1.1 % below the printed 0.0225),
+  // while divided by w_n in rad/s it would be 0.0035.
   EXPECT_NEAR(characteristics(proto).natural_frequency_hz, 144.0, 1e-12);
   EXPECT_DOUBLE_EQ(proto.damping_ratio, 0.0225);
+  EXPECT_NEAR(proto.damping_ratio * proto.natural_frequency_rad_s, 20.36, 0.005);
+  EXPECT_NEAR(3.204 / characteristics(proto).natural_frequency_hz, 0.02225, 0.000001);
+  EXPECT_NEAR(3.204 / proto.natural_frequency_rad_s, 0.0035, 0.00005);
   EXPECT_NEAR(proto.natural_frequency_rad_s, 904.78, 0.005);
   EXPECT_NE(proto.note.find("3.204"), std::string::npos) << proto.note;
 }
