@@ -16,6 +16,7 @@ option(SCANBOUND_BUILD_EXAMPLES "Build the example programs (examples/cpp)" ${PR
 option(SCANBOUND_BUILD_BENCH "Build the benchmarks (make bench)" OFF)
 option(SCANBOUND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SCANBOUND_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
+option(SCANBOUND_BUILD_FUZZ "Build the parsers' fuzz targets with libFuzzer (clang; make fuzz)" OFF)
 
 if(PROJECT_IS_TOP_LEVEL)
   set(CMAKE_CXX_STANDARD 20)
@@ -32,6 +33,11 @@ if(SCANBOUND_SANITIZE)
   # ASan's instrumentation makes g++ 12 report libstdc++'s own std::regex/std::function internals as
   # "may be used uninitialized" (false positives, known with -fsanitize); the Release build keeps the warning.
   add_compile_options(-Wno-maybe-uninitialized)
+endif()
+if(SCANBOUND_BUILD_FUZZ)
+  # Coverage instrumentation for libFuzzer in every target, with ASan + UBSan (fuzz/README.md).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 # Warnings for scanbound's own targets (directory scope: a parent project's flags are untouched).
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -120,6 +126,9 @@ endif()
 if(SCANBOUND_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SCANBOUND_BUILD_TESTS OR SCANBOUND_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(SCANBOUND_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp/CMakeLists.txt)
   add_subdirectory(examples/cpp)

@@ -4,7 +4,7 @@ BUILD_SAN  ?= build-san
 JOBS       ?= $(shell nproc)
 CMAKE_GEN  := -G Ninja
 
-.PHONY: all deps deps-test deps-bench configure build run test test-fast test-san bench clean
+.PHONY: all deps deps-test deps-bench deps-fuzz configure build run test test-fast test-san bench fuzz clean
 
 all: build
 
@@ -16,6 +16,9 @@ deps-test:
 
 deps-bench:
 	scripts/install-deps.sh bench
+
+deps-fuzz:
+	scripts/install-deps.sh fuzz
 
 $(BUILD)/build.ninja: CMakeLists.txt
 	cmake -S . -B $(BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Release
@@ -49,5 +52,15 @@ bench: deps-bench configure
 	cmake --build $(BUILD) -j $(JOBS)
 	bench/run.sh $(BUILD)
 
+# libFuzzer on every parser for FUZZ_SECONDS each (clang; fuzz/README.md). make test runs a short
+# replay of the same targets on their corpus in both builds.
+BUILD_FUZZ   ?= build-fuzz
+FUZZ_SECONDS ?= 60
+fuzz: deps-fuzz
+	CXX=clang++ cmake -S . -B $(BUILD_FUZZ) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCANBOUND_BUILD_FUZZ=ON \
+	  -DSCANBOUND_BUILD_TESTS=OFF -DSCANBOUND_BUILD_CLI=OFF -DSCANBOUND_BUILD_EXAMPLES=OFF -DSCANBOUND_INSTALL=OFF
+	cmake --build $(BUILD_FUZZ) -j $(JOBS)
+	fuzz/run.sh $(BUILD_FUZZ) $(FUZZ_SECONDS)
+
 clean:
-	rm -rf $(BUILD) $(BUILD_SAN)
+	rm -rf $(BUILD) $(BUILD_SAN) $(BUILD_FUZZ)

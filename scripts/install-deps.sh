@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian packages scanbound needs, only those that are missing (idempotent).
-# Usage: scripts/install-deps.sh [build|test|bench|all]   (default: build)
+# Usage: scripts/install-deps.sh [build|test|bench|fuzz|all]   (default: build)
 set -euo pipefail
 group=${1:-build}
 
@@ -9,14 +9,16 @@ build_pkgs=(cmake ninja-build g++ make pkg-config
   libgtest-dev libgmock-dev googletest libbenchmark-dev libboost-dev libfftw3-dev gnuplot-nox libpng-dev)
 test_pkgs=(chromium fonts-dejavu-core)
 bench_pkgs=(python3-numpy python3-scipy)
+fuzz_pkgs=(clang libclang-rt-14-dev)
 
 pkgs=("${build_pkgs[@]}")
 case "$group" in
   build) ;;
   test) pkgs+=("${test_pkgs[@]}") ;;
   bench) pkgs+=("${bench_pkgs[@]}") ;;
-  all) pkgs+=("${test_pkgs[@]}" "${bench_pkgs[@]}") ;;
-  *) echo "install-deps.sh: unknown group '$group' (expected build, test, bench or all)" >&2; exit 2 ;;
+  fuzz) pkgs+=("${fuzz_pkgs[@]}") ;;
+  all) pkgs+=("${test_pkgs[@]}" "${bench_pkgs[@]}" "${fuzz_pkgs[@]}") ;;
+  *) echo "install-deps.sh: unknown group '$group' (expected build, test, bench, fuzz or all)" >&2; exit 2 ;;
 esac
 
 missing=()

@@ -1,0 +1,22 @@
+# Fuzz targets for every parser (fuzz/README.md). With SCANBOUND_BUILD_FUZZ (clang) each target is a
+# libFuzzer program (make fuzz); otherwise each is linked with replay_main.cpp, a driver that runs it on
+# its seed corpus, its regression inputs and seeded mutants of both, as a test (make test: a smoke run).
+set(SCANBOUND_FUZZ_TARGETS quantity spec csv probe_toml)
+foreach(t ${SCANBOUND_FUZZ_TARGETS})
+  if(SCANBOUND_BUILD_FUZZ)
+    set(exe fuzz_${t})
+    add_executable(${exe} fuzz_${t}.cpp)
+    target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+  else()
+    set(exe fuzz_${t}_replay)
+    add_executable(${exe} fuzz_${t}.cpp replay_main.cpp)
+    set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+      list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+    endif()
+    add_test(NAME Fuzz.${t}.Smoke COMMAND ${exe} ${inputs})
+    set_tests_properties(Fuzz.${t}.Smoke PROPERTIES TIMEOUT 300)
+  endif()
+  target_link_libraries(${exe} PRIVATE scanbound::core)
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
