@@ -518,34 +518,46 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
   // Per velocity: the step and the samples skipped (while the transient decays) and analysed. The FOH
   // discretization is exact at any step for the piecewise-linear input, so the step only has to
   // resolve what is analysed: the excitation, and T_n while the transient is kept. Each excitation
-  // period has a whole number of steps, so that the window covers exactly `periods` periods.
+  // period has a whole number N of steps, so that the window covers exactly `periods` periods.
+  //
+  // The simulated input is the sine's piecewise-linear interpolant, whose component at w is the sine
+  // times S = sinc^2(w dt/2) (the hat kernel's transform; no phase), S = 1 - (pi/N)^2/3 + O(N^-4) with
+  // w dt = 2 pi/N. The deviation's phasor is then A (S H - 1) instead of A (H - 1): off by at most
+  // (1 - S)|H| A. At low speed the deviation A|H - 1| ~ A 2 xi w/w_n is far smaller than A|H|, so
+  // N = 200 (1 - S = 8e-5) put +12 % on it at 2 mm/s (paper-table1, l = 2 mm). N is therefore also at
+  // least pi / sqrt(3 eps |H - 1|/|H|), which holds (1 - S)|H| <= eps |H - 1|, eps = 1e-3.
+  constexpr double hold_share = 1e-3;  // eps: the hold's share of the deviation
   struct Steps {
     double dt;
     std::size_t skip, window;
+    double per_period;
   };
   const SimulationOptions limits;
   auto steps_for = [&](double v) {
     if (!(v > 0) || !std::isfinite(v)) throw InputError("--velocities", format_value(v), "must be velocities > 0");
     const double period = in.spacing_m / v;
-    const double per_period = static_cast<double>(in.samples_per_period) * (in.skip_transient ? 1.0 : std::max(1.0, std::ceil(period / tn)));
+    const std::complex<double> H = frequency_response(p, 2 * kPi / period);
+    const double hold = std::ceil(kPi / std::sqrt(3 * hold_share * std::abs(H - 1.0) / std::abs(H)));
+    const double per_period = std::max(hold, static_cast<double>(in.samples_per_period) *
+                                                 (in.skip_transient ? 1.0 : std::max(1.0, std::ceil(period / tn))));
     const double window = static_cast<double>(in.periods) * per_period;
     const double dt = period / per_period;
     const double skip = std::ceil(t_skip / dt);
     if (skip + window > static_cast<double>(limits.max_samples))
       throw InputError("--velocities", format_quantity(v, Quantity::velocity),
                        fmt::format("needs {:.3g} simulated samples: the probe's start transient (time constant {}) "
-                                   "is simulated for {} before the analysis, at {} steps per excitation period, "
+                                   "is simulated for {} before the analysis, at {:.0f} steps per excitation period, "
                                    "more than the limit {}; for a probe this slow or lightly damped use "
                                    "`scanbound curve`, whose steady amplitude is the closed form",
                                    skip + window, format_quantity(1 / slow, Quantity::time),
-                                   format_quantity(t_skip, Quantity::time), in.samples_per_period, limits.max_samples));
-    return Steps{dt, static_cast<std::size_t>(skip), static_cast<std::size_t>(window)};
+                                   format_quantity(t_skip, Quantity::time), per_period, limits.max_samples));
+    return Steps{dt, static_cast<std::size_t>(skip), static_cast<std::size_t>(window), per_period};
   };
   std::vector<Steps> plan;  // every velocity checked before the first simulation
   for (double v : in.velocities_m_s) plan.push_back(steps_for(v));
   for (std::size_t iv = 0; iv < plan.size(); ++iv) {
     const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
-    const auto [dt, skip, steps_per_window] = plan[iv];
+    const auto [dt, skip, steps_per_window, per_period] = plan[iv];
     SimulationOptions so;
     so.time_step_s = dt;
     so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
@@ -568,6 +580,8 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
     pt.deviation_dominant_amplitude_m = se.dominant.amplitude;
     pt.analysed_duration_s = static_cast<double>(zm.size()) * sim.time_step_s;
     pt.samples = zm.size();
+    pt.steps_per_period = static_cast<std::size_t>(per_period);
+    pt.time_step_s = sim.time_step_s;
     r.points.push_back(pt);
   }
   return r;

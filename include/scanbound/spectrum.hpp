@@ -145,8 +145,10 @@ struct SweepInput {
   int periods = 32;                    // surface periods analysed per velocity
   bool skip_transient = true;          // analyse only after the start transient decayed (7/(xi w_n))
   Window window = Window::hann;
-  int samples_per_period = 200;        // simulation steps per excitation period (and per T_n if the transient is kept);
-                                       // the piecewise-linear input loses (pi/N)^2/3 of the amplitude: 8e-5 at 200
+  int samples_per_period = 200;        // least simulation steps N per excitation period (and per T_n if the transient
+                                       // is kept). The piecewise-linear input loses (pi/N)^2/3 of the amplitude
+                                       // (8e-5 at 200); where that would exceed 1e-3 of the deviation A|H - 1|
+                                       // (low speeds), N is raised to pi / sqrt(3e-3 |H - 1|/|H|)
 };
 struct SweepPoint {
   double velocity_m_s = 0;                   // v [m/s]
@@ -158,6 +160,8 @@ struct SweepPoint {
   double deviation_dominant_amplitude_m = 0;   // [m]
   double analysed_duration_s = 0;            // [s]
   std::size_t samples = 0;                   // samples analysed
+  std::size_t steps_per_period = 0;          // simulation steps per excitation period [1]
+  double time_step_s = 0;                    // simulation time step [s]
 };
 struct SweepResult {
   std::vector<SweepPoint> points;

@@ -2,10 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "support.hpp"
 
@@ -145,6 +149,42 @@ TEST(CliSpectrum, Sweep) {
   EXPECT_EQ(count_lines(out), 6u);
   EXPECT_EQ(first_line(out), "velocity_m_s,excitation_frequency_hz,dominant_frequency_hz,dominant_amplitude_m,"
                              "steady_amplitude_m,deviation_dominant_frequency_hz,deviation_dominant_amplitude_m");
+  fs::remove_all(dir);
+}
+
+// The sweep's deviation column (JSON and CSV) against the closed form A|H(j w) - 1|, w = 2 pi v/l,
+// with H = 1/(1 - r^2 + 2 j xi r) from paper-table1's w_n = sqrt(k_sp/J) and xi = 0.02, to 0.5 % over
+// 1-600 mm/s (it was 12 % high at 2 mm/s).
+TEST(CliSpectrum, SweepDeviationColumnIsTheClosedForm) {
+  const auto dir = scanbound::test::temp_dir("cli-spectrum-sweep-dev");
+  const auto out = dir / "sweep.csv";
+  const auto r = run_cli("spectrum --sweep --amplitude 40um --spacing 2mm --velocities 1mm/s:600mm/s --points 7 "
+                         "--probe paper-table1 --json -o " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["points"].size(), 7u);
+  const double wn = std::sqrt(22.234 / 2.2e-5), xi = 0.02, A = 40e-6, l = 2e-3;
+  auto closed = [&](double v) {
+    const double rr = 2 * std::numbers::pi * v / l / wn;
+    return A * std::abs(1.0 / std::complex<double>(1 - rr * rr, 2 * xi * rr) - 1.0);
+  };
+  for (const auto& pt : j["points"]) {
+    const double v = pt["velocity_m_s"], dev = closed(v);
+    EXPECT_NEAR(pt["deviation_dominant_amplitude_m"].get<double>(), dev, 5e-3 * dev) << v;
+  }
+  std::ifstream in(out);
+  std::string line;
+  std::getline(in, line);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    std::vector<double> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(std::stod(cell));
+    ASSERT_EQ(f.size(), 7u) << line;
+    EXPECT_NEAR(f[6], closed(f[0]), 5e-3 * closed(f[0])) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 7);
   fs::remove_all(dir);
 }
 

@@ -257,24 +257,66 @@ TEST(Spectrum, SimulatedSineScanPeaksAtVOverL) {
   EXPECT_NEAR(s.dominant.frequency_hz, 15.0, 15.0 * 1e-3);
 }
 
-// The sweep's sampling: periods x samples_per_period analysed samples after the transient; with the
-// transient kept (skip_transient = false) every step also resolves T_n, a whole number of steps per
-// excitation period; a probe whose transient would need more samples than the simulation's limit
-// is refused before any simulation, naming the velocity.
+// The sweep's deviation column against the closed form A|H(j w) - 1|, w = 2 pi v/l, with H derived
+// here from w_n and xi (H = 1/(1 - r^2 + 2 j xi r), r = w/w_n), to 0.5 % at every velocity from 1 to
+// 600 mm/s, and the response column against A|H|. At 200 steps per period the piecewise-linear input's
+// amplitude loss put +12 % on the deviation at 2 mm/s.
+TEST(Spectrum, SweepDeviationIsTheClosedFormFrom1To600MmPerS) {
+  const Probe p = builtin_probe("paper-table1");
+  const double wn = std::sqrt(22.234 / 2.2e-5), xi = 0.02;
+  SweepInput in;
+  in.amplitude_m = 40e-6;
+  in.spacing_m = 2e-3;
+  in.velocities_m_s = {1e-3, 2e-3, 3e-3, 5e-3, 10e-3, 20e-3, 48e-3, 100e-3, 200e-3, 280e-3, 319.7e-3,
+                       340e-3, 400e-3, 500e-3, 600e-3};
+  const auto r = spectrum_sweep(p, in);
+  ASSERT_EQ(r.points.size(), in.velocities_m_s.size());
+  for (const auto& pt : r.points) {
+    SCOPED_TRACE(pt.velocity_m_s);
+    const double rr = 2 * kPi * pt.velocity_m_s / in.spacing_m / wn;
+    const std::complex<double> H = 1.0 / std::complex<double>(1 - rr * rr, 2 * xi * rr);
+    const double dev = in.amplitude_m * std::abs(H - 1.0), resp = in.amplitude_m * std::abs(H);
+    EXPECT_NEAR(pt.deviation_dominant_amplitude_m, dev, 5e-3 * dev);
+    EXPECT_NEAR(pt.dominant_amplitude_m, resp, 5e-3 * resp);
+  }
+}
+
+// The sweep's sampling: periods x N analysed samples after the transient, N a whole number of steps
+// per excitation period, at least samples_per_period and at least the hold bound
+// pi / sqrt(3e-3 |H - 1|/|H|) (the piecewise-linear input's loss (pi/N)^2/3 |H| is then <= 1e-3 of
+// |H - 1|); with the transient kept (skip_transient = false) every step also resolves T_n; a probe
+// whose transient would need more samples than the simulation's limit is refused before any
+// simulation, naming the velocity.
 TEST(Spectrum, SweepSamplingAndItsLimit) {
   const Probe p = builtin_probe("paper-table1");  // T_n = 6.25 ms
+  const double wn = std::sqrt(22.234 / 2.2e-5), xi = 0.02;
   SweepInput in;
   in.velocities_m_s = {0.01, 0.2};  // excitation periods 200 ms and 10 ms
   in.periods = 4;
+  auto hold_bound = [&](double v) {
+    const double rr = 2 * kPi * v / in.spacing_m / wn;
+    const std::complex<double> H = 1.0 / std::complex<double>(1 - rr * rr, 2 * xi * rr);
+    return kPi / std::sqrt(3e-3 * std::abs(H - 1.0) / std::abs(H));
+  };
   const auto r = spectrum_sweep(p, in);
-  for (const auto& pt : r.points) EXPECT_EQ(pt.samples, 4u * 200u) << pt.velocity_m_s;
+  for (const auto& pt : r.points) {
+    SCOPED_TRACE(pt.velocity_m_s);
+    const double period = in.spacing_m / pt.velocity_m_s;
+    EXPECT_GE(static_cast<double>(pt.steps_per_period), std::max(200.0, hold_bound(pt.velocity_m_s)));
+    EXPECT_LE(static_cast<double>(pt.steps_per_period), std::max(200.0, hold_bound(pt.velocity_m_s)) + 1);
+    EXPECT_EQ(pt.samples, 4u * pt.steps_per_period);
+    EXPECT_NEAR(pt.analysed_duration_s, 4 * period, 1e-9 * period);
+    EXPECT_NEAR(pt.time_step_s * static_cast<double>(pt.steps_per_period), period, 1e-12 * period);
+  }
+  EXPECT_GT(r.points[0].steps_per_period, 1000u);  // 10 mm/s: the hold bound (1.6e3) governs
+  EXPECT_EQ(r.points[1].steps_per_period, 200u);   // 200 mm/s: |H - 1| is large, 200 suffices
   in.skip_transient = false;
   const auto k = spectrum_sweep(p, in);
   const double tn = 2 * kPi / p.natural_frequency_rad_s;
   for (const auto& pt : k.points) {
     const double period = in.spacing_m / pt.velocity_m_s;
-    const double per_period = 200 * std::ceil(period / tn);
-    EXPECT_EQ(pt.samples, static_cast<std::size_t>(4 * per_period)) << pt.velocity_m_s;
+    EXPECT_GE(static_cast<double>(pt.steps_per_period), std::max(200 * std::ceil(period / tn), hold_bound(pt.velocity_m_s)));
+    EXPECT_EQ(pt.samples, 4u * pt.steps_per_period) << pt.velocity_m_s;
     EXPECT_LE(pt.analysed_duration_s / static_cast<double>(pt.samples), tn / 200 * (1 + 1e-12));
     EXPECT_NEAR(pt.analysed_duration_s, 4 * period, 1e-9 * period);
   }
