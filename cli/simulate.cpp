@@ -9,7 +9,7 @@ namespace scanbound::cli {
 namespace {
 
 struct SimulateOptions {
-  std::string surface = "paper-sine", motion = "uniform:velocity=30mm/s", length, time_step, tolerance;
+  std::string surface = "paper-sine", motion = "uniform:velocity=30mm/s", length, time_step, tolerance, cutoff;
 };
 
 void run(const GlobalOptions& g, const SimulateOptions& o) {
@@ -27,11 +27,23 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
   SimulationOptions opt;
   opt.length_m = length;
   opt.local_estimate = true;
+  if (!o.cutoff.empty()) {
+    if (o.cutoff == "0" || o.cutoff == "none") {
+      opt.local_cutoff_m = 0;
+    } else {
+      opt.local_cutoff_m = positive_quantity_option(o.cutoff, Quantity::length, "--cutoff");
+      const SampledProfile* sp = s.sampled();
+      if (sp && opt.local_cutoff_m > s.length())
+        throw InputError("--cutoff", format_quantity(opt.local_cutoff_m, Quantity::length),
+                         fmt::format("is longer than the profile ({}): give a shorter cutoff, or none",
+                                     format_quantity(s.length(), Quantity::length)));
+    }
+  }
   if (!o.time_step.empty()) opt.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
   double tolerance = 0;
   if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   const Probe p = g.load_probe();
-  const SimulationResult r = simulate(p, s, m, opt);
+  const SimulationResult r = with_option("--cutoff", [&] { return simulate(p, s, m, opt); });
   const double period = s.period();
   std::vector<PeakHeight> peaks;
   if (period > 0) peaks = period_peaks(r, period);
@@ -41,8 +53,13 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
 
   if (!g.output.empty()) {
     const auto& S = r.series;
-    write_series_csv(g.output, {"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m", "e_local_m"},
-                     {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e, &S.e_local});
+    std::vector<std::string> header = {"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m", "e_local_m"};
+    std::vector<const std::vector<double>*> columns = {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e, &S.e_local};
+    if (!r.local_estimate_computed) {  // no local estimate (a sampled profile without a cutoff): no column
+      header.pop_back();
+      columns.pop_back();
+    }
+    write_series_csv(g.output, header, columns);
   }
   if (g.json) {
     nlohmann::json j;
@@ -56,8 +73,11 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
     j["max_abs_deviation_m"] = r.max_abs_deviation_m;
     j["max_abs_deviation_position_m"] = r.max_abs_deviation_position_m;
     j["rms_deviation_m"] = r.rms_deviation_m;
-    j["local_max_abs_deviation_m"] = r.max_abs_local_deviation_m;
-    j["local_max_abs_deviation_position_m"] = r.max_abs_local_deviation_position_m;
+    j["local_max_abs_deviation_m"] = r.local_estimate_computed ? nlohmann::json(r.max_abs_local_deviation_m) : nlohmann::json();
+    j["local_max_abs_deviation_position_m"] =
+        r.local_estimate_computed ? nlohmann::json(r.max_abs_local_deviation_position_m) : nlohmann::json();
+    j["local_derivatives"] = r.local_derivatives;
+    j["local_cutoff_m"] = r.local_cutoff_m;
     if (tolerance > 0) {
       j["tolerance_m"] = tolerance;
       j["within_tolerance"] = r.max_abs_deviation_m <= tolerance;
@@ -77,9 +97,13 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
   fmt::print("  max |z_m - z| = {} at x = {}; rms {}\n", format_quantity(r.max_abs_deviation_m, Quantity::length),
              format_quantity(r.max_abs_deviation_position_m, Quantity::length),
              format_quantity(r.rms_deviation_m, Quantity::length));
-  fmt::print("  local quasi-static estimate max |e| = {} at x = {} (no ringing; valid well below f_n)\n",
-             format_quantity(r.max_abs_local_deviation_m, Quantity::length),
-             format_quantity(r.max_abs_local_deviation_position_m, Quantity::length));
+  if (r.local_estimate_computed)
+    fmt::print("  local quasi-static estimate max |e| = {} at x = {} (no ringing; valid well below f_n)\n"
+               "    from {}\n",
+               format_quantity(r.max_abs_local_deviation_m, Quantity::length),
+               format_quantity(r.max_abs_local_deviation_position_m, Quantity::length), r.local_derivatives);
+  else
+    fmt::print("  local quasi-static estimate: not computed; derivatives {}\n", r.local_derivatives);
   if (tolerance > 0)
     fmt::print("  tolerance {}: {}\n", format_quantity(tolerance, Quantity::length),
                r.max_abs_deviation_m <= tolerance ? "within" : "EXCEEDED");
@@ -109,6 +133,9 @@ const CommandRegistration reg(40, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--length", o->length, "Scan length (default: the surface's own length)");
   sub->add_option("--time-step", o->time_step, "Time step (default: from w_n and the surface content)");
   sub->add_option("--tolerance", o->tolerance, "Tolerance to compare the deviation with, e.g. 1um");
+  sub->add_option("--cutoff", o->cutoff,
+                  "Sampled profiles: ISO 16610-21 Gaussian cutoff of the mean line whose slope and curvature the "
+                  "local estimate uses (default 0.25 mm, as plan; none: no local estimate)");
   sub->callback([&g, o] { run(g, *o); });
 });
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <type_traits>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -13,6 +14,8 @@
 #include "detail/huge_pages.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/filter.hpp"
+#include "scanbound/plan.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound {
@@ -82,6 +85,21 @@ double choose_time_step(const Probe& p, const Surface& s, const Motion& m) {
   return dt;
 }
 
+namespace {
+// The x range [from, to] [m] common to the sampled components of a surface (the whole line if none).
+std::pair<double, double> sampled_range(const Surface& s) {
+  if (const SampledProfile* p = s.sampled()) return {p->x.front(), p->x.back()};
+  std::pair<double, double> r{-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  const auto parts = s.components();
+  if (parts.size() > 1)
+    for (const auto& c : parts) {
+      const auto [a, b] = sampled_range(c);
+      r = {std::max(r.first, a), std::min(r.second, b)};
+    }
+  return r;
+}
+}  // namespace
+
 SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
   validate(p);
   double length = opt.length_m > 0 ? opt.length_m : s.length();
@@ -114,13 +132,63 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   const double x0 = s.start();
 
   SimulationResult r;
+  // The derivatives of the local estimate: the surface's own, or for sampled data those of its
+  // Gaussian mean line (the same smoothing the planner applies); without one, no estimate.
+  Surface deriv = s;
+  bool local = opt.local_estimate;
+  double local_from = -std::numeric_limits<double>::infinity(), local_to = std::numeric_limits<double>::infinity();
+  if (local) {
+    if (!std::isfinite(opt.local_cutoff_m))
+      throw InputError("cutoff", format_value(opt.local_cutoff_m), "must be a finite length (or < 0 for the default, 0 for none)");
+    r.local_derivatives = "the surface's analytic slope and curvature";
+    if (has_sampled_component(s)) {
+      const double cutoff = opt.local_cutoff_m < 0 ? default_plan_cutoff_m : opt.local_cutoff_m;
+      const auto [from, to] = sampled_range(s);
+      const double span = to - from;
+      if (cutoff == 0) {
+        local = false;
+        r.local_derivatives = "none: a sampled profile's slope and curvature need a smoothing cutoff (the raw "
+                              "samples' differences are dominated by their noise and steps); give one, e.g. 0.25 mm";
+      } else if (cutoff > span && opt.local_cutoff_m < 0) {
+        local = false;
+        r.local_derivatives = fmt::format("none: the profile ({}) is shorter than the default cutoff {} of the "
+                                          "mean line its slope and curvature would come from; give a shorter cutoff",
+                                          format_quantity(span, Quantity::length), format_quantity(cutoff, Quantity::length));
+      } else {
+        deriv = mean_line_surface(s, cutoff);
+        r.local_cutoff_m = cutoff;
+        // Within the kernel's reach (truncation x cutoff) of an end the filter's weights are cut and
+        // renormalised: the mean line keeps the local mean there, not the slope and curvature (on a
+        // 40 um / 4 mm waviness at 30 mm/s its e_local was 0.5 um off within 0.2 mm of the ends, against
+        // 0.34 um of signal). The maximum is taken where the kernel is whole.
+        const double reach = GaussianFilterOptions{}.truncation * cutoff;
+        local_from = from + reach;
+        local_to = to - reach;
+        r.local_derivatives = fmt::format("the slope and curvature of the ISO 16610-21 Gaussian mean line at cutoff {} "
+                                          "(three-point differences; wavelengths below the cutoff are not in the "
+                                          "estimate); its maximum is taken over x = {} .. {}, where the filter's kernel "
+                                          "is not cut by the profile's ends",
+                                          format_quantity(cutoff, Quantity::length),
+                                          format_quantity(local_from, Quantity::length),
+                                          format_quantity(local_to, Quantity::length));
+        if (!(local_to > local_from)) {
+          local = false;
+          r.local_cutoff_m = 0;
+          r.local_derivatives = fmt::format("none: the profile ({}) is shorter than twice the cutoff {}, so its mean "
+                                            "line is cut by the ends everywhere; give a shorter cutoff",
+                                            format_quantity(span, Quantity::length), format_quantity(cutoff, Quantity::length));
+        }
+      }
+    }
+    r.local_estimate_computed = local;
+  }
   r.samples = n;
   r.duration_s = dt * static_cast<double>(n - 1);
   r.time_step_s = dt;
   auto& S = r.series;
   if (opt.keep_series) {
     for (auto* v : {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e}) detail::resize_with_huge_pages(*v, n);
-    if (opt.local_estimate) detail::resize_with_huge_pages(S.e_local, n);
+    if (local) detail::resize_with_huge_pages(S.e_local, n);
   }
   // The input is evaluated a block at a time: t_k = k dt, x_k = x0 + x(t_k) by Motion::positions,
   // u_k = z(x_k) by Surface::heights (one virtual call per block instead of two per sample, and the
@@ -171,9 +239,9 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
       if constexpr (local) {
         // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp)
         const double t = tb[k & mask], x = xb[k & mask];
-        const double el = local_deviation(p, DeviationMeasure::form, s.slope(x), s.curvature(x), m.velocity(t),
+        const double el = local_deviation(p, DeviationMeasure::form, deriv.slope(x), deriv.curvature(x), m.velocity(t),
                                           m.acceleration(t));
-        if (std::fabs(el) > max_local) {
+        if (std::fabs(el) > max_local && x >= local_from && x <= local_to) {
           max_local = std::fabs(el);
           max_local_pos = x;
         }
@@ -197,11 +265,11 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   using yes = std::true_type;
   using no = std::false_type;
   if (opt.keep_series)
-    opt.local_estimate ? run(yes{}, yes{}) : run(yes{}, no{});
+    local ? run(yes{}, yes{}) : run(yes{}, no{});
   else
-    opt.local_estimate ? run(no{}, yes{}) : run(no{}, no{});
+    local ? run(no{}, yes{}) : run(no{}, no{});
   const double max_pos = max_k_out < n ? x0 + m.position(dt * static_cast<double>(max_k_out)) : 0.0;
-  if (opt.local_estimate) {
+  if (local) {
     r.max_abs_local_deviation_m = max_local;
     r.max_abs_local_deviation_position_m = max_local_pos;
   }

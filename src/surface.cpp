@@ -14,6 +14,7 @@
 #include "detail/spec.hpp"
 #include "detail/vec_math.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/filter.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/units.hpp"
 
@@ -314,6 +315,31 @@ Surface sampled_surface(SampledProfile p, std::string description) {
       throw InputError("profile", fmt::format("row {}", i + 1), "holds a value that is not finite");
   require_strictly_increasing(p.x, "profile x");
   return Surface(std::make_shared<SampledModel>(std::move(p), std::move(description)));
+}
+
+bool has_sampled_component(const Surface& s) {
+  if (s.sampled()) return true;
+  const auto parts = s.components();
+  if (parts.size() == 1) return false;  // not a sum: its own single component
+  for (const auto& c : parts)
+    if (has_sampled_component(c)) return true;
+  return false;
+}
+
+Surface mean_line_surface(const Surface& s, double cutoff_m) {
+  if (const SampledProfile* p = s.sampled()) {
+    GaussianFilterOptions fo;
+    fo.cutoff_m = cutoff_m;
+    return sampled_surface(gaussian_filter(*p, fo),
+                           s.description() + fmt::format(", ISO 16610-21 Gaussian mean line at cutoff {}",
+                                                         format_quantity(cutoff_m, Quantity::length)));
+  }
+  const auto parts = s.components();
+  if (parts.size() == 1 || !has_sampled_component(s)) return s;
+  std::vector<Surface> smoothed;
+  smoothed.reserve(parts.size());
+  for (const auto& c : parts) smoothed.push_back(mean_line_surface(c, cutoff_m));
+  return sum_surface(smoothed);
 }
 
 std::vector<std::string> builtin_surface_names() { return {"paper-sine", "paper-arc", "paper-runout"}; }

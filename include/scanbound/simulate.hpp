@@ -5,6 +5,7 @@
 // augmented system is exact (DESIGN.md section 3).
 #include <Eigen/Core>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "scanbound/motion.hpp"
@@ -36,6 +37,13 @@ struct SimulationOptions {
   bool keep_series = true;    // keep t, x, v, a, z, z_m, e (false: only the summary)
   bool local_estimate = false;  // also evaluate the local quasi-static estimate e_local (form measure,
                                 // deviation.hpp local_deviation) at every sample, next to the exact e
+  // Cutoff [m] of the ISO 16610-21 Gaussian mean line whose slope and curvature the local estimate
+  // uses for a sampled profile (surface.hpp mean_line_surface; analytic surfaces use their own
+  // derivatives): < 0 = the planner's default_plan_cutoff_m (plan.hpp), and no estimate when the
+  // profile is shorter than that; 0 = none: a sampled profile then gets no local estimate (the raw
+  // samples' finite differences are noise); > 0 = this cutoff (InputError naming cutoff if it is
+  // longer than the profile).
+  double local_cutoff_m = -1;
   std::size_t max_samples = 50'000'000;  // refuse larger runs (InputError naming time-step)
 };
 
@@ -58,9 +66,14 @@ struct SimulationResult {
   double max_abs_deviation_m = 0;        // max |e| [m]
   double max_abs_deviation_position_m = 0;  // x where it occurs [m]
   double rms_deviation_m = 0;            // sqrt(mean e^2) [m]
-  // Only with SimulationOptions::local_estimate (else 0):
-  double max_abs_local_deviation_m = 0;           // max |e_local| [m]
+  // Only with SimulationOptions::local_estimate (else 0, and the series' e_local is empty):
+  bool local_estimate_computed = false;           // false: not computed, local_derivatives says why
+  double max_abs_local_deviation_m = 0;           // max |e_local| [m]; for a sampled profile over the x
+                                                  // more than the filter's reach (the cutoff) from its ends
   double max_abs_local_deviation_position_m = 0;  // x where it occurs [m]
+  double local_cutoff_m = 0;                      // cutoff of the mean line its derivatives came from [m];
+                                                  // 0 = the surface's own (analytic) derivatives
+  std::string local_derivatives;                  // which slope and curvature it used, or why it has none
 };
 
 // Accuracy: the simulation is exact for the piecewise-linear input through the samples. For smooth

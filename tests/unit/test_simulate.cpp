@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "reference/odeint_reference.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/simulate.hpp"
+#include "support.hpp"
 
 using namespace scanbound;
 using scanbound::test::odeint_response;
@@ -551,6 +553,128 @@ TEST(Simulate, LocalEstimateNextToTheExactDeviation) {
   const SimulationResult r = simulate(p, sine_surface(A, l), uniform_motion(0.01), off);
   EXPECT_TRUE(r.series.e_local.empty());
   EXPECT_EQ(r.max_abs_local_deviation_m, 0);
+}
+
+// ISO 16610-21 (derived here, not taken from the code): weighting function
+// s(x) = 1/(alpha lc) exp(-pi (x/(alpha lc))^2), alpha = sqrt(ln 2/pi); it passes a sine of wavelength l
+// with the factor exp(-pi (alpha lc/l)^2), and turns a step of height h at x_s into
+// h Phi((x - x_s)/sigma), sigma = alpha lc/sqrt(2 pi) (s is the normal density of that sigma).
+namespace {
+const double iso_alpha = std::sqrt(std::log(2.0) / pi);
+double iso_transmission(double l, double lc) { return std::exp(-pi * std::pow(iso_alpha * lc / l, 2)); }
+
+SampledProfile sampled(double length, double dx, const std::function<double(double)>& z, double noise = 0) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0, 1);
+  SampledProfile p;
+  const int count = static_cast<int>(std::lround(length / dx));
+  for (int i = 0; i <= count; ++i) {
+    p.x.push_back(i * dx);
+    p.z.push_back(z(i * dx) + noise * n(rng));
+  }
+  return p;
+}
+}  // namespace
+
+// The local estimate of a sampled profile comes from the slope and curvature of its Gaussian mean line
+// (default cutoff 0.25 mm, the planner's), not from the raw samples (a 50 nm noise at 2 um spacing gave
+// 145.7 mm). Reference: the closed-form local model of the analytic sine the samples were made from,
+// e_ref = a (-tau z' v - (1 - 4 xi^2) z'' v^2 / w_n^2), z = A sin(k x), a its ISO transmission, pointwise
+// where the kernel is whole (more than the cutoff from the ends) and in the reported maximum.
+TEST(Simulate, LocalEstimateOfASampledSineIsTheClosedFormOfItsMeanLine) {
+  const Probe p = builtin_probe("paper-table1");
+  const double wn = std::sqrt(22.234 / 2.2e-5), xi = 0.02, tau = 2 * xi / wn, kq = (1 - 4 * xi * xi) / (wn * wn);
+  const double A = 5e-6, l = 0.8e-3, k = 2 * pi / l, v = 0.03, lc = 0.25e-3, L = 8e-3;
+  for (double noise : {0.0, 50e-9}) {
+    SCOPED_TRACE(noise);
+    const Surface s = sampled_surface(sampled(L, 2e-6, [&](double x) { return A * std::sin(k * x); }, noise));
+    SimulationOptions opt;
+    opt.local_estimate = true;
+    const SimulationResult r = simulate(p, s, uniform_motion(v), opt);
+    ASSERT_TRUE(r.local_estimate_computed);
+    EXPECT_EQ(r.local_cutoff_m, lc);
+    EXPECT_NE(r.local_derivatives.find("Gaussian mean line at cutoff 250 µm"), std::string::npos) << r.local_derivatives;
+    ASSERT_EQ(r.series.e_local.size(), r.samples);
+    const double a = iso_transmission(l, lc);
+    const double peak = a * A * std::hypot(tau * k * v, kq * k * k * v * v);
+    double worst = 0;
+    for (std::size_t i = 0; i < r.samples; ++i) {
+      const double x = r.series.x[i];
+      if (x < lc || x > L - lc) continue;
+      const double want = a * (-tau * A * k * std::cos(k * x) * v + kq * A * k * k * std::sin(k * x) * v * v);
+      worst = std::max(worst, std::fabs(r.series.e_local[i] - want));
+    }
+    // The mean line keeps about 50 nm sqrt(dx/(sqrt(2) alpha lc)) = 5.5 nm of the noise, smooth on the scale
+    // alpha lc: pointwise a few nm of e_local (2 % of the peak), far from the raw samples' 1e5-fold.
+    EXPECT_LT(worst, (noise > 0 ? 0.04 : 2e-3) * peak);
+    EXPECT_NEAR(r.max_abs_local_deviation_m, peak, (noise > 0 ? 0.02 : 2e-3) * peak);
+    EXPECT_GE(r.max_abs_local_deviation_position_m, lc);
+    EXPECT_LE(r.max_abs_local_deviation_position_m, L - lc);
+  }
+  // A user-set cutoff: 0.08 mm passes the 0.8 mm sine with a = exp(-pi (alpha 0.1)^2).
+  const Surface s = sampled_surface(sampled(L, 2e-6, [&](double x) { return A * std::sin(k * x); }));
+  SimulationOptions opt;
+  opt.local_estimate = true;
+  opt.local_cutoff_m = 0.08e-3;
+  const SimulationResult r = simulate(p, s, uniform_motion(v), opt);
+  const double peak = iso_transmission(l, 0.08e-3) * A * std::hypot(tau * k * v, kq * k * k * v * v);
+  EXPECT_NEAR(r.max_abs_local_deviation_m, peak, 2e-3 * peak);
+  EXPECT_EQ(r.local_cutoff_m, 0.08e-3);
+}
+
+// A 10 um step sampled every 5 um (it gave 1.698 mm): the mean line is h Phi((x - x_s)/sigma), with the
+// sampled step's edge at x_s = 4 mm - dx/2 (midway between the samples the ramp joins), so
+// z' = h g(x - x_s), z'' = -h (x - x_s)/sigma^2 g(x - x_s), g the normal density; the estimate's maximum
+// is found on a fine grid here.
+TEST(Simulate, LocalEstimateOfASampledStepIsThatOfItsMeanLine) {
+  const Probe p = builtin_probe("paper-table1");
+  const double wn = std::sqrt(22.234 / 2.2e-5), xi = 0.02, tau = 2 * xi / wn, kq = (1 - 4 * xi * xi) / (wn * wn);
+  const double h = 10e-6, dx = 5e-6, xs = 4e-3 - dx / 2, lc = 0.25e-3, sigma = iso_alpha * lc / std::sqrt(2 * pi);
+  const Surface s = sampled_surface(sampled(8e-3, dx, [&](double x) { return x >= 4e-3 - 1e-12 ? h : 0.0; }));
+  for (double v : {0.005, 0.03}) {
+    SCOPED_TRACE(v);
+    SimulationOptions opt;
+    opt.local_estimate = true;
+    const SimulationResult r = simulate(p, s, uniform_motion(v), opt);
+    ASSERT_TRUE(r.local_estimate_computed);
+    double want = 0;
+    for (int i = -20000; i <= 20000; ++i) {
+      const double u = 6 * sigma * i / 20000.0, g = std::exp(-u * u / (2 * sigma * sigma)) / (sigma * std::sqrt(2 * pi));
+      want = std::max(want, std::fabs(-tau * h * g * v + kq * h * u / (sigma * sigma) * g * v * v));
+    }
+    EXPECT_NEAR(r.max_abs_local_deviation_m, want, 0.01 * want);
+    EXPECT_NEAR(r.max_abs_local_deviation_position_m, xs, 2 * sigma);
+  }
+}
+
+// Without a cutoff a sampled profile gets no local estimate (and says why); nor does a profile shorter
+// than the default cutoff; a set cutoff longer than the profile is an error naming it. Analytic
+// surfaces keep their own derivatives whatever the cutoff.
+TEST(Simulate, LocalEstimateOfASampledProfileNeedsACutoff) {
+  const Probe p = builtin_probe("paper-table1");
+  const Surface s = sampled_surface(sampled(2e-3, 2e-6, [](double x) { return 1e-6 * std::sin(2 * pi * x / 1e-3); }));
+  SimulationOptions opt;
+  opt.local_estimate = true;
+  opt.local_cutoff_m = 0;
+  SimulationResult r = simulate(p, s, uniform_motion(0.01), opt);
+  EXPECT_FALSE(r.local_estimate_computed);
+  EXPECT_TRUE(r.series.e_local.empty());
+  EXPECT_EQ(r.max_abs_local_deviation_m, 0);
+  EXPECT_NE(r.local_derivatives.find("none"), std::string::npos);
+  EXPECT_GT(r.max_abs_deviation_m, 0);  // the exact simulation still runs
+  const Surface short_one = sampled_surface(sampled(0.2e-3, 2e-6, [](double x) { return 1e-6 * x / 1e-3; }));
+  opt.local_cutoff_m = -1;
+  r = simulate(p, short_one, uniform_motion(0.01), opt);
+  EXPECT_FALSE(r.local_estimate_computed);
+  EXPECT_NE(r.local_derivatives.find("shorter than the default cutoff"), std::string::npos) << r.local_derivatives;
+  opt.local_cutoff_m = 3e-3;
+  scanbound::test::expect_input_error([&] { simulate(p, s, uniform_motion(0.01), opt); }, {"cutoff", "3 mm", "longer than the profile"});
+  opt.local_cutoff_m = 0;
+  opt.length_m = 4e-3;
+  r = simulate(p, sine_surface(1e-6, 1e-3), uniform_motion(0.01), opt);
+  EXPECT_TRUE(r.local_estimate_computed);
+  EXPECT_EQ(r.local_cutoff_m, 0);
+  EXPECT_EQ(r.local_derivatives, "the surface's analytic slope and curvature");
 }
 
 TEST(Simulate, BadInput) {
