@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <complex>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -23,9 +24,18 @@ namespace scanbound::paper {
 namespace {
 constexpr double two_pi = 2 * std::numbers::pi;
 
+// Time step of the accelerated scans [s]: 5 µs (T_n/1250 for paper-table1; a round value, so that the
+// CLI line of each claim can give it as --time-step 5us). The error of ΔA falls as dt^2: at the
+// default T_n/100 = 62.5 µs the values came out 2.6-3.3e-4 low and the 100 mm/s² whole-acceleration
+// value read 1.289 µm for 1.290; at 5 µs they are within 2e-6 (the printed digits are exact;
+// test_paper.cpp checks them against Boost.Odeint).
+constexpr double accel_time_step_s = 5e-6;
+constexpr const char* accel_time_step_cli = " --time-step 5us";
+
 // ΔA = A_last - A_first of an accelerated scan from rest over z = A sin(2 pi x/l) (the CLI's accel).
 double delta_a(const Probe& p, double A, double l, double v, double a, int first, int last) {
   AccelInput in;
+  in.time_step_s = accel_time_step_s;
   in.amplitude_m = A;
   in.spacing_m = l;
   in.velocity_m_s = v;
@@ -54,6 +64,49 @@ PlanInput published_plan_input() {
 }
 
 std::string fmtv(double v, int sig = 4) { return fmt::format("{:.{}g}", v, sig); }
+
+// Paper Eq. 7: the cantilever displacement x_o(t) [m] for the force F = k_s A sin(w t), w = 2 pi v/l,
+// from rest, as printed:
+//   x_o = (2 pi A c k_s l^3 L_s L_1 v e^{-c t/(2J)} Q1 - Q2) / Q3,
+//   Q1 = cosh(t R/J) - J sinh(t R/J) (B - T) / R,   R = sqrt(c^2/4 - J k_sp)  (imaginary for xi < 1),
+//   T  = (4 pi^2 v^2 J^2 - k_sp J l^2) / (c J l^2),
+//   Q2 = A k_s L_s L_1 [(4 pi^2 J l^2 v^2 - k_sp l^4) sin(w t) + 2 pi c l^3 v cos(w t)],
+//   Q3 = 16 pi^4 J^2 v^4 + 4 pi^2 c^2 l^2 v^2 - 8 pi^2 J k_sp l^2 v^2 + k_sp^2 l^4,
+// with B = (c - 2)/(2J) as printed. The derivation (x = x_ss + x_h, x_h(0) = -x_ss(0) = K c w/D,
+// x_h'(0) = -K (k_sp - J w^2) w/D, K = A k_s L_s L_1, D = Q3/l^4, x_h = e^{-c t/(2J)} [x_h(0) cosh(t R/J)
+// + (x_h'(0) + c x_h(0)/(2J)) J sinh(t R/J)/R]) gives the bracket c/(2J) + T after a '+': i.e. B = -c/(2J)
+// with the printed '-' signs (the printed "(c-2)" reads as "(-c)").
+double eq7_response(const PhysicalParameters& q, double A, double l, double v, double t, bool corrected) {
+  const double J = q.inertia_kg_m2, c = q.damping_n_m_s_rad, k = q.stiffness_n_m_rad;
+  const double ks = q.contact_stiffness_n_m, LsL1 = q.stylus_length_m * q.sensor_arm_m;
+  const double pi = std::numbers::pi, w = 2 * pi * v / l;
+  const std::complex<double> R = std::sqrt(std::complex<double>(c * c / 4 - J * k, 0));
+  const double T = (4 * pi * pi * v * v * J * J - k * J * l * l) / (c * J * l * l);
+  const double B = corrected ? -c / (2 * J) : (c - 2) / (2 * J);
+  const std::complex<double> Q1 = std::cosh(t * R / J) - J * std::sinh(t * R / J) * (B - T) / R;
+  const double Q2 = A * ks * LsL1 * ((4 * pi * pi * J * l * l * v * v - k * l * l * l * l) * std::sin(w * t) +
+                                     2 * pi * c * l * l * l * v * std::cos(w * t));
+  const double Q3 = 16 * std::pow(pi, 4) * J * J * std::pow(v, 4) + 4 * pi * pi * c * c * l * l * v * v -
+                    8 * pi * pi * J * k * l * l * v * v + k * k * std::pow(l, 4);
+  const std::complex<double> x = (2 * pi * A * c * ks * l * l * l * LsL1 * v * std::exp(-c * t / (2 * J)) * Q1 - Q2) / Q3;
+  return x.real();
+}
+
+// max |Eq. 7 - exact| / max |exact| over the first `periods` excitation periods [1]; exact: the
+// closed form z_m of simulate.hpp (tested against Boost.Odeint) times K0 = k_s L_s L_1 / k_sp.
+double eq7_error(const Probe& p, double A, double l, double v, int periods, bool corrected) {
+  const PhysicalParameters& q = *p.physical;
+  const double w = two_pi * v / l, T = periods * l / v;
+  double worst = 0, peak = 0;
+  const int n = 20000;
+  for (int i = 0; i <= n; ++i) {
+    const double t = T * i / n;
+    const double exact = p.static_gain * sine_response_from_rest(p, A, w, t);
+    worst = std::max(worst, std::fabs(eq7_response(q, A, l, v, t, corrected) - exact));
+    peak = std::max(peak, std::fabs(exact));
+  }
+  return worst / peak;
+}
 
 struct ClaimBuilder {
   std::vector<Claim> out;
@@ -161,6 +214,32 @@ std::vector<Claim> paper_claims() {
                     "(negligible difference at ξ = 0.02).",
                     ce10.resonance_frequency_hz, ce10.peak_gain, 20 * std::log10(ce10.peak_gain), ce10.damped_frequency_hz));
 
+  // ---- Eq. 7, the response from rest (Sec. III-A), with Table 1's J, k_sp, L_s, L_1, k_s, xi = 0.02 ----
+  {
+    const double A = 40e-6, l = 2e-3, v = 0.1;
+    const double printed_err = eq7_error(t1, A, l, v, 10, false), fixed_err = eq7_error(t1, A, l, v, 10, true);
+    auto& c = b.add("eq7-printed", "Sec. III-A, Eq. 7",
+                    "Eq. 7 is the response x_o(t) from rest (A = 40 µm, l = 2 mm, 100 mm/s, first 10 periods)", 0,
+                    "exact", "%", printed_err, 100,
+                    "max |Eq. 7 as printed - exact| / max |exact|, exact = K0 · sine_response_from_rest(paper-table1)",
+                    "", "", 1e-9, 0,
+                    fmt::format("As printed, Eq. 7 is {:.3g} % off the exact response at 100 mm/s ({:.3g} % at 5 mm/s, "
+                                "{:.3g} % at 160 mm/s): its '(c-2)/(2J)' adds a number to a damping coefficient (dimensionally inconsistent). The "
+                                "transient's bracket must be c/(2J) + (4π²v²J² - k_sp J l²)/(c J l²) after a '+' "
+                                "(equivalently: '(c-2)/(2J)' read as '-c/(2J)' with the printed signs): see "
+                                "eq7-corrected.",
+                                printed_err * 100, eq7_error(t1, A, l, 0.005, 10, false) * 100,
+                                eq7_error(t1, A, l, 0.16, 10, false) * 100));
+    c.verdict = Verdict::paper_fault;
+    b.add("eq7-corrected", "Sec. III-A, Eq. 7", "Eq. 7 corrected (the bracket c/(2J) + T after '+') is the response from rest",
+          0, "exact", "%", fixed_err, 100,
+          "max |Eq. 7 corrected - exact| / max |exact|, exact = K0 · sine_response_from_rest(paper-table1)", "", "",
+          1e-9, 0,
+          fmt::format("Corrected, Eq. 7 matches the exact response to {:.2g} of its maximum: the steady part "
+                      "-Q2/Q3 and the prefactor are right as printed, only Q1's bracket is wrong.",
+                      fixed_err));
+  }
+
   // ---- Velocity-amplitude curve (Sec. III-A, Fig. 4-5), probe of Table 1 ----
   b.add("resonance-a80", "Sec. III-A, Fig. 4b", "A80/2: the amplitude peaks at about 320 mm/s", 320, "≈ 320 mm/s", "mm/s",
         resonance_velocity(t1, 2e-3), mm, "resonance_velocity(paper-table1, l = 2 mm)",
@@ -200,23 +279,25 @@ std::vector<Claim> paper_claims() {
     const double d40 = delta_a(t1, 40e-6, 2e-3, 0.03, 0.05, 1, 5);
     const double d80 = delta_a(t1, 80e-6, 2e-3, 0.03, 0.05, 1, 5);
     b.add("accel-30mm-s", "Sec. III-B, Fig. 6a", "ΔA = A_5 - A_1 = 0.3 µm at 50 mm/s² up to 30 mm/s", 0.3, "0.3 µm",
-          "µm", d40, um, "acceleration_amplitude_curve(paper-table1, A = 40 µm, l = 2 mm, v = 30 mm/s, a = 50 mm/s², peaks 1,5)",
-          "--probe paper-table1 accel --peak-to-valley 80um --spacing 2mm --velocity 30mm/s --acceleration 50mm/s^2 --peaks 1,5",
+          "µm", d40, um, "acceleration_amplitude_curve(paper-table1, A = 40 µm, l = 2 mm, v = 30 mm/s, a = 50 mm/s², peaks 1,5, dt = 5 µs)",
+          std::string("--probe paper-table1 accel --peak-to-valley 80um --spacing 2mm --velocity 30mm/s --acceleration 50mm/s^2 --peaks 1,5") +
+              accel_time_step_cli,
           "/points/0/delta_amplitude_m", 0.05, 0.1,
           fmt::format("Exact simulation; A = 40 µm (80 µm peak-to-valley). With A = 80 µm it would be {:.3g} µm.", d80 * um));
   }
   const double accs[] = {0.2, 0.15, 0.1, 0.05};
   const double pa[] = {1.15, 0.9, 0.56, 0.31};
   const double whole[] = {1.15, 1.16, 1.22, 1.32};
+  double whole_model[4] = {0, 0, 0, 0};
   for (int i = 0; i < 4; ++i) {
     const double a = accs[i];
     const double d = delta_a(t1, 40e-6, 2e-3, 0.06, a, 1, 5);
     b.add(fmt::format("accel-60mm-s-{}", fmtv(a * mm)), "Sec. III-B, Fig. 6b",
           fmt::format("ΔA = A_5 - A_1 at {} mm/s² up to 60 mm/s", fmtv(a * mm)), pa[i], fmt::format("{} µm", pa[i]),
           "µm", d, um,
-          fmt::format("acceleration_amplitude_curve(paper-table1, A = 40 µm, l = 2 mm, v = 60 mm/s, a = {} mm/s², peaks 1,5)", fmtv(a * mm)),
-          fmt::format("--probe paper-table1 accel --peak-to-valley 80um --spacing 2mm --velocity 60mm/s --acceleration {}mm/s^2 --peaks 1,5",
-                      fmtv(a * mm)),
+          fmt::format("acceleration_amplitude_curve(paper-table1, A = 40 µm, l = 2 mm, v = 60 mm/s, a = {} mm/s², peaks 1,5, dt = 5 µs)", fmtv(a * mm)),
+          fmt::format("--probe paper-table1 accel --peak-to-valley 80um --spacing 2mm --velocity 60mm/s --acceleration {}mm/s^2 --peaks 1,5{}",
+                      fmtv(a * mm), accel_time_step_cli),
           "/points/0/delta_amplitude_m", 0.005, 0.15,
           "The model's ΔA is proportional to the acceleration (quasi-steady: A_k - A ≈ A r_k², r_k = v_k/(l f_n) with "
           "v_k² = 2 a x_k, 0.0063-0.0065 µm per mm/s²); the paper's four values are 2-12 % lower and not "
@@ -227,13 +308,29 @@ std::vector<Claim> paper_claims() {
     b.add(fmt::format("accel-whole-{}", fmtv(a * mm)), "Sec. III-B, Fig. 6b",
           fmt::format("ΔA over the whole acceleration at {} mm/s² to 60 mm/s", fmtv(a * mm)), whole[i],
           fmt::format("{} µm", whole[i]), "µm", dw, um,
-          fmt::format("acceleration_amplitude_curve(..., a = {} mm/s², peaks 1,{}): the last crest before v = 60 mm/s", fmtv(a * mm), n),
-          fmt::format("--probe paper-table1 accel --peak-to-valley 80um --spacing 2mm --velocity 60mm/s --acceleration {}mm/s^2 --peaks 1,{}",
-                      fmtv(a * mm), n),
+          fmt::format("acceleration_amplitude_curve(..., a = {} mm/s², peaks 1,{}, dt = 5 µs): the last crest before v = 60 mm/s", fmtv(a * mm), n),
+          fmt::format("--probe paper-table1 accel --peak-to-valley 80um --spacing 2mm --velocity 60mm/s --acceleration {}mm/s^2 --peaks 1,{}{}",
+                      fmtv(a * mm), n, accel_time_step_cli),
           "/points/0/delta_amplitude_m", 0.005, 0.15,
-          fmt::format("Up to crest {} (the last one passed while accelerating, {:.3g} mm of acceleration). The model "
-                      "confirms the paper's point: a smaller acceleration sweeps longer and ends higher.",
-                      n, 0.06 * 0.06 / (2 * a) * mm));
+          fmt::format("Up to crest {} (the last one passed while accelerating, {:.3g} mm of acceleration), reached at "
+                      "{:.3g} mm/s. Quasi-statically ΔA ≈ A (v_n² - v_1²)/(l f_n)² with v_k² = 2 a x_k: it is set by "
+                      "the speed at the last and the first crest, not by the distance swept (see accel-whole-trend).",
+                      n, 0.06 * 0.06 / (2 * a) * mm, std::sqrt(2 * a * (n - 0.75) * 2e-3) * mm));
+    whole_model[i] = dw;
+  }
+  {
+    auto& c = b.add("accel-whole-trend", "Sec. III-B, Fig. 6b",
+                    "over the whole acceleration ΔA grows as the acceleration falls: ΔA(150 mm/s²)/ΔA(200 mm/s²) > 1",
+                    whole[1] / whole[0], "1.16/1.15 = 1.009", "1", whole_model[1] / whole_model[0], 1, "ratio of accel-whole-150 to accel-whole-200",
+                    "", "", 0.0005, 0,
+                    fmt::format("The model does not follow the paper's trend: {:.3f} / {:.3f} / {:.3f} / {:.3f} µm at "
+                                "200 / 150 / 100 / 50 mm/s² (paper 1.15 / 1.16 / 1.22 / 1.32, rising as a falls). At "
+                                "150 mm/s² the last crest passed while accelerating (x = 10.5 mm) is met at 56.1 mm/s, at "
+                                "200 mm/s² (x = 8.5 mm) at 58.3 mm/s: ΔA ≈ A (v_n² - v_1²)/(l f_n)² follows the speed at "
+                                "the crests, which falls and rises with where the last crest lies, not the paper's "
+                                "'longer distance swept'.",
+                                whole_model[0] * um, whole_model[1] * um, whole_model[2] * um, whole_model[3] * um));
+    c.verdict = Verdict::differs;
   }
 
   // ---- The A200/30 arc (Sec. IV-D), with Eq. 10's model (the paper's "theoretical calculations") ----

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <complex>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include <regex>
 
 #include "browser.hpp"
+#include "reference/odeint_reference.hpp"
 #include "scanbound/paper.hpp"
 #include "support.hpp"
 
@@ -86,6 +88,78 @@ TEST(Paper, AccelerationClaimsNearTheQuasiStaticEstimate) {
     const auto& c = claim("accel-60mm-s-" + fmt::format("{:g}", a * 1e3));
     EXPECT_NEAR(c.model_si, est, 0.1 * est) << c.id;
   }
+}
+
+// Eq. 7 transcribed here from the paper (x_o for F = k_s A sin(w t) from rest, w = 2 pi v/l), against
+// Boost.Odeint on J x'' + c x' + k_sp x = L_s L_1 F with Table 1's J, k_sp, L_s, L_1, k_s and
+// c = 2 xi sqrt(k_sp J), xi = 0.02; A = 40 um, l = 2 mm, 100 mm/s, first 10 periods. As printed
+// ("(c-2)/(2J)") it is 47 % off; with the transient's bracket c/(2J) + T after a '+' it is the response.
+TEST(Paper, Eq7AsPrintedAndCorrectedAgainstOdeint) {
+  const double J = 2.2e-5, k = 22.234, Ls = 50e-3, L1 = 26e-3, ks = 574, xi = 0.02;
+  const double c = 2 * xi * std::sqrt(k * J), wn = std::sqrt(k / J), A = 40e-6, l = 2e-3, v = 0.1;
+  const double w = 2 * pi * v / l, K0 = ks * Ls * L1 / k, T = 10 * l / v;
+  auto eq7 = [&](double t, bool corrected) {
+    const std::complex<double> R = std::sqrt(std::complex<double>(c * c / 4 - J * k));
+    const double Tt = (4 * pi * pi * v * v * J * J - k * J * l * l) / (c * J * l * l);
+    const std::complex<double> Q1 =
+        corrected ? std::cosh(t / J * R) + J * std::sinh(t / J * R) * (c / (2 * J) + Tt) / R
+                  : std::cosh(t / J * R) - J * std::sinh(t / J * R) * ((c - 2) / (2 * J) - Tt) / R;
+    const double Q2 = 4 * A * pi * pi * J * ks * Ls * L1 * l * l * v * v * std::sin(w * t) -
+                      A * ks * k * Ls * L1 * std::pow(l, 4) * std::sin(w * t) +
+                      2 * A * pi * c * ks * Ls * L1 * std::pow(l, 3) * v * std::cos(w * t);
+    const double Q3 = 16 * std::pow(pi, 4) * J * J * std::pow(v, 4) + 4 * pi * pi * c * c * l * l * v * v -
+                      8 * pi * pi * J * k * l * l * v * v + k * k * std::pow(l, 4);
+    return ((2 * pi * A * c * ks * std::pow(l, 3) * Ls * L1 * v * std::exp(-c * t / (2 * J)) * Q1 - Q2) / Q3).real();
+  };
+  std::vector<double> times;
+  for (int i = 1; i <= 4000; ++i) times.push_back(T * i / 4000);
+  const auto y = scanbound::test::odeint_response(wn, xi, [&](double t) { return A * std::sin(w * t); }, times, {}, 0, 0,
+                                                  scanbound::test::OdeintSettings{1e-13, 1e-12, A});
+  double printed = 0, corrected = 0, peak = 0;
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    const double x = K0 * y[i];  // z_m -> cantilever displacement
+    printed = std::max(printed, std::fabs(eq7(times[i], false) - x));
+    corrected = std::max(corrected, std::fabs(eq7(times[i], true) - x));
+    peak = std::max(peak, std::fabs(x));
+  }
+  EXPECT_LT(corrected / peak, 1e-8);  // the corrected form is the response (Odeint's tolerance)
+  EXPECT_NEAR(claim("eq7-printed").model_value, 100 * printed / peak, 1e-3 * 100 * printed / peak);
+  EXPECT_NEAR(claim("eq7-printed").model_value, 47.4, 0.1);
+  EXPECT_EQ(claim("eq7-printed").verdict, paper::Verdict::paper_fault);
+  EXPECT_LT(claim("eq7-corrected").model_value, 1e-10);  // per cent
+  EXPECT_EQ(claim("eq7-corrected").verdict, paper::Verdict::agrees);
+}
+
+// Every ΔA of the table against Boost.Odeint's peaks (odeint_accel_peaks, independent of the engine),
+// to 2e-5 and to the four digits the table prints (at the default time step the 100 mm/s² whole-
+// acceleration value read 1.289 µm for 1.290). The paper's trend (ΔA rising as a falls, 1.15 < 1.16)
+// is not the model's: its 150 mm/s² value is below its 200 mm/s² one.
+TEST(Paper, AccelerationTableIsOdeintToItsPrintedDigits) {
+  const double wn = std::sqrt(22.234 / 2.2e-5), xi = 0.02, A = 40e-6, l = 2e-3;
+  auto odeint_delta = [&](double v, double a, int last) {
+    const auto pk = scanbound::test::odeint_accel_peaks(wn, xi, A, l, a, v, last, 400000);
+    return pk[static_cast<std::size_t>(last - 1)].height - pk[0].height;
+  };
+  auto check = [&](const std::string& id, double v, double a, int last) {
+    const double want = odeint_delta(v, a, last), got = claim(id).model_si;
+    EXPECT_NEAR(got, want, 2e-5 * want) << id;
+    EXPECT_EQ(fmt::format("{:.4g}", got * 1e6), fmt::format("{:.4g}", want * 1e6)) << id;
+    return got;
+  };
+  check("accel-30mm-s", 0.03, 0.05, 5);
+  double whole[4];
+  const double accs[] = {0.2, 0.15, 0.1, 0.05};
+  const int last[] = {5, 6, 9, 18};  // the last crest x_n = (n - 3/4) l within v^2/(2a)
+  for (int i = 0; i < 4; ++i) {
+    const double a = accs[i];
+    EXPECT_LE((last[i] - 0.75) * l, 0.06 * 0.06 / (2 * a));
+    EXPECT_GT((last[i] + 0.25) * l, 0.06 * 0.06 / (2 * a));
+    check("accel-60mm-s-" + fmt::format("{:g}", a * 1e3), 0.06, a, 5);
+    whole[i] = check("accel-whole-" + fmt::format("{:g}", a * 1e3), 0.06, a, last[i]);
+  }
+  EXPECT_LT(whole[1], whole[0]);  // not the paper's trend
+  EXPECT_NEAR(claim("accel-whole-trend").model_value, whole[1] / whole[0], 1e-15);
+  EXPECT_EQ(claim("accel-whole-trend").verdict, paper::Verdict::differs);
 }
 
 TEST(Paper, TableValuesAreTheCliValues) {
