@@ -1,17 +1,29 @@
-// ISO 16610-21 Gaussian profile filter against its closed-form transmission.
+// ISO 16610-21 Gaussian profile filter against its closed-form transmission (derived here from the
+// standard, not from the code's constants), its definition summed directly, and, on non-uniform
+// spacing, a direct quadrature made by a committed script (tests/reference/gaussian_nonuniform.py).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <random>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "scanbound/error.hpp"
 #include "scanbound/filter.hpp"
+#include "support.hpp"
 
 using namespace scanbound;
 
 namespace {
 constexpr double pi = std::numbers::pi;
+// ISO 16610-21: the weighting function s(x) = 1/(alpha lc) exp(-pi (x/(alpha lc))^2) passes 50 % of a
+// sine of wavelength lc: its transform exp(-pi (alpha lc/lambda)^2) = 1/2 at lambda = lc gives
+// alpha = sqrt(ln 2/pi).
+const double iso_alpha = std::sqrt(std::log(2.0) / pi);
+double iso_transmission(double lambda, double lc) { return std::exp(-pi * std::pow(iso_alpha * lc / lambda, 2)); }
 
 // Amplitude of the filtered sine in the middle third of the profile, fitted by least squares to
 // a sin + b cos at the known wavelength.
@@ -38,8 +50,11 @@ double filtered_amplitude(double wavelength, double cutoff, double dx, bool jitt
 }  // namespace
 
 TEST(GaussianFilter, AlphaAndFiftyPercentAtCutoff) {
-  EXPECT_NEAR(gaussian_filter_alpha(), 0.4697, 1e-4);
+  EXPECT_NEAR(iso_alpha, 0.4697, 1e-4);  // the standard's printed value
+  EXPECT_NEAR(gaussian_filter_alpha(), iso_alpha, 1e-15);
   EXPECT_NEAR(gaussian_transmission(0.8e-3, 0.8e-3), 0.5, 1e-12);
+  for (double ratio : {0.3, 0.5, 1.0, 2.0, 8.0})
+    EXPECT_NEAR(gaussian_transmission(ratio * 0.25e-3, 0.25e-3), iso_transmission(ratio * 0.25e-3, 0.25e-3), 1e-15) << ratio;
 }
 
 // The ISO transmission a = exp(-pi (alpha lc / lambda)^2) for wavelengths around the cutoff, on the
@@ -48,7 +63,7 @@ TEST(GaussianFilter, TransmissionMatchesIsoClosedForm) {
   const double lc = 0.25e-3;
   for (double ratio : {0.5, 0.8, 1.0, 1.5, 3.0, 8.0}) {
     const double lambda = ratio * lc;
-    const double expect = std::exp(-pi * std::pow(gaussian_filter_alpha() * lc / lambda, 2));
+    const double expect = iso_transmission(lambda, lc);
     EXPECT_NEAR(filtered_amplitude(lambda, lc, lc / 40), expect, 2e-4) << "direct, ratio " << ratio;
     EXPECT_NEAR(filtered_amplitude(lambda, lc, lc / 400), expect, 2e-4) << "FFT, ratio " << ratio;
     EXPECT_NEAR(filtered_amplitude(lambda, lc, lc / 100, true), expect, 3e-3) << "non-uniform, ratio " << ratio;
@@ -87,7 +102,7 @@ TEST(GaussianFilter, NoiseIsRemoved) {
   double ss = 0;
   for (std::size_t i = 1000; i + 1000 < w.size(); ++i) ss += w[i] * w[i];
   // White noise of sigma through a Gaussian of width sigma_g = alpha lc/sqrt(2 pi): rms sigma sqrt(dx/(2 sqrt(pi) sigma_g)).
-  const double sg = gaussian_filter_alpha() * o.cutoff_m / std::sqrt(2 * pi);
+  const double sg = iso_alpha * o.cutoff_m / std::sqrt(2 * pi);
   const double expect = 0.1e-6 * std::sqrt(0.5e-6 / (2 * std::sqrt(pi) * sg));
   EXPECT_NEAR(std::sqrt(ss / static_cast<double>(w.size() - 2000)), expect, 0.25 * expect);
 }
@@ -109,7 +124,7 @@ TEST(GaussianFilter, LongKernelPathEqualsTheDirectSum) {
   GaussianFilterOptions o;
   o.cutoff_m = lc;
   const auto w = gaussian_filter(x, z, o);
-  const double ac = gaussian_filter_alpha() * lc;
+  const double ac = iso_alpha * lc;
   const long M = static_cast<long>(std::floor(lc / dx));
   ASSERT_GT(M, 48);  // the FFT path
   double worst = 0;
@@ -126,6 +141,59 @@ TEST(GaussianFilter, LongKernelPathEqualsTheDirectSum) {
     worst = std::max(worst, std::fabs(w[i] - num / den));
   }
   EXPECT_LT(worst, 1e-12 * 5e-6) << "largest difference " << worst << " m";
+}
+
+// Non-uniform spacing (1 um, then 8 um, then random 0.5-6 um, then 2 um; two sines and a tilt) against
+// the filter's definition integrated over the profile linear between its samples, by the committed
+// script tests/reference/gaussian_nonuniform.py (Gauss-Legendre per segment, exact to rounding). The
+// filter weights each sample by its trapezoidal share q_j = (x_j+1 - x_j-1)/2; the trapezoid rule's
+// error on an interval h is h^3/12 |f''|, f = s z, |s''/s| <= 2 pi/(alpha lc)^2 near the centre, so at
+// h = 8 um it is at most (2 pi/12)(h/(alpha lc))^2 = 2.4e-3 of |z| (1.5 um here): 3.6 nm. Without the
+// weights q_j the dense side outweighs the sparse one where the spacing changes: 0.3 um off (20 % of the
+// amplitude).
+TEST(GaussianFilter, NonUniformSpacingMatchesDirectQuadrature) {
+  std::ifstream in(scanbound::test::source_path("tests/reference/gaussian_nonuniform.csv"));
+  ASSERT_TRUE(in) << "tests/reference/gaussian_nonuniform.csv";
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line, "x_m,z_m,mean_line_m");
+  std::vector<double> x, z, ref;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string a, b, c;
+    std::getline(ss, a, ',');
+    std::getline(ss, b, ',');
+    std::getline(ss, c, ',');
+    x.push_back(std::stod(a));
+    z.push_back(std::stod(b));
+    ref.push_back(std::stod(c));
+  }
+  ASSERT_GT(x.size(), 2000u);
+  GaussianFilterOptions o;
+  o.cutoff_m = 0.25e-3;
+  const auto w = gaussian_filter(x, z, o);
+  ASSERT_EQ(w.size(), x.size());
+  double worst = 0, at = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (std::fabs(w[i] - ref[i]) > worst) {
+      worst = std::fabs(w[i] - ref[i]);
+      at = x[i];
+    }
+  EXPECT_LT(worst, 3.6e-9) << "at x = " << at;
+  // the spacing changes at 1.5, 3 and 4.5 mm: the reference differs there from the plain weighted mean
+  double plain_worst = 0;
+  const double ac = iso_alpha * o.cutoff_m;
+  for (std::size_t i = 0; i < x.size(); i += 7) {
+    double num = 0, den = 0;
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      if (std::fabs(x[j] - x[i]) > o.cutoff_m) continue;
+      const double d = (x[i] - x[j]) / ac, sj = std::exp(-pi * d * d);
+      num += sj * z[j];
+      den += sj;
+    }
+    plain_worst = std::max(plain_worst, std::fabs(num / den - ref[i]));
+  }
+  EXPECT_GT(plain_worst, 30 * 3.6e-9);  // the data tell the weights from no weights (0.3 um)
 }
 
 TEST(GaussianFilter, BadInput) {
