@@ -43,7 +43,14 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
   double tolerance = 0;
   if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   const Probe p = g.load_probe();
-  const SimulationResult r = with_option("--cutoff", [&] { return simulate(p, s, m, opt); });
+  const SimulationResult r = [&] {
+    try {
+      return simulate(p, s, m, opt);
+    } catch (const InputError& e) {  // the library's "cutoff" is this command's --cutoff
+      if (e.parameter() == "cutoff") throw InputError("--cutoff", e.value(), e.rule());
+      throw;
+    }
+  }();
   const double period = s.period();
   std::vector<PeakHeight> peaks;
   if (period > 0) peaks = period_peaks(r, period);

@@ -85,6 +85,11 @@ TEST(CliLocalEstimate, NoneAndBadCutoff) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--cutoff"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("longer than the profile"), std::string::npos) << bad.err;
+  // the same for a sampled component of a sum (the library's check, named as the option)
+  const auto sum = run_cli("simulate --surface '" + csv + "+sine:amplitude=1um,spacing=1mm' --cutoff 9mm");
+  EXPECT_EQ(sum.exit_code, 2);
+  EXPECT_EQ(sum.err.find("--cutoff"), sum.err.find("cutoff") - 2) << sum.err;
+  EXPECT_NE(sum.err.find("longer than the profile"), std::string::npos) << sum.err;
 
   const auto a = run_cli("simulate --surface paper-sine --json");
   ASSERT_EQ(a.exit_code, 0) << a.err;
