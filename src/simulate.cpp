@@ -15,7 +15,6 @@
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/filter.hpp"
-#include "scanbound/plan.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound {
@@ -142,7 +141,9 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
       throw InputError("cutoff", format_value(opt.local_cutoff_m), "must be a finite length (or < 0 for the default, 0 for none)");
     r.local_derivatives = "the surface's analytic slope and curvature";
     if (has_sampled_component(s)) {
-      const double cutoff = opt.local_cutoff_m < 0 ? default_plan_cutoff_m : opt.local_cutoff_m;
+      // The filter's default cutoff, the planner's default_plan_cutoff_m (plan.hpp is a layer above this
+      // one; test_simulate.cpp holds the two equal).
+      const double cutoff = opt.local_cutoff_m < 0 ? GaussianFilterOptions{}.cutoff_m : opt.local_cutoff_m;
       const auto [from, to] = sampled_range(s);
       const double span = to - from;
       if (cutoff == 0) {

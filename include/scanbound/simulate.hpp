@@ -39,7 +39,8 @@ struct SimulationOptions {
                                 // deviation.hpp local_deviation) at every sample, next to the exact e
   // Cutoff [m] of the ISO 16610-21 Gaussian mean line whose slope and curvature the local estimate
   // uses for a sampled profile (surface.hpp mean_line_surface; analytic surfaces use their own
-  // derivatives): < 0 = the planner's default_plan_cutoff_m (plan.hpp), and no estimate when the
+  // derivatives): < 0 = the default, GaussianFilterOptions' 0.25 mm, which is the planner's
+  // default_plan_cutoff_m (plan.hpp; a test holds them equal), and no estimate when the
   // profile is shorter than that; 0 = none: a sampled profile then gets no local estimate (the raw
   // samples' finite differences are noise); > 0 = this cutoff (InputError naming cutoff if it is
   // longer than the profile).

@@ -13,6 +13,7 @@
 
 #include "reference/odeint_reference.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/plan.hpp"
 #include "scanbound/simulate.hpp"
 #include "support.hpp"
 
@@ -593,6 +594,7 @@ TEST(Simulate, LocalEstimateOfASampledSineIsTheClosedFormOfItsMeanLine) {
     const SimulationResult r = simulate(p, s, uniform_motion(v), opt);
     ASSERT_TRUE(r.local_estimate_computed);
     EXPECT_EQ(r.local_cutoff_m, lc);
+    EXPECT_EQ(r.local_cutoff_m, default_plan_cutoff_m);  // the planner's smoothing
     EXPECT_NE(r.local_derivatives.find("Gaussian mean line at cutoff 250 µm"), std::string::npos) << r.local_derivatives;
     ASSERT_EQ(r.series.e_local.size(), r.samples);
     const double a = iso_transmission(l, lc);
