@@ -52,7 +52,8 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
         v.push_back(pk.velocity_m_s);
         h.push_back(pk.indicated_height_m);
       }
-    write_series_csv(g.output, {"acceleration_m_s2", "index", "position_m", "velocity_m_s", "indicated_height_m"},
+    // index_1: the period index k of A_k, a count (unit 1).
+    write_series_csv(g.output, {"acceleration_m_s2", "index_1", "position_m", "velocity_m_s", "indicated_height_m"},
                      {&acc, &k, &x, &v, &h});
   }
   auto peak_json = [](const PeakHeight& pk) {
@@ -64,7 +65,7 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
   if (g.json) {
     nlohmann::json j;
     j["probe"] = p.name;
-    j["amplitude_m"] = in.amplitude_m;
+    j["surface_amplitude_m"] = in.amplitude_m;
     j["spacing_m"] = in.spacing_m;
     j["velocity_m_s"] = in.velocity_m_s;
     j["points"] = nlohmann::json::array();
@@ -76,6 +77,7 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
       for (const auto& pk : pt.all_peaks) e["all_peaks"].push_back(peak_json(pk));
       j["points"].push_back(e);
     }
+    if (!g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);
     return;
   }
@@ -90,6 +92,8 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
                  format_quantity(pk.position_m, Quantity::length), format_quantity(pk.velocity_m_s, Quantity::velocity),
                  format_quantity(pk.indicated_height_m, Quantity::length, 8));
   }
+  if (!g.output.empty()) fmt::print("  peaks written to {}\n", g.output);
+  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
 const CommandRegistration reg(30, [](CLI::App& app, GlobalOptions& g) {

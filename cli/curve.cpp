@@ -49,7 +49,7 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
     write_points_csv<CurvePoint>(g.output, r.points,
                                  {{"velocity_m_s", &CurvePoint::velocity_m_s},
                                   {"frequency_hz", &CurvePoint::frequency_hz},
-                                  {"amplitude_m", &CurvePoint::amplitude_m},
+                                  {"indicated_amplitude_m", &CurvePoint::amplitude_m},
                                   {"amplitude_deviation_m", &CurvePoint::amplitude_deviation_m},
                                   {"form_deviation_m", &CurvePoint::form_deviation_m},
                                   {"form_lag_deviation_m", &CurvePoint::form_lag_deviation_m},
@@ -58,7 +58,7 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   if (g.json) {
     nlohmann::json j;
     j["probe"] = p.name;
-    j["amplitude_m"] = in.amplitude_m;
+    j["surface_amplitude_m"] = in.amplitude_m;
     j["spacing_m"] = in.spacing_m;
     j["tolerance_m"] = in.tolerance_m;
     j["measure"] = to_string(in.measure);
@@ -71,7 +71,7 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
     for (const auto& c : r.points)
       j["points"].push_back({{"velocity_m_s", c.velocity_m_s},
                              {"frequency_hz", c.frequency_hz},
-                             {"amplitude_m", c.amplitude_m},
+                             {"indicated_amplitude_m", c.amplitude_m},
                              {"amplitude_deviation_m", c.amplitude_deviation_m},
                              {"form_deviation_m", c.form_deviation_m},
                              {"form_lag_deviation_m", c.form_lag_deviation_m},
@@ -81,16 +81,17 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
       j["transient"] = nlohmann::json::array();
       for (std::size_t i = 0; i < tr.velocity_m_s.size(); ++i)
         j["transient"].push_back({{"velocity_m_s", tr.velocity_m_s[i]},
-                                  {"max_indicated_m", tr.transient[i].max_indicated_m},
+                                  {"max_indicated_height_m", tr.transient[i].max_indicated_m},
                                   {"amplitude_deviation_m", tr.transient[i].amplitude_deviation_m},
                                   {"form_deviation_m", tr.transient[i].form_deviation_m},
                                   {"steady_amplitude_deviation_m", tr.steady_deviation_m[i]}});
     }
+    if (!g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);
     return;
   }
   auto L = [](double v) { return format_quantity(v, Quantity::length); };
-  auto V = [](double v) { return std::isfinite(v) ? format_quantity(v, Quantity::velocity) : std::string("none"); };
+  auto V = [](double v) { return std::isfinite(v) ? format_quantity(v, Quantity::velocity) : std::string("unbounded"); };
   fmt::print("velocity-amplitude curve: probe {}, sine amplitude {} ({} peak-to-valley), spacing {}\n", p.name,
              L(in.amplitude_m), L(2 * in.amplitude_m), L(in.spacing_m));
   if (std::isfinite(r.resonance_velocity_m_s))
@@ -113,7 +114,7 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   }
   if (o.transient) {
     fmt::print("  start-up from rest, first {} periods: {:>12} {:>22} {:>18}\n", o.transient_periods, "v [mm/s]",
-               "max z_m - A [um]", "steady [um]");
+               "max z_indicated - A [um]", "steady [um]");
     const std::size_t ts = std::max<std::size_t>(1, tr.velocity_m_s.size() / 8);
     for (std::size_t i = 0; i < tr.velocity_m_s.size(); i += ts)
       fmt::print("  {:>50.5g} {:>22.6g} {:>18.6g}\n", tr.velocity_m_s[i] * 1e3,

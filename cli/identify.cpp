@@ -49,7 +49,8 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
     j["decay_rate_1_s"] = num(r.decay_rate_1_s);
     j["quality_factor"] = num(r.quality_factor);
     j["quality_factor_uncertainty"] = num(r.quality_factor_uncertainty);
-    j["amplitude_m"] = num(r.amplitude_m);
+    j["decay_amplitude_m"] = num(r.amplitude_m);
+    j["uncertainty"] = "standard uncertainty (k = 1)";
     j["offset_m"] = num(r.offset_m);
     j["drift_m_s"] = num(r.drift_m_s);
     j["release_time_s"] = num(seg.release_time_s);
@@ -69,6 +70,7 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
     j["envelope_damping_ratio"] = num(r.envelope_damping_ratio);
     j["segment"] = seg.description;
     j["probe_file"] = write ? nlohmann::json(g.output) : nlohmann::json(nullptr);
+    if (!g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);
     return;
   }
@@ -82,11 +84,12 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
     fmt::print("  (starting values)\n");
   }
   if (r.has_estimate()) {
+    fmt::print("  (± is a standard uncertainty, k = 1)\n");
     fmt::print("  natural frequency  f_n = {:.8g} Hz ± {:.3g} Hz\n", r.natural_frequency_hz, r.natural_frequency_uncertainty_hz);
     fmt::print("  damping ratio      xi  = {:.6g} ± {:.3g}\n", r.damping_ratio, r.damping_ratio_uncertainty);
     fmt::print("  damped frequency   f_d = {:.8g} Hz ± {:.3g} Hz, Q = {:.5g} ± {:.3g}\n", r.damped_frequency_hz,
                r.damped_frequency_uncertainty_hz, r.quality_factor, r.quality_factor_uncertainty);
-    fmt::print("  amplitude B = {}, offset {}, drift {}\n", format_quantity(r.amplitude_m, Quantity::length),
+    fmt::print("  decay amplitude B = {}, offset {}, drift {}\n", format_quantity(r.amplitude_m, Quantity::length),
                format_quantity(r.offset_m, Quantity::length), format_quantity(r.drift_m_s, Quantity::velocity));
     fmt::print("  residual RMS {}, SNR {:.1f} dB, {:.1f} cycles, {} samples\n",
                format_quantity(r.residual_rms_m, Quantity::length), r.snr_db, r.cycles_used, r.samples_used);
@@ -94,6 +97,7 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
   fmt::print("  status {}: {}\n", to_string(r.status), r.message);
   if (write) fmt::print("  probe written to {} (use --probe {})\n", g.output, g.output);
   else if (!g.output.empty()) fmt::print("  no probe file written: no trustworthy model\n");
+  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
 const CommandRegistration reg(70, [](CLI::App& app, GlobalOptions& g) {
@@ -101,7 +105,9 @@ const CommandRegistration reg(70, [](CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand(
       "identify", "Identify the probe (f_n, xi with uncertainties) from a free-decay recording; -o FILE.toml saves it");
   sub->add_option("FILE", o->file, "Recording: CSV with a time and a height column, units in the header (t_s,z_um)");
-  sub->add_option("--column", o->column, "Signal column name (default z, else the first non-time column)");
+  sub->add_option("--column", o->column,
+                  "Signal column, its whole name with or without the unit (default z, else z_indicated, else the "
+                  "first non-time column)");
   sub->add_option("--time-column", o->time_column, "Time column name (default t, else the first column)");
   sub->add_flag("--resample", o->resample, "Interpolate a non-uniformly sampled recording onto a uniform grid");
   sub->add_option("--release", o->release, "Start of the free decay (default: detected), e.g. 12ms");

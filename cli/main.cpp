@@ -1,4 +1,6 @@
 // scanbound: command-line entry point. Subcommands register themselves (cli/command.hpp).
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -6,6 +8,7 @@
 
 #include "command.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/version.hpp"
 
 namespace scanbound::cli {
 namespace {
@@ -49,15 +52,27 @@ int main(int argc, char** argv) {
   app.add_option("--plot", global.plot, "Write a figure (.svg, .png or .pdf)");
   app.add_flag("--keep-plot-script", global.keep_plot_script,
                "Keep the gnuplot script and data next to the figure");
+  app.set_version_flag("--version", std::string("scanbound ") + scanbound::version_string);
 
   auto& reg = registry();
   std::stable_sort(reg.begin(), reg.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [order, setup] : reg) setup(app, global);
+  // A subcommand's --help lists its own options only; the global ones (given before or after the
+  // subcommand: fallthrough) are listed in its footer.
+  std::string globals = "Global options (before or after the command):\n";
+  for (const CLI::Option* opt : app.get_options()) {
+    if (opt->get_name() == "--help") continue;
+    std::string names = opt->get_name(false, true);
+    if (opt->get_type_size() != 0) names += " " + (opt->get_type_name().empty() ? std::string("VALUE") : opt->get_type_name());
+    globals += fmt::format("  {:<28} {}\n", names, opt->get_description());
+  }
+  for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) sub->footer(globals);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     // A word that is no command: CLI11 reports only that a subcommand is required; name the word
     // and the commands instead.
     if (app.get_subcommands().empty() && !app.remaining().empty()) {

@@ -6,6 +6,7 @@
 #include "scanbound/plot.hpp"
 #include "scanbound/filter.hpp"
 #include "scanbound/plan.hpp"
+#include "scanbound/version.hpp"
 
 namespace scanbound::cli {
 namespace {
@@ -38,8 +39,8 @@ std::string ql(double v) { return format_quantity(v, Quantity::length); }
 std::string qv(double v) { return format_quantity(v, Quantity::velocity); }
 std::string qt(double v) { return format_quantity(v, Quantity::time); }
 
-void print_text(const Probe& p, const std::string& spec, const PlanInput& in, const PlanResult& r,
-                const std::string& output, const std::string& filtered) {
+void print_text(const Probe& p, const std::string& probe_option, const std::string& spec, const PlanInput& in,
+                const PlanResult& r, const std::string& output, const std::string& filtered) {
   fmt::print("scan plan: probe {} (f_n = {:.5g} Hz, xi = {:.4g}), surface {}\n", p.name,
              p.natural_frequency_rad_s / (2 * std::numbers::pi), p.damping_ratio, spec);
   fmt::print("  limits: tolerance {} ({} measure), v_max {}, a_max {}{}{}\n", ql(in.tolerance_m), to_string(in.measure),
@@ -88,9 +89,17 @@ void print_text(const Probe& p, const std::string& spec, const PlanInput& in, co
     fmt::print("    ... {} segments in all: tolerance {:.0f} %, velocity {:.0f} %, acceleration {:.0f} %, jerk {:.0f} % of the length\n",
                r.segments.size(), 100 * len[0] / L, 100 * len[1] / L, 100 * len[2] / L, 100 * len[3] / L);
   }
-  if (!output.empty()) fmt::print("  plan written to {} (replay: scanbound simulate --surface {} --motion plan:{})\n",
-                                  output, filtered.empty() ? (r.cutoff_m > 0 ? "FILTERED.csv" : spec) : filtered, output);
-  if (!filtered.empty()) fmt::print("  filtered profile written to {}\n", filtered);
+  // The replay hint names only what exists: the surface as given (a spec or the user's file), the
+  // plan just written, and the filtered profile only when --filtered-output wrote it.
+  const std::string probe_arg = probe_option == "paper-table1" ? std::string() : " --probe " + probe_option;
+  if (!output.empty())
+    fmt::print("  plan written to {} (replay: scanbound{} simulate --surface {} --motion plan:{})\n", output, probe_arg,
+               spec, output);
+  if (!filtered.empty())
+    fmt::print("  filtered profile written to {}{}\n", filtered,
+               output.empty() ? std::string()
+                              : fmt::format(" (replay on it: scanbound{} simulate --surface {} --motion plan:{})",
+                                            probe_arg, filtered, output));
 }
 
 void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
@@ -138,8 +147,28 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
     throw;
   }
   const bool have_plan = r.status != Status::infeasible && r.x_m.size() >= 2;
-  if (have_plan && !g.output.empty())
-    write_series_csv(g.output, {"x_m", "t_s", "v_m_s", "a_m_s2", "e_m"}, {&r.x_m, &r.t_s, &r.v_m_s, &r.a_m_s2, &r.e_m});
+  if (have_plan && !g.output.empty()) {
+    // What the plan was made for, in comment lines (read back by `simulate --motion plan:FILE`,
+    // which refuses a scan of another length).
+    std::vector<std::string> made_for = {
+        fmt::format("scanbound {} plan", version_string),
+        "probe = " + p.name,
+        fmt::format("probe_natural_frequency_hz = {}", p.natural_frequency_rad_s / (2 * std::numbers::pi)),
+        fmt::format("probe_damping_ratio = {}", p.damping_ratio),
+        "surface = " + o.surface,
+        fmt::format("length_m = {}", r.x_m.back() - r.x_m.front()),
+        fmt::format("tolerance_m = {}", r.tolerance_m),
+        "measure = " + std::string(to_string(in.measure)),
+        fmt::format("max_velocity_m_s = {}", in.max_velocity_m_s),
+        fmt::format("max_acceleration_m_s2 = {}", in.max_acceleration_m_s2)};
+    if (in.max_jerk_m_s3 > 0) made_for.push_back(fmt::format("max_jerk_m_s3 = {}", in.max_jerk_m_s3));
+    if (in.min_velocity_m_s > 0) made_for.push_back(fmt::format("min_velocity_m_s = {}", in.min_velocity_m_s));
+    made_for.push_back(fmt::format("cutoff_m = {}", r.cutoff_m));
+    made_for.push_back("status = " + std::string(to_string(r.status)));
+    made_for.push_back(fmt::format("max_deviation_m = {}", r.max_deviation_m));
+    write_file_atomic(g.output, format_csv({"x_m", "t_s", "v_m_s", "a_m_s2", "e_m"},
+                                           {&r.x_m, &r.t_s, &r.v_m_s, &r.a_m_s2, &r.e_m}, made_for));
+  }
   if (!o.filtered_output.empty() && r.surface.sampled()) {
     const auto* fp = r.surface.sampled();
     write_series_csv(o.filtered_output, {"x_m", "z_m"}, {&fp->x, &fp->z});
@@ -188,9 +217,13 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
     for (const auto& sg : r.segments)
       j["segments"].push_back({{"from_m", sg.from_m}, {"to_m", sg.to_m}, {"max_velocity_m_s", sg.max_velocity_m_s},
                                {"binding", to_string(sg.binding)}});
+    if (have_plan && !g.output.empty()) j["plan_file"] = g.output;
+    if (have_plan && !g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);
   } else {
-    print_text(p, o.surface, in, r, have_plan ? g.output : std::string(), o.filtered_output);
+    print_text(p, g.probe, o.surface, in, r, have_plan ? g.output : std::string(), o.filtered_output);
+    if (have_plan && !g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
+    else if (!g.plot.empty()) fmt::print("  no figure written: there is no plan to draw\n");
   }
 }
 

@@ -33,6 +33,7 @@ nlohmann::json probe_json(const Probe& p) {
   if (p.uncertainty) {
     j["natural_frequency_uncertainty_hz"] = num(p.uncertainty->natural_frequency_hz);
     j["damping_ratio_uncertainty"] = num(p.uncertainty->damping_ratio);
+    j["uncertainty"] = "standard uncertainty (k = 1)";
   }
   if (!p.note.empty()) j["note"] = p.note;
   return j;
@@ -59,7 +60,7 @@ void print_text(const Probe& p) {
                ph.contact_stiffness_n_m);
   }
   if (p.uncertainty)
-    fmt::print("  uncertainty: u(f_n) = {:.3g} Hz, u(xi) = {:.3g}\n", p.uncertainty->natural_frequency_hz,
+    fmt::print("  standard uncertainty (k = 1): u(f_n) = {:.3g} Hz, u(xi) = {:.3g}\n", p.uncertainty->natural_frequency_hz,
                p.uncertainty->damping_ratio);
   if (!p.note.empty()) fmt::print("  note: {}\n", p.note);
 }
@@ -70,13 +71,19 @@ const CommandRegistration reg(10, [](CLI::App& app, GlobalOptions& g) {
     check_output_path(g.output, "-o", {".toml"});
     plot::check_plot_path(g.plot);
     const Probe p = g.load_probe();
-    if (g.json)
-      print_json(probe_json(p));
-    else
-      print_text(p);
     // The figure first: a probe file is written only when everything asked for could be made.
     if (!g.plot.empty()) plot::render(plot::probe_bode_figure({p}), g.plot, {g.keep_plot_script});
     if (!g.output.empty()) save_probe_file(p, g.output);
+    if (g.json) {
+      auto j = probe_json(p);
+      if (!g.output.empty()) j["probe_file"] = g.output;
+      if (!g.plot.empty()) j["plot_file"] = g.plot;
+      print_json(j);
+    } else {
+      print_text(p);
+      if (!g.output.empty()) fmt::print("  probe written to {}\n", g.output);
+      if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
+    }
   });
 });
 

@@ -12,7 +12,7 @@ struct SimulateOptions {
   std::string surface = "paper-sine", motion = "uniform:velocity=30mm/s", length, time_step, tolerance;
 };
 
-void run(const GlobalOptions& g, const SimulateOptions& o) {
+void run(GlobalOptions& g, const SimulateOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
   plot::check_plot_path(g.plot);
   const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
@@ -31,7 +31,20 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
   double tolerance = 0;
   if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   const Probe p = g.load_probe();
+  // A plan records the probe and surface it was made for (its length is checked by the motion parser):
+  // name a difference, since the verified deviation holds only for those.
+  std::vector<std::string> notes;
+  if (o.motion.starts_with("plan:")) {
+    const CsvTable plan = read_csv(o.motion.substr(5));
+    const std::string made_probe = plan.comment_value("probe"), made_surface = plan.comment_value("surface");
+    if (!made_probe.empty() && made_probe != p.name)
+      notes.push_back(fmt::format("the plan was made for probe {}, this is probe {}", made_probe, p.name));
+    if (!made_surface.empty() && made_surface != o.surface)
+      notes.push_back(fmt::format("the plan was made for surface {}, this is surface {}", made_surface, o.surface));
+  }
   const SimulationResult r = simulate(p, s, m, opt);
+  const bool exceeded = tolerance > 0 && !(r.max_abs_deviation_m <= tolerance);
+  if (exceeded) g.exit_code = exit_status;
   const double period = s.period();
   std::vector<PeakHeight> peaks;
   if (period > 0) peaks = period_peaks(r, period);
@@ -41,7 +54,9 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
 
   if (!g.output.empty()) {
     const auto& S = r.series;
-    write_series_csv(g.output, {"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m", "e_local_m"},
+    // z_true: the surface height under the tip; z_indicated: what the probe indicates (H(s) z_true);
+    // e = z_indicated - z_true; e_local: the local quasi-static estimate of e.
+    write_series_csv(g.output, {"t_s", "x_m", "v_m_s", "a_m_s2", "z_true_m", "z_indicated_m", "e_m", "e_local_m"},
                      {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e, &S.e_local});
   }
   if (g.json) {
@@ -60,8 +75,11 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
     j["local_max_abs_deviation_position_m"] = r.max_abs_local_deviation_position_m;
     if (tolerance > 0) {
       j["tolerance_m"] = tolerance;
-      j["within_tolerance"] = r.max_abs_deviation_m <= tolerance;
+      j["within_tolerance"] = !exceeded;
     }
+    if (!g.output.empty()) j["series_file"] = g.output;
+    if (!g.plot.empty()) j["plot_file"] = g.plot;
+    if (!notes.empty()) j["notes"] = notes;
     j["peaks"] = nlohmann::json::array();
     for (const auto& pk : peaks)
       j["peaks"].push_back({{"index", pk.index},
@@ -74,15 +92,16 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
   fmt::print("simulation: probe {}\n  surface  {}\n  motion   {}\n", p.name, s.description(), m.description());
   fmt::print("  length {}, duration {}, {} samples at dt = {}\n", format_quantity(length, Quantity::length),
              format_quantity(r.duration_s, Quantity::time), r.samples, format_quantity(r.time_step_s, Quantity::time));
-  fmt::print("  max |z_m - z| = {} at x = {}; rms {}\n", format_quantity(r.max_abs_deviation_m, Quantity::length),
+  fmt::print("  max |e| = max |z_indicated - z_true| = {} at x = {}; rms {}\n", format_quantity(r.max_abs_deviation_m, Quantity::length),
              format_quantity(r.max_abs_deviation_position_m, Quantity::length),
              format_quantity(r.rms_deviation_m, Quantity::length));
-  fmt::print("  local quasi-static estimate max |e| = {} at x = {} (no ringing; valid well below f_n)\n",
+  fmt::print("  local quasi-static estimate max |e_local| = {} at x = {} (no ringing; valid well below f_n)\n",
              format_quantity(r.max_abs_local_deviation_m, Quantity::length),
              format_quantity(r.max_abs_local_deviation_position_m, Quantity::length));
   if (tolerance > 0)
     fmt::print("  tolerance {}: {}\n", format_quantity(tolerance, Quantity::length),
-               r.max_abs_deviation_m <= tolerance ? "within" : "EXCEEDED");
+               exceeded ? "EXCEEDED (exit code 3)" : "within");
+  for (const auto& n : notes) fmt::print("  note: {}\n", n);
   if (!peaks.empty()) {
     fmt::print("  indicated peak height per period:\n");
     const std::size_t step = std::max<std::size_t>(1, peaks.size() / 10);
@@ -93,6 +112,7 @@ void run(const GlobalOptions& g, const SimulateOptions& o) {
                  format_quantity(peaks[i].velocity_m_s, Quantity::velocity));
   }
   if (!g.output.empty()) fmt::print("  series written to {}\n", g.output);
+  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
 const CommandRegistration reg(40, [](CLI::App& app, GlobalOptions& g) {
@@ -104,11 +124,13 @@ const CommandRegistration reg(40, [](CLI::App& app, GlobalOptions& g) {
       ->capture_default_str();
   sub->add_option("--motion", o->motion,
                   "Motion: uniform:velocity=30mm/s | accel:acceleration=200mm/s^2,velocity=60mm/s | "
-                  "trapezoid:velocity=..,acceleration=.. | scurve:velocity=..,acceleration=..,jerk=5m/s^3 | plan:FILE.csv")
+                  "trapezoid:velocity=..,acceleration=.. | scurve:velocity=..,acceleration=..,jerk=5m/s^3 | plan:FILE.csv | "
+                  "log:FILE.csv (a logged motion, columns t and x with units, e.g. t_s,x_mm)")
       ->capture_default_str();
   sub->add_option("--length", o->length, "Scan length (default: the surface's own length)");
   sub->add_option("--time-step", o->time_step, "Time step (default: from w_n and the surface content)");
-  sub->add_option("--tolerance", o->tolerance, "Tolerance to compare the deviation with, e.g. 1um");
+  sub->add_option("--tolerance", o->tolerance,
+                  "Tolerance to compare the deviation with, e.g. 1um (exceeded: exit code 3, the result still printed)");
   sub->callback([&g, o] { run(g, *o); });
 });
 

@@ -75,13 +75,13 @@ Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
   out.s.origin = "simulation";
   if (o.signal == "response") {
     out.s.values = S.z_m;
-    out.label = "simulated response z_m";
+    out.label = "simulated response z_indicated";
   } else if (o.signal == "deviation") {
     out.s.values = S.e;
-    out.label = "simulated deviation e = z_m - z";
+    out.label = "simulated deviation e = z_indicated - z_true";
   } else if (o.signal == "height") {
     out.s.values = S.z;
-    out.label = "simulated height z";
+    out.label = "simulated height z_true";
   } else {
     throw InputError("--signal", o.signal, "must be response, deviation or height");
   }
@@ -149,7 +149,7 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
   if (g.json) {
     nlohmann::json j;
     j["probe"] = p.name;
-    j["amplitude_m"] = in.amplitude_m;
+    j["surface_amplitude_m"] = in.amplitude_m;
     j["spacing_m"] = in.spacing_m;
     j["periods"] = in.periods;
     j["window"] = to_string(in.window);
@@ -163,6 +163,7 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
                              {"steady_amplitude_m", num(pt.steady_amplitude_m)},
                              {"deviation_dominant_frequency_hz", num(pt.deviation_dominant_frequency_hz)},
                              {"deviation_dominant_amplitude_m", num(pt.deviation_dominant_amplitude_m)}});
+    if (!g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);
     return;
   }
@@ -178,6 +179,7 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
                format_quantity(pt.steady_amplitude_m, Quantity::length),
                format_quantity(pt.deviation_dominant_amplitude_m, Quantity::length));
   if (!g.output.empty()) fmt::print("  points written to {}\n", g.output);
+  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
 void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
@@ -212,7 +214,8 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
   j["frequency_resolution_hz"] = sp.frequency_resolution_hz;
   j["bin_spacing_hz"] = sp.bin_spacing_hz;
   j["peaks"] = nlohmann::json::array();
-  for (const auto& pk : peaks) j["peaks"].push_back({{"frequency_hz", num(pk.frequency_hz)}, {"amplitude_m", num(pk.amplitude)}});
+  for (const auto& pk : peaks)
+    j["peaks"].push_back({{"frequency_hz", num(pk.frequency_hz)}, {"spectral_amplitude_m", num(pk.amplitude)}});
 
   // The figure is built before -o is written, so a figure that cannot be drawn leaves no output.
   const bool plot = !g.plot.empty();
@@ -272,7 +275,7 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
           ff.push_back(sg.frequency_hz[k]);
         }
       aa = sg.amplitude;
-      write_series_csv(g.output, {"t_s", "frequency_hz", "amplitude_m"}, {&tt, &ff, &aa});
+      write_series_csv(g.output, {"t_s", "frequency_hz", "spectral_amplitude_m"}, {&tt, &ff, &aa});
     }
     if (!g.json)
       fmt::print("spectrogram of {}: {} frames of {} every {} ({} window), resolution {:.6g} Hz\n", sig.source, sg.frames,
@@ -280,10 +283,12 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
                  to_string(window), sg.frequency_resolution_hz);
   } else {
     if (plot) fig = plot::spectrum_figure(sp, "Amplitude spectrum of " + sig.source, sig.label);
-    if (!g.output.empty()) write_series_csv(g.output, {"frequency_hz", "amplitude_m"}, {&sp.frequency_hz, &sp.amplitude});
+    if (!g.output.empty())
+      write_series_csv(g.output, {"frequency_hz", "spectral_amplitude_m"}, {&sp.frequency_hz, &sp.amplitude});
   }
   if (plot) plot::render(fig, g.plot, {g.keep_plot_script});
   if (g.json) {
+    if (plot) j["plot_file"] = g.plot;
     print_json(j);
     return;
   }
@@ -307,6 +312,7 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
                                                   format_quantity(above->amplitude, Quantity::length, 6)));
   }
   if (!g.output.empty()) fmt::print("  written to {}\n", g.output);
+  if (plot) fmt::print("  figure written to {}\n", g.plot);
 }
 
 const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
@@ -316,20 +322,24 @@ const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
       "Amplitude spectrum (dominant frequency and amplitude), Welch PSD or spectrogram of a recording or a simulated "
       "scan; --sweep: spectrum against velocity for a sine surface");
   sub->add_option("FILE", o->file, "Recording: CSV with a time and a height column, units in the header (t_s,z_um)");
-  sub->add_option("--column", o->column, "Signal column name (default z, else the first non-time column)");
+  sub->add_option("--column", o->column,
+                  "Signal column, its whole name with or without the unit (z_indicated or z_indicated_m; default z, "
+                  "else z_indicated, else the first non-time column)");
   sub->add_option("--time-column", o->time_column, "Time column name (default t, else the first column)");
   sub->add_flag("--resample", o->resample, "Interpolate a non-uniformly sampled recording onto a uniform grid");
   sub->add_option("--surface", o->surface, "Simulated scan: surface spec (as for simulate)");
   sub->add_option("--motion", o->motion, "Simulated scan: motion spec (as for simulate)");
   sub->add_option("--length", o->length, "Simulated scan: length (default: the surface's own)");
   sub->add_option("--time-step", o->time_step, "Simulated scan: time step (default: automatic)");
-  sub->add_option("--signal", o->signal, "Simulated scan: response (z_m), deviation (z_m - z) or height (z)")
+  sub->add_option("--signal", o->signal,
+                  "Simulated scan: response (z_indicated), deviation (e = z_indicated - z_true) or height (z_true)")
       ->capture_default_str();
   sub->add_option("--window", o->window, "Window: rectangular, hann or flat-top")->capture_default_str();
   sub->add_option("--zero-pad", o->zero_pad, "Zero-padding factor (FFT length = factor x samples)")->capture_default_str();
   sub->add_flag("--keep-mean", o->keep_mean, "Do not subtract the mean before the transform");
   sub->add_flag("--psd", o->psd, "Welch power spectral density (-o writes frequency_hz,psd_m2_Hz)");
-  sub->add_flag("--spectrogram", o->spectrogram, "Short-time Fourier transform (-o writes t_s,frequency_hz,amplitude_m)");
+  sub->add_flag("--spectrogram", o->spectrogram,
+                "Short-time Fourier transform (-o writes t_s,frequency_hz,spectral_amplitude_m)");
   sub->add_option("--segment", o->segment, "Segment length for --psd/--spectrogram, a time (default: 256 samples for --psd; for --spectrogram "
                   "the power of two nearest below 1/16 of the signal, 64 to 8192 samples)");
   sub->add_option("--overlap", o->overlap, "Overlap of segments, a fraction in [0, 1)")->capture_default_str();

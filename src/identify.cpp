@@ -646,7 +646,7 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
     seg.end_index = i_end;
     seg.start_time_s = time_of(static_cast<double>(i_s));
     seg.end_time_s = time_of(static_cast<double>(i_end - 1));
-    seg.release_in_record = release_in_record;
+    seg.release_in_record = release_in_record || (settled && opt.release_time_s > time_of(0.0) + 0.5 * dt);
     seg.ends_in_noise = ends_in_noise;
     seg.release_time_s = std::isfinite(release_time) ? release_time : seg.start_time_s;
     for (std::size_t i = i_s; i < i_end; ++i) seg.clipped_samples += d.w[i] == 0;
@@ -758,9 +758,21 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
     res.samples_used = static_cast<std::size_t>(nm.m);
     res.cycles_used = res.damped_frequency_hz * static_cast<double>(i_end - i_s) * dt;
 
+    // A release the user gave is stated as given (the record before it is left out, whatever it holds),
+    // never as "already under way at the start" (that reads as if the record began mid-decay).
+    const double record_start = time_of(0.0);
+    std::string given_release;
+    if (settled)
+      given_release = opt.release_time_s > record_start + 0.5 * dt
+                          ? fmt::format("release given at {}: the {} of record before it are left out (contact)",
+                                        format_quantity(opt.release_time_s, Quantity::time),
+                                        format_quantity(opt.release_time_s - record_start, Quantity::time))
+                          : fmt::format("release given at {}, the start of the record",
+                                        format_quantity(opt.release_time_s, Quantity::time));
     seg.description = fmt::format(
         "{}; free decay fitted from {} to {} ({} samples, {:.1f} cycles){}{}",
-        release_in_record
+        settled ? given_release
+        : release_in_record
             ? (release_clipped ? fmt::format("the release is clipped: it lies at or before {} (the end of a clipped run)",
                                              format_quantity(seg.release_time_s, Quantity::time))
                                : fmt::format("release at {} after a contact segment",
@@ -819,7 +831,7 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
       // uncertainties of zero (or below it) does not tell a free decay from a sustained oscillation.
       res.status = Status::no_decay;
       res.message = fmt::format(
-          "the oscillation at {} does not decay measurably over the fitted {} (xi = {:.3g} +- {:.2g}, not above "
+          "the oscillation at {} does not decay measurably over the fitted {} (xi = {:.3g} ± {:.2g}, standard uncertainty, not above "
           "twice its uncertainty): a free decay must fall visibly within the record. Check that the probe was "
           "released, not driven, and record longer after the release.",
           fmt_hz(res.natural_frequency_hz), format_quantity(res.segment.end_time_s - res.segment.start_time_s, Quantity::time),
@@ -838,7 +850,7 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
           ends_in_noise ? ", or reduce the noise so that more of the decay stands out of it" : "", sampling_note);
     } else {
       res.status = Status::ok;
-      res.message = fmt::format("identified f_n = {} +- {:.2g} Hz, xi = {:.5g} +- {:.2g} from {:.1f} cycles at {:.1f} dB SNR.{}",
+      res.message = fmt::format("identified f_n = {} ± {:.2g} Hz, xi = {:.5g} ± {:.2g} (standard uncertainties, k = 1) from {:.1f} cycles at {:.1f} dB SNR.{}",
                                 fmt_hz(res.natural_frequency_hz), res.natural_frequency_uncertainty_hz, xi,
                                 res.damping_ratio_uncertainty, res.cycles_used, res.snr_db, sampling_note);
     }

@@ -34,6 +34,10 @@ std::vector<std::string> split(const std::string& line, char sep) {
 }
 
 // "x_mm" -> ("x", "mm"); "x [mm]" / "x (mm)" -> ("x", "mm"); "x" -> ("x", "").
+// Without brackets the unit is the longest tail after an underscore that is a known unit, so names
+// may hold underscores: "v_m_s" -> ("v", "m/s"), "e_local_m" -> ("e_local", "m"), "z_indicated_m" ->
+// ("z_indicated", "m"). If no tail is a known unit, everything after the first underscore is taken
+// as the unit ("x_furlong" -> ("x", "furlong")), so that converting the column names it.
 std::pair<std::string, std::string> split_header(const std::string& cell) {
   auto open = cell.find_first_of("[(");
   if (open != std::string::npos) {
@@ -42,10 +46,16 @@ std::pair<std::string, std::string> split_header(const std::string& cell) {
                                                                         : close - open - 1);
     return {trim(cell.substr(0, open)), trim(unit)};
   }
-  auto us = cell.find('_');
-  if (us == std::string::npos) return {cell, ""};
-  return {cell.substr(0, us), header_unit_to_unit(cell.substr(us + 1))};
+  const auto first = cell.find('_');
+  if (first == std::string::npos) return {cell, ""};
+  for (auto us = first; us != std::string::npos; us = cell.find('_', us + 1)) {
+    const std::string unit = header_unit_to_unit(cell.substr(us + 1));
+    if (us > 0 && is_known_unit(unit)) return {cell.substr(0, us), unit};
+  }
+  return {cell.substr(0, first), header_unit_to_unit(cell.substr(first + 1))};
 }
+
+bool names_column(const CsvColumn& c, const std::string& name) { return c.name == name || c.header == name; }
 }  // namespace
 
 std::string header_unit_to_unit(const std::string& hu) {
@@ -61,16 +71,26 @@ std::string header_unit_to_unit(const std::string& hu) {
 
 const CsvColumn& CsvTable::column(const std::string& name, const std::string& origin) const {
   for (const auto& c : columns)
-    if (c.name == name) return c;
+    if (names_column(c, name)) return c;
   std::string present;
-  for (const auto& c : columns) present += (present.empty() ? "" : ", ") + c.name;
-  throw InputError(origin, present, fmt::format("has no column '{}' (columns present: {})", name, present));
+  for (const auto& c : columns) present += (present.empty() ? "" : ", ") + c.header;
+  throw InputError(origin, present,
+                   fmt::format("has no column '{}' (columns present: {}; give a whole name, with or without its "
+                               "unit)", name, present));
 }
 
 bool CsvTable::has(const std::string& name) const {
   for (const auto& c : columns)
-    if (c.name == name) return true;
+    if (names_column(c, name)) return true;
   return false;
+}
+
+std::string CsvTable::comment_value(const std::string& key) const {
+  for (const auto& line : comments) {
+    const auto eq = line.find('=');
+    if (eq != std::string::npos && trim(line.substr(0, eq)) == key) return trim(line.substr(eq + 1));
+  }
+  return {};
 }
 
 CsvTable parse_csv(const std::string& text, const std::string& origin) {
@@ -84,7 +104,11 @@ CsvTable parse_csv(const std::string& text, const std::string& origin) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (lineno == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // UTF-8 byte-order mark
     std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
+    if (t.empty()) continue;
+    if (t[0] == '#') {
+      table.comments.push_back(trim(std::string_view(t).substr(1)));
+      continue;
+    }
     auto cells = split(t, ',');
     if (!have_header) {
       if (const auto sep = t.find_first_of(";\t"); sep != std::string::npos && cells.size() == 1)
@@ -105,7 +129,12 @@ CsvTable parse_csv(const std::string& text, const std::string& origin) {
                            fmt::format("has a header cell '{}' without a unit: name each column "
                                        "with its unit, e.g. x_mm,z_um or t_s,z_um",
                                        c));
-        table.columns.push_back({name, unit, {}});
+        for (const auto& prev : table.columns)
+          if (prev.name == name)
+            throw InputError(origin, t,
+                             fmt::format("names the column '{}' twice ('{}' and '{}'): give each column its own name",
+                                         name, prev.header, c));
+        table.columns.push_back({name, unit, {}, c});
       }
       have_header = true;
       continue;
@@ -189,8 +218,10 @@ void write_file_atomic(const std::string& path, const std::string& content) {
 }
 
 std::string format_csv(const std::vector<std::string>& header,
-                       const std::vector<const std::vector<double>*>& columns) {
+                       const std::vector<const std::vector<double>*>& columns,
+                       const std::vector<std::string>& comments) {
   std::string out;
+  for (const auto& c : comments) out += "# " + c + '\n';
   for (size_t i = 0; i < header.size(); ++i) out += (i ? "," : "") + header[i];
   out += '\n';
   size_t n = columns.empty() ? 0 : columns.front()->size();

@@ -177,6 +177,90 @@ struct JerkModel final : detail::MotionModel {
   std::string description() const override { return desc; }
 };
 
+// A logged motion: samples (t_i, x_i), shifted so that the first is t = 0, x = 0.
+// x(t) is the monotone cubic Hermite interpolant of the samples, and v, a are its derivatives:
+//   slopes m_i: the derivative at t_i of the quadratic through the samples i-1, i, i+1
+//     m_i = (h_i d_{i-1} + h_{i-1} d_i) / (h_{i-1} + h_i),   h_i = t_{i+1} - t_i,  d_i = (x_{i+1} - x_i) / h_i,
+//   at the ends the one-sided quadratic through the first (last) three samples
+//     m_0 = ((2 h_0 + h_1) d_0 - h_0 d_1) / (h_0 + h_1)   (mirror image at the end; d_0 with two samples),
+//   then the Fritsch-Carlson limiter, which keeps x(t) non-decreasing between samples: on an interval
+//   with d_i = 0 both slopes are 0, a negative slope becomes 0, and where alpha = m_i/d_i,
+//   beta = m_{i+1}/d_i have alpha^2 + beta^2 > 9 both are scaled by 3/sqrt(alpha^2 + beta^2);
+//   on [t_i, t_{i+1}] with s = (t - t_i)/h_i:
+//     x = x_i + h_i (m_i s + c2 s^2 + c3 s^3),  c2 = 3 d_i - 2 m_i - m_{i+1},  c3 = m_i + m_{i+1} - 2 d_i,
+//     v = m_i + 2 c2 s + 3 c3 s^2,   a = (2 c2 + 6 c3 s) / h_i.
+// The quadratic slopes are exact for x quadratic in t, so a log of a uniform or constant-acceleration
+// motion replays that motion exactly (the limiter leaves such slopes alone: alpha^2 + beta^2 <= 4).
+// v is continuous, a is piecewise linear. After the last sample the motion rests at its last position.
+struct LogModel final : detail::MotionModel {
+  std::vector<double> t, x, m, c2, c3;  // c2, c3 per interval [t_i, t_{i+1})
+  std::string desc;
+  mutable std::atomic<size_t> hint{0};
+  size_t segment(double tq, size_t h) const { return std::min(detail::interval_from(t, tq, h), t.size() - 2); }
+  double position_in(double tq, size_t i) const {
+    const double h = t[i + 1] - t[i], u = (tq - t[i]) / h;
+    return x[i] + h * u * (m[i] + u * (c2[i] + u * c3[i]));
+  }
+  double position(double tq) const override {
+    if (tq <= 0) return 0;
+    if (tq >= t.back()) return x.back();
+    const size_t i = segment(tq, hint.load(std::memory_order_relaxed));
+    hint.store(i, std::memory_order_relaxed);
+    return position_in(tq, i);
+  }
+  void positions(std::span<const double> ts, std::span<double> xs) const override {
+    size_t h = hint.load(std::memory_order_relaxed);
+    for (size_t k = 0; k < ts.size(); ++k) {
+      const double tq = ts[k];
+      if (tq <= 0) {
+        xs[k] = 0;
+      } else if (tq >= t.back()) {
+        xs[k] = x.back();
+      } else {
+        h = segment(tq, h);
+        xs[k] = position_in(tq, h);
+      }
+    }
+    hint.store(h, std::memory_order_relaxed);
+  }
+  double velocity(double tq) const override {
+    if (tq < 0 || tq > t.back()) return 0;
+    const size_t i = segment(tq, hint.load(std::memory_order_relaxed));
+    const double u = (tq - t[i]) / (t[i + 1] - t[i]);
+    return m[i] + u * (2 * c2[i] + 3 * c3[i] * u);
+  }
+  double acceleration(double tq) const override {
+    if (tq < 0 || tq >= t.back()) return 0;
+    const size_t i = segment(tq, hint.load(std::memory_order_relaxed));
+    const double h = t[i + 1] - t[i], u = (tq - t[i]) / h;
+    return (2 * c2[i] + 6 * c3[i] * u) / h;
+  }
+  // x(t) is non-decreasing: the first interval that reaches xq, then bisection of the cubic in it.
+  double time_at(double xq) const override {
+    if (xq <= 0) return 0;
+    if (xq >= x.back()) return xq - x.back() <= 1e-12 * std::max(1.0, x.back()) ? t.back() : inf;
+    size_t i = static_cast<size_t>(std::lower_bound(x.begin(), x.end(), xq) - x.begin());
+    i = std::min(i == 0 ? 0 : i - 1, x.size() - 2);
+    double lo = t[i], hi = t[i + 1];
+    for (int k = 0; k < 200 && hi - lo > 1e-15 * hi; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (position_in(mid, i) < xq ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+  // v is quadratic in s on each interval: its maximum is at an end or at the vertex s = -c2/(3 c3).
+  double max_velocity() const override {
+    double best = *std::max_element(m.begin(), m.end());
+    for (size_t i = 0; i + 1 < t.size(); ++i)
+      if (c3[i] < 0) {
+        const double u = -c2[i] / (3 * c3[i]);
+        if (u > 0 && u < 1) best = std::max(best, m[i] + u * (2 * c2[i] + 3 * c3[i] * u));
+      }
+    return best;
+  }
+  std::string description() const override { return desc; }
+};
+
 // Builds knots from (x_i, v_i) with v^2 linear in x between knots.
 std::shared_ptr<PiecewiseModel> from_velocity_table(const std::vector<double>& xs,
                                                     const std::vector<double>& vs) {
@@ -321,11 +405,36 @@ Motion table_motion(std::vector<double> x, std::vector<double> v) {
   return Motion(m);
 }
 
-Motion load_motion_table_csv(const std::string& path) {
-  CsvTable t = read_csv(path);
+namespace {
+Motion motion_table_from(const CsvTable& t, const std::string& path);
+}
+
+Motion load_motion_table_csv(const std::string& path) { return motion_table_from(read_csv(path), path); }
+
+namespace {
+// A plan records the scan length it was made for in a comment line "length_m = L" (cli/plan.cpp);
+// replaying it over another length would scan a different surface at the wrong places.
+Motion load_plan_for_length(const std::string& path, double length_m) {
+  const CsvTable t = read_csv(path);
+  const std::string made = t.comment_value("length_m");
+  if (!made.empty() && length_m > 0) {
+    const double L = parse_number(made, path + " comment length_m");
+    if (std::fabs(L - length_m) > 1e-9 * std::max(L, length_m)) {
+      const std::string surface = t.comment_value("surface");
+      throw InputError("plan:" + path, fmt::format("made for a length of {}", format_quantity(L, Quantity::length, 8)),
+                       fmt::format("cannot replay a scan {} long{}: a plan holds only for the surface and length it was "
+                                   "made for; plan this surface again (scanbound plan --surface ..)",
+                                   format_quantity(length_m, Quantity::length, 8),
+                                   surface.empty() ? std::string() : fmt::format(" (the plan is for surface {})", surface)));
+    }
+  }
+  return motion_table_from(t, path);
+}
+
+Motion motion_table_from(const CsvTable& t, const std::string& path) {
   if (!t.has("x") || !t.has("v")) {
     std::string present;
-    for (const auto& c : t.columns) present += (present.empty() ? "" : ",") + c.name + "_" + c.unit;
+    for (const auto& c : t.columns) present += (present.empty() ? "" : ",") + c.header;
     throw InputError(path, present, "must have columns x and v with units, e.g. x_mm,v_mm_s (a plan written by scanbound plan -o)");
   }
   auto x = to_si(t.column("x", path), Quantity::length, path);
@@ -334,9 +443,103 @@ Motion load_motion_table_csv(const std::string& path) {
   Motion m = table_motion(std::move(x), std::move(v));
   return m;
 }
+}  // namespace
+
+Motion log_motion(std::vector<double> t, std::vector<double> x, const std::string& origin, double max_gap_ratio) {
+  if (t.size() != x.size())
+    throw InputError(origin, fmt::format("{} times, {} positions", t.size(), x.size()), "must have one position per time");
+  const size_t n = t.size();
+  if (n < 2) throw InputError(origin, fmt::format("{} row(s)", n), "must have at least 2 rows (t, x)");
+  for (size_t i = 1; i < n; ++i) {
+    if (!(t[i] > t[i - 1]))
+      throw InputError(origin, fmt::format("t = {} after t = {}", format_quantity(t[i], Quantity::time, 8),
+                                           format_quantity(t[i - 1], Quantity::time, 8)),
+                       fmt::format("at data row {} goes backwards or repeats a time: the time column must increase "
+                                   "from row to row", i + 1));
+    if (x[i] < x[i - 1])
+      throw InputError(origin, fmt::format("x = {} after x = {}", format_quantity(x[i], Quantity::length, 8),
+                                           format_quantity(x[i - 1], Quantity::length, 8)),
+                       fmt::format("at data row {} (t = {}) goes backwards: a scan is replayed in one direction, x must "
+                                   "not decrease (cut the log at the reversal)",
+                                   i + 1, format_quantity(t[i], Quantity::time, 8)));
+  }
+  if (!(x.back() > x.front()))
+    throw InputError(origin, format_quantity(x.front(), Quantity::length), "does not move: x is the same in every row");
+  // A gap: a time step longer than max_gap_ratio times the median step (the log's sampling period).
+  std::vector<double> steps(n - 1);
+  for (size_t i = 0; i + 1 < n; ++i) steps[i] = t[i + 1] - t[i];
+  std::vector<double> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  for (size_t i = 0; i + 1 < n; ++i)
+    if (steps[i] > max_gap_ratio * median)
+      throw InputError(origin, fmt::format("t = {} after t = {}", format_quantity(t[i + 1], Quantity::time, 8),
+                                           format_quantity(t[i], Quantity::time, 8)),
+                       fmt::format("at data row {} leaves a gap: the step {} is {:.3g} times the median step {} (limit {:g} "
+                                   "times); samples are missing there: fill them or cut the log",
+                                   i + 2, format_quantity(steps[i], Quantity::time), steps[i] / median,
+                                   format_quantity(median, Quantity::time), max_gap_ratio));
+  auto mdl = std::make_shared<LogModel>();
+  const double t0 = t.front(), x0 = x.front();
+  for (size_t i = 0; i < n; ++i) {
+    t[i] -= t0;
+    x[i] -= x0;
+  }
+  std::vector<double> d(n - 1), m(n);
+  for (size_t i = 0; i + 1 < n; ++i) d[i] = (x[i + 1] - x[i]) / steps[i];
+  if (n == 2) {
+    m = {d[0], d[0]};
+  } else {
+    for (size_t i = 1; i + 1 < n; ++i) m[i] = (steps[i] * d[i - 1] + steps[i - 1] * d[i]) / (steps[i - 1] + steps[i]);
+    m[0] = ((2 * steps[0] + steps[1]) * d[0] - steps[0] * d[1]) / (steps[0] + steps[1]);
+    const size_t k = n - 2;  // last interval
+    m[n - 1] = ((2 * steps[k] + steps[k - 1]) * d[k] - steps[k] * d[k - 1]) / (steps[k] + steps[k - 1]);
+  }
+  for (size_t i = 0; i + 1 < n; ++i) {  // Fritsch-Carlson
+    if (d[i] == 0) {
+      m[i] = m[i + 1] = 0;
+      continue;
+    }
+    m[i] = std::max(0.0, m[i]);
+    m[i + 1] = std::max(0.0, m[i + 1]);
+    const double al = m[i] / d[i], be = m[i + 1] / d[i], r2 = al * al + be * be;
+    if (r2 > 9) {
+      const double tau = 3 / std::sqrt(r2);
+      m[i] = tau * al * d[i];
+      m[i + 1] = tau * be * d[i];
+    }
+  }
+  mdl->c2.resize(n - 1);
+  mdl->c3.resize(n - 1);
+  for (size_t i = 0; i + 1 < n; ++i) {
+    mdl->c2[i] = 3 * d[i] - 2 * m[i] - m[i + 1];
+    mdl->c3[i] = m[i] + m[i + 1] - 2 * d[i];
+  }
+  mdl->t = std::move(t);
+  mdl->x = std::move(x);
+  mdl->m = std::move(m);
+  mdl->desc = fmt::format("logged motion {}: {} samples over {}, {} covered{}", origin, n,
+                          format_quantity(mdl->t.back(), Quantity::time), format_quantity(mdl->x.back(), Quantity::length),
+                          t0 != 0 || x0 != 0 ? fmt::format(" (shifted from t = {}, x = {} to 0)", format_quantity(t0, Quantity::time),
+                                                           format_quantity(x0, Quantity::length))
+                                             : std::string());
+  return Motion(mdl);
+}
+
+Motion load_motion_log_csv(const std::string& path, double max_gap_ratio) {
+  const CsvTable tab = read_csv(path);
+  if (!tab.has("t") || !tab.has("x")) {
+    std::string present;
+    for (const auto& c : tab.columns) present += (present.empty() ? "" : ",") + c.header;
+    throw InputError(path, present, "must have columns t and x with units, e.g. t_s,x_mm or t_ms,x_um (a logged motion)");
+  }
+  return log_motion(to_si(tab.column("t", path), Quantity::time, path), to_si(tab.column("x", path), Quantity::length, path),
+                    path, max_gap_ratio);
+}
 
 Motion parse_motion_spec(const std::string& text, double length_m) {
-  if (text.starts_with("plan:")) return load_motion_table_csv(text.substr(5));
+  if (text.starts_with("plan:")) return load_plan_for_length(text.substr(5), length_m);
+  if (text.starts_with("log:")) return load_motion_log_csv(text.substr(4));
   auto spec = detail::parse_spec(text, "motion");
   if (spec.kind == "uniform") {
     spec.allow({"velocity"});
@@ -366,7 +569,8 @@ Motion parse_motion_spec(const std::string& text, double length_m) {
   }
   throw InputError("motion", spec.kind,
                    "is not a known motion kind: use uniform:velocity=.., accel:acceleration=..,velocity=.., "
-                   "trapezoid:velocity=..,acceleration=.., scurve:velocity=..,acceleration=..,jerk=.., or plan:FILE.csv");
+                   "trapezoid:velocity=..,acceleration=.., scurve:velocity=..,acceleration=..,jerk=.., plan:FILE.csv or "
+                   "log:FILE.csv");
 }
 
 }  // namespace scanbound

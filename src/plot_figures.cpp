@@ -104,8 +104,8 @@ Figure probe_bode_figure(const std::vector<Probe>& probes, double f_min, double 
   if (!(f_min > 0)) f_min = fn_lo / 100;
   if (!(f_max > f_min)) f_max = fn_hi * 10;
   Figure f;
-  f.title = probes.size() == 1 ? "Bode diagram of probe " + probes[0].name + ", H(s) = z_m/z"
-                               : "Bode diagram, H(s) = z_m/z";
+  f.title = probes.size() == 1 ? "Bode diagram of probe " + probes[0].name + ", H(s) = z_indicated/z_true"
+                               : "Bode diagram, H(s) = z_indicated/z_true";
   Panel mag, ph;
   mag.title = "magnitude";
   mag.x_label = "frequency f [Hz]";
@@ -237,7 +237,7 @@ Figure transient_figure(const Probe& p, double A, double l, const std::vector<do
   Panel z;
   z.title = "deviation of the indicated height from rest (closed form)";
   z.x_label = "position x [mm]";
-  z.y_label = "z_m - z [µm]";
+  z.y_label = "e = z_indicated - z_true [µm]";
   z.legend = "top right";
   const int per_period = 400;
   const std::size_t n = static_cast<std::size_t>(periods * per_period) + 1;
@@ -255,7 +255,7 @@ Figure transient_figure(const Probe& p, double A, double l, const std::vector<do
   Panel m;
   m.title = "maximum amplitude deviation: with the transient and steady state";
   m.x_label = "scan velocity v [mm/s]";
-  m.y_label = "max z_m - A [µm]";
+  m.y_label = "max z_indicated - A [µm]";
   std::vector<double> v, tr, st;
   for (std::size_t i = 0; i < c.velocity_m_s.size(); ++i) {
     v.push_back(c.velocity_m_s[i] * to_mm);
@@ -274,9 +274,9 @@ Figure accel_figure(const Probe& p, const AccelInput& in, const std::vector<Acce
   f.title = fmt::format("Accelerated scan from rest to {}: {}, sine A = {}, l = {} mm", mm_s(in.velocity_m_s), p.name,
                         um(in.amplitude_m), in.spacing_m * to_mm);
   Panel z, env, da;
-  z.title = "indicated profile z_m";
+  z.title = "indicated profile z_indicated";
   z.x_label = "position x [mm]";
-  z.y_label = "z_m [µm]";
+  z.y_label = "z_indicated [µm]";
   z.legend = "bottom right";
   env.title = fmt::format("envelope: period peaks A_k - A, chosen peaks {} and {}", in.first_peak, in.last_peak);
   env.x_label = "position of the peak x_k [mm]";
@@ -365,10 +365,10 @@ Figure simulation_figure(const SimulationResult& r, double tol, const std::strin
   pr.legend = "top right";
   std::vector<double> xd, yd;
   decimate_minmax(S.x, S.z, 4000, xd, yd);
-  pr.series.push_back(line("true profile z", scaled(xd, to_mm), scaled(yd, to_um), "#555555", false, 2.5));
+  pr.series.push_back(line("true profile z_true", scaled(xd, to_mm), scaled(yd, to_um), "#555555", false, 2.5));
   decimate_minmax(S.x, S.z_m, 4000, xd, yd);
-  pr.series.push_back(line("indicated z_m", scaled(xd, to_mm), scaled(yd, to_um), "#1f77b4", true, 1.5));
-  dv.title = fmt::format("deviation e = z_m - z (max |e| = {} at x = {:.4g} mm)", um(r.max_abs_deviation_m),
+  pr.series.push_back(line("indicated z_indicated", scaled(xd, to_mm), scaled(yd, to_um), "#1f77b4", true, 1.5));
+  dv.title = fmt::format("deviation e = z_indicated - z_true (max |e| = {} at x = {:.4g} mm)", um(r.max_abs_deviation_m),
                          r.max_abs_deviation_position_m * to_mm);
   dv.x_label = "position x [mm]";
   dv.y_label = "deviation e [µm]";
@@ -377,7 +377,7 @@ Figure simulation_figure(const SimulationResult& r, double tol, const std::strin
   dv.series.push_back(line("deviation e", scaled(xd, to_mm), scaled(yd, to_um), "#ff7f0e", false, 1.5));
   if (S.e_local.size() == S.x.size()) {
     decimate_minmax(S.x, S.e_local, 4000, xd, yd);
-    dv.series.push_back(line("local quasi-static estimate", scaled(xd, to_mm), scaled(yd, to_um), "#2ca02c", true, 1.2));
+    dv.series.push_back(line("local quasi-static estimate e_local", scaled(xd, to_mm), scaled(yd, to_um), "#2ca02c", true, 1.2));
   }
   if (tol > 0 && std::isfinite(tol)) {
     dv.hlines.push_back({tol * to_um, "tolerance ±" + um(tol), "#d62728"});
@@ -391,7 +391,7 @@ Figure sweep_figure(const Probe& p, const SweepInput& in, const SweepResult& sw,
   Figure f;
   f.title = title;
   Panel c, d;
-  c.title = "dominant frequency of z_m (FFT of simulated scans)";
+  c.title = "dominant frequency of z_indicated (FFT of simulated scans)";
   c.x_label = "scan velocity v [mm/s]";
   c.y_label = "dominant frequency [Hz]";
   d.title = "amplitude at the dominant frequency";

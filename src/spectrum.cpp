@@ -268,6 +268,7 @@ UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt,
   const CsvColumn* zc = nullptr;
   if (!column.empty()) zc = &tab.column(column, path);
   else if (tab.has("z")) zc = &tab.column("z", path);
+  else if (tab.has("z_indicated")) zc = &tab.column("z_indicated", path);  // a series from `scanbound simulate -o`
   else
     for (const auto& c : tab.columns)
       if (&c != tc) { zc = &c; break; }

@@ -393,8 +393,18 @@ Surface load_surface_csv(const std::string& path) {
   if (t.columns.size() < 2)
     throw InputError(path, fmt::format("{} column(s)", t.columns.size()),
                      "must have an x column and a z column, e.g. header x_mm,z_um");
+  // x and z by name (z_true: a series from `scanbound simulate -o`); a file of two columns may name
+  // them otherwise (position, height). With more columns and no such names, guessing would misread.
+  const bool two = t.columns.size() == 2;
+  const char* z_name = t.has("z") ? "z" : t.has("z_true") ? "z_true" : nullptr;
+  if ((!t.has("x") || !z_name) && !two) {
+    std::string present;
+    for (const auto& c : t.columns) present += (present.empty() ? "" : ",") + c.header;
+    throw InputError(path, present,
+                     "has no columns named x and z (or z_true): a profile needs them, e.g. header x_mm,z_um");
+  }
   const CsvColumn& xc = t.has("x") ? t.column("x", path) : t.columns[0];
-  const CsvColumn& zc = t.has("z") ? t.column("z", path) : t.columns[1];
+  const CsvColumn& zc = z_name ? t.column(z_name, path) : t.columns[1];
   if (t.rows() < 2)
     throw InputError(path, fmt::format("{} row(s)", t.rows()), "must have at least 2 rows of samples");
   SampledProfile p{to_si(xc, Quantity::length, path), to_si(zc, Quantity::length, path)};

@@ -23,10 +23,11 @@ const std::vector<UnitEntry>& units_of(Quantity q) {
   static const std::vector<UnitEntry> length = {
       {"nm", 1e-9}, {"um", 1e-6}, {"mm", 1e-3}, {"cm", 1e-2}, {"m", 1.0}};
   static const std::vector<UnitEntry> velocity = {
-      {"um/s", 1e-6}, {"mm/s", 1e-3}, {"m/s", 1.0}, {"mm/min", 1e-3 / 60}, {"m/min", 1.0 / 60}};
+      {"um/s", 1e-6}, {"mm/s", 1e-3}, {"cm/s", 1e-2}, {"m/s", 1.0},
+      {"mm/min", 1e-3 / 60}, {"cm/min", 1e-2 / 60}, {"m/min", 1.0 / 60}};
   static const std::vector<UnitEntry> acceleration = {
-      {"um/s^2", 1e-6}, {"mm/s^2", 1e-3}, {"m/s^2", 1.0}, {"g", 9.80665}};
-  static const std::vector<UnitEntry> jerk = {{"mm/s^3", 1e-3}, {"m/s^3", 1.0}};
+      {"um/s^2", 1e-6}, {"mm/s^2", 1e-3}, {"cm/s^2", 1e-2}, {"m/s^2", 1.0}, {"g", 9.80665}};
+  static const std::vector<UnitEntry> jerk = {{"mm/s^3", 1e-3}, {"m/s^3", 1.0}, {"cm/s^3", 1e-2}};  // [1] is the example in messages
   static const std::vector<UnitEntry> frequency = {
       {"Hz", 1.0}, {"kHz", 1e3}, {"MHz", 1e6}, {"rad/s", 1.0 / (2 * std::numbers::pi)}};
   static const std::vector<UnitEntry> time = {
@@ -130,6 +131,18 @@ double unit_factor(std::string_view unit, Quantity q, std::string_view parameter
                                accepted_units(q)));
 }
 
+bool is_known_unit(std::string_view unit) {
+  const std::string u = normalize_unit(trim(unit));
+  for (const char* extra : {"1", "1/s", "m2/Hz", "m^2/Hz", "um2/Hz", "um^2/Hz"})
+    if (u == extra) return true;
+  for (Quantity q : {Quantity::length, Quantity::velocity, Quantity::acceleration, Quantity::jerk,
+                     Quantity::frequency, Quantity::time, Quantity::inertia, Quantity::rotational_stiffness,
+                     Quantity::linear_stiffness, Quantity::rotational_damping, Quantity::angle})
+    for (const auto& e : units_of(q))
+      if (u == e.name) return true;
+  return false;
+}
+
 double parse_quantity(std::string_view text_in, Quantity q, std::string_view parameter) {
   std::string text = trim(text_in);
   const std::string param(parameter);
@@ -213,7 +226,7 @@ std::string format_quantity(double v, Quantity q, int significant) {
     if (q == Quantity::velocity && std::string(e.name).find("min") != std::string::npos) continue;
     if (q == Quantity::acceleration && std::string(e.name) == "g") continue;
     if (q == Quantity::time && std::string(e.name) == "min") continue;
-    if (q == Quantity::length && std::string(e.name) == "cm") continue;
+    if (std::string(e.name).starts_with("cm")) continue;  // accepted on input, never chosen for output
     if (!best) best = &e;
     if (std::fabs(v) >= e.factor * 0.9999) best = &e;
   }

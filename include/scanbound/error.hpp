@@ -7,11 +7,15 @@
 
 namespace scanbound {
 
+// The value of an InputError for a parameter that was not given: the message then reads
+// "--amplitude is required: ..." (no quoted value).
+inline constexpr const char* missing_value = "(missing)";
+
 // Bad input: a malformed value, a missing or malformed file, a violated rule.
 class InputError : public std::invalid_argument {
  public:
   InputError(std::string parameter, std::string value, std::string rule)
-      : std::invalid_argument(parameter + " '" + value + "' " + rule),
+      : std::invalid_argument(value == missing_value ? parameter + " " + rule : parameter + " '" + value + "' " + rule),
         parameter_(std::move(parameter)), value_(std::move(value)), rule_(std::move(rule)) {}
   const std::string& parameter() const { return parameter_; }
   const std::string& value() const { return value_; }

@@ -47,7 +47,7 @@ struct DecaySegment {
   double end_time_s = 0;          // last sample of the fit [s]
   std::size_t start_index = 0;    // first sample of the fit
   std::size_t end_index = 0;      // one past the last sample of the fit
-  bool release_in_record = false; // a contact segment before the release was found
+  bool release_in_record = false; // a contact segment before the release was found (or the given release is after the start)
   bool ends_in_noise = false;     // the decay sank into the noise before the record's end
   std::size_t clipped_samples = 0;  // samples left out of the fit as clipped (at the record's extreme)
   std::size_t outlier_samples = 0;  // samples of the record outside its central range [q_0.5%, q_99.5%]

@@ -47,12 +47,24 @@ Motion scurve_motion(double velocity_m_s, double acceleration_m_s2, double jerk_
 // may be 0.
 Motion table_motion(std::vector<double> x_m, std::vector<double> v_m_s);
 
+// A logged motion: times t_i [s] and positions x_i [m] (as many; t strictly increasing, x
+// non-decreasing, at least 2 rows), shifted so that the first row is t = 0, x = 0. x(t) is the
+// monotone cubic Hermite interpolant of the samples with slopes from the three-point quadratic fit
+// (exact for a uniform or constant-acceleration motion); v and a are its derivatives (src/motion.cpp
+// states the scheme). A time step longer than max_gap_ratio times the median step is a gap. Errors
+// (InputError, parameter = origin) name the row and its values. After the last row the motion rests.
+Motion log_motion(std::vector<double> t_s, std::vector<double> x_m, const std::string& origin = "motion log",
+                  double max_gap_ratio = 10);
+// Loads a logged motion from CSV with columns t and x (units in the header, e.g. t_s,x_mm or t_ms,x_um).
+Motion load_motion_log_csv(const std::string& path, double max_gap_ratio = 10);
+
 // Parses a motion spec:
 //   uniform:velocity=30mm/s
 //   accel:acceleration=200mm/s^2,velocity=60mm/s
 //   trapezoid:velocity=60mm/s,acceleration=200mm/s^2   (length taken from the scan length)
 //   scurve:velocity=60mm/s,acceleration=200mm/s^2,jerk=5m/s^3   (jerk-limited trapezoid, same length)
 //   plan:FILE.csv                                       (a plan written by `scanbound plan -o`)
+//   log:FILE.csv                                        (a logged motion, columns t and x: log_motion)
 Motion parse_motion_spec(const std::string& spec, double length_m);
 // Loads a velocity table from CSV with columns x and v (units in the header, e.g. x_mm,v_mm_s).
 Motion load_motion_table_csv(const std::string& path);

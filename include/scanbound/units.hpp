@@ -9,9 +9,9 @@ namespace scanbound {
 
 enum class Quantity {
   length,                // m      (nm, um, µm, mm, cm, m)
-  velocity,              // m/s    (um/s, mm/s, m/s, mm/min, m/min)
-  acceleration,          // m/s^2  (um/s^2, mm/s^2, m/s^2, g)
-  jerk,                  // m/s^3  (mm/s^3, m/s^3)
+  velocity,              // m/s    (um/s, mm/s, cm/s, m/s, mm/min, cm/min, m/min)
+  acceleration,          // m/s^2  (um/s^2, mm/s^2, cm/s^2, m/s^2, g)
+  jerk,                  // m/s^3  (mm/s^3, cm/s^3, m/s^3)
   frequency,             // Hz     (Hz, kHz, MHz, rad/s -> converted to Hz)
   time,                  // s      (s, ms, us, µs, ns, min)
   inertia,               // kg*m^2 (kg*m^2, g*mm^2, kg*mm^2; also the paper's "N*m^2"? no: rejected)
@@ -37,6 +37,10 @@ std::pair<double, double> parse_range(std::string_view text, Quantity q, std::st
 // Converts a value given in `unit` to SI for quantity q ("um" -> 1e-6 for length). Throws InputError
 // (parameter named) if the unit does not belong to q.
 double unit_factor(std::string_view unit, Quantity q, std::string_view parameter);
+
+// True if `unit` (any spelling unit_factor takes) is a unit of some quantity, or one of the units that
+// only files carry: "1" (a count), "m2/Hz" and its kin (a power spectral density), "1/s".
+bool is_known_unit(std::string_view unit);
 
 // Human-readable formatting with a unit chosen for the magnitude ("0.3 µm", "48.1 mm/s").
 std::string format_quantity(double value_si, Quantity q, int significant = 4);

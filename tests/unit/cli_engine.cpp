@@ -150,7 +150,7 @@ TEST(CliCurve, PaperA80Over2AgainstClosedForms) {
     EXPECT_NEAR(p.at("frequency_hz").get<double>(), v / l, 1e-9);
     const cd H = H_of(kWn, kXi, 2 * pi * v / l);
     const double tol = 1e-12 * A * std::abs(H);
-    EXPECT_NEAR(p.at("amplitude_m").get<double>(), A * std::abs(H), tol);
+    EXPECT_NEAR(p.at("indicated_amplitude_m").get<double>(), A * std::abs(H), tol);
     EXPECT_NEAR(p.at("amplitude_deviation_m").get<double>(), A * (std::abs(H) - 1), tol);
     EXPECT_NEAR(p.at("form_deviation_m").get<double>(), A * std::abs(H - 1.0), tol);
     EXPECT_NEAR(p.at("form_lag_deviation_m").get<double>(),
@@ -203,7 +203,7 @@ TEST(CliCurve, UnboundedAllowableIsNull) {
                          " curve --amplitude 1um --spacing 1mm --measure form --tolerance 5um --points 2");
   EXPECT_EQ(t.exit_code, 0) << t.err;
   EXPECT_EQ(t.out.find(" nan"), std::string::npos) << t.out;
-  for (const char* f : {"resonance velocity   none", "no peak", "allowable velocity   none", "never exceeds 5 µm",
+  for (const char* f : {"resonance velocity   none", "no peak", "allowable velocity   unbounded", "never exceeds 5 µm",
                         "stage I             2 mm/s .. 600 mm/s"})
     EXPECT_NE(t.out.find(f), std::string::npos) << f << " missing in:\n" << t.out;
   EXPECT_EQ(t.out.find("stage II"), std::string::npos) << t.out;
@@ -217,7 +217,7 @@ TEST(CliCurve, CsvOutput) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("mm/s"), std::string::npos) << r.out;  // human-readable, with units
   const Csv c = read_csv_file(out);
-  EXPECT_EQ(c.header, (std::vector<std::string>{"velocity_m_s", "frequency_hz", "amplitude_m", "amplitude_deviation_m",
+  EXPECT_EQ(c.header, (std::vector<std::string>{"velocity_m_s", "frequency_hz", "indicated_amplitude_m", "amplitude_deviation_m",
                                                 "form_deviation_m", "form_lag_deviation_m", "phase_rad"}));
   ASSERT_EQ(c.rows.size(), 50u);
   for (const auto& row : c.rows) {
@@ -315,7 +315,7 @@ TEST(CliAccel, CsvOutput) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Csv c = read_csv_file(out);
   EXPECT_EQ(c.header,
-            (std::vector<std::string>{"acceleration_m_s2", "index", "position_m", "velocity_m_s", "indicated_height_m"}));
+            (std::vector<std::string>{"acceleration_m_s2", "index_1", "position_m", "velocity_m_s", "indicated_height_m"}));
   ASSERT_EQ(c.rows.size(), 8u);  // 2 accelerations x 4 periods (length = LAST periods)
   for (const auto& row : c.rows) {
     const int k = static_cast<int>(row[1]);
@@ -368,7 +368,7 @@ TEST(CliSimulate, SineAtUniformVelocityAgainstTheClosedForm) {
   const std::size_t samples = static_cast<std::size_t>(std::ceil(L / v / 1e-5 - 1e-9)) + 1;
   EXPECT_EQ(j.at("samples").get<std::size_t>(), samples);
   const Csv c = read_csv_file(out);
-  EXPECT_EQ(c.header, (std::vector<std::string>{"t_s", "x_m", "v_m_s", "a_m_s2", "z_m", "zm_m", "e_m", "e_local_m"}));
+  EXPECT_EQ(c.header, (std::vector<std::string>{"t_s", "x_m", "v_m_s", "a_m_s2", "z_true_m", "z_indicated_m", "e_m", "e_local_m"}));
   ASSERT_EQ(c.rows.size(), samples);
   // Independent reference: the probe ODE from rest by Odeint at the series' times.
   std::vector<double> times;
@@ -441,10 +441,10 @@ TEST(CliSimulate, HumanReadableOutputHasUnits) {
     const double got = quantity_after(r.out, label);
     EXPECT_NEAR(got, want, 1e-3 * std::fabs(want)) << label << " in:\n" << r.out;
   };
-  near("max |z_m - z| = ", j.at("max_abs_deviation_m").get<double>());
+  near("max |e| = max |z_indicated - z_true| = ", j.at("max_abs_deviation_m").get<double>());
   near("at x = ", j.at("max_abs_deviation_position_m").get<double>());
   near("; rms ", j.at("rms_deviation_m").get<double>());
-  near("local quasi-static estimate max |e| = ", j.at("local_max_abs_deviation_m").get<double>());
+  near("local quasi-static estimate max |e_local| = ", j.at("local_max_abs_deviation_m").get<double>());
   near("duration ", j.at("duration_s").get<double>());
   near("length ", 0.09);
   EXPECT_NE(r.out.find("tolerance 80 nm: EXCEEDED"), std::string::npos) << r.out;

@@ -58,8 +58,8 @@ TEST(CliSpectrum, RecordingDominantAndCsv) {
     EXPECT_DOUBLE_EQ(j["frequency_resolution_hz"].get<double>(), 0.5);
     ASSERT_GE(j["peaks"].size(), 2u);
     EXPECT_NEAR(j["peaks"][1]["frequency_hz"].get<double>(), 310, 1e-3);
-    EXPECT_NEAR(j["peaks"][1]["amplitude_m"].get<double>(), 0.5e-6, 0.5e-6 * 2e-3);
-    EXPECT_EQ(first_line(out), "frequency_hz,amplitude_m");
+    EXPECT_NEAR(j["peaks"][1]["spectral_amplitude_m"].get<double>(), 0.5e-6, 0.5e-6 * 2e-3);
+    EXPECT_EQ(first_line(out), "frequency_hz,spectral_amplitude_m");
     EXPECT_EQ(count_lines(out), 1u + 2001u);
   }
   // text: no note for resolved tones
@@ -102,7 +102,7 @@ TEST(CliSpectrum, PsdAndSpectrogram) {
   const std::size_t frames = j["spectrogram"]["frames"], bins = j["spectrogram"]["bins"];
   EXPECT_EQ(frames, (4000u - 200u) / 100u + 1u);
   EXPECT_EQ(bins, 101u);
-  EXPECT_EQ(first_line(sg), "t_s,frequency_hz,amplitude_m");
+  EXPECT_EQ(first_line(sg), "t_s,frequency_hz,spectral_amplitude_m");
   EXPECT_EQ(count_lines(sg), 1 + frames * bins);
   for (const auto& pt : j["spectrogram"]["ridge"]) EXPECT_NEAR(pt["dominant_frequency_hz"].get<double>(), 90, 10.0);
   // Default frame: the power of two nearest below n/16 = 4000/16 = 250 samples, i.e. 128.

@@ -120,3 +120,56 @@ TEST(Io, AtomicWrite) {
   EXPECT_EQ(n, 1u);
   fs::remove_all(dir);
 }
+
+// ---- header names with underscores, whole-name column selection, comments (issue 9, item 6) ----
+
+TEST(Io, HeaderUnitIsTheLongestKnownTailSoNamesMayHoldUnderscores) {
+  const CsvTable t = parse_csv(
+      "t_s,x_m,v_m_s,a_m_s2,z_true_m,z_indicated_m,e_m,e_local_m,psd_m2_Hz,index_1,excitation_frequency_hz,w [mm]\n"
+      "1,2,3,4,5,6,7,8,9,10,11,12\n",
+      "series");
+  const std::vector<std::pair<std::string, std::string>> want = {
+      {"t", "s"},        {"x", "m"},           {"v", "m/s"}, {"a", "m/s^2"},   {"z_true", "m"},
+      {"z_indicated", "m"}, {"e", "m"},        {"e_local", "m"}, {"psd", "m2/Hz"}, {"index", "1"},
+      {"excitation_frequency", "hz"}, {"w", "mm"}};
+  ASSERT_EQ(t.columns.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(t.columns[i].name, want[i].first) << t.columns[i].header;
+    EXPECT_EQ(t.columns[i].unit, want[i].second) << t.columns[i].header;
+    EXPECT_EQ(t.columns[i].values.at(0), static_cast<double>(i + 1));
+  }
+  EXPECT_EQ(t.columns[7].header, "e_local_m");
+  // An unknown unit stays the tail after the first underscore, so converting names it.
+  const CsvTable u = parse_csv("x_furlong,z_um\n1,2\n", "u");
+  EXPECT_EQ(u.columns[0].name, "x");
+  EXPECT_EQ(u.columns[0].unit, "furlong");
+  expect_input_error([&] { to_si(u.columns[0], Quantity::length, "u"); }, {"furlong", "unknown length unit"});
+}
+
+TEST(Io, ColumnsAreSelectedByWholeNameWithOrWithoutTheUnit) {
+  const CsvTable t = parse_csv("t_s,e_local_m,z_indicated_m\n0,1,2\n1,3,4\n", "sim.csv");
+  EXPECT_EQ(t.column("z_indicated", "sim.csv").values.at(1), 4);
+  EXPECT_EQ(t.column("z_indicated_m", "sim.csv").values.at(1), 4);
+  EXPECT_EQ(t.column("e_local", "sim.csv").values.at(0), 1);
+  EXPECT_EQ(t.column("e_local_m", "sim.csv").values.at(0), 1);
+  // "e" is no column here: e_local is one name, not a second "e"; nor is a prefix a name.
+  EXPECT_FALSE(t.has("e"));
+  EXPECT_FALSE(t.has("z"));
+  EXPECT_FALSE(t.has("z_ind"));
+  expect_input_error([&] { t.column("e", "sim.csv"); }, {"sim.csv", "no column 'e'", "t_s, e_local_m, z_indicated_m"});
+  // A name given twice is an error, not a silent choice of one of them.
+  expect_input_error([&] { parse_csv("x_mm,z_um,z_nm\n1,2,3\n", "twice.csv"); },
+                     {"twice.csv", "names the column 'z' twice", "z_um", "z_nm"});
+}
+
+TEST(Io, CommentLinesAreKeptAndWrittenBack) {
+  const std::vector<double> x = {0, 1e-3}, v = {0.5, 0.25};
+  const std::string text = format_csv({"x_m", "v_m_s"}, {&x, &v}, {"scanbound plan", "probe = paper-table1", "length_m = 0.001"});
+  EXPECT_TRUE(text.starts_with("# scanbound plan\n# probe = paper-table1\n# length_m = 0.001\nx_m,v_m_s\n")) << text;
+  const CsvTable t = parse_csv(text, "plan.csv");
+  EXPECT_EQ(t.comments, (std::vector<std::string>{"scanbound plan", "probe = paper-table1", "length_m = 0.001"}));
+  EXPECT_EQ(t.comment_value("probe"), "paper-table1");
+  EXPECT_EQ(t.comment_value("length_m"), "0.001");
+  EXPECT_EQ(t.comment_value("surface"), "");
+  EXPECT_EQ(t.column("v", "plan.csv").values, v);
+}

@@ -11,6 +11,9 @@
 
 #include "scanbound/error.hpp"
 #include "scanbound/motion.hpp"
+#include "scanbound/probe.hpp"
+#include "scanbound/simulate.hpp"
+#include "scanbound/surface.hpp"
 #include "support.hpp"
 
 using namespace scanbound;
@@ -292,4 +295,151 @@ TEST(Motion, SCurveKinematicsAndClosedFormTime) {
   EXPECT_THROW(parse_motion_spec("scurve:velocity=100mm/s,acceleration=2m/s^2,jerk=100", 20e-3), InputError);
   const Motion p = parse_motion_spec("scurve:velocity=100mm/s,acceleration=2m/s^2,jerk=100m/s^3", 20e-3);
   EXPECT_NEAR(p.time_at(20e-3), cases[0].T, 1e-12);
+}
+
+// ---- logged motions (issue 9, item 7) -----------------------------------------------------------
+
+namespace {
+// Sample times from t0 with steps drawn uniformly in [0.5, 1.5] h (non-uniform, no gap).
+std::vector<double> jittered_times(double t0, double h, std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.5, 1.5);
+  std::vector<double> t = {t0};
+  while (t.size() < n) t.push_back(t.back() + h * u(rng));
+  return t;
+}
+}  // namespace
+
+TEST(MotionLog, UniformLogReplaysTheUniformMotion) {
+  // A log starting at t = 2 s, x = 5 mm (shifted to 0, 0), x = x0 + v (t - t0): exactly uniform.
+  const double v = 0.037, t0 = 2, x0 = 5e-3;
+  const auto t = jittered_times(t0, 1e-3, 400, 1);
+  std::vector<double> x;
+  for (double ti : t) x.push_back(x0 + v * (ti - t0));
+  const Motion m = log_motion(t, x);
+  const double T = t.back() - t0, L = v * T;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0, T);
+  for (int k = 0; k < 2000; ++k) {
+    const double tq = u(rng);
+    expect_kinematics(m, tq, {v * tq, v, 0}, L);
+  }
+  EXPECT_NEAR(m.max_velocity(), v, 1e-12);
+  EXPECT_NEAR(m.time_at(0.5 * L), 0.5 * L / v, 1e-12);
+  EXPECT_EQ(m.position(T + 1), m.position(T));  // rests after the last sample
+  EXPECT_EQ(m.velocity(T + 1), 0);
+}
+
+TEST(MotionLog, ConstantAccelerationLogReplaysTheClosedForm) {
+  // x = v0 tau + a tau^2 / 2 sampled at non-uniform times: the three-point quadratic slopes are exact,
+  // so x, v = v0 + a tau and a are reproduced between the samples, not only at them.
+  const double v0 = 0.01, a = 0.5;
+  const auto t = jittered_times(0, 2e-3, 300, 3);
+  std::vector<double> x;
+  for (double ti : t) x.push_back(v0 * ti + 0.5 * a * ti * ti);
+  const Motion m = log_motion(t, x);
+  const double T = t.back(), L = x.back();
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0, T);
+  for (int k = 0; k < 2000; ++k) {
+    const double tq = u(rng);
+    EXPECT_NEAR(m.position(tq), v0 * tq + 0.5 * a * tq * tq, 1e-13 * L) << tq;
+    EXPECT_NEAR(m.velocity(tq), v0 + a * tq, 1e-11 * (v0 + a * T)) << tq;
+    EXPECT_NEAR(m.acceleration(tq), a, 1e-7 * a) << tq;
+    EXPECT_NEAR(m.time_at(v0 * tq + 0.5 * a * tq * tq), tq, 1e-12 * T) << tq;
+  }
+  EXPECT_NEAR(m.max_velocity(), v0 + a * T, 1e-11);
+  // From rest (x = a t^2/2, the paper's Eq. 8): the first slope is 0 as it should be.
+  std::vector<double> xr;
+  for (double ti : t) xr.push_back(0.5 * a * ti * ti);
+  const Motion r = log_motion(t, xr);
+  EXPECT_NEAR(r.velocity(0), 0, 1e-15);
+  EXPECT_NEAR(r.velocity(0.3 * T), a * 0.3 * T, 1e-12);
+}
+
+TEST(MotionLog, ReplayedAccelerationLogSimulatesLikeTheAnalyticMotion) {
+  // The logged acceleration phase of accel_motion (a = 200 mm/s^2 to 200 mm/s: 1 s, 100 mm) over
+  // paper-sine: the simulated indications agree sample by sample.
+  const double a = 0.2;
+  const auto t = jittered_times(0, 1e-3, 600, 5);
+  std::vector<double> x;
+  for (double ti : t) x.push_back(0.5 * a * ti * ti);
+  const Probe p = resolve_probe("paper-table1");
+  const Surface s = parse_surface_spec("paper-sine");
+  SimulationOptions opt;
+  opt.length_m = 0.5 * x.back();
+  opt.time_step_s = 1e-4;
+  const SimulationResult logged = simulate(p, s, log_motion(t, x), opt);
+  const SimulationResult analytic = simulate(p, s, accel_motion(a, 0.2), opt);
+  ASSERT_EQ(logged.samples, analytic.samples);
+  double worst = 0;
+  for (std::size_t k = 0; k < logged.samples; ++k)
+    worst = std::max(worst, std::fabs(logged.series.z_m[k] - analytic.series.z_m[k]));
+  EXPECT_LT(worst, 1e-12 * 40e-6);
+  EXPECT_NEAR(logged.max_abs_deviation_m, analytic.max_abs_deviation_m, 1e-12 * 40e-6);
+}
+
+TEST(MotionLog, StopAndGoStaysMonotoneThroughTheSamples) {
+  // Flat stretches next to moves: the Fritsch-Carlson limiter keeps x(t) non-decreasing, v >= 0.
+  const std::vector<double> t = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+  const std::vector<double> xu = {0, 0, 0, 1, 2, 2, 2, 5, 5, 6};
+  std::vector<double> x;
+  for (double v : xu) x.push_back(v * 1e-6);
+  const Motion m = log_motion(t, x);
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(m.position(t[i]), x[i], 1e-20) << i;
+  double prev = 0;
+  for (int k = 0; k <= 9000; ++k) {
+    const double tq = k * 1e-3;
+    const double xq = m.position(tq);
+    EXPECT_GE(xq, prev - 1e-21) << tq;
+    EXPECT_GE(m.velocity(tq), -1e-18) << tq;
+    prev = xq;
+  }
+  EXPECT_EQ(m.position(1.5), 0);  // a stop stays a stop
+}
+
+TEST(MotionLog, BackwardsRepeatsGapsAndTooShortAreErrorsNamingTheRow) {
+  const std::vector<double> t = {0, 1e-3, 2e-3, 3e-3, 4e-3}, x = {0, 1e-5, 2e-5, 3e-5, 4e-5};
+  auto with = [](std::vector<double> v, std::size_t i, double val) {
+    v[i] = val;
+    return v;
+  };
+  expect_input_error([&] { log_motion(with(t, 3, 2e-3), x, "log.csv"); },
+                     {"log.csv", "t = 2 ms after t = 2 ms", "data row 4", "goes backwards or repeats"});
+  expect_input_error([&] { log_motion(with(t, 3, 1.5e-3), x, "log.csv"); }, {"t = 1.5 ms after t = 2 ms", "data row 4"});
+  expect_input_error([&] { log_motion(t, with(x, 3, 1.5e-5), "log.csv"); },
+                     {"x = 15 µm after x = 20 µm", "data row 4", "t = 3 ms", "goes backwards"});
+  // Gap: a step over 10 times the median (1 ms) is an error; 9 times is not.
+  expect_input_error([&] { log_motion(with(t, 4, 3e-3 + 10.5e-3), x, "log.csv"); },
+                     {"data row 5", "gap", "10.5 times the median step 1 ms", "limit 10 times"});
+  EXPECT_NO_THROW(log_motion(with(t, 4, 3e-3 + 9e-3), x, "log.csv"));
+  expect_input_error([&] { log_motion({0}, {0}, "log.csv"); }, {"log.csv", "at least 2 rows"});
+  expect_input_error([&] { log_motion(t, {1e-3, 1e-3, 1e-3, 1e-3, 1e-3}, "log.csv"); }, {"log.csv", "does not move"});
+}
+
+TEST(MotionLog, FromCsvWithUnitsInTheHeader) {
+  const auto dir = scanbound::test::temp_dir("motion-log");
+  const auto f = dir / "log.csv";
+  // t in ms, x in um: a uniform 20 mm/s (20 um per ms).
+  scanbound::test::write_text(f, "# machine log\nt_ms,x_um,feed_mm_min\n0,100,0\n1,120,0\n2,140,0\n3,160,0\n");
+  const Motion m = parse_motion_spec("log:" + f.string(), 0);
+  EXPECT_NEAR(m.position(1.5e-3), 30e-6, 1e-18);
+  EXPECT_NEAR(m.velocity(2.2e-3), 0.02, 1e-15);
+  EXPECT_NE(m.description().find("shifted from t = 0 s, x = 100 µm"), std::string::npos) << m.description();
+  scanbound::test::write_text(f, "t_s,v_mm_s\n0,1\n1,2\n");
+  expect_input_error([&] { load_motion_log_csv(f.string()); }, {f.string(), "t_s,v_mm_s", "must have columns t and x"});
+  fs::remove_all(dir);
+}
+
+TEST(MotionLog, APlanIsReplayedOnlyOverTheLengthItWasMadeFor) {
+  const auto dir = scanbound::test::temp_dir("motion-plan-length");
+  const auto f = dir / "plan.csv";
+  scanbound::test::write_text(f, "# surface = paper-sine\n# length_m = 0.01\nx_m,v_m_s\n0,0\n0.005,0.02\n0.01,0\n");
+  EXPECT_NO_THROW(parse_motion_spec("plan:" + f.string(), 0.01));
+  expect_input_error([&] { parse_motion_spec("plan:" + f.string(), 0.012); },
+                     {"plan:" + f.string(), "made for a length of 10 mm", "12 mm long", "surface paper-sine"});
+  // A velocity table without the comment (written by hand) is not checked.
+  scanbound::test::write_text(f, "x_m,v_m_s\n0,0\n0.005,0.02\n0.01,0\n");
+  EXPECT_NO_THROW(parse_motion_spec("plan:" + f.string(), 0.012));
+  fs::remove_all(dir);
 }

@@ -191,3 +191,34 @@ TEST(Units, FormatQuantityRoundTripsThroughTheParser) {
     EXPECT_NEAR(parse_quantity(s, q, "x"), v, 1e-5 * v) << s;
   }
 }
+
+// ---- cm/s wherever cm is; is_known_unit; the message of a missing value (issue 9, item 8) ----
+
+TEST(Units, CentimetresInEveryQuantityBuiltOnLength) {
+  EXPECT_DOUBLE_EQ(parse_quantity("3cm", Quantity::length, "p"), 0.03);
+  EXPECT_DOUBLE_EQ(parse_quantity("3cm/s", Quantity::velocity, "p"), 0.03);
+  EXPECT_DOUBLE_EQ(parse_quantity("3 cm/min", Quantity::velocity, "p"), 0.03 / 60);
+  EXPECT_DOUBLE_EQ(parse_quantity("20cm/s^2", Quantity::acceleration, "p"), 0.2);
+  EXPECT_DOUBLE_EQ(parse_quantity("20cm/s2", Quantity::acceleration, "p"), 0.2);
+  EXPECT_DOUBLE_EQ(parse_quantity("500cm/s^3", Quantity::jerk, "p"), 5.0);
+  EXPECT_DOUBLE_EQ(unit_factor("cm/s", Quantity::velocity, "p"), 1e-2);
+  // Accepted on input, never chosen for output: 30 mm/s stays "30 mm/s".
+  EXPECT_EQ(format_quantity(0.03, Quantity::velocity), "30 mm/s");
+  EXPECT_EQ(format_quantity(0.2, Quantity::acceleration), "200 mm/s^2");
+  EXPECT_EQ(format_quantity(0.05, Quantity::jerk), "50 mm/s^3");
+  EXPECT_NE(accepted_units(Quantity::velocity).find("cm/s"), std::string::npos);
+}
+
+TEST(Units, KnownUnitsForCsvHeaders) {
+  for (const char* u : {"m", "um", "µm", "m/s", "mm/s^2", "s", "ms", "Hz", "hz", "rad", "1", "m2/Hz", "cm/s"})
+    EXPECT_TRUE(is_known_unit(u)) << u;
+  for (const char* u : {"local", "indicated", "true", "local/m", "", "furlong"}) EXPECT_FALSE(is_known_unit(u)) << u;
+}
+
+TEST(Units, AMissingValueIsSaidToBeRequired) {
+  const InputError e("--amplitude", missing_value, "is required: give --amplitude (e.g. 40um)");
+  EXPECT_STREQ(e.what(), "--amplitude is required: give --amplitude (e.g. 40um)");
+  EXPECT_EQ(e.value(), "(missing)");
+  const InputError given("--amplitude", "x", "is not a length");
+  EXPECT_STREQ(given.what(), "--amplitude 'x' is not a length");
+}
