@@ -434,9 +434,9 @@ TEST(CliSimulate, PaperArcAgainstOdeint) {
 // The human-readable output carries the same numbers as the JSON, with units (4 significant digits).
 TEST(CliSimulate, HumanReadableOutputHasUnits) {
   const std::string args = "simulate --surface paper-arc --motion trapezoid:velocity=100mm/s,acceleration=200mm/s^2 --tolerance 0.08um";
-  const json j = run_json(args + " --json");
+  const json j = run_json(args + " --json", 3);  // the tolerance is exceeded: exit code 3
   const auto r = run_cli(args);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 3) << r.err;
   auto near = [&](const std::string& label, double want) {
     const double got = quantity_after(r.out, label);
     EXPECT_NEAR(got, want, 1e-3 * std::fabs(want)) << label << " in:\n" << r.out;

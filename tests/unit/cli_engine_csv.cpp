@@ -103,7 +103,9 @@ TEST_F(CsvRoundTrip, EveryWrittenCsvIsReadByEveryCommandThatTakesOne) {
       for (const char* parse_failure : {"without a unit", "has no header", "is not a number", "cells; the header has",
                                         "twice", "internal error"})
         EXPECT_EQ(r.err.find(parse_failure), std::string::npos) << r.err;
-      if (r.exit_code == 2) EXPECT_NE(r.err.find(file.string()), std::string::npos) << "names the file: " << r.err;
+      if (r.exit_code == 2) {
+        EXPECT_NE(r.err.find(file.string()), std::string::npos) << "names the file: " << r.err;
+      }
     }
   }
 }
@@ -169,9 +171,12 @@ TEST_F(CsvRoundTrip, PlanCsvRecordsWhatItWasMadeForAndReplays) {
   EXPECT_NEAR(replay.at("duration_s").get<double>(), plan.at("scan_time_s").get<double>(), 1e-9);
   EXPECT_NEAR(replay.at("max_abs_deviation_m").get<double>(), plan.at("max_deviation_m").get<double>(), 1e-3 * 1e-7);
   EXPECT_FALSE(replay.contains("notes"));
-  // As a log (t, x): the same duration.
-  const json log = run_json("simulate --json --motion log:" + quote(f) + surface);
-  EXPECT_NEAR(log.at("duration_s").get<double>(), plan.at("scan_time_s").get<double>(), 1e-9);
+  // As a log (t, x): a plan is sampled in x, so from rest its first time step (sqrt(2 dx / a)) is
+  // far longer than the median: a log with such a step has lost samples, and is refused naming it.
+  const auto log = run_cli("simulate --motion log:" + quote(f) + surface);
+  EXPECT_EQ(log.exit_code, 2);
+  for (const char* frag : {"data row 2", "leaves a gap", "times the median step"})
+    EXPECT_NE(log.err.find(frag), std::string::npos) << frag << "\n" << log.err;
   // Another length: refused, naming the plan's length and surface.
   const auto longer = run_cli("simulate --motion plan:" + quote(f) + " --surface sine:amplitude=2um,spacing=2mm,length=12mm");
   EXPECT_EQ(longer.exit_code, 2);

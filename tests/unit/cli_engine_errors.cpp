@@ -280,3 +280,88 @@ TEST(CliGlobal, WriteThatFailsPartWayLeavesNoFile) {
   }
   fs::remove_all(dir);
 }
+
+// ---- issue 9, item 8: the smaller things ----------------------------------------------------------
+
+TEST(CliGlobal, VersionAndGlobalOptionsInEverySubcommandHelp) {
+  const auto v = run_cli("--version");
+  EXPECT_EQ(v.exit_code, 0) << v.err;
+  EXPECT_TRUE(v.out.starts_with("scanbound 0.")) << v.out;
+  for (const char* cmd : {"probe", "curve", "accel", "simulate", "plan", "spectrum", "identify", "paper", "report"}) {
+    const auto h = run_cli(std::string(cmd) + " --help");
+    EXPECT_EQ(h.exit_code, 0) << cmd;
+    for (const char* opt : {"Global options", "--probe", "--json", "-o,--output", "--plot", "--keep-plot-script"})
+      EXPECT_NE(h.out.find(opt), std::string::npos) << cmd << ": '" << opt << "' missing in\n" << h.out;
+  }
+}
+
+TEST(CliGlobal, AMissingValueIsSaidToBeRequired) {
+  for (const std::string args : {"curve --spacing 2mm", "accel --spacing 2mm --velocity 60mm/s --acceleration 1m/s^2",
+                                  "spectrum --sweep --spacing 2mm --velocities 1mm/s:2mm/s"}) {
+    const auto r = run_cli(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_NE(r.err.find("--amplitude is required"), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(r.err.find("(missing)"), std::string::npos) << args << ": " << r.err;
+  }
+  const auto s = run_cli("simulate --surface bump:height=1um --length 1mm");
+  EXPECT_EQ(s.exit_code, 2);
+  EXPECT_EQ(s.err.find("(missing)"), std::string::npos) << s.err;
+  EXPECT_NE(s.err.find("is required"), std::string::npos) << s.err;
+}
+
+TEST(CliGlobal, CentimetresPerSecondWhereverCentimetres) {
+  // The same curve with velocities in cm/s and in mm/s.
+  const auto a = run_cli("curve --amplitude 40um --spacing 2cm --velocities 1cm/s:30cm/s --points 5 --json");
+  const auto b = run_cli("curve --amplitude 40um --spacing 20mm --velocities 10mm/s:300mm/s --points 5 --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_EQ(parse_json(a).at("points"), parse_json(b).at("points"));
+  const auto m = run_cli("simulate --surface paper-sine --length 4mm --motion accel:acceleration=20cm/s^2,velocity=3cm/s --json");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_NE(parse_json(m).at("motion").get<std::string>().find("200 mm/s^2 to 30 mm/s"), std::string::npos);
+}
+
+TEST(CliSimulate, ToleranceExceededExitsThreeWithinExitsZero) {
+  const std::string base = "simulate --surface paper-sine --motion uniform:velocity=30mm/s --length 4mm";
+  const auto over = run_cli(base + " --tolerance 10nm");
+  EXPECT_EQ(over.exit_code, 3) << over.err;
+  EXPECT_NE(over.out.find("EXCEEDED"), std::string::npos);  // the result is still printed
+  const auto over_json = run_cli(base + " --tolerance 10nm --json");
+  EXPECT_EQ(over_json.exit_code, 3);
+  EXPECT_FALSE(parse_json(over_json).at("within_tolerance").get<bool>());
+  const auto within = run_cli(base + " --tolerance 10um");
+  EXPECT_EQ(within.exit_code, 0) << within.err;
+  EXPECT_EQ(run_cli(base).exit_code, 0);
+}
+
+TEST(CliCurve, AllowableVelocityWithoutBoundReadsUnbounded) {
+  const auto r = run_cli("curve --amplitude 0.1um --spacing 2mm --tolerance 5um --measure form");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("allowable velocity   unbounded"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("none  for"), std::string::npos) << r.out;
+}
+
+TEST(CliPlan, ReplayHintNamesOnlyFilesThatExist) {
+  const auto dir = scanbound::test::temp_dir("cli-plan-hint");
+  const auto plan = dir / "plan.csv";
+  const std::string profile = scanbound::test::source_path("examples/profile-waviness.csv");
+  const auto r = run_cli("--probe paper-eq10 plan --surface " + quote(profile) + " --tolerance 0.5um --no-baselines -o " +
+                         quote(plan));
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
+  const auto at = r.out.find("replay: ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string hint = r.out.substr(at, r.out.find('\n', at) - at);
+  EXPECT_EQ(hint.find("FILTERED"), std::string::npos) << hint;
+  EXPECT_NE(hint.find("--probe paper-eq10"), std::string::npos) << hint;
+  // Every file the hint names exists: the surface as given and the plan just written.
+  EXPECT_NE(hint.find("--surface " + profile), std::string::npos) << hint;
+  EXPECT_NE(hint.find("plan:" + plan.string()), std::string::npos) << hint;
+  EXPECT_TRUE(fs::exists(plan));
+  // The filtered profile is named only when it was written.
+  const auto filtered = dir / "filtered.csv";
+  const auto f = run_cli("plan --surface " + quote(profile) + " --tolerance 0.5um --no-baselines -o " + quote(plan) +
+                         " --filtered-output " + quote(filtered));
+  EXPECT_TRUE(fs::exists(filtered));
+  EXPECT_NE(f.out.find("filtered profile written to " + filtered.string()), std::string::npos) << f.out;
+  fs::remove_all(dir);
+}

@@ -139,3 +139,24 @@ TEST(CliIdentify, BadInput) {
   expect_bad(write_recording(dir, "units.csv", rec.t, rec.z, "t_s,z_Hz"), "unit");
   fs::remove_all(dir);
 }
+
+// --release on a record that begins with 100 ms of contact: the release is stated as given and the
+// contact before it as left out, never as "already under way at the start of the record".
+TEST(CliIdentify, GivenReleaseAfterContactIsStatedAsGiven) {
+  const std::string file = scanbound::test::source_path("examples/decay-prototype.csv");
+  const auto r = run_cli("identify " + file + " --release 100ms");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("release given at 100 ms: the 100 ms of record before it are left out"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("already under way"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(± is a standard uncertainty, k = 1)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(standard uncertainties, k = 1)"), std::string::npos) << r.out;  // in the status message
+  const auto j = run_cli("identify " + file + " --release 100ms --json");
+  const auto js = nlohmann::json::parse(j.out);
+  EXPECT_TRUE(js.at("release_in_record").get<bool>());
+  EXPECT_NEAR(js.at("release_time_s").get<double>(), 0.1, 1e-12);
+  EXPECT_TRUE(js.contains("decay_amplitude_m"));
+  EXPECT_FALSE(js.contains("amplitude_m"));
+  // The record's first sample given as the release: that is the start of the record.
+  const auto s = run_cli("identify " + file + " --release 0s");
+  EXPECT_NE(s.out.find("release given at 0 s, the start of the record"), std::string::npos) << s.out;
+}

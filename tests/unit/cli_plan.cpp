@@ -44,7 +44,7 @@ TEST(CliPlan, JsonKeysCsvAndReplayAgree) {
   // CSV header with units
   std::ifstream f(csv);
   std::string header;
-  std::getline(f, header);
+  while (std::getline(f, header) && header.starts_with("#")) {}  // comment lines: what the plan was made for
   EXPECT_EQ(header, "x_m,t_s,v_m_s,a_m_s2,e_m");
   // Replay: simulate reads the plan and reproduces the verified deviation and time.
   const auto s = run_cli("simulate --surface paper-arc --motion 'plan:" + csv + "' --json");

@@ -119,6 +119,8 @@ TEST(CliPlot, EveryCommandDrawsItsFigure) {
     const auto r = run_cli(c.args + " --plot " + quoted(fig));
     ASSERT_EQ(r.exit_code, 0) << c.name << ": " << r.err;
     EXPECT_EQ(r.err, "") << c.name;
+    // Every --plot says where it wrote the figure.
+    EXPECT_NE(r.out.find("figure written to " + fig.string()), std::string::npos) << c.name << ":\n" << r.out;
     // gnuplot itself: it ran, exited 0 and printed nothing on stderr (no warning).
     ASSERT_TRUE(fs::exists(rec / "status")) << c.name << ": gnuplot did not run";
     EXPECT_EQ(slurp(rec / "status"), "0\n") << c.name;

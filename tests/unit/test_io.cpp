@@ -39,7 +39,7 @@ TEST(Io, HeaderUnits) {
   EXPECT_DOUBLE_EQ(to_si(t.column("z", "mem"), Quantity::length, "mem")[0], 5e-6);
   EXPECT_TRUE(t.has("z"));
   EXPECT_FALSE(t.has("y"));
-  expect_input_error([&] { t.column("y", "mem"); }, {"mem", "'y'", "t, x, v, a, z"});
+  expect_input_error([&] { t.column("y", "mem"); }, {"mem", "'y'", "t_s, x_mm, v_mm_s, a_m_s2, z_um"});
   expect_input_error([&] { to_si(t.column("x", "mem"), Quantity::time, "mem"); }, {"mem", "'x'", "unit"});
 }
 

@@ -322,7 +322,11 @@ TEST(MotionLog, UniformLogReplaysTheUniformMotion) {
   std::uniform_real_distribution<double> u(0, T);
   for (int k = 0; k < 2000; ++k) {
     const double tq = u(rng);
-    expect_kinematics(m, tq, {v * tq, v, 0}, L);
+    EXPECT_NEAR(m.position(tq), v * tq, 1e-12 * L) << tq;
+    EXPECT_NEAR(m.velocity(tq), v, 1e-12) << tq;
+    // a = (2 c2 + 6 c3 s)/h: t_i - t_0 (t_0 = 2 s) carries ~4e-16 s of rounding, 4e-13 of a 1 ms
+    // step, so the secants d_i ~ 1.5e-14 m/s and a ~ 6 d_i/h ~ 1e-10 m/s^2 (v/h = 37 m/s^2).
+    EXPECT_NEAR(m.acceleration(tq), 0, 1e-9) << tq;
   }
   EXPECT_NEAR(m.max_velocity(), v, 1e-12);
   EXPECT_NEAR(m.time_at(0.5 * L), 0.5 * L / v, 1e-12);
