@@ -219,7 +219,7 @@ ReportSummary build_report(const ReportInput& in) {
                                           : "— (the probe file gives none)"},
             {"note", p.note.empty() ? "—" : p.note}});
   pg.figure(plot::probe_bode_figure({p}),
-            fmt::format("Bode diagram of H(s) = z_m/z: peak {:.5g} Hz at {:.3g} dB, phase -90° at f_n = {:.5g} Hz.",
+            fmt::format("Bode diagram of H(s) = z_indicated/z_true: peak {:.5g} Hz at {:.3g} dB, phase -90° at f_n = {:.5g} Hz.",
                         c.resonance_frequency_hz, 20 * std::log10(c.peak_gain), c.natural_frequency_hz));
 
   // The profile's own content (sampled profiles).

@@ -90,6 +90,7 @@ TEST_F(CsvRoundTrip, EveryWrittenCsvIsReadByEveryCommandThatTakesOne) {
       "spectrum FILE",
       "identify FILE",
       "plan --surface FILE --tolerance 1um --no-baselines --length 2mm",
+      "report --surface FILE -o " + quote(dir / "report.html"),
   };
   for (const auto& [writer, file] : files) {
     ASSERT_TRUE(fs::exists(file)) << writer;

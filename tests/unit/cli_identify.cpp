@@ -156,6 +156,13 @@ TEST(CliIdentify, GivenReleaseAfterContactIsStatedAsGiven) {
   EXPECT_NEAR(js.at("release_time_s").get<double>(), 0.1, 1e-12);
   EXPECT_TRUE(js.contains("decay_amplitude_m"));
   EXPECT_FALSE(js.contains("amplitude_m"));
+  // A probe file with uncertainties says what they are.
+  const auto dir = scanbound::test::temp_dir("cli-identify-k1");
+  const std::string toml = (dir / "p.toml").string();
+  ASSERT_EQ(run_cli("identify " + file + " -o " + toml).exit_code, 0);
+  const auto p = run_cli("probe --probe " + toml);
+  EXPECT_NE(p.out.find("standard uncertainty (k = 1): u(f_n) = "), std::string::npos) << p.out;
+  std::filesystem::remove_all(dir);
   // The record's first sample given as the release: that is the start of the record.
   const auto s = run_cli("identify " + file + " --release 0s");
   EXPECT_NE(s.out.find("release given at 0 s, the start of the record"), std::string::npos) << s.out;
