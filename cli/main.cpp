@@ -64,8 +64,9 @@ int main(int argc, char** argv) {
   for (const CLI::Option* opt : app.get_options()) {
     if (opt->get_name() == "--help") continue;
     std::string names = opt->get_name(false, true);
-    if (opt->get_type_size() != 0) names += " " + (opt->get_type_name().empty() ? std::string("VALUE") : opt->get_type_name());
-    globals += fmt::format("  {:<28} {}\n", names, opt->get_description());
+    if (!opt->get_type_name().empty()) names += " " + opt->get_type_name();  // flags have none
+    const std::string def = opt->get_default_str().empty() ? std::string() : " (default " + opt->get_default_str() + ")";
+    globals += fmt::format("  {:<28} {}{}\n", names, opt->get_description(), def);
   }
   for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) sub->footer(globals);
 
