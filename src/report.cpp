@@ -257,7 +257,7 @@ ReportSummary build_report(const ReportInput& in) {
   pg.figure(plot::curve_figure(p, ci, cr),
             fmt::format("Steady-state velocity-amplitude curve: allowable velocity {} (stage I), resonance at {}; the "
                         "machine's v_max is {}.",
-                        V(cr.allowable.velocity_m_s), V(cr.resonance_velocity_m_s), V(in.max_velocity_m_s)));
+                        std::isfinite(cr.allowable.velocity_m_s) ? V(cr.allowable.velocity_m_s) : std::string("unbounded"), V(cr.resonance_velocity_m_s), V(in.max_velocity_m_s)));
 
   // 3. Acceleration
   pg.h2(fmt::format("{}. Acceleration analysis", section++));
