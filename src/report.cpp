@@ -28,8 +28,8 @@ std::string T(double v) { return std::isfinite(v) ? format_quantity(v, Quantity:
 const char* measure_definition(DeviationMeasure m) {
   switch (m) {
     case DeviationMeasure::amplitude: return "A_m - A, the indicated amplitude less the true one";
-    case DeviationMeasure::form: return "max |z_m - z|, indicated less true height";
-    case DeviationMeasure::form_lag: return "max |z_m - z| after the pure lag tau = 2 xi / w_n is removed";
+    case DeviationMeasure::form: return "max |e| = max |z_indicated - z_true|, indicated less true height";
+    case DeviationMeasure::form_lag: return "max |z_indicated - z_true| after the pure lag tau = 2 xi / w_n is removed";
   }
   return "";
 }
