@@ -28,8 +28,8 @@ std::string T(double v) { return std::isfinite(v) ? format_quantity(v, Quantity:
 const char* measure_definition(DeviationMeasure m) {
   switch (m) {
     case DeviationMeasure::amplitude: return "A_m - A, the indicated amplitude less the true one";
-    case DeviationMeasure::form: return "max |z_m - z|, indicated less true height";
-    case DeviationMeasure::form_lag: return "max |z_m - z| after the pure lag tau = 2 xi / w_n is removed";
+    case DeviationMeasure::form: return "max |e| = max |z_indicated - z_true|, indicated less true height";
+    case DeviationMeasure::form_lag: return "max |z_indicated - z_true| after the pure lag tau = 2 xi / w_n is removed";
   }
   return "";
 }
@@ -219,7 +219,7 @@ ReportSummary build_report(const ReportInput& in) {
                                           : "— (the probe file gives none)"},
             {"note", p.note.empty() ? "—" : p.note}});
   pg.figure(plot::probe_bode_figure({p}),
-            fmt::format("Bode diagram of H(s) = z_m/z: peak {:.5g} Hz at {:.3g} dB, phase -90° at f_n = {:.5g} Hz.",
+            fmt::format("Bode diagram of H(s) = z_indicated/z_true: peak {:.5g} Hz at {:.3g} dB, phase -90° at f_n = {:.5g} Hz.",
                         c.resonance_frequency_hz, 20 * std::log10(c.peak_gain), c.natural_frequency_hz));
 
   // The profile's own content (sampled profiles).
@@ -257,7 +257,7 @@ ReportSummary build_report(const ReportInput& in) {
   pg.figure(plot::curve_figure(p, ci, cr),
             fmt::format("Steady-state velocity-amplitude curve: allowable velocity {} (stage I), resonance at {}; the "
                         "machine's v_max is {}.",
-                        V(cr.allowable.velocity_m_s), V(cr.resonance_velocity_m_s), V(in.max_velocity_m_s)));
+                        std::isfinite(cr.allowable.velocity_m_s) ? V(cr.allowable.velocity_m_s) : std::string("unbounded"), V(cr.resonance_velocity_m_s), V(in.max_velocity_m_s)));
 
   // 3. Acceleration
   pg.h2(fmt::format("{}. Acceleration analysis", section++));

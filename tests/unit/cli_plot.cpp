@@ -45,14 +45,14 @@ const std::vector<Case>& cases() {
        {"scan velocity v [mm/s]", "indicated amplitude A_m [µm]", "|amplitude deviation| [µm]", "tolerance 1 µm",
         "true amplitude A = 40 µm", "stage I", "stage II", "stage III", "resonance 319.9 mm/s", "allowable 50 mm/s"}},
       {"curve-transient", "curve --peak-to-valley 80um --spacing 2mm --velocities 5mm/s:160mm/s --transient",
-       {"Start-up oscillation from rest", "position x [mm]", "z_m - z [µm]", "v = 5 mm/s", "v = 160 mm/s",
-        "with the start-up transient (first 10 periods)", "steady state A(|H| - 1)", "max z_m - A [µm]"}},
+       {"Start-up oscillation from rest", "position x [mm]", "e = z_indicated - z_true [µm]", "v = 5 mm/s", "v = 160 mm/s",
+        "with the start-up transient (first 10 periods)", "steady state A(|H| - 1)", "max z_indicated - A [µm]"}},
       {"accel",
        "accel --peak-to-valley 80um --spacing 2mm --velocity 60mm/s --acceleration 50mm/s^2 --acceleration 200mm/s^2",
-       {"z_m [µm]", "A_k - A [µm]", "acceleration a [mm/s²]", "ΔA [µm]", "a = 50 mm/s², ΔA = 0.315 µm",
+       {"z_indicated [µm]", "A_k - A [µm]", "acceleration a [mm/s²]", "ΔA [µm]", "a = 50 mm/s², ΔA = 0.315 µm",
         "chosen peaks 1, 5", "ΔA (exact simulation)"}},
       {"simulate", "simulate --surface paper-arc --motion uniform:velocity=40mm/s --tolerance 0.08um",
-       {"true profile z", "indicated z_m", "deviation e [µm]", "local quasi-static estimate", "height [µm]", "tolerance ±0.08 µm",
+       {"true profile z_true", "indicated z_indicated", "deviation e [µm]", "local quasi-static estimate e_local", "height [µm]", "tolerance ±0.08 µm",
         "position x [mm]"}},
       {"plan", "plan",
        {"Scan plan: probe paper-table1, surface paper-arc", "velocity v [mm/s]", "plan (", "constant velocity (",
@@ -62,13 +62,13 @@ const std::vector<Case>& cases() {
       // spectrogram as a heat map (Fig. 16) of an accelerated scan and of a recording.
       {"spectrum", "spectrum --surface paper-sine --motion uniform:velocity=30mm/s",
        {"Amplitude spectrum of simulated response (probe paper-table1", "amplitude spectrum (hann window, resolution 3 Hz)",
-        "frequency f [Hz]", "amplitude [µm]", "simulated response z_m", "dominant 15 Hz, 40.35 µm", "peak 159.73 Hz"}},
+        "frequency f [Hz]", "amplitude [µm]", "simulated response z_indicated", "dominant 15 Hz, 40.35 µm", "peak 159.73 Hz"}},
       {"spectrum-psd", "spectrum --surface paper-sine --motion uniform:velocity=30mm/s --psd",
        {"Power spectral density of simulated response", "Welch power spectral density (40 segments of 256 samples",
-        "frequency f [Hz]", "PSD [µm²/Hz]", "simulated response z_m"}},
+        "frequency f [Hz]", "PSD [µm²/Hz]", "simulated response z_indicated"}},
       {"spectrum-sweep", "spectrum --sweep --amplitude 40um --spacing 2mm --velocities 10mm/s:400mm/s --points 5",
        {"Spectrum against velocity: probe paper-table1, sine A = 40 µm, l = 2 mm", "scan velocity v [mm/s]",
-        "dominant frequency of z_m", "dominant frequency [Hz]", "amplitude at the dominant frequency", "amplitude [µm]",
+        "dominant frequency of z_indicated", "dominant frequency [Hz]", "amplitude at the dominant frequency", "amplitude [µm]",
         "FFT of the simulated scan", "f = v/l", "closed form A|H(j 2π v/l)|", "resonance 319.9 mm/s"}},
       {"spectrum-spectrogram",
        "spectrum --surface paper-sine --motion accel:acceleration=200mm/s^2,velocity=200mm/s --spectrogram --segment 50ms "
@@ -119,6 +119,8 @@ TEST(CliPlot, EveryCommandDrawsItsFigure) {
     const auto r = run_cli(c.args + " --plot " + quoted(fig));
     ASSERT_EQ(r.exit_code, 0) << c.name << ": " << r.err;
     EXPECT_EQ(r.err, "") << c.name;
+    // Every --plot says where it wrote the figure.
+    EXPECT_NE(r.out.find("figure written to " + fig.string()), std::string::npos) << c.name << ":\n" << r.out;
     // gnuplot itself: it ran, exited 0 and printed nothing on stderr (no warning).
     ASSERT_TRUE(fs::exists(rec / "status")) << c.name << ": gnuplot did not run";
     EXPECT_EQ(slurp(rec / "status"), "0\n") << c.name;
