@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <numbers>
 
@@ -111,8 +112,7 @@ std::vector<double> convolve_fft(const std::vector<double>& z, const std::vector
   return y;
 }
 
-void validate_profile(const std::vector<double>& x, const std::vector<double>& z, double cutoff,
-                      double truncation) {
+void validate_samples(const std::vector<double>& x, const std::vector<double>& z) {
   if (x.size() != z.size())
     throw InputError("profile", fmt::format("{} x and {} z values", x.size(), z.size()),
                      "must have as many heights as positions");
@@ -121,6 +121,11 @@ void validate_profile(const std::vector<double>& x, const std::vector<double>& z
     if (!std::isfinite(x[i]) || !std::isfinite(z[i]))
       throw InputError("profile", fmt::format("row {}", i + 1), "holds a value that is not finite");
   require_strictly_increasing(x, "profile x");
+}
+
+void validate_profile(const std::vector<double>& x, const std::vector<double>& z, double cutoff,
+                      double truncation) {
+  validate_samples(x, z);
   if (!std::isfinite(cutoff) || !(cutoff > 0))
     throw InputError("cutoff", format_value(cutoff), "must be a finite length > 0 (the Gaussian filter's cutoff wavelength)");
   const double length = x.back() - x.front();
@@ -213,6 +218,127 @@ SampledProfile gaussian_filter(const SampledProfile& p, const GaussianFilterOpti
   detail::resize_with_huge_pages(r.x, p.x.size());
   std::copy(p.x.begin(), p.x.end(), r.x.begin());
   r.z = gaussian_filter(p.x, p.z, opt);
+  return r;
+}
+
+// ---- Tip envelope (ISO 16610-41 disk filter) ----
+//
+// A ball of radius r whose centre is above x rests on the profile z at the height c(x) where it
+// first touches it from above: c(x) = max over x' of z(x') + sqrt(r^2 - (x - x')^2), |x' - x| <= r;
+// the stylus tip (the ball's lowest point) is then at
+//   z_tip(x) = c(x) - r = max over x' of z(x') + b(x' - x),   b(d) = sqrt(r^2 - d^2) - r
+//                                                                 = -d^2 / (r + sqrt(r^2 - d^2))
+// (the second form has no cancellation for d << r). z is linear between samples, so the maximum is
+// taken segment by segment. On segment i, x' in [x_i, x_{i+1}] with slope m_i,
+//   f(x') = z_i + m_i (x' - x_i) + b(x' - x)
+// is concave (linear plus a circle's lower arc, b'' < 0), with f'(x') = m_i - (x' - x)/sqrt(r^2 - (x' - x)^2)
+// = 0 at x* = x + r m_i / sqrt(1 + m_i^2) (where the segment's normal passes through the centre). Its
+// maximum over the segment's part inside the window [x - r, x + r] is at x* clamped to that part, so
+// each segment is evaluated exactly and in closed form (a vertex is a clamped end).
+// Search: not every segment of the window is evaluated. A max-tree over the segments holds, for each
+// node (a range of segments spanning [x_a, x_b]), the highest vertex Z; no x' in that range gives more
+// than Z + b(d_min), d_min the distance from x to [x_a, x_b]. Depth-first from the root, nearer child
+// first, nodes whose bound does not exceed the best value so far (initially z(x) itself) are skipped
+// (branch and bound); the result is the exact maximum, usually after O(log n) nodes.
+namespace {
+class EnvelopeSearch {
+ public:
+  EnvelopeSearch(const std::vector<double>& x, const std::vector<double>& z, double r) : x_(x), z_(z), r_(r) {
+    m_ = x.size() - 1;  // segments
+    leaves_ = 1;
+    while (leaves_ < m_) leaves_ <<= 1;
+    tree_.assign(2 * leaves_, -std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < m_; ++i) tree_[leaves_ + i] = std::max(z[i], z[i + 1]);
+    for (std::size_t k = leaves_; k-- > 1;) tree_[k] = std::max(tree_[2 * k], tree_[2 * k + 1]);
+  }
+
+  double at(double xq) const {
+    const std::size_t hi = static_cast<std::size_t>(std::upper_bound(x_.begin(), x_.end(), xq) - x_.begin());
+    const std::size_t seg = std::clamp<std::size_t>(hi, 1, m_) - 1;
+    double best = segment(seg, xq);
+    // Stack of (node, first segment, segment count).
+    struct Node {
+      std::size_t k, a, len;
+    };
+    Node stack[128];
+    std::size_t top = 0;
+    stack[top++] = {1, 0, leaves_};
+    while (top > 0) {
+      const Node nd = stack[--top];
+      if (nd.a >= m_) continue;
+      const std::size_t b = std::min(nd.a + nd.len, m_);  // segments [a, b), spanning [x_a, x_b]
+      const double d = xq < x_[nd.a] ? x_[nd.a] - xq : xq > x_[b] ? xq - x_[b] : 0.0;
+      if (d >= r_ || tree_[nd.k] + drop(d) <= best) continue;
+      if (nd.len == 1) {
+        best = std::max(best, segment(nd.a, xq));
+        continue;
+      }
+      const std::size_t h = nd.len / 2;
+      const Node left{2 * nd.k, nd.a, h}, right{2 * nd.k + 1, nd.a + h, h};
+      const bool right_nearer = nd.a + h < m_ && xq >= x_[nd.a + h];
+      stack[top++] = right_nearer ? left : right;  // the nearer child is popped first
+      stack[top++] = right_nearer ? right : left;
+    }
+    return best;
+  }
+
+ private:
+  double drop(double d) const {  // b(d) = sqrt(r^2 - d^2) - r, |d| <= r
+    const double q = std::max(0.0, r_ * r_ - d * d);
+    return -d * d / (r_ + std::sqrt(q));
+  }
+  double segment(std::size_t i, double xq) const {
+    const double lo = std::max(x_[i], xq - r_), hi = std::min(x_[i + 1], xq + r_);
+    if (lo > hi) return -std::numeric_limits<double>::infinity();
+    const double m = (z_[i + 1] - z_[i]) / (x_[i + 1] - x_[i]);
+    const double xs = std::clamp(xq + r_ * m / std::sqrt(1 + m * m), lo, hi);
+    return z_[i] + m * (xs - x_[i]) + drop(xs - xq);
+  }
+  const std::vector<double>& x_;
+  const std::vector<double>& z_;
+  double r_;
+  std::size_t m_ = 0, leaves_ = 1;
+  std::vector<double> tree_;
+};
+
+void validate_tip_radius(double r) {
+  if (!std::isfinite(r) || !(r > 0))
+    throw InputError("tip_radius", format_value(r), "must be a finite length > 0 (the stylus tip's radius, e.g. 1.5mm)");
+}
+}  // namespace
+
+std::vector<double> tip_envelope(const std::vector<double>& x_m, const std::vector<double>& z_m, double tip_radius_m,
+                                 const std::vector<double>& at_m) {
+  validate_samples(x_m, z_m);
+  validate_tip_radius(tip_radius_m);
+  const EnvelopeSearch search(x_m, z_m, tip_radius_m);
+  std::vector<double> out(at_m.size());
+  for (std::size_t k = 0; k < at_m.size(); ++k) {
+    if (!std::isfinite(at_m[k]) || at_m[k] < x_m.front() || at_m[k] > x_m.back())
+      throw InputError("tip envelope position", format_quantity(at_m[k], Quantity::length),
+                       fmt::format("must lie within the profile ({} .. {})", format_quantity(x_m.front(), Quantity::length),
+                                   format_quantity(x_m.back(), Quantity::length)));
+    out[k] = search.at(at_m[k]);
+  }
+  return out;
+}
+
+SampledProfile tip_envelope(const SampledProfile& p, double tip_radius_m, double max_spacing_m) {
+  validate_samples(p.x, p.z);
+  if (!std::isfinite(max_spacing_m) || max_spacing_m < 0)
+    throw InputError("max_spacing", format_value(max_spacing_m), "must be >= 0 (0 = evaluate at the samples only)");
+  SampledProfile r;
+  r.x.reserve(p.x.size());
+  for (std::size_t i = 0; i + 1 < p.x.size(); ++i) {
+    r.x.push_back(p.x[i]);
+    const double dx = p.x[i + 1] - p.x[i];
+    if (max_spacing_m > 0 && dx > max_spacing_m) {
+      const auto parts = static_cast<std::size_t>(std::ceil(dx / max_spacing_m));
+      for (std::size_t k = 1; k < parts; ++k) r.x.push_back(p.x[i] + dx * static_cast<double>(k) / static_cast<double>(parts));
+    }
+  }
+  r.x.push_back(p.x.back());
+  r.z = tip_envelope(p.x, p.z, tip_radius_m, r.x);
   return r;
 }
 

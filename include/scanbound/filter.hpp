@@ -42,4 +42,21 @@ std::vector<double> gaussian_filter(const std::vector<double>& x_m, const std::v
 // The same for a SampledProfile; returns the filtered profile on the same positions.
 SampledProfile gaussian_filter(const SampledProfile& p, const GaussianFilterOptions& opt = {});
 
+// ---- Stylus tip: the morphological upper envelope (ISO 16610-41 disk filter, closing by a disk) ----
+// The profile as a ball of radius r [m] meets it: the lowest point of the ball that rests on the
+// profile z (linear between the samples) with its centre above x,
+//   z_tip(x) = max over x' in [x - r, x + r] of  z(x') + sqrt(r^2 - (x - x')^2) - r,
+// x' restricted to the profile's extent [x_0, x_{n-1}] (the ball does not hang over the ends).
+// z_tip >= z everywhere (x' = x), with equality where the profile's curvature radius is >= r and no
+// neighbour within r is higher; it is continuous and bridges steps and grooves narrower than the ball.
+// Computed exactly for the piecewise-linear profile (src/filter.cpp has the math). Errors
+// (InputError): fewer than 2 samples, x not strictly increasing, non-finite values, r not > 0.
+// at_m: where to evaluate [m] (any order, inside or outside the profile's extent).
+std::vector<double> tip_envelope(const std::vector<double>& x_m, const std::vector<double>& z_m, double tip_radius_m,
+                                 const std::vector<double>& at_m);
+// The envelope as a sampled profile: evaluated at the samples and, where two samples are more than
+// max_spacing_m apart (> 0; 0 = no refinement), at evenly spaced points between them, so that the
+// envelope's arcs (radius r) are followed, linear between the points, to within max_spacing^2/(8 r).
+SampledProfile tip_envelope(const SampledProfile& p, double tip_radius_m, double max_spacing_m = 0);
+
 }  // namespace scanbound
