@@ -15,13 +15,21 @@ struct PlanOptions {
   std::string tolerance = "0.08um", max_velocity = "200mm/s", max_acceleration = "200mm/s^2";
   std::string max_jerk, min_velocity, start_velocity, end_velocity, cutoff, length;
   std::string measure = "form";
+  std::string verify_against = "auto", tip_radius;
   std::string filtered_output;
   std::size_t grid_points = 0;
   int max_iterations = 40;
   bool no_baselines = false;
 };
 
-double speed_up(double base, double plan) { return base / plan; }
+// The plan against a baseline, in plain words: "plan 23.5 % shorter (1.31x faster)" or
+// "plan 12.5x slower (+1151.9 % time)".
+std::string comparison(double base, double plan) {
+  if (!(std::isfinite(base) && std::isfinite(plan) && base > 0 && plan > 0)) return "no comparison";
+  if (plan < base) return fmt::format("plan {:.1f} % shorter ({:.3g}x faster)", 100 * (1 - plan / base), base / plan);
+  if (plan == base) return "plan as long";
+  return fmt::format("plan {:.3g}x slower (+{:.1f} % time)", plan / base, 100 * (plan / base - 1));
+}
 
 nlohmann::json baseline_json(const Baseline& b, bool with_velocity) {
   nlohmann::json j;
@@ -46,7 +54,9 @@ void print_text(const Probe& p, const std::string& spec, const PlanInput& in, co
              qv(in.max_velocity_m_s), format_quantity(in.max_acceleration_m_s2, Quantity::acceleration),
              in.min_velocity_m_s > 0 ? ", v_min " + qv(in.min_velocity_m_s) : std::string(),
              in.max_jerk_m_s3 > 0 ? ", jerk " + format_quantity(in.max_jerk_m_s3, Quantity::jerk) : std::string());
-  fmt::print("  deviation measured against {}\n", r.reference);
+  fmt::print("  verified against ({}): {}\n", to_string(r.verified_against), r.reference);
+  if (r.cutoff_m > 0 && r.verified_against != VerifyAgainst::mean_line)
+    fmt::print("  planned on the ISO 16610-21 mean line (cutoff {}); smoothing shapes the plan, not the check\n", ql(r.cutoff_m));
   fmt::print("  status: {}\n", r.message.starts_with(to_string(r.status))
                                   ? r.message
                                   : std::string(to_string(r.status)) + ": " + r.message);
@@ -58,20 +68,23 @@ void print_text(const Probe& p, const std::string& spec, const PlanInput& in, co
   }
   fmt::print("  scan time {} over {} ({} knots, {} iteration{})\n", qt(r.scan_time_s),
              ql(r.x_m.back() - r.x_m.front()), r.x_m.size(), r.iterations, r.iterations == 1 ? "" : "s");
-  fmt::print("  verified max deviation {} at x = {} (tolerance {})\n", ql(r.max_deviation_m),
-             ql(r.max_deviation_position_m), ql(r.tolerance_m));
+  fmt::print("  returned plan: {}\n", r.plan_source);
+  fmt::print("  verified max deviation {} at x = {} (tolerance {}, against the {})\n", ql(r.max_deviation_m),
+             ql(r.max_deviation_position_m), ql(r.tolerance_m), to_string(r.verified_against));
   auto base = [&](const char* name, const std::optional<Baseline>& b) {
     if (!b) return;
     if (b->status == Status::infeasible) {
       fmt::print("  {:<22} infeasible (no velocity meets the tolerance)\n", name);
       return;
     }
-    fmt::print("  {:<22} {}{}, max deviation {}  -> plan is {:.3f}x faster ({:+.1f} % time)\n", name, qt(b->scan_time_s),
+    const bool returned = r.plan_source == name;
+    fmt::print("  {:<22} {:<8} {}{}, max deviation {}{}  -> {}\n", name, to_string(b->status), qt(b->scan_time_s),
                std::isfinite(b->velocity_m_s) ? fmt::format(" at {}", qv(b->velocity_m_s)) : std::string(),
-               ql(b->max_deviation_m), speed_up(b->scan_time_s, r.scan_time_s),
-               100 * (r.scan_time_s - b->scan_time_s) / b->scan_time_s);
+               ql(b->max_deviation_m),
+               b->status == Status::exceeds ? fmt::format(" > tolerance {}", ql(r.tolerance_m)) : std::string(),
+               returned ? "returned as the plan" : comparison(b->scan_time_s, r.scan_time_s));
   };
-  fmt::print("  baselines (verified by simulation):\n");
+  fmt::print("  baselines (each verified by simulation against the same profile; status ok, or exceeds the tolerance):\n");
   base("constant velocity", r.constant_velocity);
   base("paper's strategy", r.paper_strategy);
   base("paper as published", r.paper_as_published);
@@ -89,7 +102,10 @@ void print_text(const Probe& p, const std::string& spec, const PlanInput& in, co
                r.segments.size(), 100 * len[0] / L, 100 * len[1] / L, 100 * len[2] / L, 100 * len[3] / L);
   }
   if (!output.empty()) fmt::print("  plan written to {} (replay: scanbound simulate --surface {} --motion plan:{})\n",
-                                  output, filtered.empty() ? (r.cutoff_m > 0 ? "FILTERED.csv" : spec) : filtered, output);
+                                  output,
+                                  r.verified_against == VerifyAgainst::mean_line ? (filtered.empty() ? "FILTERED.csv" : filtered)
+                                  : r.verified_against == VerifyAgainst::tip_envelope ? "ENVELOPE.csv" : spec,
+                                  output);
   if (!filtered.empty()) fmt::print("  filtered profile written to {}\n", filtered);
 }
 
@@ -115,13 +131,25 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
     }
   }
   in.measure = parse_measure(o.measure);
+  if (o.verify_against == "auto") in.verify_against = VerifyAgainst::automatic;
+  else if (o.verify_against == "profile") in.verify_against = VerifyAgainst::profile;
+  else if (o.verify_against == "tip-envelope") in.verify_against = VerifyAgainst::tip_envelope;
+  else if (o.verify_against == "mean-line") in.verify_against = VerifyAgainst::mean_line;
+  else throw InputError("--verify-against", o.verify_against, "must be one of auto, profile, tip-envelope, mean-line");
+  if (!o.tip_radius.empty()) {
+    if (o.tip_radius == "none" || o.tip_radius == "0") {
+      in.tip_radius_m = 0;
+    } else {
+      in.tip_radius_m = positive_quantity_option(o.tip_radius, Quantity::length, "--tip-radius");
+    }
+  }
   in.grid_points = o.grid_points;
   in.max_iterations = o.max_iterations;
   in.baselines = !o.no_baselines;
   if (o.surface == "paper-arc") in.published = paper_arc_published_strategy();
   const std::set<std::string> named = {"tolerance", "max-velocity", "min-velocity", "max-acceleration", "max-jerk",
                                        "start-velocity", "end-velocity", "cutoff", "length", "measure",
-                                       "grid-points", "max-iterations"};
+                                       "grid-points", "max-iterations", "verify-against", "tip-radius"};
   try {
     validate(in);
   } catch (const InputError& e) {
@@ -130,6 +158,7 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   }
   const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
   const Probe p = g.load_probe();
+  if (o.tip_radius.empty()) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
   PlanResult r;
   try {
     r = plan_scan(p, s, in);
@@ -157,6 +186,9 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
     j["surface"] = o.surface;
     j["measure"] = to_string(in.measure);
     j["reference"] = r.reference;
+    j["verified_against"] = to_string(r.verified_against);
+    j["tip_radius_m"] = r.tip_radius_m;
+    j["plan_source"] = r.plan_source;
     j["scan_time_s"] = num(r.scan_time_s);
     j["max_deviation_m"] = num(r.max_deviation_m);
     j["max_deviation_position_m"] = num(r.max_deviation_position_m);
@@ -214,8 +246,15 @@ const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--length", o->length, "Scan length (default: the surface's length)");
   sub->add_option("--grid-points", o->grid_points, "Planning grid knots (default: the samples, or automatic)");
   sub->add_option("--max-iterations", o->max_iterations, "Verification/tightening rounds")->capture_default_str();
+  sub->add_option("--verify-against", o->verify_against,
+                  "What the deviation is verified against: auto (the profile as given, or its tip envelope with a tip "
+                  "radius), profile, tip-envelope, mean-line (the smoothed planning profile: not what the probe meets)")
+      ->capture_default_str();
+  sub->add_option("--tip-radius", o->tip_radius,
+                  "Stylus tip radius, e.g. 1.5mm: verify against the profile as the ball meets it (ISO 16610-41 "
+                  "envelope; default: the probe file's tip_radius, else none)");
   sub->add_flag("--no-baselines", o->no_baselines, "Skip the baselines");
-  sub->add_option("--filtered-output", o->filtered_output, "Write the filtered profile (what the plan is verified against) as CSV");
+  sub->add_option("--filtered-output", o->filtered_output, "Write the smoothed profile the plan is made on (ISO 16610-21 mean line) as CSV");
   sub->callback([&g, o] { run(g, *o, g); });
 });
 

@@ -107,6 +107,16 @@ Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
 
 }  // namespace
 
+const char* to_string(VerifyAgainst v) {
+  switch (v) {
+    case VerifyAgainst::automatic: return "automatic";
+    case VerifyAgainst::profile: return "profile";
+    case VerifyAgainst::tip_envelope: return "tip-envelope";
+    case VerifyAgainst::mean_line: return "mean-line";
+  }
+  return "?";
+}
+
 const char* to_string(Binding b) {
   switch (b) {
     case Binding::tolerance: return "tolerance";
@@ -145,6 +155,14 @@ void validate(const PlanInput& in) {
   if (in.measure == DeviationMeasure::amplitude)
     throw InputError("measure", "amplitude", "cannot be planned for: use form (default) or form-lag");
   require_finite(in.cutoff_m, "cutoff");
+  require_finite(in.tip_radius_m, "tip-radius");
+  if (!(in.tip_radius_m >= 0))
+    throw InputError("tip-radius", format_value(in.tip_radius_m), "must be > 0 (the stylus tip's radius, e.g. 1.5mm), or 0 for none");
+  if (in.verify_against == VerifyAgainst::tip_envelope && !(in.tip_radius_m > 0))
+    throw InputError("verify-against", "tip-envelope", "needs the stylus tip's radius: give --tip-radius (e.g. 1.5mm) or tip_radius in the probe file");
+  if (in.verify_against == VerifyAgainst::mean_line && in.tip_radius_m > 0)
+    throw InputError("verify-against", "mean-line",
+                     "does not use the tip radius: drop --tip-radius, or verify against tip-envelope (the default with a tip radius)");
   require_finite(in.length_m, "length");
   if (!(in.length_m >= 0)) throw InputError("length", format_value(in.length_m), "must be >= 0 (0 = the surface's length)");
   if (in.grid_points == 1) throw InputError("grid-points", "1", "must be >= 2 (or 0 for automatic)");
@@ -162,6 +180,7 @@ struct Context {
   const Probe& p;
   const PlanInput& in;
   Surface surf;             // planning surface (filtered)
+  Surface vsurf;            // verification surface: what the probe meets (or the mean line, if asked)
   double x0 = 0, L = 0;     // start [m] and length [m]
   std::vector<double> x, g, c;  // grid, slope, curvature
   LocalModel mc{};  // the local model's coefficients (deviation.hpp)
@@ -198,7 +217,7 @@ Verified verify_with(const Context& cx, const Motion& m, bool keep) {
     if (zdd > 0) dt = std::min(dt, std::sqrt(8e-3 * cx.in.tolerance_m / zdd));
     dt = std::max(dt, cx.sample_dx_m / V);
   }
-  return verify_motion(cx.p, cx.surf, m, cx.L, cx.in.measure, keep, dt);
+  return verify_motion(cx.p, cx.vsurf, m, cx.L, cx.in.measure, keep, dt);
 }
 
 Verified verify_table(const Context& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep) {
@@ -527,12 +546,11 @@ Baseline paper_strategy_baseline(const Context& cx) {
     // No feature to slow down (e.g. the flats' acceleration is the cause), or slowing them does not
     // help: a feature below 1e-4 v_max would take the simulation beyond any sensible length.
     if (changed && *std::min_element(fv.begin(), fv.end()) < 1e-4 * vmax) changed = false;
-    if (!changed) {
-      b.status = Status::not_converged;
-      break;
-    }
+    if (!changed) break;
   }
-  if (r.max_abs > in.tolerance_m && b.status == Status::ok) b.status = Status::not_converged;
+  // Verified over the tolerance (its features could not be slowed enough, or the flats' acceleration
+  // is the cause): the strategy's motion exceeds the tolerance.
+  if (r.max_abs > in.tolerance_m) b.status = Status::exceeds;
   b.velocity_m_s = fv.empty() ? in.max_velocity_m_s : *std::min_element(fv.begin(), fv.end());
   b.scan_time_s = r.duration;
   b.max_deviation_m = r.max_abs;
@@ -562,6 +580,7 @@ Baseline published_baseline(const Context& cx, const PublishedStrategy& ps) {
   b.scan_time_s = r.duration;
   b.max_deviation_m = r.max_abs;
   b.max_deviation_position_m = r.position;
+  b.status = r.max_abs <= cx.in.tolerance_m ? Status::ok : Status::exceeds;  // a fixed choice: verified, not adjusted
   return b;
 }
 
@@ -638,21 +657,42 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   PlanResult res;
   res.tolerance_m = in.tolerance_m;
   res.measure = in.measure;
-  Context cx{p, in, surface, 0, 0, {}, {}, {}, {}};
+  Context cx{p, in, surface, surface, 0, 0, {}, {}, {}, {}};
   cx.mc = local_model(p, in.measure);
   cx.x0 = surface.start();
   cx.L = in.length_m > 0 ? in.length_m : surface.length();
   if (!(cx.L > 0))
     throw InputError("length", "0", "is required: the surface has no natural length; give --length (e.g. 10mm)");
 
-  // ---- Surface to plan against ----
+  // ---- What "verified" means, and the surface to plan against ----
+  // The verification is against the profile the probe meets: the surface as given (a sampled one
+  // linear between its samples), or, with a tip radius, that surface as the stylus ball meets it
+  // (its ISO 16610-41 upper envelope). Smoothing shapes the planning model only (its slope and
+  // curvature), unless mean-line verification is asked for.
+  VerifyAgainst va = in.verify_against;
+  if (va == VerifyAgainst::automatic) va = in.tip_radius_m > 0 ? VerifyAgainst::tip_envelope : VerifyAgainst::profile;
+  // Envelope points: the envelope consists of straight pieces and arcs of radius r; linear between
+  // points h apart it is followed to h^2/(8 r) on the arcs, kept below 1e-3 of the tolerance.
+  const double envelope_spacing = va == VerifyAgainst::tip_envelope ? std::sqrt(8 * in.tip_radius_m * 1e-3 * in.tolerance_m) : 0.0;
   const SampledProfile* sp = surface.sampled();
+  std::string given = sp ? "the sampled profile as given, linear between its samples" : "the analytic surface";
   if (sp) {
     if (sp->x.size() < 2) throw InputError("profile", std::to_string(sp->x.size()) + " samples", "must have at least 2 samples");
     const double span = sp->x.back() - sp->x.front();
     if (cx.L > span * (1 + 1e-12))
       throw InputError("length", q_len(cx.L), fmt::format("is longer than the sampled profile ({})", q_len(span)));
     const double cutoff = in.cutoff_m < 0 ? default_plan_cutoff_m : in.cutoff_m;
+    // The profile the probe meets: the samples, or their tip envelope (then planned on, smoothed, too).
+    Surface met = surface;
+    if (va == VerifyAgainst::tip_envelope) {
+      SampledProfile env = tip_envelope(*sp, in.tip_radius_m, envelope_spacing);
+      const std::size_t points = env.x.size();
+      met = sampled_surface(std::move(env), surface.description() + fmt::format(", envelope for a tip of radius {}", q_len(in.tip_radius_m)));
+      given = fmt::format("the profile as a stylus tip of radius {} meets it (ISO 16610-41 upper envelope of the samples, "
+                          "at {} points, linear between them)", q_len(in.tip_radius_m), points);
+    }
+    cx.vsurf = met;
+    cx.surf = met;
     if (cutoff > 0) {
       if (cutoff > span)
         throw InputError("cutoff", q_len(cutoff),
@@ -660,15 +700,21 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
                                      q_len(span), in.cutoff_m < 0 ? " (the default cutoff)" : ""));
       GaussianFilterOptions fo;
       fo.cutoff_m = cutoff;
-      cx.surf = sampled_surface(gaussian_filter(*sp, fo), surface.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
+      cx.surf = sampled_surface(gaussian_filter(*met.sampled(), fo), met.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
       res.cutoff_m = cutoff;
-      res.reference = fmt::format("the ISO 16610-21 Gaussian mean line of the profile (cutoff {}), linearly interpolated", q_len(cutoff));
-    } else {
-      res.reference = "the sampled profile as given (no smoothing), linearly interpolated";
+      if (va == VerifyAgainst::mean_line) {
+        cx.vsurf = cx.surf;
+        given = fmt::format("the ISO 16610-21 Gaussian mean line of the profile (cutoff {}), linearly interpolated: the "
+                            "smoothed planning profile, not the profile the probe meets (--verify-against mean-line)", q_len(cutoff));
+      }
     }
-  } else {
-    res.reference = "the analytic surface";
+    if (va == VerifyAgainst::mean_line && res.cutoff_m == 0) va = VerifyAgainst::profile;  // nothing smoothed: the same
+  } else if (va == VerifyAgainst::mean_line) {
+    va = VerifyAgainst::profile;  // an analytic surface is not smoothed: its mean line is itself
   }
+  res.verified_against = va;
+  res.tip_radius_m = va == VerifyAgainst::tip_envelope ? in.tip_radius_m : 0.0;
+  res.reference = given;
   res.surface = cx.surf;
 
   // ---- Grid ----
@@ -699,7 +745,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     cx.g[i] = cx.surf.slope(cx.x[i]);
     cx.c[i] = cx.surf.curvature(cx.x[i]);
   }
-  if (sp && res.cutoff_m > 0) {  // verification stepping of a smoothed profile (verify_with)
+  if (sp && res.cutoff_m > 0 && va == VerifyAgainst::mean_line) {  // stepping of a smoothed profile (verify_with)
     cx.step_length_m = res.cutoff_m / 300;
     cx.sample_dx_m = cx.surf.shortest_feature();
     for (std::size_t i = 0; i < n; ++i) {
@@ -708,55 +754,96 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     }
   }
 
+  if (!sp && va == VerifyAgainst::tip_envelope) {
+    // The envelope of an analytic surface: the surface sampled uniformly at spacing h, linear
+    // between the samples (error h^2 max|z''| / 8), its envelope at the same points (error h^2/(8 r)
+    // on the arcs); h keeps both below 1e-3 of the tolerance and resolves the shortest feature
+    // 400-fold.
+    double C = 0;
+    for (double cv : cx.c) C = std::max(C, std::fabs(cv));
+    double h = envelope_spacing;
+    if (C > 0) h = std::min(h, std::sqrt(8e-3 * in.tolerance_m / C));
+    const double feat = surface.shortest_feature();
+    if (std::isfinite(feat) && feat > 0) h = std::min(h, feat / 400);
+    const double count = std::ceil(cx.L / h) + 1;
+    if (count > 2e7)
+      throw InputError("tip-radius", q_len(in.tip_radius_m),
+                       fmt::format("needs the surface's envelope at {:.3g} points ({} apart over {}), more than 2e7: "
+                                   "shorten --length or raise --tolerance", count, q_len(h), q_len(cx.L)));
+    const auto m = static_cast<std::size_t>(count);
+    SampledProfile base;
+    base.x.resize(m);
+    base.z.resize(m);
+    for (std::size_t i = 0; i < m; ++i) base.x[i] = cx.x0 + cx.L * static_cast<double>(i) / static_cast<double>(m - 1);
+    surface.heights(base.x, base.z);
+    cx.vsurf = sampled_surface(tip_envelope(base, in.tip_radius_m),
+                               surface.description() + fmt::format(", envelope for a tip of radius {}", q_len(in.tip_radius_m)));
+    res.reference = fmt::format("the analytic surface as a stylus tip of radius {} meets it (ISO 16610-41 upper envelope, "
+                                "at {} points {} apart, linear between them)", q_len(in.tip_radius_m), m, q_len(cx.L / static_cast<double>(m - 1)));
+  }
+
+  res.verification_surface = cx.vsurf;
+
   // ---- Steps: a height change over an interval that slope and curvature do not account for ----
-  // Hermite's rule: z_{i+1} - z_i = dx (z'_i + z'_{i+1})/2 - dx^2 (z''_{i+1} - z''_i)/12 + O(dx^5).
-  // A remainder J is a jump; the indicated height is continuous, so |e| >= J/2 there at any speed.
+  // Checked on the profile the deviation is verified against.
+  // Hermite's rule (a smooth profile with its own slope and curvature: analytic, or the mean line):
+  //   z_{i+1} - z_i = dx (z'_i + z'_{i+1})/2 - dx^2 (z''_{i+1} - z''_i)/12 + O(dx^5).
+  // A remainder J is a jump; the indicated height is continuous, so |e| >= J/2 there at any speed
+  // (for samples linear between them: at any speed that crosses the interval in less than about
+  // 1/w_n, i.e. every usable one).
   {
-    // An unsmoothed sampled profile has no slope of its own between samples: there the rise of an
-    // interval is compared with what the chord slopes of its two neighbours predict, each and their
-    // mean, and the smallest remainder counts:
+    // Samples as given (or their tip envelope) have no slope of their own between samples: there the
+    // rise of an interval is compared with what the chord slopes of its two neighbours predict, each
+    // and their mean, and the smallest remainder counts:
     //   J_i = min(|dz_i - dx_i (m_{i-1} + m_{i+1})/2|, |dz_i - dx_i m_{i-1}|, |dz_i - dx_i m_{i+1}|)
     // (m = chord slope; the first is O(dx^3) times the third derivative for smooth data). A step
     // disagrees with both neighbours; a kink (the slope changes at a sample: a polyline, a coarse
     // profile) agrees with the neighbour on its own leg and is not a step: its deviation vanishes
     // with the speed. The first and last interval have one neighbour only, which cannot tell a kink
     // from a step; they are left to the verification.
-    const bool raw = sp && res.cutoff_m == 0;
-    std::vector<double> zk(n);
-    for (std::size_t i = 0; i < n; ++i) zk[i] = cx.surf.height(cx.x[i]);
-    auto chord = [&](std::size_t i) { return (zk[i + 1] - zk[i]) / (cx.x[i + 1] - cx.x[i]); };
+    const SampledProfile* vp = va == VerifyAgainst::mean_line ? nullptr : cx.vsurf.sampled();
     double worst = 0, at = nan;
-    double zprev = zk[0];
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      const double dx = cx.x[i + 1] - cx.x[i];
-      const double zn = zk[i + 1];
-      double J;
-      if (raw) {
-        if (i == 0 || i + 2 >= n) {
-          J = 0;
-        } else {
-          const double dz = zn - zprev, ml = chord(i - 1), mr = chord(i + 1);
-          J = std::min({std::fabs(dz - dx * (ml + mr) / 2), std::fabs(dz - dx * ml), std::fabs(dz - dx * mr)});
+    if (vp) {
+      const auto& X = vp->x;
+      const auto& Z = vp->z;
+      const double xend = cx.x0 + cx.L * (1 + 1e-12);
+      auto chord = [&](std::size_t i) { return (Z[i + 1] - Z[i]) / (X[i + 1] - X[i]); };
+      for (std::size_t i = 1; i + 2 < X.size() && X[i + 2] <= xend; ++i) {
+        const double dx = X[i + 1] - X[i], dz = Z[i + 1] - Z[i], ml = chord(i - 1), mr = chord(i + 1);
+        const double J = std::min({std::fabs(dz - dx * (ml + mr) / 2), std::fabs(dz - dx * ml), std::fabs(dz - dx * mr)});
+        if (J > worst) {
+          worst = J;
+          at = 0.5 * (X[i] + X[i + 1]);
         }
-      } else {
-        J = std::fabs(zn - zprev - dx * (cx.g[i] + cx.g[i + 1]) / 2 + dx * dx * (cx.c[i + 1] - cx.c[i]) / 12);
       }
-      if (J > worst) {
-        worst = J;
-        at = 0.5 * (cx.x[i] + cx.x[i + 1]);
+    } else {
+      double zprev = cx.surf.height(cx.x[0]);
+      for (std::size_t i = 0; i + 1 < n; ++i) {
+        const double dx = cx.x[i + 1] - cx.x[i];
+        const double zn = cx.surf.height(cx.x[i + 1]);
+        const double J = std::fabs(zn - zprev - dx * (cx.g[i] + cx.g[i + 1]) / 2 + dx * dx * (cx.c[i + 1] - cx.c[i]) / 12);
+        if (J > worst) {
+          worst = J;
+          at = 0.5 * (cx.x[i] + cx.x[i + 1]);
+        }
+        zprev = zn;
       }
-      zprev = zn;
     }
     if (worst / 2 > in.tolerance_m) {
       res.status = Status::infeasible;
       res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
       res.smallest_deviation_m = worst / 2;
+      const std::string what = va == VerifyAgainst::tip_envelope ? "the tip envelope of the profile" : "the profile";
+      const std::string todo =
+          va == VerifyAgainst::profile && sp
+              ? "Give the stylus tip's radius (--tip-radius, or tip_radius in the probe file): a ball bridges a step "
+                "with an arc, which can be followed; or raise the tolerance above " + q_len(worst / 2) + "."
+              : "Raise the tolerance above " + q_len(worst / 2) + ".";
       res.message = fmt::format(
-          "infeasible: the profile steps by about {} at x = {} (a discontinuity its slope does not "
-          "account for); the indicated height is continuous, so the deviation there is at least {} at "
-          "any speed > 0, above the tolerance {}. Smooth the profile (a sampled profile: --cutoff) or "
-          "raise the tolerance above {}.",
-          q_len(worst), q_len(at), q_len(worst / 2), q_len(in.tolerance_m), q_len(worst / 2));
+          "infeasible: {} steps by about {} at x = {} (a jump within one sample interval that its neighbours' "
+          "slopes do not account for); the indicated height is continuous, so the verified deviation there is "
+          "at least {} at any usable speed, above the tolerance {}. {}",
+          what, q_len(worst), q_len(at), q_len(worst / 2), q_len(in.tolerance_m), todo);
       return res;
     }
   }
@@ -920,10 +1007,11 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = ver.position;
       res.smallest_deviation_m = ver.max_abs;
       res.message = fmt::format(
-          "infeasible: near x = {} the simulated deviation ({}) stays above the tolerance although the "
-          "local bound there was tightened {:g}-fold; the surface changes faster than the probe can follow "
-          "at any usable speed. Raise the tolerance or smooth the profile.",
-          q_len(ver.position), q_len(ver.max_abs), 1 / min_factor);
+          "infeasible: near x = {} the verified deviation ({}, against {}) stays above the tolerance {} although "
+          "the local bound there was tightened {:g}-fold; the surface changes there faster than the probe can "
+          "follow at any usable speed. Raise the tolerance{}.",
+          q_len(ver.position), q_len(ver.max_abs), res.reference, q_len(in.tolerance_m), 1 / min_factor,
+          sp && va == VerifyAgainst::profile ? ", or give the stylus tip's radius (--tip-radius)" : "");
       break;
     }
   }
@@ -975,18 +1063,28 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   // The result is the fastest verified motion. On uniform content (a pure sine) the local model can
   // be off systematically by a few per cent (it ignores the resonance amplification 1/(1 - r^2)); the
   // local tightening then makes the plan slightly uneven, and the bisected constant velocity can be
-  // faster. In that case the constant-velocity trapezoid (verified) is returned as the plan.
+  // faster. In that case the fastest such baseline (verified again, as a table) is returned as the
+  // plan, and the message names it as the one returned motion.
+  const Baseline* chosen = nullptr;
+  Verified vchosen;
   for (const auto* b : {&res.constant_velocity, &res.paper_strategy}) {
     if (res.status != Status::ok || !b->has_value() || (*b)->status != Status::ok) continue;
     const Baseline& bl = **b;
-    if (!(bl.scan_time_s < res.scan_time_s) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
+    const double best = chosen ? vchosen.duration : res.scan_time_s;
+    if (!(bl.scan_time_s < best) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
     if (in.max_jerk_m_s3 > 0) {  // as a table it must hold the jerk limit too
       double jm = 0;
       for (double jv : discrete_jerk(bl.x_m, bl.v_m_s)) jm = std::max(jm, std::fabs(jv));
       if (jm > in.max_jerk_m_s3) continue;
     }
     Verified vb = verify_table(cx, bl.x_m, bl.v_m_s, true);
-    if (vb.max_abs > in.tolerance_m) continue;
+    if (vb.max_abs > in.tolerance_m || !(vb.duration < best)) continue;
+    chosen = &bl;
+    vchosen = std::move(vb);
+  }
+  if (chosen) {
+    const Baseline& bl = *chosen;
+    const Verified& vb = vchosen;
     const std::size_t m = bl.x_m.size();
     fill_motion(res, bl.x_m, bl.v_m_s);
     res.e_m.assign(m, nan);
@@ -995,6 +1093,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       for (std::size_t i = 0; i < m; ++i)
         res.e_m[i] = vb.e[std::min(vb.e.size() - 1, static_cast<std::size_t>(std::lround(res.t_s[i] / dt)))];
     }
+    const double plan_time = res.scan_time_s;
     res.scan_time_s = vb.duration;
     res.max_deviation_m = vb.max_abs;
     res.max_deviation_position_m = vb.position;
@@ -1009,9 +1108,11 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
         res.segments.push_back({bl.x_m[i], bl.x_m[i + 1], std::max(bl.v_m_s[i], bl.v_m_s[i + 1]), bd});
       }
     }
-    res.message += fmt::format("; the {} motion (verified, {}) is faster than the tightened TOPP-RA plan on this "
-                               "profile and is returned as the plan", b == &res.constant_velocity ? "constant-velocity" : "paper-strategy",
-                               q_len(vb.max_abs));
+    res.plan_source = chosen == &*res.constant_velocity ? "constant velocity" : "paper's strategy";
+    res.message = fmt::format("verified: max deviation {} <= tolerance {}; the returned plan is the {} motion ({}), "
+                              "faster than the tightened TOPP-RA plan ({}) on this profile",
+                              q_len(vb.max_abs), q_len(in.tolerance_m), res.plan_source, format_quantity(vb.duration, Quantity::time),
+                              format_quantity(plan_time, Quantity::time));
   }
   // Jerk: the limiter (jerk_limited) bounds the discrete jerk of the plan (the constant-velocity
   // baseline ramps by the S-curve; the paper strategy is not jerk-limited). The result's jerk is checked and a violation reported, never hidden.

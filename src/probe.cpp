@@ -294,7 +294,7 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
     throw InputError(origin, fmt::format("line {}", e.source().begin.line),
                      fmt::format("is not valid TOML: {}", e.description()));
   }
-  reject_unknown(doc, {"name", "modal", "physical", "transfer_function", "uncertainty", "note"}, origin);
+  reject_unknown(doc, {"name", "modal", "physical", "transfer_function", "uncertainty", "note", "tip_radius"}, origin);
   int tables = 0;
   for (const char* k : {"modal", "physical", "transfer_function"})
     if (doc.get(k)) ++tables;
@@ -355,6 +355,10 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
     p.uncertainty = pu;
   }
   if (auto n = doc["note"].value<std::string>()) p.note = *n;
+  p.tip_radius_m = get_quantity(doc, "tip_radius", Quantity::length, "probe", false, 0.0);
+  if (doc.get("tip_radius") && !(p.tip_radius_m > 0))
+    throw InputError("probe.tip_radius", format_quantity(p.tip_radius_m, Quantity::length),
+                     "must be a length > 0 (the stylus tip's radius, e.g. \"1.5mm\")");
   return p;
 }
 
@@ -402,6 +406,7 @@ std::string probe_to_toml(const Probe& p) {
     doc.insert("uncertainty", std::move(u));
   }
   if (!p.note.empty()) doc.insert("note", p.note);
+  if (p.tip_radius_m > 0) doc.insert("tip_radius", q(p.tip_radius_m, "m"));
   std::ostringstream ss;
   ss << "# scanbound probe file (see examples/probe-*.toml)\n" << doc << '\n';
   return ss.str();

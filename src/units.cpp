@@ -240,6 +240,7 @@ const char* to_string(Status s) {
     case Status::overdamped: return "overdamped";
     case Status::no_decay: return "no_decay";
     case Status::saturated: return "saturated";
+    case Status::exceeds: return "exceeds";
   }
   return "unknown";
 }

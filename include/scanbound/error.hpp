@@ -22,7 +22,7 @@ class InputError : public std::invalid_argument {
 };
 
 // Outcome of an analysis that can fail for expected numerical reasons.
-enum class Status { ok, unbounded, infeasible, not_converged, too_few_cycles, low_snr, no_oscillation, overdamped, no_decay, saturated };
+enum class Status { ok, unbounded, infeasible, not_converged, too_few_cycles, low_snr, no_oscillation, overdamped, no_decay, saturated, exceeds };
 
 const char* to_string(Status s);
 

@@ -9,8 +9,11 @@
 //     reachability analysis (TOPP-RA: backward controllable sets, forward greedy pass; every stage is a
 //     2-variable LP solved in closed form by Fourier-Motzkin elimination).
 //  2. Verification: the plan is simulated exactly (engine `simulate`, table_motion) and the chosen
-//     deviation measure computed along the whole scan. Where it exceeds the tolerance the bound is
-//     tightened locally and the plan made again, until it holds (PlanResult::iterations).
+//     deviation measure computed along the whole scan, against the profile the probe meets (a sampled
+//     profile as given, linear between samples, or its stylus-tip envelope; never the smoothed mean
+//     line the planning pass may use, unless VerifyAgainst::mean_line asks for it). Where it exceeds
+//     the tolerance the bound is tightened locally and the plan made again, until it holds
+//     (PlanResult::iterations).
 //  3. Baselines, verified the same way: fastest constant velocity, the paper's strategy, and (when
 //     given) the paper's published choice.
 #include <limits>
@@ -41,6 +44,18 @@ struct PublishedStrategy {
 // The paper's choice for `paper-arc` (Sec. IV-C): 200 mm/s^2 over the flats, 40 mm/s across the arc.
 PublishedStrategy paper_arc_published_strategy();
 
+// What the verification measures the deviation e = z_m - z against (z the height the probe meets).
+enum class VerifyAgainst {
+  automatic,     // profile, or tip_envelope when a tip radius is given (the default)
+  profile,       // the surface as given: analytic, or the samples linear between them
+  tip_envelope,  // the surface as a stylus ball of PlanInput::tip_radius_m meets it (filter.hpp
+                 // tip_envelope, ISO 16610-41 disk), sampled so that its arcs are followed to 1e-3 of
+                 // the tolerance
+  mean_line,     // the smoothed planning profile (ISO 16610-21 mean line; what earlier versions did,
+                 // not the profile the probe meets: labelled as such)
+};
+const char* to_string(VerifyAgainst v);  // "automatic", "profile", "tip-envelope", "mean-line"
+
 struct PlanInput {
   double tolerance_m = 0.08e-6;          // deviation bound [m], > 0
   double max_velocity_m_s = 0.2;         // v_max [m/s], > 0
@@ -58,6 +73,9 @@ struct PlanInput {
   // ISO 16610-21 cutoff for sampled profiles [m]: < 0 = default_plan_cutoff_m, 0 = no smoothing.
   // Ignored for analytic surfaces (their slope and curvature are exact).
   double cutoff_m = -1;
+  VerifyAgainst verify_against = VerifyAgainst::automatic;  // what "verified" means (see VerifyAgainst)
+  double tip_radius_m = 0;               // stylus tip radius [m]; 0 = not given (a point tip). > 0
+                                         // makes the automatic choice the tip envelope
   double length_m = 0;                   // scan length [m]; 0 = the surface's natural length
   std::size_t grid_points = 0;           // planning grid; 0 = automatic (the samples of a sampled
                                          // profile; >= 2001 points resolving the shortest feature)
@@ -80,7 +98,10 @@ struct PlanSegment {
 };
 
 struct Baseline {
-  Status status = Status::ok;            // ok, infeasible (no velocity meets the tolerance), not_converged
+  // ok: verified within the tolerance; exceeds: its verified deviation is above the tolerance (a
+  // fixed strategy, or one whose adjustment did not reach it); infeasible: no velocity meets the
+  // tolerance (constant velocity).
+  Status status = Status::ok;
   double velocity_m_s = std::numeric_limits<double>::quiet_NaN();  // constant / feature velocity [m/s]
   double scan_time_s = std::numeric_limits<double>::quiet_NaN();   // [s]
   double max_deviation_m = std::numeric_limits<double>::quiet_NaN();           // verified [m]
@@ -103,8 +124,14 @@ struct PlanResult {
   int iterations = 0;                    // planning + verification rounds
   DeviationMeasure measure = DeviationMeasure::form;
   double cutoff_m = 0;                   // ISO cutoff used [m]; 0 = none (analytic or unfiltered)
-  std::string reference;                 // what the deviation is measured against
-  Surface surface;                       // the surface planned and verified against (filtered)
+  std::string reference;                 // what the deviation is measured against, in words
+  VerifyAgainst verified_against = VerifyAgainst::profile;  // the same, resolved (never automatic)
+  double tip_radius_m = 0;               // tip radius of the envelope verified against [m]; 0 = none
+  Surface surface;                       // the surface planned on (the filtered profile for a sampled one)
+  Surface verification_surface;          // the surface the deviation is verified against
+  // Which motion is returned as the plan: "TOPP-RA plan", or a baseline's name ("constant velocity",
+  // "paper's strategy") when that verified motion was faster.
+  std::string plan_source = "TOPP-RA plan";
   std::vector<PlanSegment> segments;     // binding constraint along the scan
   double min_tightening = 1;             // smallest local factor applied to the tolerance [1]
   double jerk_window_s = 0;              // averaging window of the jerk limiter [s]; 0 = no jerk limit

@@ -59,6 +59,8 @@ struct Probe {
   std::optional<TransferFunction> transfer_function;  // when given as a transfer function
   std::optional<ProbeUncertainty> uncertainty;       // when identified
   std::string note;                       // provenance, e.g. the paper's fault that concerns a preset
+  double tip_radius_m = 0;                // stylus tip radius [m] (probe file: tip_radius = "1.5mm"); 0 = not
+                                          // given. `plan` verifies against the profile's envelope for it
 };
 
 // Builds a probe from modal values. Throws InputError if f_n <= 0, xi <= 0, or not finite.
