@@ -323,7 +323,7 @@ std::vector<double> tip_envelope(const std::vector<double>& x_m, const std::vect
   return out;
 }
 
-SampledProfile tip_envelope(const SampledProfile& p, double tip_radius_m, double max_spacing_m) {
+SampledProfile tip_envelope(const SampledProfile& p, double tip_radius_m, double max_spacing_m, double max_error_m) {
   validate_samples(p.x, p.z);
   if (!std::isfinite(max_spacing_m) || max_spacing_m < 0)
     throw InputError("max_spacing", format_value(max_spacing_m), "must be >= 0 (0 = evaluate at the samples only)");
@@ -339,6 +339,35 @@ SampledProfile tip_envelope(const SampledProfile& p, double tip_radius_m, double
   }
   r.x.push_back(p.x.back());
   r.z = tip_envelope(p.x, p.z, tip_radius_m, r.x);
+  if (!(max_error_m > 0)) return r;
+  // Kink refinement: the slope change at point i, dm_i = |chord(i) - chord(i-1)|; an interval
+  // [i, i+1] with max(dm_i, dm_{i+1}) h / 4 > max_error gets its midpoint, evaluated exactly.
+  const EnvelopeSearch search(p.x, p.z, tip_radius_m);
+  for (int pass = 0; pass < 12; ++pass) {
+    const std::size_t m = r.x.size();
+    auto chord = [&](std::size_t i) { return (r.z[i + 1] - r.z[i]) / (r.x[i + 1] - r.x[i]); };
+    std::vector<double> dm(m, 0.0);
+    for (std::size_t i = 1; i + 1 < m; ++i) dm[i] = std::fabs(chord(i) - chord(i - 1));
+    SampledProfile q;
+    q.x.reserve(m);
+    q.z.reserve(m);
+    bool split = false;
+    for (std::size_t i = 0; i + 1 < m; ++i) {
+      q.x.push_back(r.x[i]);
+      q.z.push_back(r.z[i]);
+      const double h = r.x[i + 1] - r.x[i];
+      if (std::max(dm[i], dm[i + 1]) * h / 4 > max_error_m && h > 1e-12) {
+        const double xm = r.x[i] + h / 2;
+        q.x.push_back(xm);
+        q.z.push_back(search.at(xm));
+        split = true;
+      }
+    }
+    q.x.push_back(r.x.back());
+    q.z.push_back(r.z.back());
+    r = std::move(q);
+    if (!split) break;
+  }
   return r;
 }
 

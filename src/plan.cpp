@@ -190,6 +190,9 @@ struct Context {
   double max_curvature_1_m = 0;   // max |z''| over the grid [1/m]
   double max_slope = 0;           // max |z'| over the grid [1]
   double sample_dx_m = 0;         // smallest sample interval [m]
+  // Verification stepping of a profile verified as samples (raw or tip envelope): the largest
+  // travel per time step [m] (verify_with); 0 = the engine's default.
+  double polyline_step_m = 0;
 };
 
 struct Exceedance {
@@ -207,9 +210,18 @@ struct Exceedance {
 //        tolerance T (C = max|z''|, G = max|z'| over the grid);
 // never finer than one step per sample interval (the default). Between its samples the smoothed
 // profile is linear with slope changes of order dx z'', which the same bound covers.
+// A profile verified as samples (as given, or the tip envelope) is linear between its samples, with
+// a kink of slope change dm_i at sample i. The engine steps uniformly in time, so its grid points
+// do not fall on the samples: the first-order hold between two grid points cuts a kink it
+// straddles, and max |e| is read at the grid points only, each by at most dm delta / 4 for a travel
+// delta per step. The step is therefore
+//   delta = clamp(4e-3 T / max dm, dx_min / 16, dx_min),   dt = min(T_n / 100, delta / V)
+// (1e-3 of the tolerance T where the kinks allow, else 16 steps per smallest sample interval).
 Verified verify_with(const Context& cx, const Motion& m, bool keep) {
   double dt = 0;
   const double V = m.max_velocity();
+  if (cx.polyline_step_m > 0 && V > 0)
+    dt = std::min(2 * std::numbers::pi / cx.p.natural_frequency_rad_s / 100, cx.polyline_step_m / V);
   if (cx.step_length_m > 0 && V > 0) {
     const double Tn = 2 * std::numbers::pi / cx.p.natural_frequency_rad_s;
     dt = std::min(Tn / 100, cx.step_length_m / V);
@@ -685,7 +697,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     // The profile the probe meets: the samples, or their tip envelope (then planned on, smoothed, too).
     Surface met = surface;
     if (va == VerifyAgainst::tip_envelope) {
-      SampledProfile env = tip_envelope(*sp, in.tip_radius_m, envelope_spacing);
+      SampledProfile env = tip_envelope(*sp, in.tip_radius_m, envelope_spacing, 1e-3 * in.tolerance_m);
       const std::size_t points = env.x.size();
       met = sampled_surface(std::move(env), surface.description() + fmt::format(", envelope for a tip of radius {}", q_len(in.tip_radius_m)));
       given = fmt::format("the profile as a stylus tip of radius {} meets it (ISO 16610-41 upper envelope of the samples, "
@@ -776,13 +788,24 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     base.z.resize(m);
     for (std::size_t i = 0; i < m; ++i) base.x[i] = cx.x0 + cx.L * static_cast<double>(i) / static_cast<double>(m - 1);
     surface.heights(base.x, base.z);
-    cx.vsurf = sampled_surface(tip_envelope(base, in.tip_radius_m),
+    cx.vsurf = sampled_surface(tip_envelope(base, in.tip_radius_m, 0, 1e-3 * in.tolerance_m),
                                surface.description() + fmt::format(", envelope for a tip of radius {}", q_len(in.tip_radius_m)));
     res.reference = fmt::format("the analytic surface as a stylus tip of radius {} meets it (ISO 16610-41 upper envelope, "
                                 "at {} points {} apart, linear between them)", q_len(in.tip_radius_m), m, q_len(cx.L / static_cast<double>(m - 1)));
   }
 
   res.verification_surface = cx.vsurf;
+  if (const SampledProfile* vp = cx.vsurf.sampled(); vp && va != VerifyAgainst::mean_line) {  // verify_with
+    double dm = 0, dxmin = inf;
+    const double xend = cx.x0 + cx.L * (1 + 1e-12);
+    for (std::size_t i = 0; i + 1 < vp->x.size() && vp->x[i] <= xend; ++i) {
+      const double dx = vp->x[i + 1] - vp->x[i];
+      dxmin = std::min(dxmin, dx);
+      if (i > 0)
+        dm = std::max(dm, std::fabs((vp->z[i + 1] - vp->z[i]) / dx - (vp->z[i] - vp->z[i - 1]) / (vp->x[i] - vp->x[i - 1])));
+    }
+    cx.polyline_step_m = dm > 0 ? std::clamp(4e-3 * in.tolerance_m / dm, dxmin / 16, dxmin) : dxmin;
+  }
 
   // ---- Steps: a height change over an interval that slope and curvature do not account for ----
   // Checked on the profile the deviation is verified against.
@@ -902,39 +925,26 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   GridPlan plan;
   Verified ver;
   std::vector<double> v(n);
-  bool done = false;
-  for (int it = 1; it <= in.max_iterations; ++it) {
-    res.iterations = it;
+  std::vector<double> prev_ratio(n, 1.0), prev_mult(n, 1.0);  // the last round's ratio and multiplier per knot
+  // The planning pass (and jerk limiter) for the local factors fac: T_i = fac_i tol, a_i = fac_i a_max
+  // (the acceleration is tightened with the tolerance: its term k z' a and the ringing after each
+  // change of a scale with it, and a lower bound alone would make the plan dip and re-accelerate).
+  // Sets plan, v (and the jerk window); false when the controllable set is empty.
+  auto make_motion = [&](const std::vector<double>& fac, bool tightened) {
     gp.tolerance_m.resize(n);
     gp.acceleration_m_s2.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      gp.tolerance_m[i] = f[i] * in.tolerance_m;
-      // The acceleration is tightened with the tolerance: its term k z' a and the ringing after each
-      // change of a scale with it, and a lower bound alone would make the plan dip and re-accelerate.
-      gp.acceleration_m_s2[i] = f[i] * in.max_acceleration_m_s2;
+      gp.tolerance_m[i] = fac[i] * in.tolerance_m;
+      gp.acceleration_m_s2[i] = fac[i] * in.max_acceleration_m_s2;
     }
     plan = plan_on_grid(p, gp, lim);
-    if (plan.status != Status::ok && it > 1) {
+    if (plan.status != Status::ok && tightened) {
       // The tightened acceleration can conflict with v_min or the end velocity: tighten only the
       // tolerance then.
       gp.acceleration_m_s2.clear();
       plan = plan_on_grid(p, gp, lim);
     }
-    if (plan.status != Status::ok) {
-      res.status = Status::infeasible;
-      const double at = cx.x[plan.fail_index];
-      res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
-      res.message = fmt::format(
-          "infeasible: no velocity profile within the limits keeps the deviation within {} (controllable "
-          "set empty at x = {}{}). {}",
-          q_len(in.tolerance_m), q_len(at), it > 1 ? fmt::format(", after {} tightening rounds", it - 1) : "",
-          plan.fail_index == 0 && in.start_velocity_m_s > 0
-              ? "The start velocity is too high to slow down in time for the first feature at a_max: lower --start-velocity."
-              : "The velocity, acceleration and end-velocity limits cannot be met together there: lower --min-velocity "
-                "or --end-velocity, raise --max-acceleration or the tolerance.");
-      res.smallest_deviation_m = nan;
-      return res;
-    }
+    if (plan.status != Status::ok) return false;
     for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(plan.s[i]);
     if (in.max_jerk_m_s3 > 0) {
       // The caps of the jerk limiter: knots held by the tolerance (local bound active at either
@@ -951,6 +961,26 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
                                           gp.acceleration_m_s2, in.max_jerk_m_s3, /*erode=*/false);
       v = jl.v;
       res.jerk_window_s = jl.window_s;
+    }
+    return true;
+  };
+  bool done = false;
+  for (int it = 1; it <= in.max_iterations; ++it) {
+    res.iterations = it;
+    if (!make_motion(f, it > 1)) {
+      res.status = Status::infeasible;
+      const double at = cx.x[plan.fail_index];
+      res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
+      res.message = fmt::format(
+          "infeasible: no velocity profile within the limits keeps the deviation within {} (controllable "
+          "set empty at x = {}{}). {}",
+          q_len(in.tolerance_m), q_len(at), it > 1 ? fmt::format(", after {} tightening rounds", it - 1) : "",
+          plan.fail_index == 0 && in.start_velocity_m_s > 0
+              ? "The start velocity is too high to slow down in time for the first feature at a_max: lower --start-velocity."
+              : "The velocity, acceleration and end-velocity limits cannot be met together there: lower --min-velocity "
+                "or --end-velocity, raise --max-acceleration or the tolerance.");
+      res.smallest_deviation_m = nan;
+      return res;
     }
     for (std::size_t i = 1; i + 1 < n; ++i)
       if (v[i] <= 0 && v[i - 1] <= 0) {
@@ -992,9 +1022,28 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       jb = std::min(n - 1, jb);
       for (std::size_t j = ja; j <= jb; ++j) ratio[j] = std::max(ratio[j], r);
     }
+    // The response of the deviation to the factor, learnt per knot: a knot that exceeded in the last
+    // round too, whose factor was then multiplied by q < 1, has seen its ratio go from r_prev to r;
+    // with |e| ~ f^p locally, p = ln(r_prev / r) / ln(1/q). Where p < 1 (content the local model
+    // does not see: kinks of the profile as given, where |e| ~ v ~ sqrt(f), or a part of |e| that
+    // does not shrink with the speed, such as sample-scale roughness the probe never follows) the
+    // next multiplier is (0.97/r)^(1/p) instead of 0.97/r (p bounded below by 0.2, the multiplier
+    // by 0.05 per round), a secant step in log-log that converges in a few rounds where the linear
+    // rule needed tens.
     double fmin = 1;
     for (std::size_t j = 0; j < n; ++j) {
-      if (ratio[j] > 1) f[j] *= 0.97 / ratio[j];
+      double q = 1;
+      if (ratio[j] > 1) {
+        double pexp = 1;
+        if (prev_ratio[j] > 1 && prev_mult[j] < 1) {
+          const double pe = std::log(prev_ratio[j] / ratio[j]) / std::log(1 / prev_mult[j]);
+          pexp = std::clamp(pe, 0.2, 1.0);
+        }
+        q = std::max(0.05, std::pow(0.97 / ratio[j], 1 / pexp));
+        f[j] *= q;
+      }
+      prev_ratio[j] = ratio[j];
+      prev_mult[j] = q;
       if (f[j] < min_factor) {
         f[j] = min_factor;
         floor_hit = true;
@@ -1014,6 +1063,98 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
           sp && va == VerifyAgainst::profile ? ", or give the stylus tip's radius (--tip-radius)" : "");
       break;
     }
+  }
+
+  // ---- Relaxation: back towards the optimum where the tightening went further than needed ----
+  // The tightening scales factors over windows, with a margin, and the secant step can overshoot;
+  // nothing in it raises a factor again, so the verified plan is slower than necessary wherever the
+  // deviation no longer binds. Here each knot's slack is the largest verified |e| among the samples
+  // within w = V T_n + reach of it (V the plan's top speed: the tightening's window, taken on both
+  // sides), E_j. Where f_j < 1 and E_j < 0.97 tol the factor is raised, f_j <- min(1, f_j 0.985 tol/E_j)
+  // (|e| about linear in f: the same model as the tightening, here on the safe side wherever
+  // |e| ~ f^p with p < 1). The new plan is verified: kept if it holds (and is not slower); if not,
+  // the knots whose windows hold an exceedance go back halfway (geometric mean of the kept and the
+  // tried factor), the rest keep the raise, and it is tried again. At most 8 rounds; stops when no
+  // factor moves by more than 0.5 %.
+  if (done && res.status == Status::ok) {
+    std::vector<double> f_ok = f, v_ok = v;
+    GridPlan plan_ok = plan;
+    Verified ver_ok = ver;
+    GridProblem gp_ok = gp;
+    double jw_ok = res.jerk_window_s;
+    std::vector<double> f_try = f;
+    bool raise = true;  // compute new raises from the kept plan's slack (else retry the halved ones)
+    for (int round = 0; round < 8; ++round) {
+      const double V = *std::max_element(v_ok.begin(), v_ok.end());
+      const double w = V * Tn + reach;
+      auto window_max = [&](const Verified& vr, double tol_only) {
+        // E_j = max |e_k| over samples with |x_k - x_j| <= w (x_k non-decreasing): sliding maximum.
+        std::vector<double> E(n, 0.0);
+        std::vector<std::size_t> dq(vr.e.size());
+        std::size_t head = 0, tail = 0, next = 0, first = 0;
+        for (std::size_t j = 0; j < n; ++j) {
+          while (next < vr.e.size() && vr.x[next] <= cx.x[j] + w) {
+            const double a = std::fabs(vr.e[next]);
+            if (a > tol_only) {
+              while (tail > head && std::fabs(vr.e[dq[tail - 1]]) <= a) --tail;
+              dq[tail++] = next;
+            }
+            ++next;
+          }
+          while (first < next && vr.x[first] < cx.x[j] - w) ++first;
+          while (head < tail && dq[head] < first) ++head;
+          E[j] = head < tail ? std::fabs(vr.e[dq[head]]) : 0.0;
+        }
+        return E;
+      };
+      if (raise) {
+        const std::vector<double> E = window_max(ver_ok, -1.0);
+        bool moved = false;
+        for (std::size_t j = 0; j < n; ++j) {
+          f_try[j] = f_ok[j];
+          if (f_ok[j] < 1 && E[j] < 0.97 * in.tolerance_m) {
+            f_try[j] = std::min(1.0, f_ok[j] * 0.985 * in.tolerance_m / std::max(E[j], 1e-3 * in.tolerance_m));
+            moved |= f_try[j] > f_ok[j] * 1.005;
+          }
+        }
+        if (!moved) break;
+      }
+      ++res.iterations;
+      if (!make_motion(f_try, true)) break;
+      bool stopped = false;
+      for (std::size_t i = 1; i + 1 < n; ++i) stopped |= v[i] <= 0 && v[i - 1] <= 0;
+      Verified vt = stopped ? Verified{} : verify_table(cx, cx.x, v, true);
+      if (!stopped && vt.max_abs <= in.tolerance_m && vt.duration <= ver_ok.duration) {
+        f_ok = f_try;
+        v_ok = v;
+        plan_ok = plan;
+        ver_ok = std::move(vt);
+        gp_ok = gp;
+        jw_ok = res.jerk_window_s;
+        raise = true;
+        continue;
+      }
+      if (stopped) break;
+      // Halve the raise where the tried plan exceeds; keep it elsewhere.
+      const std::vector<double> X = window_max(vt, in.tolerance_m);
+      bool moved = false;
+      for (std::size_t j = 0; j < n; ++j)
+        if (X[j] > 0 && f_try[j] > f_ok[j]) {
+          f_try[j] = std::sqrt(f_try[j] * f_ok[j]);
+          moved |= f_try[j] > f_ok[j] * 1.005;
+        }
+      if (!moved) break;
+      raise = false;
+    }
+    f = f_ok;
+    v = v_ok;
+    plan = plan_ok;
+    ver = std::move(ver_ok);
+    gp = gp_ok;
+    res.jerk_window_s = jw_ok;
+    double fmin = 1;
+    for (double fj : f) fmin = std::min(fmin, fj);
+    res.min_tightening = fmin;
   }
 
   // ---- Result ----

@@ -57,6 +57,10 @@ std::vector<double> tip_envelope(const std::vector<double>& x_m, const std::vect
 // The envelope as a sampled profile: evaluated at the samples and, where two samples are more than
 // max_spacing_m apart (> 0; 0 = no refinement), at evenly spaced points between them, so that the
 // envelope's arcs (radius r) are followed, linear between the points, to within max_spacing^2/(8 r).
-SampledProfile tip_envelope(const SampledProfile& p, double tip_radius_m, double max_spacing_m = 0);
+// Where arcs meet a flank or each other the envelope has kinks that need not fall on a point; a
+// chord of length h across a kink of slope change dm is off by up to dm h / 4. With max_error_m > 0
+// the intervals next to such a point are halved (up to 12 times) until dm h / 4 <= max_error_m [m].
+SampledProfile tip_envelope(const SampledProfile& p, double tip_radius_m, double max_spacing_m = 0,
+                            double max_error_m = 0);
 
 }  // namespace scanbound

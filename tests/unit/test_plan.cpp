@@ -14,6 +14,7 @@
 #include "scanbound/filter.hpp"
 #include "scanbound/plan.hpp"
 #include "scanbound/simulate.hpp"
+#include "reference/odeint_reference.hpp"
 
 using namespace scanbound;
 
@@ -73,25 +74,63 @@ std::vector<Case> corpus() {
   };
 }
 
-// Independent check of a plan: the engine simulation at a quarter of the planner's time step, with
-// the measure computed here.
-double resimulated_deviation(const Probe& p, const PlanResult& r, DeviationMeasure m) {
-  const Motion mo = plan_motion(r);
-  SimulationOptions opt;
-  opt.length_m = r.x_m.back() - r.x_m.front();
-  opt.time_step_s = choose_time_step(p, r.surface, mo) / 4;
-  const auto s = simulate(p, r.surface, mo, opt);
-  if (m == DeviationMeasure::form) return s.max_abs_deviation_m;
-  const double tau = group_delay(p), dt = s.time_step_s;
+// Independent replay of a motion given as a velocity table (v^2 linear in x between knots, as the
+// plan defines it) on a surface z(x): the probe ODE integrated by Boost.Odeint
+// (tests/reference/odeint_reference.hpp), from rest in equilibrium with z(x(0)), with the motion's
+// x(t) computed here from the knots, the integration restarted at every knot time and at every time
+// the stylus crosses a sample of a sampled profile (the kinks of z(x(t))). The measure is computed
+// here on a uniform output grid of T_n / 400:
+//   form:     max |y(t) - z(x(t))|
+//   form-lag: max |y(t + tau) - z(x(t))|, tau = 2 xi / w_n, y linear between grid points.
+// Nothing of the engine is used but Surface::height (and the samples' positions).
+double odeint_replay(const Probe& p, const std::vector<double>& X, const std::vector<double>& V, const Surface& surf,
+                     DeviationMeasure m) {
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const std::size_t n = X.size();
+  std::vector<double> T(n, 0.0), A(n, 0.0);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    T[i + 1] = T[i] + 2 * (X[i + 1] - X[i]) / (V[i] + V[i + 1]);
+    A[i] = (V[i + 1] * V[i + 1] - V[i] * V[i]) / (2 * (X[i + 1] - X[i]));
+  }
+  auto pos = [&](double t) {
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(T.begin(), T.end(), t) - T.begin());
+    i = i == 0 ? 0 : std::min(i - 1, n - 2);
+    const double tau = std::min(t, T.back()) - T[i];
+    return std::min(X.back(), X[i] + V[i] * tau + 0.5 * A[i] * tau * tau);
+  };
+  auto u = [&](double t) { return surf.height(pos(t)); };
+  std::vector<double> breaks(T.begin(), T.end());
+  if (const SampledProfile* sp = surf.sampled()) {
+    for (double xs : sp->x) {
+      if (xs <= X.front() || xs >= X.back()) continue;
+      const std::size_t i = static_cast<std::size_t>(std::upper_bound(X.begin(), X.end(), xs) - X.begin()) - 1;
+      const double dx = xs - X[i];
+      breaks.push_back(T[i] + 2 * dx / (V[i] + std::sqrt(std::max(0.0, V[i] * V[i] + 2 * A[i] * dx))));
+    }
+  }
+  const double h = 2 * pi / wn / 400;
+  std::vector<double> times;
+  for (double t = 0; t <= T.back(); t += h) times.push_back(t);
+  double scale = 0;
+  for (double t : times) scale = std::max(scale, std::fabs(u(t)));
+  scanbound::test::OdeintSettings set{1e-11, 1e-11, std::max(scale, 1e-9)};
+  const std::vector<double> y = scanbound::test::odeint_response(wn, xi, u, times, breaks, u(0), 0.0, set);
   double mx = 0;
-  for (std::size_t k = 0; k < s.series.t.size(); ++k) {
-    const double f = (s.series.t[k] + tau) / dt;
+  const double lag = m == DeviationMeasure::form_lag ? group_delay(p) : 0.0;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const double f = (times[k] + lag) / h;
     const std::size_t j = static_cast<std::size_t>(f);
-    if (j + 1 >= s.series.t.size()) break;
-    const double zm = s.series.z_m[j] + (f - j) * (s.series.z_m[j + 1] - s.series.z_m[j]);
-    mx = std::max(mx, std::fabs(zm - s.series.z[k]));
+    if (j + 1 >= y.size()) {
+      if (lag == 0) mx = std::max(mx, std::fabs(y[k] - u(times[k])));
+      continue;
+    }
+    const double yl = y[j] + (f - static_cast<double>(j)) * (y[j + 1] - y[j]);
+    mx = std::max(mx, std::fabs(yl - u(times[k])));
   }
   return mx;
+}
+double odeint_replay(const Probe& p, const PlanResult& r, const Surface& surf, DeviationMeasure m) {
+  return odeint_replay(p, r.x_m, r.v_m_s, surf, m);
 }
 
 void check_limits(const PlanResult& r, const PlanInput& in, const std::string& name) {
@@ -126,17 +165,19 @@ TEST(Plan, CorpusVerifiedWithinToleranceAndLimitsAndFasterThanBaselines) {
       const PlanResult r = plan_scan(p, c.surface, in);
       ASSERT_EQ(r.status, Status::ok) << name << ": " << r.message;
       EXPECT_LE(r.max_deviation_m, c.tolerance) << name;
-      const double re = resimulated_deviation(p, r, m);
-      EXPECT_LE(re, c.tolerance * 1.01) << name << " (finer time step)";
+      // Odeint on the surface as given (for the sampled case: the raw samples, not the mean line)
+      const double re = odeint_replay(p, r, c.surface, m);
+      EXPECT_LE(re, c.tolerance * 1.01) << name << " (Odeint replay)";
+      EXPECT_NEAR(re, r.max_deviation_m, 0.01 * c.tolerance) << name << " (Odeint replay)";
       check_limits(r, in, name);
       ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
-      EXPECT_LE(r.constant_velocity->max_deviation_m, c.tolerance) << name;
-      EXPECT_LE(r.paper_strategy->max_deviation_m, c.tolerance) << name;
-      EXPECT_LE(r.scan_time_s, r.constant_velocity->scan_time_s) << name;
-      EXPECT_LE(r.scan_time_s, r.paper_strategy->scan_time_s) << name;
-      if (!c.uniform) {
-        EXPECT_LT(r.scan_time_s, r.constant_velocity->scan_time_s * (1 - 1e-3)) << name;
-        EXPECT_LT(r.scan_time_s, r.paper_strategy->scan_time_s * (1 - 1e-3)) << name;
+      // Each baseline carries its own verified status: ok within the tolerance, exceeds above it.
+      for (const auto* b : {&*r.constant_velocity, &*r.paper_strategy}) {
+        ASSERT_TRUE(b->status == Status::ok || b->status == Status::exceeds) << name << ": " << b->description;
+        EXPECT_EQ(b->status == Status::ok, b->max_deviation_m <= c.tolerance) << name << ": " << b->description;
+        if (b->status != Status::ok) continue;
+        EXPECT_LE(r.scan_time_s, b->scan_time_s) << name;
+        if (!c.uniform) EXPECT_LT(r.scan_time_s, b->scan_time_s * (1 - 1e-3)) << name << ": " << b->description;
       }
       std::cout << name << ": plan " << r.scan_time_s << " s, constant " << r.constant_velocity->scan_time_s
                 << " s, paper strategy " << r.paper_strategy->scan_time_s << " s, iterations " << r.iterations
@@ -158,7 +199,7 @@ TEST(Plan, StartAndEndVelocitiesAndMinimumVelocity) {
   ASSERT_EQ(r.status, Status::ok) << r.message;
   check_limits(r, in, "start/end");
   for (double v : r.v_m_s) EXPECT_GE(v, in.min_velocity_m_s * (1 - 1e-9));
-  EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01);
+  EXPECT_LE(odeint_replay(p, r, parse_surface_spec("paper-arc"), in.measure), in.tolerance_m * 1.01);
 }
 
 // Discrete jerk of a velocity table, recomputed here from the knots (v^2 linear in x between them):
@@ -204,7 +245,7 @@ TEST(Plan, JerkLimitIsPlannedAndHeldAtEveryKnot) {
     ASSERT_EQ(r.status, Status::ok) << c.name << ": " << r.message;
     EXPECT_LE(max_discrete_jerk(r), c.jerk * (1 + 1e-9)) << c.name;
     EXPECT_LE(r.max_deviation_m, c.tol) << c.name;
-    EXPECT_LE(resimulated_deviation(p, r, in.measure), c.tol * 1.01) << c.name << " (finer time step)";
+    EXPECT_LE(odeint_replay(p, r, c.s, in.measure), c.tol * 1.01) << c.name << " (Odeint replay)";
     check_limits(r, in, c.name);
     EXPECT_GE(r.scan_time_s, free.scan_time_s * (1 - 1e-9)) << c.name;
     // The averaging window lies between a_max/j (a step of a_max) and about 2 a_max/j (a reversal).
@@ -214,7 +255,7 @@ TEST(Plan, JerkLimitIsPlannedAndHeldAtEveryKnot) {
     // jerk limit, and not faster.
     ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
     for (const auto* b : {&*r.constant_velocity, &*r.paper_strategy}) {
-      EXPECT_LE(b->max_deviation_m, c.tol) << c.name << ": " << b->description;
+      EXPECT_EQ(b->status == Status::ok, b->max_deviation_m <= c.tol) << c.name << ": " << b->description;
       EXPECT_LE(max_discrete_jerk(b->x_m, b->v_m_s), c.jerk * (1 + 1e-9)) << c.name << ": " << b->description;
     }
     EXPECT_LE(r.scan_time_s, r.constant_velocity->scan_time_s) << c.name;
@@ -240,7 +281,7 @@ TEST(Plan, FineSampledProfileOnACoarserGridAndStep) {
   ASSERT_EQ(r.status, Status::ok) << r.message;
   EXPECT_EQ(r.x_m.size(), 6401u);  // 4 mm / (0.25 mm / 400) + 1
   EXPECT_LE(r.max_deviation_m, in.tolerance_m);
-  EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01);
+  EXPECT_LE(odeint_replay(p, r, sampled_surface(sp), in.measure), in.tolerance_m * 1.01);
   check_limits(r, in, "fine sampled");
   ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
   EXPECT_LT(r.scan_time_s, r.constant_velocity->scan_time_s);
@@ -265,7 +306,7 @@ TEST(Plan, ProbesAcrossTheRangeGiveConvergedBaselines) {
     PlanInput in;
     const PlanResult r = plan_scan(p, s, in);
     ASSERT_EQ(r.status, Status::ok) << name << ": " << r.message;
-    EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01) << name;
+    EXPECT_LE(odeint_replay(p, r, s, in.measure), in.tolerance_m * 1.01) << name;
     check_limits(r, in, name);
     ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
     for (const auto* b : {&*r.constant_velocity, &*r.paper_strategy}) {
@@ -453,7 +494,7 @@ TEST(Plan, KinksOfAPolylineAreNotSteps) {
   const PlanResult r = plan_scan(p, sampled_surface(sp), in);
   ASSERT_EQ(r.status, Status::ok) << r.message;
   EXPECT_LE(r.max_deviation_m, in.tolerance_m);
-  EXPECT_LE(resimulated_deviation(p, r, in.measure), in.tolerance_m * 1.01);
+  EXPECT_LE(odeint_replay(p, r, sampled_surface(sp), in.measure), in.tolerance_m * 1.01);
   // the same with a 5 um step inside a leg
   for (std::size_t i = 0; i < sp.z.size(); ++i)
     if (sp.x[i] > 10.1e-3) sp.z[i] += 5e-6;
@@ -513,4 +554,140 @@ TEST(Plan, BadInputThrows) {
   PlanInput in;
   in.cutoff_m = 5e-3;
   EXPECT_THROW(plan_scan(probe(), sampled_surface(sp), in), InputError);
+}
+
+// ---- Sampled profiles: verified against the profile the probe meets (issue 9) ----
+// Profiles made by tests/reference/make_plan_profiles.py (committed with the data). Every plan's
+// reported deviation must equal an independent Odeint replay on the raw samples, and be within the
+// tolerance, or the status is not ok.
+namespace {
+std::string profile_path(const std::string& name) {
+  return std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/" + name;
+}
+
+struct RawCheck {
+  PlanResult r;
+  double replay = NAN;  // Odeint on the raw samples [m]
+};
+RawCheck plan_and_replay_raw(const Probe& p, const Surface& raw, const PlanInput& in, const std::string& name) {
+  RawCheck c;
+  c.r = plan_scan(p, raw, in);
+  EXPECT_EQ(c.r.verified_against, VerifyAgainst::profile) << name;
+  EXPECT_NE(c.r.reference.find("as given"), std::string::npos) << name << ": " << c.r.reference;
+  if (c.r.x_m.size() >= 2) {
+    c.replay = odeint_replay(p, c.r, raw, in.measure);
+    EXPECT_NEAR(c.replay, c.r.max_deviation_m, 0.01 * in.tolerance_m) << name << ": reported vs Odeint on the raw profile";
+  }
+  if (c.r.status == Status::ok) {
+    EXPECT_LE(c.r.max_deviation_m, in.tolerance_m) << name;
+    EXPECT_LE(c.replay, in.tolerance_m * 1.01) << name;
+  }
+  // Each baseline's status is its own verified outcome: replayed here too.
+  for (const auto* b : {&c.r.constant_velocity, &c.r.paper_strategy}) {
+    if (!b->has_value() || (*b)->x_m.size() < 2) continue;
+    const double rb = odeint_replay(p, (*b)->x_m, (*b)->v_m_s, raw, in.measure);
+    EXPECT_NEAR(rb, (*b)->max_deviation_m, 0.01 * in.tolerance_m) << name << ": " << (*b)->description;
+    EXPECT_EQ((*b)->status == Status::ok, rb <= in.tolerance_m * (1 + 1e-2)) << name << ": " << (*b)->description;
+  }
+  std::cout << name << ": " << to_string(c.r.status) << ", plan " << c.r.scan_time_s << " s (" << c.r.plan_source
+            << "), reported " << c.r.max_deviation_m << " m, Odeint on the raw profile " << c.replay << " m, "
+            << c.r.iterations << " iterations\n";
+  return c;
+}
+}  // namespace
+
+TEST(PlanSampled, StepIsInfeasibleWithHeightAndPlaceUnlessVerifiedAgainstTheMeanLine) {
+  const Probe p = probe();
+  const Surface raw = load_surface_csv(profile_path("step-10um.csv"));
+  PlanInput in;
+  in.tolerance_m = 0.5e-6;  // default cutoff: planned on the mean line, verified on the samples
+  const RawCheck c = plan_and_replay_raw(p, raw, in, "step 10 um");
+  EXPECT_EQ(c.r.status, Status::infeasible);
+  EXPECT_NEAR(c.r.infeasible_position_m, 4e-3, 5e-6);
+  EXPECT_NEAR(c.r.smallest_deviation_m, 5e-6, 1e-12);  // half the 10 um jump
+  EXPECT_NE(c.r.message.find("steps by about 10 µm"), std::string::npos) << c.r.message;
+  EXPECT_NE(c.r.message.find("x = 3.998 mm"), std::string::npos) << c.r.message;
+
+  // --verify-against mean-line: today's behaviour, labelled; on the raw profile it is far out.
+  in.verify_against = VerifyAgainst::mean_line;
+  const PlanResult m = plan_scan(p, raw, in);
+  ASSERT_EQ(m.status, Status::ok) << m.message;
+  EXPECT_EQ(m.verified_against, VerifyAgainst::mean_line);
+  EXPECT_NE(m.reference.find("not the profile the probe meets"), std::string::npos) << m.reference;
+  EXPECT_GT(odeint_replay(p, m, raw, in.measure), 10 * in.tolerance_m);
+}
+
+// With the stylus tip given, the step is met as the ball meets it: an arc of radius r from the
+// corner, z_tip = max(0, h + sqrt(r^2 - (x_s - x)^2) - r) before the step (closed form, written
+// here), h after it. The plan is verified on that envelope and replayed on the closed form.
+TEST(PlanSampled, StepWithTipRadiusIsVerifiedOnTheEnvelope) {
+  const Probe p = probe();
+  const Surface raw = load_surface_csv(profile_path("step-10um.csv"));
+  const double h = 10e-6, r = 1.5e-3, xs = 4e-3;
+  SampledProfile env;
+  for (int i = 0; i <= 80000; ++i) {  // the closed form every 0.1 um
+    const double x = i * 0.1e-6, d = xs - x;
+    env.x.push_back(x);
+    env.z.push_back(x >= xs ? h : std::max(0.0, h + std::sqrt(std::max(0.0, r * r - d * d)) - r));
+  }
+  PlanInput in;
+  in.tolerance_m = 0.5e-6;
+  in.tip_radius_m = r;
+  in.baselines = false;
+  const PlanResult res = plan_scan(p, raw, in);
+  ASSERT_EQ(res.status, Status::ok) << res.message;
+  EXPECT_EQ(res.verified_against, VerifyAgainst::tip_envelope);
+  EXPECT_DOUBLE_EQ(res.tip_radius_m, r);
+  EXPECT_NE(res.reference.find("stylus tip of radius 1.5 mm"), std::string::npos) << res.reference;
+  const double rep = odeint_replay(p, res, sampled_surface(env), in.measure);
+  EXPECT_NEAR(rep, res.max_deviation_m, 0.01 * in.tolerance_m);
+  EXPECT_LE(rep, in.tolerance_m * 1.01);
+  std::cout << "step with a 1.5 mm tip: plan " << res.scan_time_s << " s, reported " << res.max_deviation_m
+            << " m, Odeint on the closed-form envelope " << rep << " m\n";
+  // Without a tip radius, tip-envelope verification is refused with the parameter named.
+  in.tip_radius_m = 0;
+  in.verify_against = VerifyAgainst::tip_envelope;
+  EXPECT_THROW(plan_scan(p, raw, in), InputError);
+}
+
+TEST(PlanSampled, TurnedShaftWithFeedMarksAndGroove) {
+  PlanInput in;
+  in.tolerance_m = 0.5e-6;
+  plan_and_replay_raw(probe(), load_surface_csv(profile_path("shaft.csv")), in, "shaft");
+}
+
+TEST(PlanSampled, SineGivenAsSamples) {
+  PlanInput in;
+  in.tolerance_m = 0.2e-6;
+  plan_and_replay_raw(probe(), load_surface_csv(profile_path("sine-0.8mm.csv")), in, "sine 5 um / 0.8 mm as CSV");
+}
+
+TEST(PlanSampled, LongCutoffPlansSmoothVerifiesRaw) {
+  PlanInput in;
+  in.tolerance_m = 0.5e-6;
+  in.cutoff_m = 2.5e-3;  // the README's example cutoff
+  const std::string waviness = std::string(SCANBOUND_SOURCE_DIR) + "/examples/profile-waviness.csv";
+  for (const auto& [file, name] : {std::pair{waviness, std::string("waviness, cutoff 2.5 mm")},
+                                   std::pair{profile_path("kinks.csv"), std::string("kinks, cutoff 2.5 mm")}}) {
+    const RawCheck c = plan_and_replay_raw(probe(), load_surface_csv(file), in, name);
+    EXPECT_DOUBLE_EQ(c.r.cutoff_m, 2.5e-3);
+  }
+}
+
+// A fixed strategy over the tolerance is `exceeds`, never ok: the paper's published choice for
+// paper-arc (40 mm/s across the arc) at a 20 nm tolerance.
+TEST(PlanSampled, PublishedBaselineOverTheToleranceExceeds) {
+  const Probe p = probe();
+  const Surface s = parse_surface_spec("paper-arc");
+  PlanInput in;
+  in.tolerance_m = 20e-9;
+  in.published = paper_arc_published_strategy();
+  const PlanResult r = plan_scan(p, s, in);
+  ASSERT_TRUE(r.paper_as_published);
+  const Baseline& b = *r.paper_as_published;
+  const double rep = odeint_replay(p, b.x_m, b.v_m_s, s, in.measure);
+  EXPECT_NEAR(rep, b.max_deviation_m, 0.01 * in.tolerance_m);
+  EXPECT_GT(rep, in.tolerance_m);
+  EXPECT_EQ(b.status, Status::exceeds);
+  EXPECT_STREQ(to_string(b.status), "exceeds");
 }
