@@ -78,7 +78,10 @@ TEST(CliPlan, JerkLimitedPlanKeysAndReplay) {
   EXPECT_FALSE(fs::exists(dir / "bad.csv"));
 }
 
-TEST(CliPlan, SampledProfileReportsCutoffAndReplaysOnFilteredProfile) {
+// A sampled profile is planned on its mean line and verified on the samples as given: the replay on
+// the raw CSV reproduces the verified deviation. --verify-against mean-line keeps the old check,
+// labelled, and replays on the filtered profile.
+TEST(CliPlan, SampledProfileIsVerifiedOnTheRawSamplesOrTheMeanLineWhenAsked) {
   const auto dir = scanbound::test::temp_dir("cli-plan-sampled");
   std::string text = "x_mm,z_um\n";
   for (int i = 0; i <= 4000; ++i) {
@@ -87,16 +90,74 @@ TEST(CliPlan, SampledProfileReportsCutoffAndReplaysOnFilteredProfile) {
   }
   scanbound::test::write_text(dir / "p.csv", text);
   const auto plan = (dir / "plan.csv").string(), filt = (dir / "f.csv").string();
-  const auto r = run_cli("plan --surface '" + (dir / "p.csv").string() + "' --tolerance 0.1um --json --no-baselines -o '" +
-                         plan + "' --filtered-output '" + filt + "'");
+  const auto raw = (dir / "p.csv").string();
+  const auto r = run_cli("plan --surface '" + raw + "' --tolerance 0.1um --json --no-baselines -o '" + plan + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_DOUBLE_EQ(j["cutoff_m"].get<double>(), 0.25e-3);
-  EXPECT_NE(j["reference"].get<std::string>().find("Gaussian"), std::string::npos);
-  const auto s = run_cli("simulate --surface '" + filt + "' --motion 'plan:" + plan + "' --json");
+  EXPECT_EQ(j["verified_against"], "profile");
+  EXPECT_NE(j["reference"].get<std::string>().find("as given"), std::string::npos) << j["reference"];
+  EXPECT_LE(j["max_deviation_m"].get<double>(), 0.1e-6);
+  // the engine's replay at a step of 1/16 sample interval (the plan's verification stepping)
+  const auto s = run_cli("simulate --surface '" + raw + "' --motion 'plan:" + plan + "' --time-step 3us --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   const auto js = nlohmann::json::parse(s.out);
-  EXPECT_NEAR(js["max_abs_deviation_m"].get<double>(), j["max_deviation_m"].get<double>(), 1e-3 * 0.1e-6);
+  EXPECT_NEAR(js["max_abs_deviation_m"].get<double>(), j["max_deviation_m"].get<double>(), 0.01 * 0.1e-6);
+
+  const auto m = run_cli("plan --surface '" + raw + "' --tolerance 0.1um --json --no-baselines --verify-against mean-line -o '" +
+                         plan + "' --filtered-output '" + filt + "'");
+  ASSERT_EQ(m.exit_code, 0) << m.err << m.out;
+  const auto jm = nlohmann::json::parse(m.out);
+  EXPECT_EQ(jm["verified_against"], "mean-line");
+  EXPECT_NE(jm["reference"].get<std::string>().find("not the profile the probe meets"), std::string::npos);
+  const auto sm = run_cli("simulate --surface '" + filt + "' --motion 'plan:" + plan + "' --json");
+  ASSERT_EQ(sm.exit_code, 0) << sm.err;
+  EXPECT_NEAR(nlohmann::json::parse(sm.out)["max_abs_deviation_m"].get<double>(), jm["max_deviation_m"].get<double>(), 1e-3 * 0.1e-6);
+}
+
+// A step with and without the stylus tip; the status text names the returned motion; a baseline
+// over the tolerance reads `exceeds`; a slower baseline comparison reads "slower".
+TEST(CliPlan, TipRadiusStatusTextAndBaselineStatus) {
+  const std::string step = std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/step-10um.csv";
+  const auto r = run_cli("plan --surface '" + step + "' --tolerance 0.5um");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.out.find("steps by about 10 µm at x = 3.998 mm"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--tip-radius"), std::string::npos) << r.out;
+  const auto t = run_cli("plan --surface '" + step + "' --tolerance 0.5um --tip-radius 1.5mm --json --no-baselines");
+  ASSERT_EQ(t.exit_code, 0) << t.err << t.out;
+  const auto jt = nlohmann::json::parse(t.out);
+  EXPECT_EQ(jt["verified_against"], "tip-envelope");
+  EXPECT_DOUBLE_EQ(jt["tip_radius_m"].get<double>(), 1.5e-3);
+  EXPECT_EQ(jt["plan_source"], "TOPP-RA plan");
+  // the probe file's tip_radius does the same
+  const auto dir = scanbound::test::temp_dir("cli-plan-tip");
+  scanbound::test::write_text(dir / "p.toml", R"(tip_radius = "1.5mm"
+[modal]
+natural_frequency = "160Hz"
+damping_ratio = 0.02
+)");
+  const auto f = run_cli("plan --probe '" + (dir / "p.toml").string() + "' --surface '" + step + "' --tolerance 0.5um --json --no-baselines");
+  ASSERT_EQ(f.exit_code, 0) << f.err << f.out;
+  EXPECT_EQ(nlohmann::json::parse(f.out)["verified_against"], "tip-envelope");
+  scanbound::test::write_text(dir / "bad.toml", R"(tip_radius = "-1mm"
+[modal]
+natural_frequency = "160Hz"
+damping_ratio = 0.02
+)");
+  const auto fb = run_cli("plan --probe '" + (dir / "bad.toml").string() + "'");
+  EXPECT_EQ(fb.exit_code, 2);
+  EXPECT_NE(fb.err.find("tip_radius"), std::string::npos) << fb.err;
+  for (const char* bad : {"--tip-radius 0.1", "--tip-radius -1mm", "--verify-against raw", "--verify-against tip-envelope"}) {
+    const auto b = run_cli(std::string("plan ") + bad);
+    EXPECT_EQ(b.exit_code, 2) << bad;
+    EXPECT_NE(b.err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << bad << "\n" << b.err;
+  }
+  // paper-arc at 20 nm: the published choice (34 nm) exceeds; text names one returned plan
+  const auto a = run_cli("plan --tolerance 20nm");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_NE(a.out.find("paper as published     exceeds"), std::string::npos) << a.out;
+  EXPECT_NE(a.out.find("returned plan: TOPP-RA plan"), std::string::npos) << a.out;
+  EXPECT_EQ(a.out.find("x faster (-"), std::string::npos) << a.out;
 }
 
 TEST(CliPlan, InfeasibleIsStatusExit3WithLocationAndNoFile) {
