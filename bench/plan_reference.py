@@ -13,6 +13,7 @@ Nothing of scanbound is used but its command line (for its own plan, via --json)
     c_j <- c_j 0.99 tol / E_j (and the segment before it, where ringing starts, by the square root of
     that); where E_j < 0.98 tol, c_j <- c_j min(1.08, sqrt(0.99 tol / E_j)). The fastest motion seen
     with max |e| <= tol is kept; 160 rounds.
+scanbound's figure is the motion it returns (its plan, or a faster verified baseline).
 Usage: plan_reference.py SCANBOUND_EXE   (prints a table: case, scanbound time, reference time, ratio)
 """
 import json
@@ -96,9 +97,9 @@ def reference_plan(zfun, L, tol, vmax, amax, dt, segments=240, rounds=160, dxf=5
 
 
 def scanbound_time(exe, args):
-    out = subprocess.run([exe, "plan", "--json", "--no-baselines"] + args, capture_output=True, text=True)
+    out = subprocess.run([exe, "plan", "--json"] + args, capture_output=True, text=True)
     j = json.loads(out.stdout)
-    return j["scan_time_s"], j["max_deviation_m"], j["status"]
+    return j["scan_time_s"], j["max_deviation_m"], j["status"] + ", " + j.get("plan_source", "?")
 
 
 def main():

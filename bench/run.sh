@@ -57,6 +57,15 @@ else
 fi
 
 echo
+echo "== plan_reference.py (scanbound plan against an independent verify-and-adjust planner)"
+if "$python" "$here/plan_reference.py" "$build/scanbound" | tee "$results/plan_reference.txt"; then
+  :
+else
+  echo "bench/run.sh: plan_reference.py FAILED" >&2
+  failed+=("plan_reference.py")
+fi
+
+echo
 echo "================================ summary ================================"
 "$python" - "$results" "${ran[@]}" <<'EOF'
 import json, os, sys
@@ -99,6 +108,10 @@ EOF
 if [ -f "$results/compare_scipy.txt" ]; then
   echo "compare_scipy.py:"
   grep -E "agreement|ratio" "$results/compare_scipy.txt" | sed 's/^ */  /'
+fi
+if [ -f "$results/plan_reference.txt" ]; then
+  echo "plan_reference.py (target: scanbound within 1 % of the reference):"
+  grep -E "target" "$results/plan_reference.txt" | sed 's/^ */  /'
 fi
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 if [ ${#failed[@]} -gt 0 ]; then

@@ -926,24 +926,17 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   Verified ver;
   std::vector<double> v(n);
   std::vector<double> prev_ratio(n, 1.0), prev_mult(n, 1.0);  // the last round's ratio and multiplier per knot
-  // The planning pass (and jerk limiter) for the local factors fac: T_i = fac_i tol, a_i = fac_i a_max
-  // (the acceleration is tightened with the tolerance: its term k z' a and the ringing after each
-  // change of a scale with it, and a lower bound alone would make the plan dip and re-accelerate).
+  // The planning pass (and jerk limiter) for the local factors fac: T_i = fac_i tol; the acceleration
+  // bound stays a_max. (Until issue 9 the acceleration was tightened with the tolerance, a_i =
+  // fac_i a_max, against dips and re-acceleration; with the relaxation rounds that costs time and
+  // gains nothing: a_max kept, the kinks profile of the tests plans 0.920 s instead of 1.068 s, the
+  // shaft 0.999 s instead of 1.256 s, paper-arc 1.444 s instead of 1.442 s.)
   // Sets plan, v (and the jerk window); false when the controllable set is empty.
-  auto make_motion = [&](const std::vector<double>& fac, bool tightened) {
+  auto make_motion = [&](const std::vector<double>& fac) {
     gp.tolerance_m.resize(n);
-    gp.acceleration_m_s2.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      gp.tolerance_m[i] = fac[i] * in.tolerance_m;
-      gp.acceleration_m_s2[i] = fac[i] * in.max_acceleration_m_s2;
-    }
+    gp.acceleration_m_s2.clear();  // a_max everywhere
+    for (std::size_t i = 0; i < n; ++i) gp.tolerance_m[i] = fac[i] * in.tolerance_m;
     plan = plan_on_grid(p, gp, lim);
-    if (plan.status != Status::ok && tightened) {
-      // The tightened acceleration can conflict with v_min or the end velocity: tighten only the
-      // tolerance then.
-      gp.acceleration_m_s2.clear();
-      plan = plan_on_grid(p, gp, lim);
-    }
     if (plan.status != Status::ok) return false;
     for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(plan.s[i]);
     if (in.max_jerk_m_s3 > 0) {
@@ -967,7 +960,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   bool done = false;
   for (int it = 1; it <= in.max_iterations; ++it) {
     res.iterations = it;
-    if (!make_motion(f, it > 1)) {
+    if (!make_motion(f)) {
       res.status = Status::infeasible;
       const double at = cx.x[plan.fail_index];
       res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
@@ -1027,9 +1020,10 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     // with |e| ~ f^p locally, p = ln(r_prev / r) / ln(1/q). Where p < 1 (content the local model
     // does not see: kinks of the profile as given, where |e| ~ v ~ sqrt(f), or a part of |e| that
     // does not shrink with the speed, such as sample-scale roughness the probe never follows) the
-    // next multiplier is (0.97/r)^(1/p) instead of 0.97/r (p bounded below by 0.2, the multiplier
-    // by 0.05 per round), a secant step in log-log that converges in a few rounds where the linear
-    // rule needed tens.
+    // next multiplier is (0.97/r)^(1/p) instead of 0.97/r (p bounded below by 0.5, the kink's
+    // exponent, the multiplier by 0.2 per round: a smaller p overshot by far on the kinks profile of
+    // the tests), a secant step in log-log that converges in a few rounds where the linear rule
+    // needed tens.
     double fmin = 1;
     for (std::size_t j = 0; j < n; ++j) {
       double q = 1;
@@ -1037,9 +1031,9 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
         double pexp = 1;
         if (prev_ratio[j] > 1 && prev_mult[j] < 1) {
           const double pe = std::log(prev_ratio[j] / ratio[j]) / std::log(1 / prev_mult[j]);
-          pexp = std::clamp(pe, 0.2, 1.0);
+          pexp = std::clamp(pe, 0.5, 1.0);
         }
-        q = std::max(0.05, std::pow(0.97 / ratio[j], 1 / pexp));
+        q = std::max(0.2, std::pow(0.97 / ratio[j], 1 / pexp));
         f[j] *= q;
       }
       prev_ratio[j] = ratio[j];
@@ -1074,8 +1068,8 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   // (|e| about linear in f: the same model as the tightening, here on the safe side wherever
   // |e| ~ f^p with p < 1). The new plan is verified: kept if it holds (and is not slower); if not,
   // the knots whose windows hold an exceedance go back halfway (geometric mean of the kept and the
-  // tried factor), the rest keep the raise, and it is tried again. At most 8 rounds; stops when no
-  // factor moves by more than 0.5 %.
+  // tried factor), the rest keep the raise, and it is tried again; after a second failure in a row
+  // the raise is halved everywhere. At most 10 rounds; stops when no factor moves by more than 0.5 %.
   if (done && res.status == Status::ok) {
     std::vector<double> f_ok = f, v_ok = v;
     GridPlan plan_ok = plan;
@@ -1084,7 +1078,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     double jw_ok = res.jerk_window_s;
     std::vector<double> f_try = f;
     bool raise = true;  // compute new raises from the kept plan's slack (else retry the halved ones)
-    for (int round = 0; round < 8; ++round) {
+    for (int round = 0; round < 10; ++round) {
       const double V = *std::max_element(v_ok.begin(), v_ok.end());
       const double w = V * Tn + reach;
       auto window_max = [&](const Verified& vr, double tol_only) {
@@ -1120,7 +1114,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
         if (!moved) break;
       }
       ++res.iterations;
-      if (!make_motion(f_try, true)) break;
+      if (!make_motion(f_try)) break;
       bool stopped = false;
       for (std::size_t i = 1; i + 1 < n; ++i) stopped |= v[i] <= 0 && v[i - 1] <= 0;
       Verified vt = stopped ? Verified{} : verify_table(cx, cx.x, v, true);
@@ -1135,11 +1129,13 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
         continue;
       }
       if (stopped) break;
-      // Halve the raise where the tried plan exceeds; keep it elsewhere.
+      // Halve the raise (in log) where the tried plan exceeds and keep it elsewhere; after a
+      // second failure in a row, everywhere (the cause can lie upstream of the exceedance, beyond
+      // the window: ringing after a change of acceleration decays over 1/(xi w_n)).
       const std::vector<double> X = window_max(vt, in.tolerance_m);
       bool moved = false;
       for (std::size_t j = 0; j < n; ++j)
-        if (X[j] > 0 && f_try[j] > f_ok[j]) {
+        if ((X[j] > 0 || !raise) && f_try[j] > f_ok[j]) {
           f_try[j] = std::sqrt(f_try[j] * f_ok[j]);
           moved |= f_try[j] > f_ok[j] * 1.005;
         }
