@@ -1,5 +1,5 @@
 // Scan planner benchmarks.
-//  BM_PlanAndVerify_1e6: a 1e6-point sampled profile (ISO-filtered, planned on its samples, verified by
+//  BM_PlanAndVerify_1e6: a 1e6-point sampled profile (planned on its ISO mean line, verified on the raw samples by
 //    the engine simulation with local tightening until it holds), baselines off. Target < 1 s.
 //  BM_PlanningPass/N: the TOPP-RA pass alone on N knots (1e4 .. 1e7), with the O(N) fit.
 #include <benchmark/benchmark.h>
