@@ -1245,7 +1245,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
         res.segments.push_back({bl.x_m[i], bl.x_m[i + 1], std::max(bl.v_m_s[i], bl.v_m_s[i + 1]), bd});
       }
     }
-    res.plan_source = chosen == &*res.constant_velocity ? "constant velocity" : "paper's strategy";
+    res.plan_source = res.constant_velocity && chosen == &*res.constant_velocity ? "constant velocity" : "paper's strategy";
     res.message = fmt::format("verified: max deviation {} <= tolerance {}; the returned plan is the {} motion ({}), "
                               "faster than the tightened TOPP-RA plan ({}) on this profile",
                               q_len(vb.max_abs), q_len(in.tolerance_m), res.plan_source, format_quantity(vb.duration, Quantity::time),

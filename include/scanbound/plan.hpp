@@ -12,8 +12,9 @@
 //     deviation measure computed along the whole scan, against the profile the probe meets (a sampled
 //     profile as given, linear between samples, or its stylus-tip envelope; never the smoothed mean
 //     line the planning pass may use, unless VerifyAgainst::mean_line asks for it). Where it exceeds
-//     the tolerance the bound is tightened locally and the plan made again, until it holds
-//     (PlanResult::iterations).
+//     the tolerance the bound is tightened locally and the plan made again, until it holds; then
+//     relaxation rounds raise the bound again where the verified deviation has slack, keeping each
+//     raise only if the plan still verifies (PlanResult::iterations counts all rounds).
 //  3. Baselines, verified the same way: fastest constant velocity, the paper's strategy, and (when
 //     given) the paper's published choice.
 #include <limits>
@@ -133,7 +134,7 @@ struct PlanResult {
   // "paper's strategy") when that verified motion was faster.
   std::string plan_source = "TOPP-RA plan";
   std::vector<PlanSegment> segments;     // binding constraint along the scan
-  double min_tightening = 1;             // smallest local factor applied to the tolerance [1]
+  double min_tightening = 1;             // smallest local factor applied to the tolerance [1] (after relaxation)
   double jerk_window_s = 0;              // averaging window of the jerk limiter [s]; 0 = no jerk limit
   // Infeasible: where, and the smallest deviation achievable there.
   double infeasible_position_m = std::numeric_limits<double>::quiet_NaN();  // [m]
