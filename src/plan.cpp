@@ -107,6 +107,16 @@ Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
 
 }  // namespace
 
+const char* to_string(VerifyAgainst v) {
+  switch (v) {
+    case VerifyAgainst::automatic: return "automatic";
+    case VerifyAgainst::profile: return "profile";
+    case VerifyAgainst::tip_envelope: return "tip-envelope";
+    case VerifyAgainst::mean_line: return "mean-line";
+  }
+  return "?";
+}
+
 const char* to_string(Binding b) {
   switch (b) {
     case Binding::tolerance: return "tolerance";
@@ -145,6 +155,14 @@ void validate(const PlanInput& in) {
   if (in.measure == DeviationMeasure::amplitude)
     throw InputError("measure", "amplitude", "cannot be planned for: use form (default) or form-lag");
   require_finite(in.cutoff_m, "cutoff");
+  require_finite(in.tip_radius_m, "tip-radius");
+  if (!(in.tip_radius_m >= 0))
+    throw InputError("tip-radius", format_value(in.tip_radius_m), "must be > 0 (the stylus tip's radius, e.g. 1.5mm), or 0 for none");
+  if (in.verify_against == VerifyAgainst::tip_envelope && !(in.tip_radius_m > 0))
+    throw InputError("verify-against", "tip-envelope", "needs the stylus tip's radius: give --tip-radius (e.g. 1.5mm) or tip_radius in the probe file");
+  if (in.verify_against == VerifyAgainst::mean_line && in.tip_radius_m > 0)
+    throw InputError("verify-against", "mean-line",
+                     "does not use the tip radius: drop --tip-radius, or verify against tip-envelope (the default with a tip radius)");
   require_finite(in.length_m, "length");
   if (!(in.length_m >= 0)) throw InputError("length", format_value(in.length_m), "must be >= 0 (0 = the surface's length)");
   if (in.grid_points == 1) throw InputError("grid-points", "1", "must be >= 2 (or 0 for automatic)");
@@ -162,6 +180,7 @@ struct Context {
   const Probe& p;
   const PlanInput& in;
   Surface surf;             // planning surface (filtered)
+  Surface vsurf;            // verification surface: what the probe meets (or the mean line, if asked)
   double x0 = 0, L = 0;     // start [m] and length [m]
   std::vector<double> x, g, c;  // grid, slope, curvature
   LocalModel mc{};  // the local model's coefficients (deviation.hpp)
@@ -171,6 +190,9 @@ struct Context {
   double max_curvature_1_m = 0;   // max |z''| over the grid [1/m]
   double max_slope = 0;           // max |z'| over the grid [1]
   double sample_dx_m = 0;         // smallest sample interval [m]
+  // Verification stepping of a profile verified as samples (raw or tip envelope): the largest
+  // travel per time step [m] (verify_with); 0 = the engine's default.
+  double polyline_step_m = 0;
 };
 
 struct Exceedance {
@@ -188,9 +210,18 @@ struct Exceedance {
 //        tolerance T (C = max|z''|, G = max|z'| over the grid);
 // never finer than one step per sample interval (the default). Between its samples the smoothed
 // profile is linear with slope changes of order dx z'', which the same bound covers.
+// A profile verified as samples (as given, or the tip envelope) is linear between its samples, with
+// a kink of slope change dm_i at sample i. The engine steps uniformly in time, so its grid points
+// do not fall on the samples: the first-order hold between two grid points cuts a kink it
+// straddles, and max |e| is read at the grid points only, each by at most dm delta / 4 for a travel
+// delta per step. The step is therefore
+//   delta = clamp(4e-3 T / max dm, dx_min / 16, dx_min),   dt = min(T_n / 100, delta / V)
+// (1e-3 of the tolerance T where the kinks allow, else 16 steps per smallest sample interval).
 Verified verify_with(const Context& cx, const Motion& m, bool keep) {
   double dt = 0;
   const double V = m.max_velocity();
+  if (cx.polyline_step_m > 0 && V > 0)
+    dt = std::min(2 * std::numbers::pi / cx.p.natural_frequency_rad_s / 100, cx.polyline_step_m / V);
   if (cx.step_length_m > 0 && V > 0) {
     const double Tn = 2 * std::numbers::pi / cx.p.natural_frequency_rad_s;
     dt = std::min(Tn / 100, cx.step_length_m / V);
@@ -198,7 +229,7 @@ Verified verify_with(const Context& cx, const Motion& m, bool keep) {
     if (zdd > 0) dt = std::min(dt, std::sqrt(8e-3 * cx.in.tolerance_m / zdd));
     dt = std::max(dt, cx.sample_dx_m / V);
   }
-  return verify_motion(cx.p, cx.surf, m, cx.L, cx.in.measure, keep, dt);
+  return verify_motion(cx.p, cx.vsurf, m, cx.L, cx.in.measure, keep, dt);
 }
 
 Verified verify_table(const Context& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep) {
@@ -527,12 +558,11 @@ Baseline paper_strategy_baseline(const Context& cx) {
     // No feature to slow down (e.g. the flats' acceleration is the cause), or slowing them does not
     // help: a feature below 1e-4 v_max would take the simulation beyond any sensible length.
     if (changed && *std::min_element(fv.begin(), fv.end()) < 1e-4 * vmax) changed = false;
-    if (!changed) {
-      b.status = Status::not_converged;
-      break;
-    }
+    if (!changed) break;
   }
-  if (r.max_abs > in.tolerance_m && b.status == Status::ok) b.status = Status::not_converged;
+  // Verified over the tolerance (its features could not be slowed enough, or the flats' acceleration
+  // is the cause): the strategy's motion exceeds the tolerance.
+  if (r.max_abs > in.tolerance_m) b.status = Status::exceeds;
   b.velocity_m_s = fv.empty() ? in.max_velocity_m_s : *std::min_element(fv.begin(), fv.end());
   b.scan_time_s = r.duration;
   b.max_deviation_m = r.max_abs;
@@ -562,6 +592,7 @@ Baseline published_baseline(const Context& cx, const PublishedStrategy& ps) {
   b.scan_time_s = r.duration;
   b.max_deviation_m = r.max_abs;
   b.max_deviation_position_m = r.position;
+  b.status = r.max_abs <= cx.in.tolerance_m ? Status::ok : Status::exceeds;  // a fixed choice: verified, not adjusted
   return b;
 }
 
@@ -638,21 +669,42 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   PlanResult res;
   res.tolerance_m = in.tolerance_m;
   res.measure = in.measure;
-  Context cx{p, in, surface, 0, 0, {}, {}, {}, {}};
+  Context cx{p, in, surface, surface, 0, 0, {}, {}, {}, {}};
   cx.mc = local_model(p, in.measure);
   cx.x0 = surface.start();
   cx.L = in.length_m > 0 ? in.length_m : surface.length();
   if (!(cx.L > 0))
     throw InputError("length", "0", "is required: the surface has no natural length; give --length (e.g. 10mm)");
 
-  // ---- Surface to plan against ----
+  // ---- What "verified" means, and the surface to plan against ----
+  // The verification is against the profile the probe meets: the surface as given (a sampled one
+  // linear between its samples), or, with a tip radius, that surface as the stylus ball meets it
+  // (its ISO 16610-41 upper envelope). Smoothing shapes the planning model only (its slope and
+  // curvature), unless mean-line verification is asked for.
+  VerifyAgainst va = in.verify_against;
+  if (va == VerifyAgainst::automatic) va = in.tip_radius_m > 0 ? VerifyAgainst::tip_envelope : VerifyAgainst::profile;
+  // Envelope points: the envelope consists of straight pieces and arcs of radius r; linear between
+  // points h apart it is followed to h^2/(8 r) on the arcs, kept below 1e-3 of the tolerance.
+  const double envelope_spacing = va == VerifyAgainst::tip_envelope ? std::sqrt(8 * in.tip_radius_m * 1e-3 * in.tolerance_m) : 0.0;
   const SampledProfile* sp = surface.sampled();
+  std::string given = sp ? "the sampled profile as given, linear between its samples" : "the analytic surface";
   if (sp) {
     if (sp->x.size() < 2) throw InputError("profile", std::to_string(sp->x.size()) + " samples", "must have at least 2 samples");
     const double span = sp->x.back() - sp->x.front();
     if (cx.L > span * (1 + 1e-12))
       throw InputError("length", q_len(cx.L), fmt::format("is longer than the sampled profile ({})", q_len(span)));
     const double cutoff = in.cutoff_m < 0 ? default_plan_cutoff_m : in.cutoff_m;
+    // The profile the probe meets: the samples, or their tip envelope (then planned on, smoothed, too).
+    Surface met = surface;
+    if (va == VerifyAgainst::tip_envelope) {
+      SampledProfile env = tip_envelope(*sp, in.tip_radius_m, envelope_spacing, 1e-3 * in.tolerance_m);
+      const std::size_t points = env.x.size();
+      met = sampled_surface(std::move(env), surface.description() + fmt::format(", envelope for a tip of radius {}", q_len(in.tip_radius_m)));
+      given = fmt::format("the profile as a stylus tip of radius {} meets it (ISO 16610-41 upper envelope of the samples, "
+                          "at {} points, linear between them)", q_len(in.tip_radius_m), points);
+    }
+    cx.vsurf = met;
+    cx.surf = met;
     if (cutoff > 0) {
       if (cutoff > span)
         throw InputError("cutoff", q_len(cutoff),
@@ -660,15 +712,21 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
                                      q_len(span), in.cutoff_m < 0 ? " (the default cutoff)" : ""));
       GaussianFilterOptions fo;
       fo.cutoff_m = cutoff;
-      cx.surf = sampled_surface(gaussian_filter(*sp, fo), surface.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
+      cx.surf = sampled_surface(gaussian_filter(*met.sampled(), fo), met.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
       res.cutoff_m = cutoff;
-      res.reference = fmt::format("the ISO 16610-21 Gaussian mean line of the profile (cutoff {}), linearly interpolated", q_len(cutoff));
-    } else {
-      res.reference = "the sampled profile as given (no smoothing), linearly interpolated";
+      if (va == VerifyAgainst::mean_line) {
+        cx.vsurf = cx.surf;
+        given = fmt::format("the ISO 16610-21 Gaussian mean line of the profile (cutoff {}), linearly interpolated: the "
+                            "smoothed planning profile, not the profile the probe meets (--verify-against mean-line)", q_len(cutoff));
+      }
     }
-  } else {
-    res.reference = "the analytic surface";
+    if (va == VerifyAgainst::mean_line && res.cutoff_m == 0) va = VerifyAgainst::profile;  // nothing smoothed: the same
+  } else if (va == VerifyAgainst::mean_line) {
+    va = VerifyAgainst::profile;  // an analytic surface is not smoothed: its mean line is itself
   }
+  res.verified_against = va;
+  res.tip_radius_m = va == VerifyAgainst::tip_envelope ? in.tip_radius_m : 0.0;
+  res.reference = given;
   res.surface = cx.surf;
 
   // ---- Grid ----
@@ -699,7 +757,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     cx.g[i] = cx.surf.slope(cx.x[i]);
     cx.c[i] = cx.surf.curvature(cx.x[i]);
   }
-  if (sp && res.cutoff_m > 0) {  // verification stepping of a smoothed profile (verify_with)
+  if (sp && res.cutoff_m > 0 && va == VerifyAgainst::mean_line) {  // stepping of a smoothed profile (verify_with)
     cx.step_length_m = res.cutoff_m / 300;
     cx.sample_dx_m = cx.surf.shortest_feature();
     for (std::size_t i = 0; i < n; ++i) {
@@ -708,55 +766,107 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     }
   }
 
+  if (!sp && va == VerifyAgainst::tip_envelope) {
+    // The envelope of an analytic surface: the surface sampled uniformly at spacing h, linear
+    // between the samples (error h^2 max|z''| / 8), its envelope at the same points (error h^2/(8 r)
+    // on the arcs); h keeps both below 1e-3 of the tolerance and resolves the shortest feature
+    // 400-fold.
+    double C = 0;
+    for (double cv : cx.c) C = std::max(C, std::fabs(cv));
+    double h = envelope_spacing;
+    if (C > 0) h = std::min(h, std::sqrt(8e-3 * in.tolerance_m / C));
+    const double feat = surface.shortest_feature();
+    if (std::isfinite(feat) && feat > 0) h = std::min(h, feat / 400);
+    const double count = std::ceil(cx.L / h) + 1;
+    if (count > 2e7)
+      throw InputError("tip-radius", q_len(in.tip_radius_m),
+                       fmt::format("needs the surface's envelope at {:.3g} points ({} apart over {}), more than 2e7: "
+                                   "shorten --length or raise --tolerance", count, q_len(h), q_len(cx.L)));
+    const auto m = static_cast<std::size_t>(count);
+    SampledProfile base;
+    base.x.resize(m);
+    base.z.resize(m);
+    for (std::size_t i = 0; i < m; ++i) base.x[i] = cx.x0 + cx.L * static_cast<double>(i) / static_cast<double>(m - 1);
+    surface.heights(base.x, base.z);
+    cx.vsurf = sampled_surface(tip_envelope(base, in.tip_radius_m, 0, 1e-3 * in.tolerance_m),
+                               surface.description() + fmt::format(", envelope for a tip of radius {}", q_len(in.tip_radius_m)));
+    res.reference = fmt::format("the analytic surface as a stylus tip of radius {} meets it (ISO 16610-41 upper envelope, "
+                                "at {} points {} apart, linear between them)", q_len(in.tip_radius_m), m, q_len(cx.L / static_cast<double>(m - 1)));
+  }
+
+  res.verification_surface = cx.vsurf;
+  if (const SampledProfile* vp = cx.vsurf.sampled(); vp && va != VerifyAgainst::mean_line) {  // verify_with
+    double dm = 0, dxmin = inf;
+    const double xend = cx.x0 + cx.L * (1 + 1e-12);
+    for (std::size_t i = 0; i + 1 < vp->x.size() && vp->x[i] <= xend; ++i) {
+      const double dx = vp->x[i + 1] - vp->x[i];
+      dxmin = std::min(dxmin, dx);
+      if (i > 0)
+        dm = std::max(dm, std::fabs((vp->z[i + 1] - vp->z[i]) / dx - (vp->z[i] - vp->z[i - 1]) / (vp->x[i] - vp->x[i - 1])));
+    }
+    cx.polyline_step_m = dm > 0 ? std::clamp(4e-3 * in.tolerance_m / dm, dxmin / 16, dxmin) : dxmin;
+  }
+
   // ---- Steps: a height change over an interval that slope and curvature do not account for ----
-  // Hermite's rule: z_{i+1} - z_i = dx (z'_i + z'_{i+1})/2 - dx^2 (z''_{i+1} - z''_i)/12 + O(dx^5).
-  // A remainder J is a jump; the indicated height is continuous, so |e| >= J/2 there at any speed.
+  // Checked on the profile the deviation is verified against.
+  // Hermite's rule (a smooth profile with its own slope and curvature: analytic, or the mean line):
+  //   z_{i+1} - z_i = dx (z'_i + z'_{i+1})/2 - dx^2 (z''_{i+1} - z''_i)/12 + O(dx^5).
+  // A remainder J is a jump; the indicated height is continuous, so |e| >= J/2 there at any speed
+  // (for samples linear between them: at any speed that crosses the interval in less than about
+  // 1/w_n, i.e. every usable one).
   {
-    // An unsmoothed sampled profile has no slope of its own between samples: there the rise of an
-    // interval is compared with what the chord slopes of its two neighbours predict, each and their
-    // mean, and the smallest remainder counts:
+    // Samples as given (or their tip envelope) have no slope of their own between samples: there the
+    // rise of an interval is compared with what the chord slopes of its two neighbours predict, each
+    // and their mean, and the smallest remainder counts:
     //   J_i = min(|dz_i - dx_i (m_{i-1} + m_{i+1})/2|, |dz_i - dx_i m_{i-1}|, |dz_i - dx_i m_{i+1}|)
     // (m = chord slope; the first is O(dx^3) times the third derivative for smooth data). A step
     // disagrees with both neighbours; a kink (the slope changes at a sample: a polyline, a coarse
     // profile) agrees with the neighbour on its own leg and is not a step: its deviation vanishes
     // with the speed. The first and last interval have one neighbour only, which cannot tell a kink
     // from a step; they are left to the verification.
-    const bool raw = sp && res.cutoff_m == 0;
-    std::vector<double> zk(n);
-    for (std::size_t i = 0; i < n; ++i) zk[i] = cx.surf.height(cx.x[i]);
-    auto chord = [&](std::size_t i) { return (zk[i + 1] - zk[i]) / (cx.x[i + 1] - cx.x[i]); };
+    const SampledProfile* vp = va == VerifyAgainst::mean_line ? nullptr : cx.vsurf.sampled();
     double worst = 0, at = nan;
-    double zprev = zk[0];
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      const double dx = cx.x[i + 1] - cx.x[i];
-      const double zn = zk[i + 1];
-      double J;
-      if (raw) {
-        if (i == 0 || i + 2 >= n) {
-          J = 0;
-        } else {
-          const double dz = zn - zprev, ml = chord(i - 1), mr = chord(i + 1);
-          J = std::min({std::fabs(dz - dx * (ml + mr) / 2), std::fabs(dz - dx * ml), std::fabs(dz - dx * mr)});
+    if (vp) {
+      const auto& X = vp->x;
+      const auto& Z = vp->z;
+      const double xend = cx.x0 + cx.L * (1 + 1e-12);
+      auto chord = [&](std::size_t i) { return (Z[i + 1] - Z[i]) / (X[i + 1] - X[i]); };
+      for (std::size_t i = 1; i + 2 < X.size() && X[i + 2] <= xend; ++i) {
+        const double dx = X[i + 1] - X[i], dz = Z[i + 1] - Z[i], ml = chord(i - 1), mr = chord(i + 1);
+        const double J = std::min({std::fabs(dz - dx * (ml + mr) / 2), std::fabs(dz - dx * ml), std::fabs(dz - dx * mr)});
+        if (J > worst) {
+          worst = J;
+          at = 0.5 * (X[i] + X[i + 1]);
         }
-      } else {
-        J = std::fabs(zn - zprev - dx * (cx.g[i] + cx.g[i + 1]) / 2 + dx * dx * (cx.c[i + 1] - cx.c[i]) / 12);
       }
-      if (J > worst) {
-        worst = J;
-        at = 0.5 * (cx.x[i] + cx.x[i + 1]);
+    } else {
+      double zprev = cx.surf.height(cx.x[0]);
+      for (std::size_t i = 0; i + 1 < n; ++i) {
+        const double dx = cx.x[i + 1] - cx.x[i];
+        const double zn = cx.surf.height(cx.x[i + 1]);
+        const double J = std::fabs(zn - zprev - dx * (cx.g[i] + cx.g[i + 1]) / 2 + dx * dx * (cx.c[i + 1] - cx.c[i]) / 12);
+        if (J > worst) {
+          worst = J;
+          at = 0.5 * (cx.x[i] + cx.x[i + 1]);
+        }
+        zprev = zn;
       }
-      zprev = zn;
     }
     if (worst / 2 > in.tolerance_m) {
       res.status = Status::infeasible;
       res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
       res.smallest_deviation_m = worst / 2;
+      const std::string what = va == VerifyAgainst::tip_envelope ? "the tip envelope of the profile" : "the profile";
+      const std::string todo =
+          va == VerifyAgainst::profile && sp
+              ? "Give the stylus tip's radius (--tip-radius, or tip_radius in the probe file): a ball bridges a step "
+                "with an arc, which can be followed; or raise the tolerance above " + q_len(worst / 2) + "."
+              : "Raise the tolerance above " + q_len(worst / 2) + ".";
       res.message = fmt::format(
-          "infeasible: the profile steps by about {} at x = {} (a discontinuity its slope does not "
-          "account for); the indicated height is continuous, so the deviation there is at least {} at "
-          "any speed > 0, above the tolerance {}. Smooth the profile (a sampled profile: --cutoff) or "
-          "raise the tolerance above {}.",
-          q_len(worst), q_len(at), q_len(worst / 2), q_len(in.tolerance_m), q_len(worst / 2));
+          "infeasible: {} steps by about {} at x = {} (a jump within one sample interval that its neighbours' "
+          "slopes do not account for); the indicated height is continuous, so the verified deviation there is "
+          "at least {} at any usable speed, above the tolerance {}. {}",
+          what, q_len(worst), q_len(at), q_len(worst / 2), q_len(in.tolerance_m), todo);
       return res;
     }
   }
@@ -815,39 +925,19 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   GridPlan plan;
   Verified ver;
   std::vector<double> v(n);
-  bool done = false;
-  for (int it = 1; it <= in.max_iterations; ++it) {
-    res.iterations = it;
+  std::vector<double> prev_ratio(n, 1.0), prev_mult(n, 1.0);  // the last round's ratio and multiplier per knot
+  // The planning pass (and jerk limiter) for the local factors fac: T_i = fac_i tol; the acceleration
+  // bound stays a_max. (Until issue 9 the acceleration was tightened with the tolerance, a_i =
+  // fac_i a_max, against dips and re-acceleration; with the relaxation rounds that costs time and
+  // gains nothing: a_max kept, the kinks profile of the tests plans 0.920 s instead of 1.068 s, the
+  // shaft 0.999 s instead of 1.256 s, paper-arc 1.444 s instead of 1.442 s.)
+  // Sets plan, v (and the jerk window); false when the controllable set is empty.
+  auto make_motion = [&](const std::vector<double>& fac) {
     gp.tolerance_m.resize(n);
-    gp.acceleration_m_s2.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      gp.tolerance_m[i] = f[i] * in.tolerance_m;
-      // The acceleration is tightened with the tolerance: its term k z' a and the ringing after each
-      // change of a scale with it, and a lower bound alone would make the plan dip and re-accelerate.
-      gp.acceleration_m_s2[i] = f[i] * in.max_acceleration_m_s2;
-    }
+    gp.acceleration_m_s2.clear();  // a_max everywhere
+    for (std::size_t i = 0; i < n; ++i) gp.tolerance_m[i] = fac[i] * in.tolerance_m;
     plan = plan_on_grid(p, gp, lim);
-    if (plan.status != Status::ok && it > 1) {
-      // The tightened acceleration can conflict with v_min or the end velocity: tighten only the
-      // tolerance then.
-      gp.acceleration_m_s2.clear();
-      plan = plan_on_grid(p, gp, lim);
-    }
-    if (plan.status != Status::ok) {
-      res.status = Status::infeasible;
-      const double at = cx.x[plan.fail_index];
-      res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
-      res.message = fmt::format(
-          "infeasible: no velocity profile within the limits keeps the deviation within {} (controllable "
-          "set empty at x = {}{}). {}",
-          q_len(in.tolerance_m), q_len(at), it > 1 ? fmt::format(", after {} tightening rounds", it - 1) : "",
-          plan.fail_index == 0 && in.start_velocity_m_s > 0
-              ? "The start velocity is too high to slow down in time for the first feature at a_max: lower --start-velocity."
-              : "The velocity, acceleration and end-velocity limits cannot be met together there: lower --min-velocity "
-                "or --end-velocity, raise --max-acceleration or the tolerance.");
-      res.smallest_deviation_m = nan;
-      return res;
-    }
+    if (plan.status != Status::ok) return false;
     for (std::size_t i = 0; i < n; ++i) v[i] = std::sqrt(plan.s[i]);
     if (in.max_jerk_m_s3 > 0) {
       // The caps of the jerk limiter: knots held by the tolerance (local bound active at either
@@ -864,6 +954,26 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
                                           gp.acceleration_m_s2, in.max_jerk_m_s3, /*erode=*/false);
       v = jl.v;
       res.jerk_window_s = jl.window_s;
+    }
+    return true;
+  };
+  bool done = false;
+  for (int it = 1; it <= in.max_iterations; ++it) {
+    res.iterations = it;
+    if (!make_motion(f)) {
+      res.status = Status::infeasible;
+      const double at = cx.x[plan.fail_index];
+      res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = at;
+      res.message = fmt::format(
+          "infeasible: no velocity profile within the limits keeps the deviation within {} (controllable "
+          "set empty at x = {}{}). {}",
+          q_len(in.tolerance_m), q_len(at), it > 1 ? fmt::format(", after {} tightening rounds", it - 1) : "",
+          plan.fail_index == 0 && in.start_velocity_m_s > 0
+              ? "The start velocity is too high to slow down in time for the first feature at a_max: lower --start-velocity."
+              : "The velocity, acceleration and end-velocity limits cannot be met together there: lower --min-velocity "
+                "or --end-velocity, raise --max-acceleration or the tolerance.");
+      res.smallest_deviation_m = nan;
+      return res;
     }
     for (std::size_t i = 1; i + 1 < n; ++i)
       if (v[i] <= 0 && v[i - 1] <= 0) {
@@ -905,9 +1015,29 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       jb = std::min(n - 1, jb);
       for (std::size_t j = ja; j <= jb; ++j) ratio[j] = std::max(ratio[j], r);
     }
+    // The response of the deviation to the factor, learnt per knot: a knot that exceeded in the last
+    // round too, whose factor was then multiplied by q < 1, has seen its ratio go from r_prev to r;
+    // with |e| ~ f^p locally, p = ln(r_prev / r) / ln(1/q). Where p < 1 (content the local model
+    // does not see: kinks of the profile as given, where |e| ~ v ~ sqrt(f), or a part of |e| that
+    // does not shrink with the speed, such as sample-scale roughness the probe never follows) the
+    // next multiplier is (0.97/r)^(1/p) instead of 0.97/r (p bounded below by 0.5, the kink's
+    // exponent, the multiplier by 0.2 per round: a smaller p overshot by far on the kinks profile of
+    // the tests), a secant step in log-log that converges in a few rounds where the linear rule
+    // needed tens.
     double fmin = 1;
     for (std::size_t j = 0; j < n; ++j) {
-      if (ratio[j] > 1) f[j] *= 0.97 / ratio[j];
+      double q = 1;
+      if (ratio[j] > 1) {
+        double pexp = 1;
+        if (prev_ratio[j] > 1 && prev_mult[j] < 1) {
+          const double pe = std::log(prev_ratio[j] / ratio[j]) / std::log(1 / prev_mult[j]);
+          pexp = std::clamp(pe, 0.5, 1.0);
+        }
+        q = std::max(0.2, std::pow(0.97 / ratio[j], 1 / pexp));
+        f[j] *= q;
+      }
+      prev_ratio[j] = ratio[j];
+      prev_mult[j] = q;
       if (f[j] < min_factor) {
         f[j] = min_factor;
         floor_hit = true;
@@ -920,12 +1050,107 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       res.infeasible_position_m = res.infeasible_from_m = res.infeasible_to_m = ver.position;
       res.smallest_deviation_m = ver.max_abs;
       res.message = fmt::format(
-          "infeasible: near x = {} the simulated deviation ({}) stays above the tolerance although the "
-          "local bound there was tightened {:g}-fold; the surface changes faster than the probe can follow "
-          "at any usable speed. Raise the tolerance or smooth the profile.",
-          q_len(ver.position), q_len(ver.max_abs), 1 / min_factor);
+          "infeasible: near x = {} the verified deviation ({}, against {}) stays above the tolerance {} although "
+          "the local bound there was tightened {:g}-fold; the surface changes there faster than the probe can "
+          "follow at any usable speed. Raise the tolerance{}.",
+          q_len(ver.position), q_len(ver.max_abs), res.reference, q_len(in.tolerance_m), 1 / min_factor,
+          sp && va == VerifyAgainst::profile ? ", or give the stylus tip's radius (--tip-radius)" : "");
       break;
     }
+  }
+
+  // ---- Relaxation: back towards the optimum where the tightening went further than needed ----
+  // The tightening scales factors over windows, with a margin, and the secant step can overshoot;
+  // nothing in it raises a factor again, so the verified plan is slower than necessary wherever the
+  // deviation no longer binds. Here each knot's slack is the largest verified |e| among the samples
+  // within w = V T_n + reach of it (V the plan's top speed: the tightening's window, taken on both
+  // sides), E_j. Where f_j < 1 and E_j < 0.97 tol the factor is raised, f_j <- min(1, f_j 0.985 tol/E_j)
+  // (|e| about linear in f: the same model as the tightening, here on the safe side wherever
+  // |e| ~ f^p with p < 1). The new plan is verified: kept if it holds (and is not slower); if not,
+  // the knots whose windows hold an exceedance go back halfway (geometric mean of the kept and the
+  // tried factor), the rest keep the raise, and it is tried again; after a second failure in a row
+  // the raise is halved everywhere. At most 10 rounds; stops when no factor moves by more than 0.5 %.
+  if (done && res.status == Status::ok) {
+    std::vector<double> f_ok = f, v_ok = v;
+    GridPlan plan_ok = plan;
+    Verified ver_ok = ver;
+    GridProblem gp_ok = gp;
+    double jw_ok = res.jerk_window_s;
+    std::vector<double> f_try = f;
+    bool raise = true;  // compute new raises from the kept plan's slack (else retry the halved ones)
+    for (int round = 0; round < 10; ++round) {
+      const double V = *std::max_element(v_ok.begin(), v_ok.end());
+      const double w = V * Tn + reach;
+      auto window_max = [&](const Verified& vr, double tol_only) {
+        // E_j = max |e_k| over samples with |x_k - x_j| <= w (x_k non-decreasing): sliding maximum.
+        std::vector<double> E(n, 0.0);
+        std::vector<std::size_t> dq(vr.e.size());
+        std::size_t head = 0, tail = 0, next = 0, first = 0;
+        for (std::size_t j = 0; j < n; ++j) {
+          while (next < vr.e.size() && vr.x[next] <= cx.x[j] + w) {
+            const double a = std::fabs(vr.e[next]);
+            if (a > tol_only) {
+              while (tail > head && std::fabs(vr.e[dq[tail - 1]]) <= a) --tail;
+              dq[tail++] = next;
+            }
+            ++next;
+          }
+          while (first < next && vr.x[first] < cx.x[j] - w) ++first;
+          while (head < tail && dq[head] < first) ++head;
+          E[j] = head < tail ? std::fabs(vr.e[dq[head]]) : 0.0;
+        }
+        return E;
+      };
+      if (raise) {
+        const std::vector<double> E = window_max(ver_ok, -1.0);
+        bool moved = false;
+        for (std::size_t j = 0; j < n; ++j) {
+          f_try[j] = f_ok[j];
+          if (f_ok[j] < 1 && E[j] < 0.97 * in.tolerance_m) {
+            f_try[j] = std::min(1.0, f_ok[j] * 0.985 * in.tolerance_m / std::max(E[j], 1e-3 * in.tolerance_m));
+            moved |= f_try[j] > f_ok[j] * 1.005;
+          }
+        }
+        if (!moved) break;
+      }
+      ++res.iterations;
+      if (!make_motion(f_try)) break;
+      bool stopped = false;
+      for (std::size_t i = 1; i + 1 < n; ++i) stopped |= v[i] <= 0 && v[i - 1] <= 0;
+      Verified vt = stopped ? Verified{} : verify_table(cx, cx.x, v, true);
+      if (!stopped && vt.max_abs <= in.tolerance_m && vt.duration <= ver_ok.duration) {
+        f_ok = f_try;
+        v_ok = v;
+        plan_ok = plan;
+        ver_ok = std::move(vt);
+        gp_ok = gp;
+        jw_ok = res.jerk_window_s;
+        raise = true;
+        continue;
+      }
+      if (stopped) break;
+      // Halve the raise (in log) where the tried plan exceeds and keep it elsewhere; after a
+      // second failure in a row, everywhere (the cause can lie upstream of the exceedance, beyond
+      // the window: ringing after a change of acceleration decays over 1/(xi w_n)).
+      const std::vector<double> X = window_max(vt, in.tolerance_m);
+      bool moved = false;
+      for (std::size_t j = 0; j < n; ++j)
+        if ((X[j] > 0 || !raise) && f_try[j] > f_ok[j]) {
+          f_try[j] = std::sqrt(f_try[j] * f_ok[j]);
+          moved |= f_try[j] > f_ok[j] * 1.005;
+        }
+      if (!moved) break;
+      raise = false;
+    }
+    f = f_ok;
+    v = v_ok;
+    plan = plan_ok;
+    ver = std::move(ver_ok);
+    gp = gp_ok;
+    res.jerk_window_s = jw_ok;
+    double fmin = 1;
+    for (double fj : f) fmin = std::min(fmin, fj);
+    res.min_tightening = fmin;
   }
 
   // ---- Result ----
@@ -975,18 +1200,28 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   // The result is the fastest verified motion. On uniform content (a pure sine) the local model can
   // be off systematically by a few per cent (it ignores the resonance amplification 1/(1 - r^2)); the
   // local tightening then makes the plan slightly uneven, and the bisected constant velocity can be
-  // faster. In that case the constant-velocity trapezoid (verified) is returned as the plan.
+  // faster. In that case the fastest such baseline (verified again, as a table) is returned as the
+  // plan, and the message names it as the one returned motion.
+  const Baseline* chosen = nullptr;
+  Verified vchosen;
   for (const auto* b : {&res.constant_velocity, &res.paper_strategy}) {
     if (res.status != Status::ok || !b->has_value() || (*b)->status != Status::ok) continue;
     const Baseline& bl = **b;
-    if (!(bl.scan_time_s < res.scan_time_s) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
+    const double best = chosen ? vchosen.duration : res.scan_time_s;
+    if (!(bl.scan_time_s < best) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
     if (in.max_jerk_m_s3 > 0) {  // as a table it must hold the jerk limit too
       double jm = 0;
       for (double jv : discrete_jerk(bl.x_m, bl.v_m_s)) jm = std::max(jm, std::fabs(jv));
       if (jm > in.max_jerk_m_s3) continue;
     }
     Verified vb = verify_table(cx, bl.x_m, bl.v_m_s, true);
-    if (vb.max_abs > in.tolerance_m) continue;
+    if (vb.max_abs > in.tolerance_m || !(vb.duration < best)) continue;
+    chosen = &bl;
+    vchosen = std::move(vb);
+  }
+  if (chosen) {
+    const Baseline& bl = *chosen;
+    const Verified& vb = vchosen;
     const std::size_t m = bl.x_m.size();
     fill_motion(res, bl.x_m, bl.v_m_s);
     res.e_m.assign(m, nan);
@@ -995,6 +1230,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
       for (std::size_t i = 0; i < m; ++i)
         res.e_m[i] = vb.e[std::min(vb.e.size() - 1, static_cast<std::size_t>(std::lround(res.t_s[i] / dt)))];
     }
+    const double plan_time = res.scan_time_s;
     res.scan_time_s = vb.duration;
     res.max_deviation_m = vb.max_abs;
     res.max_deviation_position_m = vb.position;
@@ -1009,9 +1245,11 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
         res.segments.push_back({bl.x_m[i], bl.x_m[i + 1], std::max(bl.v_m_s[i], bl.v_m_s[i + 1]), bd});
       }
     }
-    res.message += fmt::format("; the {} motion (verified, {}) is faster than the tightened TOPP-RA plan on this "
-                               "profile and is returned as the plan", b == &res.constant_velocity ? "constant-velocity" : "paper-strategy",
-                               q_len(vb.max_abs));
+    res.plan_source = res.constant_velocity && chosen == &*res.constant_velocity ? "constant velocity" : "paper's strategy";
+    res.message = fmt::format("verified: max deviation {} <= tolerance {}; the returned plan is the {} motion ({}), "
+                              "faster than the tightened TOPP-RA plan ({}) on this profile",
+                              q_len(vb.max_abs), q_len(in.tolerance_m), res.plan_source, format_quantity(vb.duration, Quantity::time),
+                              format_quantity(plan_time, Quantity::time));
   }
   // Jerk: the limiter (jerk_limited) bounds the discrete jerk of the plan (the constant-velocity
   // baseline ramps by the S-curve; the paper strategy is not jerk-limited). The result's jerk is checked and a violation reported, never hidden.
