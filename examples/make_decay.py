@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Synthetic free-decay recordings for `scanbound identify` (examples/decay-*.csv).
 
-The free response of the second-order probe model released from rest at deflection d (DESIGN.md
+The free response of the second-order probe model released from rest at deflection d (docs/design.md
 section 1), with a contact segment before the release, an offset, a slow drift and Gaussian noise:
 
     t <  t_r:  z = z0 + z1 t + d

@@ -827,7 +827,7 @@ IdentifyResult identify_free_decay(const UniformSignal& rec, const IdentifyOptio
           "modal values (f_n, xi) in a probe file.",
           xi, opt.max_damping_ratio);
     } else if (!(xi > 2 * res.damping_ratio_uncertainty)) {
-      // A probe model needs xi > 0 (DESIGN.md section 1); an estimate within two standard
+      // A probe model needs xi > 0 (docs/design.md section 1); an estimate within two standard
       // uncertainties of zero (or below it) does not tell a free decay from a sustained oscillation.
       res.status = Status::no_decay;
       res.message = fmt::format(

@@ -1,5 +1,5 @@
 #pragma once
-// Deviation measures (DESIGN.md section 3), velocity-amplitude curves, allowable velocity,
+// Deviation measures (docs/design.md section 3), velocity-amplitude curves, allowable velocity,
 // accelerated scans and the local quasi-static model. All deviations in surface units [m].
 #include <string>
 #include <vector>

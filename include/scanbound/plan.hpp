@@ -1,5 +1,5 @@
 #pragma once
-// The scan plan (DESIGN.md section 4): the fastest velocity profile v(x) over [0, L] whose verified
+// The scan plan (docs/design.md section 4): the fastest velocity profile v(x) over [0, L] whose verified
 // deviation stays inside a tolerance, under the machine's limits.
 //
 // Method (src/plan.cpp, src/detail/topp.cpp hold the math):

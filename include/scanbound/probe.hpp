@@ -1,5 +1,5 @@
 #pragma once
-// The probe: a second-order mass-spring-damper (DESIGN.md section 1).
+// The probe: a second-order mass-spring-damper (docs/design.md section 1).
 //   J*gamma'' + c*gamma' + k_sp*gamma = F*L_s,  v = L_1*gamma,  F = k_s*z
 // A calibrated probe indicates z_m = v/K0, so z_m = H(s) z with
 //   H(s) = w_n^2 / (s^2 + 2 xi w_n s + w_n^2),  w_n = sqrt(k_sp/J),  xi = c/(2 sqrt(k_sp J)),
@@ -93,7 +93,7 @@ std::complex<double> frequency_response(const Probe& p, double omega_rad_s);
 // Low-frequency group delay tau = 2 xi / w_n [s].
 double group_delay(const Probe& p);
 
-// Built-in presets from the paper (DESIGN.md table): "paper-table1", "paper-eq10", "paper-prototype".
+// Built-in presets from the paper (docs/design.md table): "paper-table1", "paper-eq10", "paper-prototype".
 std::vector<std::string> builtin_probe_names();
 Probe builtin_probe(const std::string& name);  // throws InputError for an unknown name
 // A preset name or a path to a .toml probe file.

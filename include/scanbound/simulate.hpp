@@ -2,7 +2,7 @@
 // Exact simulation of the indicated height z_m for a surface scanned with a motion.
 // The probe H(s) = w_n^2/(s^2 + 2 xi w_n s + w_n^2) is LTI, so for an input z(t) that is linear
 // between samples (first-order hold) its discretization through the matrix exponential of the
-// augmented system is exact (DESIGN.md section 3).
+// augmented system is exact (docs/design.md section 3).
 #include <Eigen/Core>
 #include <span>
 #include <string>

@@ -383,7 +383,7 @@ TEST(CliSimulate, SineAtUniformVelocityAgainstTheClosedForm) {
     EXPECT_NEAR(row[4], A * std::sin(w * row[0]), 1e-15);
     EXPECT_NEAR(row[5], ref[k], 1e-6 * A);
     EXPECT_NEAR(row[6], row[5] - row[4], 1e-18);
-    // the local estimate -tau z' v - (1 - 4 xi^2) z'' v^2 / w_n^2 (DESIGN.md section 3, 2nd-order coefficient)
+    // the local estimate -tau z' v - (1 - 4 xi^2) z'' v^2 / w_n^2 (docs/design.md section 3, 2nd-order coefficient)
     const double local = -2 * kXi / kWn * A * w * std::cos(w * row[0]) + (1 - 4 * kXi * kXi) * A * w * w * std::sin(w * row[0]) / (kWn * kWn);
     EXPECT_NEAR(row[7], local, 1e-12 * A);
     local_mx = std::max(local_mx, std::fabs(local));

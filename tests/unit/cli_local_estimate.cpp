@@ -53,7 +53,7 @@ TEST(CliLocalEstimate, WavinessProfileFromItsMeanLine) {
 
   const auto t = run_cli("simulate --surface '" + csv + "'");
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  EXPECT_NE(t.out.find("local quasi-static estimate max |e| = 344"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("local quasi-static estimate max |e_local| = 344"), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("from the slope and curvature of the ISO 16610-21 Gaussian mean line at cutoff 250 µm"),
             std::string::npos) << t.out;
 

@@ -180,7 +180,9 @@ TEST(Plan, CorpusVerifiedWithinToleranceAndLimitsAndFasterThanBaselines) {
         EXPECT_EQ(b->status == Status::ok, b->max_deviation_m <= c.tolerance) << name << ": " << b->description;
         if (b->status != Status::ok) continue;
         EXPECT_LE(r.scan_time_s, b->scan_time_s) << name;
-        if (!c.uniform) EXPECT_LT(r.scan_time_s, b->scan_time_s * (1 - 1e-3)) << name << ": " << b->description;
+        if (!c.uniform) {
+          EXPECT_LT(r.scan_time_s, b->scan_time_s * (1 - 1e-3)) << name << ": " << b->description;
+        }
       }
       std::cout << name << ": plan " << r.scan_time_s << " s, constant " << r.constant_velocity->scan_time_s
                 << " s, paper strategy " << r.paper_strategy->scan_time_s << " s, iterations " << r.iterations
