@@ -9,6 +9,7 @@
 #include <string>
 #include <functional>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <vector>
 
@@ -46,6 +47,27 @@ inline CliResult run_cli(const std::string& args) {
   std::filesystem::remove(out_path);
   std::filesystem::remove(err_path);
   return r;
+}
+
+// The whole content of a file ("" if it cannot be read).
+inline std::string read_file(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Runs `scanbound ARGS`, expects the exit code, and parses stdout as one JSON object (an empty object,
+// with a test failure, when it is not).
+inline nlohmann::json run_json(const std::string& args, int expected_exit = 0) {
+  const auto r = run_cli(args);
+  EXPECT_EQ(r.exit_code, expected_exit) << args << "\n" << r.err;
+  try {
+    return nlohmann::json::parse(r.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << args << ": stdout is not one JSON object: " << e.what() << "\n" << r.out.substr(0, 500) << r.err;
+    return nlohmann::json::object();
+  }
 }
 
 // A path in single quotes for run_cli's shell command line.

@@ -19,18 +19,13 @@
 namespace fs = std::filesystem;
 using scanbound::test::quote;
 using scanbound::test::run_cli;
+using scanbound::test::read_file;
 using scanbound::test::write_text;
 
 extern char** environ;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 // A gnuplot wrapper (SCANBOUND_GNUPLOT) that runs the real gnuplot after `prelude`.
 fs::path gnuplot_wrapper(const fs::path& dir, const std::string& prelude) {
@@ -70,7 +65,7 @@ TEST(CliAtomic, FigureThatGnuplotCouldNotFinishIsRefusedAndTheOldOneKept) {
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.err.find("could not be written completely"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(fig.string()), std::string::npos) << r.err;
-    EXPECT_EQ(slurp(fig), "old figure");
+    EXPECT_EQ(read_file(fig), "old figure");
   }
   EXPECT_EQ(leftovers(dir, {"fig.svg", "fig.png", "fig.pdf", "gnuplot-wrapper.sh"}), std::vector<std::string>{});
   fs::remove_all(dir);
@@ -85,8 +80,8 @@ TEST(CliAtomic, OutputThroughASymlinkWritesItsTarget) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_symlink(dir / "link.toml"));
   EXPECT_TRUE(fs::is_symlink(dir / "link.svg"));
-  EXPECT_NE(slurp(dir / "real" / "probe.toml").find("[physical]"), std::string::npos);
-  EXPECT_NE(slurp(dir / "real" / "fig.svg").find("</svg>"), std::string::npos);
+  EXPECT_NE(read_file(dir / "real" / "probe.toml").find("[physical]"), std::string::npos);
+  EXPECT_NE(read_file(dir / "real" / "fig.svg").find("</svg>"), std::string::npos);
   EXPECT_EQ(leftovers(dir / "real", {"probe.toml", "fig.svg"}), std::vector<std::string>{});
   fs::remove_all(dir);
 }

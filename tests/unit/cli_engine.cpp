@@ -17,6 +17,7 @@
 
 using scanbound::test::quote;
 using scanbound::test::run_cli;
+using scanbound::test::run_json;
 namespace fs = std::filesystem;
 using nlohmann::json;
 using cd = std::complex<double>;
@@ -28,16 +29,6 @@ const double kWn = std::sqrt(22.234 / 2.2e-5);
 constexpr double kXi = 0.02;
 
 
-json run_json(const std::string& args, int expected_exit = 0) {
-  const auto r = run_cli(args);
-  EXPECT_EQ(r.exit_code, expected_exit) << args << "\n" << r.err;
-  try {
-    return json::parse(r.out);
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << args << ": stdout is not one JSON object: " << e.what() << "\n" << r.out.substr(0, 500);
-    return json::object();
-  }
-}
 
 void expect_bad_input(const std::string& args, const std::vector<std::string>& fragments) {
   SCOPED_TRACE(args);

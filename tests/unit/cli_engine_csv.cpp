@@ -18,21 +18,12 @@
 
 using scanbound::test::quote;
 using scanbound::test::run_cli;
+using scanbound::test::run_json;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 
-json run_json(const std::string& args, int expected_exit = 0) {
-  const auto r = run_cli(args);
-  EXPECT_EQ(r.exit_code, expected_exit) << args << "\n" << r.err;
-  try {
-    return json::parse(r.out);
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << args << ": stdout is not JSON: " << e.what() << "\n" << r.out.substr(0, 400) << r.err;
-    return json::object();
-  }
-}
 
 std::string first_data_line(const fs::path& p) {
   std::ifstream f(p);

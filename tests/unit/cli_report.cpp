@@ -16,16 +16,11 @@
 namespace fs = std::filesystem;
 using scanbound::test::quote;
 using scanbound::test::run_cli;
+using scanbound::test::read_file;
 using scanbound::test::source_path;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 // Closed-form form deviation of a sine A sin(2 pi x/l) scanned at v by a probe (w_n, xi): A |H(jw) - 1|,
 // w = 2 pi v / l, H = w_n^2 / (w_n^2 - w^2 + 2 j xi w_n w).
@@ -69,10 +64,10 @@ TEST(CliReport, SampledProfileIsAnalysedByItsOwnContent) {
   EXPECT_NEAR(j["allowable_velocity_m_s"].get<double>(), v_ok, 0.03 * v_ok);
   EXPECT_GT(j["plan_scan_time_s"].get<double>(), 0);
 
-  const std::string page = slurp(html);
+  const std::string page = read_file(html);
   // Version (from CMakeLists.txt's project(VERSION)), date (today, UTC), command line.
   std::smatch m;
-  const std::string cm = slurp(source_path("CMakeLists.txt"));
+  const std::string cm = read_file(source_path("CMakeLists.txt"));
   ASSERT_TRUE(std::regex_search(cm, m, std::regex(R"(project\(scanbound VERSION ([0-9.]+))")));
   EXPECT_NE(page.find("version " + m[1].str()), std::string::npos);
   const std::chrono::year_month_day ymd{std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now())};
@@ -99,7 +94,7 @@ TEST(CliReport, TheMeasureIsTheOneAskedFor) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["measure"], "form-lag");
   EXPECT_TRUE(j["dominant_wavelengths"].empty());  // an analytic surface: no profile section
-  const std::string page = slurp(html);
+  const std::string page = read_file(html);
   EXPECT_NE(page.find("Every deviation on this page is the form-lag deviation"), std::string::npos);
   EXPECT_EQ(page.find("Profile content"), std::string::npos);
   EXPECT_NE(page.find("the probe file gives none"), std::string::npos);

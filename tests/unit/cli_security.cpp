@@ -13,16 +13,11 @@
 namespace fs = std::filesystem;
 using scanbound::test::quote;
 using scanbound::test::run_cli;
+using scanbound::test::read_file;
 using scanbound::test::write_text;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 // A TOML basic string (\n and \" escaped) holding both kinds of payload for marker files in `dir`.
 std::string toml_payload(const fs::path& dir, const std::string& tag) {
@@ -60,7 +55,7 @@ TEST(CliSecurity, ProbeNameAndNoteNeverRunAsGnuplotCommands) {
   // The figures were drawn with the name as given (its words on the page, its line break honoured).
   for (const char* f : {"probe.svg", "sim.svg", "plan.svg"}) {
     ASSERT_TRUE(fs::exists(dir / f)) << f;
-    EXPECT_NE(slurp(dir / f).find("PWNED-tick-name"), std::string::npos) << f << ": the name is not drawn as text";
+    EXPECT_NE(read_file(dir / f).find("PWNED-tick-name"), std::string::npos) << f << ": the name is not drawn as text";
   }
   EXPECT_TRUE(markers(dir).empty());
   fs::remove_all(dir);
