@@ -111,6 +111,26 @@ struct PiecewiseModel final : detail::MotionModel {
   bool is_table() const override { return table; }
 };
 
+// x(t) at each time of a block for a model piecewise in time on knots t: 0 before the start, the last
+// position after the end, else position_in(t, i) in segment i. The segment search starts from the
+// previous sample's segment (model.segment(t, hint)), so a block costs one walk, not one search per sample.
+template <class Model>
+void block_positions(const Model& model, std::span<const double> ts, std::span<double> xs) {
+  size_t h = model.hint.load(std::memory_order_relaxed);
+  for (size_t k = 0; k < ts.size(); ++k) {
+    const double tq = ts[k];
+    if (tq <= 0) {
+      xs[k] = 0;
+    } else if (tq >= model.t.back()) {
+      xs[k] = model.x.back();
+    } else {
+      h = model.segment(tq, h);
+      xs[k] = model.position_in(tq, h);
+    }
+  }
+  model.hint.store(h, std::memory_order_relaxed);
+}
+
 // Piecewise-constant jerk: knots (t_i, x_i, v_i, a_i) and segment jerks j_i, exact cubics
 //   x = x_i + v_i tau + a_i tau^2/2 + j_i tau^3/6,  v = v_i + a_i tau + j_i tau^2/2,  a = a_i + j_i tau.
 // After the last knot the motion rests at its last position (the S-curve ends at rest).
@@ -118,8 +138,9 @@ struct JerkModel final : detail::MotionModel {
   std::vector<double> t, x, v, a, j;  // j[i] applies on [t_i, t_{i+1})
   std::string desc;
   mutable std::atomic<size_t> hint{0};
+  size_t segment(double tq, size_t h) const { return detail::interval_from(t, tq, h); }
   size_t segment(double tq) const {
-    const size_t i = detail::interval_from(t, tq, hint.load(std::memory_order_relaxed));
+    const size_t i = segment(tq, hint.load(std::memory_order_relaxed));
     hint.store(i, std::memory_order_relaxed);
     return i;
   }
@@ -133,21 +154,7 @@ struct JerkModel final : detail::MotionModel {
     if (tq >= t.back()) return x.back();
     return position_in(tq, segment(tq));
   }
-  void positions(std::span<const double> ts, std::span<double> xs) const override {
-    size_t h = hint.load(std::memory_order_relaxed);
-    for (size_t k = 0; k < ts.size(); ++k) {
-      const double tq = ts[k];
-      if (tq <= 0) {
-        xs[k] = 0;
-      } else if (tq >= t.back()) {
-        xs[k] = x.back();
-      } else {
-        h = detail::interval_from(t, tq, h);
-        xs[k] = position_in(tq, h);
-      }
-    }
-    hint.store(h, std::memory_order_relaxed);
-  }
+  void positions(std::span<const double> ts, std::span<double> xs) const override { block_positions(*this, ts, xs); }
   double velocity(double tq) const override {
     if (tq <= 0 || tq >= t.back()) return 0;
     const size_t i = segment(tq);
@@ -208,21 +215,7 @@ struct LogModel final : detail::MotionModel {
     hint.store(i, std::memory_order_relaxed);
     return position_in(tq, i);
   }
-  void positions(std::span<const double> ts, std::span<double> xs) const override {
-    size_t h = hint.load(std::memory_order_relaxed);
-    for (size_t k = 0; k < ts.size(); ++k) {
-      const double tq = ts[k];
-      if (tq <= 0) {
-        xs[k] = 0;
-      } else if (tq >= t.back()) {
-        xs[k] = x.back();
-      } else {
-        h = segment(tq, h);
-        xs[k] = position_in(tq, h);
-      }
-    }
-    hint.store(h, std::memory_order_relaxed);
-  }
+  void positions(std::span<const double> ts, std::span<double> xs) const override { block_positions(*this, ts, xs); }
   double velocity(double tq) const override {
     if (tq < 0 || tq > t.back()) return 0;
     const size_t i = segment(tq, hint.load(std::memory_order_relaxed));
