@@ -617,7 +617,19 @@ Figure plan_figure(const PlanResult& r, const std::string& title) {
   Figure f;
   f.title = title;
   Panel pr, vp, dv;
-  pr.title = "profile the plan is verified against" + (r.cutoff_m > 0 ? fmt::format(" (ISO 16610-21, cutoff {:.3g} mm)", r.cutoff_m * to_mm) : std::string());
+  // The profile drawn is the one the deviation is verified against (the samples, their tip envelope,
+  // or the mean line when asked for); the title says which, and what the plan was made on.
+  const bool smoothed = r.cutoff_m > 0;
+  const std::string verified =
+      r.verified_against == VerifyAgainst::mean_line
+          ? fmt::format("the ISO 16610-21 mean line (cutoff {:.3g} mm), not the profile the probe meets", r.cutoff_m * to_mm)
+      : r.verified_against == VerifyAgainst::tip_envelope
+          ? fmt::format("the profile as a {:.3g} mm stylus tip meets it (ISO 16610-41 envelope)", r.tip_radius_m * to_mm)
+          : std::string(smoothed ? "the samples as given" : "the surface");
+  pr.title = "profile the plan is verified against: " + verified +
+             (smoothed && r.verified_against != VerifyAgainst::mean_line
+                  ? fmt::format("; planned on its ISO 16610-21 mean line (cutoff {:.3g} mm)", r.cutoff_m * to_mm)
+                  : std::string());
   pr.x_label = "position x [mm]";
   pr.y_label = "height z [µm]";
   pr.legend = "top right";
@@ -627,7 +639,7 @@ Figure plan_figure(const PlanResult& r, const std::string& title) {
     for (int i = 0; i <= 2000; ++i) {
       const double xi = x0 + (x1 - x0) * i / 2000.0;
       x.push_back(xi * to_mm);
-      z.push_back(r.surface.height(xi) * to_um);
+      z.push_back(r.verification_surface.height(xi) * to_um);
     }
     pr.series.push_back(line("surface z(x)", x, z, "#555555", false, 2));
   }
