@@ -1,11 +1,57 @@
 #include "common.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 
 namespace scanbound::cli {
 
 Probe GlobalOptions::load_probe() const {
   return with_option("--probe", [&] { return resolve_probe(probe); });
+}
+
+namespace {
+// Replaces every whole occurrence of `field` in `text` by `flag` (a field name followed by a letter,
+// digit or '_' is another field).
+std::string replace_field(std::string text, const std::string& field, const std::string& flag) {
+  if (field.empty()) return text;
+  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field, at)) {
+    const std::size_t end = at + field.size();
+    if ((at > 0 && (word(text[at - 1]) || text[at - 1] == '.')) || (end < text.size() && word(text[end]))) {
+      at = end;
+      continue;
+    }
+    text.replace(at, field.size(), flag);
+    at += flag.size();
+  }
+  return text;
+}
+}  // namespace
+
+std::string with_flags(std::string text, const FieldFlags& flags) {
+  // Longest field first, so "PlanInput.max_velocity_m_s" is not taken for a shorter one it contains.
+  std::vector<const FieldFlag*> order;
+  for (const auto& f : flags) order.push_back(&f);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const FieldFlag* a, const FieldFlag* b) { return a->field.size() > b->field.size(); });
+  for (const FieldFlag* f : order) text = replace_field(std::move(text), f->field, f->flag);
+  return text;
+}
+
+InputError with_flags(const InputError& e, const FieldFlags& flags) {
+  const std::string& p = e.parameter();
+  for (const auto& f : flags) {
+    if (f.field.empty()) continue;
+    const bool whole = p == f.field;
+    const bool prefix = p.size() > f.field.size() && p.starts_with(f.field) &&
+                        (p[f.field.size()] == ' ' || p[f.field.size()] == '.' || p[f.field.size()] == '[');
+    if (!whole && !prefix) continue;
+    const std::string parameter = f.flag + p.substr(f.field.size());
+    const std::string value = whole && !f.text.empty() && e.value() != missing_value ? f.text : e.value();
+    return InputError(parameter, value, with_flags(e.rule(), flags));
+  }
+  return InputError(p, e.value(), with_flags(e.rule(), flags));
 }
 
 void check_output_path(const std::string& path, const std::string& option,

@@ -47,6 +47,34 @@ auto with_option(const std::string& option, F&& f) -> decltype(f()) {
   }
 }
 
+// One command's map from the library's field names, as its errors name them
+// ("PlanInput.max_velocity_m_s"), to the flag that sets the field ("--max-velocity") and the text the
+// user gave for it (shown instead of the library's SI value; empty = keep the library's value).
+// This is the one place where a command maps fields to flags: the library never names a flag.
+struct FieldFlag {
+  std::string field;
+  std::string flag;
+  std::string text = {};
+};
+using FieldFlags = std::vector<FieldFlag>;
+
+// The error re-worded for the command line: a parameter that is one of the fields (or starts with
+// "field ", "field." or "field[") is named by its flag, and every field named in the rule is replaced
+// by its flag. Errors naming no listed field come back unchanged.
+InputError with_flags(const InputError& e, const FieldFlags& flags);
+// The same for a message the library wrote (PlanResult::message, ...): field names become flags.
+std::string with_flags(std::string text, const FieldFlags& flags);
+
+// Runs f(); an InputError it throws is re-thrown through with_flags.
+template <class F>
+auto with_fields(const FieldFlags& flags, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    throw with_flags(e, flags);
+  }
+}
+
 // Checks, before any work, that an output path can be written (folder exists) so a failure comes
 // before the computation; the file itself is written atomically afterwards.
 void check_output_path(const std::string& path, const std::string& option,
