@@ -55,10 +55,10 @@ include(GNUInstallDirs)
 # include/scanbound/version.hpp is generated from project(VERSION) into the build tree.
 configure_file(include/scanbound/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/scanbound/version.hpp @ONLY)
 
-# The figure layer: every other src/*.cpp and src/detail/*.cpp is core (new files are picked up on the
+# The figure layer: every other src/*.cpp and src/<module>/*.cpp (detail/, plan/, identify/) is core (new files are picked up on the
 # next configure).
 set(SCANBOUND_PLOT_SOURCES src/plot.cpp src/plot_figures.cpp src/report.cpp src/paper.cpp)
-file(GLOB SCANBOUND_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp src/detail/*.cpp)
+file(GLOB SCANBOUND_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
 foreach(f ${SCANBOUND_PLOT_SOURCES})
   list(REMOVE_ITEM SCANBOUND_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
 endforeach()

@@ -1,6 +1,7 @@
 // scanbound accel: indicated peak heights of an accelerated scan over a sine and ΔA between two
 // peaks, for one or more accelerations (paper Fig. 6-7).
 #include "scanbound/deviation.hpp"
+#include "scanbound/analysis.hpp"
 
 #include "common.hpp"
 #include "scanbound/plot.hpp"
@@ -22,6 +23,22 @@ std::pair<int, int> parse_peaks(const std::string& text) {
   if (a != std::floor(a) || b != std::floor(b) || a < 1 || b <= a)
     throw InputError("--peaks", text, "must be two whole period indices FIRST,LAST with 1 <= FIRST < LAST");
   return {static_cast<int>(a), static_cast<int>(b)};
+}
+
+// The library's fields as this command's flags (cli/common.hpp with_fields).
+FieldFlags field_flags(const AccelOptions& o) {
+  const std::string& a = o.amplitude.empty() ? o.peak_to_valley : o.amplitude;
+  const std::string a_flag = o.amplitude.empty() && !o.peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
+  return {{"AccelInput.amplitude_m", a_flag, a},
+          {"AccelInput.spacing_m", "--spacing", o.spacing},
+          {"AccelInput.velocity_m_s", "--velocity", o.velocity},
+          {"AccelInput.accelerations_m_s2", "--acceleration"},
+          {"AccelInput.first_peak", "--peaks", o.peaks},
+          {"AccelInput.last_peak", "--peaks"},
+          {"AccelInput.length_m", "--length", o.length},
+          {"AccelInput.time_step_s", "--time-step", o.time_step},
+          {"SimulationOptions.length_m", "--length", o.length},  // the scans it simulates
+          {"SimulationOptions.time_step_s", "--time-step", o.time_step}};
 }
 
 void run(const GlobalOptions& g, const AccelOptions& o) {
@@ -107,7 +124,7 @@ const CommandRegistration reg(30, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--peaks", o->peaks, "Periods FIRST,LAST compared by ΔA = A_LAST - A_FIRST")->capture_default_str();
   sub->add_option("--length", o->length, "Scan length (default: LAST periods)");
   sub->add_option("--time-step", o->time_step, "Simulation time step (default: automatic)");
-  sub->callback([&g, o] { run(g, *o); });
+  sub->callback([&g, o] { with_fields(field_flags(*o), [&] { run(g, *o); }); });
 });
 
 }  // namespace

@@ -35,7 +35,10 @@ std::string with_flags(std::string text, const FieldFlags& flags) {
   for (const auto& f : flags) order.push_back(&f);
   std::stable_sort(order.begin(), order.end(),
                    [](const FieldFlag* a, const FieldFlag* b) { return a->field.size() > b->field.size(); });
-  for (const FieldFlag* f : order) text = replace_field(std::move(text), f->field, f->flag);
+  // Only identifier-like fields ("PlanInput.tolerance_m", "spacing_m") are replaced in prose: a plain
+  // word such as "window" or "measure" is also an English word there.
+  for (const FieldFlag* f : order)
+    if (f->field.find_first_of("._") != std::string::npos) text = replace_field(std::move(text), f->field, f->flag);
   return text;
 }
 

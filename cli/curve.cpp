@@ -18,6 +18,22 @@ struct CurveOptions {
 
 const char* roman(int s) { return s == 1 ? "I" : s == 2 ? "II" : "III"; }
 
+// The library's fields as this command's flags (cli/common.hpp with_fields).
+FieldFlags field_flags(const CurveOptions& o) {
+  const std::string& a = o.amplitude.empty() ? o.peak_to_valley : o.amplitude;
+  const std::string a_flag = o.amplitude.empty() && !o.peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
+  return {{"CurveInput.amplitude_m", a_flag, a},
+          {"CurveInput.spacing_m", "--spacing", o.spacing},
+          {"CurveInput.velocity_min_m_s", "--velocities", o.velocities},
+          {"CurveInput.velocity_max_m_s", "--velocities", o.velocities},
+          {"CurveInput.points", "--points"},
+          {"CurveInput.tolerance_m", "--tolerance", o.tolerance},
+          {"amplitude_m", a_flag, a},  // transient_max's arguments (--transient)
+          {"spacing_m", "--spacing", o.spacing},
+          {"periods", "--transient-periods"},
+          {"measure", "--measure", o.measure}};
+}
+
 void run(const GlobalOptions& g, const CurveOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
   plot::check_plot_path(g.plot);
@@ -101,7 +117,7 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
     fmt::print("  resonance velocity   none  (|H| has no peak: xi = {:.4g} >= 1/sqrt 2)\n", p.damping_ratio);
   fmt::print("  allowable velocity   {}  for |{} deviation| <= {}{}\n", V(r.allowable.velocity_m_s),
              to_string(in.measure), L(in.tolerance_m),
-             r.allowable.status == Status::ok ? "" : " (" + r.allowable.message + ")");
+             r.allowable.status == AllowableStatus::ok ? "" : " (" + r.allowable.message + ")");
   for (const auto& s : r.stages)
     fmt::print("  stage {:<3}           {} .. {}\n", roman(s.stage), V(s.from_m_s), V(s.to_m_s));
   fmt::print("  {:>12} {:>10} {:>14} {:>14} {:>14} {:>14}\n", "v [mm/s]", "f [Hz]", "A_m [um]", "A_m-A [um]",
@@ -138,7 +154,7 @@ const CommandRegistration reg(20, [](CLI::App& app, GlobalOptions& g) {
                 "Also the start-up oscillation from rest (paper Fig. 4a): transient-included maxima, and the figure");
   sub->add_option("--transient-periods", o->transient_periods, "Periods from rest for --transient")
       ->capture_default_str()->check(CLI::Range(1, 1000));
-  sub->callback([&g, o] { run(g, *o); });
+  sub->callback([&g, o] { with_fields(field_flags(*o), [&] { run(g, *o); }); });
 });
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "common.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/version.hpp"
 
@@ -87,7 +88,13 @@ int main(int argc, char** argv) {
     int code = app.exit(e);
     return code == 0 ? 0 : exit_input;
   } catch (const scanbound::InputError& e) {
-    std::cerr << "scanbound: error: " << e.what() << '\n';
+    // The global options' fields, and the recording options that every command reading a recording
+    // (spectrum, identify) spells the same way; a command's own are mapped in its file (cli/common.hpp
+    // with_fields).
+    const scanbound::cli::FieldFlags global_flags = {{"figure file", "--plot", global.plot},
+                                                     {"output file", "-o", global.output},
+                                                     {"SignalOptions.resample", "--resample"}};
+    std::cerr << "scanbound: error: " << scanbound::cli::with_flags(e, global_flags).what() << '\n';
     return exit_input;
   } catch (const std::invalid_argument& e) {
     std::cerr << "scanbound: error: " << e.what() << '\n';

@@ -1,5 +1,6 @@
 // scanbound simulate: exact simulation of what the probe indicates for a surface scanned with a motion.
 #include "scanbound/deviation.hpp"
+#include "scanbound/analysis.hpp"
 #include "scanbound/simulate.hpp"
 
 #include "common.hpp"
@@ -11,6 +12,15 @@ namespace {
 struct SimulateOptions {
   std::string surface = "paper-sine", motion = "uniform:velocity=30mm/s", length, time_step, tolerance, cutoff;
 };
+
+// The library's fields as this command's flags (cli/common.hpp with_fields).
+FieldFlags field_flags(const SimulateOptions& o) {
+  return {{"SimulationOptions.length_m", "--length", o.length},
+          {"SimulationOptions.time_step_s", "--time-step", o.time_step},
+          {"SimulationOptions.local_cutoff_m", "--cutoff", o.cutoff},
+          {"cutoff", "--cutoff", o.cutoff},  // mean_line_surface's argument
+          {"measure", "--measure"}};
+}
 
 void run(GlobalOptions& g, const SimulateOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
@@ -54,14 +64,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     if (!made_surface.empty() && made_surface != o.surface)
       notes.push_back(fmt::format("the plan was made for surface {}, this is surface {}", made_surface, o.surface));
   }
-  const SimulationResult r = [&] {
-    try {
-      return simulate(p, s, m, opt);
-    } catch (const InputError& e) {  // the library's "cutoff" is this command's --cutoff
-      if (e.parameter() == "cutoff") throw InputError("--cutoff", e.value(), e.rule());
-      throw;
-    }
-  }();
+  const SimulationResult r = simulate(p, s, m, opt);
   const bool exceeded = tolerance > 0 && !(r.max_abs_deviation_m <= tolerance);
   if (exceeded) g.exit_code = exit_status;
   const double period = s.period();
@@ -165,7 +168,7 @@ const CommandRegistration reg(40, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--cutoff", o->cutoff,
                   "Sampled profiles: ISO 16610-21 Gaussian cutoff of the mean line whose slope and curvature the "
                   "local estimate uses (default 0.25 mm, as plan; none: no local estimate)");
-  sub->callback([&g, o] { run(g, *o); });
+  sub->callback([&g, o] { with_fields(field_flags(*o), [&] { run(g, *o); }); });
 });
 
 }  // namespace

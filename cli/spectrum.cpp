@@ -5,6 +5,7 @@
 
 #include "common.hpp"
 #include "scanbound/motion.hpp"
+#include "scanbound/analysis.hpp"
 #include "scanbound/plot.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
@@ -111,6 +112,25 @@ std::size_t segment_samples(const SpectrumCliOptions& o, const UniformSignal& s,
                      fmt::format("is longer than the signal ({}): use a shorter segment",
                                  format_quantity(s.time_step_s * static_cast<double>(s.values.size()), Quantity::time)));
   return static_cast<std::size_t>(k);
+}
+
+// The library's fields as this command's flags (cli/common.hpp with_fields). The library's own values
+// are kept in these messages (they say the segment in samples, the velocity with its unit).
+FieldFlags field_flags(const SpectrumCliOptions& o) {
+  const std::string a_flag = o.amplitude.empty() && !o.peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
+  return {{"window", "--window"},
+          {"SpectrumOptions.zero_padding", "--zero-pad"},
+          {"StftOptions.zero_padding", "--zero-pad"},
+          {"WelchOptions.segment_length", "--segment"},
+          {"StftOptions.segment_length", "--segment"},
+          {"WelchOptions.overlap", "--overlap"},
+          {"StftOptions.overlap", "--overlap"},
+          {"SweepInput.amplitude_m", a_flag},
+          {"SweepInput.spacing_m", "--spacing"},
+          {"SweepInput.velocities_m_s", "--velocities"},
+          {"SweepInput.periods", "--periods"},
+          {"SimulationOptions.length_m", "--length", o.length},
+          {"SimulationOptions.time_step_s", "--time-step", o.time_step}};
 }
 
 void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
@@ -350,7 +370,7 @@ const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--velocities", o->velocities, "--sweep: velocity range, e.g. 2mm/s:600mm/s");
   sub->add_option("--points", o->points, "--sweep: number of velocities")->capture_default_str();
   sub->add_option("--periods", o->periods, "--sweep: surface periods analysed per velocity")->capture_default_str();
-  sub->callback([&g, o] { run(g, *o); });
+  sub->callback([&g, o] { with_fields(field_flags(*o), [&] { run(g, *o); }); });
 });
 
 }  // namespace

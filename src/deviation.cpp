@@ -93,18 +93,10 @@ double bisect(F&& f, double lo, double hi) {
 
 }  // namespace
 
-DeviationMeasure parse_measure(const std::string& name) {
-  if (name == "amplitude") return DeviationMeasure::amplitude;
-  if (name == "form") return DeviationMeasure::form;
-  if (name == "form-lag" || name == "form_lag") return DeviationMeasure::form_lag;
-  throw InputError("--measure", name, "is not a deviation measure: use amplitude, form or form-lag");
-}
-
-const char* to_string(DeviationMeasure m) {
-  switch (m) {
-    case DeviationMeasure::amplitude: return "amplitude";
-    case DeviationMeasure::form: return "form";
-    case DeviationMeasure::form_lag: return "form-lag";
+const char* to_string(AllowableStatus s) {
+  switch (s) {
+    case AllowableStatus::ok: return "ok";
+    case AllowableStatus::unbounded: return "unbounded";
   }
   return "?";
 }
@@ -120,9 +112,9 @@ double resonance_velocity(const Probe& p, double spacing_m) {
 
 AllowableVelocity allowable_velocity(const Probe& p, DeviationMeasure m, double A, double l, double tol) {
   validate(p);
-  require_positive(A, Quantity::length, "amplitude");
-  require_positive(l, Quantity::length, "spacing");
-  require_positive(tol, Quantity::length, "tolerance");
+  require_positive(A, Quantity::length, "amplitude_m");
+  require_positive(l, Quantity::length, "spacing_m");
+  require_positive(tol, Quantity::length, "tolerance_m");
   const double xi = p.damping_ratio;
   const double T = tol / A;
   const double v_per_r = l * p.natural_frequency_rad_s / two_pi;  // v = r w_n l / (2 pi)
@@ -136,7 +128,7 @@ AllowableVelocity allowable_velocity(const Probe& p, DeviationMeasure m, double 
     return out;
   };
   auto unbounded = [&](const std::string& why) {
-    out.status = Status::unbounded;
+    out.status = AllowableStatus::unbounded;
     out.velocity_m_s = inf;
     out.message = why;
     return out;
@@ -218,15 +210,15 @@ CurvePoint curve_point(const Probe& p, double A, double l, double v) {
 }
 
 void validate(const CurveInput& in) {
-  require_positive(in.amplitude_m, Quantity::length, "amplitude");
-  require_positive(in.spacing_m, Quantity::length, "spacing");
-  require_positive(in.velocity_min_m_s, Quantity::velocity, "velocities (low end)");
-  require_positive(in.velocity_max_m_s, Quantity::velocity, "velocities (high end)");
+  require_positive(in.amplitude_m, Quantity::length, "CurveInput.amplitude_m");
+  require_positive(in.spacing_m, Quantity::length, "CurveInput.spacing_m");
+  require_positive(in.velocity_min_m_s, Quantity::velocity, "CurveInput.velocity_min_m_s");
+  require_positive(in.velocity_max_m_s, Quantity::velocity, "CurveInput.velocity_max_m_s");
   if (!(in.velocity_max_m_s > in.velocity_min_m_s))
-    throw InputError("velocities", fmt::format("{:g}:{:g} m/s", in.velocity_min_m_s, in.velocity_max_m_s),
+    throw InputError("CurveInput.velocity_max_m_s", fmt::format("{:g}:{:g} m/s", in.velocity_min_m_s, in.velocity_max_m_s),
                      "must have the high end above the low end");
-  if (in.points < 2) throw InputError("points", std::to_string(in.points), "must be >= 2");
-  require_positive(in.tolerance_m, Quantity::length, "tolerance");
+  if (in.points < 2) throw InputError("CurveInput.points", std::to_string(in.points), "must be >= 2");
+  require_positive(in.tolerance_m, Quantity::length, "CurveInput.tolerance_m");
 }
 
 CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
@@ -279,9 +271,9 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
 
 TransientMax transient_max(const Probe& p, double A, double l, double v, int periods) {
   validate(p);
-  require_positive(A, Quantity::length, "amplitude");
-  require_positive(l, Quantity::length, "spacing");
-  require_positive(v, Quantity::velocity, "velocity");
+  require_positive(A, Quantity::length, "amplitude_m");
+  require_positive(l, Quantity::length, "spacing_m");
+  require_positive(v, Quantity::velocity, "velocity_m_s");
   if (periods < 1) throw InputError("periods", std::to_string(periods), "must be >= 1");
   const double w = two_pi * v / l;
   const double T = periods * l / v;
@@ -298,93 +290,44 @@ TransientMax transient_max(const Probe& p, double A, double l, double v, int per
   return out;
 }
 
-std::vector<PeakHeight> period_peaks(const SimulationResult& r, double l) {
-  require_positive(l, Quantity::length, "spacing");
-  const auto& S = r.series;
-  if (S.x.empty()) throw InputError("simulation", "no series", "must keep its series to find peaks");
-  std::vector<PeakHeight> out;
-  const double x_end = S.x.back();
-  const int complete = static_cast<int>(std::floor(x_end / l * (1 + 1e-12)));
-  out.reserve(static_cast<std::size_t>(std::max(0, complete)));
-  std::size_t i = 0;
-  for (int k = 1; k <= complete; ++k) {
-    const double a = (k - 1) * l, b = k * l;
-    PeakHeight best{k, nan, nan, -inf};
-    while (i < S.x.size() && S.x[i] < a) ++i;
-    std::size_t j = i;
-    std::size_t jbest = S.x.size();
-    for (; j < S.x.size() && S.x[j] <= b; ++j)
-      if (S.z_m[j] > best.indicated_height_m) {
-        best = {k, S.x[j], S.v[j], S.z_m[j]};
-        jbest = j;
-      }
-    // Refine an interior maximum by the parabola through the three samples around it:
-    //   delta = (y_- - y_+) / (2 (y_- - 2 y_0 + y_+)),  y_max = y_0 - (y_- - y_+) delta / 4.
-    if (jbest > 0 && jbest + 1 < S.x.size() && S.x[jbest - 1] >= a && S.x[jbest + 1] <= b) {
-      const double ym = S.z_m[jbest - 1], y0 = S.z_m[jbest], yp = S.z_m[jbest + 1];
-      const double den = ym - 2 * y0 + yp;
-      if (den < 0) {
-        const double delta = 0.5 * (ym - yp) / den;
-        best.indicated_height_m = y0 - 0.25 * (ym - yp) * delta;
-        const std::size_t side = delta < 0 ? jbest - 1 : jbest + 1;
-        const double f = std::fabs(delta);
-        best.position_m = S.x[jbest] + f * (S.x[side] - S.x[jbest]);
-        best.velocity_m_s = S.v[jbest] + f * (S.v[side] - S.v[jbest]);
-      }
-    }
-    if (std::isfinite(best.indicated_height_m)) out.push_back(best);
-  }
-  return out;
-}
-
-std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const AccelInput& in) {
+double sine_response_from_rest(const Probe& p, double A, double w, double t) {
   validate(p);
-  require_positive(in.amplitude_m, Quantity::length, "amplitude");
-  require_positive(in.spacing_m, Quantity::length, "spacing");
-  require_positive(in.velocity_m_s, Quantity::velocity, "velocity");
-  if (in.accelerations_m_s2.empty()) throw InputError("acceleration", "(none)", "give at least one acceleration");
-  if (in.first_peak < 1 || in.last_peak <= in.first_peak)
-    throw InputError("peaks", fmt::format("{},{}", in.first_peak, in.last_peak),
-                     "must be two period indices FIRST,LAST with 1 <= FIRST < LAST");
-  const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
-  const double length = in.length_m > 0 ? in.length_m : in.last_peak * in.spacing_m;
-  std::vector<AccelPoint> out;
-  for (double a : in.accelerations_m_s2) {
-    require_positive(a, Quantity::acceleration, "acceleration");
-    Motion m = accel_motion(a, in.velocity_m_s);
-    SimulationOptions opt;
-    opt.length_m = length;
-    opt.time_step_s = in.time_step_s;
-    SimulationResult r = simulate(p, surf, m, opt);
-    AccelPoint pt;
-    pt.acceleration_m_s2 = a;
-    pt.all_peaks = period_peaks(r, in.spacing_m);
-    if (static_cast<int>(pt.all_peaks.size()) < in.last_peak)
-      throw InputError("peaks", std::to_string(in.last_peak),
-                       fmt::format("is beyond the scan: only {} complete periods in {}", pt.all_peaks.size(),
-                                   format_quantity(length, Quantity::length)));
-    const auto& f = pt.all_peaks[static_cast<std::size_t>(in.first_peak - 1)];
-    const auto& l = pt.all_peaks[static_cast<std::size_t>(in.last_peak - 1)];
-    pt.peaks = {f, l};
-    pt.delta_amplitude_m = l.indicated_height_m - f.indicated_height_m;
-    out.push_back(std::move(pt));
-  }
-  return out;
-}
-
-LocalModel local_model(const Probe& p, DeviationMeasure m) {
   const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  // form_lag: e^{s tau} H = (1 + tau s + tau^2 s^2/2)(1 - tau s + (tau^2 - 1/w_n^2) s^2) + O(s^3)
-  //                     = 1 + (tau^2/2 - 1/w_n^2) s^2 + O(s^3),  tau^2/2 = 2 xi^2/w_n^2
-  if (m == DeviationMeasure::form_lag) return {0.0, (1 - 2 * xi * xi) / (wn * wn)};
-  return {group_delay(p), (1 - 4 * xi * xi) / (wn * wn)};
-}
-
-double local_deviation(const Probe& p, DeviationMeasure m, double slope, double curv, double v, double a) {
-  const LocalModel lm = local_model(p, m);
-  const double zdot = slope * v;                    // dz/dt
-  const double zddot = curv * v * v + slope * a;    // d2z/dt2
-  return -lm.tau_s * zdot - lm.k_s2 * zddot;
+  const std::complex<double> H = frequency_response(p, w);
+  const double g = std::abs(H), phi = std::arg(H);
+  // Steady state y_ss = A|H| sin(w t + phi); the transient y_h cancels its initial value and slope:
+  //   y_h(0) = -A|H| sin(phi),  y_h'(0) = -A|H| w cos(phi).
+  const double y0 = -A * g * std::sin(phi), v0 = -A * g * w * std::cos(phi);
+  const double sigma = xi * wn;
+  // y_h = e^{-sigma t} [ y0 C(t) + (v0 + sigma y0) S(t) ] with
+  //   xi < 1: C = cos(w_d t), S = sin(w_d t)/w_d,  w_d = w_n sqrt(1 - xi^2)
+  //   xi = 1: C = 1,          S = t
+  //   xi > 1: C = cosh(mu t), S = sinh(mu t)/mu,   mu = w_n sqrt(xi^2 - 1)
+  double eC, eS;  // e^{-sigma t} C(t), e^{-sigma t} S(t)
+  if (xi < 1) {
+    const double wd = wn * std::sqrt((1 - xi) * (1 + xi));
+    const double decay = std::exp(-sigma * t);
+    eC = decay * std::cos(wd * t);
+    eS = decay * std::sin(wd * t) / wd;
+  } else if (xi == 1) {
+    const double decay = std::exp(-sigma * t);
+    eC = decay;
+    eS = decay * t;
+  } else {
+    const double mu = wn * std::sqrt((xi - 1) * (xi + 1));
+    if (mu * t < 20) {
+      const double decay = std::exp(-sigma * t);
+      eC = decay * std::cosh(mu * t);
+      eS = decay * std::sinh(mu * t) / mu;
+    } else {
+      // sigma - mu = w_n / (xi + sqrt(xi^2 - 1)) without cancellation.
+      const double slow = std::exp(-wn / (xi + std::sqrt((xi - 1) * (xi + 1))) * t);
+      const double fast = std::exp(-(sigma + mu) * t);
+      eC = 0.5 * (slow + fast);
+      eS = 0.5 * (slow - fast) / mu;
+    }
+  }
+  return A * g * std::sin(w * t + phi) + y0 * eC + (v0 + sigma * y0) * eS;
 }
 
 }  // namespace scanbound

@@ -371,4 +371,20 @@ SampledProfile tip_envelope(const SampledProfile& p, double tip_radius_m, double
   return r;
 }
 
+Surface mean_line_surface(const Surface& s, double cutoff_m) {
+  if (const SampledProfile* p = s.sampled()) {
+    GaussianFilterOptions fo;
+    fo.cutoff_m = cutoff_m;
+    return sampled_surface(gaussian_filter(*p, fo),
+                           s.description() + fmt::format(", ISO 16610-21 Gaussian mean line at cutoff {}",
+                                                         format_quantity(cutoff_m, Quantity::length)));
+  }
+  const auto parts = s.components();
+  if (parts.size() == 1 || !has_sampled_component(s)) return s;
+  std::vector<Surface> smoothed;
+  smoothed.reserve(parts.size());
+  for (const auto& c : parts) smoothed.push_back(mean_line_surface(c, cutoff_m));
+  return sum_surface(smoothed);
+}
+
 }  // namespace scanbound

@@ -416,7 +416,7 @@ Motion load_plan_for_length(const std::string& path, double length_m) {
       const std::string surface = t.comment_value("surface");
       throw InputError("plan:" + path, fmt::format("made for a length of {}", format_quantity(L, Quantity::length, 8)),
                        fmt::format("cannot replay a scan {} long{}: a plan holds only for the surface and length it was "
-                                   "made for; plan this surface again (scanbound plan --surface ..)",
+                                   "made for; plan this surface again for this length",
                                    format_quantity(length_m, Quantity::length, 8),
                                    surface.empty() ? std::string() : fmt::format(" (the plan is for surface {})", surface)));
     }
@@ -548,7 +548,7 @@ Motion parse_motion_spec(const std::string& text, double length_m) {
     double L = spec.has("length") ? spec.quantity("length", Quantity::length) : length_m;
     if (!(L > 0))
       throw InputError("motion trapezoid.length", format_value(L),
-                       "must be > 0: give --length or length=.. in the spec");
+                       "must be > 0: give the scan length (SimulationOptions.length_m) or length=.. in the spec");
     return trapezoid_motion(spec.quantity("velocity", Quantity::velocity),
                             spec.quantity("acceleration", Quantity::acceleration), L);
   }
@@ -556,7 +556,7 @@ Motion parse_motion_spec(const std::string& text, double length_m) {
     spec.allow({"acceleration", "velocity", "jerk", "length"});
     double L = spec.has("length") ? spec.quantity("length", Quantity::length) : length_m;
     if (!(L > 0))
-      throw InputError("motion scurve.length", format_value(L), "must be > 0: give --length or length=.. in the spec");
+      throw InputError("motion scurve.length", format_value(L), "must be > 0: give the scan length (SimulationOptions.length_m) or length=.. in the spec");
     return scurve_motion(spec.quantity("velocity", Quantity::velocity),
                          spec.quantity("acceleration", Quantity::acceleration), spec.quantity("jerk", Quantity::jerk), L);
   }

@@ -1,5 +1,6 @@
 // The paper reproduced: claims against the model (same library calls as the CLI) and its figures.
 #include "scanbound/paper.hpp"
+#include "scanbound/analysis.hpp"
 
 #include <fmt/format.h>
 

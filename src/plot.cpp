@@ -187,7 +187,7 @@ std::string find_gnuplot() {
     start = end + 1;
   }
   throw InputError("gnuplot", name,
-                   fmt::format("was not found in PATH ({}): figures (--plot, report, paper) need gnuplot; {}", dirs,
+                   fmt::format("was not found in PATH ({}): figures need gnuplot; {}", dirs,
                                install_hint));
 }
 
@@ -360,7 +360,7 @@ void render(const Figure& f, const std::string& path, const RenderOptions& opt) 
   check_plot_path(path);
   const std::string gnuplot = find_gnuplot();
   // A symbolic link is followed (the figure replaces its target; the link stays a link).
-  const fs::path target = detail::output_target(path, "--plot");
+  const fs::path target = detail::output_target(path, "figure file");
   fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
 
   // Script and data: in a private temporary folder (or next to the figure when kept).
@@ -389,7 +389,7 @@ void render(const Figure& f, const std::string& path, const RenderOptions& opt) 
     out << *text;
     out.close();
     if (!out)
-      throw InputError("--plot", path,
+      throw InputError("figure file", path,
                        fmt::format("cannot be drawn: the temporary folder '{}' could not take the figure's {} "
                                    "(disk full? set TMPDIR to another folder)",
                                    work.string(), name == std::string("figure.dat") ? "data" : "script"));
@@ -404,7 +404,7 @@ void render(const Figure& f, const std::string& path, const RenderOptions& opt) 
   int spawn_error = 0;
   const int rc = run_program({gnuplot, "-e", vars, (work / "figure.gp").string()}, log, &spawn_error);
   if (rc < 0)
-    throw InputError("--plot", path,
+    throw InputError("figure file", path,
                      fmt::format("cannot be drawn: gnuplot '{}' could not be started ({}); {}", gnuplot,
                                  std::strerror(spawn_error), install_hint));
   std::string messages = read_all(log);
@@ -419,7 +419,7 @@ void render(const Figure& f, const std::string& path, const RenderOptions& opt) 
   // gnuplot exits 0 when its output could not be written completely (a full disk): the figure is
   // taken only when it ends as its format must.
   if (!figure_complete(read_all(tmp_out), format))
-    throw InputError("--plot", path,
+    throw InputError("figure file", path,
                      fmt::format("could not be written completely (disk full?): gnuplot's {} stops after {} bytes",
                                  format == Format::svg ? "SVG" : format == Format::png ? "PNG" : "PDF",
                                  fs::file_size(tmp_out, ec)));
@@ -428,7 +428,7 @@ void render(const Figure& f, const std::string& path, const RenderOptions& opt) 
     write_file_atomic(stem + ".gp", script);
   }
   fs::rename(tmp_out, target, ec);
-  if (ec) throw InputError("--plot", path, "cannot be written: " + ec.message());
+  if (ec) throw InputError("figure file", path, "cannot be written: " + ec.message());
   cleanup.tmp_out.clear();
 }
 

@@ -49,7 +49,7 @@ void add_stages_and_markers(Panel& pn, const CurveResult& r) {
   }
   if (std::isfinite(r.resonance_velocity_m_s))
     pn.markers.push_back({r.resonance_velocity_m_s * to_mm, "resonance " + mm_s(r.resonance_velocity_m_s), "#cc0000"});
-  if (r.allowable.status == Status::ok && std::isfinite(r.allowable.velocity_m_s))
+  if (r.allowable.status == AllowableStatus::ok && std::isfinite(r.allowable.velocity_m_s))
     pn.markers.push_back({r.allowable.velocity_m_s * to_mm, "allowable " + mm_s(r.allowable.velocity_m_s), "#1f5fbf"});
 }
 
@@ -492,8 +492,8 @@ Figure psd_figure(const PowerSpectralDensity& s, const std::string& title, const
 Figure spectrogram_figure(const Spectrogram& s, const std::string& title, double fmax) {
   if (s.frames < 2 || s.bins < 2)
     throw InputError("spectrogram", fmt::format("{} frame(s) of {} bins", s.frames, s.bins),
-                     "needs at least 2 frames and 2 bins to be drawn as a heat map: use a shorter --segment or a "
-                     "larger --overlap");
+                     "needs at least 2 frames and 2 bins to be drawn as a heat map: use a shorter StftOptions.segment_length or a "
+                     "larger StftOptions.overlap");
   Figure f;
   f.title = title;
   Panel pn;

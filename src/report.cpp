@@ -1,5 +1,6 @@
 // The HTML report: every analysis of one probe/surface/tolerance/limits with its figure inline.
 #include "scanbound/report.hpp"
+#include "scanbound/analysis.hpp"
 
 #include <fmt/format.h>
 

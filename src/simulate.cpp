@@ -12,7 +12,7 @@
 
 #include "detail/foh.hpp"
 #include "detail/huge_pages.hpp"
-#include "scanbound/deviation.hpp"
+#include "scanbound/local_model.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/filter.hpp"
 #include "scanbound/units.hpp"
@@ -22,7 +22,7 @@ namespace scanbound {
 DiscreteSystem discretize_foh(const Probe& p, double dt) {
   validate(p);
   if (!(dt > 0) || !std::isfinite(dt))
-    throw InputError("time-step", format_value(dt), "must be a finite time > 0");
+    throw InputError("time_step_s", format_value(dt), "must be a finite time > 0");
   const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
   // State x = [z_m, dz_m/dt]:  x' = A x + B u,  A = [[0, 1], [-w_n^2, -2 xi w_n]],  B = [0, w_n^2].
   // Augmented matrix for an input linear over the step, u(s) = u_k + (u_{k+1} - u_k) s/dt:
@@ -103,27 +103,27 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   validate(p);
   double length = opt.length_m > 0 ? opt.length_m : s.length();
   if (!(opt.length_m >= 0) || !std::isfinite(opt.length_m))
-    throw InputError("length", format_value(opt.length_m), "must be a finite length > 0");
+    throw InputError("SimulationOptions.length_m", format_value(opt.length_m), "must be a finite length > 0");
   double duration = opt.duration_s;
   if (!(duration >= 0) || !std::isfinite(duration))
-    throw InputError("duration", format_value(duration), "must be a finite time >= 0");
+    throw InputError("SimulationOptions.duration_s", format_value(duration), "must be a finite time >= 0");
   if (duration == 0) {
     if (!(length > 0))
-      throw InputError("length", "0",
-                       "is required: the surface has no natural length; give --length (e.g. 10mm)");
+      throw InputError("SimulationOptions.length_m", "0",
+                       "is required: the surface has no natural length; give SimulationOptions.length_m (e.g. 10mm)");
     duration = m.time_at(length);
     if (!std::isfinite(duration))
       throw InputError("motion", m.description(),
                        fmt::format("never reaches the scan length {}", format_quantity(length, Quantity::length)));
   }
   if (opt.time_step_s != 0 && !(opt.time_step_s > 0 && std::isfinite(opt.time_step_s)))
-    throw InputError("time-step", format_value(opt.time_step_s), "must be a finite time > 0");
+    throw InputError("SimulationOptions.time_step_s", format_value(opt.time_step_s), "must be a finite time > 0");
   double dt = opt.time_step_s > 0 ? opt.time_step_s : choose_time_step(p, s, m);
   const double steps = std::ceil(duration / dt - 1e-9);
   if (steps + 1 > static_cast<double>(opt.max_samples))
-    throw InputError("time-step", format_quantity(dt, Quantity::time),
+    throw InputError("SimulationOptions.time_step_s", format_quantity(dt, Quantity::time),
                      fmt::format("gives {:.3g} samples over {}, more than the limit {}: use a larger "
-                                 "--time-step or a shorter --length",
+                                 "SimulationOptions.time_step_s or a shorter SimulationOptions.length_m",
                                  steps + 1, format_quantity(duration, Quantity::time), opt.max_samples));
   const std::size_t n = static_cast<std::size_t>(std::max(1.0, steps)) + 1;
   if (duration > 0) dt = duration / static_cast<double>(n - 1);
@@ -138,7 +138,7 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   double local_from = -std::numeric_limits<double>::infinity(), local_to = std::numeric_limits<double>::infinity();
   if (local) {
     if (!std::isfinite(opt.local_cutoff_m))
-      throw InputError("cutoff", format_value(opt.local_cutoff_m), "must be a finite length (or < 0 for the default, 0 for none)");
+      throw InputError("SimulationOptions.local_cutoff_m", format_value(opt.local_cutoff_m), "must be a finite length (or < 0 for the default, 0 for none)");
     r.local_derivatives = "the surface's analytic slope and curvature";
     if (has_sampled_component(s)) {
       // The filter's default cutoff, the planner's default_plan_cutoff_m (plan.hpp is a layer above this
@@ -278,46 +278,6 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   r.max_abs_deviation_position_m = max_pos;
   r.rms_deviation_m = std::sqrt(sum_sq_out / static_cast<double>(n));
   return r;
-}
-
-double sine_response_from_rest(const Probe& p, double A, double w, double t) {
-  validate(p);
-  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  const std::complex<double> H = frequency_response(p, w);
-  const double g = std::abs(H), phi = std::arg(H);
-  // Steady state y_ss = A|H| sin(w t + phi); the transient y_h cancels its initial value and slope:
-  //   y_h(0) = -A|H| sin(phi),  y_h'(0) = -A|H| w cos(phi).
-  const double y0 = -A * g * std::sin(phi), v0 = -A * g * w * std::cos(phi);
-  const double sigma = xi * wn;
-  // y_h = e^{-sigma t} [ y0 C(t) + (v0 + sigma y0) S(t) ] with
-  //   xi < 1: C = cos(w_d t), S = sin(w_d t)/w_d,  w_d = w_n sqrt(1 - xi^2)
-  //   xi = 1: C = 1,          S = t
-  //   xi > 1: C = cosh(mu t), S = sinh(mu t)/mu,   mu = w_n sqrt(xi^2 - 1)
-  double eC, eS;  // e^{-sigma t} C(t), e^{-sigma t} S(t)
-  if (xi < 1) {
-    const double wd = wn * std::sqrt((1 - xi) * (1 + xi));
-    const double decay = std::exp(-sigma * t);
-    eC = decay * std::cos(wd * t);
-    eS = decay * std::sin(wd * t) / wd;
-  } else if (xi == 1) {
-    const double decay = std::exp(-sigma * t);
-    eC = decay;
-    eS = decay * t;
-  } else {
-    const double mu = wn * std::sqrt((xi - 1) * (xi + 1));
-    if (mu * t < 20) {
-      const double decay = std::exp(-sigma * t);
-      eC = decay * std::cosh(mu * t);
-      eS = decay * std::sinh(mu * t) / mu;
-    } else {
-      // sigma - mu = w_n / (xi + sqrt(xi^2 - 1)) without cancellation.
-      const double slow = std::exp(-wn / (xi + std::sqrt((xi - 1) * (xi + 1))) * t);
-      const double fast = std::exp(-(sigma + mu) * t);
-      eC = 0.5 * (slow + fast);
-      eS = 0.5 * (slow - fast) / mu;
-    }
-  }
-  return A * g * std::sin(w * t + phi) + y0 * eC + (v0 + sigma * y0) * eS;
 }
 
 }  // namespace scanbound

@@ -10,12 +10,8 @@
 
 #include "detail/fft.hpp"
 #include "detail/huge_pages.hpp"
-#include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
-#include "scanbound/motion.hpp"
-#include "scanbound/simulate.hpp"
-#include "scanbound/surface.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound {
@@ -130,7 +126,7 @@ Window parse_window(const std::string& name) {
   if (name == "rectangular" || name == "rect" || name == "boxcar" || name == "none") return Window::rectangular;
   if (name == "hann" || name == "hanning") return Window::hann;
   if (name == "flat-top" || name == "flattop" || name == "flat_top") return Window::flat_top;
-  throw InputError("--window", name, "is not a window: use rectangular, hann or flat-top");
+  throw InputError("window", name, "is not a window: use rectangular, hann or flat-top");
 }
 
 const char* to_string(Window w) {
@@ -159,132 +155,12 @@ double equivalent_noise_bandwidth_bins(Window w) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Signals
-
-UniformSignal make_uniform_signal(const std::vector<double>& t, const std::vector<double>& v,
-                                  const SignalOptions& opt, const std::string& origin) {
-  if (t.size() != v.size())
-    throw InputError(origin, fmt::format("{} times, {} values", t.size(), v.size()),
-                     "must have as many time stamps as values");
-  const std::size_t n = t.size();
-  if (n < std::max<std::size_t>(opt.min_samples, 2))
-    throw InputError(origin, fmt::format("{} samples", n),
-                     fmt::format("is too short: at least {} samples are needed (record longer or sample faster)",
-                                 std::max<std::size_t>(opt.min_samples, 2)));
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(t[i]))
-      throw InputError(origin, format_value(t[i]), fmt::format("time stamp at row {} is not finite", i + 1));
-    if (!std::isfinite(v[i]))
-      throw InputError(origin, format_value(v[i]), fmt::format("value at row {} is not finite (NaN or inf)", i + 1));
-  }
-  for (std::size_t i = 1; i < n; ++i) {
-    if (t[i] == t[i - 1])
-      throw InputError(origin, format_value(t[i]) + " s",
-                       fmt::format("time stamp at row {} repeats row {}: times must increase strictly", i + 1, i));
-    if (t[i] < t[i - 1])
-      throw InputError(origin, format_value(t[i]) + " s",
-                       fmt::format("time stamp at row {} is smaller than row {} ({} s): times must increase "
-                                   "strictly (is the file sorted?)",
-                                   i + 1, i, format_value(t[i - 1])));
-  }
-  // Nominal grid by least squares t_i ~ t_0 + i dt; the jitter is the largest deviation from it.
-  const double nd = static_cast<double>(n);
-  const double im = (nd - 1) / 2;
-  double st = 0, sit = 0, sii = 0;
-  for (std::size_t i = 0; i < n; ++i) st += t[i];
-  const double tm = st / nd;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double di = static_cast<double>(i) - im;
-    sit += di * (t[i] - tm);
-    sii += di * di;
-  }
-  const double dt = sit / sii;
-  double t0 = tm - dt * im;
-  // The fitted start differs from the first time stamp by rounding only (5.6e-17 s for a record
-  // from t = 0): the time stamp, which is what the user wrote, is kept then.
-  if (std::abs(t0 - t.front()) <= 1e-6 * dt) t0 = t.front();
-  double jitter = 0;
-  std::size_t worst = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double d = std::abs(t[i] - (t0 + dt * static_cast<double>(i))) / dt;
-    if (d > jitter) { jitter = d; worst = i; }
-  }
-  UniformSignal s;
-  s.origin = origin;
-  s.jitter = jitter;
-  if (jitter <= opt.max_jitter) {
-    s.start_time_s = t0;
-    s.time_step_s = dt;
-    s.values = v;
-  } else if (opt.resample) {
-    // Linear interpolation onto t_0 + i dt', dt' = the median step (a low-pass of the data between
-    // samples; say so when it matters).
-    std::vector<double> steps(n - 1);
-    for (std::size_t i = 1; i < n; ++i) steps[i - 1] = t[i] - t[i - 1];
-    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-    const double h = steps[steps.size() / 2];
-    const std::size_t m = static_cast<std::size_t>(std::floor((t.back() - t.front()) / h * (1 + 1e-12))) + 1;
-    if (m < opt.min_samples)
-      throw InputError(origin, fmt::format("{} samples after resampling", m),
-                       fmt::format("is too short: at least {} are needed", opt.min_samples));
-    s.values.resize(m);
-    std::size_t j = 0;
-    for (std::size_t i = 0; i < m; ++i) {
-      const double ti = t.front() + h * static_cast<double>(i);
-      while (j + 2 < n && t[j + 1] < ti) ++j;
-      const double u = std::clamp((ti - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0);
-      s.values[i] = v[j] + u * (v[j + 1] - v[j]);
-    }
-    s.start_time_s = t.front();
-    s.time_step_s = h;
-    s.resampled = true;
-  } else {
-    throw InputError(origin, fmt::format("jitter {:.3g} %", 100 * jitter),
-                     fmt::format("is not uniformly sampled: the time stamp at row {} is {:.3g} % of a step "
-                                 "off the uniform grid (limit {:.3g} %); give --resample to interpolate onto a "
-                                 "uniform grid, or fix the recording",
-                                 worst + 1, 100 * jitter, 100 * opt.max_jitter));
-  }
-  if (!opt.allow_flat) {
-    const auto [lo, hi] = std::minmax_element(s.values.begin(), s.values.end());
-    if (*hi - *lo <= 1e-12 * std::max(std::abs(*hi), std::abs(*lo)) || *hi == *lo)
-      throw InputError(origin, format_value(*lo),
-                       "is a flat signal (all samples equal): nothing to analyse; check the column and the "
-                       "recording");
-  }
-  return s;
-}
-
-UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt, const std::string& column,
-                              const std::string& time_column) {
-  const CsvTable tab = read_csv(path);
-  if (tab.columns.size() < 2)
-    throw InputError(path, tab.columns.empty() ? std::string() : tab.columns.front().name,
-                     "needs a time column and a signal column, e.g. t_s,z_um");
-  const CsvColumn* tc = nullptr;
-  if (!time_column.empty()) tc = &tab.column(time_column, path);
-  else if (tab.has("t")) tc = &tab.column("t", path);
-  else tc = &tab.columns.front();
-  const CsvColumn* zc = nullptr;
-  if (!column.empty()) zc = &tab.column(column, path);
-  else if (tab.has("z")) zc = &tab.column("z", path);
-  else if (tab.has("z_indicated")) zc = &tab.column("z_indicated", path);  // a series from `scanbound simulate -o`
-  else
-    for (const auto& c : tab.columns)
-      if (&c != tc) { zc = &c; break; }
-  if (zc == tc) throw InputError(path, zc->name, "is used as both time and signal column");
-  auto t = to_si(*tc, Quantity::time, path);
-  auto z = to_si(*zc, Quantity::length, path);
-  return make_uniform_signal(t, z, opt, path);
-}
-
-// ---------------------------------------------------------------------------------------------
 // Amplitude spectrum
 
 AmplitudeSpectrum amplitude_spectrum(std::span<const double> x, double dt, const SpectrumOptions& opt) {
   check_series(x, dt, 2, "signal");
   if (!(opt.zero_padding >= 1) || !std::isfinite(opt.zero_padding))
-    throw InputError("--zero-pad", format_value(opt.zero_padding), "must be a factor >= 1");
+    throw InputError("SpectrumOptions.zero_padding", format_value(opt.zero_padding), "must be a factor >= 1");
   const std::size_t n = x.size();
   const std::size_t N = std::max<std::size_t>(n, static_cast<std::size_t>(std::ceil(opt.zero_padding * static_cast<double>(n) - 1e-9)));
   Scratch& buf = scratch(N, N / 2 + 1);
@@ -411,12 +287,12 @@ struct Segmentation {
   std::size_t length, hop, count;
 };
 
-Segmentation segmentation(std::size_t n, std::size_t length, double overlap, const char* option) {
+Segmentation segmentation(std::size_t n, std::size_t length, double overlap, const std::string& options) {
   if (!(overlap >= 0 && overlap < 1))
-    throw InputError("--overlap", format_value(overlap), "must be a fraction in [0, 1)");
-  if (length < 2) throw InputError(option, std::to_string(length), "must be at least 2 samples");
+    throw InputError(options + ".overlap", format_value(overlap), "must be a fraction in [0, 1)");
+  if (length < 2) throw InputError(options + ".segment_length", std::to_string(length), "must be at least 2 samples");
   if (length > n)
-    throw InputError(option, fmt::format("{} samples", length),
+    throw InputError(options + ".segment_length", fmt::format("{} samples", length),
                      fmt::format("is longer than the signal ({} samples): use a shorter segment", n));
   std::size_t hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(static_cast<double>(length) * (1 - overlap))));
   return {length, hop, (n - length) / hop + 1};
@@ -427,7 +303,7 @@ Segmentation segmentation(std::size_t n, std::size_t length, double overlap, con
 PowerSpectralDensity welch_psd(std::span<const double> x, double dt, const WelchOptions& opt) {
   check_series(x, dt, 2, "signal");
   const std::size_t L = opt.segment_length ? opt.segment_length : std::min<std::size_t>(x.size(), 256);
-  const auto seg = segmentation(x.size(), L, opt.overlap, "--segment");
+  const auto seg = segmentation(x.size(), L, opt.overlap, "WelchOptions");
   const std::vector<double> w = window_samples(opt.window, L);
   double sw2 = 0;
   for (double v : w) sw2 += v * v;
@@ -461,9 +337,9 @@ PowerSpectralDensity welch_psd(std::span<const double> x, double dt, const Welch
 Spectrogram spectrogram(std::span<const double> x, double dt, double t0, const StftOptions& opt) {
   check_series(x, dt, 2, "signal");
   if (!(opt.zero_padding >= 1) || !std::isfinite(opt.zero_padding))
-    throw InputError("--zero-pad", format_value(opt.zero_padding), "must be a factor >= 1");
+    throw InputError("StftOptions.zero_padding", format_value(opt.zero_padding), "must be a factor >= 1");
   const std::size_t L = opt.segment_length;
-  const auto seg = segmentation(x.size(), L, opt.overlap, "--segment");
+  const auto seg = segmentation(x.size(), L, opt.overlap, "StftOptions");
   const std::size_t N = std::max<std::size_t>(L, static_cast<std::size_t>(std::ceil(opt.zero_padding * static_cast<double>(L) - 1e-9)));
   const std::vector<double> w = window_samples(opt.window, L);
   detail::RealBuffer in(N);
@@ -491,99 +367,6 @@ Spectrogram spectrogram(std::span<const double> x, double dt, double t0, const S
     for (std::size_t k = 0; k < r.bins; ++k) row[k] = std::abs(out[k]) * scale;
     row[0] /= 2;
     if (N % 2 == 0) row[r.bins - 1] /= 2;
-  }
-  return r;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Spectrum against velocity
-
-SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
-  validate(p);
-  if (!(in.amplitude_m > 0) || !std::isfinite(in.amplitude_m))
-    throw InputError("--amplitude", format_value(in.amplitude_m), "must be a length > 0");
-  if (!(in.spacing_m > 0) || !std::isfinite(in.spacing_m))
-    throw InputError("--spacing", format_value(in.spacing_m), "must be a length > 0");
-  if (in.velocities_m_s.empty()) throw InputError("--velocities", "(none)", "needs at least one velocity");
-  if (in.periods < 4) throw InputError("--periods", std::to_string(in.periods), "must be >= 4");
-  if (in.samples_per_period < 8)
-    throw InputError("samples_per_period", std::to_string(in.samples_per_period), "must be >= 8");
-  SweepResult r;
-  r.resonance_velocity_m_s = resonance_velocity(p, in.spacing_m);
-  const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
-  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  const double tn = 2 * kPi / wn;
-  // The start transient decays as e^{-xi w_n t} (for xi < 1; the slower pole for xi > 1).
-  const double slow = xi < 1 ? xi * wn : wn * (xi - std::sqrt(xi * xi - 1));
-  const double t_skip = in.skip_transient ? 7 / slow : 0.0;
-  // Per velocity: the step and the samples skipped (while the transient decays) and analysed. The FOH
-  // discretization is exact at any step for the piecewise-linear input, so the step only has to
-  // resolve what is analysed: the excitation, and T_n while the transient is kept. Each excitation
-  // period has a whole number N of steps, so that the window covers exactly `periods` periods.
-  //
-  // The simulated input is the sine's piecewise-linear interpolant, whose component at w is the sine
-  // times S = sinc^2(w dt/2) (the hat kernel's transform; no phase), S = 1 - (pi/N)^2/3 + O(N^-4) with
-  // w dt = 2 pi/N. The deviation's phasor is then A (S H - 1) instead of A (H - 1): off by at most
-  // (1 - S)|H| A. At low speed the deviation A|H - 1| ~ A 2 xi w/w_n is far smaller than A|H|, so
-  // N = 200 (1 - S = 8e-5) put +12 % on it at 2 mm/s (paper-table1, l = 2 mm). N is therefore also at
-  // least pi / sqrt(3 eps |H - 1|/|H|), which holds (1 - S)|H| <= eps |H - 1|, eps = 1e-3.
-  constexpr double hold_share = 1e-3;  // eps: the hold's share of the deviation
-  struct Steps {
-    double dt;
-    std::size_t skip, window;
-    double per_period;
-  };
-  const SimulationOptions limits;
-  auto steps_for = [&](double v) {
-    if (!(v > 0) || !std::isfinite(v)) throw InputError("--velocities", format_value(v), "must be velocities > 0");
-    const double period = in.spacing_m / v;
-    const std::complex<double> H = frequency_response(p, 2 * kPi / period);
-    const double hold = std::ceil(kPi / std::sqrt(3 * hold_share * std::abs(H - 1.0) / std::abs(H)));
-    const double per_period = std::max(hold, static_cast<double>(in.samples_per_period) *
-                                                 (in.skip_transient ? 1.0 : std::max(1.0, std::ceil(period / tn))));
-    const double window = static_cast<double>(in.periods) * per_period;
-    const double dt = period / per_period;
-    const double skip = std::ceil(t_skip / dt);
-    if (skip + window > static_cast<double>(limits.max_samples))
-      throw InputError("--velocities", format_quantity(v, Quantity::velocity),
-                       fmt::format("needs {:.3g} simulated samples: the probe's start transient (time constant {}) "
-                                   "is simulated for {} before the analysis, at {:.0f} steps per excitation period, "
-                                   "more than the limit {}; for a probe this slow or lightly damped use "
-                                   "`scanbound curve`, whose steady amplitude is the closed form",
-                                   skip + window, format_quantity(1 / slow, Quantity::time),
-                                   format_quantity(t_skip, Quantity::time), per_period, limits.max_samples));
-    return Steps{dt, static_cast<std::size_t>(skip), static_cast<std::size_t>(window), per_period};
-  };
-  std::vector<Steps> plan;  // every velocity checked before the first simulation
-  for (double v : in.velocities_m_s) plan.push_back(steps_for(v));
-  for (std::size_t iv = 0; iv < plan.size(); ++iv) {
-    const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
-    const auto [dt, skip, steps_per_window, per_period] = plan[iv];
-    SimulationOptions so;
-    so.time_step_s = dt;
-    so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
-    const SimulationResult sim = simulate(p, surf, uniform_motion(v), so);
-    const auto& S = sim.series;
-    const std::size_t n0 = std::min(skip, S.z_m.size() - 1);
-    std::span<const double> zm(S.z_m.data() + n0, S.z_m.size() - n0);
-    std::span<const double> e(S.e.data() + n0, S.e.size() - n0);
-    SpectrumOptions o;
-    o.window = in.window;
-    const auto sz = amplitude_spectrum(zm, sim.time_step_s, o);
-    const auto se = amplitude_spectrum(e, sim.time_step_s, o);
-    SweepPoint pt;
-    pt.velocity_m_s = v;
-    pt.excitation_frequency_hz = f;
-    pt.dominant_frequency_hz = sz.dominant.frequency_hz;
-    pt.dominant_amplitude_m = sz.dominant.amplitude;
-    pt.steady_amplitude_m = in.amplitude_m * std::abs(frequency_response(p, 2 * kPi * f));
-    pt.deviation_dominant_frequency_hz = se.dominant.frequency_hz;
-    pt.deviation_dominant_amplitude_m = se.dominant.amplitude;
-    pt.analysed_duration_s = static_cast<double>(zm.size()) * sim.time_step_s;
-    pt.samples = zm.size();
-    pt.steps_per_period = static_cast<std::size_t>(per_period);
-    pt.time_step_s = sim.time_step_s;
-    r.points.push_back(pt);
   }
   return r;
 }

@@ -14,7 +14,6 @@
 #include "detail/spec.hpp"
 #include "detail/vec_math.hpp"
 #include "scanbound/error.hpp"
-#include "scanbound/filter.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/units.hpp"
 
@@ -324,22 +323,6 @@ bool has_sampled_component(const Surface& s) {
   for (const auto& c : parts)
     if (has_sampled_component(c)) return true;
   return false;
-}
-
-Surface mean_line_surface(const Surface& s, double cutoff_m) {
-  if (const SampledProfile* p = s.sampled()) {
-    GaussianFilterOptions fo;
-    fo.cutoff_m = cutoff_m;
-    return sampled_surface(gaussian_filter(*p, fo),
-                           s.description() + fmt::format(", ISO 16610-21 Gaussian mean line at cutoff {}",
-                                                         format_quantity(cutoff_m, Quantity::length)));
-  }
-  const auto parts = s.components();
-  if (parts.size() == 1 || !has_sampled_component(s)) return s;
-  std::vector<Surface> smoothed;
-  smoothed.reserve(parts.size());
-  for (const auto& c : parts) smoothed.push_back(mean_line_surface(c, cutoff_m));
-  return sum_surface(smoothed);
 }
 
 std::vector<std::string> builtin_surface_names() { return {"paper-sine", "paper-arc", "paper-runout"}; }

@@ -1,22 +1,18 @@
 #pragma once
-// Deviation measures (docs/design.md section 3), velocity-amplitude curves, allowable velocity,
-// accelerated scans and the local quasi-static model. All deviations in surface units [m].
+// Closed forms of the deviation (docs/design.md section 3): steady-state deviation of a sine scan,
+// velocity-amplitude curves with their stages, allowable velocity, and the response from rest. All
+// deviations in surface units [m]. Nothing here simulates: the simulation-based analyses (period
+// peaks, accelerated scans, spectrum sweep) are in analysis.hpp.
 #include <string>
 #include <vector>
 
 #include "scanbound/error.hpp"
 #include "scanbound/probe.hpp"
-#include "scanbound/simulate.hpp"
+#include "scanbound/local_model.hpp"  // the local model, for the planner and its users
+#include "scanbound/measure.hpp"
 
 namespace scanbound {
 
-enum class DeviationMeasure {
-  amplitude,  // A_m - A: indicated amplitude minus true amplitude (the paper's); steady A(|H| - 1)
-  form,       // max |z_m - z|; steady A |H - 1|
-  form_lag,   // max |z_m(t + tau) - z(t)|, tau = 2 xi/w_n; steady A |H e^{j w tau} - 1|
-};
-DeviationMeasure parse_measure(const std::string& name);  // "amplitude" | "form" | "form-lag"
-const char* to_string(DeviationMeasure m);
 
 // Steady-state deviation for z = A sin(omega t) [m]. amplitude: signed A(|H| - 1); form, form_lag: >= 0.
 double steady_deviation(const Probe& p, DeviationMeasure m, double amplitude_m, double omega_rad_s);
@@ -25,8 +21,16 @@ double steady_deviation(const Probe& p, DeviationMeasure m, double amplitude_m, 
 // (xi >= 1/sqrt 2).
 double resonance_velocity(const Probe& p, double spacing_m);
 
+// Outcome of allowable_velocity.
+enum class AllowableStatus {
+  ok,         // velocity_m_s is the first velocity at which the deviation reaches the tolerance: scan below it
+  unbounded,  // the deviation stays below the tolerance at every velocity (velocity_m_s = inf): the
+              // machine's velocity limit, not the probe, bounds the scan
+};
+const char* to_string(AllowableStatus s);  // "ok", "unbounded"
+
 struct AllowableVelocity {
-  Status status = Status::ok;   // ok; unbounded if the tolerance is never exceeded
+  AllowableStatus status = AllowableStatus::ok;
   double velocity_m_s = 0;      // first velocity where |deviation| reaches the tolerance [m/s]
   std::string message;
 };
@@ -85,49 +89,9 @@ struct TransientMax {
 TransientMax transient_max(const Probe& p, double amplitude_m, double spacing_m, double velocity_m_s,
                            int periods);
 
-// Accelerated scans (paper Fig. 6-7).
-struct PeakHeight {
-  int index;                  // k, 1-based surface period
-  double position_m;          // x of the maximum of z_m within (k-1) l <= x <= k l [m]
-  double velocity_m_s;        // v there [m/s]
-  double indicated_height_m;  // A_k = max z_m over the period [m]
-};
-// A_k for every complete period of a simulated scan over a periodic surface of spacing l; the
-// sampled maximum is refined by a parabola through its two neighbours.
-std::vector<PeakHeight> period_peaks(const SimulationResult& r, double spacing_m);
-
-struct AccelInput {
-  double amplitude_m = 40e-6;     // [m]
-  double spacing_m = 2e-3;        // [m]
-  double velocity_m_s = 0.06;     // final velocity [m/s]
-  std::vector<double> accelerations_m_s2 = {0.05};  // [m/s^2]
-  int first_peak = 1;             // ΔA = A_last - A_first
-  int last_peak = 5;
-  double length_m = 0;            // scan length [m]; 0 = until last_peak periods are covered
-  double time_step_s = 0;         // [s]; 0 = automatic
-};
-struct AccelPoint {
-  double acceleration_m_s2;       // [m/s^2]
-  double delta_amplitude_m;       // A_last - A_first [m]
-  std::vector<PeakHeight> peaks;  // the chosen peaks (first, last)
-  std::vector<PeakHeight> all_peaks;  // every period's peak
-};
-std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const AccelInput& in);
-
-// Local (quasi-static) model, valid well below w_n. With dz/dt = z' v, d2z/dt2 = z'' v^2 + z' a,
-// the expansion H = 1 - tau s + (tau^2 - 1/w_n^2) s^2 + O(s^3) gives
-//   form:      e ~ -tau dz/dt - (1 - 4 xi^2) d2z/dt2 / w_n^2
-//   form_lag:  e(t + tau) - lag ~ -(1 - 2 xi^2) d2z/dt2 / w_n^2
-//              (e^{s tau} H = 1 + (tau^2/2 - 1/w_n^2) s^2 + O(s^3): the tau^2 terms do not cancel)
-// (amplitude is treated as form).
-// The model's two coefficients, e = -tau dz/dt - k d2z/dt2:
-struct LocalModel {
-  double tau_s = 0;   // first-order (lag) coefficient [s]: 2 xi/w_n for form, 0 for form_lag
-  double k_s2 = 0;    // second-order coefficient [s^2]: (1 - 4 xi^2)/w_n^2, or (1 - 2 xi^2)/w_n^2 for form_lag
-};
-LocalModel local_model(const Probe& p, DeviationMeasure m);
-// The signed estimate [m] at slope z' [1], curvature z'' [1/m], velocity v [m/s], acceleration a [m/s^2].
-double local_deviation(const Probe& p, DeviationMeasure m, double slope, double curvature_1_m,
-                       double velocity_m_s, double acceleration_m_s2);
+// Closed form: indicated height z_m(t) [m] for z(t) = A sin(omega t) from rest (z_m(0) = 0,
+// dz_m/dt(0) = 0), any damping (under-, critically, over-damped):
+//   z_m = A|H| sin(omega t + phi) + transient
+double sine_response_from_rest(const Probe& p, double amplitude_m, double omega_rad_s, double t_s);
 
 }  // namespace scanbound

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "scanbound/deviation.hpp"
+#include "scanbound/analysis.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
 #include "scanbound/spectrum.hpp"
@@ -103,11 +104,11 @@ struct Figure {
 enum class Format { svg, png, pdf };
 // Format from the file's extension; InputError (parameter = `option`) naming the path and the
 // accepted extensions otherwise.
-Format format_from_path(const std::string& path, const std::string& option = "--plot");
+Format format_from_path(const std::string& path, const std::string& option = "figure file");
 
 // Checks, before any computation, that `path` can take a figure: accepted extension, an existing
 // writable folder, and a gnuplot to draw it (InputError otherwise). Empty path: nothing to check.
-void check_plot_path(const std::string& path, const std::string& option = "--plot");
+void check_plot_path(const std::string& path, const std::string& option = "figure file");
 
 // The gnuplot executable to run: $SCANBOUND_GNUPLOT if set, else "gnuplot" found in PATH.
 // Throws InputError when it cannot be found, saying `apt-get install gnuplot-nox` (or `make deps`).

@@ -1,14 +1,18 @@
 #pragma once
 // The whole numerical library, scanbound::core (docs/library.md). The figure layer
 // (scanbound::plot: plot.hpp, report.hpp, paper.hpp) is included separately.
+#include "scanbound/analysis.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/filter.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/io.hpp"
+#include "scanbound/local_model.hpp"
+#include "scanbound/measure.hpp"
 #include "scanbound/motion.hpp"
 #include "scanbound/plan.hpp"
 #include "scanbound/probe.hpp"
+#include "scanbound/signal.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
 #include "scanbound/surface.hpp"

@@ -87,9 +87,4 @@ double choose_time_step(const Probe& p, const Surface& s, const Motion& m);
 SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m,
                           const SimulationOptions& opt = {});
 
-// Closed form: indicated height z_m(t) [m] for z(t) = A sin(omega t) from rest (z_m(0) = 0,
-// dz_m/dt(0) = 0), any damping (under-, critically, over-damped):
-//   z_m = A|H| sin(omega t + phi) + transient
-double sine_response_from_rest(const Probe& p, double amplitude_m, double omega_rad_s, double t_s);
-
 }  // namespace scanbound

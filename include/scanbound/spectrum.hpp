@@ -3,9 +3,8 @@
 //   - one-sided amplitude spectrum in the signal's units, corrected for the window's coherent gain
 //     (a sine of amplitude A reads A at its frequency whatever the window), with zero-padding;
 //   - the dominant peak with sub-bin interpolation (exact for one tone: the window's kernel is fitted);
-//   - Welch power spectral density; short-time Fourier transform (spectrogram);
-//   - spectrum against velocity: dominant frequency and amplitude of simulated sine scans
-//     (paper Fig. 4c-d, 13, 15: f = v/l, and the amplitude peak at resonance).
+//   - Welch power spectral density; short-time Fourier transform (spectrogram).
+// The spectrum against velocity (simulated scans) is in analysis.hpp, above the simulation.
 // Frequencies in Hz (names say _hz), times in s, amplitudes in the signal's unit (SI: m for heights).
 #include <cstddef>
 #include <limits>
@@ -13,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "scanbound/probe.hpp"
+#include "scanbound/signal.hpp"  // the recordings analysed here (UniformSignal)
 
 namespace scanbound {
 
@@ -28,34 +27,6 @@ const char* to_string(Window w);
 std::vector<double> window_samples(Window w, std::size_t n);
 double coherent_gain(Window w);                  // mean of the window, a_0 [1]
 double equivalent_noise_bandwidth_bins(Window w);  // ENBW = n sum w^2 / (sum w)^2 [bins]
-
-// A uniformly sampled signal.
-struct UniformSignal {
-  double start_time_s = 0;      // t_0 [s]
-  double time_step_s = 0;       // dt [s]
-  std::vector<double> values;   // samples, SI units of the quantity (m for heights)
-  bool resampled = false;       // true if interpolated onto a uniform grid
-  double jitter = 0;            // max |t_i - (t_0 + i dt)| / dt of the original time stamps [1]
-  std::string origin;           // file name or "signal", for messages
-  double sample_rate_hz() const { return 1.0 / time_step_s; }
-};
-
-struct SignalOptions {
-  bool resample = false;          // interpolate linearly onto a uniform grid if the jitter is too large
-  double max_jitter = 0.01;       // allowed max |t_i - (t_0 + i dt)| / dt [1]
-  std::size_t min_samples = 64;   // fewer samples is an error
-  bool allow_flat = false;        // a constant signal is an error unless allowed
-};
-
-// Checks time stamps t [s] and values (same size): strictly increasing times (a repeated or
-// decreasing stamp is an error naming the row), finite values, at least min_samples, jitter within
-// max_jitter (else an error unless resample), and a signal that is not flat. InputError otherwise.
-UniformSignal make_uniform_signal(const std::vector<double>& t_s, const std::vector<double>& values,
-                                  const SignalOptions& opt = {}, const std::string& origin = "signal");
-// Reads a CSV with a time column (named `time_column`, else "t", else the first) and a length column
-// (named `column`, else "z", else the first other column), units in the header (e.g. t_s,z_um).
-UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt = {},
-                              const std::string& column = "", const std::string& time_column = "");
 
 struct SpectrumOptions {
   Window window = Window::hann;
@@ -136,38 +107,5 @@ struct Spectrogram {
 };
 Spectrogram spectrogram(std::span<const double> x, double time_step_s, double start_time_s = 0,
                         const StftOptions& opt = {});
-
-// Spectrum against velocity for z = A sin(2 pi x / l) scanned at uniform velocities v.
-struct SweepInput {
-  double amplitude_m = 40e-6;          // A, semi-amplitude [m]
-  double spacing_m = 2e-3;             // l [m]
-  std::vector<double> velocities_m_s;  // [m/s], each > 0
-  int periods = 32;                    // surface periods analysed per velocity
-  bool skip_transient = true;          // analyse only after the start transient decayed (7/(xi w_n))
-  Window window = Window::hann;
-  int samples_per_period = 200;        // least simulation steps N per excitation period (and per T_n if the transient
-                                       // is kept). The piecewise-linear input loses (pi/N)^2/3 of the amplitude
-                                       // (8e-5 at 200); where that would exceed 1e-3 of the deviation A|H - 1|
-                                       // (low speeds), N is raised to pi / sqrt(3e-3 |H - 1|/|H|)
-};
-struct SweepPoint {
-  double velocity_m_s = 0;                   // v [m/s]
-  double excitation_frequency_hz = 0;        // v / l [Hz]
-  double dominant_frequency_hz = 0;          // of the indicated height z_m [Hz]
-  double dominant_amplitude_m = 0;           // [m]
-  double steady_amplitude_m = 0;             // closed form A |H(j 2 pi v/l)| [m], for comparison
-  double deviation_dominant_frequency_hz = 0;  // of e = z_m - z [Hz]
-  double deviation_dominant_amplitude_m = 0;   // [m]
-  double analysed_duration_s = 0;            // [s]
-  std::size_t samples = 0;                   // samples analysed
-  std::size_t steps_per_period = 0;          // simulation steps per excitation period [1]
-  double time_step_s = 0;                    // simulation time step [s]
-};
-struct SweepResult {
-  std::vector<SweepPoint> points;
-  double resonance_velocity_m_s = std::numeric_limits<double>::quiet_NaN();  // f_peak l [m/s]; NaN if none
-};
-// Simulates each scan exactly (simulate()) and takes the dominant peak of z_m and of e.
-SweepResult spectrum_sweep(const Probe& p, const SweepInput& in);
 
 }  // namespace scanbound

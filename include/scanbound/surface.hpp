@@ -66,15 +66,6 @@ Surface sampled_surface(SampledProfile profile, std::string description = "sampl
 
 // True if the surface is a sampled profile or a sum with a sampled component.
 bool has_sampled_component(const Surface& s);
-// The surface whose slope and curvature a local (quasi-static) estimate uses: every sampled component
-// replaced by its ISO 16610-21 Gaussian mean line at cutoff_m [m] (filter.hpp gaussian_filter, on
-// the same positions, linear between them; slope and curvature are then the three-point differences
-// of the mean line), the analytic components as they are. The raw samples' differences amplify their
-// noise by 1/dx^2 (50 nm of noise at 2 um spacing is a curvature of order 1e4 1/m, a 10 um step one
-// of 1e3 1/m per sample); the mean line keeps the wavelengths longer than the cutoff (50 % at the
-// cutoff). Heights of the result are the mean line's: use it for derivatives, not for simulation.
-// InputError (naming cutoff) for cutoff_m not > 0 or longer than a sampled component.
-Surface mean_line_surface(const Surface& s, double cutoff_m);
 
 // The paper's examples:
 //  "paper-sine":   80 um peak-to-valley (A = 40 um), 2 mm spacing, 10 mm long

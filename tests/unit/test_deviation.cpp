@@ -15,6 +15,7 @@
 
 #include "reference/odeint_reference.hpp"
 #include "scanbound/deviation.hpp"
+#include "scanbound/analysis.hpp"
 #include "scanbound/error.hpp"
 
 using namespace scanbound;
@@ -129,7 +130,7 @@ TEST(Measures, Names) {
   EXPECT_EQ(parse_measure("form"), DeviationMeasure::form);
   EXPECT_EQ(parse_measure("form-lag"), DeviationMeasure::form_lag);
   for (auto m : kMeasures) EXPECT_EQ(parse_measure(to_string(m)), m);
-  expect_input_error([] { parse_measure("peak"); }, {"--measure", "peak", "amplitude, form or form-lag"});
+  expect_input_error([] { parse_measure("peak"); }, {"measure", "peak", "amplitude, form or form-lag"});
 }
 
 // ---- resonance velocity --------------------------------------------------------------------------
@@ -166,12 +167,12 @@ void check_allowable(const Probe& p, DeviationMeasure m, double A, double l, dou
   const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
   const double r_closed = closed_allowable_r(m, xi, tol / A);
   if (m != DeviationMeasure::form_lag && std::isnan(r_closed)) {
-    EXPECT_EQ(av.status, Status::unbounded);
+    EXPECT_EQ(av.status, AllowableStatus::unbounded);
     EXPECT_FALSE(std::isfinite(av.velocity_m_s));
     EXPECT_FALSE(av.message.empty());
     return;
   }
-  ASSERT_EQ(av.status, Status::ok) << av.message;
+  ASSERT_EQ(av.status, AllowableStatus::ok) << av.message;
   const double r = 2 * pi * av.velocity_m_s / l / wn;
   if (m != DeviationMeasure::form_lag) {
     EXPECT_NEAR(r, r_closed, rel * r_closed);
@@ -205,7 +206,7 @@ TEST(Allowable, PaperA80Over2) {
   // A(|H| - 1) = 1 um. Closed form: 50.0 mm/s (the paper reads about 48 mm/s off its Fig. 5).
   const Probe p = builtin_probe("paper-table1");
   const auto av = allowable_velocity(p, DeviationMeasure::amplitude, 40e-6, 2e-3, 1e-6);
-  ASSERT_EQ(av.status, Status::ok);
+  ASSERT_EQ(av.status, AllowableStatus::ok);
   const double r = closed_allowable_r(DeviationMeasure::amplitude, 0.02, 1.0 / 40);
   const double fn1 = std::sqrt(22.234 / 2.2e-5) / (2 * pi);
   EXPECT_NEAR(av.velocity_m_s, r * fn1 * 2e-3, 1e-9 * av.velocity_m_s);
@@ -216,21 +217,21 @@ TEST(Allowable, UnboundedAndBadInput) {
   // form with a tolerance above the largest |H - 1| (heavily damped): never exceeded
   const Probe heavy = probe_from_modal(160, 2.0);
   const auto f = allowable_velocity(heavy, DeviationMeasure::form, 1e-6, 1e-3, 5e-6);
-  EXPECT_EQ(f.status, Status::unbounded);
+  EXPECT_EQ(f.status, AllowableStatus::unbounded);
   // amplitude without a peak and tolerance >= amplitude
   const auto a = allowable_velocity(heavy, DeviationMeasure::amplitude, 1e-6, 1e-3, 1e-6);
-  EXPECT_EQ(a.status, Status::unbounded);
+  EXPECT_EQ(a.status, AllowableStatus::unbounded);
   // amplitude with a peak that stays below the tolerance: A (|H|_peak - 1) = A (1/(2 xi sqrt(1 - xi^2)) - 1)
   const Probe p1 = builtin_probe("paper-table1");
   const auto small = allowable_velocity(p1, DeviationMeasure::amplitude, 1e-9, 2e-3, 1e-6);
-  EXPECT_EQ(small.status, Status::unbounded);
+  EXPECT_EQ(small.status, AllowableStatus::unbounded);
   const double peak_dev = 1e-9 * (1 / (2 * 0.02 * std::sqrt(1 - 0.02 * 0.02)) - 1);  // 24.01 nm
   EXPECT_NEAR(peak_dev, 24.01e-9, 0.01e-9);
   EXPECT_NE(small.message.find("at most 24.01 nm (at the resonance)"), std::string::npos) << small.message;
   EXPECT_NE(small.message.find("-1 nm"), std::string::npos) << small.message;
   // form-lag with a huge tolerance
   const auto g = allowable_velocity(heavy, DeviationMeasure::form_lag, 1e-6, 1e-3, 1.0);
-  EXPECT_EQ(g.status, Status::unbounded);
+  EXPECT_EQ(g.status, AllowableStatus::unbounded);
   const Probe p = builtin_probe("paper-table1");
   for (auto m : kMeasures) {
     expect_input_error([&] { allowable_velocity(p, m, 40e-6, 2e-3, 0); }, {"tolerance", "0"});
@@ -264,7 +265,7 @@ TEST(Curve, PointsStagesAndValidation) {
       EXPECT_NEAR(pt.phase_rad, std::arg(H), 1e-12);
     }
     EXPECT_NEAR(c.resonance_velocity_m_s, resonance_velocity(p, 2e-3), 1e-15);
-    ASSERT_EQ(c.allowable.status, Status::ok);
+    ASSERT_EQ(c.allowable.status, AllowableStatus::ok);
     EXPECT_NEAR(c.allowable.velocity_m_s, allowable_velocity(p, m, 40e-6, 2e-3, 1e-6).velocity_m_s, 1e-15);
     // stages: I [2 mm/s, v_allow], II [v_allow, v_res], III [v_res, 600 mm/s]
     ASSERT_EQ(c.stages.size(), 3u);
@@ -287,10 +288,10 @@ TEST(Curve, PointsStagesAndValidation) {
   bad([](CurveInput& b) { b.amplitude_m = NAN; }, "amplitude");
   bad([](CurveInput& b) { b.spacing_m = 0; }, "spacing");
   bad([](CurveInput& b) { b.spacing_m = -1e-3; }, "spacing");
-  bad([](CurveInput& b) { b.velocity_min_m_s = 0; }, "velocities");
-  bad([](CurveInput& b) { b.velocity_min_m_s = -1e-3; }, "velocities");
-  bad([](CurveInput& b) { b.velocity_max_m_s = 1e-3; }, "velocities");
-  bad([](CurveInput& b) { b.velocity_max_m_s = INFINITY; }, "velocities");
+  bad([](CurveInput& b) { b.velocity_min_m_s = 0; }, "CurveInput.velocity_min_m_s");
+  bad([](CurveInput& b) { b.velocity_min_m_s = -1e-3; }, "CurveInput.velocity_min_m_s");
+  bad([](CurveInput& b) { b.velocity_max_m_s = 1e-3; }, "CurveInput.velocity_max_m_s");
+  bad([](CurveInput& b) { b.velocity_max_m_s = INFINITY; }, "CurveInput.velocity_max_m_s");
   bad([](CurveInput& b) { b.points = 1; }, "points");
   bad([](CurveInput& b) { b.tolerance_m = 0; }, "tolerance");
   bad([](CurveInput& b) { b.tolerance_m = -1e-6; }, "tolerance");
@@ -451,9 +452,9 @@ TEST(Accel, PeriodPeaksAndDeltaAMatchOdeint) {
   bad([](AccelInput& b) { b.accelerations_m_s2 = {}; }, "acceleration");
   bad([](AccelInput& b) { b.accelerations_m_s2 = {0.0}; }, "acceleration");
   bad([](AccelInput& b) { b.accelerations_m_s2 = {-1.0}; }, "acceleration");
-  bad([](AccelInput& b) { b.first_peak = 5, b.last_peak = 5; }, "peaks");
-  bad([](AccelInput& b) { b.first_peak = 0; }, "peaks");
-  bad([](AccelInput& b) { b.last_peak = 9, b.length_m = 10e-3; }, "peaks");
+  bad([](AccelInput& b) { b.first_peak = 5, b.last_peak = 5; }, "AccelInput.first_peak");
+  bad([](AccelInput& b) { b.first_peak = 0; }, "AccelInput.first_peak");
+  bad([](AccelInput& b) { b.last_peak = 9, b.length_m = 10e-3; }, "AccelInput.last_peak");
   bad([](AccelInput& b) { b.spacing_m = 0; }, "spacing");
   bad([](AccelInput& b) { b.amplitude_m = -1e-6; }, "amplitude");
   bad([](AccelInput& b) { b.velocity_m_s = 0; }, "velocity");

@@ -594,7 +594,7 @@ TEST(Identify, BadInputIsAnError) {
     make_uniform_signal(tj, rec.z);
     FAIL() << "jitter accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--resample"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("SignalOptions.resample"), std::string::npos) << e.what();
   }
   SignalOptions so;
   so.resample = true;

@@ -320,7 +320,7 @@ TEST(Plot, SpectrogramFigureIsTheStftAsAHeatMap) {
   // One frame is no map.
   so.segment_length = 4000;
   expect_input_error([&] { spectrogram_figure(spectrogram(x, dt, 0, so), "one frame"); },
-                     {"spectrogram", "1 frame", "at least 2 frames", "--segment"});
+                     {"spectrogram", "1 frame", "at least 2 frames", "StftOptions.segment_length"});
 }
 
 TEST(Plot, SpectrumFigureZoomsToItsPeaks) {

@@ -700,10 +700,10 @@ TEST(Simulate, BadInput) {
   expect_error(opts(0, 0), m, "length");  // no length at all
   expect_error(opts(-1e-3, 0), m, "length");
   expect_error(opts(NAN, 0), m, "length");
-  expect_error(opts(10e-3, -1e-5), m, "time-step");
-  expect_error(opts(10e-3, NAN), m, "time-step");
-  expect_error(opts(10e-3, INFINITY), m, "time-step");
-  expect_error(opts(10e-3, 1e-12), m, "time-step");  // too many samples
+  expect_error(opts(10e-3, -1e-5), m, "SimulationOptions.time_step_s");
+  expect_error(opts(10e-3, NAN), m, "SimulationOptions.time_step_s");
+  expect_error(opts(10e-3, INFINITY), m, "SimulationOptions.time_step_s");
+  expect_error(opts(10e-3, 1e-12), m, "SimulationOptions.time_step_s");  // too many samples
   expect_error(opts(30e-3, 0), trapezoid_motion(0.05, 1.0, 20e-3), "never reaches");
   SimulationOptions o = opts(10e-3, 0);
   o.duration_s = -1;

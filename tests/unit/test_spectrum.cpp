@@ -6,6 +6,7 @@
 #include <random>
 
 #include "scanbound/deviation.hpp"
+#include "scanbound/analysis.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
@@ -324,7 +325,7 @@ TEST(Spectrum, SweepSamplingAndItsLimit) {
   SweepInput slow;
   slow.velocities_m_s = {0.01, 0.2};
   scanbound::test::expect_input_error([&] { spectrum_sweep(probe_from_modal(1.0, 1e-4), slow); },
-                     {"--velocities", "200 mm/s", "samples", "transient", "1592 s", "scanbound curve"});
+                     {"SweepInput.velocities_m_s", "200 mm/s", "samples", "transient", "1592 s", "scanbound curve"});
 }
 
 TEST(Spectrum, SignalChecks) {

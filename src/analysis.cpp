@@ -1,0 +1,192 @@
+#include "scanbound/analysis.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <numbers>
+
+#include "scanbound/deviation.hpp"
+#include "scanbound/error.hpp"
+#include "scanbound/motion.hpp"
+#include "scanbound/surface.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+constexpr double inf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+std::vector<PeakHeight> period_peaks(const SimulationResult& r, double l) {
+  require_positive(l, Quantity::length, "spacing_m");
+  const auto& S = r.series;
+  if (S.x.empty()) throw InputError("simulation", "no series", "must keep its series to find peaks");
+  std::vector<PeakHeight> out;
+  const double x_end = S.x.back();
+  const int complete = static_cast<int>(std::floor(x_end / l * (1 + 1e-12)));
+  out.reserve(static_cast<std::size_t>(std::max(0, complete)));
+  std::size_t i = 0;
+  for (int k = 1; k <= complete; ++k) {
+    const double a = (k - 1) * l, b = k * l;
+    PeakHeight best{k, nan, nan, -inf};
+    while (i < S.x.size() && S.x[i] < a) ++i;
+    std::size_t j = i;
+    std::size_t jbest = S.x.size();
+    for (; j < S.x.size() && S.x[j] <= b; ++j)
+      if (S.z_m[j] > best.indicated_height_m) {
+        best = {k, S.x[j], S.v[j], S.z_m[j]};
+        jbest = j;
+      }
+    // Refine an interior maximum by the parabola through the three samples around it:
+    //   delta = (y_- - y_+) / (2 (y_- - 2 y_0 + y_+)),  y_max = y_0 - (y_- - y_+) delta / 4.
+    if (jbest > 0 && jbest + 1 < S.x.size() && S.x[jbest - 1] >= a && S.x[jbest + 1] <= b) {
+      const double ym = S.z_m[jbest - 1], y0 = S.z_m[jbest], yp = S.z_m[jbest + 1];
+      const double den = ym - 2 * y0 + yp;
+      if (den < 0) {
+        const double delta = 0.5 * (ym - yp) / den;
+        best.indicated_height_m = y0 - 0.25 * (ym - yp) * delta;
+        const std::size_t side = delta < 0 ? jbest - 1 : jbest + 1;
+        const double f = std::fabs(delta);
+        best.position_m = S.x[jbest] + f * (S.x[side] - S.x[jbest]);
+        best.velocity_m_s = S.v[jbest] + f * (S.v[side] - S.v[jbest]);
+      }
+    }
+    if (std::isfinite(best.indicated_height_m)) out.push_back(best);
+  }
+  return out;
+}
+
+std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const AccelInput& in) {
+  validate(p);
+  require_positive(in.amplitude_m, Quantity::length, "AccelInput.amplitude_m");
+  require_positive(in.spacing_m, Quantity::length, "AccelInput.spacing_m");
+  require_positive(in.velocity_m_s, Quantity::velocity, "AccelInput.velocity_m_s");
+  if (in.accelerations_m_s2.empty()) throw InputError("AccelInput.accelerations_m_s2", "(none)", "give at least one acceleration");
+  if (in.first_peak < 1 || in.last_peak <= in.first_peak)
+    throw InputError("AccelInput.first_peak", fmt::format("{},{}", in.first_peak, in.last_peak),
+                     "must be two period indices FIRST,LAST with 1 <= FIRST < LAST");
+  const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
+  const double length = in.length_m > 0 ? in.length_m : in.last_peak * in.spacing_m;
+  std::vector<AccelPoint> out;
+  for (double a : in.accelerations_m_s2) {
+    require_positive(a, Quantity::acceleration, "AccelInput.accelerations_m_s2");
+    Motion m = accel_motion(a, in.velocity_m_s);
+    SimulationOptions opt;
+    opt.length_m = length;
+    opt.time_step_s = in.time_step_s;
+    SimulationResult r = simulate(p, surf, m, opt);
+    AccelPoint pt;
+    pt.acceleration_m_s2 = a;
+    pt.all_peaks = period_peaks(r, in.spacing_m);
+    if (static_cast<int>(pt.all_peaks.size()) < in.last_peak)
+      throw InputError("AccelInput.last_peak", std::to_string(in.last_peak),
+                       fmt::format("is beyond the scan: only {} complete periods in {}", pt.all_peaks.size(),
+                                   format_quantity(length, Quantity::length)));
+    const auto& f = pt.all_peaks[static_cast<std::size_t>(in.first_peak - 1)];
+    const auto& l = pt.all_peaks[static_cast<std::size_t>(in.last_peak - 1)];
+    pt.peaks = {f, l};
+    pt.delta_amplitude_m = l.indicated_height_m - f.indicated_height_m;
+    out.push_back(std::move(pt));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Spectrum against velocity
+
+SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
+  validate(p);
+  if (!(in.amplitude_m > 0) || !std::isfinite(in.amplitude_m))
+    throw InputError("SweepInput.amplitude_m", format_value(in.amplitude_m), "must be a length > 0");
+  if (!(in.spacing_m > 0) || !std::isfinite(in.spacing_m))
+    throw InputError("SweepInput.spacing_m", format_value(in.spacing_m), "must be a length > 0");
+  if (in.velocities_m_s.empty()) throw InputError("SweepInput.velocities_m_s", "(none)", "needs at least one velocity");
+  if (in.periods < 4) throw InputError("SweepInput.periods", std::to_string(in.periods), "must be >= 4");
+  if (in.samples_per_period < 8)
+    throw InputError("SweepInput.samples_per_period", std::to_string(in.samples_per_period), "must be >= 8");
+  SweepResult r;
+  r.resonance_velocity_m_s = resonance_velocity(p, in.spacing_m);
+  const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const double tn = 2 * kPi / wn;
+  // The start transient decays as e^{-xi w_n t} (for xi < 1; the slower pole for xi > 1).
+  const double slow = xi < 1 ? xi * wn : wn * (xi - std::sqrt(xi * xi - 1));
+  const double t_skip = in.skip_transient ? 7 / slow : 0.0;
+  // Per velocity: the step and the samples skipped (while the transient decays) and analysed. The FOH
+  // discretization is exact at any step for the piecewise-linear input, so the step only has to
+  // resolve what is analysed: the excitation, and T_n while the transient is kept. Each excitation
+  // period has a whole number N of steps, so that the window covers exactly `periods` periods.
+  //
+  // The simulated input is the sine's piecewise-linear interpolant, whose component at w is the sine
+  // times S = sinc^2(w dt/2) (the hat kernel's transform; no phase), S = 1 - (pi/N)^2/3 + O(N^-4) with
+  // w dt = 2 pi/N. The deviation's phasor is then A (S H - 1) instead of A (H - 1): off by at most
+  // (1 - S)|H| A. At low speed the deviation A|H - 1| ~ A 2 xi w/w_n is far smaller than A|H|, so
+  // N = 200 (1 - S = 8e-5) put +12 % on it at 2 mm/s (paper-table1, l = 2 mm). N is therefore also at
+  // least pi / sqrt(3 eps |H - 1|/|H|), which holds (1 - S)|H| <= eps |H - 1|, eps = 1e-3.
+  constexpr double hold_share = 1e-3;  // eps: the hold's share of the deviation
+  struct Steps {
+    double dt;
+    std::size_t skip, window;
+    double per_period;
+  };
+  const SimulationOptions limits;
+  auto steps_for = [&](double v) {
+    if (!(v > 0) || !std::isfinite(v)) throw InputError("SweepInput.velocities_m_s", format_value(v), "must be velocities > 0");
+    const double period = in.spacing_m / v;
+    const std::complex<double> H = frequency_response(p, 2 * kPi / period);
+    const double hold = std::ceil(kPi / std::sqrt(3 * hold_share * std::abs(H - 1.0) / std::abs(H)));
+    const double per_period = std::max(hold, static_cast<double>(in.samples_per_period) *
+                                                 (in.skip_transient ? 1.0 : std::max(1.0, std::ceil(period / tn))));
+    const double window = static_cast<double>(in.periods) * per_period;
+    const double dt = period / per_period;
+    const double skip = std::ceil(t_skip / dt);
+    if (skip + window > static_cast<double>(limits.max_samples))
+      throw InputError("SweepInput.velocities_m_s", format_quantity(v, Quantity::velocity),
+                       fmt::format("needs {:.3g} simulated samples: the probe's start transient (time constant {}) "
+                                   "is simulated for {} before the analysis, at {:.0f} steps per excitation period, "
+                                   "more than the limit {}; for a probe this slow or lightly damped use "
+                                   "`scanbound curve`, whose steady amplitude is the closed form",
+                                   skip + window, format_quantity(1 / slow, Quantity::time),
+                                   format_quantity(t_skip, Quantity::time), per_period, limits.max_samples));
+    return Steps{dt, static_cast<std::size_t>(skip), static_cast<std::size_t>(window), per_period};
+  };
+  std::vector<Steps> plan;  // every velocity checked before the first simulation
+  for (double v : in.velocities_m_s) plan.push_back(steps_for(v));
+  for (std::size_t iv = 0; iv < plan.size(); ++iv) {
+    const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
+    const auto [dt, skip, steps_per_window, per_period] = plan[iv];
+    SimulationOptions so;
+    so.time_step_s = dt;
+    so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
+    const SimulationResult sim = simulate(p, surf, uniform_motion(v), so);
+    const auto& S = sim.series;
+    const std::size_t n0 = std::min(skip, S.z_m.size() - 1);
+    std::span<const double> zm(S.z_m.data() + n0, S.z_m.size() - n0);
+    std::span<const double> e(S.e.data() + n0, S.e.size() - n0);
+    SpectrumOptions o;
+    o.window = in.window;
+    const auto sz = amplitude_spectrum(zm, sim.time_step_s, o);
+    const auto se = amplitude_spectrum(e, sim.time_step_s, o);
+    SweepPoint pt;
+    pt.velocity_m_s = v;
+    pt.excitation_frequency_hz = f;
+    pt.dominant_frequency_hz = sz.dominant.frequency_hz;
+    pt.dominant_amplitude_m = sz.dominant.amplitude;
+    pt.steady_amplitude_m = in.amplitude_m * std::abs(frequency_response(p, 2 * kPi * f));
+    pt.deviation_dominant_frequency_hz = se.dominant.frequency_hz;
+    pt.deviation_dominant_amplitude_m = se.dominant.amplitude;
+    pt.analysed_duration_s = static_cast<double>(zm.size()) * sim.time_step_s;
+    pt.samples = zm.size();
+    pt.steps_per_period = static_cast<std::size_t>(per_period);
+    pt.time_step_s = sim.time_step_s;
+    r.points.push_back(pt);
+  }
+  return r;
+}
+
+}  // namespace scanbound
