@@ -21,14 +21,17 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
   IdentifyOptions opt;
   if (!o.release.empty()) opt.release_time_s = quantity_option(o.release, Quantity::time, "--release");
   if (!o.end.empty()) opt.end_time_s = quantity_option(o.end, Quantity::time, "--end");
+  // The options' fields as this command sets them. The library's value (its SI time, formatted) is
+  // kept in the message, as this command has always printed it ('--release '100 s' is outside ...').
+  const FieldFlags flags = {{"IdentifyOptions.release_time_s", "--release"}, {"IdentifyOptions.end_time_s", "--end"}};
   SignalOptions so;
   so.resample = o.resample;
   so.min_samples = 64;
   const UniformSignal s = load_signal_csv(o.file, so, o.column, o.time_column);
-  const IdentifyResult r = identify_free_decay(s, opt);
-  if (r.status != Status::ok) g.exit_code = exit_status;
+  const IdentifyResult r = with_fields(flags, [&] { return identify_free_decay(s, opt); });
+  if (r.status != IdentifyStatus::ok) g.exit_code = exit_status;
   std::string name = o.name.empty() ? std::filesystem::path(o.file).stem().string() : o.name;
-  const bool write = !g.output.empty() && r.status == Status::ok;
+  const bool write = !g.output.empty() && r.status == IdentifyStatus::ok;
   if (write) save_probe_file(identified_probe(r, name), g.output);
   if (!g.plot.empty())
     plot::render(plot::identify_figure(s, r, fmt::format("Free-decay identification of {}: {}", o.file, to_string(r.status))),

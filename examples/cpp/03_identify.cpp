@@ -33,5 +33,5 @@ int main() {
   std::printf("natural_frequency_uncertainty_hz = %.3e\n", r.natural_frequency_uncertainty_hz);
   std::printf("damping_ratio = %.6f\n", r.damping_ratio);
   std::printf("damping_ratio_uncertainty = %.3e\n", r.damping_ratio_uncertainty);
-  return r.status == Status::ok ? 0 : 3;
+  return r.status == IdentifyStatus::ok ? 0 : 3;
 }

@@ -139,7 +139,7 @@ TEST(Identify, PrecisionAcrossTheRangeAt40dB) {
         p.seed = seed++;
         const auto r = identify(p);
         SCOPED_TRACE(describe(p));
-        ASSERT_EQ(r.status, Status::ok) << r.message;
+        ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
         EXPECT_GE(r.snr_db, 39.0);
         EXPECT_LT(std::abs(r.natural_frequency_hz / fn - 1), 5e-4);
         EXPECT_LT(std::abs(r.damping_ratio / xi - 1), 0.02);
@@ -164,7 +164,7 @@ TEST(Identify, HeavyDampingPrecisionWhereTheDataAllowIt) {
         EXPECT_LT(std::abs(r40.damping_ratio - xi), 4 * r40.damping_ratio_uncertainty);
         p.noise = 0.3e-3;  // 70 dB
         const auto r = identify(p);
-        ASSERT_EQ(r.status, Status::ok) << r.message;
+        ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
         EXPECT_LT(std::abs(r.natural_frequency_hz / fn - 1), 5e-4);
         EXPECT_LT(std::abs(r.damping_ratio / xi - 1), 0.02);
       }
@@ -302,7 +302,7 @@ TEST(Identify, EstimatorReachesTheCramerRaoBound) {
         p.seed = seed++;
         const auto r = identify(p);
         SCOPED_TRACE(describe(p));
-        ASSERT_EQ(r.status, Status::ok) << r.message;
+        ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
         const double ef = (r.natural_frequency_hz / fn - 1) / c.natural_frequency_rel;
         const double ex = (r.damping_ratio / xi - 1) / c.damping_ratio_rel;
         EXPECT_LT(std::abs(ef), 5);
@@ -354,7 +354,7 @@ TEST(Identify, NoiseFreeDecayToMachinePrecision) {
     p.noise = 0;
     const auto r = identify(p);
     SCOPED_TRACE(describe(p));
-    ASSERT_EQ(r.status, Status::ok) << r.message;
+    ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
     EXPECT_NEAR(r.natural_frequency_hz, 733, 733 * 1e-10);
     EXPECT_NEAR(r.damping_ratio, xi, xi * 1e-9);
     EXPECT_NEAR(r.offset_m + r.drift_m_s * (0 - r.start_time_s), p.offset_m, 1e-12);
@@ -422,7 +422,7 @@ TEST(Identify, PaperPrototypeIdentifiedBack) {
   p.decay_cycles = 60;
   p.tail_cycles = 40;
   const auto r = identify(p);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
   EXPECT_NEAR(r.natural_frequency_hz, 144, 144 * 5e-4);
   EXPECT_NEAR(r.damping_ratio, 0.0225, 0.0225 * 0.02);
   EXPECT_NEAR(r.decay_rate_1_s, 0.0225 * 2 * std::numbers::pi * 144, 0.02 * 0.0225 * 2 * std::numbers::pi * 144);
@@ -454,7 +454,7 @@ TEST(Identify, ClippedStartIsLeftOut) {
   p.noise = 0.002;
   p.clip_m = 22e-6;  // the first peaks exceed the sensor's range
   const auto r = identify(p);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
   EXPECT_GT(r.segment.clipped_samples, 0u);
   EXPECT_NEAR(r.natural_frequency_hz, 144, 144 * 5e-4);
   EXPECT_NEAR(r.damping_ratio, 0.0225, 0.0225 * 0.02);
@@ -465,7 +465,7 @@ TEST(Identify, DecayAlreadyUnderWayAtTheStart) {
   p.contact_cycles = 0;
   p.release_offset_samples = -3.6;  // released 3.6 samples before the record starts
   const auto r = identify(p);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
   EXPECT_FALSE(r.segment.release_in_record);
   EXPECT_EQ(r.segment.start_index, 0u);
   EXPECT_NEAR(r.natural_frequency_hz, 144, 144 * 5e-4);
@@ -479,9 +479,9 @@ TEST(Identify, GivenReleaseAndEnd) {
   opt.release_time_s = rec.release_time_s + 0.002;
   opt.end_time_s = rec.release_time_s + 0.2;
   const auto r = identify_free_decay(make_uniform_signal(rec.t, rec.z), opt);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
-  EXPECT_GE(r.segment.start_time_s, opt.release_time_s);
-  EXPECT_LE(r.segment.end_time_s, opt.end_time_s + 1e-12);
+  ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
+  EXPECT_GE(r.segment.start_time_s, *opt.release_time_s);
+  EXPECT_LE(r.segment.end_time_s, *opt.end_time_s + 1e-12);
   EXPECT_NEAR(r.natural_frequency_hz, 144, 144 * 1e-3);
 }
 
@@ -491,7 +491,7 @@ TEST(Identify, TooFewCycles) {
   p.decay_cycles = 3;
   p.tail_cycles = 0;
   const auto r = identify(p);
-  EXPECT_EQ(r.status, Status::too_few_cycles) << r.message;
+  EXPECT_EQ(r.status, IdentifyStatus::too_few_cycles) << r.message;
   EXPECT_LT(r.cycles_used, 5);
   EXPECT_NE(r.message.find("record longer"), std::string::npos) << r.message;
   EXPECT_THROW(identified_probe(r), InputError);
@@ -501,7 +501,7 @@ TEST(Identify, LowSnr) {
   DecaySpec p;
   p.noise = 0.2;  // 14 dB
   const auto r = identify(p);
-  EXPECT_EQ(r.status, Status::low_snr) << r.message;
+  EXPECT_EQ(r.status, IdentifyStatus::low_snr) << r.message;
   EXPECT_LT(r.snr_db, 20);
   EXPECT_NE(r.message.find("average several releases"), std::string::npos) << r.message;
   EXPECT_THROW(identified_probe(r), InputError);
@@ -516,7 +516,7 @@ TEST(Identify, NoOscillationInNoise) {
     z[i] = 3e-6 + nd(g);
   }
   const auto r = identify_free_decay(make_uniform_signal(t, z));
-  EXPECT_EQ(r.status, Status::no_oscillation) << r.message;
+  EXPECT_EQ(r.status, IdentifyStatus::no_oscillation) << r.message;
   EXPECT_FALSE(r.has_estimate());
   EXPECT_NE(r.message.find("release"), std::string::npos);
   EXPECT_THROW(identified_probe(r), InputError);
@@ -534,7 +534,7 @@ TEST(Identify, SustainedOscillationIsNoDecay) {
     z[i] = 1e-6 * std::sin(2 * std::numbers::pi * 100 * t[i]) + nd(g);
   }
   const auto r = identify_free_decay(make_uniform_signal(t, z));
-  EXPECT_EQ(r.status, Status::no_decay) << r.message;
+  EXPECT_EQ(r.status, IdentifyStatus::no_decay) << r.message;
   ASSERT_TRUE(r.has_estimate());
   EXPECT_NEAR(r.natural_frequency_hz, 100, 1e-3);
   EXPECT_LE(r.damping_ratio, 2 * r.damping_ratio_uncertainty);
@@ -547,7 +547,7 @@ TEST(Identify, SustainedOscillationIsNoDecay) {
   const double sigma = std::log(2.0);
   for (std::size_t i = 0; i < t.size(); ++i) z[i] = 1e-6 * std::exp(-sigma * t[i]) * std::sin(2 * std::numbers::pi * 100 * t[i]) + nd(g);
   const auto d = identify_free_decay(make_uniform_signal(t, z));
-  EXPECT_EQ(d.status, Status::ok) << d.message;
+  EXPECT_EQ(d.status, IdentifyStatus::ok) << d.message;
   EXPECT_NEAR(d.damping_ratio, sigma / (2 * std::numbers::pi * 100), 1e-3 * sigma / (2 * std::numbers::pi * 100));
 }
 
@@ -559,7 +559,7 @@ TEST(Identify, OverdampedDecay) {
     p.decay_cycles = 8;
     const auto r = identify(p);
     SCOPED_TRACE(describe(p));
-    EXPECT_EQ(r.status, Status::overdamped) << r.message;
+    EXPECT_EQ(r.status, IdentifyStatus::overdamped) << r.message;
     EXPECT_NE(r.message.find("frequency response"), std::string::npos) << r.message;
     EXPECT_THROW(identified_probe(r), InputError);
   }
@@ -617,7 +617,7 @@ TEST(Identify, DecayClippedThroughoutIsSaturated) {
   p.noise = 2e-4;
   p.clip_m = 0.002 * p.deflection_m;  // the sensor's range: 60 um of travel clipped to +-60 nm
   const auto r = identify(p);
-  EXPECT_EQ(r.status, Status::saturated) << r.message;
+  EXPECT_EQ(r.status, IdentifyStatus::saturated) << r.message;
   EXPECT_NE(r.message.find("saturated"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("extreme values"), std::string::npos) << r.message;
   EXPECT_FALSE(r.has_estimate());
@@ -632,7 +632,7 @@ TEST(Identify, ClippedSquareWaveIsSaturated) {
     z.push_back(std::sin(2 * std::numbers::pi * 144 * i * 1e-4) >= 0 ? 25e-6 : -25e-6);
   }
   const auto r = identify_free_decay(make_uniform_signal(t, z));
-  EXPECT_EQ(r.status, Status::saturated) << r.message;
+  EXPECT_EQ(r.status, IdentifyStatus::saturated) << r.message;
 }
 
 TEST(Identify, AnAbsurdSampleIsNamedAndLeftOut) {
@@ -644,7 +644,7 @@ TEST(Identify, AnAbsurdSampleIsNamedAndLeftOut) {
   const std::size_t k = rec.z.size() / 3;
   rec.z[k] = -1e300 * 1e-6;  // -1e300 um
   const auto r = identify_free_decay(make_uniform_signal(rec.t, rec.z));
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
   EXPECT_NEAR(r.natural_frequency_hz, 850, 850 * 5e-4);
   EXPECT_NEAR(r.damping_ratio, 0.01, 0.01 * 0.02);
   EXPECT_EQ(r.segment.outlier_samples, 1u);

@@ -351,7 +351,7 @@ TEST(Plot, IdentifyFigureShowsDecayFitEnvelopeAndSpectrum) {
   const auto rec = scanbound::test::make_decay(spec);
   const UniformSignal s = make_uniform_signal(rec.t, rec.z);
   const IdentifyResult r = identify_free_decay(s);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, IdentifyStatus::ok) << r.message;
   const Figure f = identify_figure(s, r, "decay");
   ASSERT_EQ(f.panels.size(), 2u);
   const Panel& d = f.panels[0];
