@@ -167,3 +167,21 @@ TEST(CliIdentify, GivenReleaseAfterContactIsStatedAsGiven) {
   const auto s = run_cli("identify " + file + " --release 0s");
   EXPECT_NE(s.out.find("release given at 0 s, the start of the record"), std::string::npos) << s.out;
 }
+
+// The library names IdentifyOptions.release_time_s / end_time_s; the command names its flags, with
+// the value as it has always printed it.
+TEST(CliIdentify, ReleaseAndEndErrorsNameTheFlags) {
+  const std::string file = scanbound::test::source_path("examples/decay-prototype.csv");
+  auto expect_error = [&](const std::string& args, const std::string& text) {
+    const auto r = run_cli("identify " + file + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.out << r.err;
+    EXPECT_NE(r.err.find(text), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(r.err.find("IdentifyOptions"), std::string::npos) << r.err;
+  };
+  expect_error("--release 100s", "--release '100 s' is outside the recording (or leaves fewer than 16 samples)");
+  expect_error("--release -1s", "--release '-1 s' is outside the recording");
+  expect_error("--end 1ms", "--end '1 ms' must lie inside the recording, at least 16 samples after the release");
+  expect_error("--release 100ms --end 100ms", "--end '100 ms' must lie inside the recording");
+  expect_error("--end 100s", "--end '100 s' must lie inside the recording");
+  expect_error("--release abc", "--release");
+}
