@@ -47,11 +47,8 @@ std::string sampling_note(const Recording& r, double natural_frequency_hz) {
 // contact segment, or under way at the record's start.
 std::string describe_release(const Recording& r, const IdentifyOptions& opt, const Refinement& fit,
                              const DecaySegment& seg) {
-  if (fit.settled) {
-    // Known issue (kept: this refactor changes no output): `settled` is also true when the start
-    // was found, not given, and such a release then reads "release given at nan, the start of the
-    // record". The release given is opt.release_time_s.
-    const double given = opt.release_time_s.value_or(kNaN);
+  if (opt.release_time_s) {
+    const double given = *opt.release_time_s;
     const double record_start = r.time_of(0.0);
     return given > record_start + 0.5 * r.dt
                ? fmt::format("release given at {}: the {} of record before it are left out (contact)",

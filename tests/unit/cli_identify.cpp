@@ -185,3 +185,13 @@ TEST(CliIdentify, ReleaseAndEndErrorsNameTheFlags) {
   expect_error("--end 100s", "--end '100 s' must lie inside the recording");
   expect_error("--release abc", "--release");
 }
+
+// A release that was found, not given, is stated as found (it read "release given at nan, the start
+// of the record" while the walk-back's "settled" flag also chose the given-release wording).
+TEST(CliIdentify, FoundReleaseIsNotStatedAsGiven) {
+  const auto r = run_cli("identify " + scanbound::test::source_path("examples/decay-prototype.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.find("release given"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("after a contact segment"), std::string::npos) << r.out;
+}
