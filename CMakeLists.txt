@@ -59,7 +59,8 @@ configure_file(include/scanbound/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/incl
 # next configure).
 set(SCANBOUND_PLOT_SOURCES src/plot.cpp src/plot_figures.cpp src/report.cpp src/paper.cpp)
 file(GLOB SCANBOUND_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
-foreach(f ${SCANBOUND_PLOT_SOURCES})
+set(SCANBOUND_JSON_SOURCES src/json.cpp)
+foreach(f ${SCANBOUND_PLOT_SOURCES} ${SCANBOUND_JSON_SOURCES})
   list(REMOVE_ITEM SCANBOUND_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
 endforeach()
 
@@ -93,19 +94,24 @@ add_library(scanbound_plot STATIC ${SCANBOUND_PLOT_SOURCES})
 scanbound_library(scanbound_plot plot)
 target_link_libraries(scanbound_plot PUBLIC scanbound_core PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 
+# The results as JSON (json.hpp): optional for a consumer, since its public header is nlohmann-json's.
+add_library(scanbound_json STATIC ${SCANBOUND_JSON_SOURCES})
+scanbound_library(scanbound_json json)
+target_link_libraries(scanbound_json PUBLIC scanbound_core nlohmann_json::nlohmann_json)
+
 # Command-line program: cli/*.cpp, each subcommand registers itself (cli/command.hpp).
 if(SCANBOUND_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   file(GLOB SCANBOUND_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
   add_executable(scanbound_cli ${SCANBOUND_CLI_SOURCES})
   set_target_properties(scanbound_cli PROPERTIES OUTPUT_NAME scanbound)
-  target_link_libraries(scanbound_cli PRIVATE scanbound_plot CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+  target_link_libraries(scanbound_cli PRIVATE scanbound_plot scanbound_json CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 endif()
 
 if(SCANBOUND_INSTALL)
   include(CMakePackageConfigHelpers)
   set(SCANBOUND_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/scanbound)
-  install(TARGETS scanbound_core scanbound_plot EXPORT scanboundTargets
+  install(TARGETS scanbound_core scanbound_plot scanbound_json EXPORT scanboundTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(DIRECTORY include/scanbound DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")

@@ -73,27 +73,13 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
     write_series_csv(g.output, {"acceleration_m_s2", "index_1", "position_m", "velocity_m_s", "indicated_height_m"},
                      {&acc, &k, &x, &v, &h});
   }
-  auto peak_json = [](const PeakHeight& pk) {
-    return nlohmann::json{{"index", pk.index},
-                          {"position_m", pk.position_m},
-                          {"velocity_m_s", pk.velocity_m_s},
-                          {"indicated_height_m", pk.indicated_height_m}};
-  };
   if (g.json) {
     nlohmann::json j;
     j["probe"] = p.name;
     j["surface_amplitude_m"] = in.amplitude_m;
     j["spacing_m"] = in.spacing_m;
     j["velocity_m_s"] = in.velocity_m_s;
-    j["points"] = nlohmann::json::array();
-    for (const auto& pt : pts) {
-      nlohmann::json e{{"acceleration_m_s2", pt.acceleration_m_s2}, {"delta_amplitude_m", pt.delta_amplitude_m}};
-      e["peaks"] = nlohmann::json::array();
-      for (const auto& pk : pt.peaks) e["peaks"].push_back(peak_json(pk));
-      e["all_peaks"] = nlohmann::json::array();
-      for (const auto& pk : pt.all_peaks) e["all_peaks"].push_back(peak_json(pk));
-      j["points"].push_back(e);
-    }
+    j["points"] = pts;
     if (!g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);
     return;

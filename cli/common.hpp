@@ -10,12 +10,13 @@
 #include "command.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
+#include "scanbound/json.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound::cli {
 
 // A JSON number, or null when not finite (JSON has no NaN/inf).
-inline nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+inline nlohmann::json num(double v) { return json_number(v); }
 
 // Parses a required option with units; the parameter is named as the user wrote it ("--spacing").
 inline double quantity_option(const std::string& text, Quantity q, const std::string& option) {
@@ -84,10 +85,10 @@ void check_output_path(const std::string& path, const std::string& option,
 void write_series_csv(const std::string& path, const std::vector<std::string>& header,
                       const std::vector<const std::vector<double>*>& columns);
 
-// Rows of result structs as CSV, one column per member: {{"velocity_m_s", &CurvePoint::velocity_m_s}, ...}.
+// Rows of result structs as CSV, one column per member of the json part's shared table
+// (json.hpp curve_point_fields, ...), so a column and its JSON key are the same name.
 template <class Point>
-void write_points_csv(const std::string& path, const std::vector<Point>& points,
-                      const std::vector<std::pair<std::string, double Point::*>>& columns) {
+void write_points_csv(const std::string& path, const std::vector<Point>& points, const PointFields<Point>& columns) {
   std::vector<std::vector<double>> values(columns.size());
   std::vector<std::string> header;
   std::vector<const std::vector<double>*> refs;

@@ -62,36 +62,15 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   }
 
   if (!g.output.empty()) {
-    write_points_csv<CurvePoint>(g.output, r.points,
-                                 {{"velocity_m_s", &CurvePoint::velocity_m_s},
-                                  {"frequency_hz", &CurvePoint::frequency_hz},
-                                  {"indicated_amplitude_m", &CurvePoint::amplitude_m},
-                                  {"amplitude_deviation_m", &CurvePoint::amplitude_deviation_m},
-                                  {"form_deviation_m", &CurvePoint::form_deviation_m},
-                                  {"form_lag_deviation_m", &CurvePoint::form_lag_deviation_m},
-                                  {"phase_rad", &CurvePoint::phase_rad}});
+    write_points_csv<CurvePoint>(g.output, r.points, curve_point_fields());
   }
   if (g.json) {
-    nlohmann::json j;
+    nlohmann::json j = r;
     j["probe"] = p.name;
     j["surface_amplitude_m"] = in.amplitude_m;
     j["spacing_m"] = in.spacing_m;
     j["tolerance_m"] = in.tolerance_m;
     j["measure"] = to_string(in.measure);
-    j["resonance_velocity_m_s"] = num(r.resonance_velocity_m_s);
-    j["allowable_velocity_m_s"] = num(r.allowable.velocity_m_s);
-    j["allowable_status"] = to_string(r.allowable.status);
-    j["stages"] = nlohmann::json::array();
-    for (const auto& s : r.stages) j["stages"].push_back({{"stage", s.stage}, {"from_m_s", s.from_m_s}, {"to_m_s", s.to_m_s}});
-    j["points"] = nlohmann::json::array();
-    for (const auto& c : r.points)
-      j["points"].push_back({{"velocity_m_s", c.velocity_m_s},
-                             {"frequency_hz", c.frequency_hz},
-                             {"indicated_amplitude_m", c.amplitude_m},
-                             {"amplitude_deviation_m", c.amplitude_deviation_m},
-                             {"form_deviation_m", c.form_deviation_m},
-                             {"form_lag_deviation_m", c.form_lag_deviation_m},
-                             {"phase_rad", c.phase_rad}});
     if (o.transient) {
       j["transient_periods"] = o.transient_periods;
       j["transient"] = nlohmann::json::array();

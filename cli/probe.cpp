@@ -7,38 +7,6 @@
 namespace scanbound::cli {
 namespace {
 
-nlohmann::json probe_json(const Probe& p) {
-  const auto c = characteristics(p);
-  nlohmann::json j;
-  j["name"] = p.name;
-  j["source"] = p.source;
-  j["natural_frequency_hz"] = num(c.natural_frequency_hz);
-  j["angular_natural_frequency_rad_s"] = num(c.angular_natural_frequency_rad_s);
-  j["damping_ratio"] = num(c.damping_ratio);
-  j["damped_frequency_hz"] = num(c.damped_frequency_hz);
-  j["resonance_frequency_hz"] = num(c.resonance_frequency_hz);
-  j["peak_gain"] = num(c.peak_gain);
-  j["static_gain"] = num(c.static_gain);
-  j["group_delay_s"] = num(c.group_delay_s);
-  j["quality_factor"] = num(c.quality_factor);
-  if (p.physical) {
-    const auto& ph = *p.physical;
-    j["physical"] = {{"inertia_kg_m2", ph.inertia_kg_m2},
-                     {"damping_n_m_s_rad", ph.damping_n_m_s_rad},
-                     {"stiffness_n_m_rad", ph.stiffness_n_m_rad},
-                     {"stylus_length_m", ph.stylus_length_m},
-                     {"sensor_arm_m", ph.sensor_arm_m},
-                     {"contact_stiffness_n_m", ph.contact_stiffness_n_m}};
-  }
-  if (p.uncertainty) {
-    j["natural_frequency_uncertainty_hz"] = num(p.uncertainty->natural_frequency_hz);
-    j["damping_ratio_uncertainty"] = num(p.uncertainty->damping_ratio);
-    j["uncertainty"] = "standard uncertainty (k = 1)";
-  }
-  if (!p.note.empty()) j["note"] = p.note;
-  return j;
-}
-
 void print_text(const Probe& p) {
   const auto c = characteristics(p);
   auto hz = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g} Hz", v) : std::string("none"); };
@@ -75,7 +43,7 @@ const CommandRegistration reg(10, [](CLI::App& app, GlobalOptions& g) {
     if (!g.plot.empty()) plot::render(plot::probe_bode_figure({p}), g.plot, {g.keep_plot_script});
     if (!g.output.empty()) save_probe_file(p, g.output);
     if (g.json) {
-      auto j = probe_json(p);
+      nlohmann::json j = p;
       if (!g.output.empty()) j["probe_file"] = g.output;
       if (!g.plot.empty()) j["plot_file"] = g.plot;
       print_json(j);

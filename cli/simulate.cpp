@@ -87,22 +87,11 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     write_series_csv(g.output, header, columns);
   }
   if (g.json) {
-    nlohmann::json j;
+    nlohmann::json j = r;
     j["probe"] = p.name;
     j["surface"] = s.description();
     j["motion"] = m.description();
     j["length_m"] = length;
-    j["duration_s"] = r.duration_s;
-    j["samples"] = r.samples;
-    j["time_step_s"] = r.time_step_s;
-    j["max_abs_deviation_m"] = r.max_abs_deviation_m;
-    j["max_abs_deviation_position_m"] = r.max_abs_deviation_position_m;
-    j["rms_deviation_m"] = r.rms_deviation_m;
-    j["local_max_abs_deviation_m"] = r.local_estimate_computed ? nlohmann::json(r.max_abs_local_deviation_m) : nlohmann::json();
-    j["local_max_abs_deviation_position_m"] =
-        r.local_estimate_computed ? nlohmann::json(r.max_abs_local_deviation_position_m) : nlohmann::json();
-    j["local_derivatives"] = r.local_derivatives;
-    j["local_cutoff_m"] = r.local_cutoff_m;
     if (tolerance > 0) {
       j["tolerance_m"] = tolerance;
       j["within_tolerance"] = !exceeded;
@@ -110,12 +99,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     if (!g.output.empty()) j["series_file"] = g.output;
     if (!g.plot.empty()) j["plot_file"] = g.plot;
     if (!notes.empty()) j["notes"] = notes;
-    j["peaks"] = nlohmann::json::array();
-    for (const auto& pk : peaks)
-      j["peaks"].push_back({{"index", pk.index},
-                            {"position_m", pk.position_m},
-                            {"velocity_m_s", pk.velocity_m_s},
-                            {"indicated_height_m", pk.indicated_height_m}});
+    j["peaks"] = peaks;
     print_json(j);
     return;
   }

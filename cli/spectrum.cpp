@@ -151,14 +151,7 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
   const SweepResult r = spectrum_sweep(p, in);
 
   if (!g.output.empty()) {
-    write_points_csv<SweepPoint>(g.output, r.points,
-                                 {{"velocity_m_s", &SweepPoint::velocity_m_s},
-                                  {"excitation_frequency_hz", &SweepPoint::excitation_frequency_hz},
-                                  {"dominant_frequency_hz", &SweepPoint::dominant_frequency_hz},
-                                  {"dominant_amplitude_m", &SweepPoint::dominant_amplitude_m},
-                                  {"steady_amplitude_m", &SweepPoint::steady_amplitude_m},
-                                  {"deviation_dominant_frequency_hz", &SweepPoint::deviation_dominant_frequency_hz},
-                                  {"deviation_dominant_amplitude_m", &SweepPoint::deviation_dominant_amplitude_m}});
+    write_points_csv<SweepPoint>(g.output, r.points, sweep_point_fields());
   }
   if (!g.plot.empty())
     plot::render(plot::sweep_figure(p, in, r,
@@ -167,22 +160,12 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
                                                 format_quantity(in.spacing_m, Quantity::length))),
                  g.plot, {g.keep_plot_script});
   if (g.json) {
-    nlohmann::json j;
+    nlohmann::json j = r;
     j["probe"] = p.name;
     j["surface_amplitude_m"] = in.amplitude_m;
     j["spacing_m"] = in.spacing_m;
     j["periods"] = in.periods;
     j["window"] = to_string(in.window);
-    j["resonance_velocity_m_s"] = num(r.resonance_velocity_m_s);
-    j["points"] = nlohmann::json::array();
-    for (const auto& pt : r.points)
-      j["points"].push_back({{"velocity_m_s", pt.velocity_m_s},
-                             {"excitation_frequency_hz", pt.excitation_frequency_hz},
-                             {"dominant_frequency_hz", num(pt.dominant_frequency_hz)},
-                             {"dominant_amplitude_m", num(pt.dominant_amplitude_m)},
-                             {"steady_amplitude_m", num(pt.steady_amplitude_m)},
-                             {"deviation_dominant_frequency_hz", num(pt.deviation_dominant_frequency_hz)},
-                             {"deviation_dominant_amplitude_m", num(pt.deviation_dominant_amplitude_m)}});
     if (!g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);
     return;
@@ -233,9 +216,7 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
   j["dominant_amplitude_m"] = num(sp.dominant.amplitude);
   j["frequency_resolution_hz"] = sp.frequency_resolution_hz;
   j["bin_spacing_hz"] = sp.bin_spacing_hz;
-  j["peaks"] = nlohmann::json::array();
-  for (const auto& pk : peaks)
-    j["peaks"].push_back({{"frequency_hz", num(pk.frequency_hz)}, {"spectral_amplitude_m", num(pk.amplitude)}});
+  j["peaks"] = peaks;
 
   // The figure is built before -o is written, so a figure that cannot be drawn leaves no output.
   const bool plot = !g.plot.empty();

@@ -29,7 +29,7 @@ RANK = {
     "simulate": 7,
     "analysis": 8, "identify": 8,
     "plan": 9,
-    "plot": 10,
+    "plot": 10, "json": 10,
     "paper": 11,
     "report": 12,
     "scanbound": 13,  # the umbrella header

@@ -1,0 +1,64 @@
+#pragma once
+/// @file
+/// The results as JSON: the optional part scanbound::json (target scanbound_json; it adds nlohmann-json
+/// to a consumer's link, the core does not). Every result type has a `to_json(nlohmann::json&, const T&)`
+/// found by argument-dependent lookup, so `nlohmann::json j = result;` works; the keys are the ones the
+/// command line's `--json` prints (docs/cli.md), with SI units in their names. A number that is not
+/// finite (NaN: not computed; inf: unbounded) is written as null, since JSON has neither.
+///
+/// The per-point tables (field name with its unit, member) are shared with the CSV writers, so a
+/// column and a JSON key of the same quantity cannot drift apart.
+#include <nlohmann/json.hpp>
+
+#include <utility>
+#include <vector>
+
+#include "scanbound/analysis.hpp"
+#include "scanbound/deviation.hpp"
+#include "scanbound/identify.hpp"
+#include "scanbound/probe.hpp"
+#include "scanbound/simulate.hpp"
+#include "scanbound/spectrum.hpp"
+
+namespace scanbound {
+
+/// A JSON number, or null when v is not finite.
+[[nodiscard]] nlohmann::json json_number(double v);
+
+/// One column / key of a per-point table: its name (unit in the name) and the member it reads.
+template <class Point>
+using PointFields = std::vector<std::pair<const char*, double Point::*>>;
+/// velocity_m_s, frequency_hz, indicated_amplitude_m, amplitude_deviation_m, form_deviation_m,
+/// form_lag_deviation_m, phase_rad: the curve's CSV columns and its points' JSON keys.
+[[nodiscard]] const PointFields<CurvePoint>& curve_point_fields();
+/// velocity_m_s, excitation_frequency_hz, dominant_frequency_hz, dominant_amplitude_m, steady_amplitude_m,
+/// deviation_dominant_frequency_hz, deviation_dominant_amplitude_m.
+[[nodiscard]] const PointFields<SweepPoint>& sweep_point_fields();
+
+/// name, source, characteristics (natural_frequency_hz, damping_ratio, resonance_frequency_hz, ...),
+/// the physical parameters when known, and the standard uncertainties when given.
+void to_json(nlohmann::json& j, const Probe& p);
+void to_json(nlohmann::json& j, const CurvePoint& c);
+void to_json(nlohmann::json& j, const Stage& s);
+/// resonance_velocity_m_s, allowable_velocity_m_s, allowable_status, allowable_message, stages, points.
+void to_json(nlohmann::json& j, const CurveResult& r);
+void to_json(nlohmann::json& j, const PeakHeight& p);
+/// acceleration_m_s2, delta_amplitude_m, peaks (first and last), all_peaks.
+void to_json(nlohmann::json& j, const AccelPoint& p);
+/// The summary (never the series): duration_s, samples, time_step_s, max_abs_deviation_m and its
+/// position, rms_deviation_m, and the local estimate's local_max_abs_deviation_m, its position,
+/// local_derivatives and local_cutoff_m (null when it was not computed).
+void to_json(nlohmann::json& j, const SimulationResult& r);
+void to_json(nlohmann::json& j, const SweepPoint& p);
+/// resonance_velocity_m_s and points.
+void to_json(nlohmann::json& j, const SweepResult& r);
+/// frequency_hz, spectral_amplitude_m.
+void to_json(nlohmann::json& j, const SpectralPeak& p);
+/// status, message, the estimates with their standard uncertainties (natural_frequency_hz, damping_ratio,
+/// ...; null without an estimate), the fitted decay (decay_amplitude_m, offset_m, drift_m_s), the segment
+/// (release_time_s, fit_start_s, fit_end_s, release_in_record, ends_in_noise, clipped_samples, segment),
+/// the fit's statistics (cycles_used, samples_used, residual_rms_m, snr_db, sample_rate_hz) and the
+/// starting values (fft_frequency_hz, envelope_decay_rate_1_s, envelope_damping_ratio).
+void to_json(nlohmann::json& j, const IdentifyResult& r);
+
+}  // namespace scanbound

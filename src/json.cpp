@@ -1,0 +1,155 @@
+#include "scanbound/json.hpp"
+
+#include <cmath>
+
+namespace scanbound {
+
+namespace {
+// Writes every field of a per-point table into j.
+template <class Point>
+void put_fields(nlohmann::json& j, const Point& p, const PointFields<Point>& fields) {
+  for (const auto& [name, member] : fields) j[name] = json_number(p.*member);
+}
+}  // namespace
+
+nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+const PointFields<CurvePoint>& curve_point_fields() {
+  static const PointFields<CurvePoint> f = {{"velocity_m_s", &CurvePoint::velocity_m_s},
+                                            {"frequency_hz", &CurvePoint::frequency_hz},
+                                            {"indicated_amplitude_m", &CurvePoint::amplitude_m},
+                                            {"amplitude_deviation_m", &CurvePoint::amplitude_deviation_m},
+                                            {"form_deviation_m", &CurvePoint::form_deviation_m},
+                                            {"form_lag_deviation_m", &CurvePoint::form_lag_deviation_m},
+                                            {"phase_rad", &CurvePoint::phase_rad}};
+  return f;
+}
+
+const PointFields<SweepPoint>& sweep_point_fields() {
+  static const PointFields<SweepPoint> f = {
+      {"velocity_m_s", &SweepPoint::velocity_m_s},
+      {"excitation_frequency_hz", &SweepPoint::excitation_frequency_hz},
+      {"dominant_frequency_hz", &SweepPoint::dominant_frequency_hz},
+      {"dominant_amplitude_m", &SweepPoint::dominant_amplitude_m},
+      {"steady_amplitude_m", &SweepPoint::steady_amplitude_m},
+      {"deviation_dominant_frequency_hz", &SweepPoint::deviation_dominant_frequency_hz},
+      {"deviation_dominant_amplitude_m", &SweepPoint::deviation_dominant_amplitude_m}};
+  return f;
+}
+
+void to_json(nlohmann::json& j, const Probe& p) {
+  const auto c = characteristics(p);
+  j["name"] = p.name;
+  j["source"] = p.source;
+  j["natural_frequency_hz"] = json_number(c.natural_frequency_hz);
+  j["angular_natural_frequency_rad_s"] = json_number(c.angular_natural_frequency_rad_s);
+  j["damping_ratio"] = json_number(c.damping_ratio);
+  j["damped_frequency_hz"] = json_number(c.damped_frequency_hz);
+  j["resonance_frequency_hz"] = json_number(c.resonance_frequency_hz);
+  j["peak_gain"] = json_number(c.peak_gain);
+  j["static_gain"] = json_number(c.static_gain);
+  j["group_delay_s"] = json_number(c.group_delay_s);
+  j["quality_factor"] = json_number(c.quality_factor);
+  if (p.physical) {
+    const auto& ph = *p.physical;
+    j["physical"] = {{"inertia_kg_m2", ph.inertia_kg_m2},
+                     {"damping_n_m_s_rad", ph.damping_n_m_s_rad},
+                     {"stiffness_n_m_rad", ph.stiffness_n_m_rad},
+                     {"stylus_length_m", ph.stylus_length_m},
+                     {"sensor_arm_m", ph.sensor_arm_m},
+                     {"contact_stiffness_n_m", ph.contact_stiffness_n_m}};
+  }
+  if (p.uncertainty) {
+    j["natural_frequency_uncertainty_hz"] = json_number(p.uncertainty->natural_frequency_hz);
+    j["damping_ratio_uncertainty"] = json_number(p.uncertainty->damping_ratio);
+    j["uncertainty"] = "standard uncertainty (k = 1)";
+  }
+  if (!p.note.empty()) j["note"] = p.note;
+}
+
+void to_json(nlohmann::json& j, const CurvePoint& c) { put_fields(j, c, curve_point_fields()); }
+
+void to_json(nlohmann::json& j, const Stage& s) { j = {{"stage", s.stage}, {"from_m_s", s.from_m_s}, {"to_m_s", s.to_m_s}}; }
+
+void to_json(nlohmann::json& j, const CurveResult& r) {
+  j["resonance_velocity_m_s"] = json_number(r.resonance_velocity_m_s);
+  j["allowable_velocity_m_s"] = json_number(r.allowable.velocity_m_s);
+  j["allowable_status"] = to_string(r.allowable.status);
+  j["allowable_message"] = r.allowable.message;
+  j["stages"] = r.stages;
+  j["points"] = r.points;
+}
+
+void to_json(nlohmann::json& j, const PeakHeight& p) {
+  j = {{"index", p.index},
+       {"position_m", p.position_m},
+       {"velocity_m_s", p.velocity_m_s},
+       {"indicated_height_m", p.indicated_height_m}};
+}
+
+void to_json(nlohmann::json& j, const AccelPoint& p) {
+  j = {{"acceleration_m_s2", p.acceleration_m_s2}, {"delta_amplitude_m", p.delta_amplitude_m}};
+  j["peaks"] = p.peaks;
+  j["all_peaks"] = p.all_peaks;
+}
+
+void to_json(nlohmann::json& j, const SimulationResult& r) {
+  j["duration_s"] = r.duration_s;
+  j["samples"] = r.samples;
+  j["time_step_s"] = r.time_step_s;
+  j["max_abs_deviation_m"] = r.max_abs_deviation_m;
+  j["max_abs_deviation_position_m"] = r.max_abs_deviation_position_m;
+  j["rms_deviation_m"] = r.rms_deviation_m;
+  const bool local = r.local_estimate_computed;
+  j["local_max_abs_deviation_m"] = local ? nlohmann::json(r.max_abs_local_deviation_m) : nlohmann::json();
+  j["local_max_abs_deviation_position_m"] = local ? nlohmann::json(r.max_abs_local_deviation_position_m) : nlohmann::json();
+  j["local_derivatives"] = r.local_derivatives;
+  j["local_cutoff_m"] = r.local_cutoff_m;
+}
+
+void to_json(nlohmann::json& j, const SweepPoint& p) { put_fields(j, p, sweep_point_fields()); }
+
+void to_json(nlohmann::json& j, const SweepResult& r) {
+  j["resonance_velocity_m_s"] = json_number(r.resonance_velocity_m_s);
+  j["points"] = r.points;
+}
+
+void to_json(nlohmann::json& j, const SpectralPeak& p) {
+  j = {{"frequency_hz", json_number(p.frequency_hz)}, {"spectral_amplitude_m", json_number(p.amplitude)}};
+}
+
+void to_json(nlohmann::json& j, const IdentifyResult& r) {
+  const auto& seg = r.segment;
+  j["status"] = to_string(r.status);
+  j["message"] = r.message;
+  j["natural_frequency_hz"] = json_number(r.natural_frequency_hz);
+  j["natural_frequency_uncertainty_hz"] = json_number(r.natural_frequency_uncertainty_hz);
+  j["damping_ratio"] = json_number(r.damping_ratio);
+  j["damping_ratio_uncertainty"] = json_number(r.damping_ratio_uncertainty);
+  j["damped_frequency_hz"] = json_number(r.damped_frequency_hz);
+  j["damped_frequency_uncertainty_hz"] = json_number(r.damped_frequency_uncertainty_hz);
+  j["decay_rate_1_s"] = json_number(r.decay_rate_1_s);
+  j["quality_factor"] = json_number(r.quality_factor);
+  j["quality_factor_uncertainty"] = json_number(r.quality_factor_uncertainty);
+  j["decay_amplitude_m"] = json_number(r.amplitude_m);
+  j["uncertainty"] = "standard uncertainty (k = 1)";
+  j["offset_m"] = json_number(r.offset_m);
+  j["drift_m_s"] = json_number(r.drift_m_s);
+  j["release_time_s"] = json_number(seg.release_time_s);
+  j["fit_start_s"] = json_number(seg.start_time_s);
+  j["fit_end_s"] = json_number(seg.end_time_s);
+  j["release_in_record"] = seg.release_in_record;
+  j["ends_in_noise"] = seg.ends_in_noise;
+  j["clipped_samples"] = seg.clipped_samples;
+  j["cycles_used"] = json_number(r.cycles_used);
+  j["samples_used"] = r.samples_used;
+  j["residual_rms_m"] = json_number(r.residual_rms_m);
+  j["snr_db"] = json_number(r.snr_db);
+  j["sample_rate_hz"] = json_number(r.sample_rate_hz);
+  j["fft_frequency_hz"] = json_number(r.fft_frequency_hz);
+  j["envelope_decay_rate_1_s"] = json_number(r.envelope_decay_rate_1_s);
+  j["envelope_damping_ratio"] = json_number(r.envelope_damping_ratio);
+  j["segment"] = seg.description;
+}
+
+}  // namespace scanbound
