@@ -249,6 +249,32 @@ struct SampledModel final : detail::SurfaceModel {
 };
 
 
+// A user's SurfaceFunction.
+struct FunctionModel final : detail::SurfaceModel {
+  SurfaceFunction f;
+  explicit FunctionModel(SurfaceFunction fn) : f(std::move(fn)) {}
+  double height(double x) const override { return f.height(x); }
+  double slope(double x) const override { return f.slope(x); }
+  double curvature(double x) const override { return f.curvature(x); }
+  double length() const override { return f.length_m; }
+  double shortest_feature() const override { return f.shortest_feature_m; }
+  double period() const override { return f.period_m; }
+  std::string description() const override { return f.description; }
+};
+
+}  // namespace
+
+namespace detail {
+struct SurfaceAccess {
+  static Surface make(std::shared_ptr<const SurfaceModel> m) { return Surface(std::move(m)); }
+};
+}  // namespace detail
+
+namespace {
+template <class Model, class... Args>
+Surface make_surface(Args&&... args) {
+  return detail::SurfaceAccess::make(std::make_shared<Model>(std::forward<Args>(args)...));
+}
 }  // namespace
 
 Surface::Surface() : model_(std::make_shared<FlatModel>()) {}
@@ -279,7 +305,7 @@ Surface sine_surface(double amplitude_m, double spacing_m, double phase_rad, dou
   require_positive(spacing_m, Quantity::length, "spacing", "the sine's period along x");
   if (!std::isfinite(phase_rad)) throw InputError("phase", format_value(phase_rad), "must be finite");
   if (!(length_m >= 0)) throw InputError("length", format_value(length_m), "must be >= 0");
-  return Surface(std::make_shared<SineModel>(amplitude_m, spacing_m, phase_rad, length_m));
+  return make_surface<SineModel>(amplitude_m, spacing_m, phase_rad, length_m);
 }
 
 Surface bump_surface(double height_m, double width_m, double start_m, double total_length_m) {
@@ -289,18 +315,18 @@ Surface bump_surface(double height_m, double width_m, double start_m, double tot
   if (total_length_m == 0) total_length_m = start_m + width_m + start_m;
   if (!(total_length_m >= start_m + width_m))
     throw InputError("length", format_value(total_length_m), "must be at least start + width");
-  return Surface(std::make_shared<BumpModel>(height_m, width_m, start_m, total_length_m));
+  return make_surface<BumpModel>(height_m, width_m, start_m, total_length_m);
 }
 
 Surface tilt_surface(double slope) {
   if (!std::isfinite(slope)) throw InputError("slope", format_value(slope), "must be finite");
-  return Surface(std::make_shared<TiltModel>(slope));
+  return make_surface<TiltModel>(slope);
 }
 
 Surface sum_surface(const std::vector<Surface>& parts) {
   if (parts.empty()) return Surface();
   if (parts.size() == 1) return parts.front();
-  return Surface(std::make_shared<SumModel>(parts));
+  return make_surface<SumModel>(parts);
 }
 
 Surface sampled_surface(SampledProfile p, std::string description) {
@@ -313,7 +339,22 @@ Surface sampled_surface(SampledProfile p, std::string description) {
     if (!std::isfinite(p.x[i]) || !std::isfinite(p.z[i]))
       throw InputError("profile", fmt::format("row {}", i + 1), "holds a value that is not finite");
   require_strictly_increasing(p.x, "profile x");
-  return Surface(std::make_shared<SampledModel>(std::move(p), std::move(description)));
+  return make_surface<SampledModel>(std::move(p), std::move(description));
+}
+
+Surface function_surface(SurfaceFunction f) {
+  if (!f.height) throw InputError("SurfaceFunction.height", missing_value, "is required: the surface's z(x) [m]");
+  if (!f.slope) throw InputError("SurfaceFunction.slope", missing_value, "is required: dz/dx [1] (the planner needs it)");
+  if (!f.curvature)
+    throw InputError("SurfaceFunction.curvature", missing_value, "is required: d2z/dx2 [1/m] (the planner needs it)");
+  if (!(f.shortest_feature_m > 0) || !std::isfinite(f.shortest_feature_m))
+    throw InputError("SurfaceFunction.shortest_feature_m", format_value(f.shortest_feature_m),
+                     "must be a finite length > 0: the shortest length scale of the shape sets the steps");
+  if (!(f.length_m >= 0) || !std::isfinite(f.length_m))
+    throw InputError("SurfaceFunction.length_m", format_value(f.length_m), "must be a finite length >= 0 (0 = unbounded)");
+  if (!(f.period_m >= 0) || !std::isfinite(f.period_m))
+    throw InputError("SurfaceFunction.period_m", format_value(f.period_m), "must be a finite length >= 0 (0 = not periodic)");
+  return make_surface<FunctionModel>(std::move(f));
 }
 
 bool has_sampled_component(const Surface& s) {

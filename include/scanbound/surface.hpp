@@ -1,5 +1,6 @@
 #pragma once
 // Surfaces z(x) along the scan direction [m], with slope dz/dx [1] and curvature d2z/dx2 [1/m].
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -7,7 +8,10 @@
 
 namespace scanbound {
 
-namespace detail { struct SurfaceModel; }
+namespace detail {
+struct SurfaceModel;
+struct SurfaceAccess;  // builds a Surface from a model (the library's own surface kinds)
+}  // namespace detail
 
 // A sampled profile (x_i, z_i) [m], x strictly increasing, >= 2 samples.
 struct SampledProfile {
@@ -19,7 +23,6 @@ struct SampledProfile {
 class Surface {
  public:
   Surface();                                   // flat zero surface
-  explicit Surface(std::shared_ptr<const detail::SurfaceModel> model);
 
   double height(double x_m) const;             // z(x) [m]
   // z_m[i] = height(x_m[i]) for a block of positions [m] (same sizes, else InputError; z_m may alias
@@ -46,6 +49,8 @@ class Surface {
   std::vector<Surface> components() const;
 
  private:
+  friend struct detail::SurfaceAccess;
+  explicit Surface(std::shared_ptr<const detail::SurfaceModel> model);
   std::shared_ptr<const detail::SurfaceModel> model_;
 };
 
@@ -63,6 +68,26 @@ Surface sum_surface(const std::vector<Surface>& parts);
 // the three-point finite differences at the samples, linearly interpolated (slope of a sampled profile
 // is only as good as its samples: the planner smooths it first, ISO 16610-21).
 Surface sampled_surface(SampledProfile profile, std::string description = "sampled profile");
+
+/// A user-defined surface (the extension point for shapes the library has no kind for): its height
+/// z(x) [m], slope dz/dx [1] and curvature d2z/dx2 [1/m] as functions of x [m]. All three are needed:
+/// the simulation uses the heights, the local model and the planner the slope and curvature (give them
+/// exactly: a finite difference of z in them is what the planner would then trust).
+struct SurfaceFunction {
+  std::function<double(double)> height;     ///< z(x) [m]
+  std::function<double(double)> slope;      ///< dz/dx [1]
+  std::function<double(double)> curvature;  ///< d2z/dx2 [1/m]
+  double length_m = 0;                      ///< natural length [m]; 0 = unbounded (the scan length is then given)
+  double shortest_feature_m = 0;            ///< shortest length scale of the shape [m], > 0: sets the
+                                            ///< simulation step and the planning grid
+  double period_m = 0;                      ///< period [m] if the shape is periodic, else 0
+  std::string description = "user-defined surface";
+};
+/// The surface of a SurfaceFunction. InputError naming SurfaceFunction.<field> for a missing function,
+/// a shortest feature that is not a finite length > 0, a negative or non-finite length or period.
+/// The functions are called from the simulation and the planner (possibly from several threads at
+/// once): they must not change shared state.
+[[nodiscard]] Surface function_surface(SurfaceFunction f);
 
 // True if the surface is a sampled profile or a sum with a sampled component.
 bool has_sampled_component(const Surface& s);

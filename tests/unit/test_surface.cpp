@@ -12,6 +12,8 @@
 
 #include "scanbound/error.hpp"
 #include "scanbound/surface.hpp"
+#include "scanbound/probe.hpp"
+#include "scanbound/simulate.hpp"
 #include "support.hpp"
 
 using namespace scanbound;
@@ -311,4 +313,52 @@ TEST(Surface, SampledQueriesInAnyOrderMatchBisection) {
   for (int k = 0; k < 2000; ++k) qs.push_back(hi - (hi - lo) * k / 2000.0);             // a backward one
   for (std::size_t k = 0; k < 200; ++k) qs.push_back(p.x[k * 20]);                      // exactly on knots
   for (double q : qs) ASSERT_DOUBLE_EQ(s.height(q), reference(q)) << "x = " << q;
+}
+
+// ---- the user-defined surface (extension point) --------------------------------------------------
+
+TEST(FunctionSurface, BehavesAsTheSameShapeBuiltIn) {
+  const double A = 40e-6, l = 2e-3, k = 2 * std::numbers::pi / l;
+  scanbound::SurfaceFunction f;
+  f.height = [=](double x) { return A * std::sin(k * x); };
+  f.slope = [=](double x) { return A * k * std::cos(k * x); };
+  f.curvature = [=](double x) { return -A * k * k * std::sin(k * x); };
+  f.length_m = 10e-3;
+  f.shortest_feature_m = l;
+  f.period_m = l;
+  f.description = "my sine";
+  const scanbound::Surface user = scanbound::function_surface(f);
+  const scanbound::Surface built = scanbound::sine_surface(A, l, 0, 10e-3);
+  EXPECT_EQ(user.description(), "my sine");
+  EXPECT_EQ(user.period(), l);
+  EXPECT_EQ(user.length(), 10e-3);
+  for (double x : {0.0, 0.3e-3, 1.7e-3, 9.9e-3}) {
+    EXPECT_NEAR(user.height(x), built.height(x), 1e-18);
+    EXPECT_NEAR(user.slope(x), built.slope(x), 1e-14);
+    EXPECT_NEAR(user.curvature(x), built.curvature(x), 1e-9);
+  }
+  // The engine sees the same scan: the simulated deviation agrees to rounding.
+  const scanbound::Probe p = scanbound::builtin_probe("paper-table1");
+  const auto a = scanbound::simulate(p, user, scanbound::uniform_motion(0.1));
+  const auto b = scanbound::simulate(p, built, scanbound::uniform_motion(0.1));
+  EXPECT_EQ(a.samples, b.samples);
+  EXPECT_NEAR(a.max_abs_deviation_m, b.max_abs_deviation_m, 1e-12 * b.max_abs_deviation_m + 1e-18);
+}
+
+TEST(FunctionSurface, MissingPartsAreErrorsNamingTheField) {
+  scanbound::SurfaceFunction f;
+  scanbound::test::expect_input_error([&] { (void)scanbound::function_surface(f); }, {"SurfaceFunction.height", "required"});
+  f.height = [](double) { return 0.0; };
+  scanbound::test::expect_input_error([&] { (void)scanbound::function_surface(f); }, {"SurfaceFunction.slope"});
+  f.slope = [](double) { return 0.0; };
+  scanbound::test::expect_input_error([&] { (void)scanbound::function_surface(f); }, {"SurfaceFunction.curvature"});
+  f.curvature = [](double) { return 0.0; };
+  scanbound::test::expect_input_error([&] { (void)scanbound::function_surface(f); },
+                                      {"SurfaceFunction.shortest_feature_m", "0", "> 0"});
+  f.shortest_feature_m = 1e-3;
+  f.length_m = -1;
+  scanbound::test::expect_input_error([&] { (void)scanbound::function_surface(f); }, {"SurfaceFunction.length_m"});
+  f.length_m = 0;
+  f.period_m = NAN;
+  scanbound::test::expect_input_error([&] { (void)scanbound::function_surface(f); }, {"SurfaceFunction.period_m"});
 }
