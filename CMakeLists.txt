@@ -59,6 +59,9 @@ configure_file(include/scanbound/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/incl
 # next configure).
 set(SCANBOUND_PLOT_SOURCES src/plot.cpp src/plot_figures.cpp src/report.cpp src/paper.cpp)
 file(GLOB SCANBOUND_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp src/detail/*.cpp)
+# The plan module's pipeline steps (src/plan/steps.hpp).
+file(GLOB SCANBOUND_PLAN_SOURCES CONFIGURE_DEPENDS src/plan/*.cpp)
+list(APPEND SCANBOUND_CORE_SOURCES ${SCANBOUND_PLAN_SOURCES})
 foreach(f ${SCANBOUND_PLOT_SOURCES})
   list(REMOVE_ITEM SCANBOUND_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
 endforeach()

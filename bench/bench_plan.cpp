@@ -44,7 +44,7 @@ static void BM_PlanAndVerify_1e6(benchmark::State& state) {
     t = r.scan_time_s;
     e = r.max_deviation_m;
     it = r.iterations;
-    if (r.status != Status::ok) state.SkipWithError(r.message.c_str());
+    if (r.status != PlanStatus::ok) state.SkipWithError(r.message.c_str());
   }
   state.counters["scan_time_s"] = t;
   state.counters["max_dev_nm"] = e * 1e9;

@@ -1,6 +1,5 @@
 // scanbound plan: the fastest velocity profile whose verified deviation stays inside a tolerance.
 #include <filesystem>
-#include <set>
 
 #include "common.hpp"
 #include "scanbound/plot.hpp"
@@ -32,6 +31,29 @@ std::string comparison(double base, double plan) {
   return fmt::format("plan {:.3g}x slower (+{:.1f} % time)", plan / base, 100 * (plan / base - 1));
 }
 
+// The one map from PlanInput's fields, as the library names them in errors and messages, to this
+// command's flags. The texts stay empty: the library's values are what this command has always
+// printed ("--tolerance '0' must be > 0").
+const FieldFlags& plan_flags() {
+  static const FieldFlags flags = {
+      {"PlanInput.tolerance_m", "--tolerance"},
+      {"PlanInput.max_velocity_m_s", "--max-velocity"},
+      {"PlanInput.min_velocity_m_s", "--min-velocity"},
+      {"PlanInput.max_acceleration_m_s2", "--max-acceleration"},
+      {"PlanInput.max_jerk_m_s3", "--max-jerk"},
+      {"PlanInput.start_velocity_m_s", "--start-velocity"},
+      {"PlanInput.end_velocity_m_s", "--end-velocity"},
+      {"PlanInput.measure", "--measure"},
+      {"PlanInput.cutoff_m", "--cutoff"},
+      {"PlanInput.verify_against", "--verify-against"},
+      {"PlanInput.tip_radius_m", "--tip-radius"},
+      {"PlanInput.length_m", "--length"},
+      {"PlanInput.grid_points", "--grid-points"},
+      {"PlanInput.max_iterations", "--max-iterations"},
+  };
+  return flags;
+}
+
 nlohmann::json baseline_json(const Baseline& b, bool with_velocity) {
   nlohmann::json j;
   if (with_velocity) j["velocity_m_s"] = num(b.velocity_m_s);
@@ -54,14 +76,15 @@ void print_text(const Probe& p, const std::string& probe_option, const std::stri
   fmt::print("  limits: tolerance {} ({} measure), v_max {}, a_max {}{}{}\n", ql(in.tolerance_m), to_string(in.measure),
              qv(in.max_velocity_m_s), format_quantity(in.max_acceleration_m_s2, Quantity::acceleration),
              in.min_velocity_m_s > 0 ? ", v_min " + qv(in.min_velocity_m_s) : std::string(),
-             in.max_jerk_m_s3 > 0 ? ", jerk " + format_quantity(in.max_jerk_m_s3, Quantity::jerk) : std::string());
-  fmt::print("  verified against ({}): {}\n", to_string(r.verified_against), r.reference);
+             in.max_jerk_m_s3 ? ", jerk " + format_quantity(*in.max_jerk_m_s3, Quantity::jerk) : std::string());
+  fmt::print("  verified against ({}): {}\n", to_string(r.verified_against), with_flags(r.reference, plan_flags()));
   if (r.cutoff_m > 0 && r.verified_against != VerifyAgainst::mean_line)
     fmt::print("  planned on the ISO 16610-21 mean line (cutoff {}); smoothing shapes the plan, not the check\n", ql(r.cutoff_m));
-  fmt::print("  status: {}\n", r.message.starts_with(to_string(r.status))
-                                  ? r.message
-                                  : std::string(to_string(r.status)) + ": " + r.message);
-  if (r.status == Status::infeasible) {
+  const std::string message = with_flags(r.message, plan_flags());
+  fmt::print("  status: {}\n", message.starts_with(to_string(r.status))
+                                  ? message
+                                  : std::string(to_string(r.status)) + ": " + message);
+  if (r.status == PlanStatus::infeasible) {
     if (std::isfinite(r.infeasible_position_m)) fmt::print("  infeasible at x = {}\n", ql(r.infeasible_position_m));
     if (std::isfinite(r.smallest_deviation_m))
       fmt::print("  smallest achievable deviation there: {}\n", ql(r.smallest_deviation_m));
@@ -74,7 +97,7 @@ void print_text(const Probe& p, const std::string& probe_option, const std::stri
              ql(r.max_deviation_position_m), ql(r.tolerance_m), to_string(r.verified_against));
   auto base = [&](const char* name, const std::optional<Baseline>& b) {
     if (!b) return;
-    if (b->status == Status::infeasible) {
+    if (b->status == BaselineStatus::infeasible) {
       fmt::print("  {:<22} infeasible (no velocity meets the tolerance)\n", name);
       return;
     }
@@ -82,7 +105,7 @@ void print_text(const Probe& p, const std::string& probe_option, const std::stri
     fmt::print("  {:<22} {:<8} {}{}, max deviation {}{}  -> {}\n", name, to_string(b->status), qt(b->scan_time_s),
                std::isfinite(b->velocity_m_s) ? fmt::format(" at {}", qv(b->velocity_m_s)) : std::string(),
                ql(b->max_deviation_m),
-               b->status == Status::exceeds ? fmt::format(" > tolerance {}", ql(r.tolerance_m)) : std::string(),
+               b->status == BaselineStatus::exceeds ? fmt::format(" > tolerance {}", ql(r.tolerance_m)) : std::string(),
                returned ? "returned as the plan" : comparison(b->scan_time_s, r.scan_time_s));
   };
   fmt::print("  baselines (each verified by simulation against the same profile; status ok, or exceeds the tolerance):\n");
@@ -130,7 +153,11 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   in.tolerance_m = quantity_option(o.tolerance, Quantity::length, "--tolerance");
   in.max_velocity_m_s = quantity_option(o.max_velocity, Quantity::velocity, "--max-velocity");
   in.max_acceleration_m_s2 = quantity_option(o.max_acceleration, Quantity::acceleration, "--max-acceleration");
-  if (!o.max_jerk.empty()) in.max_jerk_m_s3 = quantity_option(o.max_jerk, Quantity::jerk, "--max-jerk");
+  if (!o.max_jerk.empty()) {  // on the command line 0 means no jerk limit
+    const double j = quantity_option(o.max_jerk, Quantity::jerk, "--max-jerk");
+    if (j < 0) throw InputError("--max-jerk", format_value(j), "must be > 0 (or 0 for no jerk limit)");
+    if (j != 0) in.max_jerk_m_s3 = j;
+  }
   if (!o.min_velocity.empty()) in.min_velocity_m_s = quantity_option(o.min_velocity, Quantity::velocity, "--min-velocity");
   if (!o.start_velocity.empty()) in.start_velocity_m_s = quantity_option(o.start_velocity, Quantity::velocity, "--start-velocity");
   if (!o.end_velocity.empty()) in.end_velocity_m_s = quantity_option(o.end_velocity, Quantity::velocity, "--end-velocity");
@@ -140,7 +167,7 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
       in.cutoff_m = 0;
     } else {
       in.cutoff_m = quantity_option(o.cutoff, Quantity::length, "--cutoff");
-      if (!(in.cutoff_m > 0)) throw InputError("--cutoff", o.cutoff, "must be a length > 0 (or none for no smoothing)");
+      if (!(*in.cutoff_m > 0)) throw InputError("--cutoff", o.cutoff, "must be a length > 0 (or none for no smoothing)");
     }
   }
   in.measure = parse_measure(o.measure);
@@ -149,37 +176,20 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   else if (o.verify_against == "tip-envelope") in.verify_against = VerifyAgainst::tip_envelope;
   else if (o.verify_against == "mean-line") in.verify_against = VerifyAgainst::mean_line;
   else throw InputError("--verify-against", o.verify_against, "must be one of auto, profile, tip-envelope, mean-line");
-  if (!o.tip_radius.empty()) {
-    if (o.tip_radius == "none" || o.tip_radius == "0") {
-      in.tip_radius_m = 0;
-    } else {
-      in.tip_radius_m = positive_quantity_option(o.tip_radius, Quantity::length, "--tip-radius");
-    }
-  }
-  in.grid_points = o.grid_points;
+  if (!o.tip_radius.empty() && o.tip_radius != "none" && o.tip_radius != "0")
+    in.tip_radius_m = positive_quantity_option(o.tip_radius, Quantity::length, "--tip-radius");
+  // On the command line --grid-points 0 means automatic.
+  if (o.grid_points == 1) throw InputError("--grid-points", "1", "must be >= 2 (or 0 for automatic)");
+  if (o.grid_points > 0) in.grid_points = o.grid_points;
   in.max_iterations = o.max_iterations;
   in.baselines = !o.no_baselines;
   if (o.surface == "paper-arc") in.published = paper_arc_published_strategy();
-  const std::set<std::string> named = {"tolerance", "max-velocity", "min-velocity", "max-acceleration", "max-jerk",
-                                       "start-velocity", "end-velocity", "cutoff", "length", "measure",
-                                       "grid-points", "max-iterations", "verify-against", "tip-radius"};
-  try {
-    validate(in);
-  } catch (const InputError& e) {
-    if (named.count(e.parameter())) throw InputError("--" + e.parameter(), e.value(), e.rule());
-    throw;
-  }
+  with_fields(plan_flags(), [&] { validate(in); });
   const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
   const Probe p = g.load_probe();
-  if (o.tip_radius.empty()) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
-  PlanResult r;
-  try {
-    r = plan_scan(p, s, in);
-  } catch (const InputError& e) {
-    if (named.count(e.parameter())) throw InputError("--" + e.parameter(), e.value(), e.rule());
-    throw;
-  }
-  const bool have_plan = r.status != Status::infeasible && r.x_m.size() >= 2;
+  if (o.tip_radius.empty() && p.tip_radius_m > 0) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
+  const PlanResult r = with_fields(plan_flags(), [&] { return plan_scan(p, s, in); });
+  const bool have_plan = r.status != PlanStatus::infeasible && r.x_m.size() >= 2;
   if (have_plan && !g.output.empty()) {
     // What the plan was made for, in comment lines (read back by `simulate --motion plan:FILE`,
     // which refuses a scan of another length).
@@ -194,7 +204,7 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
         "measure = " + std::string(to_string(in.measure)),
         fmt::format("max_velocity_m_s = {}", in.max_velocity_m_s),
         fmt::format("max_acceleration_m_s2 = {}", in.max_acceleration_m_s2)};
-    if (in.max_jerk_m_s3 > 0) made_for.push_back(fmt::format("max_jerk_m_s3 = {}", in.max_jerk_m_s3));
+    if (in.max_jerk_m_s3) made_for.push_back(fmt::format("max_jerk_m_s3 = {}", *in.max_jerk_m_s3));
     if (in.min_velocity_m_s > 0) made_for.push_back(fmt::format("min_velocity_m_s = {}", in.min_velocity_m_s));
     made_for.push_back(fmt::format("cutoff_m = {}", r.cutoff_m));
     made_for.push_back("status = " + std::string(to_string(r.status)));
@@ -206,7 +216,7 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
     const auto* fp = r.surface.sampled();
     write_series_csv(o.filtered_output, {"x_m", "z_m"}, {&fp->x, &fp->z});
   }
-  if (r.status != Status::ok) gm.exit_code = exit_status;
+  if (r.status != PlanStatus::ok) gm.exit_code = exit_status;
   if (have_plan && !g.plot.empty())
     plot::render(plot::plan_figure(r, fmt::format("Scan plan: probe {}, surface {}, tolerance {}", p.name, o.surface,
                                                   format_quantity(r.tolerance_m, Quantity::length))),
@@ -214,11 +224,11 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   if (g.json) {
     nlohmann::json j;
     j["status"] = to_string(r.status);
-    j["message"] = r.message;
+    j["message"] = with_flags(r.message, plan_flags());  // the library's words, its fields as the flags
     j["probe"] = p.name;
     j["surface"] = o.surface;
     j["measure"] = to_string(in.measure);
-    j["reference"] = r.reference;
+    j["reference"] = with_flags(r.reference, plan_flags());
     j["verified_against"] = to_string(r.verified_against);
     j["tip_radius_m"] = r.tip_radius_m;
     j["plan_source"] = r.plan_source;
@@ -231,14 +241,14 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
     j["knots"] = r.x_m.size();
     j["max_velocity_m_s"] = in.max_velocity_m_s;
     j["max_acceleration_m_s2"] = in.max_acceleration_m_s2;
-    if (in.max_jerk_m_s3 > 0) {
+    if (in.max_jerk_m_s3) {
       double jm = 0;
       for (double v : r.jerk_m_s3) jm = std::max(jm, std::fabs(v));
-      j["max_jerk_m_s3"] = in.max_jerk_m_s3;
+      j["max_jerk_m_s3"] = *in.max_jerk_m_s3;
       j["plan_max_jerk_m_s3"] = jm;
       j["jerk_window_s"] = r.jerk_window_s;
     }
-    if (r.status == Status::infeasible) {
+    if (r.status == PlanStatus::infeasible) {
       j["infeasible_position_m"] = num(r.infeasible_position_m);
       j["infeasible_from_m"] = num(r.infeasible_from_m);
       j["infeasible_to_m"] = num(r.infeasible_to_m);

@@ -14,7 +14,7 @@ int main() {
   in.max_velocity_m_s = 0.2;
   in.max_acceleration_m_s2 = 0.2;
   const PlanResult plan = plan_scan(probe, surface, in);
-  if (plan.status != Status::ok) {
+  if (plan.status != PlanStatus::ok) {
     std::printf("status = %s: %s\n", to_string(plan.status), plan.message.c_str());
     return 3;
   }

@@ -2,21 +2,33 @@
 // The scan plan (docs/design.md section 4): the fastest velocity profile v(x) over [0, L] whose verified
 // deviation stays inside a tolerance, under the machine's limits.
 //
-// Method (src/plan.cpp, src/detail/topp.cpp hold the math):
-//  1. Planning pass, on a grid x_0 < ... < x_{N-1}: s = v^2 at the knots, u = a = (s_{i+1} - s_i)/(2 dx)
+// Method: plan_scan (src/plan/plan_scan.cpp) is a pipeline of named steps (declared in the internal
+// src/plan/steps.hpp); each step's file holds its math:
+//  1. Planning surface and grid (src/plan/grid.cpp): what "verified" means (the profile the probe meets:
+//     a sampled profile as given, linear between samples, or its stylus-tip envelope; the smoothed
+//     mean line only when VerifyAgainst::mean_line asks for it), the planning surface (a sampled
+//     profile's ISO 16610-21 mean line), the grid x_0 < ... < x_{N-1} with slope and curvature, and
+//     the verification's time step.
+//  2. Feasibility (src/plan/feasibility.cpp): steps in the profile (a jump no speed can follow) and
+//     knots that no velocity in [v_min, v_max] with |a| <= a_max keeps within the tolerance.
+//  3. TOPP pass (src/plan/topp.cpp, plan_on_grid): s = v^2 at the knots, u = a = (s_{i+1} - s_i)/(2 dx)
 //     constant on each interval (the table_motion convention), constraints at both ends of every
 //     interval (v_min <= v <= v_max, |u| <= a_max, |e_local| <= tolerance), solved exactly by
 //     reachability analysis (TOPP-RA: backward controllable sets, forward greedy pass; every stage is a
 //     2-variable LP solved in closed form by Fourier-Motzkin elimination).
-//  2. Verification: the plan is simulated exactly (engine `simulate`, table_motion) and the chosen
-//     deviation measure computed along the whole scan, against the profile the probe meets (a sampled
-//     profile as given, linear between samples, or its stylus-tip envelope; never the smoothed mean
-//     line the planning pass may use, unless VerifyAgainst::mean_line asks for it). Where it exceeds
-//     the tolerance the bound is tightened locally and the plan made again, until it holds; then
-//     relaxation rounds raise the bound again where the verified deviation has slack, keeping each
-//     raise only if the plan still verifies (PlanResult::iterations counts all rounds).
-//  3. Baselines, verified the same way: fastest constant velocity, the paper's strategy, and (when
-//     given) the paper's published choice.
+//  4. Jerk limit (src/plan/jerk_limit.cpp, with PlanInput::max_jerk_m_s3): a time-domain moving
+//     average of the planned motion.
+//  5. Verification (src/plan/verification.cpp): the motion is simulated exactly (engine `simulate`,
+//     table_motion) and the chosen deviation measure computed along the whole scan, against the profile
+//     of step 1.
+//  6. Tightening (src/plan/tightening.cpp): where the verified deviation exceeds the tolerance the bound
+//     is tightened locally and steps 3-5 run again, until it holds; then relaxation rounds raise the
+//     bound again where the verified deviation has slack, keeping each raise only if the plan still
+//     verifies (PlanResult::iterations counts all rounds).
+//  7. Baselines (src/plan/baselines.cpp), verified the same way: fastest constant velocity, the paper's
+//     strategy, and (when given) the paper's published choice; the fastest verified motion is returned.
+//  8. Binding segments (src/plan/segments.cpp): the constraint that limits the returned motion along
+//     the scan.
 #include <limits>
 #include <optional>
 #include <string>
@@ -63,30 +75,55 @@ struct PlanInput {
   double min_velocity_m_s = 0;           // v_min [m/s], 0 <= v_min <= v_max; relaxed only where the
                                          // start/end velocity cannot reach it at a_max
   double max_acceleration_m_s2 = 0.2;    // a_max [m/s^2], > 0
-  double max_jerk_m_s3 = 0;              // jerk limit [m/s^3]; 0 = none. Bounds the plan's discrete
-                                         // jerk (PlanResult::jerk_m_s3) by a time-domain moving average of
-                                         // the planned motion (src/plan.cpp, jerk_limited); needs start and
-                                         // end at rest. The constant-velocity baseline then ramps by
-                                         // the S-curve; the paper strategy is not jerk-limited.
+  std::optional<double> max_jerk_m_s3;   // jerk limit [m/s^3], > 0; none = no jerk limit. Bounds the
+                                         // plan's discrete jerk (PlanResult::jerk_m_s3) by a time-domain
+                                         // moving average of the planned motion (src/plan/jerk_limit.cpp);
+                                         // needs start and end at rest. The constant-velocity baseline
+                                         // then ramps by the S-curve; the paper strategy is not jerk-limited.
   double start_velocity_m_s = 0;         // v(0) [m/s], <= v_max
   double end_velocity_m_s = 0;           // v(L) [m/s], <= v_max
-  DeviationMeasure measure = DeviationMeasure::form;  // form (default) or form_lag
-  // ISO 16610-21 cutoff for sampled profiles [m]: < 0 = default_plan_cutoff_m, 0 = no smoothing.
+  DeviationMeasure measure = DeviationMeasure::form;  // form (default) or form-lag
+  // ISO 16610-21 cutoff for sampled profiles [m], >= 0: none = default_plan_cutoff_m, 0 = no smoothing.
   // Ignored for analytic surfaces (their slope and curvature are exact).
-  double cutoff_m = -1;
+  std::optional<double> cutoff_m;
   VerifyAgainst verify_against = VerifyAgainst::automatic;  // what "verified" means (see VerifyAgainst)
-  double tip_radius_m = 0;               // stylus tip radius [m]; 0 = not given (a point tip). > 0
+  std::optional<double> tip_radius_m;    // stylus tip radius [m], > 0; none = a point tip. Given, it
                                          // makes the automatic choice the tip envelope
-  double length_m = 0;                   // scan length [m]; 0 = the surface's natural length
-  std::size_t grid_points = 0;           // planning grid; 0 = automatic (the samples of a sampled
-                                         // profile; >= 2001 points resolving the shortest feature)
-  int max_iterations = 40;               // verification/tightening rounds
+  std::optional<double> length_m;        // scan length [m], > 0; none = the surface's natural length
+  std::optional<std::size_t> grid_points;  // planning grid knots, >= 2; none = automatic (the samples of
+                                         // a sampled profile; >= 2001 points resolving the shortest feature)
+  int max_iterations = 40;               // verification/tightening rounds, >= 1
   bool baselines = true;                 // compute the constant-velocity and paper baselines
   std::optional<PublishedStrategy> published;  // also verify the paper's published choice
 };
-// InputError for a violated rule (tolerance <= 0, v_max <= 0 or < v_min, a_max <= 0, jerk < 0,
-// start/end velocity < 0 or > v_max, cutoff < 0 handled as default, ...).
+// InputError naming the field ("PlanInput.tolerance_m") for a violated rule: tolerance <= 0,
+// v_max <= 0 or < v_min, a_max <= 0, jerk <= 0 or with a start/end velocity, start/end velocity < 0 or
+// > v_max, cutoff < 0, tip radius <= 0 (or missing for tip-envelope verification), length <= 0,
+// grid points < 2, max_iterations < 1, a measure that cannot be planned for.
 void validate(const PlanInput& in);
+
+// The outcome of plan_scan; each value says what to do next.
+enum class PlanStatus {
+  ok,             // the plan is verified within the tolerance: use PlanResult's motion (plan_motion)
+  infeasible,     // no motion within the limits meets the tolerance (where: PlanResult::infeasible_*):
+                  // change the input as PlanResult::remedies recommend; there is no plan to use
+  not_converged,  // the verification rounds ended above the tolerance (or the jerk limit is not met):
+                  // do not use the motion as verified; act on PlanResult::remedies (more rounds, a
+                  // larger tolerance)
+};
+const char* to_string(PlanStatus s);  // "ok", "infeasible", "not_converged"
+
+// What PlanResult::message recommends, as data a caller can act on (the CLI prints each as its flag).
+enum class PlanRemedy {
+  raise_tolerance,         // a larger PlanInput::tolerance_m
+  lower_min_velocity,      // a smaller PlanInput::min_velocity_m_s
+  lower_start_velocity,    // a smaller PlanInput::start_velocity_m_s
+  lower_end_velocity,      // a smaller PlanInput::end_velocity_m_s
+  raise_max_acceleration,  // a larger PlanInput::max_acceleration_m_s2
+  raise_max_iterations,    // a larger PlanInput::max_iterations
+  give_tip_radius,         // give PlanInput::tip_radius_m (a ball bridges a step with an arc)
+};
+const char* to_string(PlanRemedy r);  // the value's name: "raise_tolerance", ...
 
 enum class Binding { tolerance, velocity, acceleration, jerk };
 const char* to_string(Binding b);
@@ -98,11 +135,17 @@ struct PlanSegment {
   Binding binding = Binding::velocity;   // the constraint that limits the plan there
 };
 
+// The outcome of one baseline; each value says what it means for the comparison.
+enum class BaselineStatus {
+  ok,          // verified within the tolerance: a fair comparison with the plan
+  exceeds,     // its verified deviation is above the tolerance (a fixed strategy, or one whose
+               // adjustment did not reach it): faster or not, it is no alternative at this tolerance
+  infeasible,  // no velocity meets the tolerance (constant velocity): nothing to compare with
+};
+const char* to_string(BaselineStatus s);  // "ok", "exceeds", "infeasible"
+
 struct Baseline {
-  // ok: verified within the tolerance; exceeds: its verified deviation is above the tolerance (a
-  // fixed strategy, or one whose adjustment did not reach it); infeasible: no velocity meets the
-  // tolerance (constant velocity).
-  Status status = Status::ok;
+  BaselineStatus status = BaselineStatus::ok;
   double velocity_m_s = std::numeric_limits<double>::quiet_NaN();  // constant / feature velocity [m/s]
   double scan_time_s = std::numeric_limits<double>::quiet_NaN();   // [s]
   double max_deviation_m = std::numeric_limits<double>::quiet_NaN();           // verified [m]
@@ -112,8 +155,11 @@ struct Baseline {
 };
 
 struct PlanResult {
-  Status status = Status::ok;            // ok, infeasible, not_converged
-  std::string message;                   // what happened and, if not ok, what to do
+  PlanStatus status = PlanStatus::ok;
+  // What happened and, if not ok, what to do, in words; it names PlanInput fields
+  // ("PlanInput.min_velocity_m_s"), never a command-line flag.
+  std::string message;
+  std::vector<PlanRemedy> remedies;      // what the message recommends, as data (empty when ok)
   // The plan at the grid knots (surface coordinates). a_m_s2[i] is the constant acceleration on
   // [x_i, x_{i+1}] (the last knot repeats the last interval's); e_m[i] the simulated deviation at the
   // moment the stylus passes x_i; jerk_m_s3[i] the discrete jerk (a_i - a_{i-1}) / ((t_{i+1} - t_{i-1})/2).
@@ -164,8 +210,16 @@ struct GridLimits {
   double start_velocity_m_s = 0, end_velocity_m_s = 0;                                // [m/s]
   DeviationMeasure measure = DeviationMeasure::form;
 };
+// The outcome of the planning pass on a grid; each value says what to do next.
+enum class GridStatus {
+  ok,          // s and u hold the time-optimal plan on the grid: use them
+  infeasible,  // the controllable set is empty at fail_index (the limits and the bound there cannot
+               // be met together): loosen the tolerance or the limits near that knot
+};
+const char* to_string(GridStatus s);  // "ok", "infeasible"
+
 struct GridPlan {
-  Status status = Status::ok;            // ok or infeasible
+  GridStatus status = GridStatus::ok;
   std::size_t fail_index = 0;            // knot where the controllable set became empty
   std::vector<double> s;                 // v^2 at the knots [m^2/s^2]
   std::vector<double> u;                 // acceleration on each interval [m/s^2] (N-1 values)
@@ -174,7 +228,7 @@ struct GridPlan {
 // TOPP-RA on the grid with the local model. For `form`, the lag term tau |z'| sqrt(s) is handled
 // conservatively: where it increases |e| by a tangent sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r)), where it
 // decreases |e| by a chord sqrt(s) >= s/sqrt(S), with r and S placed where the bound binds (exact
-// there; src/detail/topp.cpp). Every plan it returns satisfies the exact nonlinear bound at every
+// there; src/plan/topp.cpp). Every plan it returns satisfies the exact nonlinear bound at every
 // knot with the interval's acceleration.
 GridPlan plan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim);
 

@@ -12,7 +12,7 @@ int main() {
   const scanbound::PlanResult plan = scanbound::plan_scan(probe, surface, input);
   std::printf("scanbound %s: plan %s, %.4g s, max deviation %.4g m (tolerance %.4g m)\n", scanbound::version_string,
               scanbound::to_string(plan.status), plan.scan_time_s, plan.max_deviation_m, plan.tolerance_m);
-  const bool ok = plan.status == scanbound::Status::ok && plan.max_deviation_m <= plan.tolerance_m &&
+  const bool ok = plan.status == scanbound::PlanStatus::ok && plan.max_deviation_m <= plan.tolerance_m &&
                   plan.constant_velocity && plan.scan_time_s <= plan.constant_velocity->scan_time_s;
   return ok ? 0 : 1;
 }

@@ -1,4 +1,5 @@
-// The planning pass: time-optimal path parameterisation by reachability analysis (TOPP-RA,
+// Step 3 of plan_scan, the planning pass (public: plan_on_grid, static_velocity_limit in plan.hpp):
+// time-optimal path parameterisation by reachability analysis (TOPP-RA,
 // Pham & Pham 2018) for the scan x in [0, L] under the local deviation model.
 //
 // Discretisation. Knots x_0 < ... < x_{N-1}, D_i = 2 (x_{i+1} - x_i). State s_i = v_i^2, control
@@ -39,6 +40,7 @@
 #include <limits>
 
 #include "scanbound/deviation.hpp"
+#include "scanbound/error.hpp"
 #include "scanbound/plan.hpp"
 
 namespace scanbound {
@@ -150,7 +152,8 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
   const std::size_t n = gp.x_m.size();
   GridPlan out;
   if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n)
-    throw InputError("grid problem", std::to_string(n) + " knots", "needs >= 2 knots and one slope, curvature and tolerance per knot");
+    throw InputError("GridProblem.x_m", std::to_string(n) + " knots",
+                     "needs >= 2 knots and one GridProblem.slope, GridProblem.curvature_1_m and GridProblem.tolerance_m per knot");
   const LocalModel mc = local_model(p, lim.measure);
   const double smax = lim.max_velocity_m_s * lim.max_velocity_m_s;
   const double vmin2 = lim.min_velocity_m_s * lim.min_velocity_m_s;
@@ -170,7 +173,8 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
   };
   const bool per_knot_a = !gp.acceleration_m_s2.empty();
   if (per_knot_a && gp.acceleration_m_s2.size() != n)
-    throw InputError("grid problem", std::to_string(gp.acceleration_m_s2.size()) + " accelerations", "needs one per knot");
+    throw InputError("GridProblem.acceleration_m_s2", std::to_string(gp.acceleration_m_s2.size()) + " accelerations",
+                     "needs one per knot of GridProblem.x_m (or none)");
   auto a_of = [&](std::size_t i) {
     return per_knot_a ? std::min({amax, gp.acceleration_m_s2[i], gp.acceleration_m_s2[i + 1]}) : amax;
   };
@@ -213,7 +217,7 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
       if (mc.tau_s == 0) break;  // form-lag: the rows do not depend on r
     }
     if (!found) {
-      out.status = Status::infeasible;
+      out.status = GridStatus::infeasible;
       out.fail_index = i;
       return out;
     }
@@ -238,7 +242,7 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
       build(i, rows_at(i, rl, 0, rh), rows_at(i + 1, klo[i + 1], 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
       double lo2, hi2;
       if (!project(st, lo2, hi2)) {
-        out.status = Status::infeasible;
+        out.status = GridStatus::infeasible;
         out.fail_index = i;
         return out;
       }
@@ -247,7 +251,7 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
       lo = 0;  // s = 0, u = 0 is feasible (e = 0) and reaches 0 in K_{i+1}
     }
     if (lo > hi * (1 + 1e-12) + 1e-300) {
-      out.status = Status::infeasible;
+      out.status = GridStatus::infeasible;
       out.fail_index = i;
       return out;
     }
@@ -255,7 +259,7 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
     khi[i] = std::max(lo, hi);
   }
   if (s_start > khi[0] * (1 + 1e-9) + 1e-18 || s_start < klo[0] * (1 - 1e-9) - 1e-18) {
-    out.status = Status::infeasible;
+    out.status = GridStatus::infeasible;
     out.fail_index = 0;
     return out;
   }

@@ -1,0 +1,243 @@
+// Step 7 of plan_scan: the baselines the plan is compared with (verified like the plan), and the
+// returned motion: the plan, or a baseline whose verified motion is faster.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "plan/steps.hpp"
+#include "scanbound/units.hpp"
+
+namespace scanbound::plan_steps {
+
+// Constant velocity with acceleration from and to rest at a_max (trapezoid), fastest v meeting the
+// tolerance in simulation: bracket from the local-model estimate, then bisection to 0.2 %.
+Baseline constant_velocity_baseline(const PlanContext& cx) {
+  const auto& in = cx.in;
+  Baseline b;
+  b.description = "constant velocity, accelerating from and decelerating to rest at a_max";
+  double vloc = in.max_velocity_m_s;
+  for (std::size_t i = 0; i < cx.x.size(); ++i)
+    vloc = std::min(vloc, static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m));
+  // With a jerk limit the baseline obeys it like the plan: the trapezoid on the planning grid
+  // through the same jerk limiter (the same table representation, whose discrete jerk is what the
+  // limit is checked on).
+  const bool jerk = in.max_jerk_m_s3.has_value();
+  auto jerk_table = [&](double v) {
+    const std::vector<double> cap2(cx.x.size(), v * v);
+    return jerk_limited(cx.x, cap2, v, in.max_acceleration_m_s2, {}, *in.max_jerk_m_s3).v;
+  };
+  auto run = [&](double v) {
+    return jerk ? verify_table(cx, cx.x, jerk_table(v), false)
+                : verify_with(cx, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L), false);
+  };
+  if (jerk) b.description = "constant velocity, ramps from and to rest at a_max through the jerk limiter";
+  double lo = nan, hi = nan;
+  Verified vlo;
+  double v = std::max(vloc, 1e-9 * in.max_velocity_m_s);
+  for (int k = 0; k < 60; ++k) {
+    Verified r = run(v);
+    if (r.max_abs <= in.tolerance_m) {
+      lo = v;
+      vlo = r;
+      break;
+    }
+    hi = v;
+    v *= std::clamp(0.98 * in.tolerance_m / r.max_abs, 0.1, 0.98);
+    if (v < 1e-9) break;
+  }
+  if (!std::isfinite(lo)) {
+    b.status = BaselineStatus::infeasible;
+    return b;
+  }
+  if (!std::isfinite(hi)) {
+    if (lo >= in.max_velocity_m_s) {
+      hi = lo;
+    } else {
+      Verified r = run(in.max_velocity_m_s);
+      if (r.max_abs <= in.tolerance_m) {
+        lo = in.max_velocity_m_s;
+        vlo = r;
+        hi = lo;
+      } else {
+        hi = in.max_velocity_m_s;
+      }
+    }
+  }
+  while (hi > lo * 1.002) {
+    const double mid = std::sqrt(lo * hi);
+    Verified r = run(mid);
+    if (r.max_abs <= in.tolerance_m) {
+      lo = mid;
+      vlo = r;
+    } else {
+      hi = mid;
+    }
+  }
+  b.velocity_m_s = lo;
+  b.scan_time_s = vlo.duration;
+  b.max_deviation_m = vlo.max_abs;
+  b.max_deviation_position_m = vlo.position;
+  const double d = lo * lo / (2 * in.max_acceleration_m_s2);
+  if (jerk) {
+    b.x_m = cx.x;
+    b.v_m_s = jerk_table(lo);
+  } else if (2 * d >= cx.L) {
+    b.x_m = {cx.x0, cx.x0 + cx.L / 2, cx.x0 + cx.L};
+    const double vp = std::sqrt(in.max_acceleration_m_s2 * cx.L);
+    b.v_m_s = {0, vp, 0};
+  } else {
+    b.x_m = {cx.x0, cx.x0 + d, cx.x0 + cx.L - d, cx.x0 + cx.L};
+    b.v_m_s = {0, lo, lo, 0};
+  }
+  return b;
+}
+
+// The paper's strategy: features are the runs of knots where the local model does not allow v_max at
+// a = 0 (static limit < v_max, i.e. curvature/slope matter); the rest are flats. Each feature is
+// crossed at its own allowable uniform velocity (the smallest static limit over the feature), flats
+// at a_max up to v_max. Verified by simulation; a feature whose deviation exceeds the tolerance has
+// its velocity scaled by 0.98 tol/e and the motion is verified again.
+Baseline paper_strategy_baseline(const PlanContext& cx) {
+  const auto& in = cx.in;
+  Baseline b;
+  b.description = "paper's strategy: a_max/v_max over the flats, each feature at its allowable uniform velocity";
+  const std::size_t n = cx.x.size();
+  std::vector<int> feature(n, -1);
+  std::vector<double> fv;
+  std::vector<std::pair<double, double>> fspan;
+  // A knot is flat when the local model allows v_max there at a = 0 (the static limit) and when
+  // accelerating there at a_max cannot by itself exceed the tolerance: |k| |z'| a_max <= tol.
+  // Otherwise it belongs to a feature. (With the static limit alone, the inflection points of a bump
+  // were "flats" for a lightly damped probe, whose lag tau is small: the strategy accelerated on the
+  // slope there, and slowing the features could never repair that deviation.)
+  const double vmax = in.max_velocity_m_s, amax = in.max_acceleration_m_s2;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double vs = static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m);
+    const double accel_dev = std::fabs(cx.mc.k_s2) * std::fabs(cx.g[i]) * amax;
+    if (vs < vmax || accel_dev > in.tolerance_m) {
+      if (i == 0 || feature[i - 1] < 0) {
+        fv.push_back(in.max_velocity_m_s);
+        fspan.push_back({cx.x[i], cx.x[i]});
+      }
+      feature[i] = static_cast<int>(fv.size()) - 1;
+      fv.back() = std::min(fv.back(), vs);
+      fspan.back().second = cx.x[i];
+    }
+  }
+  std::vector<double> v;
+  Verified r;
+  for (int it = 0; it < 40; ++it) {
+    std::vector<double> cap(n);
+    for (std::size_t i = 0; i < n; ++i)
+      cap[i] = feature[i] < 0 ? in.max_velocity_m_s * in.max_velocity_m_s : fv[feature[i]] * fv[feature[i]];
+    v = capped_profile(cx.x, cap, in.max_acceleration_m_s2);
+    if (in.max_jerk_m_s3) {  // the same machine limits as the plan: its jerk limiter, caps = features and v_max
+      v = jerk_limited(cx.x, cap, *std::max_element(v.begin(), v.end()), in.max_acceleration_m_s2, {},
+                       *in.max_jerk_m_s3).v;
+    }
+    r = verify_table(cx, cx.x, v, true);
+    if (r.max_abs <= in.tolerance_m) break;
+    // Scale the features over which (or nearest to which) the tolerance is exceeded.
+    std::vector<double> worst(fv.size(), 0.0);
+    for (std::size_t k = 0; k < r.e.size(); ++k) {
+      if (std::fabs(r.e[k]) <= in.tolerance_m) continue;
+      int best = -1;
+      double dist = inf;
+      for (std::size_t f = 0; f < fspan.size(); ++f) {
+        const double d = r.x[k] < fspan[f].first ? fspan[f].first - r.x[k]
+                         : r.x[k] > fspan[f].second ? r.x[k] - fspan[f].second : 0.0;
+        if (d < dist) {
+          dist = d;
+          best = static_cast<int>(f);
+        }
+      }
+      if (best >= 0) worst[best] = std::max(worst[best], std::fabs(r.e[k]));
+    }
+    bool changed = false;
+    for (std::size_t f = 0; f < fv.size(); ++f)
+      if (worst[f] > 0) {
+        fv[f] *= 0.98 * in.tolerance_m / worst[f];
+        changed = true;
+      }
+    // No feature to slow down (e.g. the flats' acceleration is the cause), or slowing them does not
+    // help: a feature below 1e-4 v_max would take the simulation beyond any sensible length.
+    if (changed && *std::min_element(fv.begin(), fv.end()) < 1e-4 * vmax) changed = false;
+    if (!changed) break;
+  }
+  // Verified over the tolerance (its features could not be slowed enough, or the flats' acceleration
+  // is the cause): the strategy's motion exceeds the tolerance.
+  if (r.max_abs > in.tolerance_m) b.status = BaselineStatus::exceeds;
+  b.velocity_m_s = fv.empty() ? in.max_velocity_m_s : *std::min_element(fv.begin(), fv.end());
+  b.scan_time_s = r.duration;
+  b.max_deviation_m = r.max_abs;
+  b.max_deviation_position_m = r.position;
+  b.description += fmt::format(" ({} feature{})", fv.size(), fv.size() == 1 ? "" : "s");
+  b.x_m = cx.x;
+  b.v_m_s = std::move(v);
+  return b;
+}
+
+Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps) {
+  Baseline b;
+  b.description = fmt::format("paper as published: {} over the flats, uniform {} across {}..{}",
+                              format_quantity(ps.acceleration_m_s2, Quantity::acceleration),
+                              q_vel(ps.feature_velocity_m_s), q_len(ps.feature_from_m), q_len(ps.feature_to_m));
+  const std::size_t n = cx.x.size();
+  std::vector<double> cap(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool inside = cx.x[i] >= ps.feature_from_m - 1e-12 && cx.x[i] <= ps.feature_to_m + 1e-12;
+    const double vc = inside ? ps.feature_velocity_m_s : ps.max_velocity_m_s;
+    cap[i] = vc * vc;
+  }
+  b.v_m_s = capped_profile(cx.x, cap, ps.acceleration_m_s2);
+  b.x_m = cx.x;
+  Verified r = verify_table(cx, cx.x, b.v_m_s, false);
+  b.velocity_m_s = ps.feature_velocity_m_s;
+  b.scan_time_s = r.duration;
+  b.max_deviation_m = r.max_abs;
+  b.max_deviation_position_m = r.position;
+  b.status = r.max_abs <= cx.in.tolerance_m ? BaselineStatus::ok : BaselineStatus::exceeds;  // a fixed choice: verified, not adjusted
+  return b;
+}
+
+// The plan's motion from a velocity table: knot times, interval accelerations (v^2 linear in x;
+// the last knot repeats the last interval's) and the discrete jerk.
+void fill_motion(PlanResult& res, const std::vector<double>& x, const std::vector<double>& v) {
+  const std::size_t m = x.size();
+  res.x_m = x;
+  res.v_m_s = v;
+  res.t_s.assign(m, 0.0);
+  res.a_m_s2.assign(m, 0.0);
+  for (std::size_t i = 0; i + 1 < m; ++i) {
+    res.t_s[i + 1] = res.t_s[i] + 2 * (x[i + 1] - x[i]) / (v[i] + v[i + 1]);
+    res.a_m_s2[i] = (v[i + 1] * v[i + 1] - v[i] * v[i]) / (2 * (x[i + 1] - x[i]));
+  }
+  res.a_m_s2[m - 1] = m >= 2 ? res.a_m_s2[m - 2] : 0.0;
+  res.jerk_m_s3 = discrete_jerk(x, v);
+}
+
+// The result is the fastest verified motion. On uniform content (a pure sine) the local model can
+// be off systematically by a few per cent (it ignores the resonance amplification 1/(1 - r^2)); the
+// local tightening then makes the plan slightly uneven, and the bisected constant velocity can be
+// faster. In that case the fastest such baseline (verified again, as a table, and holding the jerk
+// limit as a table) is returned as the plan.
+ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& res, const PlanRounds& r) {
+  const auto& in = cx.in;
+  ReturnedMotion chosen;
+  if (!r.verified) return chosen;
+  for (const auto* b : {&res.constant_velocity, &res.paper_strategy}) {
+    if (!b->has_value() || (*b)->status != BaselineStatus::ok) continue;
+    const Baseline& bl = **b;
+    const double best = chosen.baseline ? chosen.ver.duration : r.best.ver.duration;
+    if (!(bl.scan_time_s < best) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
+    if (in.max_jerk_m_s3 && max_abs(discrete_jerk(bl.x_m, bl.v_m_s)) > *in.max_jerk_m_s3) continue;
+    Verified vb = verify_table(cx, bl.x_m, bl.v_m_s, true);
+    if (vb.max_abs > in.tolerance_m || !(vb.duration < best)) continue;
+    chosen.baseline = &bl;
+    chosen.ver = std::move(vb);
+  }
+  return chosen;
+}
+
+}  // namespace scanbound::plan_steps

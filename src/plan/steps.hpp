@@ -1,0 +1,158 @@
+#pragma once
+// The steps of plan_scan (src/plan/plan_scan.cpp runs them in this order; include/scanbound/plan.hpp
+// lists the method) and the context they share. Internal: not installed, not part of the API.
+//   1. planning surface and grid    grid.cpp
+//   2. feasibility                  feasibility.cpp
+//   3. TOPP pass                    topp.cpp (plan_on_grid, public)
+//   4. jerk limit                   jerk_limit.cpp
+//   5. verification                 verification.cpp
+//   6. tightening and relaxation    tightening.cpp
+//   7. baselines, returned motion   baselines.cpp
+//   8. binding segments             segments.cpp
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scanbound/deviation.hpp"
+#include "scanbound/motion.hpp"
+#include "scanbound/plan.hpp"
+#include "scanbound/probe.hpp"
+#include "scanbound/surface.hpp"
+
+namespace scanbound::plan_steps {
+
+inline constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::string q_len(double v);  // "0.08 µm"
+std::string q_vel(double v);  // "200 mm/s"
+
+// ---- 1. Planning surface and grid (grid.cpp) ----
+
+// What every step reads: the input, the surfaces, the grid and the verification's stepping.
+struct PlanContext {
+  const Probe& p;
+  const PlanInput& in;
+  const Surface& given;         // the surface as passed to plan_scan
+  Surface surf;                 // planning surface (a sampled profile's mean line)
+  Surface vsurf;                // verification surface: what the probe meets (or the mean line, if asked)
+  bool sampled = false;         // the given surface is a sampled profile
+  VerifyAgainst va = VerifyAgainst::profile;  // what "verified" means, resolved (never automatic)
+  double cutoff_m = 0;          // ISO cutoff the planning surface is smoothed at [m]; 0 = none
+  std::string reference{};      // what the deviation is measured against, in words
+  double x0 = 0, L = 0;         // start [m] and length [m]
+  std::vector<double> x{}, g{}, c{};  // grid [m], slope [1], curvature [1/m]
+  LocalModel mc{};              // the local model's coefficients (deviation.hpp)
+  double Tn = 0;                // natural period 2 pi / w_n [s]
+  // Verification stepping of a smoothed sampled profile (verify_with); step_length_m = 0: the
+  // engine's default.
+  double step_length_m = 0;       // lambda_c / 300 [m]
+  double max_curvature_1_m = 0;   // max |z''| over the grid [1/m]
+  double max_slope = 0;           // max |z'| over the grid [1]
+  double sample_dx_m = 0;         // smallest sample interval [m]
+  // Verification stepping of a profile verified as samples (raw or tip envelope): the largest
+  // travel per time step [m] (verify_with); 0 = the engine's default.
+  double polyline_step_m = 0;
+};
+
+// The context for planning `surface` under `in` (throws InputError naming PlanInput fields).
+PlanContext planning_surface_and_grid(const Probe& p, const Surface& surface, const PlanInput& in);
+
+// ---- 2. Feasibility (feasibility.cpp) ----
+
+// Why no plan meets the tolerance: where, the smallest deviation achievable there, in words and as
+// remedies. motion_kept: the last motion tried is reported with it (the tightening's floor).
+struct Infeasibility {
+  double position_m = nan, from_m = nan, to_m = nan;
+  double smallest_deviation_m = nan;
+  std::string message;
+  std::vector<PlanRemedy> remedies;
+  bool motion_kept = false;
+};
+
+// A step of the profile the deviation is verified against (a jump the indicated height cannot follow).
+std::optional<Infeasibility> find_step(const PlanContext& cx);
+// Knots that no velocity in [v_min, v_max] and acceleration in [-a_max, a_max] can satisfy.
+std::optional<Infeasibility> find_unreachable_knots(const PlanContext& cx);
+
+// ---- 4. Jerk limit (jerk_limit.cpp) ----
+
+// Velocity table for "a_max and v_max over the flats, the given velocity cap on the features".
+std::vector<double> capped_profile(const std::vector<double>& x, std::vector<double> cap2, double a,
+                                   const std::vector<double>* a_knot = nullptr);
+// Discrete jerk of a velocity table at its interior knots [m/s^3].
+std::vector<double> discrete_jerk(const std::vector<double>& x, const std::vector<double>& v);
+double max_abs(const std::vector<double>& values);
+
+struct JerkLimited {
+  std::vector<double> v;   // velocity at the knots [m/s]
+  double window_s = 0;     // T [s]
+  double max_jerk = 0;     // max |discrete jerk| [m/s^3]
+};
+JerkLimited jerk_limited(const std::vector<double>& x, const std::vector<double>& cap2, double vp,
+                         double a_max, const std::vector<double>& a_knot, double j_max, bool erode = true);
+
+// ---- 5. Verification (verification.cpp) ----
+
+// Deviation measured along a simulated scan: max |e| and where.
+struct Verified {
+  double max_abs = 0, position = nan, duration = nan;
+  std::vector<double> t, x, v, e;  // series (e = the chosen measure at t), kept on request
+};
+Motion table_from(const std::vector<double>& x, const std::vector<double>& v);
+Verified verify_with(const PlanContext& cx, const Motion& m, bool keep);
+Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep);
+
+// How the deviation at a knot is read off the verified series (see deviation_at_knots).
+enum class KnotReading { interpolated, nearest };
+// The verified deviation at the knot times t_s: one value per knot, nan without a series.
+std::vector<double> deviation_at_knots(const Verified& ver, const std::vector<double>& t_s, KnotReading reading);
+
+// ---- 3 to 6. The plan rounds: TOPP pass, jerk limit, verification, tightening (tightening.cpp) ----
+
+// One motion tried: the local factors T_i = f_i tol, the planning problem and its TOPP pass, the
+// motion after the jerk limit and its verification.
+struct Candidate {
+  std::vector<double> f;        // local tightening factors [1]
+  GridProblem gp;
+  GridPlan plan;
+  std::vector<double> v;        // velocity at the knots [m/s]
+  double jerk_window_s = 0;     // [s]; 0 = no jerk limit
+  Verified ver;
+};
+struct PlanRounds {
+  Candidate best;                          // the motion the rounds ended with
+  int iterations = 0;                      // planning + verification rounds
+  double min_tightening = 1;               // min f [1]
+  bool verified = false;                   // best.ver is within the tolerance
+  std::optional<Infeasibility> infeasible; // why the rounds stopped without a plan
+};
+// Steps 3 to 6 until the motion verifies, max_iterations is reached or the problem is infeasible.
+PlanRounds plan_verify_tighten(const PlanContext& cx);
+// Relaxation rounds on a verified plan (raises the factors where the deviation has slack).
+void relax(const PlanContext& cx, PlanRounds& r);
+
+// ---- 7. Baselines and the returned motion (baselines.cpp) ----
+
+Baseline constant_velocity_baseline(const PlanContext& cx);
+Baseline paper_strategy_baseline(const PlanContext& cx);
+Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps);
+
+// The motion a PlanResult returns: the TOPP-RA plan, or a faster verified baseline.
+struct ReturnedMotion {
+  const Baseline* baseline = nullptr;  // null: the TOPP-RA plan (PlanRounds::best)
+  Verified ver;                        // the baseline's verification as a table (with a baseline)
+};
+// The fastest verified motion among the plan and the baselines of res (only for a verified plan).
+ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& res, const PlanRounds& r);
+// The plan's motion from a velocity table: knot times, interval accelerations, discrete jerk.
+void fill_motion(PlanResult& res, const std::vector<double>& x, const std::vector<double>& v);
+
+// ---- 8. Binding segments (segments.cpp) ----
+
+// The binding constraint along the returned motion (res.x_m, v_m_s, a_m_s2, jerk_m_s3).
+std::vector<PlanSegment> binding_segments(const PlanContext& cx, const PlanResult& res, const PlanRounds& r,
+                                          const ReturnedMotion& m);
+
+}  // namespace scanbound::plan_steps

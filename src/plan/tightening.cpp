@@ -1,0 +1,307 @@
+// Steps 3 to 6 of plan_scan, as rounds: the TOPP pass on the locally tightened bound (topp.cpp),
+// the jerk limit (jerk_limit.cpp), the exact verification (verification.cpp) and the tightening of
+// the bound where the verified deviation exceeds the tolerance; then the relaxation rounds.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "plan/steps.hpp"
+
+namespace scanbound::plan_steps {
+
+namespace {
+
+constexpr double min_factor = 1e-3;  // the tightening's floor: T_i >= 1e-3 tol
+
+// 1/8 of the shortest feature (a smoothed profile's cutoff), at most L/8: the tightening's and the
+// relaxation's windows reach this far beyond the places they act on [m].
+double feature_reach(const PlanContext& cx) {
+  const double feat = cx.cutoff_m > 0 ? cx.cutoff_m : cx.surf.shortest_feature();
+  return std::isfinite(feat) ? std::min(feat, cx.L) / 8 : 0.0;
+}
+
+GridLimits grid_limits(const PlanInput& in) {
+  GridLimits lim;
+  lim.max_velocity_m_s = in.max_velocity_m_s;
+  lim.min_velocity_m_s = in.min_velocity_m_s;
+  lim.max_acceleration_m_s2 = in.max_acceleration_m_s2;
+  lim.start_velocity_m_s = in.start_velocity_m_s;
+  lim.end_velocity_m_s = in.end_velocity_m_s;
+  lim.measure = in.measure;
+  return lim;
+}
+
+// The planning pass (and jerk limiter) for the local factors c.f: T_i = f_i tol; the acceleration
+// bound stays a_max. (Until issue 9 the acceleration was tightened with the tolerance, a_i =
+// f_i a_max, against dips and re-acceleration; with the relaxation rounds that costs time and
+// gains nothing: a_max kept, the kinks profile of the tests plans 0.920 s instead of 1.068 s, the
+// shaft 0.999 s instead of 1.256 s, paper-arc 1.444 s instead of 1.442 s.)
+// Sets c.gp, c.plan, c.v (and the jerk window); false when the controllable set is empty.
+bool make_motion(const PlanContext& cx, Candidate& c) {
+  const auto& in = cx.in;
+  const std::size_t n = cx.x.size();
+  c.gp.tolerance_m.resize(n);
+  c.gp.acceleration_m_s2.clear();  // a_max everywhere
+  for (std::size_t i = 0; i < n; ++i) c.gp.tolerance_m[i] = c.f[i] * in.tolerance_m;
+  c.plan = plan_on_grid(cx.p, c.gp, grid_limits(in));
+  if (c.plan.status != GridStatus::ok) return false;
+  for (std::size_t i = 0; i < n; ++i) c.v[i] = std::sqrt(c.plan.s[i]);
+  if (in.max_jerk_m_s3) {
+    // The caps of the jerk limiter: knots held by the tolerance (local bound active at either
+    // adjacent interval's acceleration) or by v_max; the rest are acceleration ramps.
+    const double smax = in.max_velocity_m_s * in.max_velocity_m_s;
+    std::vector<double> cap2(n, smax);
+    for (std::size_t i = 0; i < n; ++i) {
+      double e = 0;
+      for (std::size_t q : {i > 0 ? i - 1 : i, std::min(i, n - 2)})
+        e = std::max(e, std::fabs(local_deviation(cx.p, in.measure, cx.g[i], cx.c[i], c.v[i], c.plan.u[q])));
+      if (e >= (1 - 1e-3) * c.gp.tolerance_m[i] || c.plan.s[i] >= smax * (1 - 1e-6)) cap2[i] = c.plan.s[i];
+    }
+    const JerkLimited jl = jerk_limited(cx.x, cap2, *std::max_element(c.v.begin(), c.v.end()), in.max_acceleration_m_s2,
+                                        c.gp.acceleration_m_s2, *in.max_jerk_m_s3, /*erode=*/false);
+    c.v = jl.v;
+    c.jerk_window_s = jl.window_s;
+  }
+  return true;
+}
+
+// The first interior knot where the motion comes to rest (v = 0 there and at the knot before).
+std::optional<std::size_t> rest_knot(const std::vector<double>& v) {
+  for (std::size_t i = 1; i + 1 < v.size(); ++i)
+    if (v[i] <= 0 && v[i - 1] <= 0) return i;
+  return std::nullopt;
+}
+
+Infeasibility empty_controllable_set(const PlanContext& cx, const Candidate& c, int round) {
+  const auto& in = cx.in;
+  Infeasibility r;
+  const double at = cx.x[c.plan.fail_index];
+  r.position_m = r.from_m = r.to_m = at;
+  const bool start = c.plan.fail_index == 0 && in.start_velocity_m_s > 0;
+  if (start) r.remedies = {PlanRemedy::lower_start_velocity};
+  else r.remedies = {PlanRemedy::lower_min_velocity, PlanRemedy::lower_end_velocity, PlanRemedy::raise_max_acceleration,
+                     PlanRemedy::raise_tolerance};
+  r.message = fmt::format(
+      "infeasible: no velocity profile within the limits keeps the deviation within {} (controllable "
+      "set empty at x = {}{}). {}",
+      q_len(in.tolerance_m), q_len(at), round > 1 ? fmt::format(", after {} tightening rounds", round - 1) : "",
+      start ? "The start velocity is too high to slow down in time for the first feature at a_max: lower "
+              "PlanInput.start_velocity_m_s."
+            : "The velocity, acceleration and end-velocity limits cannot be met together there: lower "
+              "PlanInput.min_velocity_m_s or PlanInput.end_velocity_m_s, raise PlanInput.max_acceleration_m_s2 "
+              "or the tolerance.");
+  return r;
+}
+
+Infeasibility comes_to_rest(const PlanContext& cx, std::size_t i) {
+  Infeasibility r;
+  r.position_m = r.from_m = r.to_m = cx.x[i];
+  r.message = fmt::format("infeasible: the plan comes to rest at x = {} and cannot continue within the tolerance", q_len(cx.x[i]));
+  return r;
+}
+
+Infeasibility tightening_floor(const PlanContext& cx, const Verified& ver) {
+  const auto& in = cx.in;
+  Infeasibility r;
+  r.position_m = r.from_m = r.to_m = ver.position;
+  r.smallest_deviation_m = ver.max_abs;
+  r.motion_kept = true;
+  const bool tip_helps = cx.sampled && cx.va == VerifyAgainst::profile;
+  r.remedies = {PlanRemedy::raise_tolerance};
+  if (tip_helps) r.remedies.push_back(PlanRemedy::give_tip_radius);
+  r.message = fmt::format(
+      "infeasible: near x = {} the verified deviation ({}, against {}) stays above the tolerance {} although "
+      "the local bound there was tightened {:g}-fold; the surface changes there faster than the probe can "
+      "follow at any usable speed. Raise the tolerance{}.",
+      q_len(ver.position), q_len(ver.max_abs), cx.reference, q_len(in.tolerance_m), 1 / min_factor,
+      tip_helps ? ", or give the stylus tip's radius (PlanInput.tip_radius_m)" : "");
+  return r;
+}
+
+// Tightening: every run of samples with |e| > tol, at ratio r = max |e|/tol over the run, scales
+// the factors of the knots from one natural period of travel (plus 1/8 of the shortest feature)
+// before the run to a quarter period (plus 1/8 feature) after it by 0.97/r (the deviation scales
+// about linearly with the local bound: v ~ T where the lag term binds, v^2 ~ T where curvature
+// binds; the 3 % margin saves rounds: on the 1e6-sample benchmark profile 5 rounds instead of 8
+// at 0.99/r, for a 0.7 % longer scan). Returns r per knot (1 where nothing exceeds).
+std::vector<double> exceedance_ratios(const PlanContext& cx, const Verified& ver) {
+  const double tol = cx.in.tolerance_m, reach = feature_reach(cx);
+  const std::size_t n = cx.x.size();
+  std::vector<double> ratio(n, 1.0);
+  for (std::size_t k = 0; k < ver.e.size();) {
+    if (std::fabs(ver.e[k]) <= tol) {
+      ++k;
+      continue;
+    }
+    std::size_t k0 = k;
+    double r = 0, vmx = 0;
+    while (k < ver.e.size() && std::fabs(ver.e[k]) > tol) {
+      r = std::max(r, std::fabs(ver.e[k]) / tol);
+      vmx = std::max(vmx, ver.v[k]);
+      ++k;
+    }
+    const double xa = ver.x[k0] - vmx * cx.Tn - reach, xb = ver.x[k - 1] + 0.25 * vmx * cx.Tn + reach;
+    std::size_t ja = static_cast<std::size_t>(std::lower_bound(cx.x.begin(), cx.x.end(), xa) - cx.x.begin());
+    std::size_t jb = static_cast<std::size_t>(std::upper_bound(cx.x.begin(), cx.x.end(), xb) - cx.x.begin());
+    ja = ja > 0 ? ja - 1 : 0;
+    jb = std::min(n - 1, jb);
+    for (std::size_t j = ja; j <= jb; ++j) ratio[j] = std::max(ratio[j], r);
+  }
+  return ratio;
+}
+
+// The response of the deviation to the factor, learnt per knot: a knot that exceeded in the last
+// round too, whose factor was then multiplied by q < 1, has seen its ratio go from r_prev to r;
+// with |e| ~ f^p locally, p = ln(r_prev / r) / ln(1/q). Where p < 1 (content the local model
+// does not see: kinks of the profile as given, where |e| ~ v ~ sqrt(f), or a part of |e| that
+// does not shrink with the speed, such as sample-scale roughness the probe never follows) the
+// next multiplier is (0.97/r)^(1/p) instead of 0.97/r (p bounded below by 0.5, the kink's
+// exponent, the multiplier by 0.2 per round: a smaller p overshot by far on the kinks profile of
+// the tests), a secant step in log-log that converges in a few rounds where the linear rule
+// needed tens. Sets min f; returns false when a factor hit the floor min_factor.
+bool tighten_factors(const std::vector<double>& ratio, std::vector<double>& prev_ratio, std::vector<double>& prev_mult,
+                     std::vector<double>& f, double& fmin) {
+  bool floor_hit = false;
+  fmin = 1;
+  for (std::size_t j = 0; j < f.size(); ++j) {
+    double q = 1;
+    if (ratio[j] > 1) {
+      double pexp = 1;
+      if (prev_ratio[j] > 1 && prev_mult[j] < 1) {
+        const double pe = std::log(prev_ratio[j] / ratio[j]) / std::log(1 / prev_mult[j]);
+        pexp = std::clamp(pe, 0.5, 1.0);
+      }
+      q = std::max(0.2, std::pow(0.97 / ratio[j], 1 / pexp));
+      f[j] *= q;
+    }
+    prev_ratio[j] = ratio[j];
+    prev_mult[j] = q;
+    if (f[j] < min_factor) {
+      f[j] = min_factor;
+      floor_hit = true;
+    }
+    fmin = std::min(fmin, f[j]);
+  }
+  return !floor_hit;
+}
+
+// E_j = max |e_k| over the samples with |x_k - x_j| <= w (x_k non-decreasing), counting only
+// |e_k| > tol_only: a sliding maximum (monotone deque), O(n).
+std::vector<double> window_max(const PlanContext& cx, const Verified& vr, double w, double tol_only) {
+  const std::size_t n = cx.x.size();
+  std::vector<double> E(n, 0.0);
+  std::vector<std::size_t> dq(vr.e.size());
+  std::size_t head = 0, tail = 0, next = 0, first = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    while (next < vr.e.size() && vr.x[next] <= cx.x[j] + w) {
+      const double a = std::fabs(vr.e[next]);
+      if (a > tol_only) {
+        while (tail > head && std::fabs(vr.e[dq[tail - 1]]) <= a) --tail;
+        dq[tail++] = next;
+      }
+      ++next;
+    }
+    while (first < next && vr.x[first] < cx.x[j] - w) ++first;
+    while (head < tail && dq[head] < first) ++head;
+    E[j] = head < tail ? std::fabs(vr.e[dq[head]]) : 0.0;
+  }
+  return E;
+}
+
+}  // namespace
+
+PlanRounds plan_verify_tighten(const PlanContext& cx) {
+  const auto& in = cx.in;
+  const std::size_t n = cx.x.size();
+  PlanRounds r;
+  Candidate& c = r.best;
+  c.f.assign(n, 1.0);  // local tightening factors: T_i = f_i tol
+  c.v.assign(n, 0.0);
+  c.gp.x_m = cx.x;
+  c.gp.slope = cx.g;
+  c.gp.curvature_1_m = cx.c;
+  std::vector<double> prev_ratio(n, 1.0), prev_mult(n, 1.0);  // the last round's ratio and multiplier per knot
+  for (int it = 1; it <= in.max_iterations; ++it) {
+    r.iterations = it;
+    if (!make_motion(cx, c)) {
+      r.infeasible = empty_controllable_set(cx, c, it);
+      return r;
+    }
+    if (const auto i = rest_knot(c.v)) {
+      r.infeasible = comes_to_rest(cx, *i);
+      return r;
+    }
+    c.ver = verify_table(cx, cx.x, c.v, true);
+    if (c.ver.max_abs <= in.tolerance_m) {
+      r.verified = true;
+      break;
+    }
+    if (it == in.max_iterations) break;
+    if (!tighten_factors(exceedance_ratios(cx, c.ver), prev_ratio, prev_mult, c.f, r.min_tightening)) {
+      r.infeasible = tightening_floor(cx, c.ver);
+      break;
+    }
+  }
+  return r;
+}
+
+// Relaxation: back towards the optimum where the tightening went further than needed.
+// The tightening scales factors over windows, with a margin, and the secant step can overshoot;
+// nothing in it raises a factor again, so the verified plan is slower than necessary wherever the
+// deviation no longer binds. Here each knot's slack is the largest verified |e| among the samples
+// within w = V T_n + reach of it (V the plan's top speed: the tightening's window, taken on both
+// sides), E_j. Where f_j < 1 and E_j < 0.97 tol the factor is raised, f_j <- min(1, f_j 0.985 tol/E_j)
+// (|e| about linear in f: the same model as the tightening, here on the safe side wherever
+// |e| ~ f^p with p < 1). The new plan is verified: kept if it holds (and is not slower); if not,
+// the knots whose windows hold an exceedance go back halfway (geometric mean of the kept and the
+// tried factor), the rest keep the raise, and it is tried again; after a second failure in a row
+// the raise is halved everywhere. At most 10 rounds; stops when no factor moves by more than 0.5 %.
+void relax(const PlanContext& cx, PlanRounds& r) {
+  const double tol = cx.in.tolerance_m, reach = feature_reach(cx);
+  const std::size_t n = cx.x.size();
+  Candidate& ok = r.best;  // the kept plan
+  Candidate trial = ok;    // the plan tried
+  bool raise = true;       // compute new raises from the kept plan's slack (else retry the halved ones)
+  for (int round = 0; round < 10; ++round) {
+    const double V = *std::max_element(ok.v.begin(), ok.v.end());
+    const double w = V * cx.Tn + reach;
+    if (raise) {
+      const std::vector<double> E = window_max(cx, ok.ver, w, -1.0);
+      bool moved = false;
+      for (std::size_t j = 0; j < n; ++j) {
+        trial.f[j] = ok.f[j];
+        if (ok.f[j] < 1 && E[j] < 0.97 * tol) {
+          trial.f[j] = std::min(1.0, ok.f[j] * 0.985 * tol / std::max(E[j], 1e-3 * tol));
+          moved |= trial.f[j] > ok.f[j] * 1.005;
+        }
+      }
+      if (!moved) break;
+    }
+    ++r.iterations;
+    if (!make_motion(cx, trial) || rest_knot(trial.v)) break;
+    trial.ver = verify_table(cx, cx.x, trial.v, true);
+    if (trial.ver.max_abs <= tol && trial.ver.duration <= ok.ver.duration) {
+      std::swap(ok, trial);  // trial's factors are set from the kept ones in the next round
+      raise = true;
+      continue;
+    }
+    // Halve the raise (in log) where the tried plan exceeds and keep it elsewhere; after a
+    // second failure in a row, everywhere (the cause can lie upstream of the exceedance, beyond
+    // the window: ringing after a change of acceleration decays over 1/(xi w_n)).
+    const std::vector<double> X = window_max(cx, trial.ver, w, tol);
+    bool moved = false;
+    for (std::size_t j = 0; j < n; ++j)
+      if ((X[j] > 0 || !raise) && trial.f[j] > ok.f[j]) {
+        trial.f[j] = std::sqrt(trial.f[j] * ok.f[j]);
+        moved |= trial.f[j] > ok.f[j] * 1.005;
+      }
+    if (!moved) break;
+    raise = false;
+  }
+  double fmin = 1;
+  for (double fj : ok.f) fmin = std::min(fmin, fj);
+  r.min_tightening = fmin;
+}
+
+}  // namespace scanbound::plan_steps
