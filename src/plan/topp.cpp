@@ -148,141 +148,134 @@ double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, d
   return static_limit(local_model(p, m), slope, curvature, tol);
 }
 
-GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim) {
-  const std::size_t n = gp.x_m.size();
-  GridPlan out;
-  if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n)
-    throw InputError("GridProblem.x_m", std::to_string(n) + " knots",
-                     "needs >= 2 knots and one GridProblem.slope, GridProblem.curvature_1_m and GridProblem.tolerance_m per knot");
-  const LocalModel mc = local_model(p, lim.measure);
-  const double smax = lim.max_velocity_m_s * lim.max_velocity_m_s;
-  const double vmin2 = lim.min_velocity_m_s * lim.min_velocity_m_s;
-  const double amax = lim.max_acceleration_m_s2;
-  const double s_start = lim.start_velocity_m_s * lim.start_velocity_m_s;
-  const double s_end = lim.end_velocity_m_s * lim.end_velocity_m_s;
-  const double x0 = gp.x_m.front(), L = gp.x_m.back() - x0;
-  const double rfloor = 1e-14 * smax;
+namespace {
 
-  auto s_lo_at = [&](std::size_t i) {
-    // v_min holds except where the start/end velocity cannot reach it at a_max.
+// The stages of a grid problem: the limits and, per stage i (the interval [x_i, x_{i+1}]), the
+// rows of its polyhedron in (s_i, u_i).
+struct Stages {
+  const GridProblem& gp;
+  LocalModel mc;
+  std::size_t n;
+  double smax, vmin2, amax, s_start, s_end, x0, L, rfloor;
+  bool per_knot_a;
+
+  Stages(const Probe& p, const GridProblem& g, const GridLimits& lim)
+      : gp(g), mc(local_model(p, lim.measure)), n(g.x_m.size()),
+        smax(lim.max_velocity_m_s * lim.max_velocity_m_s),
+        vmin2(lim.min_velocity_m_s * lim.min_velocity_m_s),
+        amax(lim.max_acceleration_m_s2),
+        s_start(lim.start_velocity_m_s * lim.start_velocity_m_s),
+        s_end(lim.end_velocity_m_s * lim.end_velocity_m_s),
+        x0(g.x_m.front()), L(g.x_m.back() - g.x_m.front()), rfloor(1e-14 * smax),
+        per_knot_a(!g.acceleration_m_s2.empty()) {}
+
+  double D(std::size_t i) const { return 2 * (gp.x_m[i + 1] - gp.x_m[i]); }
+  // v_min holds except where the start/end velocity cannot reach it at a_max.
+  double s_lo_at(std::size_t i) const {
     const double xi = gp.x_m[i] - x0;
     return std::min({vmin2, s_start + 2 * amax * xi, s_end + 2 * amax * (L - xi)});
-  };
-  auto rows_at = [&](std::size_t i, double r, double S1, double S2) {
+  }
+  KnotRows rows_at(std::size_t i, double r, double S1, double S2) const {
     return knot_rows(mc, gp.slope[i], gp.curvature_1_m[i], gp.tolerance_m[i], std::max(r, rfloor), S1, S2);
-  };
-  const bool per_knot_a = !gp.acceleration_m_s2.empty();
-  if (per_knot_a && gp.acceleration_m_s2.size() != n)
-    throw InputError("GridProblem.acceleration_m_s2", std::to_string(gp.acceleration_m_s2.size()) + " accelerations",
-                     "needs one per knot of GridProblem.x_m (or none)");
-  auto a_of = [&](std::size_t i) {
+  }
+  double a_of(std::size_t i) const {
     return per_knot_a ? std::min({amax, gp.acceleration_m_s2[i], gp.acceleration_m_s2[i + 1]}) : amax;
-  };
-  auto build = [&](std::size_t i, const KnotRows& ki, const KnotRows& kn, double klo, double khi, StageRows& st) {
-    const double D = 2 * (gp.x_m[i + 1] - gp.x_m[i]);
+  }
+  // Stage i with the rows ki of knot i, kn of knot i+1 and s_{i+1} = s + D u in [klo, khi].
+  void build(std::size_t i, const KnotRows& ki, const KnotRows& kn, double klo, double khi, StageRows& st) const {
+    const double d = D(i);
     const double ai = a_of(i);
     st.n = 0;
     st.add(0, 1, ai);
     st.add(0, -1, ai);
     st.add(1, 0, smax);
     st.add(-1, 0, -s_lo_at(i));
-    st.add(1, D, khi);
-    st.add(-1, -D, -klo);
+    st.add(1, d, khi);
+    st.add(-1, -d, -klo);
     st.add(ki.a1, ki.b1, ki.c1);
     st.add(ki.a2, ki.b2, ki.c2);
     // knot i+1 with s_{i+1} = s + D u:  a (s + D u) + b u <= c
-    st.add(kn.a1, kn.a1 * D + kn.b1, kn.c1);
-    st.add(kn.a2, kn.a2 * D + kn.b2, kn.c2);
-  };
+    st.add(kn.a1, kn.a1 * d + kn.b1, kn.c1);
+    st.add(kn.a2, kn.a2 * d + kn.b2, kn.c2);
+  }
+};
 
-  std::vector<double> klo(n), khi(n);
-  klo[n - 1] = khi[n - 1] = s_end;
+// K_i = [klo_i, khi_i] from K_{i+1}; false when it is empty.
+bool controllable_set(const Stages& sg, std::size_t i, std::vector<double>& klo, std::vector<double>& khi) {
   StageRows st;
-  for (std::size_t i = n - 1; i-- > 0;) {
-    const double D = 2 * (gp.x_m[i + 1] - gp.x_m[i]);
-    const double rh = std::min(smax, khi[i + 1] + D * amax);
-    // Upper end: first with r = S = rh (valid for every s_i), then twice with the tangent at the
-    // found end point and the chords over [hi, rh] (the rows s >= hi keep them valid; hi is feasible
-    // for the refined rows, so the end point can only grow).
-    // The tangent at r lies above sqrt(s) for every s >= 0 (sqrt is concave), so the rows are valid
-    // for any r; r = rh is tight near the top but overstates the lag near s = 0 by tau G sqrt(rh)/2.
-    // Where that alone exceeds the tolerance (a large lag, tau G v_max >> T: a slow, heavily damped
-    // probe) the set comes out empty although slow motion is feasible, so the tangent point is moved
-    // down (r / 16 at a time) until the set is not empty; the passes below then refine it at hi.
-    double lo = 0, hi = 0;
-    bool found = false;
-    for (double r = rh; !found && r >= rfloor; r /= 16) {
-      build(i, rows_at(i, r, 0, rh), rows_at(i + 1, std::min(r, khi[i + 1]), 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
-      found = project(st, lo, hi);
-      if (mc.tau_s == 0) break;  // form-lag: the rows do not depend on r
-    }
-    if (!found) {
-      out.status = GridStatus::infeasible;
-      out.fail_index = i;
-      return out;
-    }
-    if (mc.tau_s > 0) {
-      for (int pass = 0; pass < 2 && hi > 0; ++pass) {
-        double ulo, uhi;
-        u_range(st, hi, ulo, uhi);
-        const double s1 = std::clamp(hi + D * std::max(uhi, ulo), klo[i + 1], khi[i + 1]);
-        const double n1lo = std::max(klo[i + 1], hi - D * amax);
-        build(i, rows_at(i, hi, hi, rh), rows_at(i + 1, s1, n1lo, khi[i + 1]), klo[i + 1], khi[i + 1], st);
-        st.add(-1, 0, -hi);
-        double lo2, hi2;
-        if (!project(st, lo2, hi2) || hi2 < hi) break;
-        const bool moved = hi2 > hi * (1 + 1e-12);
-        hi = hi2;
-        if (!moved) break;  // the refined rows did not move the end point: a second pass cannot either
-      }
-    }
-    const double slo = s_lo_at(i);
-    if (klo[i + 1] > 0 || slo > 0) {
-      const double rl = std::max(slo, klo[i + 1] - D * amax);
-      build(i, rows_at(i, rl, 0, rh), rows_at(i + 1, klo[i + 1], 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
+  const double D = sg.D(i);
+  const double rh = std::min(sg.smax, khi[i + 1] + D * sg.amax);
+  // Upper end: first with r = S = rh (valid for every s_i), then twice with the tangent at the
+  // found end point and the chords over [hi, rh] (the rows s >= hi keep them valid; hi is feasible
+  // for the refined rows, so the end point can only grow).
+  // The tangent at r lies above sqrt(s) for every s >= 0 (sqrt is concave), so the rows are valid
+  // for any r; r = rh is tight near the top but overstates the lag near s = 0 by tau G sqrt(rh)/2.
+  // Where that alone exceeds the tolerance (a large lag, tau G v_max >> T: a slow, heavily damped
+  // probe) the set comes out empty although slow motion is feasible, so the tangent point is moved
+  // down (r / 16 at a time) until the set is not empty; the passes below then refine it at hi.
+  double lo = 0, hi = 0;
+  bool found = false;
+  for (double r = rh; !found && r >= sg.rfloor; r /= 16) {
+    sg.build(i, sg.rows_at(i, r, 0, rh), sg.rows_at(i + 1, std::min(r, khi[i + 1]), 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
+    found = project(st, lo, hi);
+    if (sg.mc.tau_s == 0) break;  // form-lag: the rows do not depend on r
+  }
+  if (!found) return false;
+  if (sg.mc.tau_s > 0) {
+    for (int pass = 0; pass < 2 && hi > 0; ++pass) {
+      double ulo, uhi;
+      u_range(st, hi, ulo, uhi);
+      const double s1 = std::clamp(hi + D * std::max(uhi, ulo), klo[i + 1], khi[i + 1]);
+      const double n1lo = std::max(klo[i + 1], hi - D * sg.amax);
+      sg.build(i, sg.rows_at(i, hi, hi, rh), sg.rows_at(i + 1, s1, n1lo, khi[i + 1]), klo[i + 1], khi[i + 1], st);
+      st.add(-1, 0, -hi);
       double lo2, hi2;
-      if (!project(st, lo2, hi2)) {
-        out.status = GridStatus::infeasible;
-        out.fail_index = i;
-        return out;
-      }
-      lo = lo2;
-    } else {
-      lo = 0;  // s = 0, u = 0 is feasible (e = 0) and reaches 0 in K_{i+1}
+      if (!project(st, lo2, hi2) || hi2 < hi) break;
+      const bool moved = hi2 > hi * (1 + 1e-12);
+      hi = hi2;
+      if (!moved) break;  // the refined rows did not move the end point: a second pass cannot either
     }
-    if (lo > hi * (1 + 1e-12) + 1e-300) {
-      out.status = GridStatus::infeasible;
-      out.fail_index = i;
-      return out;
-    }
-    klo[i] = lo;
-    khi[i] = std::max(lo, hi);
   }
-  if (s_start > khi[0] * (1 + 1e-9) + 1e-18 || s_start < klo[0] * (1 - 1e-9) - 1e-18) {
-    out.status = GridStatus::infeasible;
-    out.fail_index = 0;
-    return out;
+  const double slo = sg.s_lo_at(i);
+  if (klo[i + 1] > 0 || slo > 0) {
+    const double rl = std::max(slo, klo[i + 1] - D * sg.amax);
+    sg.build(i, sg.rows_at(i, rl, 0, rh), sg.rows_at(i + 1, klo[i + 1], 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
+    double lo2, hi2;
+    if (!project(st, lo2, hi2)) return false;
+    lo = lo2;
+  } else {
+    lo = 0;  // s = 0, u = 0 is feasible (e = 0) and reaches 0 in K_{i+1}
   }
+  if (lo > hi * (1 + 1e-12) + 1e-300) return false;
+  klo[i] = lo;
+  khi[i] = std::max(lo, hi);
+  return true;
+}
+
+// Forward pass from s_0 = s_start through the controllable sets: the greedy largest u per stage.
+void forward_pass(const Stages& sg, const std::vector<double>& klo, const std::vector<double>& khi, GridPlan& out) {
+  const std::size_t n = sg.n;
+  StageRows st;
   out.s.resize(n);
   out.u.resize(n - 1);
-  out.s[0] = s_start;
+  out.s[0] = sg.s_start;
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const double si = out.s[i];
-    const double D = 2 * (gp.x_m[i + 1] - gp.x_m[i]);
+    const double D = sg.D(i);
     // Knot i exactly (tangent and chord at s_i); knot i+1 with the chord over the s_{i+1} that
     // |u| <= a_max allows and the tangent refined at the resulting s_{i+1}.
-    const KnotRows ki = rows_at(i, si, si, std::max(si, rfloor));
-    const double n1lo = std::max(0.0, si - D * amax), n1hi = std::min(smax, si + D * amax);
+    const KnotRows ki = sg.rows_at(i, si, si, std::max(si, sg.rfloor));
+    const double n1lo = std::max(0.0, si - D * sg.amax), n1hi = std::min(sg.smax, si + D * sg.amax);
     double r1 = std::min(n1hi, khi[i + 1]), u = 0;
-    for (int pass = 0; pass < (mc.tau_s > 0 ? 3 : 1); ++pass) {
-      build(i, ki, rows_at(i + 1, r1, n1lo, n1hi), klo[i + 1], khi[i + 1], st);
+    for (int pass = 0; pass < (sg.mc.tau_s > 0 ? 3 : 1); ++pass) {
+      sg.build(i, ki, sg.rows_at(i + 1, r1, n1lo, n1hi), klo[i + 1], khi[i + 1], st);
       double ulo, uhi;
       u_range(st, si, ulo, uhi);
       u = std::max(uhi, ulo);  // uhi >= ulo up to rounding when s_i lies in K_i
       r1 = std::max(si + D * u, 0.0);
     }
     double sn = std::clamp(si + D * u, klo[i + 1], khi[i + 1]);
-    if (i + 2 == n) sn = s_end;
+    if (i + 2 == n) sn = sg.s_end;
     sn = std::max(sn, 0.0);
     out.s[i + 1] = sn;
     out.u[i] = (sn - si) / D;
@@ -290,9 +283,38 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
   double t = 0;
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const double vs = std::sqrt(out.s[i]) + std::sqrt(out.s[i + 1]);
-    t += vs > 0 ? 2 * (gp.x_m[i + 1] - gp.x_m[i]) / vs : inf;
+    t += vs > 0 ? 2 * (sg.gp.x_m[i + 1] - sg.gp.x_m[i]) / vs : inf;
   }
   out.time_s = t;
+}
+
+}  // namespace
+
+GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim) {
+  const std::size_t n = gp.x_m.size();
+  GridPlan out;
+  if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n)
+    throw InputError("GridProblem.x_m", std::to_string(n) + " knots",
+                     "needs >= 2 knots and one GridProblem.slope, GridProblem.curvature_1_m and GridProblem.tolerance_m per knot");
+  if (!gp.acceleration_m_s2.empty() && gp.acceleration_m_s2.size() != n)
+    throw InputError("GridProblem.acceleration_m_s2", std::to_string(gp.acceleration_m_s2.size()) + " accelerations",
+                     "needs one per knot of GridProblem.x_m (or none)");
+  const Stages sg(p, gp, lim);
+  // Backward pass: K_{N-1} = {s_end}, then K_i from K_{i+1}; empty: infeasible at knot i.
+  std::vector<double> klo(n), khi(n);
+  klo[n - 1] = khi[n - 1] = sg.s_end;
+  for (std::size_t i = n - 1; i-- > 0;)
+    if (!controllable_set(sg, i, klo, khi)) {
+      out.status = GridStatus::infeasible;
+      out.fail_index = i;
+      return out;
+    }
+  if (sg.s_start > khi[0] * (1 + 1e-9) + 1e-18 || sg.s_start < klo[0] * (1 - 1e-9) - 1e-18) {
+    out.status = GridStatus::infeasible;
+    out.fail_index = 0;
+    return out;
+  }
+  forward_pass(sg, klo, khi, out);
   return out;
 }
 

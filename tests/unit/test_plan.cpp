@@ -166,7 +166,7 @@ TEST(Plan, CorpusVerifiedWithinToleranceAndLimitsAndFasterThanBaselines) {
       in.measure = m;
       const std::string name = c.name + " / " + to_string(m);
       const PlanResult r = plan_scan(p, c.surface, in);
-      ASSERT_EQ(r.status, Status::ok) << name << ": " << r.message;
+      ASSERT_EQ(r.status, PlanStatus::ok) << name << ": " << r.message;
       EXPECT_LE(r.max_deviation_m, c.tolerance) << name;
       // Odeint on the surface as given (for the sampled case: the raw samples, not the mean line)
       const double re = odeint_replay(p, r, c.surface, m);
@@ -176,9 +176,9 @@ TEST(Plan, CorpusVerifiedWithinToleranceAndLimitsAndFasterThanBaselines) {
       ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
       // Each baseline carries its own verified status: ok within the tolerance, exceeds above it.
       for (const auto* b : {&*r.constant_velocity, &*r.paper_strategy}) {
-        ASSERT_TRUE(b->status == Status::ok || b->status == Status::exceeds) << name << ": " << b->description;
-        EXPECT_EQ(b->status == Status::ok, b->max_deviation_m <= c.tolerance) << name << ": " << b->description;
-        if (b->status != Status::ok) continue;
+        ASSERT_TRUE(b->status == BaselineStatus::ok || b->status == BaselineStatus::exceeds) << name << ": " << b->description;
+        EXPECT_EQ(b->status == BaselineStatus::ok, b->max_deviation_m <= c.tolerance) << name << ": " << b->description;
+        if (b->status != BaselineStatus::ok) continue;
         EXPECT_LE(r.scan_time_s, b->scan_time_s) << name;
         if (!c.uniform) {
           EXPECT_LT(r.scan_time_s, b->scan_time_s * (1 - 1e-3)) << name << ": " << b->description;
@@ -201,7 +201,7 @@ TEST(Plan, StartAndEndVelocitiesAndMinimumVelocity) {
   in.end_velocity_m_s = 0.03;
   in.min_velocity_m_s = 0.02;
   const PlanResult r = plan_scan(p, parse_surface_spec("paper-arc"), in);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, PlanStatus::ok) << r.message;
   check_limits(r, in, "start/end");
   for (double v : r.v_m_s) EXPECT_GE(v, in.min_velocity_m_s * (1 - 1e-9));
   EXPECT_LE(odeint_replay(p, r, parse_surface_spec("paper-arc"), in.measure), in.tolerance_m * 1.01);
@@ -242,12 +242,12 @@ TEST(Plan, JerkLimitIsPlannedAndHeldAtEveryKnot) {
     in.tolerance_m = c.tol;
     in.baselines = false;
     const PlanResult free = plan_scan(p, c.s, in);
-    ASSERT_EQ(free.status, Status::ok) << c.name << ": " << free.message;
+    ASSERT_EQ(free.status, PlanStatus::ok) << c.name << ": " << free.message;
     ASSERT_GT(max_discrete_jerk(free), c.jerk) << c.name << ": the case must need the limit";
     in.max_jerk_m_s3 = c.jerk;
     in.baselines = true;
     const PlanResult r = plan_scan(p, c.s, in);
-    ASSERT_EQ(r.status, Status::ok) << c.name << ": " << r.message;
+    ASSERT_EQ(r.status, PlanStatus::ok) << c.name << ": " << r.message;
     EXPECT_LE(max_discrete_jerk(r), c.jerk * (1 + 1e-9)) << c.name;
     EXPECT_LE(r.max_deviation_m, c.tol) << c.name;
     EXPECT_LE(odeint_replay(p, r, c.s, in.measure), c.tol * 1.01) << c.name << " (Odeint replay)";
@@ -262,7 +262,7 @@ TEST(Plan, JerkLimitIsPlannedAndHeldAtEveryKnot) {
     // jerk limit, and not faster.
     ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
     for (const auto* b : {&*r.constant_velocity, &*r.paper_strategy}) {
-      EXPECT_EQ(b->status == Status::ok, b->max_deviation_m <= c.tol) << c.name << ": " << b->description;
+      EXPECT_EQ(b->status == BaselineStatus::ok, b->max_deviation_m <= c.tol) << c.name << ": " << b->description;
       EXPECT_LE(max_discrete_jerk(b->x_m, b->v_m_s), c.jerk * (1 + 1e-9)) << c.name << ": " << b->description;
     }
     EXPECT_LE(r.scan_time_s, r.constant_velocity->scan_time_s) << c.name;
@@ -285,7 +285,7 @@ TEST(Plan, FineSampledProfileOnACoarserGridAndStep) {
   PlanInput in;
   in.tolerance_m = 0.1e-6;
   const PlanResult r = plan_scan(p, sampled_surface(sp), in);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, PlanStatus::ok) << r.message;
   EXPECT_EQ(r.x_m.size(), 6401u);  // 4 mm / (0.25 mm / 400) + 1
   EXPECT_LE(r.max_deviation_m, in.tolerance_m);
   EXPECT_LE(odeint_replay(p, r, sampled_surface(sp), in.measure), in.tolerance_m * 1.01);
@@ -312,12 +312,12 @@ TEST(Plan, ProbesAcrossTheRangeGiveConvergedBaselines) {
     const Probe p = probe_from_modal(c.fn, c.xi);
     PlanInput in;
     const PlanResult r = plan_scan(p, s, in);
-    ASSERT_EQ(r.status, Status::ok) << name << ": " << r.message;
+    ASSERT_EQ(r.status, PlanStatus::ok) << name << ": " << r.message;
     EXPECT_LE(odeint_replay(p, r, s, in.measure), in.tolerance_m * 1.01) << name;
     check_limits(r, in, name);
     ASSERT_TRUE(r.constant_velocity && r.paper_strategy);
     for (const auto* b : {&*r.constant_velocity, &*r.paper_strategy}) {
-      EXPECT_EQ(b->status, Status::ok) << name << ": " << b->description;
+      EXPECT_EQ(b->status, BaselineStatus::ok) << name << ": " << b->description;
       EXPECT_LE(b->max_deviation_m, in.tolerance_m) << name << ": " << b->description;
       EXPECT_LE(r.scan_time_s, b->scan_time_s) << name << ": " << b->description;
     }
@@ -332,7 +332,7 @@ TEST(Plan, PaperArcBeatsPaperStrategy) {
   in.published = paper_arc_published_strategy();
   const Surface s = parse_surface_spec("paper-arc");
   const PlanResult r = plan_scan(p, s, in);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, PlanStatus::ok) << r.message;
   ASSERT_TRUE(r.paper_strategy && r.paper_as_published && r.constant_velocity);
   EXPECT_LT(r.scan_time_s, r.paper_strategy->scan_time_s);
   EXPECT_LT(r.scan_time_s, r.paper_as_published->scan_time_s);
@@ -452,7 +452,7 @@ TEST(Plan, OptimalWithinHalfPercentOfExhaustiveDynamicProgram) {
       lim.max_acceleration_m_s2 = gr.amax;
       lim.measure = m;
       GridPlan plan = plan_on_grid(p, gp, lim);
-      ASSERT_EQ(plan.status, Status::ok);
+      ASSERT_EQ(plan.status, GridStatus::ok);
       // Every knot satisfies the exact (nonlinear) model with the interval's acceleration.
       for (std::size_t i = 0; i + 1 < gr.n; ++i)
         for (std::size_t q : {i, i + 1})
@@ -476,7 +476,7 @@ TEST(Plan, StepInProfileIsInfeasibleWithLocation) {
   PlanInput in;
   in.cutoff_m = 0;  // unsmoothed: the step stays a step
   const PlanResult r = plan_scan(probe(), sampled_surface(sp), in);
-  EXPECT_EQ(r.status, Status::infeasible);
+  EXPECT_EQ(r.status, PlanStatus::infeasible);
   EXPECT_NEAR(r.infeasible_position_m, 4e-3, 10e-6);
   // the indicated height is continuous: at least half the 20 um jump at any speed
   EXPECT_NEAR(r.smallest_deviation_m, 10e-6, 1e-9);
@@ -499,14 +499,14 @@ TEST(Plan, KinksOfAPolylineAreNotSteps) {
   in.cutoff_m = 0;
   const Probe p = probe();
   const PlanResult r = plan_scan(p, sampled_surface(sp), in);
-  ASSERT_EQ(r.status, Status::ok) << r.message;
+  ASSERT_EQ(r.status, PlanStatus::ok) << r.message;
   EXPECT_LE(r.max_deviation_m, in.tolerance_m);
   EXPECT_LE(odeint_replay(p, r, sampled_surface(sp), in.measure), in.tolerance_m * 1.01);
   // the same with a 5 um step inside a leg
   for (std::size_t i = 0; i < sp.z.size(); ++i)
     if (sp.x[i] > 10.1e-3) sp.z[i] += 5e-6;
   const PlanResult s = plan_scan(p, sampled_surface(sp), in);
-  EXPECT_EQ(s.status, Status::infeasible);
+  EXPECT_EQ(s.status, PlanStatus::infeasible);
   EXPECT_NEAR(s.infeasible_position_m, 10.125e-3, 1e-9);
   EXPECT_NE(s.message.find("step"), std::string::npos) << s.message;
 }
@@ -516,7 +516,7 @@ TEST(Plan, OverTightToleranceIsInfeasibleWithLocation) {
   in.tolerance_m = 0.08e-6;
   in.min_velocity_m_s = 0.15;  // the arc needs < 0.1 m/s in places
   const PlanResult r = plan_scan(probe(), parse_surface_spec("paper-arc"), in);
-  ASSERT_EQ(r.status, Status::infeasible);
+  ASSERT_EQ(r.status, PlanStatus::infeasible);
   EXPECT_GE(r.infeasible_position_m, 30e-3);
   EXPECT_LE(r.infeasible_position_m, 60e-3);
   // Smallest achievable deviation at the worst knot, by brute force over v in [v_min, v_max] with the
@@ -585,7 +585,7 @@ RawCheck plan_and_replay_raw(const Probe& p, const Surface& raw, const PlanInput
     c.replay = odeint_replay(p, c.r, raw, in.measure);
     EXPECT_NEAR(c.replay, c.r.max_deviation_m, 0.01 * in.tolerance_m) << name << ": reported vs Odeint on the raw profile";
   }
-  if (c.r.status == Status::ok) {
+  if (c.r.status == PlanStatus::ok) {
     EXPECT_LE(c.r.max_deviation_m, in.tolerance_m) << name;
     EXPECT_LE(c.replay, in.tolerance_m * 1.01) << name;
   }
@@ -594,7 +594,7 @@ RawCheck plan_and_replay_raw(const Probe& p, const Surface& raw, const PlanInput
     if (!b->has_value() || (*b)->x_m.size() < 2) continue;
     const double rb = odeint_replay(p, (*b)->x_m, (*b)->v_m_s, raw, in.measure);
     EXPECT_NEAR(rb, (*b)->max_deviation_m, 0.01 * in.tolerance_m) << name << ": " << (*b)->description;
-    EXPECT_EQ((*b)->status == Status::ok, rb <= in.tolerance_m * (1 + 1e-2)) << name << ": " << (*b)->description;
+    EXPECT_EQ((*b)->status == BaselineStatus::ok, rb <= in.tolerance_m * (1 + 1e-2)) << name << ": " << (*b)->description;
   }
   std::cout << name << ": " << to_string(c.r.status) << ", plan " << c.r.scan_time_s << " s (" << c.r.plan_source
             << "), reported " << c.r.max_deviation_m << " m, Odeint on the raw profile " << c.replay << " m, "
@@ -609,7 +609,7 @@ TEST(PlanSampled, StepIsInfeasibleWithHeightAndPlaceUnlessVerifiedAgainstTheMean
   PlanInput in;
   in.tolerance_m = 0.5e-6;  // default cutoff: planned on the mean line, verified on the samples
   const RawCheck c = plan_and_replay_raw(p, raw, in, "step 10 um");
-  EXPECT_EQ(c.r.status, Status::infeasible);
+  EXPECT_EQ(c.r.status, PlanStatus::infeasible);
   EXPECT_NEAR(c.r.infeasible_position_m, 4e-3, 5e-6);
   EXPECT_NEAR(c.r.smallest_deviation_m, 5e-6, 1e-12);  // half the 10 um jump
   EXPECT_NE(c.r.message.find("steps by about 10 µm"), std::string::npos) << c.r.message;
@@ -618,7 +618,7 @@ TEST(PlanSampled, StepIsInfeasibleWithHeightAndPlaceUnlessVerifiedAgainstTheMean
   // --verify-against mean-line: today's behaviour, labelled; on the raw profile it is far out.
   in.verify_against = VerifyAgainst::mean_line;
   const PlanResult m = plan_scan(p, raw, in);
-  ASSERT_EQ(m.status, Status::ok) << m.message;
+  ASSERT_EQ(m.status, PlanStatus::ok) << m.message;
   EXPECT_EQ(m.verified_against, VerifyAgainst::mean_line);
   EXPECT_NE(m.reference.find("not the profile the probe meets"), std::string::npos) << m.reference;
   EXPECT_GT(odeint_replay(p, m, raw, in.measure), 10 * in.tolerance_m);
@@ -642,7 +642,7 @@ TEST(PlanSampled, StepWithTipRadiusIsVerifiedOnTheEnvelope) {
   in.tip_radius_m = r;
   in.baselines = false;
   const PlanResult res = plan_scan(p, raw, in);
-  ASSERT_EQ(res.status, Status::ok) << res.message;
+  ASSERT_EQ(res.status, PlanStatus::ok) << res.message;
   EXPECT_EQ(res.verified_against, VerifyAgainst::tip_envelope);
   EXPECT_DOUBLE_EQ(res.tip_radius_m, r);
   EXPECT_NE(res.reference.find("stylus tip of radius 1.5 mm"), std::string::npos) << res.reference;
@@ -652,7 +652,7 @@ TEST(PlanSampled, StepWithTipRadiusIsVerifiedOnTheEnvelope) {
   std::cout << "step with a 1.5 mm tip: plan " << res.scan_time_s << " s, reported " << res.max_deviation_m
             << " m, Odeint on the closed-form envelope " << rep << " m\n";
   // Without a tip radius, tip-envelope verification is refused with the parameter named.
-  in.tip_radius_m = 0;
+  in.tip_radius_m.reset();
   in.verify_against = VerifyAgainst::tip_envelope;
   EXPECT_THROW(plan_scan(p, raw, in), InputError);
 }
@@ -695,6 +695,6 @@ TEST(PlanSampled, PublishedBaselineOverTheToleranceExceeds) {
   const double rep = odeint_replay(p, b.x_m, b.v_m_s, s, in.measure);
   EXPECT_NEAR(rep, b.max_deviation_m, 0.01 * in.tolerance_m);
   EXPECT_GT(rep, in.tolerance_m);
-  EXPECT_EQ(b.status, Status::exceeds);
+  EXPECT_EQ(b.status, BaselineStatus::exceeds);
   EXPECT_STREQ(to_string(b.status), "exceeds");
 }
