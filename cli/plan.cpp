@@ -145,10 +145,9 @@ void print_text(const Probe& p, const std::string& probe_option, const std::stri
                                  filtered, output));
 }
 
-void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
-  check_output_path(g.output, "-o", {".csv"});
-  check_output_path(o.filtered_output, "--filtered-output", {".csv"});
-  plot::check_plot_path(g.plot);
+// The options as a PlanInput (the command line's conventions: 0 = no jerk limit, none = no
+// smoothing or tip, grid points 0 = automatic); the library's rules are checked by validate.
+PlanInput plan_input(const PlanOptions& o) {
   PlanInput in;
   in.tolerance_m = quantity_option(o.tolerance, Quantity::length, "--tolerance");
   in.max_velocity_m_s = quantity_option(o.max_velocity, Quantity::velocity, "--max-velocity");
@@ -184,34 +183,90 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   in.max_iterations = o.max_iterations;
   in.baselines = !o.no_baselines;
   if (o.surface == "paper-arc") in.published = paper_arc_published_strategy();
+  return in;
+}
+
+// The plan as CSV, with what it was made for in comment lines (read back by `simulate --motion
+// plan:FILE`, which refuses a scan of another length).
+void write_plan_csv(const std::string& path, const Probe& p, const std::string& surface, const PlanInput& in,
+                    const PlanResult& r) {
+  std::vector<std::string> made_for = {
+    fmt::format("scanbound {} plan", version_string),
+    "probe = " + p.name,
+    fmt::format("probe_natural_frequency_hz = {}", p.natural_frequency_rad_s / (2 * std::numbers::pi)),
+    fmt::format("probe_damping_ratio = {}", p.damping_ratio),
+    "surface = " + surface,
+    fmt::format("length_m = {}", r.x_m.back() - r.x_m.front()),
+    fmt::format("tolerance_m = {}", r.tolerance_m),
+    "measure = " + std::string(to_string(in.measure)),
+    fmt::format("max_velocity_m_s = {}", in.max_velocity_m_s),
+    fmt::format("max_acceleration_m_s2 = {}", in.max_acceleration_m_s2)};
+  if (in.max_jerk_m_s3) made_for.push_back(fmt::format("max_jerk_m_s3 = {}", *in.max_jerk_m_s3));
+  if (in.min_velocity_m_s > 0) made_for.push_back(fmt::format("min_velocity_m_s = {}", in.min_velocity_m_s));
+  made_for.push_back(fmt::format("cutoff_m = {}", r.cutoff_m));
+  made_for.push_back("status = " + std::string(to_string(r.status)));
+  made_for.push_back(fmt::format("max_deviation_m = {}", r.max_deviation_m));
+  write_file_atomic(path, format_csv({"x_m", "t_s", "v_m_s", "a_m_s2", "e_m"},
+                                     {&r.x_m, &r.t_s, &r.v_m_s, &r.a_m_s2, &r.e_m}, made_for));
+}
+
+nlohmann::json plan_json(const Probe& p, const std::string& surface, const PlanInput& in, const PlanResult& r) {
+  nlohmann::json j;
+  j["status"] = to_string(r.status);
+  j["message"] = with_flags(r.message, plan_flags());  // the library's words, its fields as the flags
+  j["probe"] = p.name;
+  j["surface"] = surface;
+  j["measure"] = to_string(in.measure);
+  j["reference"] = with_flags(r.reference, plan_flags());
+  j["verified_against"] = to_string(r.verified_against);
+  j["tip_radius_m"] = r.tip_radius_m;
+  j["plan_source"] = r.plan_source;
+  j["scan_time_s"] = num(r.scan_time_s);
+  j["max_deviation_m"] = num(r.max_deviation_m);
+  j["max_deviation_position_m"] = num(r.max_deviation_position_m);
+  j["tolerance_m"] = r.tolerance_m;
+  j["iterations"] = r.iterations;
+  j["cutoff_m"] = r.cutoff_m;
+  j["knots"] = r.x_m.size();
+  j["max_velocity_m_s"] = in.max_velocity_m_s;
+  j["max_acceleration_m_s2"] = in.max_acceleration_m_s2;
+  if (in.max_jerk_m_s3) {
+    double jm = 0;
+    for (double v : r.jerk_m_s3) jm = std::max(jm, std::fabs(v));
+    j["max_jerk_m_s3"] = *in.max_jerk_m_s3;
+    j["plan_max_jerk_m_s3"] = jm;
+    j["jerk_window_s"] = r.jerk_window_s;
+  }
+  if (r.status == PlanStatus::infeasible) {
+    j["infeasible_position_m"] = num(r.infeasible_position_m);
+    j["infeasible_from_m"] = num(r.infeasible_from_m);
+    j["infeasible_to_m"] = num(r.infeasible_to_m);
+    j["smallest_deviation_m"] = num(r.smallest_deviation_m);
+  }
+  nlohmann::json b = nlohmann::json::object();
+  if (r.constant_velocity) b["constant_velocity"] = baseline_json(*r.constant_velocity, true);
+  if (r.paper_strategy) b["paper_strategy"] = baseline_json(*r.paper_strategy, false);
+  if (r.paper_as_published) b["paper_as_published"] = baseline_json(*r.paper_as_published, false);
+  j["baselines"] = b;
+  j["segments"] = nlohmann::json::array();
+  for (const auto& sg : r.segments)
+    j["segments"].push_back({{"from_m", sg.from_m}, {"to_m", sg.to_m}, {"max_velocity_m_s", sg.max_velocity_m_s},
+                             {"binding", to_string(sg.binding)}});
+  return j;
+}
+
+void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
+  check_output_path(g.output, "-o", {".csv"});
+  check_output_path(o.filtered_output, "--filtered-output", {".csv"});
+  plot::check_plot_path(g.plot);
+  PlanInput in = plan_input(o);
   with_fields(plan_flags(), [&] { validate(in); });
   const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
   const Probe p = g.load_probe();
   if (o.tip_radius.empty() && p.tip_radius_m > 0) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
   const PlanResult r = with_fields(plan_flags(), [&] { return plan_scan(p, s, in); });
   const bool have_plan = r.status != PlanStatus::infeasible && r.x_m.size() >= 2;
-  if (have_plan && !g.output.empty()) {
-    // What the plan was made for, in comment lines (read back by `simulate --motion plan:FILE`,
-    // which refuses a scan of another length).
-    std::vector<std::string> made_for = {
-        fmt::format("scanbound {} plan", version_string),
-        "probe = " + p.name,
-        fmt::format("probe_natural_frequency_hz = {}", p.natural_frequency_rad_s / (2 * std::numbers::pi)),
-        fmt::format("probe_damping_ratio = {}", p.damping_ratio),
-        "surface = " + o.surface,
-        fmt::format("length_m = {}", r.x_m.back() - r.x_m.front()),
-        fmt::format("tolerance_m = {}", r.tolerance_m),
-        "measure = " + std::string(to_string(in.measure)),
-        fmt::format("max_velocity_m_s = {}", in.max_velocity_m_s),
-        fmt::format("max_acceleration_m_s2 = {}", in.max_acceleration_m_s2)};
-    if (in.max_jerk_m_s3) made_for.push_back(fmt::format("max_jerk_m_s3 = {}", *in.max_jerk_m_s3));
-    if (in.min_velocity_m_s > 0) made_for.push_back(fmt::format("min_velocity_m_s = {}", in.min_velocity_m_s));
-    made_for.push_back(fmt::format("cutoff_m = {}", r.cutoff_m));
-    made_for.push_back("status = " + std::string(to_string(r.status)));
-    made_for.push_back(fmt::format("max_deviation_m = {}", r.max_deviation_m));
-    write_file_atomic(g.output, format_csv({"x_m", "t_s", "v_m_s", "a_m_s2", "e_m"},
-                                           {&r.x_m, &r.t_s, &r.v_m_s, &r.a_m_s2, &r.e_m}, made_for));
-  }
+  if (have_plan && !g.output.empty()) write_plan_csv(g.output, p, o.surface, in, r);
   if (!o.filtered_output.empty() && r.surface.sampled()) {
     const auto* fp = r.surface.sampled();
     write_series_csv(o.filtered_output, {"x_m", "z_m"}, {&fp->x, &fp->z});
@@ -222,47 +277,7 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
                                                   format_quantity(r.tolerance_m, Quantity::length))),
                  g.plot, {g.keep_plot_script});
   if (g.json) {
-    nlohmann::json j;
-    j["status"] = to_string(r.status);
-    j["message"] = with_flags(r.message, plan_flags());  // the library's words, its fields as the flags
-    j["probe"] = p.name;
-    j["surface"] = o.surface;
-    j["measure"] = to_string(in.measure);
-    j["reference"] = with_flags(r.reference, plan_flags());
-    j["verified_against"] = to_string(r.verified_against);
-    j["tip_radius_m"] = r.tip_radius_m;
-    j["plan_source"] = r.plan_source;
-    j["scan_time_s"] = num(r.scan_time_s);
-    j["max_deviation_m"] = num(r.max_deviation_m);
-    j["max_deviation_position_m"] = num(r.max_deviation_position_m);
-    j["tolerance_m"] = r.tolerance_m;
-    j["iterations"] = r.iterations;
-    j["cutoff_m"] = r.cutoff_m;
-    j["knots"] = r.x_m.size();
-    j["max_velocity_m_s"] = in.max_velocity_m_s;
-    j["max_acceleration_m_s2"] = in.max_acceleration_m_s2;
-    if (in.max_jerk_m_s3) {
-      double jm = 0;
-      for (double v : r.jerk_m_s3) jm = std::max(jm, std::fabs(v));
-      j["max_jerk_m_s3"] = *in.max_jerk_m_s3;
-      j["plan_max_jerk_m_s3"] = jm;
-      j["jerk_window_s"] = r.jerk_window_s;
-    }
-    if (r.status == PlanStatus::infeasible) {
-      j["infeasible_position_m"] = num(r.infeasible_position_m);
-      j["infeasible_from_m"] = num(r.infeasible_from_m);
-      j["infeasible_to_m"] = num(r.infeasible_to_m);
-      j["smallest_deviation_m"] = num(r.smallest_deviation_m);
-    }
-    nlohmann::json b = nlohmann::json::object();
-    if (r.constant_velocity) b["constant_velocity"] = baseline_json(*r.constant_velocity, true);
-    if (r.paper_strategy) b["paper_strategy"] = baseline_json(*r.paper_strategy, false);
-    if (r.paper_as_published) b["paper_as_published"] = baseline_json(*r.paper_as_published, false);
-    j["baselines"] = b;
-    j["segments"] = nlohmann::json::array();
-    for (const auto& sg : r.segments)
-      j["segments"].push_back({{"from_m", sg.from_m}, {"to_m", sg.to_m}, {"max_velocity_m_s", sg.max_velocity_m_s},
-                               {"binding", to_string(sg.binding)}});
+    nlohmann::json j = plan_json(p, o.surface, in, r);
     if (have_plan && !g.output.empty()) j["plan_file"] = g.output;
     if (have_plan && !g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);

@@ -198,3 +198,63 @@ TEST(CliPlan, BadInputExit2NoPartialFile) {
   const auto r = run_cli("plan -o /nonexistent/dir/plan.csv");
   EXPECT_EQ(r.exit_code, 2);
 }
+
+// The library names PlanInput's fields; the command line names its flags (cli/plan.cpp's one
+// FieldFlags table): every error and message the command prints reads as before, with the flags.
+TEST(CliPlan, ErrorsAndMessagesNameTheFlagsNotTheFields) {
+  const std::string step = std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/step-10um.csv";
+  const std::string kinks = std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/kinks.csv";
+  const std::vector<std::pair<std::string, std::string>> errors = {
+      {"--tolerance 0um", "--tolerance '0' must be > 0 (a deviation bound, e.g. 0.08um)"},
+      {"--max-velocity 10mm/s --min-velocity 20mm/s", "--max-velocity '10 mm/s' must be >= the minimum velocity 20 mm/s"},
+      {"--max-acceleration 0mm/s^2", "--max-acceleration '0' must be > 0"},
+      {"--start-velocity 300mm/s", "--start-velocity '300 mm/s' must not exceed the maximum velocity 200 mm/s"},
+      {"--max-jerk -1m/s^3", "--max-jerk '-1' must be > 0 (or 0 for no jerk limit)"},
+      {"--max-jerk 20m/s^3 --start-velocity 10mm/s",
+       "--max-jerk '20 m/s^3' is planned for scans from rest to rest: give --start-velocity 0 and --end-velocity 0, or "
+       "drop --max-jerk"},
+      {"--measure amplitude", "--measure 'amplitude' cannot be planned for: use form (default) or form-lag"},
+      {"--verify-against tip-envelope",
+       "--verify-against 'tip-envelope' needs the stylus tip's radius: give --tip-radius (e.g. 1.5mm) or tip_radius in "
+       "the probe file"},
+      {"--verify-against mean-line --tip-radius 1mm",
+       "--verify-against 'mean-line' does not use the tip radius: drop --tip-radius, or verify against tip-envelope"},
+      {"--grid-points 1", "--grid-points '1' must be >= 2 (or 0 for automatic)"},
+      {"--max-iterations 0", "--max-iterations '0' must be >= 1"},
+      {"--surface sine:amplitude=1um,spacing=2mm",
+       "--length '0' is required: the surface has no natural length; give --length (e.g. 10mm)"},
+      {"--surface '" + kinks + "' --length 1m", "--length '1 m' is longer than the sampled profile (12 mm)"},
+      {"--surface '" + kinks + "' --cutoff 100mm",
+       "--cutoff '100 mm' is longer than the profile (12 mm): give a shorter --cutoff, or 0 for no smoothing"},
+      {"--surface sine:amplitude=1um,spacing=2mm --tip-radius 1mm --tolerance 1e-6nm --length 100mm",
+       "more than 2e7: shorten --length or raise --tolerance"},
+  };
+  for (const auto& [args, text] : errors) {
+    const auto r = run_cli("plan " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(text), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("PlanInput"), std::string::npos) << args << "\n" << r.err;
+  }
+  // Infeasible and not converged: the status line and the JSON message recommend the flags.
+  const std::vector<std::pair<std::string, std::string>> messages = {
+      {"--min-velocity 150mm/s", "Lower --min-velocity or raise --tolerance above 123.9 nm."},
+      {"--start-velocity 190mm/s", "at a_max: lower --start-velocity."},
+      {"--end-velocity 195mm/s --no-baselines",
+       "lower --min-velocity or --end-velocity, raise --max-acceleration or the tolerance."},
+      {"--max-iterations 1 --tolerance 20nm --no-baselines", "; raise --max-iterations or the tolerance"},
+      {"--surface '" + step + "' --tolerance 0.5um",
+       "Give the stylus tip's radius (--tip-radius, or tip_radius in the probe file)"},
+  };
+  for (const auto& [args, text] : messages) {
+    const auto t = run_cli("plan " + args);
+    EXPECT_EQ(t.exit_code, 3) << args << "\n" << t.err;
+    EXPECT_NE(t.out.find("  status: "), std::string::npos) << args << "\n" << t.out;
+    EXPECT_NE(t.out.find(text), std::string::npos) << args << "\n" << t.out;
+    EXPECT_EQ(t.out.find("PlanInput"), std::string::npos) << args << "\n" << t.out;
+    const auto j = scanbound::test::run_json("plan " + args + " --json", 3);
+    EXPECT_NE(j["message"].get<std::string>().find(text), std::string::npos) << args << "\n" << j["message"];
+  }
+  // The reference of a mean-line verification names the flag too.
+  const auto m = scanbound::test::run_json("plan --surface '" + kinks + "' --verify-against mean-line --no-baselines --json");
+  EXPECT_NE(m["reference"].get<std::string>().find("(--verify-against mean-line)"), std::string::npos) << m["reference"];
+}
