@@ -211,7 +211,8 @@ void conclude(const PlanContext& cx, PlanResult& res, const PlanRounds& r, const
         "{}; raise PlanInput.max_iterations or the tolerance", res.iterations, q_len(res.max_deviation_m),
         q_len(res.max_deviation_position_m), q_len(tol));
   } else if (m.baseline) {
-    res.plan_source = m.baseline == &*res.constant_velocity ? "constant velocity" : "paper's strategy";
+    const bool constant = res.constant_velocity && m.baseline == &*res.constant_velocity;
+    res.plan_source = constant ? "constant velocity" : "paper's strategy";
     res.message = fmt::format("verified: max deviation {} <= tolerance {}; the returned plan is the {} motion ({}), "
                               "faster than the tightened TOPP-RA plan ({}) on this profile",
                               q_len(res.max_deviation_m), q_len(tol), res.plan_source,
@@ -263,6 +264,8 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     res.min_tightening = rounds.min_tightening;
     res.jerk_window_s = rounds.best.jerk_window_s;
   }
+  // A motion to report (a plan, or the last one tried when the tightening reached its floor): the
+  // baselines to compare it with, the fastest verified motion returned, its binding constraints.
   ReturnedMotion returned;
   if (!why || why->motion_kept) {
     if (in.baselines) {                                                // 7
@@ -274,7 +277,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     write_motion(cx, res, rounds, returned);
     res.segments = binding_segments(cx, res, rounds, returned);       // 8
   }
-  if (why) return infeasible_result(std::move(res), *why);
+  if (why) return infeasible_result(std::move(res), *why);  // the one infeasible exit
   conclude(cx, res, rounds, returned);
   check_jerk(in, res);
   return res;
