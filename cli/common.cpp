@@ -10,36 +10,10 @@ Probe GlobalOptions::load_probe() const {
   return with_option("--probe", [&] { return resolve_probe(probe); });
 }
 
-namespace {
-// Replaces every whole occurrence of `field` in `text` by `flag` (a field name followed by a letter,
-// digit or '_' is another field).
-std::string replace_field(std::string text, const std::string& field, const std::string& flag) {
-  if (field.empty()) return text;
-  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
-  for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field, at)) {
-    const std::size_t end = at + field.size();
-    if ((at > 0 && (word(text[at - 1]) || text[at - 1] == '.')) || (end < text.size() && word(text[end]))) {
-      at = end;
-      continue;
-    }
-    text.replace(at, field.size(), flag);
-    at += flag.size();
-  }
-  return text;
-}
-}  // namespace
-
 std::string with_flags(std::string text, const FieldFlags& flags) {
-  // Longest field first, so "PlanInput.max_velocity_m_s" is not taken for a shorter one it contains.
-  std::vector<const FieldFlag*> order;
-  for (const auto& f : flags) order.push_back(&f);
-  std::stable_sort(order.begin(), order.end(),
-                   [](const FieldFlag* a, const FieldFlag* b) { return a->field.size() > b->field.size(); });
-  // Only identifier-like fields ("PlanInput.tolerance_m", "spacing_m") are replaced in prose: a plain
-  // word such as "window" or "measure" is also an English word there.
-  for (const FieldFlag* f : order)
-    if (f->field.find_first_of("._") != std::string::npos) text = replace_field(std::move(text), f->field, f->flag);
-  return text;
+  std::vector<std::pair<std::string, std::string>> names;
+  for (const auto& f : flags) names.emplace_back(f.field, f.flag);
+  return rename_fields(std::move(text), names);
 }
 
 InputError with_flags(const InputError& e, const FieldFlags& flags) {

@@ -66,6 +66,9 @@ InputError with_flags(const InputError& e, const FieldFlags& flags);
 // The same for a message the library wrote (PlanResult::message, ...): field names become flags.
 std::string with_flags(std::string text, const FieldFlags& flags);
 
+// PlanInput's fields as `plan`'s flags (cli/plan.cpp); `report` names the plan's fields the same way.
+const FieldFlags& plan_flags();
+
 // Runs f(); an InputError it throws is re-thrown through with_flags.
 template <class F>
 auto with_fields(const FieldFlags& flags, F&& f) -> decltype(f()) {

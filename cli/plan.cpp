@@ -8,28 +8,6 @@
 #include "scanbound/version.hpp"
 
 namespace scanbound::cli {
-namespace {
-
-struct PlanOptions {
-  std::string surface = "paper-arc";
-  std::string tolerance = "0.08um", max_velocity = "200mm/s", max_acceleration = "200mm/s^2";
-  std::string max_jerk, min_velocity, start_velocity, end_velocity, cutoff, length;
-  std::string measure = "form";
-  std::string verify_against = "auto", tip_radius;
-  std::string filtered_output;
-  std::size_t grid_points = 0;
-  int max_iterations = 40;
-  bool no_baselines = false;
-};
-
-// The plan against a baseline, in plain words: "plan 23.5 % shorter (1.31x faster)" or
-// "plan 12.5x slower (+1151.9 % time)".
-std::string comparison(double base, double plan) {
-  if (!(std::isfinite(base) && std::isfinite(plan) && base > 0 && plan > 0)) return "no comparison";
-  if (plan < base) return fmt::format("plan {:.1f} % shorter ({:.3g}x faster)", 100 * (1 - plan / base), base / plan);
-  if (plan == base) return "plan as long";
-  return fmt::format("plan {:.3g}x slower (+{:.1f} % time)", plan / base, 100 * (plan / base - 1));
-}
 
 // The one map from PlanInput's fields, as the library names them in errors and messages, to this
 // command's flags. The texts stay empty: the library's values are what this command has always
@@ -52,6 +30,29 @@ const FieldFlags& plan_flags() {
       {"PlanInput.max_iterations", "--max-iterations"},
   };
   return flags;
+}
+
+namespace {
+
+struct PlanOptions {
+  std::string surface = "paper-arc";
+  std::string tolerance = "0.08um", max_velocity = "200mm/s", max_acceleration = "200mm/s^2";
+  std::string max_jerk, min_velocity, start_velocity, end_velocity, cutoff, length;
+  std::string measure = "form";
+  std::string verify_against = "auto", tip_radius;
+  std::string filtered_output;
+  std::size_t grid_points = 0;
+  int max_iterations = 40;
+  bool no_baselines = false;
+};
+
+// The plan against a baseline, in plain words: "plan 23.5 % shorter (1.31x faster)" or
+// "plan 12.5x slower (+1151.9 % time)".
+std::string comparison(double base, double plan) {
+  if (!(std::isfinite(base) && std::isfinite(plan) && base > 0 && plan > 0)) return "no comparison";
+  if (plan < base) return fmt::format("plan {:.1f} % shorter ({:.3g}x faster)", 100 * (1 - plan / base), base / plan);
+  if (plan == base) return "plan as long";
+  return fmt::format("plan {:.3g}x slower (+{:.1f} % time)", plan / base, 100 * (plan / base - 1));
 }
 
 nlohmann::json baseline_json(const Baseline& b, bool with_velocity) {

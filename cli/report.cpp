@@ -40,6 +40,7 @@ const CommandRegistration reg(95, [](CLI::App& app, GlobalOptions& g) {
       throw InputError("--measure", o->measure,
                        "cannot be planned for, and the report keeps one measure throughout: use form (default) or form-lag");
     in.command_line = g.command_line;
+    for (const auto& f : plan_flags()) in.field_names.emplace_back(f.field, f.flag);
     in.probe = g.load_probe();
     const auto r = build_report(in);
     write_file_atomic(g.output, r.html);

@@ -299,10 +299,11 @@ ReportSummary build_report(const ReportInput& in) {
   pi.max_acceleration_m_s2 = in.max_acceleration_m_s2;
   if (in.surface_spec == "paper-arc") pi.published = paper_arc_published_strategy();
   const PlanResult pr = plan_scan(p, surf, pi);
+  auto named = [&](const std::string& text) { return rename_fields(text, in.field_names); };
   auto bl = [](const std::optional<Baseline>& b) {
     return b ? fmt::format("{} (max |e| {}, {})", T(b->scan_time_s), L(b->max_deviation_m), to_string(b->status)) : std::string("—");
   };
-  pg.table({{"status", std::string(to_string(pr.status)) + (pr.message.empty() ? "" : ": " + pr.message)},
+  pg.table({{"status", std::string(to_string(pr.status)) + (pr.message.empty() ? "" : ": " + named(pr.message))},
             {"scan time", T(pr.scan_time_s)},
             {"verified max deviation", fmt::format("{} at x = {} (tolerance {})", L(pr.max_deviation_m), L(pr.max_deviation_position_m), L(pr.tolerance_m))},
             {"iterations", std::to_string(pr.iterations)},
@@ -318,7 +319,7 @@ ReportSummary build_report(const ReportInput& in) {
                           T(pr.scan_time_s), L(pr.max_deviation_m), measure, L(pr.tolerance_m), T(cv), T(ps),
                           cv / pr.scan_time_s, ps / pr.scan_time_s, prof ? "profile" : "surface"));
   } else {
-    pg.p("No plan to draw: " + pr.message);
+    pg.p("No plan to draw: " + named(pr.message));
   }
 
   const std::string provenance =

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <numbers>
@@ -241,21 +243,27 @@ std::string format_quantity(double v, Quantity q, int significant) {
 
 std::string format_value(double v) { return fmt::format("{:g}", v); }
 
-const char* to_string(Status s) {
-  switch (s) {
-    case Status::ok: return "ok";
-    case Status::unbounded: return "unbounded";
-    case Status::infeasible: return "infeasible";
-    case Status::not_converged: return "not_converged";
-    case Status::too_few_cycles: return "too_few_cycles";
-    case Status::low_snr: return "low_snr";
-    case Status::no_oscillation: return "no_oscillation";
-    case Status::overdamped: return "overdamped";
-    case Status::no_decay: return "no_decay";
-    case Status::saturated: return "saturated";
-    case Status::exceeds: return "exceeds";
+std::string rename_fields(std::string text, const std::vector<std::pair<std::string, std::string>>& names) {
+  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  std::vector<const std::pair<std::string, std::string>*> order;
+  for (const auto& n : names)
+    if (n.first.find_first_of("._") != std::string::npos) order.push_back(&n);
+  std::stable_sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->first.size() > b->first.size(); });
+  for (const auto* n : order) {
+    const std::string& field = n->first;
+    for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field, at)) {
+      const std::size_t end = at + field.size();
+      // A field preceded by a letter, digit, '_' or '.', or followed by a letter, digit or '_', is
+      // part of another name.
+      if ((at > 0 && (word(text[at - 1]) || text[at - 1] == '.')) || (end < text.size() && word(text[end]))) {
+        at = end;
+        continue;
+      }
+      text.replace(at, field.size(), n->second);
+      at += n->second.size();
+    }
   }
-  return "unknown";
+  return text;
 }
 
 }  // namespace scanbound

@@ -39,3 +39,8 @@ add_test(NAME Consumer.AddSubdirectory
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh subdir ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Consumer.FindPackageAfterInstall Consumer.AddSubdirectory PROPERTIES
                      LABELS nosan TIMEOUT 900)
+
+# The layering and the vocabulary (scripts/check_layering.py): no module includes a higher layer, src/detail
+# defines no public API, no library string names a command-line flag.
+add_test(NAME Layering.NoBackEdgesAndNoFlagsInTheLibrary
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layering.py ${PROJECT_SOURCE_DIR})

@@ -4,11 +4,13 @@
 // are never thrown: they are a Status in the result.
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace scanbound {
 
 // The value of an InputError for a parameter that was not given: the message then reads
-// "--amplitude is required: ..." (no quoted value).
+// "SurfaceFunction.height is required: ..." (no quoted value).
 inline constexpr const char* missing_value = "(missing)";
 
 // Bad input: a malformed value, a missing or malformed file, a violated rule.
@@ -25,10 +27,13 @@ class InputError : public std::invalid_argument {
   std::string parameter_, value_, rule_;
 };
 
-// Outcome of an analysis that can fail for expected numerical reasons.
-enum class Status { ok, unbounded, infeasible, not_converged, too_few_cycles, low_snr, no_oscillation, overdamped, no_decay, saturated, exceeds };
+// Each analysis has its own status enum in its header (AllowableStatus, IdentifyStatus, PlanStatus,
+// BaselineStatus, GridStatus): each value says what to do next.
 
-const char* to_string(Status s);
+// The library's messages name its fields ("PlanInput.tip_radius_m"). A caller with other names for them
+// (the command line's flags) renames them here: every whole occurrence of an identifier-like field (one
+// with a '.' or '_'; a plain word is also English) is replaced by its name, longest field first.
+std::string rename_fields(std::string text, const std::vector<std::pair<std::string, std::string>>& names);
 
 // Formats a double for messages ("nan", "1e-06", "0.02").
 std::string format_value(double v);

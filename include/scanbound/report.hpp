@@ -5,6 +5,7 @@
 // scan plan with its baselines, all in one deviation measure. Figures are inline SVG drawn by
 // gnuplot; the page loads nothing else (no network, no external file).
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "scanbound/deviation.hpp"
@@ -28,6 +29,10 @@ struct ReportInput {
   DeviationMeasure measure = DeviationMeasure::form;
   std::string command_line;                // how the report was asked for, recorded on the page
   std::string date;                        // recorded on the page; "" = today (UTC, YYYY-MM-DD)
+  // How the page names the library's fields in the plan's messages (field -> name): the library's
+  // messages say "PlanInput.tip_radius_m"; a command-line caller passes its flags ("--tip-radius").
+  // Fields not listed keep their library names.
+  std::vector<std::pair<std::string, std::string>> field_names;
 };
 
 // A wavelength found in a sampled profile's amplitude spectrum.
