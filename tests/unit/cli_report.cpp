@@ -110,3 +110,17 @@ TEST(CliReport, TheAmplitudeMeasureCannotBePlannedSoItIsRefused) {
   EXPECT_FALSE(fs::exists(dir / "r.html"));
   fs::remove_all(dir);
 }
+
+// The plan's remedies are the library's field names (PlanInput.tip_radius_m); the page a command-line
+// user reads names them by the flags (ReportInput::field_names), as `plan` does.
+TEST(CliReport, ThePlansRemediesAreNamedByTheFlags) {
+  const auto dir = scanbound::test::temp_dir("cli-report-remedy");
+  const auto html = dir / "r.html";
+  const auto r = run_cli("report --surface " + quote(source_path("tests/reference/plan_profiles/step-10um.csv")) +
+                         " --tolerance 0.5um -o " + quote(html));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string page = read_file(html);
+  EXPECT_NE(page.find("--tip-radius"), std::string::npos);
+  EXPECT_EQ(page.find("PlanInput."), std::string::npos);
+  fs::remove_all(dir);
+}
