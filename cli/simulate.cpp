@@ -44,7 +44,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
       opt.local_cutoff_m = positive_quantity_option(o.cutoff, Quantity::length, "--cutoff");
       const SampledProfile* sp = s.sampled();
       if (sp && opt.local_cutoff_m > s.length())
-        throw InputError("--cutoff", format_quantity(opt.local_cutoff_m, Quantity::length),
+        throw InputError("--cutoff", format_quantity(*opt.local_cutoff_m, Quantity::length),
                          fmt::format("is longer than the profile ({}): give a shorter cutoff, or none",
                                      format_quantity(s.length(), Quantity::length)));
     }

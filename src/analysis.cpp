@@ -71,7 +71,7 @@ std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const Accel
     throw InputError("AccelInput.first_peak", fmt::format("{},{}", in.first_peak, in.last_peak),
                      "must be two period indices FIRST,LAST with 1 <= FIRST < LAST");
   const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
-  const double length = in.length_m > 0 ? in.length_m : in.last_peak * in.spacing_m;
+  const double length = in.length_m.value_or(in.last_peak * in.spacing_m);
   std::vector<AccelPoint> out;
   for (double a : in.accelerations_m_s2) {
     require_positive(a, Quantity::acceleration, "AccelInput.accelerations_m_s2");

@@ -285,7 +285,7 @@ Figure accel_figure(const Probe& p, const AccelInput& in, const std::vector<Acce
   da.x_label = "acceleration a [mm/s²]";
   da.y_label = "ΔA [µm]";
   const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
-  const double length = in.length_m > 0 ? in.length_m : in.last_peak * in.spacing_m;
+  const double length = in.length_m.value_or(in.last_peak * in.spacing_m);
   std::vector<double> ax, dy;
   std::vector<Series> chosen;
   int k = 0;

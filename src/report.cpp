@@ -66,12 +66,13 @@ struct AnalysedSine {
 };
 
 AnalysedSine analysed_sine(const Surface& surf, const ReportInput& in, const std::vector<ProfileWavelength>& wl) {
-  AnalysedSine a{in.sine_amplitude_m, in.sine_spacing_m, "given"};
+  AnalysedSine a{in.sine_amplitude_m.value_or(0), in.sine_spacing_m.value_or(0), "given"};
+  const bool both_given = in.sine_amplitude_m && in.sine_spacing_m;
   if (!wl.empty()) {
     // A sampled profile: its dominant wavelength (sample-to-sample spacing is no "spacing").
     if (!(a.amplitude_m > 0)) a.amplitude_m = wl.front().amplitude_m;
     if (!(a.spacing_m > 0)) a.spacing_m = wl.front().wavelength_m;
-    if (!(in.sine_amplitude_m > 0) || !(in.sine_spacing_m > 0)) a.origin = "the profile's dominant wavelength";
+    if (!both_given) a.origin = "the profile's dominant wavelength";
   } else {
     if (!(a.amplitude_m > 0)) {
       // Half the surface's height range.
@@ -85,7 +86,7 @@ AnalysedSine analysed_sine(const Surface& surf, const ReportInput& in, const std
       a.amplitude_m = 0.5 * (hi - lo);
     }
     if (!(a.spacing_m > 0)) a.spacing_m = surf.period() > 0 ? surf.period() : surf.shortest_feature();
-    if (!(in.sine_amplitude_m > 0) || !(in.sine_spacing_m > 0)) a.origin = "the surface (half its height range; its period or shortest feature)";
+    if (!both_given) a.origin = "the surface (half its height range; its period or shortest feature)";
   }
   if (!(a.amplitude_m > 0) || !(a.spacing_m > 0) || !std::isfinite(a.spacing_m))
     throw InputError("ReportInput.surface_spec", in.surface_spec,

@@ -101,13 +101,13 @@ std::pair<double, double> sampled_range(const Surface& s) {
 
 SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
   validate(p);
-  double length = opt.length_m > 0 ? opt.length_m : s.length();
-  if (!(opt.length_m >= 0) || !std::isfinite(opt.length_m))
-    throw InputError("SimulationOptions.length_m", format_value(opt.length_m), "must be a finite length > 0");
-  double duration = opt.duration_s;
-  if (!(duration >= 0) || !std::isfinite(duration))
-    throw InputError("SimulationOptions.duration_s", format_value(duration), "must be a finite time >= 0");
-  if (duration == 0) {
+  if (opt.length_m && !(*opt.length_m > 0 && std::isfinite(*opt.length_m)))
+    throw InputError("SimulationOptions.length_m", format_value(*opt.length_m), "must be a finite length > 0");
+  const double length = opt.length_m.value_or(s.length());
+  if (opt.duration_s && !(*opt.duration_s > 0 && std::isfinite(*opt.duration_s)))
+    throw InputError("SimulationOptions.duration_s", format_value(*opt.duration_s), "must be a finite time > 0");
+  double duration = opt.duration_s.value_or(0);
+  if (!opt.duration_s) {
     if (!(length > 0))
       throw InputError("SimulationOptions.length_m", "0",
                        "is required: the surface has no natural length; give SimulationOptions.length_m (e.g. 10mm)");
@@ -116,9 +116,9 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
       throw InputError("motion", m.description(),
                        fmt::format("never reaches the scan length {}", format_quantity(length, Quantity::length)));
   }
-  if (opt.time_step_s != 0 && !(opt.time_step_s > 0 && std::isfinite(opt.time_step_s)))
-    throw InputError("SimulationOptions.time_step_s", format_value(opt.time_step_s), "must be a finite time > 0");
-  double dt = opt.time_step_s > 0 ? opt.time_step_s : choose_time_step(p, s, m);
+  if (opt.time_step_s && !(*opt.time_step_s > 0 && std::isfinite(*opt.time_step_s)))
+    throw InputError("SimulationOptions.time_step_s", format_value(*opt.time_step_s), "must be a finite time > 0");
+  double dt = opt.time_step_s ? *opt.time_step_s : choose_time_step(p, s, m);
   const double steps = std::ceil(duration / dt - 1e-9);
   if (steps + 1 > static_cast<double>(opt.max_samples))
     throw InputError("SimulationOptions.time_step_s", format_quantity(dt, Quantity::time),
@@ -137,20 +137,21 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   bool local = opt.local_estimate;
   double local_from = -std::numeric_limits<double>::infinity(), local_to = std::numeric_limits<double>::infinity();
   if (local) {
-    if (!std::isfinite(opt.local_cutoff_m))
-      throw InputError("SimulationOptions.local_cutoff_m", format_value(opt.local_cutoff_m), "must be a finite length (or < 0 for the default, 0 for none)");
+    if (opt.local_cutoff_m && !(*opt.local_cutoff_m >= 0 && std::isfinite(*opt.local_cutoff_m)))
+      throw InputError("SimulationOptions.local_cutoff_m", format_value(*opt.local_cutoff_m),
+                       "must be a finite length >= 0 (0 for none; not given for the default)");
     r.local_derivatives = "the surface's analytic slope and curvature";
     if (has_sampled_component(s)) {
       // The filter's default cutoff, the planner's default_plan_cutoff_m (plan.hpp is a layer above this
       // one; test_simulate.cpp holds the two equal).
-      const double cutoff = opt.local_cutoff_m < 0 ? GaussianFilterOptions{}.cutoff_m : opt.local_cutoff_m;
+      const double cutoff = opt.local_cutoff_m.value_or(GaussianFilterOptions{}.cutoff_m);
       const auto [from, to] = sampled_range(s);
       const double span = to - from;
       if (cutoff == 0) {
         local = false;
         r.local_derivatives = "none: a sampled profile's slope and curvature need a smoothing cutoff (the raw "
                               "samples' differences are dominated by their noise and steps); give one, e.g. 0.25 mm";
-      } else if (cutoff > span && opt.local_cutoff_m < 0) {
+      } else if (cutoff > span && !opt.local_cutoff_m) {
         local = false;
         r.local_derivatives = fmt::format("none: the profile ({}) is shorter than the default cutoff {} of the "
                                           "mean line its slope and curvature would come from; give a shorter cutoff",

@@ -302,7 +302,7 @@ Segmentation segmentation(std::size_t n, std::size_t length, double overlap, con
 
 PowerSpectralDensity welch_psd(std::span<const double> x, double dt, const WelchOptions& opt) {
   check_series(x, dt, 2, "signal");
-  const std::size_t L = opt.segment_length ? opt.segment_length : std::min<std::size_t>(x.size(), 256);
+  const std::size_t L = opt.segment_length.value_or(std::min<std::size_t>(x.size(), 256));
   const auto seg = segmentation(x.size(), L, opt.overlap, "WelchOptions");
   const std::vector<double> w = window_samples(opt.window, L);
   double sw2 = 0;

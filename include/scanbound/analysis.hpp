@@ -5,6 +5,7 @@
 // f = v/l, and the amplitude peak at resonance).
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "scanbound/probe.hpp"
@@ -31,8 +32,8 @@ struct AccelInput {
   std::vector<double> accelerations_m_s2 = {0.05};  // [m/s^2]
   int first_peak = 1;             // ΔA = A_last - A_first
   int last_peak = 5;
-  double length_m = 0;            // scan length [m]; 0 = until last_peak periods are covered
-  double time_step_s = 0;         // [s]; 0 = automatic
+  std::optional<double> length_m;     // scan length [m]; none = until last_peak periods are covered
+  std::optional<double> time_step_s;  // [s]; none = automatic (choose_time_step)
 };
 struct AccelPoint {
   double acceleration_m_s2;       // [m/s^2]

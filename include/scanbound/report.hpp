@@ -4,6 +4,7 @@
 // and dominant wavelengths), the velocity-amplitude analysis, acceleration analysis, spectra and the
 // scan plan with its baselines, all in one deviation measure. Figures are inline SVG drawn by
 // gnuplot; the page loads nothing else (no network, no external file).
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,10 +22,10 @@ struct ReportInput {
   double max_velocity_m_s = 0.2;           // v_max [m/s]
   double max_acceleration_m_s2 = 0.2;      // a_max [m/s^2]
   // The sine analysed by the velocity-amplitude, acceleration and spectrum sections: semi-amplitude
-  // and spacing [m]; 0 = taken from the surface (half its height range; its period, else its shortest
-  // feature).
-  double sine_amplitude_m = 0;
-  double sine_spacing_m = 0;
+  // and spacing [m]; none = taken from the surface (a sampled profile: its dominant wavelength; else
+  // half its height range, and its period or shortest feature).
+  std::optional<double> sine_amplitude_m;
+  std::optional<double> sine_spacing_m;
   // The one deviation measure of the curve and the plan (stated on the page).
   DeviationMeasure measure = DeviationMeasure::form;
   std::string command_line;                // how the report was asked for, recorded on the page

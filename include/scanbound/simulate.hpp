@@ -4,6 +4,7 @@
 // between samples (first-order hold) its discretization through the matrix exponential of the
 // augmented system is exact (docs/design.md section 3).
 #include <Eigen/Core>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -31,21 +32,21 @@ std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double
 void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::span<double> output);
 
 struct SimulationOptions {
-  double length_m = 0;        // scan length [m]; 0 = the surface's natural length
-  double time_step_s = 0;     // dt [s]; 0 = chosen by choose_time_step
-  double duration_s = 0;      // simulated time [s]; 0 = until x reaches length_m
+  std::optional<double> length_m;     // scan length [m], > 0; none = the surface's natural length
+  std::optional<double> time_step_s;  // dt [s], > 0; none = chosen by choose_time_step
+  std::optional<double> duration_s;   // simulated time [s], > 0; none = until x reaches the length
   bool keep_series = true;    // keep t, x, v, a, z, z_m, e (false: only the summary)
   bool local_estimate = false;  // also evaluate the local quasi-static estimate e_local (form measure,
                                 // deviation.hpp local_deviation) at every sample, next to the exact e
   // Cutoff [m] of the ISO 16610-21 Gaussian mean line whose slope and curvature the local estimate
-  // uses for a sampled profile (surface.hpp mean_line_surface; analytic surfaces use their own
-  // derivatives): < 0 = the default, GaussianFilterOptions' 0.25 mm, which is the planner's
+  // uses for a sampled profile (filter.hpp mean_line_surface; analytic surfaces use their own
+  // derivatives): none = the default, GaussianFilterOptions' 0.25 mm, which is the planner's
   // default_plan_cutoff_m (plan.hpp; a test holds them equal), and no estimate when the
-  // profile is shorter than that; 0 = none: a sampled profile then gets no local estimate (the raw
-  // samples' finite differences are noise); > 0 = this cutoff (InputError naming cutoff if it is
+  // profile is shorter than that; 0 = no smoothing: a sampled profile then gets no local estimate (the
+  // raw samples' finite differences are noise); > 0 = this cutoff (InputError naming cutoff if it is
   // longer than the profile).
-  double local_cutoff_m = -1;
-  std::size_t max_samples = 50'000'000;  // refuse larger runs (InputError naming time-step)
+  std::optional<double> local_cutoff_m;
+  std::size_t max_samples = 50'000'000;  // refuse larger runs (InputError naming time_step_s)
 };
 
 struct SimulationSeries {

@@ -8,6 +8,7 @@
 // Frequencies in Hz (names say _hz), times in s, amplitudes in the signal's unit (SI: m for heights).
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -73,7 +74,7 @@ std::vector<SpectralPeak> spectral_peaks(const AmplitudeSpectrum& s, std::size_t
 
 struct WelchOptions {
   Window window = Window::hann;
-  std::size_t segment_length = 0;  // L samples; 0 = min(n, 256)
+  std::optional<std::size_t> segment_length;  // L samples; none = min(n, 256)
   double overlap = 0.5;            // fraction of L shared by neighbouring segments, in [0, 1)
   bool remove_mean = true;         // subtract each segment's mean
 };

@@ -14,7 +14,7 @@ namespace {
 // form-lag: e(t) = z_m(t + tau) - z(t), tau = 2 xi / w_n, z_m between samples linearly interpolated;
 //           defined for t <= t_end - tau.
 Verified verify_motion(const Probe& p, const Surface& s, const Motion& m, double length, DeviationMeasure meas,
-                       bool keep, double time_step = 0) {
+                       bool keep, std::optional<double> time_step = {}) {
   SimulationOptions opt;
   opt.length_m = length;
   opt.keep_series = true;
@@ -89,7 +89,7 @@ Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
 //   delta = clamp(4e-3 T / max dm, dx_min / 16, dx_min),   dt = min(T_n / 100, delta / V)
 // (1e-3 of the tolerance T where the kinks allow, else 16 steps per smallest sample interval).
 Verified verify_with(const PlanContext& cx, const Motion& m, bool keep) {
-  double dt = 0;
+  double dt = 0;  // 0: the engine's own step (choose_time_step)
   const double V = m.max_velocity();
   if (cx.polyline_step_m > 0 && V > 0) dt = std::min(cx.Tn / 100, cx.polyline_step_m / V);
   if (cx.step_length_m > 0 && V > 0) {
@@ -98,7 +98,7 @@ Verified verify_with(const PlanContext& cx, const Motion& m, bool keep) {
     if (zdd > 0) dt = std::min(dt, std::sqrt(8e-3 * cx.in.tolerance_m / zdd));
     dt = std::max(dt, cx.sample_dx_m / V);
   }
-  return verify_motion(cx.p, cx.vsurf, m, cx.L, cx.in.measure, keep, dt);
+  return verify_motion(cx.p, cx.vsurf, m, cx.L, cx.in.measure, keep, dt > 0 ? std::optional<double>(dt) : std::nullopt);
 }
 
 Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep) {

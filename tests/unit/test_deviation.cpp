@@ -414,7 +414,7 @@ TEST(Accel, PeriodPeaksAndDeltaAMatchOdeint) {
    // default step: the hold's error (w dt)^2/12 of A (about 1.2e-5 A at 30 Hz) plus the refined
    // sampling of the maximum; an explicit 10 us step: below 1e-6 A.
    for (double dt : {0.0, 1e-5}) {
-    in.time_step_s = dt;
+    in.time_step_s = dt > 0 ? std::optional<double>(dt) : std::nullopt;  // 0: the automatic step
     // hold error at the final velocity for the step in use (choose_time_step's rule for dt = 0)
     const double wn = p.natural_frequency_rad_s, w = 2 * pi * vmax / l;
     const double dt_used = dt > 0 ? dt : std::min(2 * pi / wn, l / vmax) / 100;

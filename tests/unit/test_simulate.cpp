@@ -108,7 +108,7 @@ double foh_vs_closed_form(const Probe& p, double A, double l, double r, double p
   const double T = std::max(periods * 2 * pi / w, 6 * 2 * pi / wn);
   SimulationOptions opt;
   opt.length_m = v * T;
-  opt.time_step_s = dt;
+  if (dt > 0) opt.time_step_s = dt;  // 0: the default step
   const SimulationResult res = simulate(p, sine_surface(A, l), uniform_motion(v), opt);
   if (samples) *samples = res.samples;
   double err = 0;
@@ -290,7 +290,7 @@ struct ScanCase {
 double scan_error(const Probe& p, const ScanCase& c, double A, double l, double dt, double* used_dt = nullptr) {
   SimulationOptions opt;
   opt.length_m = c.length;
-  opt.time_step_s = dt;
+  if (dt > 0) opt.time_step_s = dt;  // 0: the default step
   const SimulationResult res = simulate(p, sine_surface(A, l), c.motion, opt);
   if (used_dt) *used_dt = res.time_step_s;
   // subsample the series for the reference (every k-th sample, and the last)
@@ -375,7 +375,7 @@ double time_at(const Profile& pr, double x) {
 double sampled_error(const Probe& p, const SampledProfile& prof, const Motion& m, const Profile& pr, double dt,
                      double* used_dt = nullptr) {
   SimulationOptions opt;
-  opt.time_step_s = dt;
+  if (dt > 0) opt.time_step_s = dt;  // 0: the default step
   const SimulationResult res = simulate(p, sampled_surface(prof), m, opt);
   if (used_dt) *used_dt = res.time_step_s;
   std::vector<double> times, breaks(pr.t0);
@@ -665,7 +665,7 @@ TEST(Simulate, LocalEstimateOfASampledProfileNeedsACutoff) {
   EXPECT_NE(r.local_derivatives.find("none"), std::string::npos);
   EXPECT_GT(r.max_abs_deviation_m, 0);  // the exact simulation still runs
   const Surface short_one = sampled_surface(sampled(0.2e-3, 2e-6, [](double x) { return 1e-6 * x / 1e-3; }));
-  opt.local_cutoff_m = -1;
+  opt.local_cutoff_m.reset();  // the default
   r = simulate(p, short_one, uniform_motion(0.01), opt);
   EXPECT_FALSE(r.local_estimate_computed);
   EXPECT_NE(r.local_derivatives.find("shorter than the default cutoff"), std::string::npos) << r.local_derivatives;
@@ -683,10 +683,10 @@ TEST(Simulate, BadInput) {
   const Probe p = builtin_probe("paper-table1");
   const Surface s = sine_surface(40e-6, 2e-3);  // unbounded: no natural length
   const Motion m = uniform_motion(0.03);
-  auto opts = [](double L, double dt) {
+  auto opts = [](double L, double dt) {  // 0: not given
     SimulationOptions o;
-    o.length_m = L;
-    o.time_step_s = dt;
+    if (L != 0) o.length_m = L;
+    if (dt != 0) o.time_step_s = dt;
     return o;
   };
   auto expect_error = [&](const SimulationOptions& o, const Motion& mm, const std::string& fragment) {
