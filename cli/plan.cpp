@@ -55,17 +55,6 @@ std::string comparison(double base, double plan) {
   return fmt::format("plan {:.3g}x slower (+{:.1f} % time)", plan / base, 100 * (plan / base - 1));
 }
 
-nlohmann::json baseline_json(const Baseline& b, bool with_velocity) {
-  nlohmann::json j;
-  if (with_velocity) j["velocity_m_s"] = num(b.velocity_m_s);
-  j["scan_time_s"] = num(b.scan_time_s);
-  j["max_deviation_m"] = num(b.max_deviation_m);
-  j["max_deviation_position_m"] = num(b.max_deviation_position_m);
-  j["status"] = to_string(b.status);
-  j["description"] = b.description;
-  return j;
-}
-
 std::string ql(double v) { return format_quantity(v, Quantity::length); }
 std::string qv(double v) { return format_quantity(v, Quantity::velocity); }
 std::string qt(double v) { return format_quantity(v, Quantity::time); }
@@ -211,24 +200,14 @@ void write_plan_csv(const std::string& path, const Probe& p, const std::string& 
                                      {&r.x_m, &r.t_s, &r.v_m_s, &r.a_m_s2, &r.e_m}, made_for));
 }
 
+// The result (json.hpp to_json) with its messages in the flags' words, and what it was asked for.
 nlohmann::json plan_json(const Probe& p, const std::string& surface, const PlanInput& in, const PlanResult& r) {
-  nlohmann::json j;
-  j["status"] = to_string(r.status);
+  nlohmann::json j = r;
   j["message"] = with_flags(r.message, plan_flags());  // the library's words, its fields as the flags
+  j["reference"] = with_flags(r.reference, plan_flags());
   j["probe"] = p.name;
   j["surface"] = surface;
   j["measure"] = to_string(in.measure);
-  j["reference"] = with_flags(r.reference, plan_flags());
-  j["verified_against"] = to_string(r.verified_against);
-  j["tip_radius_m"] = r.tip_radius_m;
-  j["plan_source"] = r.plan_source;
-  j["scan_time_s"] = num(r.scan_time_s);
-  j["max_deviation_m"] = num(r.max_deviation_m);
-  j["max_deviation_position_m"] = num(r.max_deviation_position_m);
-  j["tolerance_m"] = r.tolerance_m;
-  j["iterations"] = r.iterations;
-  j["cutoff_m"] = r.cutoff_m;
-  j["knots"] = r.x_m.size();
   j["max_velocity_m_s"] = in.max_velocity_m_s;
   j["max_acceleration_m_s2"] = in.max_acceleration_m_s2;
   if (in.max_jerk_m_s3) {
@@ -238,21 +217,6 @@ nlohmann::json plan_json(const Probe& p, const std::string& surface, const PlanI
     j["plan_max_jerk_m_s3"] = jm;
     j["jerk_window_s"] = r.jerk_window_s;
   }
-  if (r.status == PlanStatus::infeasible) {
-    j["infeasible_position_m"] = num(r.infeasible_position_m);
-    j["infeasible_from_m"] = num(r.infeasible_from_m);
-    j["infeasible_to_m"] = num(r.infeasible_to_m);
-    j["smallest_deviation_m"] = num(r.smallest_deviation_m);
-  }
-  nlohmann::json b = nlohmann::json::object();
-  if (r.constant_velocity) b["constant_velocity"] = baseline_json(*r.constant_velocity, true);
-  if (r.paper_strategy) b["paper_strategy"] = baseline_json(*r.paper_strategy, false);
-  if (r.paper_as_published) b["paper_as_published"] = baseline_json(*r.paper_as_published, false);
-  j["baselines"] = b;
-  j["segments"] = nlohmann::json::array();
-  for (const auto& sg : r.segments)
-    j["segments"].push_back({{"from_m", sg.from_m}, {"to_m", sg.to_m}, {"max_velocity_m_s", sg.max_velocity_m_s},
-                             {"binding", to_string(sg.binding)}});
   return j;
 }
 

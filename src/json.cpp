@@ -118,6 +118,49 @@ void to_json(nlohmann::json& j, const SpectralPeak& p) {
   j = {{"frequency_hz", json_number(p.frequency_hz)}, {"spectral_amplitude_m", json_number(p.amplitude)}};
 }
 
+void to_json(nlohmann::json& j, const Baseline& b) {
+  j["velocity_m_s"] = json_number(b.velocity_m_s);
+  j["scan_time_s"] = json_number(b.scan_time_s);
+  j["max_deviation_m"] = json_number(b.max_deviation_m);
+  j["max_deviation_position_m"] = json_number(b.max_deviation_position_m);
+  j["status"] = to_string(b.status);
+  j["description"] = b.description;
+}
+
+void to_json(nlohmann::json& j, const PlanSegment& s) {
+  j = {{"from_m", s.from_m}, {"to_m", s.to_m}, {"max_velocity_m_s", s.max_velocity_m_s}, {"binding", to_string(s.binding)}};
+}
+
+void to_json(nlohmann::json& j, const PlanResult& r) {
+  j["status"] = to_string(r.status);
+  j["message"] = r.message;
+  j["remedies"] = nlohmann::json::array();
+  for (PlanRemedy m : r.remedies) j["remedies"].push_back(to_string(m));
+  j["reference"] = r.reference;
+  j["verified_against"] = to_string(r.verified_against);
+  j["tip_radius_m"] = r.tip_radius_m;
+  j["plan_source"] = r.plan_source;
+  j["scan_time_s"] = json_number(r.scan_time_s);
+  j["max_deviation_m"] = json_number(r.max_deviation_m);
+  j["max_deviation_position_m"] = json_number(r.max_deviation_position_m);
+  j["tolerance_m"] = r.tolerance_m;
+  j["iterations"] = r.iterations;
+  j["cutoff_m"] = r.cutoff_m;
+  j["knots"] = r.x_m.size();
+  if (r.status == PlanStatus::infeasible) {
+    j["infeasible_position_m"] = json_number(r.infeasible_position_m);
+    j["infeasible_from_m"] = json_number(r.infeasible_from_m);
+    j["infeasible_to_m"] = json_number(r.infeasible_to_m);
+    j["smallest_deviation_m"] = json_number(r.smallest_deviation_m);
+  }
+  nlohmann::json b = nlohmann::json::object();
+  if (r.constant_velocity) b["constant_velocity"] = *r.constant_velocity;
+  if (r.paper_strategy) b["paper_strategy"] = *r.paper_strategy;
+  if (r.paper_as_published) b["paper_as_published"] = *r.paper_as_published;
+  j["baselines"] = b;
+  j["segments"] = r.segments;
+}
+
 void to_json(nlohmann::json& j, const IdentifyResult& r) {
   const auto& seg = r.segment;
   j["status"] = to_string(r.status);

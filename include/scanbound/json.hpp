@@ -16,6 +16,7 @@
 #include "scanbound/analysis.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/identify.hpp"
+#include "scanbound/plan.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
@@ -60,5 +61,15 @@ void to_json(nlohmann::json& j, const SpectralPeak& p);
 /// the fit's statistics (cycles_used, samples_used, residual_rms_m, snr_db, sample_rate_hz) and the
 /// starting values (fft_frequency_hz, envelope_decay_rate_1_s, envelope_damping_ratio).
 void to_json(nlohmann::json& j, const IdentifyResult& r);
+/// velocity_m_s, scan_time_s, max_deviation_m, max_deviation_position_m, status, description.
+void to_json(nlohmann::json& j, const Baseline& b);
+/// from_m, to_m, max_velocity_m_s, binding.
+void to_json(nlohmann::json& j, const PlanSegment& s);
+/// status, message, remedies, reference, verified_against, tip_radius_m, plan_source, scan_time_s,
+/// max_deviation_m and its position, tolerance_m, iterations, cutoff_m, knots, baselines
+/// (constant_velocity, paper_strategy, paper_as_published, each when computed), segments; and for an
+/// infeasible plan infeasible_position_m, infeasible_from_m, infeasible_to_m, smallest_deviation_m.
+/// The messages name PlanInput fields (rename_fields gives them a caller's names).
+void to_json(nlohmann::json& j, const PlanResult& r);
 
 }  // namespace scanbound

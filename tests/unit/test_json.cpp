@@ -65,3 +65,27 @@ TEST(Json, TheCliWritesTheTablesNamesAsCsvColumnsAndJsonKeys) {
   EXPECT_EQ(header, expected);
   std::filesystem::remove_all(dir);
 }
+
+TEST(Json, PlanResultNamesItsRemediesAndBaselines) {
+  const sb::Probe p = sb::builtin_probe("paper-table1");
+  sb::PlanInput in;
+  in.tolerance_m = 0.5e-6;
+  // A 10 um step: infeasible for a point tip; the remedies say what to change.
+  sb::SampledProfile prof;
+  for (int i = 0; i <= 400; ++i) {
+    prof.x.push_back(i * 10e-6);
+    prof.z.push_back(i < 200 ? 0.0 : 10e-6);
+  }
+  const sb::PlanResult r = sb::plan_scan(p, sb::sampled_surface(prof), in);
+  const nlohmann::json j = r;
+  EXPECT_EQ(j["status"], sb::to_string(r.status));
+  ASSERT_EQ(j["remedies"].size(), r.remedies.size());
+  for (std::size_t k = 0; k < r.remedies.size(); ++k) EXPECT_EQ(j["remedies"][k], sb::to_string(r.remedies[k]));
+  EXPECT_EQ(j["message"], r.message);  // the library's words (fields, no flags)
+  EXPECT_EQ(j["knots"].get<std::size_t>(), r.x_m.size());
+  const sb::PlanResult ok = sb::plan_scan(p, sb::parse_surface_spec("paper-arc"), sb::PlanInput{});
+  const nlohmann::json k = ok;
+  ASSERT_TRUE(ok.constant_velocity.has_value());
+  EXPECT_EQ(k["baselines"]["constant_velocity"]["scan_time_s"].get<double>(), ok.constant_velocity->scan_time_s);
+  EXPECT_EQ(k["segments"].size(), ok.segments.size());
+}
