@@ -107,7 +107,7 @@ def main():
     Tn = 2 * np.pi / WN
     cases = []
     cases.append(("paper-arc, 80 nm", ["--surface", "paper-arc"], paper_arc, 90e-3, 80e-9, None))
-    for name, path, tol in [("sampled part (waviness CSV), 0.5 um", root / "examples" / "profile-waviness.csv", 0.5e-6),
+    for name, path, tol in [("sampled part (waviness CSV), 0.5 um", root / "examples" / "data" / "profile-waviness.csv", 0.5e-6),
                             ("sharp kinks (kinks.csv), 0.5 um", root / "tests" / "reference" / "plan_profiles" / "kinks.csv", 0.5e-6)]:
         xs, zs = load_csv(path)
         cases.append((name, ["--surface", str(path), "--tolerance", f"{tol * 1e6}um"],

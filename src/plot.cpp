@@ -193,7 +193,7 @@ std::string find_gnuplot() {
 
 void check_plot_path(const std::string& path, const std::string& option) {
   if (path.empty()) return;
-  format_from_path(path, option);
+  (void)format_from_path(path, option);
   fs::path p(path);
   fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   std::error_code ec;
@@ -202,7 +202,7 @@ void check_plot_path(const std::string& path, const std::string& option) {
   if (::access(dir.c_str(), W_OK) != 0)
     throw InputError(option, path, fmt::format("cannot be written: folder '{}' is not writable", dir.string()));
   if (fs::is_directory(p, ec)) throw InputError(option, path, "is a directory: give a file name");
-  find_gnuplot();
+  (void)find_gnuplot();
 }
 
 std::string gnuplot_data(const Figure& f) {

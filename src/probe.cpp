@@ -304,7 +304,7 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
   for (const char* k : {"modal", "physical", "transfer_function"})
     if (auto n = doc.get(k); n && !n->is_table())
       throw InputError(k, node_text(*n),
-                       fmt::format("must be a table: write [{}] on a line of its own, then its keys (examples/probe-*.toml)", k));
+                       fmt::format("must be a table: write [{}] on a line of its own, then its keys (examples/data/probe-*.toml)", k));
   for (const char* key : {"name", "note"})
     if (auto n = doc.get(key); n && !n->is_string())
       throw InputError(key, node_text(*n), "must be a string, e.g. name = \"my-probe\"");
@@ -408,7 +408,7 @@ std::string probe_to_toml(const Probe& p) {
   if (!p.note.empty()) doc.insert("note", p.note);
   if (p.tip_radius_m > 0) doc.insert("tip_radius", q(p.tip_radius_m, "m"));
   std::ostringstream ss;
-  ss << "# scanbound probe file (see examples/probe-*.toml)\n" << doc << '\n';
+  ss << "# scanbound probe file (see examples/data/probe-*.toml)\n" << doc << '\n';
   return ss.str();
 }
 

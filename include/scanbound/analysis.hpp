@@ -14,66 +14,66 @@
 
 namespace scanbound {
 
-// Accelerated scans (paper Fig. 6-7).
+/// Accelerated scans (paper Fig. 6-7).
 struct PeakHeight {
-  int index;                  // k, 1-based surface period
-  double position_m;          // x of the maximum of z_m within (k-1) l <= x <= k l [m]
-  double velocity_m_s;        // v there [m/s]
-  double indicated_height_m;  // A_k = max z_m over the period [m]
+  int index;                  ///< k, 1-based surface period
+  double position_m;          ///< x of the maximum of z_m within (k-1) l <= x <= k l [m]
+  double velocity_m_s;        ///< v there [m/s]
+  double indicated_height_m;  ///< A_k = max z_m over the period [m]
 };
-// A_k for every complete period of a simulated scan over a periodic surface of spacing l; the
-// sampled maximum is refined by a parabola through its two neighbours.
-std::vector<PeakHeight> period_peaks(const SimulationResult& r, double spacing_m);
+/// A_k for every complete period of a simulated scan over a periodic surface of spacing l; the
+/// sampled maximum is refined by a parabola through its two neighbours.
+[[nodiscard]] std::vector<PeakHeight> period_peaks(const SimulationResult& r, double spacing_m);
 
 struct AccelInput {
-  double amplitude_m = 40e-6;     // [m]
-  double spacing_m = 2e-3;        // [m]
-  double velocity_m_s = 0.06;     // final velocity [m/s]
-  std::vector<double> accelerations_m_s2 = {0.05};  // [m/s^2]
-  int first_peak = 1;             // ΔA = A_last - A_first
+  double amplitude_m = 40e-6;     ///< [m]
+  double spacing_m = 2e-3;        ///< [m]
+  double velocity_m_s = 0.06;     ///< final velocity [m/s]
+  std::vector<double> accelerations_m_s2 = {0.05};  ///< [m/s^2]
+  int first_peak = 1;             ///< ΔA = A_last - A_first
   int last_peak = 5;
-  std::optional<double> length_m;     // scan length [m]; none = until last_peak periods are covered
-  std::optional<double> time_step_s;  // [s]; none = automatic (choose_time_step)
+  std::optional<double> length_m;     ///< scan length [m]; none = until last_peak periods are covered
+  std::optional<double> time_step_s;  ///< [s]; none = automatic (choose_time_step)
 };
 struct AccelPoint {
-  double acceleration_m_s2;       // [m/s^2]
-  double delta_amplitude_m;       // A_last - A_first [m]
-  std::vector<PeakHeight> peaks;  // the chosen peaks (first, last)
-  std::vector<PeakHeight> all_peaks;  // every period's peak
+  double acceleration_m_s2;       ///< [m/s^2]
+  double delta_amplitude_m;       ///< A_last - A_first [m]
+  std::vector<PeakHeight> peaks;  ///< the chosen peaks (first, last)
+  std::vector<PeakHeight> all_peaks;  ///< every period's peak
 };
-std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const AccelInput& in);
+[[nodiscard]] std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const AccelInput& in);
 
-// Spectrum against velocity for z = A sin(2 pi x / l) scanned at uniform velocities v.
+/// Spectrum against velocity for z = A sin(2 pi x / l) scanned at uniform velocities v.
 struct SweepInput {
-  double amplitude_m = 40e-6;          // A, semi-amplitude [m]
-  double spacing_m = 2e-3;             // l [m]
-  std::vector<double> velocities_m_s;  // [m/s], each > 0
-  int periods = 32;                    // surface periods analysed per velocity
-  bool skip_transient = true;          // analyse only after the start transient decayed (7/(xi w_n))
+  double amplitude_m = 40e-6;          ///< A, semi-amplitude [m]
+  double spacing_m = 2e-3;             ///< l [m]
+  std::vector<double> velocities_m_s;  ///< [m/s], each > 0
+  int periods = 32;                    ///< surface periods analysed per velocity
+  bool skip_transient = true;          ///< analyse only after the start transient decayed (7/(xi w_n))
   Window window = Window::hann;
-  int samples_per_period = 200;        // least simulation steps N per excitation period (and per T_n if the transient
-                                       // is kept). The piecewise-linear input loses (pi/N)^2/3 of the amplitude
-                                       // (8e-5 at 200); where that would exceed 1e-3 of the deviation A|H - 1|
-                                       // (low speeds), N is raised to pi / sqrt(3e-3 |H - 1|/|H|)
+  int samples_per_period = 200;        ///< least simulation steps N per excitation period (and per T_n if the transient
+                                       ///< is kept). The piecewise-linear input loses (pi/N)^2/3 of the amplitude
+                                       ///< (8e-5 at 200); where that would exceed 1e-3 of the deviation A|H - 1|
+                                       ///< (low speeds), N is raised to pi / sqrt(3e-3 |H - 1|/|H|)
 };
 struct SweepPoint {
-  double velocity_m_s = 0;                   // v [m/s]
-  double excitation_frequency_hz = 0;        // v / l [Hz]
-  double dominant_frequency_hz = 0;          // of the indicated height z_m [Hz]
-  double dominant_amplitude_m = 0;           // [m]
-  double steady_amplitude_m = 0;             // closed form A |H(j 2 pi v/l)| [m], for comparison
-  double deviation_dominant_frequency_hz = 0;  // of e = z_m - z [Hz]
-  double deviation_dominant_amplitude_m = 0;   // [m]
-  double analysed_duration_s = 0;            // [s]
-  std::size_t samples = 0;                   // samples analysed
-  std::size_t steps_per_period = 0;          // simulation steps per excitation period [1]
-  double time_step_s = 0;                    // simulation time step [s]
+  double velocity_m_s = 0;                   ///< v [m/s]
+  double excitation_frequency_hz = 0;        ///< v / l [Hz]
+  double dominant_frequency_hz = 0;          ///< of the indicated height z_m [Hz]
+  double dominant_amplitude_m = 0;           ///< [m]
+  double steady_amplitude_m = 0;             ///< closed form A |H(j 2 pi v/l)| [m], for comparison
+  double deviation_dominant_frequency_hz = 0;  ///< of e = z_m - z [Hz]
+  double deviation_dominant_amplitude_m = 0;   ///< [m]
+  double analysed_duration_s = 0;            ///< [s]
+  std::size_t samples = 0;                   ///< samples analysed
+  std::size_t steps_per_period = 0;          ///< simulation steps per excitation period [1]
+  double time_step_s = 0;                    ///< simulation time step [s]
 };
 struct SweepResult {
   std::vector<SweepPoint> points;
-  double resonance_velocity_m_s = std::numeric_limits<double>::quiet_NaN();  // f_peak l [m/s]; NaN if none
+  double resonance_velocity_m_s = std::numeric_limits<double>::quiet_NaN();  ///< f_peak l [m/s]; NaN if none
 };
-// Simulates each scan exactly (simulate()) and takes the dominant peak of z_m and of e.
-SweepResult spectrum_sweep(const Probe& p, const SweepInput& in);
+/// Simulates each scan exactly (simulate()) and takes the dominant peak of z_m and of e.
+[[nodiscard]] SweepResult spectrum_sweep(const Probe& p, const SweepInput& in);
 
 }  // namespace scanbound

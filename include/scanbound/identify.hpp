@@ -40,97 +40,97 @@
 
 namespace scanbound {
 
-// Options of identify_free_decay; InputError names the field ("IdentifyOptions.min_cycles") when a
-// value breaks its rule.
+/// Options of identify_free_decay; InputError names the field ("IdentifyOptions.min_cycles") when a
+/// value breaks its rule.
 struct IdentifyOptions {
-  std::optional<double> release_time_s;  // start of the decay [s], finite; empty = detect
-  std::optional<double> end_time_s;      // end of the fit [s], finite; empty = where the decay sinks into the noise
-  double min_cycles = 5;                 // fewer cycles in the fit: too_few_cycles; > 0 [1]
-  double min_snr_db = 20;                // lower SNR: low_snr; finite [dB]
-  double max_damping_ratio = 0.3;        // higher xi: overdamped; in (0, 1) [1]
+  std::optional<double> release_time_s;  ///< start of the decay [s], finite; empty = detect
+  std::optional<double> end_time_s;      ///< end of the fit [s], finite; empty = where the decay sinks into the noise
+  double min_cycles = 5;                 ///< fewer cycles in the fit: too_few_cycles; > 0 [1]
+  double min_snr_db = 20;                ///< lower SNR: low_snr; finite [dB]
+  double max_damping_ratio = 0.3;        ///< higher xi: overdamped; in (0, 1) [1]
 };
 
-// The outcome of identify_free_decay, each value with what to do next. Only `ok` gives a probe model.
+/// The outcome of identify_free_decay, each value with what to do next. Only `ok` gives a probe model.
 enum class IdentifyStatus {
-  ok,              // f_n and xi identified: use identified_probe (save_probe_file).
-  too_few_cycles,  // fewer than IdentifyOptions.min_cycles cycles in the fit: record longer after the release
-                   // (or reduce the noise if the decay sinks into it early). Estimates reported, untrustworthy.
-  low_snr,         // SNR below IdentifyOptions.min_snr_db: release from a larger deflection, shield or filter
-                   // the sensor, or average several releases. Estimates reported, untrustworthy.
-  no_oscillation,  // no free oscillation stands out of the noise: check that the recording holds a release
-                   // followed by a free decay, that it is the probe's output, and sample at >= 5x f_n.
-  overdamped,      // xi above IdentifyOptions.max_damping_ratio: identify from a frequency or step response
-                   // and enter modal values (f_n, xi) in a probe file.
-  no_decay,        // xi not above twice its uncertainty (an oscillation that does not measurably decay, e.g.
-                   // a driven one): check that the probe was released, not driven; record longer.
-                   // Estimates reported.
-  saturated,       // more than half of the decay window clipped, or fewer than max(30, 4 per cycle) usable
-                   // samples (a sensor driven past its range): release from a smaller deflection or widen
-                   // the sensor's range.
+  ok,              ///< f_n and xi identified: use identified_probe (save_probe_file).
+  too_few_cycles,  ///< fewer than IdentifyOptions.min_cycles cycles in the fit: record longer after the release
+                   /// (or reduce the noise if the decay sinks into it early). Estimates reported, untrustworthy.
+  low_snr,         ///< SNR below IdentifyOptions.min_snr_db: release from a larger deflection, shield or filter
+                   /// the sensor, or average several releases. Estimates reported, untrustworthy.
+  no_oscillation,  ///< no free oscillation stands out of the noise: check that the recording holds a release
+                   /// followed by a free decay, that it is the probe's output, and sample at >= 5x f_n.
+  overdamped,      ///< xi above IdentifyOptions.max_damping_ratio: identify from a frequency or step response
+                   /// and enter modal values (f_n, xi) in a probe file.
+  no_decay,        ///< xi not above twice its uncertainty (an oscillation that does not measurably decay, e.g.
+                   /// a driven one): check that the probe was released, not driven; record longer.
+                   /// Estimates reported.
+  saturated,       ///< more than half of the decay window clipped, or fewer than max(30, 4 per cycle) usable
+                   ///< samples (a sensor driven past its range): release from a smaller deflection or widen
+                   ///< the sensor's range.
 };
 
-// "ok", "too_few_cycles", "low_snr", "no_oscillation", "overdamped", "no_decay", "saturated".
-const char* to_string(IdentifyStatus s);
+/// "ok", "too_few_cycles", "low_snr", "no_oscillation", "overdamped", "no_decay", "saturated".
+[[nodiscard]] const char* to_string(IdentifyStatus s);
 
-// What was found in the recording.
+/// What was found in the recording.
 struct DecaySegment {
-  double release_time_s = std::numeric_limits<double>::quiet_NaN();  // release: the model's stationary point at the decay's start [s]
-  double start_time_s = 0;        // first sample of the fit [s]
-  double end_time_s = 0;          // last sample of the fit [s]
-  std::size_t start_index = 0;    // first sample of the fit
-  std::size_t end_index = 0;      // one past the last sample of the fit
-  bool release_in_record = false; // a contact segment before the release was found (or the given release is after the start)
-  bool ends_in_noise = false;     // the decay sank into the noise before the record's end
-  std::size_t clipped_samples = 0;  // samples left out of the fit as clipped (at the record's extreme)
-  std::size_t outlier_samples = 0;  // samples of the record outside its central range [q_0.5%, q_99.5%]
-                                    // by more than 3x its width: replaced for the spectra, left out of the fit
-  std::string description;        // one sentence: what was found
+  double release_time_s = std::numeric_limits<double>::quiet_NaN();  ///< release: the model's stationary point at the decay's start [s]
+  double start_time_s = 0;        ///< first sample of the fit [s]
+  double end_time_s = 0;          ///< last sample of the fit [s]
+  std::size_t start_index = 0;    ///< first sample of the fit
+  std::size_t end_index = 0;      ///< one past the last sample of the fit
+  bool release_in_record = false; ///< a contact segment before the release was found (or the given release is after the start)
+  bool ends_in_noise = false;     ///< the decay sank into the noise before the record's end
+  std::size_t clipped_samples = 0;  ///< samples left out of the fit as clipped (at the record's extreme)
+  std::size_t outlier_samples = 0;  ///< samples of the record outside its central range [q_0.5%, q_99.5%]
+                                    /// by more than 3x its width: replaced for the spectra, left out of the fit
+  std::string description;        ///< one sentence: what was found
 };
 
 struct IdentifyResult {
   IdentifyStatus status = IdentifyStatus::no_oscillation;
-  std::string message;            // what was found, and what to do if status is not ok
+  std::string message;            ///< what was found, and what to do if status is not ok
   static constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-  double natural_frequency_hz = nan;              // f_n [Hz]
-  double natural_frequency_uncertainty_hz = nan;  // standard uncertainty u(f_n) [Hz]
-  double damping_ratio = nan;                     // xi [1]
-  double damping_ratio_uncertainty = nan;         // u(xi) [1]
-  double damped_frequency_hz = nan;               // f_d = w_d / 2 pi [Hz]
-  double damped_frequency_uncertainty_hz = nan;   // u(f_d) [Hz]
-  double decay_rate_1_s = nan;                    // xi w_n [1/s]
-  double decay_rate_uncertainty_1_s = nan;        // [1/s]
-  double quality_factor = nan;                    // Q = 1 / (2 xi) [1]
-  double quality_factor_uncertainty = nan;        // [1]
-  double amplitude_m = nan;                       // B at the fit's start [m]
-  double phase_rad = nan;                         // phi [rad]
-  double offset_m = nan;                          // z_0 at the fit's start [m]
-  double drift_m_s = nan;                         // z_1 [m/s]
-  double residual_rms_m = nan;                    // RMS of the fit's residuals [m]
-  double snr_db = nan;                            // 20 log10(B / residual RMS) [dB]
-  double cycles_used = 0;                         // f_d (t_end - t_start) [1]
-  std::size_t samples_used = 0;                   // samples in the fit
-  double fft_frequency_hz = nan;                  // step 4: interpolated FFT peak of the decay [Hz]
-  double envelope_decay_rate_1_s = nan;           // step 4: log-envelope fit, xi w_n [1/s]
-  double envelope_damping_ratio = nan;            // step 4: from the two above [1]
-  double detection_statistic = nan;               // (SSR without - SSR with the oscillation) / s^2 [1]
-  int iterations = 0;                             // Levenberg-Marquardt iterations (all stages)
-  double sample_rate_hz = nan;                    // [Hz]
-  double start_time_s = 0;                        // t_s, the model's time origin [s]
+  double natural_frequency_hz = nan;              ///< f_n [Hz]
+  double natural_frequency_uncertainty_hz = nan;  ///< standard uncertainty u(f_n) [Hz]
+  double damping_ratio = nan;                     ///< xi [1]
+  double damping_ratio_uncertainty = nan;         ///< u(xi) [1]
+  double damped_frequency_hz = nan;               ///< f_d = w_d / 2 pi [Hz]
+  double damped_frequency_uncertainty_hz = nan;   ///< u(f_d) [Hz]
+  double decay_rate_1_s = nan;                    ///< xi w_n [1/s]
+  double decay_rate_uncertainty_1_s = nan;        ///< [1/s]
+  double quality_factor = nan;                    ///< Q = 1 / (2 xi) [1]
+  double quality_factor_uncertainty = nan;        ///< [1]
+  double amplitude_m = nan;                       ///< B at the fit's start [m]
+  double phase_rad = nan;                         ///< phi [rad]
+  double offset_m = nan;                          ///< z_0 at the fit's start [m]
+  double drift_m_s = nan;                         ///< z_1 [m/s]
+  double residual_rms_m = nan;                    ///< RMS of the fit's residuals [m]
+  double snr_db = nan;                            ///< 20 log10(B / residual RMS) [dB]
+  double cycles_used = 0;                         ///< f_d (t_end - t_start) [1]
+  std::size_t samples_used = 0;                   ///< samples in the fit
+  double fft_frequency_hz = nan;                  ///< step 4: interpolated FFT peak of the decay [Hz]
+  double envelope_decay_rate_1_s = nan;           ///< step 4: log-envelope fit, xi w_n [1/s]
+  double envelope_damping_ratio = nan;            ///< step 4: from the two above [1]
+  double detection_statistic = nan;               ///< (SSR without - SSR with the oscillation) / s^2 [1]
+  int iterations = 0;                             ///< Levenberg-Marquardt iterations (all stages)
+  double sample_rate_hz = nan;                    ///< [Hz]
+  double start_time_s = 0;                        ///< t_s, the model's time origin [s]
   DecaySegment segment;
 
-  bool has_estimate() const;                      // f_n and xi are finite
-  // The fitted model z(t) [m] at time t [s] (NaN without an estimate).
+  bool has_estimate() const;                      ///< f_n and xi are finite
+  /// The fitted model z(t) [m] at time t [s] (NaN without an estimate).
   double model(double t_s) const;
 };
 
-// Identifies the free decay in a uniformly sampled recording (UniformSignal values in m).
-// InputError for a recording that cannot be analysed (see make_uniform_signal; the error names the
-// UniformSignal field) or options that break their rules (naming the IdentifyOptions field, also for a
-// release or end outside the recording); an analysis that runs but cannot give a model returns a status.
+/// Identifies the free decay in a uniformly sampled recording (UniformSignal values in m).
+/// InputError for a recording that cannot be analysed (see make_uniform_signal; the error names the
+/// UniformSignal field) or options that break their rules (naming the IdentifyOptions field, also for a
+/// release or end outside the recording); an analysis that runs but cannot give a model returns a status.
 [[nodiscard]] IdentifyResult identify_free_decay(const UniformSignal& recording, const IdentifyOptions& opt = {});
 
-// The identified probe (modal, static gain 1) with its uncertainty, ready for save_probe_file.
-// Throws InputError (naming IdentifyResult.status) when the result has no trustworthy model (status not ok).
+/// The identified probe (modal, static gain 1) with its uncertainty, ready for save_probe_file.
+/// Throws InputError (naming IdentifyResult.status) when the result has no trustworthy model (status not ok).
 [[nodiscard]] Probe identified_probe(const IdentifyResult& r, const std::string& name = "identified");
 
 }  // namespace scanbound

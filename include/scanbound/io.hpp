@@ -9,53 +9,53 @@
 namespace scanbound {
 
 struct CsvColumn {
-  std::string name;         // the column's name without its unit ("x", "z_indicated", "e_local")
-  std::string unit;         // the unit ("mm", "um", "mm_s" -> "mm/s", "1" for a count)
-  std::vector<double> values;  // in the file's units; to_si() converts
-  std::string header;       // the header cell as written ("z_indicated_m", "x [mm]")
+  std::string name;         ///< the column's name without its unit ("x", "z_indicated", "e_local")
+  std::string unit;         ///< the unit ("mm", "um", "mm_s" -> "mm/s", "1" for a count)
+  std::vector<double> values;  ///< in the file's units; to_si() converts
+  std::string header;       ///< the header cell as written ("z_indicated_m", "x [mm]")
 };
 
 struct CsvTable {
   std::vector<CsvColumn> columns;
-  // The text of the comment lines ('#' and the blank after it removed), in file order: files written
-  // by scanbound record what they were made for there ("probe = paper-table1").
+  /// The text of the comment lines ('#' and the blank after it removed), in file order: files written
+  /// by scanbound record what they were made for there ("probe = paper-table1").
   std::vector<std::string> comments;
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().values.size(); }
-  // Column by whole name, with or without its unit suffix ("z_indicated" or "z_indicated_m"; never
-  // a prefix: "e" is not "e_local"); throws InputError (parameter = origin) listing the columns.
+  /// Column by whole name, with or without its unit suffix ("z_indicated" or "z_indicated_m"; never
+  /// a prefix: "e" is not "e_local"); throws InputError (parameter = origin) listing the columns.
   const CsvColumn& column(const std::string& name, const std::string& origin) const;
   bool has(const std::string& name) const;
-  // The value of a comment line "KEY = VALUE"; "" if there is none.
+  /// The value of a comment line "KEY = VALUE"; "" if there is none.
   std::string comment_value(const std::string& key) const;
 };
 
-// Reads a CSV file with a header. Each header cell is NAME_UNIT ("x_mm", "t_s", "v_mm_s",
-// "a_m_s2", "z_indicated_m", "e_local_m") or NAME [UNIT]: the unit is the longest tail after an
-// underscore that is a known unit (so a name may hold underscores), else everything after the first
-// underscore (then converting it names the unknown unit). A dimensionless count says "_1"
-// ("index_1"). Values are parsed as doubles; '#' lines are comments (kept in CsvTable::comments).
-// Errors (InputError naming the file, row and column): a missing or empty file, no header, a header
-// without units, a non-numeric or non-finite cell, a ragged row. Values stay in the file's units;
-// use to_si() to convert.
-CsvTable read_csv(const std::string& path);
-// Parses CSV text (origin names the source in messages).
-CsvTable parse_csv(const std::string& text, const std::string& origin);
-// Converts a column to SI for the quantity q; the header unit must belong to q.
-std::vector<double> to_si(const CsvColumn& c, Quantity q, const std::string& origin);
-// Header unit spelling to unit: "mm_s" -> "mm/s", "mm_s2" -> "mm/s^2", "um" -> "um".
-std::string header_unit_to_unit(const std::string& header_unit);
+/// Reads a CSV file with a header. Each header cell is NAME_UNIT ("x_mm", "t_s", "v_mm_s",
+/// "a_m_s2", "z_indicated_m", "e_local_m") or NAME [UNIT]: the unit is the longest tail after an
+/// underscore that is a known unit (so a name may hold underscores), else everything after the first
+/// underscore (then converting it names the unknown unit). A dimensionless count says "_1"
+/// ("index_1"). Values are parsed as doubles; '#' lines are comments (kept in CsvTable::comments).
+/// Errors (InputError naming the file, row and column): a missing or empty file, no header, a header
+/// without units, a non-numeric or non-finite cell, a ragged row. Values stay in the file's units;
+/// use to_si() to convert.
+[[nodiscard]] CsvTable read_csv(const std::string& path);
+/// Parses CSV text (origin names the source in messages).
+[[nodiscard]] CsvTable parse_csv(const std::string& text, const std::string& origin);
+/// Converts a column to SI for the quantity q; the header unit must belong to q.
+[[nodiscard]] std::vector<double> to_si(const CsvColumn& c, Quantity q, const std::string& origin);
+/// Header unit spelling to unit: "mm_s" -> "mm/s", "mm_s2" -> "mm/s^2", "um" -> "um".
+[[nodiscard]] std::string header_unit_to_unit(const std::string& header_unit);
 
-// Writes `content` to `path` atomically (temp file + rename). Throws InputError naming the path when
-// the folder does not exist or is not writable.
+/// Writes `content` to `path` atomically (temp file + rename). Throws InputError naming the path when
+/// the folder does not exist or is not writable.
 void write_file_atomic(const std::string& path, const std::string& content);
 
-// CSV writer: header cells are given with their unit already ("x_m", "v_m_s"), values in SI.
-// Each of `comments` becomes a line "# TEXT" before the header.
-std::string format_csv(const std::vector<std::string>& header,
+/// CSV writer: header cells are given with their unit already ("x_m", "v_m_s"), values in SI.
+/// Each of `comments` becomes a line "# TEXT" before the header.
+[[nodiscard]] std::string format_csv(const std::vector<std::string>& header,
                        const std::vector<const std::vector<double>*>& columns,
                        const std::vector<std::string>& comments = {});
 
-// Checks that a strictly increasing axis is strictly increasing; InputError names the first bad row.
+/// Checks that a strictly increasing axis is strictly increasing; InputError names the first bad row.
 void require_strictly_increasing(const std::vector<double>& axis, const std::string& parameter);
 
 }  // namespace scanbound

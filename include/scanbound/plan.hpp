@@ -42,198 +42,198 @@
 
 namespace scanbound {
 
-// Default ISO 16610-21 cutoff for sampled profiles [m] (0.25 mm: a standard cutoff of the ISO series
-// 0.08/0.25/0.8/2.5/8 mm that keeps 98.9 % of a 2 mm waviness and removes sample-scale noise).
+/// Default ISO 16610-21 cutoff for sampled profiles [m] (0.25 mm: a standard cutoff of the ISO series
+/// 0.08/0.25/0.8/2.5/8 mm that keeps 98.9 % of a 2 mm waviness and removes sample-scale noise).
 inline constexpr double default_plan_cutoff_m = 0.25e-3;
 
-// The paper's as-published strategy: a_max over the flats, one uniform velocity across a feature.
+/// The paper's as-published strategy: a_max over the flats, one uniform velocity across a feature.
 struct PublishedStrategy {
-  double feature_from_m = 30e-3;        // start of the feature [m] (surface coordinates)
-  double feature_to_m = 60e-3;          // end of the feature [m]
-  double feature_velocity_m_s = 0.04;   // uniform velocity across the feature [m/s]
-  double acceleration_m_s2 = 0.2;       // acceleration over the flats [m/s^2]
-  double max_velocity_m_s = 0.2;        // top speed on the flats [m/s]
+  double feature_from_m = 30e-3;        ///< start of the feature [m] (surface coordinates)
+  double feature_to_m = 60e-3;          ///< end of the feature [m]
+  double feature_velocity_m_s = 0.04;   ///< uniform velocity across the feature [m/s]
+  double acceleration_m_s2 = 0.2;       ///< acceleration over the flats [m/s^2]
+  double max_velocity_m_s = 0.2;        ///< top speed on the flats [m/s]
 };
-// The paper's choice for `paper-arc` (Sec. IV-C): 200 mm/s^2 over the flats, 40 mm/s across the arc.
-PublishedStrategy paper_arc_published_strategy();
+/// The paper's choice for `paper-arc` (Sec. IV-C): 200 mm/s^2 over the flats, 40 mm/s across the arc.
+[[nodiscard]] PublishedStrategy paper_arc_published_strategy();
 
-// What the verification measures the deviation e = z_m - z against (z the height the probe meets).
+/// What the verification measures the deviation e = z_m - z against (z the height the probe meets).
 enum class VerifyAgainst {
-  automatic,     // profile, or tip_envelope when a tip radius is given (the default)
-  profile,       // the surface as given: analytic, or the samples linear between them
-  tip_envelope,  // the surface as a stylus ball of PlanInput::tip_radius_m meets it (filter.hpp
-                 // tip_envelope, ISO 16610-41 disk), sampled so that its arcs are followed to 1e-3 of
-                 // the tolerance
-  mean_line,     // the smoothed planning profile (ISO 16610-21 mean line; what earlier versions did,
-                 // not the profile the probe meets: labelled as such)
+  automatic,     ///< profile, or tip_envelope when a tip radius is given (the default)
+  profile,       ///< the surface as given: analytic, or the samples linear between them
+  tip_envelope,  ///< the surface as a stylus ball of PlanInput::tip_radius_m meets it (filter.hpp
+                 /// tip_envelope, ISO 16610-41 disk), sampled so that its arcs are followed to 1e-3 of
+                 /// the tolerance
+  mean_line,     ///< the smoothed planning profile (ISO 16610-21 mean line; what earlier versions did,
+                 ///< not the profile the probe meets: labelled as such)
 };
-const char* to_string(VerifyAgainst v);  // "automatic", "profile", "tip-envelope", "mean-line"
+[[nodiscard]] const char* to_string(VerifyAgainst v);  // "automatic", "profile", "tip-envelope", "mean-line"
 
 struct PlanInput {
-  double tolerance_m = 0.08e-6;          // deviation bound [m], > 0
-  double max_velocity_m_s = 0.2;         // v_max [m/s], > 0
-  double min_velocity_m_s = 0;           // v_min [m/s], 0 <= v_min <= v_max; relaxed only where the
-                                         // start/end velocity cannot reach it at a_max
-  double max_acceleration_m_s2 = 0.2;    // a_max [m/s^2], > 0
-  std::optional<double> max_jerk_m_s3;   // jerk limit [m/s^3], > 0; none = no jerk limit. Bounds the
-                                         // plan's discrete jerk (PlanResult::jerk_m_s3) by a time-domain
-                                         // moving average of the planned motion (src/plan/jerk_limit.cpp);
-                                         // needs start and end at rest. The constant-velocity baseline
-                                         // then ramps by the S-curve; the paper strategy is not jerk-limited.
-  double start_velocity_m_s = 0;         // v(0) [m/s], <= v_max
-  double end_velocity_m_s = 0;           // v(L) [m/s], <= v_max
-  DeviationMeasure measure = DeviationMeasure::form;  // form (default) or form-lag
-  // ISO 16610-21 cutoff for sampled profiles [m], >= 0: none = default_plan_cutoff_m, 0 = no smoothing.
-  // Ignored for analytic surfaces (their slope and curvature are exact).
+  double tolerance_m = 0.08e-6;          ///< deviation bound [m], > 0
+  double max_velocity_m_s = 0.2;         ///< v_max [m/s], > 0
+  double min_velocity_m_s = 0;           ///< v_min [m/s], 0 <= v_min <= v_max; relaxed only where the
+                                         /// start/end velocity cannot reach it at a_max
+  double max_acceleration_m_s2 = 0.2;    ///< a_max [m/s^2], > 0
+  std::optional<double> max_jerk_m_s3;   ///< jerk limit [m/s^3], > 0; none = no jerk limit. Bounds the
+                                         /// plan's discrete jerk (PlanResult::jerk_m_s3) by a time-domain
+                                         /// moving average of the planned motion (src/plan/jerk_limit.cpp);
+                                         /// needs start and end at rest. The constant-velocity baseline
+                                         /// then ramps by the S-curve; the paper strategy is not jerk-limited.
+  double start_velocity_m_s = 0;         ///< v(0) [m/s], <= v_max
+  double end_velocity_m_s = 0;           ///< v(L) [m/s], <= v_max
+  DeviationMeasure measure = DeviationMeasure::form;  ///< form (default) or form-lag
+  /// ISO 16610-21 cutoff for sampled profiles [m], >= 0: none = default_plan_cutoff_m, 0 = no smoothing.
+  /// Ignored for analytic surfaces (their slope and curvature are exact).
   std::optional<double> cutoff_m;
-  VerifyAgainst verify_against = VerifyAgainst::automatic;  // what "verified" means (see VerifyAgainst)
-  std::optional<double> tip_radius_m;    // stylus tip radius [m], > 0; none = a point tip. Given, it
-                                         // makes the automatic choice the tip envelope
-  std::optional<double> length_m;        // scan length [m], > 0; none = the surface's natural length
-  std::optional<std::size_t> grid_points;  // planning grid knots, >= 2; none = automatic (the samples of
-                                         // a sampled profile; >= 2001 points resolving the shortest feature)
-  int max_iterations = 40;               // verification/tightening rounds, >= 1
-  bool baselines = true;                 // compute the constant-velocity and paper baselines
-  std::optional<PublishedStrategy> published;  // also verify the paper's published choice
+  VerifyAgainst verify_against = VerifyAgainst::automatic;  ///< what "verified" means (see VerifyAgainst)
+  std::optional<double> tip_radius_m;    ///< stylus tip radius [m], > 0; none = a point tip. Given, it
+                                         /// makes the automatic choice the tip envelope
+  std::optional<double> length_m;        ///< scan length [m], > 0; none = the surface's natural length
+  std::optional<std::size_t> grid_points;  ///< planning grid knots, >= 2; none = automatic (the samples of
+                                         /// a sampled profile; >= 2001 points resolving the shortest feature)
+  int max_iterations = 40;               ///< verification/tightening rounds, >= 1
+  bool baselines = true;                 ///< compute the constant-velocity and paper baselines
+  std::optional<PublishedStrategy> published;  ///< also verify the paper's published choice
 };
-// InputError naming the field ("PlanInput.tolerance_m") for a violated rule: tolerance <= 0,
-// v_max <= 0 or < v_min, a_max <= 0, jerk <= 0 or with a start/end velocity, start/end velocity < 0 or
-// > v_max, cutoff < 0, tip radius <= 0 (or missing for tip-envelope verification), length <= 0,
-// grid points < 2, max_iterations < 1, a measure that cannot be planned for.
+/// InputError naming the field ("PlanInput.tolerance_m") for a violated rule: tolerance <= 0,
+/// v_max <= 0 or < v_min, a_max <= 0, jerk <= 0 or with a start/end velocity, start/end velocity < 0 or
+/// > v_max, cutoff < 0, tip radius <= 0 (or missing for tip-envelope verification), length <= 0,
+/// grid points < 2, max_iterations < 1, a measure that cannot be planned for.
 void validate(const PlanInput& in);
 
-// The outcome of plan_scan; each value says what to do next.
+/// The outcome of plan_scan; each value says what to do next.
 enum class PlanStatus {
-  ok,             // the plan is verified within the tolerance: use PlanResult's motion (plan_motion)
-  infeasible,     // no motion within the limits meets the tolerance (where: PlanResult::infeasible_*):
-                  // change the input as PlanResult::remedies recommend; there is no plan to use
-  not_converged,  // the verification rounds ended above the tolerance (or the jerk limit is not met):
-                  // do not use the motion as verified; act on PlanResult::remedies (more rounds, a
-                  // larger tolerance)
+  ok,             ///< the plan is verified within the tolerance: use PlanResult's motion (plan_motion)
+  infeasible,     ///< no motion within the limits meets the tolerance (where: PlanResult::infeasible_*):
+                  /// change the input as PlanResult::remedies recommend; there is no plan to use
+  not_converged,  ///< the verification rounds ended above the tolerance (or the jerk limit is not met):
+                  ///< do not use the motion as verified; act on PlanResult::remedies (more rounds, a
+                  ///< larger tolerance)
 };
-const char* to_string(PlanStatus s);  // "ok", "infeasible", "not_converged"
+[[nodiscard]] const char* to_string(PlanStatus s);  // "ok", "infeasible", "not_converged"
 
-// What PlanResult::message recommends, as data a caller can act on (the CLI prints each as its flag).
+/// What PlanResult::message recommends, as data a caller can act on (the CLI prints each as its flag).
 enum class PlanRemedy {
-  raise_tolerance,         // a larger PlanInput::tolerance_m
-  lower_min_velocity,      // a smaller PlanInput::min_velocity_m_s
-  lower_start_velocity,    // a smaller PlanInput::start_velocity_m_s
-  lower_end_velocity,      // a smaller PlanInput::end_velocity_m_s
-  raise_max_acceleration,  // a larger PlanInput::max_acceleration_m_s2
-  raise_max_iterations,    // a larger PlanInput::max_iterations
-  give_tip_radius,         // give PlanInput::tip_radius_m (a ball bridges a step with an arc)
+  raise_tolerance,         ///< a larger PlanInput::tolerance_m
+  lower_min_velocity,      ///< a smaller PlanInput::min_velocity_m_s
+  lower_start_velocity,    ///< a smaller PlanInput::start_velocity_m_s
+  lower_end_velocity,      ///< a smaller PlanInput::end_velocity_m_s
+  raise_max_acceleration,  ///< a larger PlanInput::max_acceleration_m_s2
+  raise_max_iterations,    ///< a larger PlanInput::max_iterations
+  give_tip_radius,         ///< give PlanInput::tip_radius_m (a ball bridges a step with an arc)
 };
-const char* to_string(PlanRemedy r);  // the value's name: "raise_tolerance", ...
+[[nodiscard]] const char* to_string(PlanRemedy r);  // the value's name: "raise_tolerance", ...
 
 enum class Binding { tolerance, velocity, acceleration, jerk };
-const char* to_string(Binding b);
+[[nodiscard]] const char* to_string(Binding b);
 
 struct PlanSegment {
-  double from_m = 0;                     // [m] surface coordinates
-  double to_m = 0;                       // [m]
-  double max_velocity_m_s = 0;           // largest v over the segment [m/s]
-  Binding binding = Binding::velocity;   // the constraint that limits the plan there
+  double from_m = 0;                     ///< [m] surface coordinates
+  double to_m = 0;                       ///< [m]
+  double max_velocity_m_s = 0;           ///< largest v over the segment [m/s]
+  Binding binding = Binding::velocity;   ///< the constraint that limits the plan there
 };
 
-// The outcome of one baseline; each value says what it means for the comparison.
+/// The outcome of one baseline; each value says what it means for the comparison.
 enum class BaselineStatus {
-  ok,          // verified within the tolerance: a fair comparison with the plan
-  exceeds,     // its verified deviation is above the tolerance (a fixed strategy, or one whose
-               // adjustment did not reach it): faster or not, it is no alternative at this tolerance
-  infeasible,  // no velocity meets the tolerance (constant velocity): nothing to compare with
+  ok,          ///< verified within the tolerance: a fair comparison with the plan
+  exceeds,     ///< its verified deviation is above the tolerance (a fixed strategy, or one whose
+               /// adjustment did not reach it): faster or not, it is no alternative at this tolerance
+  infeasible,  ///< no velocity meets the tolerance (constant velocity): nothing to compare with
 };
-const char* to_string(BaselineStatus s);  // "ok", "exceeds", "infeasible"
+[[nodiscard]] const char* to_string(BaselineStatus s);  // "ok", "exceeds", "infeasible"
 
 struct Baseline {
   BaselineStatus status = BaselineStatus::ok;
-  double velocity_m_s = std::numeric_limits<double>::quiet_NaN();  // constant / feature velocity [m/s]
-  double scan_time_s = std::numeric_limits<double>::quiet_NaN();   // [s]
-  double max_deviation_m = std::numeric_limits<double>::quiet_NaN();           // verified [m]
-  double max_deviation_position_m = std::numeric_limits<double>::quiet_NaN();  // [m]
+  double velocity_m_s = std::numeric_limits<double>::quiet_NaN();  ///< constant / feature velocity [m/s]
+  double scan_time_s = std::numeric_limits<double>::quiet_NaN();   ///< [s]
+  double max_deviation_m = std::numeric_limits<double>::quiet_NaN();           ///< verified [m]
+  double max_deviation_position_m = std::numeric_limits<double>::quiet_NaN();  ///< [m]
   std::string description;
-  std::vector<double> x_m, v_m_s;        // the motion as a velocity table (x surface coordinates)
+  std::vector<double> x_m, v_m_s;        ///< the motion as a velocity table (x surface coordinates)
 };
 
 struct PlanResult {
   PlanStatus status = PlanStatus::ok;
-  // What happened and, if not ok, what to do, in words; it names PlanInput fields
-  // ("PlanInput.min_velocity_m_s"), never a command-line flag.
+  /// What happened and, if not ok, what to do, in words; it names PlanInput fields
+  /// ("PlanInput.min_velocity_m_s"), never a command-line flag.
   std::string message;
-  std::vector<PlanRemedy> remedies;      // what the message recommends, as data (empty when ok)
-  // The plan at the grid knots (surface coordinates). a_m_s2[i] is the constant acceleration on
-  // [x_i, x_{i+1}] (the last knot repeats the last interval's); e_m[i] the simulated deviation at the
-  // moment the stylus passes x_i; jerk_m_s3[i] the discrete jerk (a_i - a_{i-1}) / ((t_{i+1} - t_{i-1})/2).
+  std::vector<PlanRemedy> remedies;      ///< what the message recommends, as data (empty when ok)
+  /// The plan at the grid knots (surface coordinates). a_m_s2[i] is the constant acceleration on
+  /// [x_i, x_{i+1}] (the last knot repeats the last interval's); e_m[i] the simulated deviation at the
+  /// moment the stylus passes x_i; jerk_m_s3[i] the discrete jerk (a_i - a_{i-1}) / ((t_{i+1} - t_{i-1})/2).
   std::vector<double> x_m, t_s, v_m_s, a_m_s2, e_m, jerk_m_s3;
-  double scan_time_s = std::numeric_limits<double>::quiet_NaN();             // [s]
-  double max_deviation_m = std::numeric_limits<double>::quiet_NaN();         // verified max |e| [m]
-  double max_deviation_position_m = std::numeric_limits<double>::quiet_NaN();  // x of it [m]
-  double tolerance_m = 0;                // [m]
-  int iterations = 0;                    // planning + verification rounds
+  double scan_time_s = std::numeric_limits<double>::quiet_NaN();             ///< [s]
+  double max_deviation_m = std::numeric_limits<double>::quiet_NaN();         ///< verified max |e| [m]
+  double max_deviation_position_m = std::numeric_limits<double>::quiet_NaN();  ///< x of it [m]
+  double tolerance_m = 0;                ///< [m]
+  int iterations = 0;                    ///< planning + verification rounds
   DeviationMeasure measure = DeviationMeasure::form;
-  double cutoff_m = 0;                   // ISO cutoff used [m]; 0 = none (analytic or unfiltered)
-  std::string reference;                 // what the deviation is measured against, in words
-  VerifyAgainst verified_against = VerifyAgainst::profile;  // the same, resolved (never automatic)
-  double tip_radius_m = 0;               // tip radius of the envelope verified against [m]; 0 = none
-  Surface surface;                       // the surface planned on (the filtered profile for a sampled one)
-  Surface verification_surface;          // the surface the deviation is verified against
-  // Which motion is returned as the plan: "TOPP-RA plan", or a baseline's name ("constant velocity",
-  // "paper's strategy") when that verified motion was faster.
+  double cutoff_m = 0;                   ///< ISO cutoff used [m]; 0 = none (analytic or unfiltered)
+  std::string reference;                 ///< what the deviation is measured against, in words
+  VerifyAgainst verified_against = VerifyAgainst::profile;  ///< the same, resolved (never automatic)
+  double tip_radius_m = 0;               ///< tip radius of the envelope verified against [m]; 0 = none
+  Surface surface;                       ///< the surface planned on (the filtered profile for a sampled one)
+  Surface verification_surface;          ///< the surface the deviation is verified against
+  /// Which motion is returned as the plan: "TOPP-RA plan", or a baseline's name ("constant velocity",
+  /// "paper's strategy") when that verified motion was faster.
   std::string plan_source = "TOPP-RA plan";
-  std::vector<PlanSegment> segments;     // binding constraint along the scan
-  double min_tightening = 1;             // smallest local factor applied to the tolerance [1] (after relaxation)
-  double jerk_window_s = 0;              // averaging window of the jerk limiter [s]; 0 = no jerk limit
-  // Infeasible: where, and the smallest deviation achievable there.
-  double infeasible_position_m = std::numeric_limits<double>::quiet_NaN();  // [m]
-  double infeasible_from_m = std::numeric_limits<double>::quiet_NaN();      // [m]
-  double infeasible_to_m = std::numeric_limits<double>::quiet_NaN();        // [m]
-  double smallest_deviation_m = std::numeric_limits<double>::quiet_NaN();   // [m]
+  std::vector<PlanSegment> segments;     ///< binding constraint along the scan
+  double min_tightening = 1;             ///< smallest local factor applied to the tolerance [1] (after relaxation)
+  double jerk_window_s = 0;              ///< averaging window of the jerk limiter [s]; 0 = no jerk limit
+  /// Infeasible: where, and the smallest deviation achievable there.
+  double infeasible_position_m = std::numeric_limits<double>::quiet_NaN();  ///< [m]
+  double infeasible_from_m = std::numeric_limits<double>::quiet_NaN();      ///< [m]
+  double infeasible_to_m = std::numeric_limits<double>::quiet_NaN();        ///< [m]
+  double smallest_deviation_m = std::numeric_limits<double>::quiet_NaN();   ///< [m]
   std::optional<Baseline> constant_velocity, paper_strategy, paper_as_published;
 };
 
-// Plans, verifies and compares. Invalid input throws InputError; infeasible problems are a status.
-PlanResult plan_scan(const Probe& p, const Surface& s, const PlanInput& in);
+/// Plans, verifies and compares. Invalid input throws InputError; infeasible problems are a status.
+[[nodiscard]] PlanResult plan_scan(const Probe& p, const Surface& s, const PlanInput& in);
 
-// The plan as a motion (table_motion over x - x_0), what `simulate --motion plan:FILE` replays.
-Motion plan_motion(const PlanResult& r);
+/// The plan as a motion (table_motion over x - x_0), what `simulate --motion plan:FILE` replays.
+[[nodiscard]] Motion plan_motion(const PlanResult& r);
 
-// ---- The planning pass alone, on a given grid (for tests and benchmarks) ----
+/// ---- The planning pass alone, on a given grid (for tests and benchmarks) ----
 struct GridProblem {
-  std::vector<double> x_m;               // knots [m], strictly increasing, >= 2
-  std::vector<double> slope;             // z'(x_i) [1]
-  std::vector<double> curvature_1_m;     // z''(x_i) [1/m]
-  std::vector<double> tolerance_m;       // bound at each knot [m] (tightened tolerance)
-  std::vector<double> acceleration_m_s2; // |a| bound at each knot [m/s^2] (an interval takes the
-                                         // smaller of its ends); empty = the limit's a_max everywhere
+  std::vector<double> x_m;               ///< knots [m], strictly increasing, >= 2
+  std::vector<double> slope;             ///< z'(x_i) [1]
+  std::vector<double> curvature_1_m;     ///< z''(x_i) [1/m]
+  std::vector<double> tolerance_m;       ///< bound at each knot [m] (tightened tolerance)
+  std::vector<double> acceleration_m_s2; ///< |a| bound at each knot [m/s^2] (an interval takes the
+                                         ///< smaller of its ends); empty = the limit's a_max everywhere
 };
 struct GridLimits {
-  double max_velocity_m_s = 0.2, min_velocity_m_s = 0, max_acceleration_m_s2 = 0.2;  // [m/s], [m/s^2]
-  double start_velocity_m_s = 0, end_velocity_m_s = 0;                                // [m/s]
+  double max_velocity_m_s = 0.2, min_velocity_m_s = 0, max_acceleration_m_s2 = 0.2;  ///< [m/s], [m/s^2]
+  double start_velocity_m_s = 0, end_velocity_m_s = 0;                                ///< [m/s]
   DeviationMeasure measure = DeviationMeasure::form;
 };
-// The outcome of the planning pass on a grid; each value says what to do next.
+/// The outcome of the planning pass on a grid; each value says what to do next.
 enum class GridStatus {
-  ok,          // s and u hold the time-optimal plan on the grid: use them
-  infeasible,  // the controllable set is empty at fail_index (the limits and the bound there cannot
-               // be met together): loosen the tolerance or the limits near that knot
+  ok,          ///< s and u hold the time-optimal plan on the grid: use them
+  infeasible,  ///< the controllable set is empty at fail_index (the limits and the bound there cannot
+               ///< be met together): loosen the tolerance or the limits near that knot
 };
-const char* to_string(GridStatus s);  // "ok", "infeasible"
+[[nodiscard]] const char* to_string(GridStatus s);  // "ok", "infeasible"
 
 struct GridPlan {
   GridStatus status = GridStatus::ok;
-  std::size_t fail_index = 0;            // knot where the controllable set became empty
-  std::vector<double> s;                 // v^2 at the knots [m^2/s^2]
-  std::vector<double> u;                 // acceleration on each interval [m/s^2] (N-1 values)
-  double time_s = 0;                     // sum 2 dx / (v_i + v_{i+1}) [s]
+  std::size_t fail_index = 0;            ///< knot where the controllable set became empty
+  std::vector<double> s;                 ///< v^2 at the knots [m^2/s^2]
+  std::vector<double> u;                 ///< acceleration on each interval [m/s^2] (N-1 values)
+  double time_s = 0;                     ///< sum 2 dx / (v_i + v_{i+1}) [s]
 };
-// TOPP-RA on the grid with the local model. For `form`, the lag term tau |z'| sqrt(s) is handled
-// conservatively: where it increases |e| by a tangent sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r)), where it
-// decreases |e| by a chord sqrt(s) >= s/sqrt(S), with r and S placed where the bound binds (exact
-// there; src/plan/topp.cpp). Every plan it returns satisfies the exact nonlinear bound at every
-// knot with the interval's acceleration.
-GridPlan plan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim);
+/// TOPP-RA on the grid with the local model. For `form`, the lag term tau |z'| sqrt(s) is handled
+/// conservatively: where it increases |e| by a tangent sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r)), where it
+/// decreases |e| by a chord sqrt(s) >= s/sqrt(S), with r and S placed where the bound binds (exact
+/// there; src/plan/topp.cpp). Every plan it returns satisfies the exact nonlinear bound at every
+/// knot with the interval's acceleration.
+[[nodiscard]] GridPlan plan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim);
 
-// Static velocity limit at a knot: the largest v with |e_local(v, a = 0)| <= tol for all v' <= v [m/s].
-double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, double curvature_1_m,
+/// Static velocity limit at a knot: the largest v with |e_local(v, a = 0)| <= tol for all v' <= v [m/s].
+[[nodiscard]] double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, double curvature_1_m,
                              double tolerance_m);
 
 }  // namespace scanbound

@@ -12,98 +12,98 @@
 
 namespace scanbound {
 
-// Physical parameters of the stylus suspension (paper Eq. 1-3, Table 1).
+/// Physical parameters of the stylus suspension (paper Eq. 1-3, Table 1).
 struct PhysicalParameters {
-  double inertia_kg_m2 = 0;            // J, equivalent moment of inertia [kg*m^2]
-  double damping_n_m_s_rad = 0;        // c, viscous damping [N*m*s/rad]
-  double stiffness_n_m_rad = 0;        // k_sp, rotational stiffness [N*m/rad]
-  double stylus_length_m = 0;          // L_s, effective stylus length [m]
-  double sensor_arm_m = 0;             // L_1, sensor monitoring point to centre O [m]
-  double contact_stiffness_n_m = 0;    // k_s, contact (touch) stiffness [N/m]
+  double inertia_kg_m2 = 0;            ///< J, equivalent moment of inertia [kg*m^2]
+  double damping_n_m_s_rad = 0;        ///< c, viscous damping [N*m*s/rad]
+  double stiffness_n_m_rad = 0;        ///< k_sp, rotational stiffness [N*m/rad]
+  double stylus_length_m = 0;          ///< L_s, effective stylus length [m]
+  double sensor_arm_m = 0;             ///< L_1, sensor monitoring point to centre O [m]
+  double contact_stiffness_n_m = 0;    ///< k_s, contact (touch) stiffness [N/m]
 };
 
-// Input for probe_from_physical: give exactly one of damping_n_m_s_rad or damping_ratio, or both
-// when they agree to 1 % (otherwise InputError: contradictory).
+/// Input for probe_from_physical: give exactly one of damping_n_m_s_rad or damping_ratio, or both
+/// when they agree to 1 % (otherwise InputError: contradictory).
 struct PhysicalInput {
-  double inertia_kg_m2 = 0;            // J [kg*m^2]
-  double damping_n_m_s_rad = -1;       // c [N*m*s/rad]; < 0 = not given
-  double damping_ratio = -1;           // xi [1]; < 0 = not given
-  double stiffness_n_m_rad = 0;        // k_sp [N*m/rad]
-  double stylus_length_m = 0;          // L_s [m]
-  double sensor_arm_m = 0;             // L_1 [m]
-  double contact_stiffness_n_m = 0;    // k_s [N/m]
+  double inertia_kg_m2 = 0;            ///< J [kg*m^2]
+  double damping_n_m_s_rad = -1;       ///< c [N*m*s/rad]; < 0 = not given
+  double damping_ratio = -1;           ///< xi [1]; < 0 = not given
+  double stiffness_n_m_rad = 0;        ///< k_sp [N*m/rad]
+  double stylus_length_m = 0;          ///< L_s [m]
+  double sensor_arm_m = 0;             ///< L_1 [m]
+  double contact_stiffness_n_m = 0;    ///< k_s [N/m]
 };
 
-// Force-to-output transfer function b0 / (a2 s^2 + a1 s + a0) (paper Eq. 10), SI coefficients.
+/// Force-to-output transfer function b0 / (a2 s^2 + a1 s + a0) (paper Eq. 10), SI coefficients.
 struct TransferFunction {
-  double b0 = 0;  // numerator [m/N or as given]
-  double a2 = 0;  // s^2 coefficient
-  double a1 = 0;  // s coefficient
-  double a0 = 0;  // constant coefficient
+  double b0 = 0;  ///< numerator [m/N or as given]
+  double a2 = 0;  ///< s^2 coefficient
+  double a1 = 0;  ///< s coefficient
+  double a0 = 0;  ///< constant coefficient
 };
 
-// Standard uncertainties filled by identification (NaN where unknown).
+/// Standard uncertainties filled by identification (NaN where unknown).
 struct ProbeUncertainty {
-  double natural_frequency_hz = std::numeric_limits<double>::quiet_NaN();  // u(f_n) [Hz]
-  double damping_ratio = std::numeric_limits<double>::quiet_NaN();         // u(xi) [1]
-  std::string method;                                                      // e.g. "free-decay fit"
+  double natural_frequency_hz = std::numeric_limits<double>::quiet_NaN();  ///< u(f_n) [Hz]
+  double damping_ratio = std::numeric_limits<double>::quiet_NaN();         ///< u(xi) [1]
+  std::string method;                                                      ///< e.g. "free-decay fit"
 };
 
 struct Probe {
-  std::string name;                       // preset or file name, free text
-  double natural_frequency_rad_s = 0;     // w_n [rad/s]
-  double damping_ratio = 0;               // xi [1], > 0
-  double static_gain = 1;                 // K0, surface height to sensor output [m/m]
-  std::string source = "modal";           // "modal", "physical" or "transfer_function"
-  std::optional<PhysicalParameters> physical;       // when given physically
-  std::optional<TransferFunction> transfer_function;  // when given as a transfer function
-  std::optional<ProbeUncertainty> uncertainty;       // when identified
-  std::string note;                       // provenance, e.g. the paper's fault that concerns a preset
-  double tip_radius_m = 0;                // stylus tip radius [m] (probe file: tip_radius = "1.5mm"); 0 = not
-                                          // given. `plan` verifies against the profile's envelope for it
+  std::string name;                       ///< preset or file name, free text
+  double natural_frequency_rad_s = 0;     ///< w_n [rad/s]
+  double damping_ratio = 0;               ///< xi [1], > 0
+  double static_gain = 1;                 ///< K0, surface height to sensor output [m/m]
+  std::string source = "modal";           ///< "modal", "physical" or "transfer_function"
+  std::optional<PhysicalParameters> physical;       ///< when given physically
+  std::optional<TransferFunction> transfer_function;  ///< when given as a transfer function
+  std::optional<ProbeUncertainty> uncertainty;       ///< when identified
+  std::string note;                       ///< provenance, e.g. the paper's fault that concerns a preset
+  double tip_radius_m = 0;                ///< stylus tip radius [m] (probe file: tip_radius = "1.5mm"); 0 = not
+                                          ///< given. `plan` verifies against the profile's envelope for it
 };
 
-// Builds a probe from modal values. Throws InputError if f_n <= 0, xi <= 0, or not finite.
-Probe probe_from_modal(double natural_frequency_hz, double damping_ratio, double static_gain = 1.0,
+/// Builds a probe from modal values. Throws InputError if f_n <= 0, xi <= 0, or not finite.
+[[nodiscard]] Probe probe_from_modal(double natural_frequency_hz, double damping_ratio, double static_gain = 1.0,
                        std::string name = "modal");
-// From physical parameters; derives w_n, xi (or c) and K0.
-Probe probe_from_physical(const PhysicalInput& in, std::string name = "physical");
-// From b0 / (a2 s^2 + a1 s + a0): w_n = sqrt(a0/a2), xi = a1/(2 sqrt(a0 a2)). The surface-to-output
-// gain cannot be known without k_s, so static_gain is 1 (indicated height = true height at DC).
-Probe probe_from_transfer_function(const TransferFunction& tf, std::string name = "transfer_function");
-// Checks w_n > 0, xi > 0, finite; throws InputError otherwise.
+/// From physical parameters; derives w_n, xi (or c) and K0.
+[[nodiscard]] Probe probe_from_physical(const PhysicalInput& in, std::string name = "physical");
+/// From b0 / (a2 s^2 + a1 s + a0): w_n = sqrt(a0/a2), xi = a1/(2 sqrt(a0 a2)). The surface-to-output
+/// gain cannot be known without k_s, so static_gain is 1 (indicated height = true height at DC).
+[[nodiscard]] Probe probe_from_transfer_function(const TransferFunction& tf, std::string name = "transfer_function");
+/// Checks w_n > 0, xi > 0, finite; throws InputError otherwise.
 void validate(const Probe& p);
 
-// Derived quantities (NaN where a quantity does not exist for this damping).
+/// Derived quantities (NaN where a quantity does not exist for this damping).
 struct ProbeCharacteristics {
-  double natural_frequency_hz;            // f_n [Hz]
-  double angular_natural_frequency_rad_s; // w_n [rad/s]
-  double damping_ratio;                   // xi [1]
-  double damped_frequency_hz;             // f_d = f_n sqrt(1 - xi^2) [Hz]; NaN for xi >= 1
-  double resonance_frequency_hz;          // peak of |H|: f_n sqrt(1 - 2 xi^2) [Hz]; NaN for xi >= 1/sqrt 2
-  double peak_gain;                       // |H| at the peak = 1/(2 xi sqrt(1 - xi^2)) [1]; NaN if none
-  double static_gain;                     // K0 [m/m]
-  double group_delay_s;                   // low-frequency group delay tau = 2 xi / w_n [s]
-  double quality_factor;                  // Q = 1/(2 xi) [1]
+  double natural_frequency_hz;            ///< f_n [Hz]
+  double angular_natural_frequency_rad_s; ///< w_n [rad/s]
+  double damping_ratio;                   ///< xi [1]
+  double damped_frequency_hz;             ///< f_d = f_n sqrt(1 - xi^2) [Hz]; NaN for xi >= 1
+  double resonance_frequency_hz;          ///< peak of |H|: f_n sqrt(1 - 2 xi^2) [Hz]; NaN for xi >= 1/sqrt 2
+  double peak_gain;                       ///< |H| at the peak = 1/(2 xi sqrt(1 - xi^2)) [1]; NaN if none
+  double static_gain;                     ///< K0 [m/m]
+  double group_delay_s;                   ///< low-frequency group delay tau = 2 xi / w_n [s]
+  double quality_factor;                  ///< Q = 1/(2 xi) [1]
 };
-ProbeCharacteristics characteristics(const Probe& p);
+[[nodiscard]] ProbeCharacteristics characteristics(const Probe& p);
 
-// Normalised frequency response H(j omega) of indicated to true height [1]; omega in rad/s.
-std::complex<double> frequency_response(const Probe& p, double omega_rad_s);
-// Low-frequency group delay tau = 2 xi / w_n [s].
-double group_delay(const Probe& p);
+/// Normalised frequency response H(j omega) of indicated to true height [1]; omega in rad/s.
+[[nodiscard]] std::complex<double> frequency_response(const Probe& p, double omega_rad_s);
+/// Low-frequency group delay tau = 2 xi / w_n [s].
+[[nodiscard]] double group_delay(const Probe& p);
 
-// Built-in presets from the paper (docs/design.md table): "paper-table1", "paper-eq10", "paper-prototype".
-std::vector<std::string> builtin_probe_names();
-Probe builtin_probe(const std::string& name);  // throws InputError for an unknown name
-// A preset name or a path to a .toml probe file.
-Probe resolve_probe(const std::string& name_or_file);
+/// Built-in presets from the paper (docs/design.md table): "paper-table1", "paper-eq10", "paper-prototype".
+[[nodiscard]] std::vector<std::string> builtin_probe_names();
+[[nodiscard]] Probe builtin_probe(const std::string& name);  // throws InputError for an unknown name
+/// A preset name or a path to a .toml probe file.
+[[nodiscard]] Probe resolve_probe(const std::string& name_or_file);
 
-// Probe files (TOML): exactly one of [modal], [physical], [transfer_function]; optional top-level
-// name and [uncertainty]. See examples/probe-*.toml.
-Probe load_probe_file(const std::string& path);
-Probe parse_probe_toml(const std::string& text, const std::string& origin = "probe file");
-std::string probe_to_toml(const Probe& p);
+/// Probe files (TOML): exactly one of [modal], [physical], [transfer_function]; optional top-level
+/// name and [uncertainty]. See examples/data/probe-*.toml.
+[[nodiscard]] Probe load_probe_file(const std::string& path);
+[[nodiscard]] Probe parse_probe_toml(const std::string& text, const std::string& origin = "probe file");
+[[nodiscard]] std::string probe_to_toml(const Probe& p);
 void save_probe_file(const Probe& p, const std::string& path);  // written atomically
 
 }  // namespace scanbound

@@ -7,32 +7,32 @@
 
 namespace scanbound {
 
-// A uniformly sampled signal.
+/// A uniformly sampled signal.
 struct UniformSignal {
-  double start_time_s = 0;      // t_0 [s]
-  double time_step_s = 0;       // dt [s]
-  std::vector<double> values;   // samples, SI units of the quantity (m for heights)
-  bool resampled = false;       // true if interpolated onto a uniform grid
-  double jitter = 0;            // max |t_i - (t_0 + i dt)| / dt of the original time stamps [1]
-  std::string origin;           // file name or "signal", for messages
+  double start_time_s = 0;      ///< t_0 [s]
+  double time_step_s = 0;       ///< dt [s]
+  std::vector<double> values;   ///< samples, SI units of the quantity (m for heights)
+  bool resampled = false;       ///< true if interpolated onto a uniform grid
+  double jitter = 0;            ///< max |t_i - (t_0 + i dt)| / dt of the original time stamps [1]
+  std::string origin;           ///< file name or "signal", for messages
   double sample_rate_hz() const { return 1.0 / time_step_s; }
 };
 
 struct SignalOptions {
-  bool resample = false;          // interpolate linearly onto a uniform grid if the jitter is too large
-  double max_jitter = 0.01;       // allowed max |t_i - (t_0 + i dt)| / dt [1]
-  std::size_t min_samples = 64;   // fewer samples is an error
-  bool allow_flat = false;        // a constant signal is an error unless allowed
+  bool resample = false;          ///< interpolate linearly onto a uniform grid if the jitter is too large
+  double max_jitter = 0.01;       ///< allowed max |t_i - (t_0 + i dt)| / dt [1]
+  std::size_t min_samples = 64;   ///< fewer samples is an error
+  bool allow_flat = false;        ///< a constant signal is an error unless allowed
 };
 
-// Checks time stamps t [s] and values (same size): strictly increasing times (a repeated or
-// decreasing stamp is an error naming the row), finite values, at least min_samples, jitter within
-// max_jitter (else an error unless resample), and a signal that is not flat. InputError otherwise.
-UniformSignal make_uniform_signal(const std::vector<double>& t_s, const std::vector<double>& values,
+/// Checks time stamps t [s] and values (same size): strictly increasing times (a repeated or
+/// decreasing stamp is an error naming the row), finite values, at least min_samples, jitter within
+/// max_jitter (else an error unless resample), and a signal that is not flat. InputError otherwise.
+[[nodiscard]] UniformSignal make_uniform_signal(const std::vector<double>& t_s, const std::vector<double>& values,
                                   const SignalOptions& opt = {}, const std::string& origin = "signal");
-// Reads a CSV with a time column (named `time_column`, else "t", else the first) and a length column
-// (named `column`, else "z", else the first other column), units in the header (e.g. t_s,z_um).
-UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt = {},
+/// Reads a CSV with a time column (named `time_column`, else "t", else the first) and a length column
+/// (named `column`, else "z", else the first other column), units in the header (e.g. t_s,z_um).
+[[nodiscard]] UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt = {},
                               const std::string& column = "", const std::string& time_column = "");
 
 }  // namespace scanbound

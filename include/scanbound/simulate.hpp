@@ -15,77 +15,77 @@
 
 namespace scanbound {
 
-// Exact FOH discretization of the state x = [z_m, dz_m/dt]:
-//   x_{k+1} = phi x_k + gamma0 u_k + gamma1 (u_{k+1} - u_k)
+/// Exact FOH discretization of the state x = [z_m, dz_m/dt]:
+///   x_{k+1} = phi x_k + gamma0 u_k + gamma1 (u_{k+1} - u_k)
 struct DiscreteSystem {
-  Eigen::Matrix2d phi;      // e^{A dt}
-  Eigen::Vector2d gamma0;   // int_0^dt e^{A s} ds B           (zero-order part)
-  Eigen::Vector2d gamma1;   // int_0^dt e^{A (dt - s)} B s/dt ds  (first-order part)
-  double time_step_s = 0;   // dt [s]
+  Eigen::Matrix2d phi;      ///< e^{A dt}
+  Eigen::Vector2d gamma0;   ///< int_0^dt e^{A s} ds B           (zero-order part)
+  Eigen::Vector2d gamma1;   ///< int_0^dt e^{A (dt - s)} B s/dt ds  (first-order part)
+  double time_step_s = 0;   ///< dt [s]
 };
-DiscreteSystem discretize_foh(const Probe& p, double time_step_s);
+[[nodiscard]] DiscreteSystem discretize_foh(const Probe& p, double time_step_s);
 
-// Runs the discrete system over a uniformly sampled input u [m] (linear between samples), from the
-// equilibrium state x_0 = [u_0, 0]. Returns z_m at the same samples [m].
-std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input);
-// The same, writing into `output` (same size as input; may alias input).
+/// Runs the discrete system over a uniformly sampled input u [m] (linear between samples), from the
+/// equilibrium state x_0 = [u_0, 0]. Returns z_m at the same samples [m].
+[[nodiscard]] std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input);
+/// The same, writing into `output` (same size as input; may alias input).
 void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::span<double> output);
 
 struct SimulationOptions {
-  std::optional<double> length_m;     // scan length [m], > 0; none = the surface's natural length
-  std::optional<double> time_step_s;  // dt [s], > 0; none = chosen by choose_time_step
-  std::optional<double> duration_s;   // simulated time [s], > 0; none = until x reaches the length
-  bool keep_series = true;    // keep t, x, v, a, z, z_m, e (false: only the summary)
-  bool local_estimate = false;  // also evaluate the local quasi-static estimate e_local (form measure,
-                                // deviation.hpp local_deviation) at every sample, next to the exact e
-  // Cutoff [m] of the ISO 16610-21 Gaussian mean line whose slope and curvature the local estimate
-  // uses for a sampled profile (filter.hpp mean_line_surface; analytic surfaces use their own
-  // derivatives): none = the default, GaussianFilterOptions' 0.25 mm, which is the planner's
-  // default_plan_cutoff_m (plan.hpp; a test holds them equal), and no estimate when the
-  // profile is shorter than that; 0 = no smoothing: a sampled profile then gets no local estimate (the
-  // raw samples' finite differences are noise); > 0 = this cutoff (InputError naming cutoff if it is
-  // longer than the profile).
+  std::optional<double> length_m;     ///< scan length [m], > 0; none = the surface's natural length
+  std::optional<double> time_step_s;  ///< dt [s], > 0; none = chosen by choose_time_step
+  std::optional<double> duration_s;   ///< simulated time [s], > 0; none = until x reaches the length
+  bool keep_series = true;    ///< keep t, x, v, a, z, z_m, e (false: only the summary)
+  bool local_estimate = false;  ///< also evaluate the local quasi-static estimate e_local (form measure,
+                                /// deviation.hpp local_deviation) at every sample, next to the exact e
+  /// Cutoff [m] of the ISO 16610-21 Gaussian mean line whose slope and curvature the local estimate
+  /// uses for a sampled profile (filter.hpp mean_line_surface; analytic surfaces use their own
+  /// derivatives): none = the default, GaussianFilterOptions' 0.25 mm, which is the planner's
+  /// default_plan_cutoff_m (plan.hpp; a test holds them equal), and no estimate when the
+  /// profile is shorter than that; 0 = no smoothing: a sampled profile then gets no local estimate (the
+  /// raw samples' finite differences are noise); > 0 = this cutoff (InputError naming cutoff if it is
+  /// longer than the profile).
   std::optional<double> local_cutoff_m;
-  std::size_t max_samples = 50'000'000;  // refuse larger runs (InputError naming time_step_s)
+  std::size_t max_samples = 50'000'000;  ///< refuse larger runs (InputError naming time_step_s)
 };
 
 struct SimulationSeries {
-  std::vector<double> t;    // time [s]
-  std::vector<double> x;    // position [m]
-  std::vector<double> v;    // velocity [m/s]
-  std::vector<double> a;    // acceleration [m/s^2]
-  std::vector<double> z;    // true height [m]
-  std::vector<double> z_m;  // indicated height [m]
-  std::vector<double> e;    // deviation z_m - z [m]
-  std::vector<double> e_local;  // local quasi-static estimate of e [m] (only with local_estimate)
+  std::vector<double> t;    ///< time [s]
+  std::vector<double> x;    ///< position [m]
+  std::vector<double> v;    ///< velocity [m/s]
+  std::vector<double> a;    ///< acceleration [m/s^2]
+  std::vector<double> z;    ///< true height [m]
+  std::vector<double> z_m;  ///< indicated height [m]
+  std::vector<double> e;    ///< deviation z_m - z [m]
+  std::vector<double> e_local;  ///< local quasi-static estimate of e [m] (only with local_estimate)
 };
 
 struct SimulationResult {
-  SimulationSeries series;               // empty unless keep_series
-  double duration_s = 0;                 // simulated time [s]
-  std::size_t samples = 0;               // number of samples
-  double time_step_s = 0;                // dt used [s]
-  double max_abs_deviation_m = 0;        // max |e| [m]
-  double max_abs_deviation_position_m = 0;  // x where it occurs [m]
-  double rms_deviation_m = 0;            // sqrt(mean e^2) [m]
-  // Only with SimulationOptions::local_estimate (else 0, and the series' e_local is empty):
-  bool local_estimate_computed = false;           // false: not computed, local_derivatives says why
-  double max_abs_local_deviation_m = 0;           // max |e_local| [m]; for a sampled profile over the x
-                                                  // more than the filter's reach (the cutoff) from its ends
-  double max_abs_local_deviation_position_m = 0;  // x where it occurs [m]
-  double local_cutoff_m = 0;                      // cutoff of the mean line its derivatives came from [m];
-                                                  // 0 = the surface's own (analytic) derivatives
-  std::string local_derivatives;                  // which slope and curvature it used, or why it has none
+  SimulationSeries series;               ///< empty unless keep_series
+  double duration_s = 0;                 ///< simulated time [s]
+  std::size_t samples = 0;               ///< number of samples
+  double time_step_s = 0;                ///< dt used [s]
+  double max_abs_deviation_m = 0;        ///< max |e| [m]
+  double max_abs_deviation_position_m = 0;  ///< x where it occurs [m]
+  double rms_deviation_m = 0;            ///< sqrt(mean e^2) [m]
+  /// Only with SimulationOptions::local_estimate (else 0, and the series' e_local is empty):
+  bool local_estimate_computed = false;           ///< false: not computed, local_derivatives says why
+  double max_abs_local_deviation_m = 0;           ///< max |e_local| [m]; for a sampled profile over the x
+                                                  /// more than the filter's reach (the cutoff) from its ends
+  double max_abs_local_deviation_position_m = 0;  ///< x where it occurs [m]
+  double local_cutoff_m = 0;                      ///< cutoff of the mean line its derivatives came from [m];
+                                                  /// 0 = the surface's own (analytic) derivatives
+  std::string local_derivatives;                  ///< which slope and curvature it used, or why it has none
 };
 
-// Accuracy: the simulation is exact for the piecewise-linear input through the samples. For smooth
-// analytic input of angular frequency w, the hold's interpolation error is about (w dt)^2/12 of the
-// amplitude; at the default step that is about (w_n dt)^2/12 = 3e-4 of the deviation itself (for
-// w < w_n). Set SimulationOptions::time_step_s for more.
-// dt = min(T_n / 100, shortest_feature / v_max / 100) with T_n = 2 pi / w_n [s]; for a sampled
-// profile the second term is sample spacing / v_max (one step per sample interval).
-double choose_time_step(const Probe& p, const Surface& s, const Motion& m);
-SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m,
+/// Accuracy: the simulation is exact for the piecewise-linear input through the samples. For smooth
+/// analytic input of angular frequency w, the hold's interpolation error is about (w dt)^2/12 of the
+/// amplitude; at the default step that is about (w_n dt)^2/12 = 3e-4 of the deviation itself (for
+/// w < w_n). Set SimulationOptions::time_step_s for more.
+/// dt = min(T_n / 100, shortest_feature / v_max / 100) with T_n = 2 pi / w_n [s]; for a sampled
+/// profile the second term is sample spacing / v_max (one step per sample interval).
+[[nodiscard]] double choose_time_step(const Probe& p, const Surface& s, const Motion& m);
+[[nodiscard]] SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m,
                           const SimulationOptions& opt = {});
 
 }  // namespace scanbound

@@ -61,7 +61,7 @@ class CsvRoundTrip : public ::testing::Test {
     plan = json::parse(must("plan --surface sine:amplitude=2um,spacing=2mm,length=10mm --tolerance 0.1um --no-baselines "
                             "--json -o " + quote(f("plan")))
                            .out);
-    must("plan --surface " + quote(scanbound::test::source_path("examples/profile-waviness.csv")) +
+    must("plan --surface " + quote(scanbound::test::source_path("examples/data/profile-waviness.csv")) +
              " --tolerance 0.5um --no-baselines --filtered-output " + quote(f("plan-filtered")),
          -1 /* any */);
   }

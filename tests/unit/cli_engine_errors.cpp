@@ -92,7 +92,7 @@ TEST(CliProbe, PresetsAndFiles) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     expect_derived(parse_json(r), 2 * pi * 144, 0.0225, 1.0);
   }
-  for (const char* ex : {"examples/probe-modal.toml", "examples/probe-physical.toml", "examples/probe-transfer-function.toml"}) {
+  for (const char* ex : {"examples/data/probe-modal.toml", "examples/data/probe-physical.toml", "examples/data/probe-transfer-function.toml"}) {
     const auto r = run_cli("--probe '" + scanbound::test::source_path(ex) + "' probe --json");
     EXPECT_EQ(r.exit_code, 0) << ex << ": " << r.err;
     EXPECT_TRUE(parse_json(r).contains("natural_frequency_hz")) << ex;
@@ -344,7 +344,7 @@ TEST(CliCurve, AllowableVelocityWithoutBoundReadsUnbounded) {
 TEST(CliPlan, ReplayHintNamesOnlyFilesThatExist) {
   const auto dir = scanbound::test::temp_dir("cli-plan-hint");
   const auto plan = dir / "plan.csv";
-  const std::string profile = scanbound::test::source_path("examples/profile-waviness.csv");
+  const std::string profile = scanbound::test::source_path("examples/data/profile-waviness.csv");
   const auto r = run_cli("--probe paper-eq10 plan --surface " + quote(profile) + " --tolerance 0.5um --no-baselines -o " +
                          quote(plan));
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;

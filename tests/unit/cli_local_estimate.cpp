@@ -19,13 +19,13 @@ namespace {
 constexpr double pi = std::numbers::pi;
 }
 
-// examples/profile-waviness.csv is z = 40 um sin(2 pi x/4 mm) + 8 um sin(2 pi x/1.1 mm + 1) + 20 nm noise
-// (examples/make_profiles.py). Its local estimate at 30 mm/s (paper-table1) was 38.94 um from the raw
+// examples/data/profile-waviness.csv is z = 40 um sin(2 pi x/4 mm) + 8 um sin(2 pi x/1.1 mm + 1) + 20 nm noise
+// (examples/data/make_profiles.py). Its local estimate at 30 mm/s (paper-table1) was 38.94 um from the raw
 // samples' differences; the closed-form local model of the two sines, each passed by the mean line with
 // a = exp(-pi (alpha lc/l)^2) (ISO 16610-21, alpha = sqrt(ln 2/pi), lc = 0.25 mm), has its maximum
 // computed here on a fine grid over 0.25 .. 19.75 mm.
 TEST(CliLocalEstimate, WavinessProfileFromItsMeanLine) {
-  const std::string csv = source_path("examples/profile-waviness.csv");
+  const std::string csv = source_path("examples/data/profile-waviness.csv");
   const auto r = run_cli("simulate --surface '" + csv + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -66,7 +66,7 @@ TEST(CliLocalEstimate, WavinessProfileFromItsMeanLine) {
 // --cutoff none: no local estimate (JSON null, the text says why, no e_local_m column); a cutoff
 // longer than the profile is an error naming --cutoff; analytic surfaces name their own derivatives.
 TEST(CliLocalEstimate, NoneAndBadCutoff) {
-  const std::string csv = source_path("examples/profile-step.csv");
+  const std::string csv = source_path("examples/data/profile-step.csv");
   const auto dir = scanbound::test::temp_dir("cli-local-estimate");
   const auto out = dir / "sim.csv";
   const auto r = run_cli("simulate --surface '" + csv + "' --cutoff none --json -o " + scanbound::test::quote(out));

@@ -33,8 +33,8 @@ std::string quoted(const fs::path& p) {
   return s;
 }
 
-const std::string decay_prototype = quoted(fs::path(scanbound::test::source_path("examples/decay-prototype.csv")));
-const std::string decay_clipped = quoted(fs::path(scanbound::test::source_path("examples/decay-clipped.csv")));
+const std::string decay_prototype = quoted(fs::path(scanbound::test::source_path("examples/data/decay-prototype.csv")));
+const std::string decay_clipped = quoted(fs::path(scanbound::test::source_path("examples/data/decay-clipped.csv")));
 
 const std::vector<Case>& cases() {
   static const std::vector<Case> c = {

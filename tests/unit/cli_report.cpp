@@ -45,9 +45,9 @@ double allowable_velocity(double wn, double xi, double A, double l, double tol) 
 TEST(CliReport, SampledProfileIsAnalysedByItsOwnContent) {
   const auto dir = scanbound::test::temp_dir("cli-report-sampled");
   const auto html = dir / "r.html";
-  // examples/make_profiles.py: 40 um at 4 mm plus 8 um at 1.1 mm over 20 mm, every 2 um, 20 nm noise.
-  const auto r = run_cli("report --probe " + quote(source_path("examples/probe-modal.toml")) + " --surface " +
-                         quote(source_path("examples/profile-waviness.csv")) +
+  // examples/data/make_profiles.py: 40 um at 4 mm plus 8 um at 1.1 mm over 20 mm, every 2 um, 20 nm noise.
+  const auto r = run_cli("report --probe " + quote(source_path("examples/data/probe-modal.toml")) + " --surface " +
+                         quote(source_path("examples/data/profile-waviness.csv")) +
                          " --tolerance 0.5um --max-velocity 50mm/s --json -o " + quote(html));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -76,7 +76,7 @@ TEST(CliReport, SampledProfileIsAnalysedByItsOwnContent) {
   EXPECT_NE(page.find(today), std::string::npos) << today;
   EXPECT_NE(page.find("scanbound report --probe"), std::string::npos);
   EXPECT_NE(page.find("--tolerance 0.5um"), std::string::npos);
-  // The probe's uncertainty (examples/probe-modal.toml: 0.5 Hz, 0.001), said to be standard (k = 1).
+  // The probe's uncertainty (examples/data/probe-modal.toml: 0.5 Hz, 0.001), said to be standard (k = 1).
   EXPECT_NE(page.find("u(f_n) = 0.5 Hz, u(ξ) = 0.001 (standard uncertainties, k = 1)"), std::string::npos);
   // One deviation measure, stated; the profile section with its dominant wavelength.
   EXPECT_NE(page.find("Every deviation on this page is the form deviation"), std::string::npos);

@@ -72,7 +72,7 @@ TEST(CliSpectrum, RecordingDominantAndCsv) {
   EXPECT_EQ(t.out.find("note:"), std::string::npos) << t.out;
   // A free-decay record: its largest component is the release step, within two resolutions of
   // 0 Hz; the text says so and names the decay's oscillation (the prototype's 144 Hz).
-  const auto d = run_cli("spectrum " + scanbound::test::source_path("examples/decay-prototype.csv"));
+  const auto d = run_cli("spectrum " + scanbound::test::source_path("examples/data/decay-prototype.csv"));
   ASSERT_EQ(d.exit_code, 0) << d.err;
   EXPECT_NE(d.out.find("note: the dominant component lies within two resolutions of 0 Hz"), std::string::npos) << d.out;
   EXPECT_NE(d.out.find("strongest oscillation: 143."), std::string::npos) << d.out;

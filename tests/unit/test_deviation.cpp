@@ -130,7 +130,7 @@ TEST(Measures, Names) {
   EXPECT_EQ(parse_measure("form"), DeviationMeasure::form);
   EXPECT_EQ(parse_measure("form-lag"), DeviationMeasure::form_lag);
   for (auto m : kMeasures) EXPECT_EQ(parse_measure(to_string(m)), m);
-  expect_input_error([] { parse_measure("peak"); }, {"measure", "peak", "amplitude, form or form-lag"});
+  expect_input_error([] { (void)parse_measure("peak"); }, {"measure", "peak", "amplitude, form or form-lag"});
 }
 
 // ---- resonance velocity --------------------------------------------------------------------------
@@ -234,12 +234,12 @@ TEST(Allowable, UnboundedAndBadInput) {
   EXPECT_EQ(g.status, AllowableStatus::unbounded);
   const Probe p = builtin_probe("paper-table1");
   for (auto m : kMeasures) {
-    expect_input_error([&] { allowable_velocity(p, m, 40e-6, 2e-3, 0); }, {"tolerance", "0"});
-    expect_input_error([&] { allowable_velocity(p, m, 40e-6, 2e-3, -1e-6); }, {"tolerance", "-1 µm", "must be a length > 0"});
-    expect_input_error([&] { allowable_velocity(p, m, 40e-6, 2e-3, NAN); }, {"tolerance", "nan"});
-    expect_input_error([&] { allowable_velocity(p, m, 40e-6, 0, 1e-6); }, {"spacing", "0"});
-    expect_input_error([&] { allowable_velocity(p, m, 40e-6, -2e-3, 1e-6); }, {"spacing"});
-    expect_input_error([&] { allowable_velocity(p, m, 0, 2e-3, 1e-6); }, {"amplitude"});
+    expect_input_error([&] { (void)allowable_velocity(p, m, 40e-6, 2e-3, 0); }, {"tolerance", "0"});
+    expect_input_error([&] { (void)allowable_velocity(p, m, 40e-6, 2e-3, -1e-6); }, {"tolerance", "-1 µm", "must be a length > 0"});
+    expect_input_error([&] { (void)allowable_velocity(p, m, 40e-6, 2e-3, NAN); }, {"tolerance", "nan"});
+    expect_input_error([&] { (void)allowable_velocity(p, m, 40e-6, 0, 1e-6); }, {"spacing", "0"});
+    expect_input_error([&] { (void)allowable_velocity(p, m, 40e-6, -2e-3, 1e-6); }, {"spacing"});
+    expect_input_error([&] { (void)allowable_velocity(p, m, 0, 2e-3, 1e-6); }, {"amplitude"});
   }
 }
 
@@ -282,7 +282,7 @@ TEST(Curve, PointsStagesAndValidation) {
   auto bad = [&](auto mod, const std::string& fragment) {
     CurveInput b;
     mod(b);
-    expect_input_error([&] { velocity_amplitude_curve(p, b); }, {fragment});
+    expect_input_error([&] { (void)velocity_amplitude_curve(p, b); }, {fragment});
   };
   bad([](CurveInput& b) { b.amplitude_m = 0; }, "amplitude");
   bad([](CurveInput& b) { b.amplitude_m = NAN; }, "amplitude");
@@ -393,9 +393,9 @@ TEST(Transient, MaximumOverTheFirstPeriodsMatchesOdeint) {
     }
   }
   const Probe p = builtin_probe("paper-table1");
-  expect_input_error([&] { transient_max(p, 40e-6, 2e-3, 0.03, 0); }, {"periods"});
-  expect_input_error([&] { transient_max(p, 40e-6, 2e-3, 0, 3); }, {"velocity"});
-  expect_input_error([&] { transient_max(p, 40e-6, 0, 0.03, 3); }, {"spacing"});
+  expect_input_error([&] { (void)transient_max(p, 40e-6, 2e-3, 0.03, 0); }, {"periods"});
+  expect_input_error([&] { (void)transient_max(p, 40e-6, 2e-3, 0, 3); }, {"velocity"});
+  expect_input_error([&] { (void)transient_max(p, 40e-6, 0, 0.03, 3); }, {"spacing"});
 }
 
 // ---- accelerated scans: period peaks and the acceleration-amplitude curve against Odeint ----------
@@ -447,7 +447,7 @@ TEST(Accel, PeriodPeaksAndDeltaAMatchOdeint) {
   auto bad = [&](auto mod, const std::string& fragment) {
     AccelInput b;
     mod(b);
-    expect_input_error([&] { acceleration_amplitude_curve(p, b); }, {fragment});
+    expect_input_error([&] { (void)acceleration_amplitude_curve(p, b); }, {fragment});
   };
   bad([](AccelInput& b) { b.accelerations_m_s2 = {}; }, "acceleration");
   bad([](AccelInput& b) { b.accelerations_m_s2 = {0.0}; }, "acceleration");
@@ -459,7 +459,7 @@ TEST(Accel, PeriodPeaksAndDeltaAMatchOdeint) {
   bad([](AccelInput& b) { b.amplitude_m = -1e-6; }, "amplitude");
   bad([](AccelInput& b) { b.velocity_m_s = 0; }, "velocity");
   SimulationResult empty;
-  expect_input_error([&] { period_peaks(empty, 2e-3); }, {"series"});
+  expect_input_error([&] { (void)period_peaks(empty, 2e-3); }, {"series"});
 }
 
 // ---- local (quasi-static) model against the exact simulation ----------------------------------

@@ -120,7 +120,7 @@ TEST(TipEnvelope, SampledProfileIsRefinedAndErrorsNameTheRule) {
   EXPECT_THROW(tip_envelope(p, -1e-3), InputError);
   EXPECT_THROW(tip_envelope(p.x, p.z, 1e-3, {3e-3}), InputError);
   try {
-    tip_envelope(p, NAN);
+    (void)tip_envelope(p, NAN);
     FAIL();
   } catch (const InputError& err) {
     EXPECT_NE(std::string(err.what()).find("tip_radius"), std::string::npos) << err.what();

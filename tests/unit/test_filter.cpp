@@ -208,7 +208,7 @@ TEST(GaussianFilter, BadInput) {
   EXPECT_THROW(gaussian_filter(std::vector<double>{0, 0}, std::vector<double>{0, 1}, o), InputError);
   try {
     o.cutoff_m = 5e-3;
-    gaussian_filter(x, z, o);
+    (void)gaussian_filter(x, z, o);
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("longer than the profile"), std::string::npos) << e.what();
   }

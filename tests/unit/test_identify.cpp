@@ -591,7 +591,7 @@ TEST(Identify, BadInputIsAnError) {
   std::uniform_real_distribution<double> U(-0.05, 0.05);
   for (auto& v : tj) v += U(g) * rec.time_step_s;
   try {
-    make_uniform_signal(tj, rec.z);
+    (void)make_uniform_signal(tj, rec.z);
     FAIL() << "jitter accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("SignalOptions.resample"), std::string::npos) << e.what();

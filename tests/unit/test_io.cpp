@@ -40,31 +40,31 @@ TEST(Io, HeaderUnits) {
   EXPECT_TRUE(t.has("z"));
   EXPECT_FALSE(t.has("y"));
   expect_input_error([&] { t.column("y", "mem"); }, {"mem", "'y'", "t_s, x_mm, v_mm_s, a_m_s2, z_um"});
-  expect_input_error([&] { to_si(t.column("x", "mem"), Quantity::time, "mem"); }, {"mem", "'x'", "unit"});
+  expect_input_error([&] { (void)to_si(t.column("x", "mem"), Quantity::time, "mem"); }, {"mem", "'x'", "unit"});
 }
 
 TEST(Io, CsvErrorsNameTheFileAndLine) {
-  expect_input_error([] { parse_csv("", "f.csv"); }, {"f.csv", "empty"});
-  expect_input_error([] { parse_csv("1,2\n3,4\n", "f.csv"); }, {"f.csv", "no header"});
-  expect_input_error([] { parse_csv("x,z\n1,2\n", "f.csv"); }, {"f.csv", "without a unit"});
-  expect_input_error([] { parse_csv("x_mm,z_um\n1,2\n3,four\n", "f.csv"); }, {"f.csv", "four", "line 3", "'z'"});
-  expect_input_error([] { parse_csv("x_mm,z_um\n1,2\n3,\n", "f.csv"); }, {"f.csv", "line 3"});
-  expect_input_error([] { parse_csv("x_mm,z_um\n1,2\n3,inf\n", "f.csv"); }, {"f.csv", "line 3", "finite"});
-  expect_input_error([] { parse_csv("x_mm,z_um\n1,2,3\n", "f.csv"); }, {"f.csv", "line 2", "3 cells"});
-  expect_input_error([] { parse_csv("x_mm,z_um\n1 2,3\n", "f.csv"); }, {"f.csv"});
-  expect_input_error([] { parse_csv("x_mm;z_um\n1;2\n", "f.csv"); }, {"f.csv", "x_mm;z_um", "semicolons", "commas"});
-  expect_input_error([] { parse_csv("x_mm\tz_um\n1\t2\n", "f.csv"); }, {"f.csv", "tabs", "commas"});
+  expect_input_error([] { (void)parse_csv("", "f.csv"); }, {"f.csv", "empty"});
+  expect_input_error([] { (void)parse_csv("1,2\n3,4\n", "f.csv"); }, {"f.csv", "no header"});
+  expect_input_error([] { (void)parse_csv("x,z\n1,2\n", "f.csv"); }, {"f.csv", "without a unit"});
+  expect_input_error([] { (void)parse_csv("x_mm,z_um\n1,2\n3,four\n", "f.csv"); }, {"f.csv", "four", "line 3", "'z'"});
+  expect_input_error([] { (void)parse_csv("x_mm,z_um\n1,2\n3,\n", "f.csv"); }, {"f.csv", "line 3"});
+  expect_input_error([] { (void)parse_csv("x_mm,z_um\n1,2\n3,inf\n", "f.csv"); }, {"f.csv", "line 3", "finite"});
+  expect_input_error([] { (void)parse_csv("x_mm,z_um\n1,2,3\n", "f.csv"); }, {"f.csv", "line 2", "3 cells"});
+  expect_input_error([] { (void)parse_csv("x_mm,z_um\n1 2,3\n", "f.csv"); }, {"f.csv"});
+  expect_input_error([] { (void)parse_csv("x_mm;z_um\n1;2\n", "f.csv"); }, {"f.csv", "x_mm;z_um", "semicolons", "commas"});
+  expect_input_error([] { (void)parse_csv("x_mm\tz_um\n1\t2\n", "f.csv"); }, {"f.csv", "tabs", "commas"});
   // what is accepted: CRLF line ends, a byte-order mark, comment and blank lines, spaces around cells
   const CsvTable ok = parse_csv("\xEF\xBB\xBF# scan 3\r\nx_mm, z_um\r\n0, 1\r\n\r\n2, +3\r\n", "f.csv");
   ASSERT_EQ(ok.columns.size(), 2u);
   EXPECT_EQ(ok.columns[0].name, "x");
   EXPECT_EQ(ok.columns[1].unit, "um");
   EXPECT_EQ(ok.columns[1].values, (std::vector<double>{1, 3}));
-  expect_input_error([] { read_csv("/nonexistent-dir/x.csv"); }, {"/nonexistent-dir/x.csv", "does not exist"});
+  expect_input_error([] { (void)read_csv("/nonexistent-dir/x.csv"); }, {"/nonexistent-dir/x.csv", "does not exist"});
   const auto dir = test::temp_dir("io-bin");
   const auto bin = (dir / "bin.csv").string();
   test::write_text(bin, std::string("x_mm,z_um\n1,\0\n", 14));
-  expect_input_error([&] { read_csv(bin); }, {bin});
+  expect_input_error([&] { (void)read_csv(bin); }, {bin});
   fs::remove_all(dir);
 }
 
@@ -143,7 +143,7 @@ TEST(Io, HeaderUnitIsTheLongestKnownTailSoNamesMayHoldUnderscores) {
   const CsvTable u = parse_csv("x_furlong,z_um\n1,2\n", "u");
   EXPECT_EQ(u.columns[0].name, "x");
   EXPECT_EQ(u.columns[0].unit, "furlong");
-  expect_input_error([&] { to_si(u.columns[0], Quantity::length, "u"); }, {"furlong", "unknown length unit"});
+  expect_input_error([&] { (void)to_si(u.columns[0], Quantity::length, "u"); }, {"furlong", "unknown length unit"});
 }
 
 TEST(Io, ColumnsAreSelectedByWholeNameWithOrWithoutTheUnit) {
@@ -158,7 +158,7 @@ TEST(Io, ColumnsAreSelectedByWholeNameWithOrWithoutTheUnit) {
   EXPECT_FALSE(t.has("z_ind"));
   expect_input_error([&] { t.column("e", "sim.csv"); }, {"sim.csv", "no column 'e'", "t_s, e_local_m, z_indicated_m"});
   // A name given twice is an error, not a silent choice of one of them.
-  expect_input_error([&] { parse_csv("x_mm,z_um,z_nm\n1,2,3\n", "twice.csv"); },
+  expect_input_error([&] { (void)parse_csv("x_mm,z_um,z_nm\n1,2,3\n", "twice.csv"); },
                      {"twice.csv", "names the column 'z' twice", "z_um", "z_nm"});
 }
 

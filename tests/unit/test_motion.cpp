@@ -161,18 +161,18 @@ TEST(Motion, RandomTablesInvertExactly) {
 
 TEST(Motion, BadInput) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  expect_input_error([] { uniform_motion(0); }, {"velocity", "0"});
-  expect_input_error([] { uniform_motion(-0.01); }, {"velocity", "-10 mm/s", "must be a velocity > 0"});
-  expect_input_error([&] { uniform_motion(nan); }, {"velocity", "nan"});
-  expect_input_error([] { accel_motion(0, 0.1); }, {"acceleration"});
-  expect_input_error([] { accel_motion(0.1, -1); }, {"velocity"});
-  expect_input_error([] { trapezoid_motion(0.1, 0.2, 0); }, {"length"});
-  expect_input_error([] { trapezoid_motion(0.1, -0.2, 1); }, {"acceleration"});
-  expect_input_error([] { table_motion({0, 1e-3}, {0.1}); }, {"velocity table"});
-  expect_input_error([] { table_motion({0}, {0.1}); }, {"at least 2"});
-  expect_input_error([] { table_motion({0, 1e-3, 1e-3}, {0.1, 0.1, 0.1}); }, {"strictly increasing"});
-  expect_input_error([] { table_motion({0, 1e-3}, {0.1, -0.1}); }, {"velocity table v", "-0.1"});
-  expect_input_error([] { table_motion({0, 1e-3, 2e-3}, {0.1, 0, 0}); }, {"zero velocities"});
+  expect_input_error([] { (void)uniform_motion(0); }, {"velocity", "0"});
+  expect_input_error([] { (void)uniform_motion(-0.01); }, {"velocity", "-10 mm/s", "must be a velocity > 0"});
+  expect_input_error([&] { (void)uniform_motion(nan); }, {"velocity", "nan"});
+  expect_input_error([] { (void)accel_motion(0, 0.1); }, {"acceleration"});
+  expect_input_error([] { (void)accel_motion(0.1, -1); }, {"velocity"});
+  expect_input_error([] { (void)trapezoid_motion(0.1, 0.2, 0); }, {"length"});
+  expect_input_error([] { (void)trapezoid_motion(0.1, -0.2, 1); }, {"acceleration"});
+  expect_input_error([] { (void)table_motion({0, 1e-3}, {0.1}); }, {"velocity table"});
+  expect_input_error([] { (void)table_motion({0}, {0.1}); }, {"at least 2"});
+  expect_input_error([] { (void)table_motion({0, 1e-3, 1e-3}, {0.1, 0.1, 0.1}); }, {"strictly increasing"});
+  expect_input_error([] { (void)table_motion({0, 1e-3}, {0.1, -0.1}); }, {"velocity table v", "-0.1"});
+  expect_input_error([] { (void)table_motion({0, 1e-3, 2e-3}, {0.1, 0, 0}); }, {"zero velocities"});
 
   // specs
   EXPECT_NEAR(parse_motion_spec("uniform:velocity=30mm/s", 0).velocity(1), 0.03, 1e-15);
@@ -181,15 +181,15 @@ TEST(Motion, BadInput) {
               2 * 0.3 + (20e-3 - 18e-3) / 0.06, 1e-12);
   EXPECT_NEAR(parse_motion_spec("trapezoid:velocity=60mm/s,acceleration=200mm/s^2,length=20mm", 0).time_at(20e-3),
               2 * 0.3 + (20e-3 - 18e-3) / 0.06, 1e-12);
-  expect_input_error([] { parse_motion_spec("uniform:velocity=30", 0); }, {"velocity", "30", "unit"});
-  expect_input_error([] { parse_motion_spec("uniform:velocity=30mm", 0); }, {"velocity", "unit"});
-  expect_input_error([] { parse_motion_spec("uniform:velocity=0mm/s", 0); }, {"velocity", "0"});
-  expect_input_error([] { parse_motion_spec("uniform:velocity=inf mm/s", 0); }, {"velocity", "finite"});
-  expect_input_error([] { parse_motion_spec("uniform", 0); }, {"velocity", "required"});
-  expect_input_error([] { parse_motion_spec("uniform:speed=3mm/s", 0); }, {"speed"});
-  expect_input_error([] { parse_motion_spec("jerk:velocity=3mm/s", 0); }, {"jerk", "not a known motion kind"});
-  expect_input_error([] { parse_motion_spec("accel:velocity=60mm/s", 0); }, {"acceleration", "required"});
-  expect_input_error([] { parse_motion_spec("trapezoid:velocity=60mm/s,acceleration=200mm/s^2", 0); }, {"length"});
+  expect_input_error([] { (void)parse_motion_spec("uniform:velocity=30", 0); }, {"velocity", "30", "unit"});
+  expect_input_error([] { (void)parse_motion_spec("uniform:velocity=30mm", 0); }, {"velocity", "unit"});
+  expect_input_error([] { (void)parse_motion_spec("uniform:velocity=0mm/s", 0); }, {"velocity", "0"});
+  expect_input_error([] { (void)parse_motion_spec("uniform:velocity=inf mm/s", 0); }, {"velocity", "finite"});
+  expect_input_error([] { (void)parse_motion_spec("uniform", 0); }, {"velocity", "required"});
+  expect_input_error([] { (void)parse_motion_spec("uniform:speed=3mm/s", 0); }, {"speed"});
+  expect_input_error([] { (void)parse_motion_spec("jerk:velocity=3mm/s", 0); }, {"jerk", "not a known motion kind"});
+  expect_input_error([] { (void)parse_motion_spec("accel:velocity=60mm/s", 0); }, {"acceleration", "required"});
+  expect_input_error([] { (void)parse_motion_spec("trapezoid:velocity=60mm/s,acceleration=200mm/s^2", 0); }, {"length"});
 }
 
 TEST(Motion, TableFromCsv) {
@@ -203,10 +203,10 @@ TEST(Motion, TableFromCsv) {
   EXPECT_NEAR(parse_motion_spec("plan:" + p, 0).time_at(4e-3), 0.1 + 2e-3 / 0.03, 1e-12);
   const auto q = (dir / "bad.csv").string();
   test::write_text(q, "x_mm,speed_mm_s\n0,10\n2,30\n");
-  expect_input_error([&] { load_motion_table_csv(q); }, {q, "x and v"});
+  expect_input_error([&] { (void)load_motion_table_csv(q); }, {q, "x and v"});
   const auto r = (dir / "badunit.csv").string();
   test::write_text(r, "x_mm,v_mm\n0,10\n2,30\n");
-  expect_input_error([&] { load_motion_table_csv(r); }, {r, "unit"});
+  expect_input_error([&] { (void)load_motion_table_csv(r); }, {r, "unit"});
   fs::remove_all(dir);
 }
 
@@ -408,17 +408,17 @@ TEST(MotionLog, BackwardsRepeatsGapsAndTooShortAreErrorsNamingTheRow) {
     v[i] = val;
     return v;
   };
-  expect_input_error([&] { log_motion(with(t, 3, 2e-3), x, "log.csv"); },
+  expect_input_error([&] { (void)log_motion(with(t, 3, 2e-3), x, "log.csv"); },
                      {"log.csv", "t = 2 ms after t = 2 ms", "data row 4", "goes backwards or repeats"});
-  expect_input_error([&] { log_motion(with(t, 3, 1.5e-3), x, "log.csv"); }, {"t = 1.5 ms after t = 2 ms", "data row 4"});
-  expect_input_error([&] { log_motion(t, with(x, 3, 1.5e-5), "log.csv"); },
+  expect_input_error([&] { (void)log_motion(with(t, 3, 1.5e-3), x, "log.csv"); }, {"t = 1.5 ms after t = 2 ms", "data row 4"});
+  expect_input_error([&] { (void)log_motion(t, with(x, 3, 1.5e-5), "log.csv"); },
                      {"x = 15 µm after x = 20 µm", "data row 4", "t = 3 ms", "goes backwards"});
   // Gap: a step over 10 times the median (1 ms) is an error; 9 times is not.
-  expect_input_error([&] { log_motion(with(t, 4, 3e-3 + 10.5e-3), x, "log.csv"); },
+  expect_input_error([&] { (void)log_motion(with(t, 4, 3e-3 + 10.5e-3), x, "log.csv"); },
                      {"data row 5", "gap", "10.5 times the median step 1 ms", "limit 10 times"});
   EXPECT_NO_THROW(log_motion(with(t, 4, 3e-3 + 9e-3), x, "log.csv"));
-  expect_input_error([&] { log_motion({0}, {0}, "log.csv"); }, {"log.csv", "at least 2 rows"});
-  expect_input_error([&] { log_motion(t, {1e-3, 1e-3, 1e-3, 1e-3, 1e-3}, "log.csv"); }, {"log.csv", "does not move"});
+  expect_input_error([&] { (void)log_motion({0}, {0}, "log.csv"); }, {"log.csv", "at least 2 rows"});
+  expect_input_error([&] { (void)log_motion(t, {1e-3, 1e-3, 1e-3, 1e-3, 1e-3}, "log.csv"); }, {"log.csv", "does not move"});
 }
 
 TEST(MotionLog, FromCsvWithUnitsInTheHeader) {
@@ -431,7 +431,7 @@ TEST(MotionLog, FromCsvWithUnitsInTheHeader) {
   EXPECT_NEAR(m.velocity(2.2e-3), 0.02, 1e-15);
   EXPECT_NE(m.description().find("shifted from t = 0 s, x = 100 µm"), std::string::npos) << m.description();
   scanbound::test::write_text(f, "t_s,v_mm_s\n0,1\n1,2\n");
-  expect_input_error([&] { load_motion_log_csv(f.string()); }, {f.string(), "t_s,v_mm_s", "must have columns t and x"});
+  expect_input_error([&] { (void)load_motion_log_csv(f.string()); }, {f.string(), "t_s,v_mm_s", "must have columns t and x"});
   fs::remove_all(dir);
 }
 
@@ -440,7 +440,7 @@ TEST(MotionLog, APlanIsReplayedOnlyOverTheLengthItWasMadeFor) {
   const auto f = dir / "plan.csv";
   scanbound::test::write_text(f, "# surface = paper-sine\n# length_m = 0.01\nx_m,v_m_s\n0,0\n0.005,0.02\n0.01,0\n");
   EXPECT_NO_THROW(parse_motion_spec("plan:" + f.string(), 0.01));
-  expect_input_error([&] { parse_motion_spec("plan:" + f.string(), 0.012); },
+  expect_input_error([&] { (void)parse_motion_spec("plan:" + f.string(), 0.012); },
                      {"plan:" + f.string(), "made for a length of 10 mm", "12 mm long", "surface paper-sine"});
   // A velocity table without the comment (written by hand) is not checked.
   scanbound::test::write_text(f, "x_m,v_m_s\n0,0\n0.005,0.02\n0.01,0\n");

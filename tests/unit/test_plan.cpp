@@ -543,7 +543,7 @@ TEST(Plan, BadInputThrows) {
   auto bad = [&](auto edit) {
     PlanInput in;
     edit(in);
-    EXPECT_THROW(plan_scan(probe(), s, in), InputError);
+    EXPECT_THROW((void)plan_scan(probe(), s, in), InputError);
   };
   bad([](PlanInput& in) { in.tolerance_m = 0; });
   bad([](PlanInput& in) { in.tolerance_m = -1e-6; });
@@ -673,7 +673,7 @@ TEST(PlanSampled, LongCutoffPlansSmoothVerifiesRaw) {
   PlanInput in;
   in.tolerance_m = 0.5e-6;
   in.cutoff_m = 2.5e-3;  // the README's example cutoff
-  const std::string waviness = std::string(SCANBOUND_SOURCE_DIR) + "/examples/profile-waviness.csv";
+  const std::string waviness = std::string(SCANBOUND_SOURCE_DIR) + "/examples/data/profile-waviness.csv";
   for (const auto& [file, name] : {std::pair{waviness, std::string("waviness, cutoff 2.5 mm")},
                                    std::pair{profile_path("kinks.csv"), std::string("kinks, cutoff 2.5 mm")}}) {
     const RawCheck c = plan_and_replay_raw(probe(), load_surface_csv(file), in, name);

@@ -107,7 +107,7 @@ TEST(Plot, FormatFromExtension) {
   EXPECT_EQ(format_from_path("b.pdf"), Format::pdf);
   for (const std::string bad : {"b.jpg", "b", "b.SVG", "b.svg.txt"}) {
     try {
-      format_from_path(bad);
+      (void)format_from_path(bad);
       FAIL() << bad;
     } catch (const InputError& e) {
       const std::string m = e.what();
@@ -319,7 +319,7 @@ TEST(Plot, SpectrogramFigureIsTheStftAsAHeatMap) {
     EXPECT_NE(svg.find(text), std::string::npos) << text;
   // One frame is no map.
   so.segment_length = 4000;
-  expect_input_error([&] { spectrogram_figure(spectrogram(x, dt, 0, so), "one frame"); },
+  expect_input_error([&] { (void)spectrogram_figure(spectrogram(x, dt, 0, so), "one frame"); },
                      {"spectrogram", "1 frame", "at least 2 frames", "StftOptions.segment_length"});
 }
 

@@ -179,7 +179,7 @@ TEST(PaperFaults, Table1PrintedDampingIsXiTimesOneSixtyRadPerSecond) {
   // Building Table 1's physical input with the printed c AND xi = 0.02 contradicts.
   in.damping_n_m_s_rad = 1.41e-4;
   in.damping_ratio = 0.02;
-  expect_input_error([&] { probe_from_physical(in); }, {"damping", "contradicts", "0.02", "0.003188"});
+  expect_input_error([&] { (void)probe_from_physical(in); }, {"damping", "contradicts", "0.02", "0.003188"});
   // With the corrected c both agree.
   in.damping_n_m_s_rad = 8.85e-4;
   EXPECT_NEAR(probe_from_physical(in).damping_ratio, 0.02, 1e-12);
@@ -213,25 +213,25 @@ TEST(PaperFaults, Eq10IsA160HzProbeNotThe144HzPrototype) {
 TEST(Probe, PresetsAndUnknownNames) {
   EXPECT_EQ(builtin_probe_names(), (std::vector<std::string>{"paper-table1", "paper-eq10", "paper-prototype"}));
   for (const auto& n : builtin_probe_names()) EXPECT_EQ(resolve_probe(n).name, n);
-  expect_input_error([] { builtin_probe("paper-table2"); }, {"probe", "paper-table2", "paper-table1"});
-  expect_input_error([] { resolve_probe("no-such-probe"); }, {"no-such-probe"});
-  expect_input_error([] { resolve_probe("/nonexistent/dir/p.toml"); }, {"/nonexistent/dir/p.toml", "does not exist"});
+  expect_input_error([] { (void)builtin_probe("paper-table2"); }, {"probe", "paper-table2", "paper-table1"});
+  expect_input_error([] { (void)resolve_probe("no-such-probe"); }, {"no-such-probe"});
+  expect_input_error([] { (void)resolve_probe("/nonexistent/dir/p.toml"); }, {"/nonexistent/dir/p.toml", "does not exist"});
 }
 
 // ---- bad input: xi <= 0, w_n <= 0, NaN/inf ---------------------------------------------------
 
 TEST(Probe, InvalidModalValues) {
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  expect_input_error([] { probe_from_modal(160, 0); }, {"damping ratio", "0"});
-  expect_input_error([] { probe_from_modal(160, -0.1); }, {"damping ratio", "-0.1"});
-  expect_input_error([] { probe_from_modal(0, 0.02); }, {"natural_frequency", "0"});
-  expect_input_error([] { probe_from_modal(-5, 0.02); }, {"natural_frequency", "-5"});
-  expect_input_error([&] { probe_from_modal(nan, 0.02); }, {"natural_frequency", "nan"});
-  expect_input_error([&] { probe_from_modal(inf, 0.02); }, {"natural_frequency", "inf"});
-  expect_input_error([&] { probe_from_modal(160, nan); }, {"damping ratio", "nan"});
-  expect_input_error([&] { probe_from_modal(160, inf); }, {"damping ratio"});
-  expect_input_error([&] { probe_from_modal(160, 0.02, 0.0); }, {"static gain"});
-  expect_input_error([&] { probe_from_modal(160, 0.02, nan); }, {"static gain"});
+  expect_input_error([] { (void)probe_from_modal(160, 0); }, {"damping ratio", "0"});
+  expect_input_error([] { (void)probe_from_modal(160, -0.1); }, {"damping ratio", "-0.1"});
+  expect_input_error([] { (void)probe_from_modal(0, 0.02); }, {"natural_frequency", "0"});
+  expect_input_error([] { (void)probe_from_modal(-5, 0.02); }, {"natural_frequency", "-5"});
+  expect_input_error([&] { (void)probe_from_modal(nan, 0.02); }, {"natural_frequency", "nan"});
+  expect_input_error([&] { (void)probe_from_modal(inf, 0.02); }, {"natural_frequency", "inf"});
+  expect_input_error([&] { (void)probe_from_modal(160, nan); }, {"damping ratio", "nan"});
+  expect_input_error([&] { (void)probe_from_modal(160, inf); }, {"damping ratio"});
+  expect_input_error([&] { (void)probe_from_modal(160, 0.02, 0.0); }, {"static gain"});
+  expect_input_error([&] { (void)probe_from_modal(160, 0.02, nan); }, {"static gain"});
   Probe p = probe_from_modal(160, 0.02);
   p.natural_frequency_rad_s = -1;
   EXPECT_THROW(validate(p), InputError);
@@ -251,18 +251,18 @@ TEST(Probe, InvalidPhysicalValues) {
     mod(in);
     return in;
   };
-  expect_input_error([&] { probe_from_physical(with([](auto& i) { i.inertia_kg_m2 = 0; })); }, {"inertia"});
-  expect_input_error([&] { probe_from_physical(with([](auto& i) { i.stiffness_n_m_rad = -1; })); }, {"stiffness"});
-  expect_input_error([&] { probe_from_physical(with([](auto& i) { i.stylus_length_m = 0; })); }, {"stylus_length"});
-  expect_input_error([&] { probe_from_physical(with([](auto& i) { i.sensor_arm_m = NAN; })); }, {"sensor_arm"});
-  expect_input_error([&] { probe_from_physical(with([](auto& i) { i.contact_stiffness_n_m = 0; })); },
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.inertia_kg_m2 = 0; })); }, {"inertia"});
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.stiffness_n_m_rad = -1; })); }, {"stiffness"});
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.stylus_length_m = 0; })); }, {"stylus_length"});
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.sensor_arm_m = NAN; })); }, {"sensor_arm"});
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.contact_stiffness_n_m = 0; })); },
                      {"contact_stiffness"});
-  expect_input_error([&] { probe_from_physical(with([](auto& i) { i.damping_ratio = -1; })); }, {"damping", "required"});
-  expect_input_error([&] { probe_from_physical(with([](auto& i) { i.damping_ratio = 0; })); }, {"damping_ratio"});
-  expect_input_error([&] { probe_from_physical(with([](auto& i) { i.damping_ratio = NAN; })); }, {"damping_ratio"});
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.damping_ratio = -1; })); }, {"damping", "required"});
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.damping_ratio = 0; })); }, {"damping_ratio"});
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.damping_ratio = NAN; })); }, {"damping_ratio"});
   expect_input_error(
       [&] {
-        probe_from_physical(with([](auto& i) {
+        (void)probe_from_physical(with([](auto& i) {
           i.damping_ratio = -1;
           i.damping_n_m_s_rad = 0;
         }));
@@ -271,12 +271,12 @@ TEST(Probe, InvalidPhysicalValues) {
 }
 
 TEST(Probe, InvalidTransferFunctions) {
-  expect_input_error([] { probe_from_transfer_function({13, 0.22, 8.9573, -222300}); }, {"denominator"});
-  expect_input_error([] { probe_from_transfer_function({13, 0, 8.9573, 222300}); }, {"denominator"});
-  expect_input_error([] { probe_from_transfer_function({13, 0.22, 0, 222300}); }, {"damping ratio"});
-  expect_input_error([] { probe_from_transfer_function({13, 0.22, -8.9573, 222300}); }, {"damping ratio"});
-  expect_input_error([] { probe_from_transfer_function({0, 0.22, 8.9573, 222300}); }, {"numerator"});
-  expect_input_error([] { probe_from_transfer_function({13, NAN, 8.9573, 222300}); }, {"nan"});
+  expect_input_error([] { (void)probe_from_transfer_function({13, 0.22, 8.9573, -222300}); }, {"denominator"});
+  expect_input_error([] { (void)probe_from_transfer_function({13, 0, 8.9573, 222300}); }, {"denominator"});
+  expect_input_error([] { (void)probe_from_transfer_function({13, 0.22, 0, 222300}); }, {"damping ratio"});
+  expect_input_error([] { (void)probe_from_transfer_function({13, 0.22, -8.9573, 222300}); }, {"damping ratio"});
+  expect_input_error([] { (void)probe_from_transfer_function({0, 0.22, 8.9573, 222300}); }, {"numerator"});
+  expect_input_error([] { (void)probe_from_transfer_function({13, NAN, 8.9573, 222300}); }, {"nan"});
 }
 
 // ---- probe files -------------------------------------------------------------------------------
@@ -375,11 +375,11 @@ TEST(ProbeFile, RoundTripsEveryModelWithUncertainty) {
 
 TEST(ProbeFile, MissingAndContradictoryFields) {
   // missing fields
-  expect_input_error([] { parse_probe_toml("[modal]\ndamping_ratio = 0.02\n"); }, {"modal.natural_frequency", "required"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\n"); }, {"modal.damping_ratio", "required"});
+  expect_input_error([] { (void)parse_probe_toml("[modal]\ndamping_ratio = 0.02\n"); }, {"modal.natural_frequency", "required"});
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\n"); }, {"modal.damping_ratio", "required"});
   expect_input_error(
       [] {
-        parse_probe_toml(R"([physical]
+        (void)parse_probe_toml(R"([physical]
 inertia = "2.2e-5 kg*m^2"
 stiffness = "22.234 N*m/rad"
 stylus_length = "50mm"
@@ -390,7 +390,7 @@ contact_stiffness = "574 N/m"
       {"damping", "required"});
   expect_input_error(
       [] {
-        parse_probe_toml(R"([physical]
+        (void)parse_probe_toml(R"([physical]
 inertia = "2.2e-5 kg*m^2"
 damping_ratio = 0.02
 stylus_length = "50mm"
@@ -399,17 +399,17 @@ contact_stiffness = "574 N/m"
 )");
       },
       {"physical.stiffness", "required"});
-  expect_input_error([] { parse_probe_toml("[transfer_function]\nnumerator = [13.0]\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[transfer_function]\nnumerator = [13.0]\n"); },
                      {"transfer_function.denominator", "required"});
-  expect_input_error([] { parse_probe_toml("[transfer_function]\nnumerator = [13.0]\ndenominator = [0.22, 8.9]\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[transfer_function]\nnumerator = [13.0]\ndenominator = [0.22, 8.9]\n"); },
                      {"denominator", "three"});
-  expect_input_error([] { parse_probe_toml("name = \"x\"\n"); }, {"exactly one"});
-  expect_input_error([] { parse_probe_toml(""); }, {"exactly one"});
+  expect_input_error([] { (void)parse_probe_toml("name = \"x\"\n"); }, {"exactly one"});
+  expect_input_error([] { (void)parse_probe_toml(""); }, {"exactly one"});
 
   // contradictory: both c and xi that disagree (Table 1's printed c with xi = 0.02)
   expect_input_error(
       [] {
-        parse_probe_toml(R"([physical]
+        (void)parse_probe_toml(R"([physical]
 inertia = "2.2e-5 kg*m^2"
 damping = "1.41e-4 N*m*s/rad"
 damping_ratio = 0.02
@@ -424,7 +424,7 @@ contact_stiffness = "574 N/m"
   // two model tables
   expect_input_error(
       [] {
-        parse_probe_toml(R"([modal]
+        (void)parse_probe_toml(R"([modal]
 natural_frequency = "160Hz"
 damping_ratio = 0.02
 [transfer_function]
@@ -438,33 +438,33 @@ denominator = [0.22, 8.9573, 222300.0]
 // Issue 15 item 3: values where the model's arithmetic fails are refused with the range, not passed
 // on to give a "verified 0 m" or a -nan curve.
 TEST(Probe, ValuesOutsideTheModelsRangeAreRefused) {
-  expect_input_error([] { probe_from_modal(160, 1e308); }, {"damping ratio", "1e+308", "[1e-06, 1000]"});
-  expect_input_error([] { probe_from_modal(160, 1e-9); }, {"damping ratio", "1e-09", "[1e-06, 1000]"});
-  expect_input_error([] { probe_from_modal(1e-300, 0.02); }, {"natural frequency f_n", "1e-300 Hz", "[0.001, 1e+07]"});
-  expect_input_error([] { probe_from_modal(1e9, 0.02); }, {"natural frequency f_n", "1e+09 Hz", "1e+07"});
-  expect_input_error([] { probe_from_modal(160, 0.02, 1e12); }, {"static gain", "[1e-09, 1e+09]"});
+  expect_input_error([] { (void)probe_from_modal(160, 1e308); }, {"damping ratio", "1e+308", "[1e-06, 1000]"});
+  expect_input_error([] { (void)probe_from_modal(160, 1e-9); }, {"damping ratio", "1e-09", "[1e-06, 1000]"});
+  expect_input_error([] { (void)probe_from_modal(1e-300, 0.02); }, {"natural frequency f_n", "1e-300 Hz", "[0.001, 1e+07]"});
+  expect_input_error([] { (void)probe_from_modal(1e9, 0.02); }, {"natural frequency f_n", "1e+09 Hz", "1e+07"});
+  expect_input_error([] { (void)probe_from_modal(160, 0.02, 1e12); }, {"static gain", "[1e-09, 1e+09]"});
   // The ends of the range are a probe: a 1 mHz and a 10 MHz one, xi from 1e-6 to 1e3.
   EXPECT_NO_THROW(probe_from_modal(1e-3, 1e-6));
   EXPECT_NO_THROW(probe_from_modal(1e7, 1e3));
   // A model key that is not a table ("modal = 5" gave f_n = 0 Hz and was written back unreadable).
-  expect_input_error([] { parse_probe_toml("modal = 5\n"); }, {"modal", "5", "must be a table"});
+  expect_input_error([] { (void)parse_probe_toml("modal = 5\n"); }, {"modal", "5", "must be a table"});
 }
 
 TEST(ProbeFile, UnknownKeysBareNumbersAndBadValues) {
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\nmass = 3\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\nmass = 3\n"); },
                      {"modal", "mass", "not a known key"});
-  expect_input_error([] { parse_probe_toml("colour = \"red\"\n[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n"); },
+  expect_input_error([] { (void)parse_probe_toml("colour = \"red\"\n[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n"); },
                      {"colour", "not a known key"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n[uncertainty]\nfoo = 1\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n[uncertainty]\nfoo = 1\n"); },
                      {"uncertainty", "foo"});
   // bare numbers for dimensional fields
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = 160\ndamping_ratio = 0.02\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = 160\ndamping_ratio = 0.02\n"); },
                      {"modal.natural_frequency", "160", "units", "Hz"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160\"\ndamping_ratio = 0.02\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160\"\ndamping_ratio = 0.02\n"); },
                      {"modal.natural_frequency", "bare number", "Hz"});
   expect_input_error(
       [] {
-        parse_probe_toml(R"([physical]
+        (void)parse_probe_toml(R"([physical]
 inertia = 2.2e-5
 damping_ratio = 0.02
 stiffness = "22.234 N*m/rad"
@@ -476,7 +476,7 @@ contact_stiffness = "574 N/m"
       {"physical.inertia", "kg*m^2"});
   expect_input_error(
       [] {
-        parse_probe_toml(R"([physical]
+        (void)parse_probe_toml(R"([physical]
 inertia = "2.2e-5 kg*m^2"
 damping_ratio = 0.02
 stiffness = "22.234 N*m/rad"
@@ -486,28 +486,28 @@ contact_stiffness = "574 N/m"
 )");
       },
       {"physical.stylus_length", "units"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n[uncertainty]\nnatural_frequency = 0.4\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0.02\n[uncertainty]\nnatural_frequency = 0.4\n"); },
                      {"uncertainty.natural_frequency"});
   // wrong units, damping ratio <= 0, NaN, a string for a dimensionless value, not TOML
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160mm\"\ndamping_ratio = 0.02\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160mm\"\ndamping_ratio = 0.02\n"); },
                      {"modal.natural_frequency", "unit"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 0\n"); },
                      {"damping"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = -0.5\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = -0.5\n"); },
                      {"damping"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"0Hz\"\ndamping_ratio = 0.02\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"0Hz\"\ndamping_ratio = 0.02\n"); },
                      {"natural_frequency"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"nan Hz\"\ndamping_ratio = 0.02\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"nan Hz\"\ndamping_ratio = 0.02\n"); },
                      {"natural_frequency", "finite"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = nan\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = nan\n"); },
                      {"modal.damping_ratio", "finite"});
-  expect_input_error([] { parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = \"0.02\"\n"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = \"0.02\"\n"); },
                      {"modal.damping_ratio", "number"});
-  expect_input_error([] { parse_probe_toml("[modal\nnatural_frequency = \"160Hz\"\n", "bad.toml"); },
+  expect_input_error([] { (void)parse_probe_toml("[modal\nnatural_frequency = \"160Hz\"\n", "bad.toml"); },
                      {"bad.toml", "TOML"});
   expect_input_error(
       [] {
-        parse_probe_toml(R"([physical]
+        (void)parse_probe_toml(R"([physical]
 inertia = "2.2e-5 kg*m^2"
 damping = "-1e-4 N*m*s/rad"
 stiffness = "22.234 N*m/rad"
@@ -520,7 +520,7 @@ contact_stiffness = "574 N/m"
 }
 
 TEST(ProbeFile, ExamplesLoad) {
-  const Probe modal = load_probe_file(test::source_path("examples/probe-modal.toml"));
+  const Probe modal = load_probe_file(test::source_path("examples/data/probe-modal.toml"));
   // the paper's prototype: f_n = 144 Hz, xi = 0.0225, K0 = 1, with its [uncertainty] table
   EXPECT_EQ(modal.source, "modal");
   EXPECT_EQ(modal.name, "prototype-modal");
@@ -533,14 +533,14 @@ TEST(ProbeFile, ExamplesLoad) {
   EXPECT_EQ(modal.uncertainty->method, "free-decay fit (paper Fig. 9)");
 
   // Paper Table 1 with the corrected c = 8.85e-4 N m s/rad: xi = 0.02, f_n = 160 Hz
-  const Probe phys = load_probe_file(test::source_path("examples/probe-physical.toml"));
+  const Probe phys = load_probe_file(test::source_path("examples/data/probe-physical.toml"));
   EXPECT_EQ(phys.source, "physical");
   EXPECT_NEAR(phys.natural_frequency_rad_s / (2 * pi), 160.0, 0.01);
   EXPECT_NEAR(phys.damping_ratio, 0.02, 0.0001);
   EXPECT_NEAR(phys.static_gain, 574 * 0.05 * 0.026 / 22.234, 1e-9);
 
   // Eq. 10: f_n = 159.98 Hz, xi = 0.02025
-  const Probe tf = load_probe_file(test::source_path("examples/probe-transfer-function.toml"));
+  const Probe tf = load_probe_file(test::source_path("examples/data/probe-transfer-function.toml"));
   EXPECT_EQ(tf.source, "transfer_function");
   EXPECT_NEAR(tf.natural_frequency_rad_s / (2 * pi), 159.98, 0.005);
   EXPECT_NEAR(tf.damping_ratio, 0.02025, 0.000005);

@@ -670,7 +670,7 @@ TEST(Simulate, LocalEstimateOfASampledProfileNeedsACutoff) {
   EXPECT_FALSE(r.local_estimate_computed);
   EXPECT_NE(r.local_derivatives.find("shorter than the default cutoff"), std::string::npos) << r.local_derivatives;
   opt.local_cutoff_m = 3e-3;
-  scanbound::test::expect_input_error([&] { simulate(p, s, uniform_motion(0.01), opt); }, {"cutoff", "3 mm", "longer than the profile"});
+  scanbound::test::expect_input_error([&] { (void)simulate(p, s, uniform_motion(0.01), opt); }, {"cutoff", "3 mm", "longer than the profile"});
   opt.local_cutoff_m = 0;
   opt.length_m = 4e-3;
   r = simulate(p, sine_surface(1e-6, 1e-3), uniform_motion(0.01), opt);
@@ -691,7 +691,7 @@ TEST(Simulate, BadInput) {
   };
   auto expect_error = [&](const SimulationOptions& o, const Motion& mm, const std::string& fragment) {
     try {
-      simulate(p, s, mm, o);
+      (void)simulate(p, s, mm, o);
       ADD_FAILURE() << "no InputError for " << fragment;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
@@ -711,7 +711,7 @@ TEST(Simulate, BadInput) {
   Probe bad = p;
   bad.damping_ratio = 0;
   EXPECT_THROW(simulate(bad, s, m, opts(10e-3, 0)), InputError);
-  EXPECT_THROW(sine_response_from_rest(bad, 1e-6, 100, 0.1), InputError);
+  EXPECT_THROW((void)sine_response_from_rest(bad, 1e-6, 100, 0.1), InputError);
 }
 
 // Surface::heights and Motion::positions (the block forms simulate() evaluates its input with)

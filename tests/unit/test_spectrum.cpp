@@ -324,7 +324,7 @@ TEST(Spectrum, SweepSamplingAndItsLimit) {
   // 1 Hz, xi = 1e-4: the transient's 7 time constants are 1.1e4 s
   SweepInput slow;
   slow.velocities_m_s = {0.01, 0.2};
-  scanbound::test::expect_input_error([&] { spectrum_sweep(probe_from_modal(1.0, 1e-4), slow); },
+  scanbound::test::expect_input_error([&] { (void)spectrum_sweep(probe_from_modal(1.0, 1e-4), slow); },
                      {"SweepInput.velocities_m_s", "200 mm/s", "samples", "transient", "1592 s", "scanbound curve"});
 }
 
@@ -351,7 +351,7 @@ TEST(Spectrum, SignalChecks) {
   w.segment_length = 50;
   w.overlap = 1.0;
   EXPECT_THROW(welch_psd(z, 1e-3, w), InputError);
-  EXPECT_THROW(parse_window("kaiser"), InputError);
+  EXPECT_THROW((void)parse_window("kaiser"), InputError);
   EXPECT_EQ(parse_window("flattop"), Window::flat_top);
   // Resampling interpolates linearly onto the median step.
   std::vector<double> tj = t;

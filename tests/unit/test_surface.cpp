@@ -112,25 +112,25 @@ TEST(Surface, SpecParsing) {
   EXPECT_NEAR(tilt.height(3e-3), 3e-5, 1e-18);
 
   // bad specs: each an InputError naming what is wrong
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40,spacing=2mm"); }, {"amplitude", "40", "unit"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=2"); }, {"spacing", "unit"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=0mm"); }, {"spacing", "0"});
-  expect_input_error([] { parse_surface_spec("paper-sine+"); }, {"paper-sine+", "empty term", "A+B"});
-  expect_input_error([] { parse_surface_spec("+paper-arc"); }, {"+paper-arc", "empty term"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=-2mm"); }, {"spacing", "-2 mm", "must be a length > 0"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=nanmm"); }, {"spacing", "finite"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um"); }, {"spacing", "required"});
-  expect_input_error([] { parse_surface_spec("sine:spacing=2mm"); }, {"amplitude", "peak-to-valley"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,peak-to-valley=80um,spacing=2mm"); },
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40,spacing=2mm"); }, {"amplitude", "40", "unit"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um,spacing=2"); }, {"spacing", "unit"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um,spacing=0mm"); }, {"spacing", "0"});
+  expect_input_error([] { (void)parse_surface_spec("paper-sine+"); }, {"paper-sine+", "empty term", "A+B"});
+  expect_input_error([] { (void)parse_surface_spec("+paper-arc"); }, {"+paper-arc", "empty term"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um,spacing=-2mm"); }, {"spacing", "-2 mm", "must be a length > 0"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um,spacing=nanmm"); }, {"spacing", "finite"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um"); }, {"spacing", "required"});
+  expect_input_error([] { (void)parse_surface_spec("sine:spacing=2mm"); }, {"amplitude", "peak-to-valley"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um,peak-to-valley=80um,spacing=2mm"); },
                      {"amplitude", "peak-to-valley"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=2mm,colour=red"); }, {"colour"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=2mm,length=-1mm"); }, {"length"});
-  expect_input_error([] { parse_surface_spec("square:amplitude=40um,spacing=2mm"); }, {"square", "not a known surface kind"});
-  expect_input_error([] { parse_surface_spec("paper-circle"); }, {"paper-circle"});
-  expect_input_error([] { parse_surface_spec("paper-arc:height=1um"); }, {"no parameters"});
-  expect_input_error([] { parse_surface_spec(""); }, {"surface"});
-  expect_input_error([] { parse_surface_spec("bump:height=50um,width=0mm"); }, {"width"});
-  expect_input_error([] { parse_surface_spec("sine:amplitude=40um,spacing=2mm+"); }, {"surface"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um,spacing=2mm,colour=red"); }, {"colour"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um,spacing=2mm,length=-1mm"); }, {"length"});
+  expect_input_error([] { (void)parse_surface_spec("square:amplitude=40um,spacing=2mm"); }, {"square", "not a known surface kind"});
+  expect_input_error([] { (void)parse_surface_spec("paper-circle"); }, {"paper-circle"});
+  expect_input_error([] { (void)parse_surface_spec("paper-arc:height=1um"); }, {"no parameters"});
+  expect_input_error([] { (void)parse_surface_spec(""); }, {"surface"});
+  expect_input_error([] { (void)parse_surface_spec("bump:height=50um,width=0mm"); }, {"width"});
+  expect_input_error([] { (void)parse_surface_spec("sine:amplitude=40um,spacing=2mm+"); }, {"surface"});
 }
 
 TEST(Surface, SumsAddHeightsSlopesCurvatures) {
@@ -219,11 +219,11 @@ TEST(Surface, SampledSlopeAndCurvatureAreExactForQuadratics) {
 }
 
 TEST(Surface, SampledProfileRules) {
-  expect_input_error([] { sampled_surface({{0.0}, {0.0}}); }, {"at least 2"});
-  expect_input_error([] { sampled_surface({{0.0, 1e-3}, {0.0}}); }, {"profile"});
-  expect_input_error([] { sampled_surface({{0.0, 1e-3, 1e-3}, {0.0, 1e-6, 2e-6}}); }, {"row 3", "strictly increasing"});
-  expect_input_error([] { sampled_surface({{0.0, 2e-3, 1e-3}, {0.0, 1e-6, 2e-6}}); }, {"row 3", "strictly increasing"});
-  expect_input_error([] { sampled_surface({{0.0, 1e-3}, {0.0, NAN}}); }, {"not finite"});
+  expect_input_error([] { (void)sampled_surface({{0.0}, {0.0}}); }, {"at least 2"});
+  expect_input_error([] { (void)sampled_surface({{0.0, 1e-3}, {0.0}}); }, {"profile"});
+  expect_input_error([] { (void)sampled_surface({{0.0, 1e-3, 1e-3}, {0.0, 1e-6, 2e-6}}); }, {"row 3", "strictly increasing"});
+  expect_input_error([] { (void)sampled_surface({{0.0, 2e-3, 1e-3}, {0.0, 1e-6, 2e-6}}); }, {"row 3", "strictly increasing"});
+  expect_input_error([] { (void)sampled_surface({{0.0, 1e-3}, {0.0, NAN}}); }, {"not finite"});
 }
 
 // ---- CSV profiles ------------------------------------------------------------------------------
@@ -253,37 +253,37 @@ TEST(SurfaceCsv, BadFiles) {
     return p;
   };
   const std::string missing = (dir / "missing.csv").string();
-  expect_input_error([&] { load_surface_csv(missing); }, {missing, "does not exist"});
-  expect_input_error([&] { parse_surface_spec(missing); }, {missing, "does not exist"});
+  expect_input_error([&] { (void)load_surface_csv(missing); }, {missing, "does not exist"});
+  expect_input_error([&] { (void)parse_surface_spec(missing); }, {missing, "does not exist"});
   const auto empty = file("empty.csv", "");
-  expect_input_error([&] { load_surface_csv(empty); }, {empty, "empty"});
+  expect_input_error([&] { (void)load_surface_csv(empty); }, {empty, "empty"});
   const auto blank = file("blank.csv", "\n\n# only a comment\n");
-  expect_input_error([&] { load_surface_csv(blank); }, {blank, "empty"});
+  expect_input_error([&] { (void)load_surface_csv(blank); }, {blank, "empty"});
   const auto noheader = file("noheader.csv", "0,0\n1,2\n");
-  expect_input_error([&] { load_surface_csv(noheader); }, {noheader, "header"});
+  expect_input_error([&] { (void)load_surface_csv(noheader); }, {noheader, "header"});
   const auto nounit = file("nounit.csv", "x,z\n0,0\n1,2\n");
-  expect_input_error([&] { load_surface_csv(nounit); }, {nounit, "unit"});
+  expect_input_error([&] { (void)load_surface_csv(nounit); }, {nounit, "unit"});
   const auto halfunit = file("halfunit.csv", "x_mm,z\n0,0\n1,2\n");
-  expect_input_error([&] { load_surface_csv(halfunit); }, {halfunit, "'z'", "unit"});
+  expect_input_error([&] { (void)load_surface_csv(halfunit); }, {halfunit, "'z'", "unit"});
   const auto badunit = file("badunit.csv", "x_s,z_um\n0,0\n1,2\n");
-  expect_input_error([&] { load_surface_csv(badunit); }, {badunit, "unit"});
+  expect_input_error([&] { (void)load_surface_csv(badunit); }, {badunit, "unit"});
   const auto nonnum = file("nonnum.csv", "x_mm,z_um\n0,0\n1,abc\n2,1\n");
-  expect_input_error([&] { load_surface_csv(nonnum); }, {nonnum, "abc", "line 3", "not a number"});
+  expect_input_error([&] { (void)load_surface_csv(nonnum); }, {nonnum, "abc", "line 3", "not a number"});
   const auto nancell = file("nancell.csv", "x_mm,z_um\n0,0\n1,nan\n");
-  expect_input_error([&] { load_surface_csv(nancell); }, {nancell, "line 3"});
+  expect_input_error([&] { (void)load_surface_csv(nancell); }, {nancell, "line 3"});
   const auto ragged = file("ragged.csv", "x_mm,z_um\n0,0\n1\n");
-  expect_input_error([&] { load_surface_csv(ragged); }, {ragged, "line 3"});
+  expect_input_error([&] { (void)load_surface_csv(ragged); }, {ragged, "line 3"});
   const auto nonincr = file("nonincr.csv", "x_mm,z_um\n0,0\n2,1\n1,2\n");
-  expect_input_error([&] { load_surface_csv(nonincr); }, {nonincr, "strictly increasing"});
+  expect_input_error([&] { (void)load_surface_csv(nonincr); }, {nonincr, "strictly increasing"});
   const auto repeated = file("repeated.csv", "x_mm,z_um\n0,0\n1,1\n1,2\n");
-  expect_input_error([&] { load_surface_csv(repeated); }, {repeated, "strictly increasing"});
+  expect_input_error([&] { (void)load_surface_csv(repeated); }, {repeated, "strictly increasing"});
   const auto onerow = file("onerow.csv", "x_mm,z_um\n0,0\n");
-  expect_input_error([&] { load_surface_csv(onerow); }, {onerow, "at least 2 rows"});
+  expect_input_error([&] { (void)load_surface_csv(onerow); }, {onerow, "at least 2 rows"});
   const auto headeronly = file("headeronly.csv", "x_mm,z_um\n");
-  expect_input_error([&] { load_surface_csv(headeronly); }, {headeronly, "at least 2 rows"});
+  expect_input_error([&] { (void)load_surface_csv(headeronly); }, {headeronly, "at least 2 rows"});
   const auto onecol = file("onecol.csv", "x_mm\n0\n1\n");
-  expect_input_error([&] { load_surface_csv(onecol); }, {onecol, "column"});
-  expect_input_error([&] { load_surface_csv(dir.string()); }, {"directory"});
+  expect_input_error([&] { (void)load_surface_csv(onecol); }, {onecol, "column"});
+  expect_input_error([&] { (void)load_surface_csv(dir.string()); }, {"directory"});
   fs::remove_all(dir);
 }
 

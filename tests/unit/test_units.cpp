@@ -66,7 +66,7 @@ TEST(Units, UnitFactorMatchesSIDefinitions) {
   EXPECT_DOUBLE_EQ(unit_factor("mm/min", Quantity::velocity, "p"), 1e-3 / 60);
   EXPECT_DOUBLE_EQ(unit_factor("rad/s", Quantity::frequency, "p"), 1 / (2 * std::numbers::pi));
   EXPECT_DOUBLE_EQ(unit_factor("us", Quantity::time, "p"), 1e-6);
-  EXPECT_THROW(unit_factor("mm", Quantity::time, "p"), InputError);
+  EXPECT_THROW((void)unit_factor("mm", Quantity::time, "p"), InputError);
 }
 
 // A bare number for a dimensional quantity: InputError naming the parameter, the value and the
@@ -83,7 +83,7 @@ TEST(Units, BareNumberNamesTheAcceptedUnits) {
                   {Quantity::time, {"s", "ms", "us"}}};
   for (const auto& b : bs) {
     try {
-      parse_quantity("42", b.q, "--spacing");
+      (void)parse_quantity("42", b.q, "--spacing");
       ADD_FAILURE() << "bare number accepted for " << quantity_name(b.q);
     } catch (const InputError& e) {
       const std::string msg = e.what();
@@ -97,7 +97,7 @@ TEST(Units, BareNumberNamesTheAcceptedUnits) {
   }
   // µ is accepted for u and the message says so for lengths and times.
   try {
-    parse_quantity("5", Quantity::length, "x");
+    (void)parse_quantity("5", Quantity::length, "x");
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("\xC2\xB5"), std::string::npos) << e.what();
@@ -112,7 +112,7 @@ TEST(Units, UnknownUnitsAreRejected) {
       {"2 MM", Quantity::length}};
   for (auto [text, q] : bad) {
     try {
-      parse_quantity(text, q, "--opt");
+      (void)parse_quantity(text, q, "--opt");
       ADD_FAILURE() << "accepted: " << text;
     } catch (const InputError& e) {
       const std::string msg = e.what();
@@ -126,7 +126,7 @@ TEST(Units, NaNAndInfinityAreRejected) {
   for (const char* text : {"nan mm", "NaN mm", "inf mm", "-inf mm", "infinity mm", "nanmm", "1e999 mm", "nan",
                            "inf"}) {
     try {
-      parse_quantity(text, Quantity::length, "--amplitude");
+      (void)parse_quantity(text, Quantity::length, "--amplitude");
       ADD_FAILURE() << "accepted: " << text;
     } catch (const InputError& e) {
       EXPECT_EQ(e.parameter(), "--amplitude");
@@ -134,7 +134,7 @@ TEST(Units, NaNAndInfinityAreRejected) {
     }
   }
   try {
-    parse_quantity("nan mm", Quantity::length, "--amplitude");
+    (void)parse_quantity("nan mm", Quantity::length, "--amplitude");
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos) << e.what();
   }
@@ -142,7 +142,7 @@ TEST(Units, NaNAndInfinityAreRejected) {
 
 TEST(Units, MalformedTextIsRejected) {
   for (const char* text : {"", "   ", "mm", "abc", "1..2mm", "1,5mm", "1 2 mm"}) {
-    EXPECT_THROW(parse_quantity(text, Quantity::length, "--x"), InputError) << "'" << text << "'";
+    EXPECT_THROW((void)parse_quantity(text, Quantity::length, "--x"), InputError) << "'" << text << "'";
   }
 }
 
@@ -157,7 +157,7 @@ TEST(Units, Ranges) {
   for (const char* text : {"0mm/s:10mm/s", "-1mm/s:10mm/s", "10mm/s:2mm/s", "5mm/s:5mm/s", "2:600",
                            "2mm/s", "2mm/s:", ":600mm/s", "nan mm/s:1m/s", "1mm/s:inf m/s"}) {
     try {
-      parse_range(text, Quantity::velocity, "--velocities");
+      (void)parse_range(text, Quantity::velocity, "--velocities");
       ADD_FAILURE() << "accepted: " << text;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("--velocities"), std::string::npos) << e.what();
@@ -169,7 +169,7 @@ TEST(Units, PlainNumbers) {
   EXPECT_DOUBLE_EQ(parse_number("0.02", "damping_ratio"), 0.02);
   EXPECT_DOUBLE_EQ(parse_number(" 1e-3 ", "x"), 1e-3);
   for (const char* text : {"", "0.02x", "nan", "inf", "abc", "1 mm"})
-    EXPECT_THROW(parse_number(text, "damping_ratio"), InputError) << text;
+    EXPECT_THROW((void)parse_number(text, "damping_ratio"), InputError) << text;
 }
 
 TEST(Units, ZeroIsFormattedInTheSIUnit) {

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Synthetic free-decay recordings for `scanbound identify` (examples/decay-*.csv).
+"""Synthetic free-decay recordings for `scanbound identify` (examples/data/decay-*.csv).
 
 The free response of the second-order probe model released from rest at deflection d (docs/design.md
 section 1), with a contact segment before the release, an offset, a slow drift and Gaussian noise:
@@ -8,7 +8,7 @@ section 1), with a contact segment before the release, an offset, a slow drift a
     t >= t_r:  z = z0 + z1 t + d exp(-s u) (cos(w_d u) + s/w_d sin(w_d u)),  u = t - t_r,
                s = xi w_n, w_d = w_n sqrt(1 - xi^2)
 
-Run: /usr/bin/python3 examples/make_decay.py   (numpy; seeded, so the files are reproducible)
+Run: /usr/bin/python3 examples/data/make_decay.py   (numpy; seeded, so the files are reproducible)
 """
 import os
 import numpy as np
@@ -44,10 +44,10 @@ def write(name, t, z, comment):
 t, z = decay(144, 0.0225, 5000, 0.8, 0.1003, 30e-6, 0.1e-6, 2e-6, 1e-6, seed=9)
 write("decay-prototype.csv", t, z,
       "synthetic free decay of the paper's prototype: f_n = 144 Hz, xi = 0.0225, release at 0.1003 s "
-      "(examples/make_decay.py)")
+      "(examples/data/make_decay.py)")
 
 # A stiffer probe whose first swings exceed the sensor's +-25 um range (clipped samples).
 t, z = decay(850, 0.01, 12000, 0.5, 0.05004, 32e-6, 0.05e-6, 0.0, -4e-6, seed=4, clip=25e-6)
 write("decay-clipped.csv", t, z,
       "synthetic free decay, f_n = 850 Hz, xi = 0.01, clipped at +-25 um, release at 0.05004 s "
-      "(examples/make_decay.py)")
+      "(examples/data/make_decay.py)")

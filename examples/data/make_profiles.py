@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Sampled profiles for `scanbound plan` (regenerate with: python3 examples/make_profiles.py).
+"""Sampled profiles for `scanbound plan` (regenerate with: /usr/bin/python3 examples/data/make_profiles.py).
 
 profile-waviness.csv: 40 um semi-amplitude waviness at 4 mm plus 8 um at 1.1 mm, 20 mm long, sampled
   every 2 um, with 20 nm white noise (seed 1): plan it with the default ISO cutoff (0.25 mm).
