@@ -146,6 +146,8 @@ const char* to_string(Verdict v) {
   return "?";
 }
 
+// A table, one entry per claim of the paper (long by content, not by logic: each entry is a few lines
+// of data and the computation that checks it).
 std::vector<Claim> paper_claims() {
   const Probe t1 = builtin_probe("paper-table1");
   const Probe e10 = builtin_probe("paper-eq10");
@@ -436,6 +438,7 @@ std::vector<Claim> paper_claims() {
 }
 
 // ---------------------------------------------------------------------------------------------
+// A table, one entry per figure of the paper (long by content, as paper_claims).
 std::vector<PaperFigure> paper_figures() {
   const Probe t1 = builtin_probe("paper-table1");
   const Probe e10 = builtin_probe("paper-eq10");

@@ -187,6 +187,8 @@ std::vector<ProfileWavelength> dominant_wavelengths(const SampledProfile& profil
   return wavelengths_of(profile, profile_spectrum(profile), max_count);
 }
 
+// The page, section by section in the order it is read (probe, profile content, curve, accelerated
+// scans, spectrum, plan): long because the page is; each section is a short block under its heading.
 ReportSummary build_report(const ReportInput& in) {
   const Probe& p = in.probe;
   validate(p);

@@ -99,91 +99,126 @@ std::pair<double, double> sampled_range(const Surface& s) {
 }
 }  // namespace
 
-SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
-  validate(p);
+namespace {
+
+// Step 1: the time grid. The scan runs for the given duration, else until x reaches the length (the
+// given one, else the surface's); the step is the given one, else choose_time_step's, then shrunk so
+// that n - 1 whole steps cover the duration exactly.
+struct TimeGrid {
+  double length = 0;    // [m]
+  double duration = 0;  // [s]
+  double dt = 0;        // [s]
+  std::size_t n = 0;    // samples
+};
+TimeGrid time_grid(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
   if (opt.length_m && !(*opt.length_m > 0 && std::isfinite(*opt.length_m)))
     throw InputError("SimulationOptions.length_m", format_value(*opt.length_m), "must be a finite length > 0");
-  const double length = opt.length_m.value_or(s.length());
+  TimeGrid g;
+  g.length = opt.length_m.value_or(s.length());
   if (opt.duration_s && !(*opt.duration_s > 0 && std::isfinite(*opt.duration_s)))
     throw InputError("SimulationOptions.duration_s", format_value(*opt.duration_s), "must be a finite time > 0");
-  double duration = opt.duration_s.value_or(0);
+  g.duration = opt.duration_s.value_or(0);
   if (!opt.duration_s) {
-    if (!(length > 0))
+    if (!(g.length > 0))
       throw InputError("SimulationOptions.length_m", "0",
                        "is required: the surface has no natural length; give SimulationOptions.length_m (e.g. 10mm)");
-    duration = m.time_at(length);
-    if (!std::isfinite(duration))
+    g.duration = m.time_at(g.length);
+    if (!std::isfinite(g.duration))
       throw InputError("motion", m.description(),
-                       fmt::format("never reaches the scan length {}", format_quantity(length, Quantity::length)));
+                       fmt::format("never reaches the scan length {}", format_quantity(g.length, Quantity::length)));
   }
   if (opt.time_step_s && !(*opt.time_step_s > 0 && std::isfinite(*opt.time_step_s)))
     throw InputError("SimulationOptions.time_step_s", format_value(*opt.time_step_s), "must be a finite time > 0");
-  double dt = opt.time_step_s ? *opt.time_step_s : choose_time_step(p, s, m);
-  const double steps = std::ceil(duration / dt - 1e-9);
+  g.dt = opt.time_step_s ? *opt.time_step_s : choose_time_step(p, s, m);
+  const double steps = std::ceil(g.duration / g.dt - 1e-9);
   if (steps + 1 > static_cast<double>(opt.max_samples))
-    throw InputError("SimulationOptions.time_step_s", format_quantity(dt, Quantity::time),
+    throw InputError("SimulationOptions.time_step_s", format_quantity(g.dt, Quantity::time),
                      fmt::format("gives {:.3g} samples over {}, more than the limit {}: use a larger "
                                  "SimulationOptions.time_step_s or a shorter SimulationOptions.length_m",
-                                 steps + 1, format_quantity(duration, Quantity::time), opt.max_samples));
-  const std::size_t n = static_cast<std::size_t>(std::max(1.0, steps)) + 1;
-  if (duration > 0) dt = duration / static_cast<double>(n - 1);
+                                 steps + 1, format_quantity(g.duration, Quantity::time), opt.max_samples));
+  g.n = static_cast<std::size_t>(std::max(1.0, steps)) + 1;
+  if (g.duration > 0) g.dt = g.duration / static_cast<double>(g.n - 1);
+  return g;
+}
+
+// Step 2: the derivatives of the local estimate: the surface's own, or for sampled data those of its
+// Gaussian mean line (the same smoothing the planner applies); without one, no estimate. Records in
+// r which derivatives were used, or why there is no estimate.
+struct LocalSetup {
+  bool on = false;
+  Surface deriv;  // the surface whose slope and curvature the estimate uses
+  double from = -std::numeric_limits<double>::infinity(), to = std::numeric_limits<double>::infinity();  // [m]
+};
+LocalSetup local_setup(const Surface& s, const SimulationOptions& opt, SimulationResult& r) {
+  LocalSetup ls{opt.local_estimate, s};
+  if (!ls.on) return ls;
+  if (opt.local_cutoff_m && !(*opt.local_cutoff_m >= 0 && std::isfinite(*opt.local_cutoff_m)))
+    throw InputError("SimulationOptions.local_cutoff_m", format_value(*opt.local_cutoff_m),
+                     "must be a finite length >= 0 (0 for none; not given for the default)");
+  r.local_derivatives = "the surface's analytic slope and curvature";
+  if (has_sampled_component(s)) {
+    // The filter's default cutoff, the planner's default_plan_cutoff_m (plan.hpp is a layer above this
+    // one; test_simulate.cpp holds the two equal).
+    const double cutoff = opt.local_cutoff_m.value_or(GaussianFilterOptions{}.cutoff_m);
+    const auto [from, to] = sampled_range(s);
+    const double span = to - from;
+    if (cutoff == 0) {
+      ls.on = false;
+      r.local_derivatives = "none: a sampled profile's slope and curvature need a smoothing cutoff (the raw "
+                            "samples' differences are dominated by their noise and steps); give one, e.g. 0.25 mm";
+    } else if (cutoff > span && !opt.local_cutoff_m) {
+      ls.on = false;
+      r.local_derivatives = fmt::format("none: the profile ({}) is shorter than the default cutoff {} of the "
+                                        "mean line its slope and curvature would come from; give a shorter cutoff",
+                                        format_quantity(span, Quantity::length), format_quantity(cutoff, Quantity::length));
+    } else {
+      ls.deriv = mean_line_surface(s, cutoff);
+      r.local_cutoff_m = cutoff;
+      // Within the kernel's reach (truncation x cutoff) of an end the filter's weights are cut and
+      // renormalised: the mean line keeps the local mean there, not the slope and curvature (on a
+      // 40 um / 4 mm waviness at 30 mm/s its e_local was 0.5 um off within 0.2 mm of the ends, against
+      // 0.34 um of signal). The maximum is taken where the kernel is whole.
+      const double reach = GaussianFilterOptions{}.truncation * cutoff;
+      ls.from = from + reach;
+      ls.to = to - reach;
+      r.local_derivatives = fmt::format("the slope and curvature of the ISO 16610-21 Gaussian mean line at cutoff {} "
+                                        "(three-point differences; wavelengths below the cutoff are not in the "
+                                        "estimate); its maximum is taken over x = {} .. {}, where the filter's kernel "
+                                        "is not cut by the profile's ends",
+                                        format_quantity(cutoff, Quantity::length), format_quantity(ls.from, Quantity::length),
+                                        format_quantity(ls.to, Quantity::length));
+      if (!(ls.to > ls.from)) {
+        ls.on = false;
+        r.local_cutoff_m = 0;
+        r.local_derivatives = fmt::format("none: the profile ({}) is shorter than twice the cutoff {}, so its mean "
+                                          "line is cut by the ends everywhere; give a shorter cutoff",
+                                          format_quantity(span, Quantity::length), format_quantity(cutoff, Quantity::length));
+      }
+    }
+  }
+  r.local_estimate_computed = ls.on;
+  return ls;
+}
+
+}  // namespace
+
+// The pipeline: time grid (step 1), local-estimate setup (step 2), then step 3, the block loop, and
+// the summary. The loop stays in this function on purpose (about 90 lines): its sink is a lambda over
+// the loop's locals with compile-time keep/local flags, which keeps the accumulators in registers and
+// the summary-only loop free of calls; split across functions they would go through memory.
+SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
+  validate(p);
+  const TimeGrid g = time_grid(p, s, m, opt);
+  const std::size_t n = g.n;
+  const double dt = g.dt;
   const DiscreteSystem sys = discretize_foh(p, dt);
   const double x0 = s.start();
 
   SimulationResult r;
-  // The derivatives of the local estimate: the surface's own, or for sampled data those of its
-  // Gaussian mean line (the same smoothing the planner applies); without one, no estimate.
-  Surface deriv = s;
-  bool local = opt.local_estimate;
-  double local_from = -std::numeric_limits<double>::infinity(), local_to = std::numeric_limits<double>::infinity();
-  if (local) {
-    if (opt.local_cutoff_m && !(*opt.local_cutoff_m >= 0 && std::isfinite(*opt.local_cutoff_m)))
-      throw InputError("SimulationOptions.local_cutoff_m", format_value(*opt.local_cutoff_m),
-                       "must be a finite length >= 0 (0 for none; not given for the default)");
-    r.local_derivatives = "the surface's analytic slope and curvature";
-    if (has_sampled_component(s)) {
-      // The filter's default cutoff, the planner's default_plan_cutoff_m (plan.hpp is a layer above this
-      // one; test_simulate.cpp holds the two equal).
-      const double cutoff = opt.local_cutoff_m.value_or(GaussianFilterOptions{}.cutoff_m);
-      const auto [from, to] = sampled_range(s);
-      const double span = to - from;
-      if (cutoff == 0) {
-        local = false;
-        r.local_derivatives = "none: a sampled profile's slope and curvature need a smoothing cutoff (the raw "
-                              "samples' differences are dominated by their noise and steps); give one, e.g. 0.25 mm";
-      } else if (cutoff > span && !opt.local_cutoff_m) {
-        local = false;
-        r.local_derivatives = fmt::format("none: the profile ({}) is shorter than the default cutoff {} of the "
-                                          "mean line its slope and curvature would come from; give a shorter cutoff",
-                                          format_quantity(span, Quantity::length), format_quantity(cutoff, Quantity::length));
-      } else {
-        deriv = mean_line_surface(s, cutoff);
-        r.local_cutoff_m = cutoff;
-        // Within the kernel's reach (truncation x cutoff) of an end the filter's weights are cut and
-        // renormalised: the mean line keeps the local mean there, not the slope and curvature (on a
-        // 40 um / 4 mm waviness at 30 mm/s its e_local was 0.5 um off within 0.2 mm of the ends, against
-        // 0.34 um of signal). The maximum is taken where the kernel is whole.
-        const double reach = GaussianFilterOptions{}.truncation * cutoff;
-        local_from = from + reach;
-        local_to = to - reach;
-        r.local_derivatives = fmt::format("the slope and curvature of the ISO 16610-21 Gaussian mean line at cutoff {} "
-                                          "(three-point differences; wavelengths below the cutoff are not in the "
-                                          "estimate); its maximum is taken over x = {} .. {}, where the filter's kernel "
-                                          "is not cut by the profile's ends",
-                                          format_quantity(cutoff, Quantity::length),
-                                          format_quantity(local_from, Quantity::length),
-                                          format_quantity(local_to, Quantity::length));
-        if (!(local_to > local_from)) {
-          local = false;
-          r.local_cutoff_m = 0;
-          r.local_derivatives = fmt::format("none: the profile ({}) is shorter than twice the cutoff {}, so its mean "
-                                            "line is cut by the ends everywhere; give a shorter cutoff",
-                                            format_quantity(span, Quantity::length), format_quantity(cutoff, Quantity::length));
-        }
-      }
-    }
-    r.local_estimate_computed = local;
-  }
+  const LocalSetup ls = local_setup(s, opt, r);
+  const bool local = ls.on;
+  const Surface& deriv = ls.deriv;
+  const double local_from = ls.from, local_to = ls.to;
   r.samples = n;
   r.duration_s = dt * static_cast<double>(n - 1);
   r.time_step_s = dt;
