@@ -17,6 +17,10 @@ option(SCANBOUND_BUILD_BENCH "Build the benchmarks (make bench)" OFF)
 option(SCANBOUND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SCANBOUND_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
 option(SCANBOUND_BUILD_FUZZ "Build the parsers' fuzz targets with libFuzzer (clang; make fuzz)" OFF)
+# Build speed (docs/develop.md, "Build setup"): precompiled headers for the library, the CLI and the
+# tests, and the CLI's files compiled in two unity batches. Neither changes what is built, only how fast.
+option(SCANBOUND_PCH "Precompiled headers (third-party and standard headers) for scanbound's targets" ON)
+option(SCANBOUND_UNITY_CLI "Compile cli/*.cpp as a unity build (two batches)" ${PROJECT_IS_TOP_LEVEL})
 
 if(PROJECT_IS_TOP_LEVEL)
   set(CMAKE_CXX_STANDARD 20)
@@ -121,6 +125,26 @@ if(SCANBOUND_INSTALL)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/scanboundConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/scanboundConfigVersion.cmake
           DESTINATION ${SCANBOUND_CMAKE_DIR})
   install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/scanbound)
+endif()
+
+# Build speed: half of a library file's compile time is parsing Eigen, fmt and the standard headers.
+if(SCANBOUND_PCH)
+  target_precompile_headers(scanbound_core PRIVATE <Eigen/Core> <fmt/format.h>
+                            <algorithm> <cmath> <cstddef> <limits> <numbers> <string> <vector>)
+endif()
+# Every cli/*.cpp parses CLI11, nlohmann-json and fmt and generates code for the same
+# header-only CLI11 functions and JSON instantiations; two unity batches (one per core) do that twice
+# instead of once per file, and the precompiled header takes the parsing out of each batch.
+if(TARGET scanbound_cli)
+  if(SCANBOUND_UNITY_CLI)
+    list(LENGTH SCANBOUND_CLI_SOURCES n)
+    math(EXPR batch "(${n} + 1) / 2")
+    set_target_properties(scanbound_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
+  endif()
+  if(SCANBOUND_PCH)
+    target_precompile_headers(scanbound_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>
+                              <algorithm> <cmath> <filesystem> <functional> <iostream> <set> <string> <vector>)
+  endif()
 endif()
 
 if(SCANBOUND_BUILD_TESTS)

@@ -40,8 +40,12 @@ test: deps-test build
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# -O1 -g1 (line tables: stack traces keep file and line) instead of RelWithDebInfo's -O2 -g: the
+# sanitizer build takes about half the CPU time, and its tests run about as fast (bench/README.md, "CI time").
+SAN_FLAGS ?= -O1 -g1 -DNDEBUG
 test-san: deps-test
-	cmake -S . -B $(BUILD_SAN) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCANBOUND_SANITIZE=ON
+	cmake -S . -B $(BUILD_SAN) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCANBOUND_SANITIZE=ON \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SAN_FLAGS)"
 	cmake --build $(BUILD_SAN) -j $(JOBS)
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS) -LE nosan

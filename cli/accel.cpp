@@ -113,7 +113,7 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
   if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
-const CommandRegistration reg(30, [](CLI::App& app, GlobalOptions& g) {
+const CommandRegistration reg_accel(30, [](CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<AccelOptions>();
   auto* sub = app.add_subcommand("accel", "Peak heights and ΔA of scans accelerated from rest over a sine");
   sub->add_option("--amplitude", o->amplitude, "Sine semi-amplitude A, e.g. 40um");

@@ -140,7 +140,7 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
-const CommandRegistration reg(20, [](CLI::App& app, GlobalOptions& g) {
+const CommandRegistration reg_curve(20, [](CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<CurveOptions>();
   auto* sub = app.add_subcommand("curve", "Velocity-amplitude curve of a sine surface: stages, resonance, allowable velocity");
   sub->add_option("--amplitude", o->amplitude, "Sine semi-amplitude A, e.g. 40um");

@@ -103,7 +103,7 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
   if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
-const CommandRegistration reg(70, [](CLI::App& app, GlobalOptions& g) {
+const CommandRegistration reg_identify(70, [](CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<IdentifyCliOptions>();
   auto* sub = app.add_subcommand(
       "identify", "Identify the probe (f_n, xi with uncertainties) from a free-decay recording; -o FILE.toml saves it");

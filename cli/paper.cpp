@@ -7,7 +7,7 @@
 namespace scanbound::cli {
 namespace {
 
-const CommandRegistration reg(90, [](CLI::App& app, GlobalOptions& g) {
+const CommandRegistration reg_paper(90, [](CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand(
       "paper", "Reproduce the paper: figures 4a-d, 5a-b, 6a-b, 7a-b, 10 and a table of every claim (-o DIR)");
   sub->callback([&g] {

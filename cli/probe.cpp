@@ -65,7 +65,7 @@ void print_text(const Probe& p) {
   if (!p.note.empty()) fmt::print("  note: {}\n", p.note);
 }
 
-const CommandRegistration reg(10, [](CLI::App& app, GlobalOptions& g) {
+const CommandRegistration reg_probe(10, [](CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand("probe", "Show the probe's derived quantities (-o FILE.toml saves it as a probe file)");
   sub->callback([&g] {
     check_output_path(g.output, "-o", {".toml"});

@@ -13,7 +13,7 @@ struct ReportOptions {
               amplitude, spacing, measure = "form";
 };
 
-const CommandRegistration reg(95, [](CLI::App& app, GlobalOptions& g) {
+const CommandRegistration reg_report(95, [](CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<ReportOptions>();
   auto* sub = app.add_subcommand("report", "One self-contained HTML report of every analysis (-o report.html)");
   sub->add_option("--surface", o->surface, "Surface to plan (as for plan/simulate)")->capture_default_str();

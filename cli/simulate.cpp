@@ -149,7 +149,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
   if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
-const CommandRegistration reg(40, [](CLI::App& app, GlobalOptions& g) {
+const CommandRegistration reg_simulate(40, [](CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<SimulateOptions>();
   auto* sub = app.add_subcommand("simulate", "Exact simulation of the indicated profile for a surface and a motion");
   sub->add_option("--surface", o->surface,

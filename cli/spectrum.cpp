@@ -335,7 +335,7 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
   if (plot) fmt::print("  figure written to {}\n", g.plot);
 }
 
-const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
+const CommandRegistration reg_spectrum(60, [](CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<SpectrumCliOptions>();
   auto* sub = app.add_subcommand(
       "spectrum",

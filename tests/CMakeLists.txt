@@ -1,32 +1,50 @@
-# Unit and reference tests: one GoogleTest executable per tests/unit/*.cpp (registered per test case).
+# Unit and reference tests: GoogleTest, tests/unit/*.cpp.
 find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # odeint (header-only): the independent integrator, tests only
 find_package(PNG REQUIRED)  # libpng (Debian libpng-dev): decodes figures and browser screenshots in the plot tests
 include(GoogleTest)
 
-file(GLOB SCANBOUND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
-foreach(src ${SCANBOUND_TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  if(name STREQUAL "test_examples" AND NOT SCANBOUND_BUILD_EXAMPLES)
-    continue()
+# Two executables, each registered per test case (ctest runs every case in its own process):
+# scanbound_library_tests from tests/unit/test_*.cpp, scanbound_cli_tests from tests/unit/cli_*.cpp.
+# Fewer executables link faster than one per file; both share one precompiled header of the heavy
+# third-party headers (GoogleTest, nlohmann-json, fmt, Eigen, Boost.Odeint), which is most of each
+# file's compile time (docs/develop.md, "Build setup").
+file(GLOB SCANBOUND_LIBRARY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+file(GLOB SCANBOUND_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/cli_*.cpp)
+if(NOT SCANBOUND_BUILD_EXAMPLES)
+  list(REMOVE_ITEM SCANBOUND_LIBRARY_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_examples.cpp)
+endif()
+set(SCANBOUND_TEST_PCH_HEADERS
+  <gtest/gtest.h> <nlohmann/json.hpp> <fmt/format.h> <Eigen/Core> <Eigen/Dense> <boost/numeric/odeint.hpp>
+  <algorithm> <array> <chrono> <cmath> <complex> <cstdio> <cstdlib> <filesystem> <fstream> <functional>
+  <limits> <map> <numbers> <random> <regex> <set> <sstream> <string> <vector>)
+foreach(group library cli)
+  set(name scanbound_${group}_tests)
+  if(group STREQUAL "library")
+    add_executable(${name} ${SCANBOUND_LIBRARY_TEST_SOURCES})
+  else()
+    add_executable(${name} ${SCANBOUND_CLI_TEST_SOURCES})
   endif()
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE scanbound::plot fmt::fmt nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main Boost::headers)
-  if(name MATCHES "plot|paper")
-    target_link_libraries(${name} PRIVATE PNG::PNG)
-  endif()
+  target_link_libraries(${name} PRIVATE scanbound::plot fmt::fmt nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main
+                                        Boost::headers PNG::PNG)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     SCANBOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SCANBOUND_CLI="$<TARGET_FILE:scanbound_cli>")
-  if(name STREQUAL "test_examples")
-    target_compile_definitions(${name} PRIVATE
-      EXAMPLE_01="$<TARGET_FILE:example_01_simulate>" EXAMPLE_02="$<TARGET_FILE:example_02_plan>"
-      EXAMPLE_03="$<TARGET_FILE:example_03_identify>" EXAMPLE_04="$<TARGET_FILE:example_04_spectrum>")
-    add_dependencies(${name} example_01_simulate example_02_plan example_03_identify example_04_spectrum)
+  if(SCANBOUND_PCH)
+    if(group STREQUAL "library")
+      target_precompile_headers(${name} PRIVATE ${SCANBOUND_TEST_PCH_HEADERS})
+    else()
+      target_precompile_headers(${name} REUSE_FROM scanbound_library_tests)
+    endif()
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+if(SCANBOUND_BUILD_EXAMPLES)
+  set_source_files_properties(unit/test_examples.cpp PROPERTIES COMPILE_DEFINITIONS
+    "EXAMPLE_01=\"$<TARGET_FILE:example_01_simulate>\";EXAMPLE_02=\"$<TARGET_FILE:example_02_plan>\";EXAMPLE_03=\"$<TARGET_FILE:example_03_identify>\";EXAMPLE_04=\"$<TARGET_FILE:example_04_spectrum>\"")
+  add_dependencies(scanbound_library_tests example_01_simulate example_02_plan example_03_identify example_04_spectrum)
+endif()
 
 # CLI tests are GoogleTest cases too (tests/unit/cli_*.cpp): they run the built program through
 # tests/support.hpp's run_cli and match its output, exit code and files.
@@ -37,5 +55,6 @@ add_test(NAME Consumer.FindPackageAfterInstall
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh install ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME Consumer.AddSubdirectory
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh subdir ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# COST: started first, so that the other cases fill the second core while they build.
 set_tests_properties(Consumer.FindPackageAfterInstall Consumer.AddSubdirectory PROPERTIES
-                     LABELS nosan TIMEOUT 900)
+                     LABELS nosan TIMEOUT 900 COST 1000)
