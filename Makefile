@@ -40,8 +40,8 @@ test: deps-test build
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# -O1 -g1 (line tables: stack traces keep file and line) instead of RelWithDebInfo's -O2 -g: the
-# sanitizer build takes about half the CPU time, and its tests run about as fast (bench/README.md, "CI time").
+# -O1 -g1 (line tables: stack traces keep file and line) instead of RelWithDebInfo's -O2 -g: a
+# sanitized file compiles in about half the CPU time (bench/README.md, "CI time").
 SAN_FLAGS ?= -O1 -g1 -DNDEBUG
 test-san: deps-test
 	cmake -S . -B $(BUILD_SAN) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCANBOUND_SANITIZE=ON \
