@@ -22,18 +22,8 @@ FieldFlags field_flags(const SimulateOptions& o) {
           {"measure", "--measure"}};
 }
 
-void run(GlobalOptions& g, const SimulateOptions& o) {
-  check_output_path(g.output, "-o", {".csv"});
-  plot::check_plot_path(g.plot);
-  const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
-  double length = o.length.empty() ? s.length() : positive_quantity_option(o.length, Quantity::length, "--length");
-  if (!(length > 0))
-    throw InputError("--length", o.length.empty() ? "(missing)" : o.length,
-                     "is required for a surface without a natural length: give e.g. --length 10mm");
-  if (s.sampled() && length > s.length() * (1 + 1e-12))
-    throw InputError("--length", format_quantity(length, Quantity::length),
-                     fmt::format("is longer than the sampled profile ({})", format_quantity(s.length(), Quantity::length)));
-  const Motion m = with_option("--motion", [&] { return parse_motion_spec(o.motion, length); });
+// --cutoff and --time-step as the simulation's options (the local estimate is always asked for).
+SimulationOptions simulation_options(const SimulateOptions& o, const Surface& s, double length) {
   SimulationOptions opt;
   opt.length_m = length;
   opt.local_estimate = true;
@@ -50,11 +40,12 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     }
   }
   if (!o.time_step.empty()) opt.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
-  double tolerance = 0;
-  if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
-  const Probe p = g.load_probe();
-  // A plan records the probe and surface it was made for (its length is checked by the motion parser):
-  // name a difference, since the verified deviation holds only for those.
+  return opt;
+}
+
+// A plan records the probe and surface it was made for (its length is checked by the motion parser):
+// name a difference, since the verified deviation holds only for those.
+std::vector<std::string> plan_notes(const SimulateOptions& o, const Probe& p) {
   std::vector<std::string> notes;
   if (o.motion.starts_with("plan:")) {
     const CsvTable plan = read_csv(o.motion.substr(5));
@@ -64,6 +55,60 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     if (!made_surface.empty() && made_surface != o.surface)
       notes.push_back(fmt::format("the plan was made for surface {}, this is surface {}", made_surface, o.surface));
   }
+  return notes;
+}
+
+void print_text(const Probe& p, const Surface& s, const Motion& m, double length, const SimulationResult& r,
+                double tolerance, const std::vector<std::string>& notes, const std::vector<PeakHeight>& peaks,
+                const GlobalOptions& g) {
+  const bool exceeded = tolerance > 0 && !(r.max_abs_deviation_m <= tolerance);
+  fmt::print("simulation: probe {}\n  surface  {}\n  motion   {}\n", p.name, s.description(), m.description());
+  fmt::print("  length {}, duration {}, {} samples at dt = {}\n", format_quantity(length, Quantity::length),
+             format_quantity(r.duration_s, Quantity::time), r.samples, format_quantity(r.time_step_s, Quantity::time));
+  fmt::print("  max |e| = max |z_indicated - z_true| = {} at x = {}; rms {}\n", format_quantity(r.max_abs_deviation_m, Quantity::length),
+             format_quantity(r.max_abs_deviation_position_m, Quantity::length),
+             format_quantity(r.rms_deviation_m, Quantity::length));
+  if (r.local_estimate_computed)
+    fmt::print("  local quasi-static estimate max |e_local| = {} at x = {} (no ringing; valid well below f_n)\n"
+               "    from {}\n",
+               format_quantity(r.max_abs_local_deviation_m, Quantity::length),
+               format_quantity(r.max_abs_local_deviation_position_m, Quantity::length), r.local_derivatives);
+  else
+    fmt::print("  local quasi-static estimate: not computed; derivatives {}\n", r.local_derivatives);
+  if (tolerance > 0)
+    fmt::print("  tolerance {}: {}\n", format_quantity(tolerance, Quantity::length),
+               exceeded ? "EXCEEDED (exit code 3)" : "within");
+  for (const auto& n : notes) fmt::print("  note: {}\n", n);
+  if (!peaks.empty()) {
+    fmt::print("  indicated peak height per period:\n");
+    const std::size_t step = std::max<std::size_t>(1, peaks.size() / 10);
+    for (std::size_t i = 0; i < peaks.size(); i += step)
+      fmt::print("    A_{:<4} = {} at x = {}, v = {}\n", peaks[i].index,
+                 format_quantity(peaks[i].indicated_height_m, Quantity::length, 8),
+                 format_quantity(peaks[i].position_m, Quantity::length),
+                 format_quantity(peaks[i].velocity_m_s, Quantity::velocity));
+  }
+  if (!g.output.empty()) fmt::print("  series written to {}\n", g.output);
+  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
+}
+
+void run(GlobalOptions& g, const SimulateOptions& o) {
+  check_output_path(g.output, "-o", {".csv"});
+  plot::check_plot_path(g.plot);
+  const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
+  double length = o.length.empty() ? s.length() : positive_quantity_option(o.length, Quantity::length, "--length");
+  if (!(length > 0))
+    throw InputError("--length", o.length.empty() ? "(missing)" : o.length,
+                     "is required for a surface without a natural length: give e.g. --length 10mm");
+  if (s.sampled() && length > s.length() * (1 + 1e-12))
+    throw InputError("--length", format_quantity(length, Quantity::length),
+                     fmt::format("is longer than the sampled profile ({})", format_quantity(s.length(), Quantity::length)));
+  const Motion m = with_option("--motion", [&] { return parse_motion_spec(o.motion, length); });
+  const SimulationOptions opt = simulation_options(o, s, length);
+  double tolerance = 0;
+  if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
+  const Probe p = g.load_probe();
+  const std::vector<std::string> notes = plan_notes(o, p);
   const SimulationResult r = simulate(p, s, m, opt);
   const bool exceeded = tolerance > 0 && !(r.max_abs_deviation_m <= tolerance);
   if (exceeded) g.exit_code = exit_status;
@@ -103,34 +148,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     print_json(j);
     return;
   }
-  fmt::print("simulation: probe {}\n  surface  {}\n  motion   {}\n", p.name, s.description(), m.description());
-  fmt::print("  length {}, duration {}, {} samples at dt = {}\n", format_quantity(length, Quantity::length),
-             format_quantity(r.duration_s, Quantity::time), r.samples, format_quantity(r.time_step_s, Quantity::time));
-  fmt::print("  max |e| = max |z_indicated - z_true| = {} at x = {}; rms {}\n", format_quantity(r.max_abs_deviation_m, Quantity::length),
-             format_quantity(r.max_abs_deviation_position_m, Quantity::length),
-             format_quantity(r.rms_deviation_m, Quantity::length));
-  if (r.local_estimate_computed)
-    fmt::print("  local quasi-static estimate max |e_local| = {} at x = {} (no ringing; valid well below f_n)\n"
-               "    from {}\n",
-               format_quantity(r.max_abs_local_deviation_m, Quantity::length),
-               format_quantity(r.max_abs_local_deviation_position_m, Quantity::length), r.local_derivatives);
-  else
-    fmt::print("  local quasi-static estimate: not computed; derivatives {}\n", r.local_derivatives);
-  if (tolerance > 0)
-    fmt::print("  tolerance {}: {}\n", format_quantity(tolerance, Quantity::length),
-               exceeded ? "EXCEEDED (exit code 3)" : "within");
-  for (const auto& n : notes) fmt::print("  note: {}\n", n);
-  if (!peaks.empty()) {
-    fmt::print("  indicated peak height per period:\n");
-    const std::size_t step = std::max<std::size_t>(1, peaks.size() / 10);
-    for (std::size_t i = 0; i < peaks.size(); i += step)
-      fmt::print("    A_{:<4} = {} at x = {}, v = {}\n", peaks[i].index,
-                 format_quantity(peaks[i].indicated_height_m, Quantity::length, 8),
-                 format_quantity(peaks[i].position_m, Quantity::length),
-                 format_quantity(peaks[i].velocity_m_s, Quantity::velocity));
-  }
-  if (!g.output.empty()) fmt::print("  series written to {}\n", g.output);
-  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
+  print_text(p, s, m, length, r, tolerance, notes, peaks, g);
 }
 
 const CommandRegistration reg_simulate(40, [](CLI::App& app, GlobalOptions& g) {

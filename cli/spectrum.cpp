@@ -185,6 +185,72 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
   if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
+// --psd: the Welch density into j["psd"], its figure and its CSV.
+void welch_part(const GlobalOptions& g, const SpectrumCliOptions& o, const Signal& sig, Window window, double overlap,
+                nlohmann::json& j, plot::Figure& fig) {
+  const UniformSignal& s = sig.s;
+  const double dt = s.time_step_s;
+  const bool plot = !g.plot.empty();
+  WelchOptions wo;
+  wo.window = window;
+  wo.overlap = overlap;
+  wo.remove_mean = !o.keep_mean;
+  wo.segment_length = segment_samples(o, s, 256);
+  const PowerSpectralDensity psd = welch_psd(s.values, dt, wo);
+  j["psd"] = psd;
+  j["psd"]["segment_duration_s"] = dt * static_cast<double>(psd.segment_length);
+  j["psd"]["overlap"] = overlap;
+  if (plot) fig = plot::psd_figure(psd, "Power spectral density of " + sig.source, sig.label);
+  if (!g.output.empty()) write_series_csv(g.output, {"frequency_hz", "psd_m2_Hz"}, {&psd.frequency_hz, &psd.psd});
+  if (!g.json)
+    fmt::print("Welch PSD of {}: {} segments of {} ({} samples, {} window, overlap {}), total power {} rms\n",
+               sig.source, psd.segments, format_quantity(dt * static_cast<double>(psd.segment_length), Quantity::time),
+               psd.segment_length, to_string(window), overlap, format_quantity(j["psd"]["rms_m"].get<double>(), Quantity::length));
+}
+
+// --spectrogram: the STFT into j["spectrogram"] (with the ridge of dominant frequencies), its figure
+// and its CSV.
+void spectrogram_part(const GlobalOptions& g, const SpectrumCliOptions& o, const Signal& sig, Window window,
+                      double overlap, double pad, nlohmann::json& j, plot::Figure& fig) {
+  const UniformSignal& s = sig.s;
+  const double dt = s.time_step_s;
+  const bool plot = !g.plot.empty();
+  StftOptions st;
+  st.window = window;
+  st.overlap = overlap;
+  st.zero_padding = pad;
+  st.remove_mean = !o.keep_mean;
+  st.segment_length = segment_samples(o, s, default_spectrogram_segment(s.values.size()));
+  const Spectrogram sg = spectrogram(s.values, dt, s.start_time_s, st);
+  nlohmann::json ridge = nlohmann::json::array();
+  for (std::size_t f = 0; f < sg.frames; ++f) {
+    std::size_t best = 1;
+    for (std::size_t k = 1; k < sg.bins; ++k)
+      if (sg.at(f, k) > sg.at(f, best)) best = k;
+    ridge.push_back({{"time_s", sg.time_s[f]}, {"dominant_frequency_hz", sg.frequency_hz[best]}, {"dominant_amplitude_m", sg.at(f, best)}});
+  }
+  j["spectrogram"] = sg;
+  j["spectrogram"]["overlap"] = overlap;
+  j["spectrogram"]["ridge"] = ridge;
+  if (plot) fig = plot::spectrogram_figure(sg, "Spectrogram of " + sig.source);
+  if (!g.output.empty()) {
+    std::vector<double> tt, ff, aa;
+    tt.reserve(sg.amplitude.size());
+    ff.reserve(sg.amplitude.size());
+    for (std::size_t f = 0; f < sg.frames; ++f)
+      for (std::size_t k = 0; k < sg.bins; ++k) {
+        tt.push_back(sg.time_s[f]);
+        ff.push_back(sg.frequency_hz[k]);
+      }
+    aa = sg.amplitude;
+    write_series_csv(g.output, {"t_s", "frequency_hz", "spectral_amplitude_m"}, {&tt, &ff, &aa});
+  }
+  if (!g.json)
+    fmt::print("spectrogram of {}: {} frames of {} every {} ({} window), resolution {:.6g} Hz\n", sig.source, sg.frames,
+               format_quantity(sg.segment_duration_s, Quantity::time), format_quantity(sg.hop_s, Quantity::time),
+               to_string(window), sg.frequency_resolution_hz);
+}
+
 void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
   if (o.sweep) return run_sweep(g, o);
   if (o.psd && o.spectrogram) throw InputError("--psd", "--spectrogram", "cannot be combined: choose one");
@@ -204,84 +270,19 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
   const AmplitudeSpectrum sp = amplitude_spectrum(s.values, dt, so);
   const auto peaks = spectral_peaks(sp, 5, 1e-3);
 
-  nlohmann::json j;
+  nlohmann::json j = sp;
   j["source"] = sig.source;
-  j["samples"] = sp.samples;
-  j["sample_rate_hz"] = sp.sample_rate_hz;
   j["duration_s"] = dt * static_cast<double>(sp.samples);
   j["resampled"] = s.resampled;
-  j["window"] = to_string(window);
-  j["fft_length"] = sp.fft_length;
-  j["dominant_frequency_hz"] = num(sp.dominant.frequency_hz);
-  j["dominant_amplitude_m"] = num(sp.dominant.amplitude);
-  j["frequency_resolution_hz"] = sp.frequency_resolution_hz;
-  j["bin_spacing_hz"] = sp.bin_spacing_hz;
   j["peaks"] = peaks;
 
   // The figure is built before -o is written, so a figure that cannot be drawn leaves no output.
   const bool plot = !g.plot.empty();
   plot::Figure fig;
   if (o.psd) {
-    WelchOptions wo;
-    wo.window = window;
-    wo.overlap = overlap;
-    wo.remove_mean = !o.keep_mean;
-    wo.segment_length = segment_samples(o, s, 256);
-    const PowerSpectralDensity psd = welch_psd(s.values, dt, wo);
-    double power = 0;
-    for (double v : psd.psd) power += v * psd.bin_spacing_hz;
-    j["psd"] = {{"segments", psd.segments},
-                {"segment_length", psd.segment_length},
-                {"segment_duration_s", dt * static_cast<double>(psd.segment_length)},
-                {"overlap", overlap},
-                {"bin_spacing_hz", psd.bin_spacing_hz},
-                {"total_power_m2", power},
-                {"rms_m", std::sqrt(power)}};
-    if (plot) fig = plot::psd_figure(psd, "Power spectral density of " + sig.source, sig.label);
-    if (!g.output.empty()) write_series_csv(g.output, {"frequency_hz", "psd_m2_Hz"}, {&psd.frequency_hz, &psd.psd});
-    if (!g.json)
-      fmt::print("Welch PSD of {}: {} segments of {} ({} samples, {} window, overlap {}), total power {} rms\n",
-                 sig.source, psd.segments, format_quantity(dt * static_cast<double>(psd.segment_length), Quantity::time),
-                 psd.segment_length, to_string(window), overlap, format_quantity(std::sqrt(power), Quantity::length));
+    welch_part(g, o, sig, window, overlap, j, fig);
   } else if (o.spectrogram) {
-    StftOptions st;
-    st.window = window;
-    st.overlap = overlap;
-    st.zero_padding = pad;
-    st.remove_mean = !o.keep_mean;
-    st.segment_length = segment_samples(o, s, default_spectrogram_segment(s.values.size()));
-    const Spectrogram sg = spectrogram(s.values, dt, s.start_time_s, st);
-    nlohmann::json ridge = nlohmann::json::array();
-    for (std::size_t f = 0; f < sg.frames; ++f) {
-      std::size_t best = 1;
-      for (std::size_t k = 1; k < sg.bins; ++k)
-        if (sg.at(f, k) > sg.at(f, best)) best = k;
-      ridge.push_back({{"time_s", sg.time_s[f]}, {"dominant_frequency_hz", sg.frequency_hz[best]}, {"dominant_amplitude_m", sg.at(f, best)}});
-    }
-    j["spectrogram"] = {{"frames", sg.frames},
-                        {"bins", sg.bins},
-                        {"segment_duration_s", sg.segment_duration_s},
-                        {"hop_s", sg.hop_s},
-                        {"overlap", overlap},
-                        {"frequency_resolution_hz", sg.frequency_resolution_hz},
-                        {"ridge", ridge}};
-    if (plot) fig = plot::spectrogram_figure(sg, "Spectrogram of " + sig.source);
-    if (!g.output.empty()) {
-      std::vector<double> tt, ff, aa;
-      tt.reserve(sg.amplitude.size());
-      ff.reserve(sg.amplitude.size());
-      for (std::size_t f = 0; f < sg.frames; ++f)
-        for (std::size_t k = 0; k < sg.bins; ++k) {
-          tt.push_back(sg.time_s[f]);
-          ff.push_back(sg.frequency_hz[k]);
-        }
-      aa = sg.amplitude;
-      write_series_csv(g.output, {"t_s", "frequency_hz", "spectral_amplitude_m"}, {&tt, &ff, &aa});
-    }
-    if (!g.json)
-      fmt::print("spectrogram of {}: {} frames of {} every {} ({} window), resolution {:.6g} Hz\n", sig.source, sg.frames,
-                 format_quantity(sg.segment_duration_s, Quantity::time), format_quantity(sg.hop_s, Quantity::time),
-                 to_string(window), sg.frequency_resolution_hz);
+    spectrogram_part(g, o, sig, window, overlap, pad, j, fig);
   } else {
     if (plot) fig = plot::spectrum_figure(sp, "Amplitude spectrum of " + sig.source, sig.label);
     if (!g.output.empty())

@@ -118,6 +118,35 @@ void to_json(nlohmann::json& j, const SpectralPeak& p) {
   j = {{"frequency_hz", json_number(p.frequency_hz)}, {"spectral_amplitude_m", json_number(p.amplitude)}};
 }
 
+void to_json(nlohmann::json& j, const AmplitudeSpectrum& s) {
+  j["samples"] = s.samples;
+  j["sample_rate_hz"] = s.sample_rate_hz;
+  j["window"] = to_string(s.window);
+  j["fft_length"] = s.fft_length;
+  j["dominant_frequency_hz"] = json_number(s.dominant.frequency_hz);
+  j["dominant_amplitude_m"] = json_number(s.dominant.amplitude);
+  j["frequency_resolution_hz"] = s.frequency_resolution_hz;
+  j["bin_spacing_hz"] = s.bin_spacing_hz;
+}
+
+void to_json(nlohmann::json& j, const PowerSpectralDensity& s) {
+  double power = 0;  // Parseval: the mean square is sum_k P_k df
+  for (double v : s.psd) power += v * s.bin_spacing_hz;
+  j = {{"segments", s.segments},
+       {"segment_length", s.segment_length},
+       {"bin_spacing_hz", s.bin_spacing_hz},
+       {"total_power_m2", power},
+       {"rms_m", std::sqrt(power)}};
+}
+
+void to_json(nlohmann::json& j, const Spectrogram& s) {
+  j = {{"frames", s.frames},
+       {"bins", s.bins},
+       {"segment_duration_s", s.segment_duration_s},
+       {"hop_s", s.hop_s},
+       {"frequency_resolution_hz", s.frequency_resolution_hz}};
+}
+
 void to_json(nlohmann::json& j, const Baseline& b) {
   j["velocity_m_s"] = json_number(b.velocity_m_s);
   j["scan_time_s"] = json_number(b.scan_time_s);

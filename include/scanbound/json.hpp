@@ -55,6 +55,13 @@ void to_json(nlohmann::json& j, const SweepPoint& p);
 void to_json(nlohmann::json& j, const SweepResult& r);
 /// frequency_hz, spectral_amplitude_m.
 void to_json(nlohmann::json& j, const SpectralPeak& p);
+/// The summary (not the bins): samples, sample_rate_hz, window, fft_length, dominant_frequency_hz,
+/// dominant_amplitude_m, frequency_resolution_hz, bin_spacing_hz.
+void to_json(nlohmann::json& j, const AmplitudeSpectrum& s);
+/// The summary: segments, segment_length, bin_spacing_hz, total_power_m2 (sum of P_k df), rms_m.
+void to_json(nlohmann::json& j, const PowerSpectralDensity& s);
+/// The summary: frames, bins, segment_duration_s, hop_s, frequency_resolution_hz.
+void to_json(nlohmann::json& j, const Spectrogram& s);
 /// status, message, the estimates with their standard uncertainties (natural_frequency_hz, damping_ratio,
 /// ...; null without an estimate), the fitted decay (decay_amplitude_m, offset_m, drift_m_s), the segment
 /// (release_time_s, fit_start_s, fit_end_s, release_in_record, ends_in_noise, clipped_samples, segment),
