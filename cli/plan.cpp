@@ -228,7 +228,7 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   with_fields(plan_flags(), [&] { validate(in); });
   const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
   const Probe p = g.load_probe();
-  if (o.tip_radius.empty() && p.tip_radius_m > 0) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
+  if (o.tip_radius.empty() && p.tip_radius_m) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
   const PlanResult r = with_fields(plan_flags(), [&] { return plan_scan(p, s, in); });
   const bool have_plan = r.status != PlanStatus::infeasible && r.x_m.size() >= 2;
   if (have_plan && !g.output.empty()) write_plan_csv(g.output, p, o.surface, in, r);

@@ -77,8 +77,8 @@ Probe probe_from_physical(const PhysicalInput& in, std::string name) {
   require_positive(in.stylus_length_m, Quantity::length, "stylus_length", "L_s");
   require_positive(in.sensor_arm_m, Quantity::length, "sensor_arm", "L_1");
   require_positive(in.contact_stiffness_n_m, Quantity::linear_stiffness, "contact_stiffness", "k_s");
-  const bool has_c = in.damping_n_m_s_rad >= 0 || std::isnan(in.damping_n_m_s_rad);
-  const bool has_xi = in.damping_ratio >= 0 || std::isnan(in.damping_ratio);
+  const bool has_c = in.damping_n_m_s_rad.has_value();
+  const bool has_xi = in.damping_ratio.has_value();
   if (!has_c && !has_xi)
     throw InputError("damping", "(missing)",
                      "is required: give damping (c, e.g. \"8.85e-4 N*m*s/rad\") or damping_ratio");
@@ -86,21 +86,21 @@ Probe probe_from_physical(const PhysicalInput& in, std::string name) {
   const double c_crit = 2 * std::sqrt(in.stiffness_n_m_rad * in.inertia_kg_m2);
   double xi = 0, c = 0;
   if (has_c) {
-    require_positive(in.damping_n_m_s_rad, Quantity::rotational_damping, "damping", "c");
-    c = in.damping_n_m_s_rad;
+    require_positive(*in.damping_n_m_s_rad, Quantity::rotational_damping, "damping", "c");
+    c = *in.damping_n_m_s_rad;
     xi = c / c_crit;
   }
   if (has_xi) {
-    require_positive_value(in.damping_ratio, "damping_ratio", "xi");
-    if (has_c && std::fabs(in.damping_ratio - xi) > 0.01 * in.damping_ratio)
+    require_positive_value(*in.damping_ratio, "damping_ratio", "xi");
+    if (has_c && std::fabs(*in.damping_ratio - xi) > 0.01 * *in.damping_ratio)
       throw InputError(
           "damping", fmt::format("{:g} N*m*s/rad", c),
           fmt::format("contradicts damping_ratio {:g}: with J = {:g} kg*m^2 and k_sp = {:g} N*m/rad "
                       "it means xi = {:.4g}, and xi = {:g} needs c = {:.4g} N*m*s/rad; give one of "
                       "the two, or values that agree to 1 %",
-                      in.damping_ratio, in.inertia_kg_m2, in.stiffness_n_m_rad, xi,
-                      in.damping_ratio, in.damping_ratio * c_crit));
-    xi = in.damping_ratio;
+                      *in.damping_ratio, in.inertia_kg_m2, in.stiffness_n_m_rad, xi,
+                      *in.damping_ratio, *in.damping_ratio * c_crit));
+    xi = *in.damping_ratio;
     c = xi * c_crit;
   }
   Probe p;
@@ -322,12 +322,16 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
                    "physical");
     PhysicalInput in;
     in.inertia_kg_m2 = get_quantity(*t, "inertia", Quantity::inertia, "physical");
-    in.damping_n_m_s_rad = get_quantity(*t, "damping", Quantity::rotational_damping, "physical", false, -1);
-    in.damping_ratio = get_number(*t, "damping_ratio", "physical", false, -1);
-    if (t->get("damping") && in.damping_n_m_s_rad < 0)
-      throw InputError("physical.damping", format_value(in.damping_n_m_s_rad), "must be > 0");
-    if (t->get("damping_ratio") && in.damping_ratio < 0)
-      throw InputError("physical.damping_ratio", format_value(in.damping_ratio), "must be > 0");
+    if (t->get("damping")) {
+      in.damping_n_m_s_rad = get_quantity(*t, "damping", Quantity::rotational_damping, "physical", false, -1);
+      if (*in.damping_n_m_s_rad < 0)
+        throw InputError("physical.damping", format_value(*in.damping_n_m_s_rad), "must be > 0");
+    }
+    if (t->get("damping_ratio")) {
+      in.damping_ratio = get_number(*t, "damping_ratio", "physical", false, -1);
+      if (*in.damping_ratio < 0)
+        throw InputError("physical.damping_ratio", format_value(*in.damping_ratio), "must be > 0");
+    }
     in.stiffness_n_m_rad = get_quantity(*t, "stiffness", Quantity::rotational_stiffness, "physical");
     in.stylus_length_m = get_quantity(*t, "stylus_length", Quantity::length, "physical");
     in.sensor_arm_m = get_quantity(*t, "sensor_arm", Quantity::length, "physical");
@@ -355,10 +359,12 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
     p.uncertainty = pu;
   }
   if (auto n = doc["note"].value<std::string>()) p.note = *n;
-  p.tip_radius_m = get_quantity(doc, "tip_radius", Quantity::length, "probe", false, 0.0);
-  if (doc.get("tip_radius") && !(p.tip_radius_m > 0))
-    throw InputError("probe.tip_radius", format_quantity(p.tip_radius_m, Quantity::length),
-                     "must be a length > 0 (the stylus tip's radius, e.g. \"1.5mm\")");
+  if (doc.get("tip_radius")) {
+    p.tip_radius_m = get_quantity(doc, "tip_radius", Quantity::length, "probe", false, 0.0);
+    if (!(*p.tip_radius_m > 0))
+      throw InputError("probe.tip_radius", format_quantity(*p.tip_radius_m, Quantity::length),
+                       "must be a length > 0 (the stylus tip's radius, e.g. \"1.5mm\")");
+  }
   return p;
 }
 
@@ -406,7 +412,7 @@ std::string probe_to_toml(const Probe& p) {
     doc.insert("uncertainty", std::move(u));
   }
   if (!p.note.empty()) doc.insert("note", p.note);
-  if (p.tip_radius_m > 0) doc.insert("tip_radius", q(p.tip_radius_m, "m"));
+  if (p.tip_radius_m) doc.insert("tip_radius", q(*p.tip_radius_m, "m"));
   std::ostringstream ss;
   ss << "# scanbound probe file (see examples/data/probe-*.toml)\n" << doc << '\n';
   return ss.str();

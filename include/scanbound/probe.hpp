@@ -26,8 +26,8 @@ struct PhysicalParameters {
 /// when they agree to 1 % (otherwise InputError: contradictory).
 struct PhysicalInput {
   double inertia_kg_m2 = 0;            ///< J [kg*m^2]
-  double damping_n_m_s_rad = -1;       ///< c [N*m*s/rad]; < 0 = not given
-  double damping_ratio = -1;           ///< xi [1]; < 0 = not given
+  std::optional<double> damping_n_m_s_rad;  ///< c [N*m*s/rad]; none = not given
+  std::optional<double> damping_ratio;      ///< xi [1]; none = not given
   double stiffness_n_m_rad = 0;        ///< k_sp [N*m/rad]
   double stylus_length_m = 0;          ///< L_s [m]
   double sensor_arm_m = 0;             ///< L_1 [m]
@@ -59,8 +59,8 @@ struct Probe {
   std::optional<TransferFunction> transfer_function;  ///< when given as a transfer function
   std::optional<ProbeUncertainty> uncertainty;       ///< when identified
   std::string note;                       ///< provenance, e.g. the paper's fault that concerns a preset
-  double tip_radius_m = 0;                ///< stylus tip radius [m] (probe file: tip_radius = "1.5mm"); 0 = not
-                                          ///< given. `plan` verifies against the profile's envelope for it
+  std::optional<double> tip_radius_m;     ///< stylus tip radius [m] (probe file: tip_radius = "1.5mm"); none =
+                                          ///< not given. The planner verifies against the profile's envelope for it
 };
 
 /// Builds a probe from modal values. Throws InputError if f_n <= 0, xi <= 0, or not finite.

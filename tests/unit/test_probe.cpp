@@ -109,7 +109,7 @@ TEST(Probe, PhysicalParameters) {
 
   // damping ratio instead of c: c is derived as 2 xi sqrt(k J)
   PhysicalInput in2 = in;
-  in2.damping_n_m_s_rad = -1;
+  in2.damping_n_m_s_rad.reset();
   in2.damping_ratio = 0.4;
   const Probe p2 = probe_from_physical(in2);
   EXPECT_DOUBLE_EQ(p2.damping_ratio, 0.4);
@@ -117,7 +117,7 @@ TEST(Probe, PhysicalParameters) {
 
   // both, agreeing within 1 %: accepted
   PhysicalInput in3 = in;
-  in3.damping_ratio = in.damping_n_m_s_rad / (2 * std::sqrt(4.5 * 3e-6)) * 1.005;
+  in3.damping_ratio = *in.damping_n_m_s_rad / (2 * std::sqrt(4.5 * 3e-6)) * 1.005;
   EXPECT_NO_THROW(probe_from_physical(in3));
 }
 
@@ -154,12 +154,12 @@ TEST(PaperFaults, Table1PrintedDampingIsXiTimesOneSixtyRadPerSecond) {
   ASSERT_TRUE(right.physical.has_value());
   EXPECT_NEAR(right.physical->damping_n_m_s_rad, 8.85e-4, 0.005e-4);
   // The printed c = 1.41e-4 alone means xi = 0.0032.
-  in.damping_ratio = -1;
+  in.damping_ratio.reset();
   in.damping_n_m_s_rad = 1.41e-4;
   EXPECT_NEAR(probe_from_physical(in).damping_ratio, 0.0032, 0.00005);
   // It is what xi = 0.02 gives on a probe whose w_n is 160 rad/s (k_sp = 160^2 J): "160" taken as rad/s.
   PhysicalInput slip = in;
-  slip.damping_n_m_s_rad = -1;
+  slip.damping_n_m_s_rad.reset();
   slip.damping_ratio = 0.02;
   slip.stiffness_n_m_rad = 160.0 * 160.0 * J;
   const Probe p160 = probe_from_physical(slip);
@@ -257,13 +257,13 @@ TEST(Probe, InvalidPhysicalValues) {
   expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.sensor_arm_m = NAN; })); }, {"sensor_arm"});
   expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.contact_stiffness_n_m = 0; })); },
                      {"contact_stiffness"});
-  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.damping_ratio = -1; })); }, {"damping", "required"});
+  expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.damping_ratio.reset(); })); }, {"damping", "required"});
   expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.damping_ratio = 0; })); }, {"damping_ratio"});
   expect_input_error([&] { (void)probe_from_physical(with([](auto& i) { i.damping_ratio = NAN; })); }, {"damping_ratio"});
   expect_input_error(
       [&] {
         (void)probe_from_physical(with([](auto& i) {
-          i.damping_ratio = -1;
+          i.damping_ratio.reset();
           i.damping_n_m_s_rad = 0;
         }));
       },
