@@ -73,8 +73,8 @@ Normal accumulate(const Data& d, std::size_t i0, std::size_t i1, double T, const
 // numerically singular). Returns false if N is unusable.
 bool cholesky_upper(const Mat6& N, Mat6& R, Vec6& dscale);
 
-// The covariance C = s2 N^{-1} of the parameters from the normal matrix N (all NaN, or `fallback`,
-// when N cannot be factored).
+// The covariance C = s2 N^{-1} of the parameters from the normal matrix N; `fallback` when N cannot
+// be factored.
 Mat6 covariance(const Mat6& N, double s2, const Mat6& fallback);
 
 // Physical parameters with time origin t_s (index i_s): z = S y + z_ref with
@@ -165,7 +165,7 @@ struct Refinement {
   FitOutcome fit;                  // the last fit (p with origin at i_s)
   std::size_t i_s = 0, i_end = 0;  // the fitted window [i_s, i_end)
   int iterations = 0;              // LM iterations of all fits
-  bool settled = false;            // the start is settled (given, or found)
+  bool settled = false;            // the start is settled (given, or found by the walk back)
   bool release_in_record = false;  // the walk back stopped at a sample that does not fit (contact)
   bool release_clipped = false;    // ... at a clipped sample
   bool ends_in_noise = false;      // the model sinks into the noise before the record's end
