@@ -28,7 +28,7 @@ std::pair<int, int> parse_peaks(const std::string& text) {
 // The library's fields as this command's flags (cli/common.hpp with_fields).
 FieldFlags field_flags(const AccelOptions& o) {
   const std::string& a = o.amplitude.empty() ? o.peak_to_valley : o.amplitude;
-  const std::string a_flag = o.amplitude.empty() && !o.peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
+  const std::string a_flag = amplitude_flag(o.amplitude, o.peak_to_valley);
   return {{"AccelInput.amplitude_m", a_flag, a},
           {"AccelInput.spacing_m", "--spacing", o.spacing},
           {"AccelInput.velocity_m_s", "--velocity", o.velocity},

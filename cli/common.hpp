@@ -106,5 +106,9 @@ void write_points_csv(const std::string& path, const std::vector<Point>& points,
 
 // "amplitude" / "peak-to-valley" pair: exactly one must be given; returns the semi-amplitude [m].
 double amplitude_option(const std::string& amplitude, const std::string& peak_to_valley);
+// The flag of that pair the user gave (--peak-to-valley only when it alone was given), for FieldFlags.
+inline const char* amplitude_flag(const std::string& amplitude, const std::string& peak_to_valley) {
+  return amplitude.empty() && !peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
+}
 
 }  // namespace scanbound::cli

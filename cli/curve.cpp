@@ -21,7 +21,7 @@ const char* roman(int s) { return s == 1 ? "I" : s == 2 ? "II" : "III"; }
 // The library's fields as this command's flags (cli/common.hpp with_fields).
 FieldFlags field_flags(const CurveOptions& o) {
   const std::string& a = o.amplitude.empty() ? o.peak_to_valley : o.amplitude;
-  const std::string a_flag = o.amplitude.empty() && !o.peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
+  const std::string a_flag = amplitude_flag(o.amplitude, o.peak_to_valley);
   return {{"CurveInput.amplitude_m", a_flag, a},
           {"CurveInput.spacing_m", "--spacing", o.spacing},
           {"CurveInput.velocity_min_m_s", "--velocities", o.velocities},

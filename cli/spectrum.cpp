@@ -117,7 +117,7 @@ std::size_t segment_samples(const SpectrumCliOptions& o, const UniformSignal& s,
 // The library's fields as this command's flags (cli/common.hpp with_fields). The library's own values
 // are kept in these messages (they say the segment in samples, the velocity with its unit).
 FieldFlags field_flags(const SpectrumCliOptions& o) {
-  const std::string a_flag = o.amplitude.empty() && !o.peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
+  const std::string a_flag = amplitude_flag(o.amplitude, o.peak_to_valley);
   return {{"window", "--window"},
           {"SpectrumOptions.zero_padding", "--zero-pad"},
           {"StftOptions.zero_padding", "--zero-pad"},
