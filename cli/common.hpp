@@ -15,8 +15,6 @@
 
 namespace scanbound::cli {
 
-// A JSON number, or null when not finite (JSON has no NaN/inf).
-inline nlohmann::json num(double v) { return json_number(v); }
 
 // Parses a required option with units; the parameter is named as the user wrote it ("--spacing").
 inline double quantity_option(const std::string& text, Quantity q, const std::string& option) {

@@ -46,11 +46,11 @@ const CommandRegistration reg_report(95, [](CLI::App& app, GlobalOptions& g) {
     write_file_atomic(g.output, r.html);
     if (g.json) {
       nlohmann::json wl = nlohmann::json::array();
-      for (const auto& w : r.wavelengths) wl.push_back({{"wavelength_m", num(w.wavelength_m)}, {"amplitude_m", num(w.amplitude_m)}});
+      for (const auto& w : r.wavelengths) wl.push_back({{"wavelength_m", json_number(w.wavelength_m)}, {"amplitude_m", json_number(w.amplitude_m)}});
       print_json({{"report", g.output}, {"figures", r.figures}, {"measure", to_string(in.measure)},
-                  {"analysed_amplitude_m", num(r.analysed_amplitude_m)}, {"analysed_spacing_m", num(r.analysed_spacing_m)},
-                  {"dominant_wavelengths", wl}, {"allowable_velocity_m_s", num(r.allowable_velocity_m_s)},
-                  {"plan_scan_time_s", num(r.plan_time_s)}});
+                  {"analysed_amplitude_m", json_number(r.analysed_amplitude_m)}, {"analysed_spacing_m", json_number(r.analysed_spacing_m)},
+                  {"dominant_wavelengths", wl}, {"allowable_velocity_m_s", json_number(r.allowable_velocity_m_s)},
+                  {"plan_scan_time_s", json_number(r.plan_time_s)}});
       return;
     }
     fmt::print("report written to {} ({} figures)\n", g.output, r.figures);
