@@ -55,7 +55,7 @@ void check_output_path(const std::string& path, const std::string& option,
 
 void write_series_csv(const std::string& path, const std::vector<std::string>& header,
                       const std::vector<const std::vector<double>*>& columns) {
-  write_file_atomic(path, format_csv(header, columns));
+  write_csv_atomic(path, header, columns);
 }
 
 double amplitude_option(const std::string& amplitude, const std::string& peak_to_valley) {

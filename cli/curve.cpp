@@ -11,7 +11,7 @@ namespace {
 struct CurveOptions {
   std::string amplitude, peak_to_valley, spacing, velocities = "2mm/s:600mm/s", tolerance = "1um",
                                                   measure = "amplitude";
-  std::size_t points = 600;
+  long long points = 600;  // signed: "-1" is an error, not 2^64 - 1
   bool transient = false;     // --transient: start-up oscillation from rest (paper Fig. 4a)
   int transient_periods = 10;  // --transient-periods
 };
@@ -31,6 +31,7 @@ FieldFlags field_flags(const CurveOptions& o) {
           {"amplitude_m", a_flag, a},  // transient_max's arguments (--transient)
           {"spacing_m", "--spacing", o.spacing},
           {"periods", "--transient-periods"},
+          {"velocity_m_s", "--velocities"},
           {"measure", "--measure", o.measure}};
 }
 
@@ -43,7 +44,7 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   auto [lo, hi] = parse_range(o.velocities, Quantity::velocity, "--velocities");
   in.velocity_min_m_s = lo;
   in.velocity_max_m_s = hi;
-  in.points = o.points;
+  in.points = static_cast<std::size_t>(o.points);
   in.tolerance_m = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   in.measure = parse_measure(o.measure);
   const Probe p = g.load_probe();

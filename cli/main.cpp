@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <new>
 #include <vector>
 
 #include "command.hpp"
@@ -98,6 +99,12 @@ int main(int argc, char** argv) {
     return exit_input;
   } catch (const std::invalid_argument& e) {
     std::cerr << "scanbound: error: " << e.what() << '\n';
+    return exit_input;
+  } catch (const std::bad_alloc&) {
+    // The library estimates its large allocations first (budget.hpp); this is the last resort when the
+    // machine gives the process less memory than those limits assume.
+    std::cerr << "scanbound: error: out of memory: this run needs more memory than the process may have; shrink "
+                 "the request (fewer points, a larger --time-step, a shorter --length)\n";
     return exit_input;
   } catch (const std::exception& e) {
     std::cerr << "scanbound: internal error: " << e.what() << '\n';

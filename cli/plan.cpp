@@ -41,7 +41,7 @@ struct PlanOptions {
   std::string measure = "form";
   std::string verify_against = "auto", tip_radius;
   std::string filtered_output;
-  std::size_t grid_points = 0;
+  long long grid_points = 0;  // signed: "-1" is an error, not 2^64 - 1
   int max_iterations = 40;
   bool no_baselines = false;
 };
@@ -168,8 +168,9 @@ PlanInput plan_input(const PlanOptions& o) {
   if (!o.tip_radius.empty() && o.tip_radius != "none" && o.tip_radius != "0")
     in.tip_radius_m = positive_quantity_option(o.tip_radius, Quantity::length, "--tip-radius");
   // On the command line --grid-points 0 means automatic.
-  if (o.grid_points == 1) throw InputError("--grid-points", "1", "must be >= 2 (or 0 for automatic)");
-  if (o.grid_points > 0) in.grid_points = o.grid_points;
+  if (o.grid_points == 1 || o.grid_points < 0)
+    throw InputError("--grid-points", std::to_string(o.grid_points), "must be >= 2 (or 0 for automatic)");
+  if (o.grid_points > 0) in.grid_points = static_cast<std::size_t>(o.grid_points);
   in.max_iterations = o.max_iterations;
   in.baselines = !o.no_baselines;
   if (o.surface == "paper-arc") in.published = paper_arc_published_strategy();
@@ -196,8 +197,8 @@ void write_plan_csv(const std::string& path, const Probe& p, const std::string& 
   made_for.push_back(fmt::format("cutoff_m = {}", r.cutoff_m));
   made_for.push_back("status = " + std::string(to_string(r.status)));
   made_for.push_back(fmt::format("max_deviation_m = {}", r.max_deviation_m));
-  write_file_atomic(path, format_csv({"x_m", "t_s", "v_m_s", "a_m_s2", "e_m"},
-                                     {&r.x_m, &r.t_s, &r.v_m_s, &r.a_m_s2, &r.e_m}, made_for));
+  write_csv_atomic(path, {"x_m", "t_s", "v_m_s", "a_m_s2", "e_m"}, {&r.x_m, &r.t_s, &r.v_m_s, &r.a_m_s2, &r.e_m},
+                   made_for);
 }
 
 // The result (json.hpp to_json) with its messages in the flags' words, and what it was asked for.

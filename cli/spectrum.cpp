@@ -21,7 +21,7 @@ struct SpectrumCliOptions {
   std::string column, time_column;
   bool resample = false, keep_mean = false, psd = false, spectrogram = false, sweep = false;
   std::string amplitude, peak_to_valley, spacing, velocities, periods = "32";
-  std::size_t points = 20;
+  long long points = 20;  // signed: "-1" is an error, not 2^64 - 1
 };
 
 double fraction_option(const std::string& text, const std::string& option, double lo, double hi, bool hi_open) {
@@ -143,9 +143,16 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
     throw InputError("--velocities", "(missing)", "is required with --sweep: give a range, e.g. 2mm/s:600mm/s");
   const auto [vlo, vhi] = parse_range(o.velocities, Quantity::velocity, "--velocities");
   if (o.points < 1) throw InputError("--points", std::to_string(o.points), "must be >= 1");
-  for (std::size_t i = 0; i < o.points; ++i)
-    in.velocities_m_s.push_back(o.points == 1 ? vlo : vlo + (vhi - vlo) * static_cast<double>(i) / static_cast<double>(o.points - 1));
   in.periods = static_cast<int>(fraction_option(o.periods, "--periods", 4, 1e6, false));
+  // Bounded work before the velocity table is built: each velocity simulates at least periods x
+  // samples_per_period steps (spectrum_sweep checks the exact count once the table exists).
+  const double least_per_velocity = static_cast<double>(in.periods) * in.samples_per_period;
+  require_evaluations(static_cast<double>(o.points) * least_per_velocity, in.limits, "--points",
+                      std::to_string(o.points), "simulation steps (at least --periods x 200 per velocity)",
+                      fmt::format("give --points <= {:.0f}", std::floor(in.limits.max_evaluations / least_per_velocity)));
+  const auto points = static_cast<std::size_t>(o.points);
+  for (std::size_t i = 0; i < points; ++i)
+    in.velocities_m_s.push_back(points == 1 ? vlo : vlo + (vhi - vlo) * static_cast<double>(i) / static_cast<double>(points - 1));
   in.window = parse_window(o.window);
   const Probe p = g.load_probe();
   const SweepResult r = spectrum_sweep(p, in);

@@ -157,6 +157,11 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
   };
   std::vector<Steps> plan;  // every velocity checked before the first simulation
   for (double v : in.velocities_m_s) plan.push_back(steps_for(v));
+  double total_steps = 0;
+  for (const Steps& st : plan) total_steps += static_cast<double>(st.skip + st.window);
+  require_evaluations(total_steps, in.limits, "SweepInput.velocities_m_s",
+                      fmt::format("{} velocities", in.velocities_m_s.size()), "simulation steps",
+                      "give fewer velocities, fewer SweepInput.periods or higher velocities");
   for (std::size_t iv = 0; iv < plan.size(); ++iv) {
     const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
     const auto [dt, skip, steps_per_window, per_period] = plan[iv];

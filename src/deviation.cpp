@@ -218,6 +218,10 @@ void validate(const CurveInput& in) {
     throw InputError("CurveInput.velocity_max_m_s", fmt::format("{:g}:{:g} m/s", in.velocity_min_m_s, in.velocity_max_m_s),
                      "must have the high end above the low end");
   if (in.points < 2) throw InputError("CurveInput.points", std::to_string(in.points), "must be >= 2");
+  require_memory(static_cast<double>(in.points) * sizeof(CurvePoint), in.limits, "CurveInput.points",
+                 std::to_string(in.points), "the curve's points",
+                 fmt::format("give CurveInput.points <= {:.0f}",
+                             std::floor(in.limits.max_memory_bytes / sizeof(CurvePoint))));
   require_positive(in.tolerance_m, Quantity::length, "CurveInput.tolerance_m");
 }
 
@@ -269,53 +273,38 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
   return r;
 }
 
-TransientMax transient_max(const Probe& p, double A, double l, double v, int periods) {
-  validate(p);
-  require_positive(A, Quantity::length, "amplitude_m");
-  require_positive(l, Quantity::length, "spacing_m");
-  require_positive(v, Quantity::velocity, "velocity_m_s");
-  if (periods < 1) throw InputError("periods", std::to_string(periods), "must be >= 1");
-  const double w = two_pi * v / l;
-  const double T = periods * l / v;
-  const double dt = std::min(two_pi / p.natural_frequency_rad_s, two_pi / w) / 400;
-  const std::size_t n = static_cast<std::size_t>(std::ceil(T / dt)) + 1;
-  TransientMax out{-inf, 0, 0};
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = std::min(T, dt * static_cast<double>(k));
-    const double zm = sine_response_from_rest(p, A, w, t);
-    out.max_indicated_m = std::max(out.max_indicated_m, zm);
-    out.form_deviation_m = std::max(out.form_deviation_m, std::fabs(zm - A * std::sin(w * t)));
+namespace {
+// z_m(t) of sine_response_from_rest with the constants of (p, A, w) computed once (transient_max
+// evaluates it at every sample of a window).
+//   Steady state y_ss = A|H| sin(w t + phi); the transient y_h cancels its initial value and slope:
+//   y_h(0) = -A|H| sin(phi),  y_h'(0) = -A|H| w cos(phi), and
+//   y_h = e^{-sigma t} [ y0 C(t) + (v0 + sigma y0) S(t) ] with
+//   xi < 1: C = cos(w_d t), S = sin(w_d t)/w_d,  w_d = w_n sqrt(1 - xi^2)
+//   xi = 1: C = 1,          S = t
+//   xi > 1: C = cosh(mu t), S = sinh(mu t)/mu,   mu = w_n sqrt(xi^2 - 1)
+struct FromRest {
+  double A, w, wn, xi, g, phi, y0, v0, sigma, wd = 0, mu = 0;
+  FromRest(const Probe& p, double A_, double w_) : A(A_), w(w_), wn(p.natural_frequency_rad_s), xi(p.damping_ratio) {
+    const std::complex<double> H = frequency_response(p, w);
+    g = std::abs(H);
+    phi = std::arg(H);
+    y0 = -A * g * std::sin(phi);
+    v0 = -A * g * w * std::cos(phi);
+    sigma = xi * wn;
+    if (xi < 1) wd = wn * std::sqrt((1 - xi) * (1 + xi));
+    if (xi > 1) mu = wn * std::sqrt((xi - 1) * (xi + 1));
   }
-  out.amplitude_deviation_m = out.max_indicated_m - A;
-  return out;
-}
-
-double sine_response_from_rest(const Probe& p, double A, double w, double t) {
-  validate(p);
-  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  const std::complex<double> H = frequency_response(p, w);
-  const double g = std::abs(H), phi = std::arg(H);
-  // Steady state y_ss = A|H| sin(w t + phi); the transient y_h cancels its initial value and slope:
-  //   y_h(0) = -A|H| sin(phi),  y_h'(0) = -A|H| w cos(phi).
-  const double y0 = -A * g * std::sin(phi), v0 = -A * g * w * std::cos(phi);
-  const double sigma = xi * wn;
-  // y_h = e^{-sigma t} [ y0 C(t) + (v0 + sigma y0) S(t) ] with
-  //   xi < 1: C = cos(w_d t), S = sin(w_d t)/w_d,  w_d = w_n sqrt(1 - xi^2)
-  //   xi = 1: C = 1,          S = t
-  //   xi > 1: C = cosh(mu t), S = sinh(mu t)/mu,   mu = w_n sqrt(xi^2 - 1)
-  double eC, eS;  // e^{-sigma t} C(t), e^{-sigma t} S(t)
-  if (xi < 1) {
-    const double wd = wn * std::sqrt((1 - xi) * (1 + xi));
-    const double decay = std::exp(-sigma * t);
-    eC = decay * std::cos(wd * t);
-    eS = decay * std::sin(wd * t) / wd;
-  } else if (xi == 1) {
-    const double decay = std::exp(-sigma * t);
-    eC = decay;
-    eS = decay * t;
-  } else {
-    const double mu = wn * std::sqrt((xi - 1) * (xi + 1));
-    if (mu * t < 20) {
+  double at(double t) const {
+    double eC, eS;  // e^{-sigma t} C(t), e^{-sigma t} S(t)
+    if (xi < 1) {
+      const double decay = std::exp(-sigma * t);
+      eC = decay * std::cos(wd * t);
+      eS = decay * std::sin(wd * t) / wd;
+    } else if (xi == 1) {
+      const double decay = std::exp(-sigma * t);
+      eC = decay;
+      eS = decay * t;
+    } else if (mu * t < 20) {
       const double decay = std::exp(-sigma * t);
       eC = decay * std::cosh(mu * t);
       eS = decay * std::sinh(mu * t) / mu;
@@ -326,8 +315,76 @@ double sine_response_from_rest(const Probe& p, double A, double w, double t) {
       eC = 0.5 * (slow + fast);
       eS = 0.5 * (slow - fast) / mu;
     }
+    return A * g * std::sin(w * t + phi) + y0 * eC + (v0 + sigma * y0) * eS;
   }
-  return A * g * std::sin(w * t + phi) + y0 * eC + (v0 + sigma * y0) * eS;
+};
+}  // namespace
+
+namespace {
+// max of sin(theta) (or of |sin(theta)| when `magnitude`) over [theta0, theta1]: 1 if the interval holds
+// a crest pi/2 + 2 pi k (for |sin|: pi/2 + pi k), else the larger end value.
+double max_sin_between(double theta0, double theta1, bool magnitude) {
+  const double period = magnitude ? std::numbers::pi : 2 * std::numbers::pi;
+  if (theta1 - theta0 >= period) return 1;
+  const double crest = std::numbers::pi / 2 + period * std::ceil((theta0 - std::numbers::pi / 2) / period);
+  if (crest <= theta1) return 1;
+  auto f = [&](double th) { return magnitude ? std::fabs(std::sin(th)) : std::sin(th); };
+  return std::max(f(theta0), f(theta1));
+}
+}  // namespace
+
+TransientMax transient_max(const Probe& p, double A, double l, double v, int periods) {
+  validate(p);
+  require_positive(A, Quantity::length, "amplitude_m");
+  require_positive(l, Quantity::length, "spacing_m");
+  require_positive(v, Quantity::velocity, "velocity_m_s");
+  if (periods < 1) throw InputError("periods", std::to_string(periods), "must be >= 1");
+  const double w = two_pi * v / l;
+  const double T = periods * l / v;
+  const double dt = std::min(two_pi / p.natural_frequency_rad_s, two_pi / w) / 400;
+  // The transient decays as e^{-sigma t} (sigma = xi w_n, the slower pole w_n (xi - sqrt(xi^2 - 1)) for
+  // xi > 1); after t_settle = 30/sigma (e^-30 = 1e-13 of it is left) z_m is the steady state
+  //   z_m = A|H| sin(w t + arg H),   z_m - z = A|H - 1| sin(w t + arg(H - 1)),
+  // whose maxima over [t_settle, T] are closed forms (max_sin_between). So only [0, min(T, t_settle)]
+  // is sampled: the work is bounded by the probe's decay, not by the length of a slow scan's period.
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const double sigma = xi < 1 ? xi * wn : wn * (xi - std::sqrt(xi * xi - 1));
+  const double t_end = std::min(T, 30 / sigma);
+  const double n_samples = std::ceil(t_end / dt) + 1;
+  // Bounded work: 1e8 closed-form samples take a few seconds.
+  constexpr double max_samples = 1e8;
+  if (!(n_samples <= max_samples))
+    throw InputError("velocity_m_s", format_quantity(v, Quantity::velocity),
+                     fmt::format("needs about {:.3g} closed-form samples for the {} the start-up from rest takes to "
+                                 "decay (xi = {:g}) at steps of {}, more than the limit {:.0e}: give fewer periods "
+                                 "or a probe with more damping",
+                                 n_samples, format_quantity(t_end, Quantity::time), xi, format_quantity(dt, Quantity::time),
+                                 max_samples));
+  const std::size_t n = static_cast<std::size_t>(n_samples);
+  TransientMax out{-inf, 0, 0};
+  const FromRest from_rest(p, A, w);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = std::min(t_end, dt * static_cast<double>(k));
+    const double zm = from_rest.at(t);
+    out.max_indicated_m = std::max(out.max_indicated_m, zm);
+    out.form_deviation_m = std::max(out.form_deviation_m, std::fabs(zm - A * std::sin(w * t)));
+  }
+  if (T > t_end) {  // the rest of the window is the steady state
+    const std::complex<double> H = frequency_response(p, w);
+    const double phi = std::arg(H), psi = std::arg(H - 1.0);
+    out.max_indicated_m =
+        std::max(out.max_indicated_m, A * std::abs(H) * max_sin_between(w * t_end + phi, w * T + phi, false));
+    out.form_deviation_m =
+        std::max(out.form_deviation_m, A * std::abs(H - 1.0) * max_sin_between(w * t_end + psi, w * T + psi, true));
+  }
+  out.amplitude_deviation_m = out.max_indicated_m - A;
+  return out;
+}
+
+
+double sine_response_from_rest(const Probe& p, double A, double w, double t) {
+  validate(p);
+  return FromRest(p, A, w).at(t);
 }
 
 }  // namespace scanbound

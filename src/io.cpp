@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <unistd.h>
 
@@ -166,16 +167,31 @@ CsvTable parse_csv(const std::string& text, const std::string& origin) {
   return table;
 }
 
-CsvTable read_csv(const std::string& path) {
+std::string read_text_file(const std::string& path, const std::string& parameter, double max_bytes) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    throw InputError("file", path, "does not exist");
-  if (std::filesystem::is_directory(path, ec)) throw InputError("file", path, "is a directory, not a CSV file");
+  const auto st = fs::status(path, ec);
+  if (!fs::exists(st)) throw InputError(parameter, path, "does not exist");
+  if (fs::is_directory(st)) throw InputError(parameter, path, "is a directory, not a file");
+  if (!fs::is_regular_file(st))
+    throw InputError(parameter, path, "is not a regular file (a device, pipe or socket): give a file on disk");
+  const auto size = fs::file_size(path, ec);
+  if (ec) throw InputError(parameter, path, "cannot be read: " + ec.message());
+  if (static_cast<double>(size) > max_bytes)
+    throw InputError(parameter, path,
+                     fmt::format("is {}, larger than the {} an input file may have: give a shorter file "
+                                 "(every row is held in memory)",
+                                 format_bytes(static_cast<double>(size)), format_bytes(max_bytes)));
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError("file", path, "cannot be read");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  std::string text = ss.str();
+  if (!f) throw InputError(parameter, path, "cannot be read");
+  std::string text(size, '\0');
+  f.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<std::size_t>(f.gcount()));
+  return text;
+}
+
+CsvTable read_csv(const std::string& path) {
+  const std::string text = read_text_file(path, "file");
   if (text.find('\0') != std::string::npos)
     throw InputError("file", path, "is not a text CSV file (it holds NUL bytes)");
   return parse_csv(text, path);
@@ -188,11 +204,12 @@ std::vector<double> to_si(const CsvColumn& c, Quantity q, const std::string& ori
   return out;
 }
 
-void write_file_atomic(const std::string& path, const std::string& content) {
+namespace {
+// The one atomic write: `write` fills a temporary file next to the target, which then replaces it by
+// rename(2). A write that fails part-way (a full disk) or is interrupted (detail::TempGuard) leaves
+// the old file as it was and no temporary behind. A symbolic link is followed, so the link stays a link.
+void write_atomic_with(const std::string& path, const std::function<void(std::ostream&)>& write) {
   namespace fs = std::filesystem;
-  // The content goes to a temporary file next to the target, then replaces it by rename(2): a write
-  // that fails part-way (a full disk) or is interrupted (detail::TempGuard) leaves the old file as it
-  // was and no temporary behind. A symbolic link is followed, so the link stays a link.
   const fs::path p = detail::output_target(path, "output file");
   fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   std::error_code ec;
@@ -203,7 +220,7 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw InputError("output file", path, "cannot be written: the folder is not writable");
-    f << content;
+    write(f);
     f.close();  // flushes: a full disk shows here
     if (!f) {
       fs::remove(tmp, ec);
@@ -217,15 +234,18 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   }
 }
 
-std::string format_csv(const std::vector<std::string>& header,
-                       const std::vector<const std::vector<double>*>& columns,
-                       const std::vector<std::string>& comments) {
+// CSV text: the comment lines and the header, then the rows, shortest round-trip decimal of each
+// value (std::to_chars). Rows go to `sink` in blocks of about 1 MB, so a file of any length is
+// written in constant memory.
+void emit_csv(const std::vector<std::string>& header, const std::vector<const std::vector<double>*>& columns,
+              const std::vector<std::string>& comments, const std::function<void(const std::string&)>& sink) {
   std::string out;
   for (const auto& c : comments) out += "# " + c + '\n';
   for (size_t i = 0; i < header.size(); ++i) out += (i ? "," : "") + header[i];
   out += '\n';
-  size_t n = columns.empty() ? 0 : columns.front()->size();
-  out.reserve(out.size() + n * columns.size() * 16);
+  const size_t n = columns.empty() ? 0 : columns.front()->size();
+  constexpr size_t block = size_t{1} << 20;
+  out.reserve(std::min(block + 1024, out.size() + n * columns.size() * 16));
   char buf[32];
   for (size_t r = 0; r < n; ++r) {
     for (size_t c = 0; c < columns.size(); ++c) {
@@ -234,7 +254,31 @@ std::string format_csv(const std::vector<std::string>& header,
       out.append(buf, p);
     }
     out += '\n';
+    if (out.size() >= block) {
+      sink(out);
+      out.clear();
+    }
   }
+  sink(out);
+}
+}  // namespace
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  write_atomic_with(path, [&](std::ostream& f) { f << content; });
+}
+
+void write_csv_atomic(const std::string& path, const std::vector<std::string>& header,
+                      const std::vector<const std::vector<double>*>& columns, const std::vector<std::string>& comments) {
+  write_atomic_with(path, [&](std::ostream& f) {
+    emit_csv(header, columns, comments, [&](const std::string& text) { f.write(text.data(), static_cast<std::streamsize>(text.size())); });
+  });
+}
+
+std::string format_csv(const std::vector<std::string>& header,
+                       const std::vector<const std::vector<double>*>& columns,
+                       const std::vector<std::string>& comments) {
+  std::string out;
+  emit_csv(header, columns, comments, [&](const std::string& text) { out += text; });
   return out;
 }
 

@@ -374,11 +374,7 @@ Probe load_probe_file(const std::string& path) {
     throw InputError("probe", path,
                      "does not exist: give a built-in probe (paper-table1, paper-eq10, paper-prototype) "
                      "or the path of a .toml probe file");
-  std::ifstream f(path);
-  if (!f) throw InputError("probe", path, "cannot be read");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parse_probe_toml(ss.str(), path);
+  return parse_probe_toml(read_text_file(path, "probe"), path);
 }
 
 std::string probe_to_toml(const Probe& p) {

@@ -136,6 +136,14 @@ TimeGrid time_grid(const Probe& p, const Surface& s, const Motion& m, const Simu
                      fmt::format("gives {:.3g} samples over {}, more than the limit {}: use a larger "
                                  "SimulationOptions.time_step_s or a shorter SimulationOptions.length_m",
                                  steps + 1, format_quantity(g.duration, Quantity::time), opt.max_samples));
+  // The series hold at most 8 columns (t, x, v, a, z, z_m, e, e_local) of doubles.
+  constexpr double series_bytes_per_sample = 8 * sizeof(double);
+  const double max_samples_in_memory = opt.limits.max_memory_bytes / series_bytes_per_sample;
+  require_memory((steps + 1) * series_bytes_per_sample, opt.limits, "SimulationOptions.time_step_s",
+                 format_quantity(g.dt, Quantity::time),
+                 fmt::format("{:.3g} samples over {}", steps + 1, format_quantity(g.duration, Quantity::time)),
+                 fmt::format("give a SimulationOptions.time_step_s of at least {} or a shorter SimulationOptions.length_m",
+                             format_quantity(g.duration / std::max(1.0, max_samples_in_memory - 1), Quantity::time)));
   g.n = static_cast<std::size_t>(std::max(1.0, steps)) + 1;
   if (g.duration > 0) g.dt = g.duration / static_cast<double>(g.n - 1);
   return g;

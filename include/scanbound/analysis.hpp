@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "scanbound/budget.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
@@ -55,6 +56,7 @@ struct SweepInput {
                                        ///< is kept). The piecewise-linear input loses (pi/N)^2/3 of the amplitude
                                        ///< (8e-5 at 200); where that would exceed 1e-3 of the deviation A|H - 1|
                                        ///< (low speeds), N is raised to pi / sqrt(3e-3 |H - 1|/|H|)
+  WorkLimits limits;                   ///< the simulated steps over all velocities must fit limits.max_evaluations
 };
 struct SweepPoint {
   double velocity_m_s = 0;                   ///< v [m/s]

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/budget.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/local_model.hpp"  // the local model, for the planner and its users
@@ -68,6 +69,7 @@ struct CurveInput {
   std::size_t points = 600;          ///< number of velocities (linear spacing)
   double tolerance_m = 1e-6;         ///< [m]
   DeviationMeasure measure = DeviationMeasure::amplitude;
+  WorkLimits limits;                 ///< points * sizeof(CurvePoint) must fit limits.max_memory_bytes
 };
 struct CurveResult {
   std::vector<CurvePoint> points;

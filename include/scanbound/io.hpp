@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/budget.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound {
@@ -29,6 +30,12 @@ struct CsvTable {
   std::string comment_value(const std::string& key) const;
 };
 
+/// Reads a whole text file after checking that it is a regular file (not a directory, device, pipe or
+/// socket: /dev/zero would read forever) of at most max_bytes [B]. InputError(parameter, path, rule)
+/// for a missing, unreadable, irregular or too large file.
+[[nodiscard]] std::string read_text_file(const std::string& path, const std::string& parameter = "file",
+                                         double max_bytes = max_input_file_bytes);
+
 /// Reads a CSV file with a header. Each header cell is NAME_UNIT ("x_mm", "t_s", "v_mm_s",
 /// "a_m_s2", "z_indicated_m", "e_local_m") or NAME [UNIT]: the unit is the longest tail after an
 /// underscore that is a known unit (so a name may hold underscores), else everything after the first
@@ -48,6 +55,12 @@ struct CsvTable {
 /// Writes `content` to `path` atomically (temp file + rename). Throws InputError naming the path when
 /// the folder does not exist or is not writable.
 void write_file_atomic(const std::string& path, const std::string& content);
+
+/// Writes a CSV file atomically like write_file_atomic, streaming the rows (constant memory for any
+/// number of rows); the text is format_csv's.
+void write_csv_atomic(const std::string& path, const std::vector<std::string>& header,
+                      const std::vector<const std::vector<double>*>& columns,
+                      const std::vector<std::string>& comments = {});
 
 /// CSV writer: header cells are given with their unit already ("x_m", "v_m_s"), values in SI.
 /// Each of `comments` becomes a line "# TEXT" before the header.

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/budget.hpp"
 #include "scanbound/motion.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
@@ -47,6 +48,9 @@ struct SimulationOptions {
   /// longer than the profile).
   std::optional<double> local_cutoff_m;
   std::size_t max_samples = 50'000'000;  ///< refuse larger runs (InputError naming time_step_s)
+  /// Memory bound [B]: the series (8 columns of 8 bytes per sample) must fit in limits.max_memory_bytes,
+  /// else InputError naming time_step_s with the estimate, before anything is allocated.
+  WorkLimits limits;
 };
 
 struct SimulationSeries {

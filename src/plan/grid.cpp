@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "plan/steps.hpp"
+#include "scanbound/budget.hpp"
 #include "scanbound/filter.hpp"
 #include "scanbound/units.hpp"
 
@@ -158,6 +159,33 @@ void polyline_stepping(PlanContext& cx) {
 
 }  // namespace
 
+// Bounded work, before anything is allocated: the grid's memory (kBytesPerKnot measured as the peak
+// resident size of `plan --grid-points 1e6` on paper-arc, 218 MB, rounded up), and the verification of
+// the shortest scan the jerk limit allows (its series, 64 bytes per sample, in the same memory). Rest to rest over L with |jerk| <= j and nothing else
+// limiting takes at least 4 tau with 2 j tau^3 = L (bang-bang jerk +j, -j, -j, +j for tau each), so
+// t_min = 4 (L / (2 j))^(1/3); the verification simulates it at steps of at most T_n / 100.
+void bounded_work(const PlanContext& cx) {
+  constexpr double kBytesPerKnot = 256;
+  const PlanInput& in = cx.in;
+  if (in.grid_points)
+    require_memory(static_cast<double>(*in.grid_points) * kBytesPerKnot, in.limits, "PlanInput.grid_points",
+                   std::to_string(*in.grid_points), "the planning grid and its verification",
+                   fmt::format("give PlanInput.grid_points <= {:.0f}", std::floor(in.limits.max_memory_bytes / kBytesPerKnot)));
+  if (in.max_jerk_m_s3) {
+    constexpr double kSeriesBytesPerSample = 64;  // the verification's series (simulate.hpp, SimulationOptions::limits)
+    const double j = *in.max_jerk_m_s3;
+    const double t_min = 4 * std::cbrt(cx.L / (2 * j));
+    const double steps = t_min / (cx.Tn / 100);
+    const double t_max = in.limits.max_memory_bytes / kSeriesBytesPerSample * cx.Tn / 100;
+    require_memory(steps * kSeriesBytesPerSample, in.limits, "PlanInput.max_jerk_m_s3", format_quantity(j, Quantity::jerk),
+                   fmt::format("the verification's {:.3g} samples of the scan of {}, which takes at least {} from "
+                               "rest to rest at that jerk",
+                               steps, format_quantity(cx.L, Quantity::length), format_quantity(t_min, Quantity::time)),
+                   fmt::format("give a PlanInput.max_jerk_m_s3 of at least {}",
+                               format_quantity(32 * cx.L / (t_max * t_max * t_max), Quantity::jerk)));
+  }
+}
+
 PlanContext planning_surface_and_grid(const Probe& p, const Surface& surface, const PlanInput& in) {
   PlanContext cx{.p = p, .in = in, .given = surface, .surf = surface, .vsurf = surface};
   cx.mc = local_model(p, in.measure);
@@ -167,6 +195,7 @@ PlanContext planning_surface_and_grid(const Probe& p, const Surface& surface, co
   if (!(cx.L > 0))
     throw InputError("PlanInput.length_m", format_value(cx.L),
                      "is required: the surface has no natural length; give PlanInput.length_m (e.g. 10mm)");
+  bounded_work(cx);
   cx.va = requested_reference(in);
   cx.sampled = surface.sampled() != nullptr;
   cx.reference = cx.sampled ? "the sampled profile as given, linear between its samples" : "the analytic surface";
