@@ -20,6 +20,26 @@ std::vector<std::pair<int, CommandSetup>>& registry() {
 }
 }  // namespace
 
+// An error message as the terminal gets it: control characters from the data (an escape sequence in a
+// file's cell, a line break in a name) are shown as \xNN, never sent raw, and a message longer than
+// 2000 characters (a 10 MB cell quoted whole) keeps its start and end with the count left out.
+std::string terminal_safe(const std::string& message) {
+  std::string out;
+  for (unsigned char c : message) {
+    if ((c < 0x20 && c != '\t') || c == 0x7f) out += fmt::format("\\x{:02x}", c);
+    else out += static_cast<char>(c);
+  }
+  constexpr std::size_t keep_head = 1500, keep_tail = 400;
+  if (out.size() > keep_head + keep_tail + 100) {
+    // Cut at UTF-8 character boundaries (not inside a multi-byte sequence).
+    std::size_t head = keep_head, tail = out.size() - keep_tail;
+    while (head > 0 && (static_cast<unsigned char>(out[head]) & 0xC0) == 0x80) --head;
+    while (tail < out.size() && (static_cast<unsigned char>(out[tail]) & 0xC0) == 0x80) ++tail;
+    out = out.substr(0, head) + fmt::format(" [... {} characters left out ...] ", tail - head) + out.substr(tail);
+  }
+  return out;
+}
+
 CommandRegistration::CommandRegistration(int order, CommandSetup setup) {
   registry().emplace_back(order, std::move(setup));
 }
@@ -56,6 +76,18 @@ int main(int argc, char** argv) {
                "Keep the gnuplot script and data next to the figure");
   app.set_version_flag("--version", std::string("scanbound ") + scanbound::version_string);
 
+  // An empty output name is an error, not "no output" (CLI11 would take "" as a value and the
+  // command would then behave as if -o had not been given).
+  for (int i = 1; i < argc; ++i) {
+    const std::string w = argv[i];
+    const bool empty_value = ((w == "-o" || w == "--output" || w == "--plot") && i + 1 < argc && argv[i + 1][0] == '\0') ||
+                             w == "--output=" || w == "--plot=";
+    if (empty_value) {
+      const std::string flag = w.ends_with("=") ? w.substr(0, w.size() - 1) : w;
+      std::cerr << "scanbound: error: " << flag << " '' is empty: give a file name (or leave " << flag << " out)\n";
+      return exit_input;
+    }
+  }
   auto& reg = registry();
   std::stable_sort(reg.begin(), reg.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -86,8 +118,8 @@ int main(int argc, char** argv) {
                 << " (scanbound --help lists them)\n";
       return exit_input;
     }
-    int code = app.exit(e);
-    return code == 0 ? 0 : exit_input;
+    std::cerr << "scanbound: error: " << terminal_safe(e.what()) << "\nRun with --help for more information.\n";
+    return exit_input;
   } catch (const scanbound::InputError& e) {
     // The global options' fields, and the recording options that every command reading a recording
     // (spectrum, identify) spells the same way; a command's own are mapped in its file (cli/common.hpp
@@ -95,10 +127,10 @@ int main(int argc, char** argv) {
     const scanbound::cli::FieldFlags global_flags = {{"figure file", "--plot", global.plot},
                                                      {"output file", "-o", global.output},
                                                      {"SignalOptions.resample", "--resample"}};
-    std::cerr << "scanbound: error: " << scanbound::cli::with_flags(e, global_flags).what() << '\n';
+    std::cerr << "scanbound: error: " << terminal_safe(scanbound::cli::with_flags(e, global_flags).what()) << '\n';
     return exit_input;
   } catch (const std::invalid_argument& e) {
-    std::cerr << "scanbound: error: " << e.what() << '\n';
+    std::cerr << "scanbound: error: " << terminal_safe(e.what()) << '\n';
     return exit_input;
   } catch (const std::bad_alloc&) {
     // The library estimates its large allocations first (budget.hpp); this is the last resort when the
@@ -107,7 +139,7 @@ int main(int argc, char** argv) {
                  "the request (fewer points, a larger --time-step, a shorter --length)\n";
     return exit_input;
   } catch (const std::exception& e) {
-    std::cerr << "scanbound: internal error: " << e.what() << '\n';
+    std::cerr << "scanbound: internal error: " << terminal_safe(e.what()) << '\n';
     return exit_internal;
   }
   return global.exit_code;

@@ -10,7 +10,12 @@ namespace {
 const CommandRegistration reg_paper(90, [](CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand(
       "paper", "Reproduce the paper: figures 4a-d, 5a-b, 6a-b, 7a-b, 10 and a table of every claim (-o DIR)");
-  sub->callback([&g] {
+  sub->callback([&g, &app] {
+    // The figures use the paper's own probes (Table 1, Eq. 10, the prototype): a --probe would be ignored.
+    if (app.get_option("--probe")->count() > 0)
+      throw InputError("--probe", g.probe,
+                       "is not used by paper: its figures and claims use the paper's own probes (paper-table1, "
+                       "paper-eq10, paper-prototype); leave --probe out, or run the other commands with it");
     if (g.output.empty())
       throw InputError("-o", "(missing)", "is required: give the folder to write index.html and the figures into");
     const auto out = paper::write_paper(g.output, {g.keep_plot_script});

@@ -44,16 +44,18 @@ const CommandRegistration reg_report(95, [](CLI::App& app, GlobalOptions& g) {
     in.probe = g.load_probe();
     const auto r = build_report(in);
     write_file_atomic(g.output, r.html);
+    if (r.plan_status != PlanStatus::ok) g.exit_code = exit_status;  // as plan: the report is written, the plan is not ok
     if (g.json) {
       nlohmann::json wl = nlohmann::json::array();
       for (const auto& w : r.wavelengths) wl.push_back({{"wavelength_m", json_number(w.wavelength_m)}, {"amplitude_m", json_number(w.amplitude_m)}});
       print_json({{"report", g.output}, {"figures", r.figures}, {"measure", to_string(in.measure)},
                   {"analysed_amplitude_m", json_number(r.analysed_amplitude_m)}, {"analysed_spacing_m", json_number(r.analysed_spacing_m)},
                   {"dominant_wavelengths", wl}, {"allowable_velocity_m_s", json_number(r.allowable_velocity_m_s)},
-                  {"plan_scan_time_s", json_number(r.plan_time_s)}});
+                  {"plan_scan_time_s", json_number(r.plan_time_s)}, {"plan_status", to_string(r.plan_status)}});
       return;
     }
-    fmt::print("report written to {} ({} figures)\n", g.output, r.figures);
+    fmt::print("report written to {} ({} figures){}\n", g.output, r.figures,
+               r.plan_status == PlanStatus::ok ? "" : fmt::format("; the plan is {} (exit code 3)", to_string(r.plan_status)));
   });
 });
 

@@ -95,7 +95,16 @@ std::string CsvTable::comment_value(const std::string& key) const {
 }
 
 CsvTable parse_csv(const std::string& text, const std::string& origin) {
-  std::istringstream in(text);
+  // Line endings: LF, CRLF, and the CR alone of old Mac files (a CR not followed by LF ends a line).
+  std::string normalized;
+  const std::string* body = &text;
+  if (text.find('\r') != std::string::npos) {
+    normalized = text;
+    for (std::size_t i = 0; i < normalized.size(); ++i)
+      if (normalized[i] == '\r' && (i + 1 == normalized.size() || normalized[i + 1] != '\n')) normalized[i] = '\n';
+    body = &normalized;
+  }
+  std::istringstream in(*body);
   std::string line;
   size_t lineno = 0;
   CsvTable table;

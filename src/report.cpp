@@ -271,15 +271,28 @@ ReportSummary build_report(const ReportInput& in) {
   ai.velocity_m_s = std::min(in.max_velocity_m_s, std::isfinite(cr.allowable.velocity_m_s) ? cr.allowable.velocity_m_s : in.max_velocity_m_s);
   ai.accelerations_m_s2 = {in.max_acceleration_m_s2 / 4, in.max_acceleration_m_s2 / 2, 3 * in.max_acceleration_m_s2 / 4,
                            in.max_acceleration_m_s2};
-  const auto ap = acceleration_amplitude_curve(p, ai);
-  std::string numbers;
-  for (const auto& pt : ap)
-    numbers += fmt::format("{}{} at {}", numbers.empty() ? "" : ", ", L(pt.delta_amplitude_m),
-                           format_quantity(pt.acceleration_m_s2, Quantity::acceleration));
-  pg.figure(plot::accel_figure(p, ai, ap),
-            fmt::format("Scans accelerated from rest to {} over the sine: ΔA = A_5 - A_1 = {} (the change of the "
-                        "indicated peak height between periods 1 and 5, not a deviation).",
-                        V(ai.velocity_m_s), numbers));
+  // The scans run at the allowable velocity: a tolerance so tight that they would be too long to
+  // simulate (bounded work) leaves this section without its figure, not the report without its plan.
+  std::vector<AccelPoint> ap;
+  std::string accel_refused;
+  try {
+    ap = acceleration_amplitude_curve(p, ai);
+  } catch (const InputError& e) {
+    accel_refused = e.what();
+  }
+  if (accel_refused.empty()) {
+    std::string numbers;
+    for (const auto& pt : ap)
+      numbers += fmt::format("{}{} at {}", numbers.empty() ? "" : ", ", L(pt.delta_amplitude_m),
+                             format_quantity(pt.acceleration_m_s2, Quantity::acceleration));
+    pg.figure(plot::accel_figure(p, ai, ap),
+              fmt::format("Scans accelerated from rest to {} over the sine: ΔA = A_5 - A_1 = {} (the change of the "
+                          "indicated peak height between periods 1 and 5, not a deviation).",
+                          V(ai.velocity_m_s), numbers));
+  } else {
+    pg.p(fmt::format("Not simulated: scans accelerated to the allowable velocity {} would be too long to simulate ({}).",
+                     V(ai.velocity_m_s), accel_refused));
+  }
 
   // 4. Spectra
   pg.h2(fmt::format("{}. Spectra", section++));
@@ -334,6 +347,7 @@ ReportSummary build_report(const ReportInput& in) {
   out.figures = pg.figures;
   out.allowable_velocity_m_s = cr.allowable.velocity_m_s;
   out.plan_time_s = pr.scan_time_s;
+  out.plan_status = pr.status;
   out.analysed_amplitude_m = A;
   out.analysed_spacing_m = l;
   out.wavelengths = wl;

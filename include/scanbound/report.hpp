@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "scanbound/deviation.hpp"
+#include "scanbound/plan.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
 
@@ -52,6 +53,7 @@ struct ReportSummary {
   int figures = 0;             ///< inline figures
   double allowable_velocity_m_s = 0;  ///< of the analysed sine [m/s]
   double plan_time_s = 0;      ///< [s]
+  PlanStatus plan_status = PlanStatus::ok;  ///< the plan section's status (not ok: the command exits 3, as plan does)
   double analysed_amplitude_m = 0;  ///< semi-amplitude of the sine analysed by the curve sections [m]
   double analysed_spacing_m = 0;    ///< its spacing [m]
   std::vector<ProfileWavelength> wavelengths;  ///< a sampled profile's dominant wavelengths (else empty)

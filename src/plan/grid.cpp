@@ -171,8 +171,20 @@ void bounded_work(const PlanContext& cx) {
     require_memory(static_cast<double>(*in.grid_points) * kBytesPerKnot, in.limits, "PlanInput.grid_points",
                    std::to_string(*in.grid_points), "the planning grid and its verification",
                    fmt::format("give PlanInput.grid_points <= {:.0f}", std::floor(in.limits.max_memory_bytes / kBytesPerKnot)));
+  constexpr double kSeriesBytesPerSample = 64;  // the verification's series (simulate.hpp, SimulationOptions::limits)
+  // The scan takes at least L / v_max, verified at steps of at most T_n / 100.
+  {
+    const double t_min = cx.L / in.max_velocity_m_s, steps = t_min / (cx.Tn / 100);
+    const double t_max = in.limits.max_memory_bytes / kSeriesBytesPerSample * cx.Tn / 100;
+    require_memory(steps * kSeriesBytesPerSample, in.limits, "PlanInput.max_velocity_m_s",
+                   format_quantity(in.max_velocity_m_s, Quantity::velocity),
+                   fmt::format("the verification's {:.3g} samples of the scan of {}, which takes at least {} at that "
+                               "velocity",
+                               steps, format_quantity(cx.L, Quantity::length), format_quantity(t_min, Quantity::time)),
+                   fmt::format("give a PlanInput.max_velocity_m_s of at least {}, or a shorter PlanInput.length_m",
+                               format_quantity(cx.L / t_max, Quantity::velocity)));
+  }
   if (in.max_jerk_m_s3) {
-    constexpr double kSeriesBytesPerSample = 64;  // the verification's series (simulate.hpp, SimulationOptions::limits)
     const double j = *in.max_jerk_m_s3;
     const double t_min = 4 * std::cbrt(cx.L / (2 * j));
     const double steps = t_min / (cx.Tn / 100);

@@ -5,6 +5,7 @@
 
 #include "plan/steps.hpp"
 #include "scanbound/simulate.hpp"
+#include "scanbound/units.hpp"
 
 namespace scanbound::plan_steps {
 
@@ -19,7 +20,18 @@ Verified verify_motion(const Probe& p, const Surface& s, const Motion& m, double
   opt.length_m = length;
   opt.keep_series = true;
   opt.time_step_s = time_step;
-  SimulationResult r = simulate(p, s, m, opt);
+  SimulationResult r;
+  try {
+    r = simulate(p, s, m, opt);
+  } catch (const InputError& e) {
+    // The simulation's own limits (its step is the planner's choice, not the caller's): the plan asks
+    // for a scan too slow to verify, which the caller answers through the plan's inputs.
+    if (!e.parameter().starts_with("SimulationOptions.")) throw;
+    throw InputError("the planned motion", format_quantity(m.time_at(length), Quantity::time) + " long",
+                     fmt::format("is too long to verify by simulation ({}): loosen PlanInput.tolerance_m, or raise "
+                                 "PlanInput.min_velocity_m_s or PlanInput.max_velocity_m_s",
+                                 e.rule().substr(0, e.rule().find(": "))));
+  }
   Verified out;
   out.duration = r.duration_s;
   auto& S = r.series;
