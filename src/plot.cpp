@@ -294,8 +294,31 @@ std::string gnuplot_script(const Figure& f, Format format, const std::string& de
     auto range = [](double lo, double hi) {
       return fmt::format("[{}:{}]", std::isfinite(lo) ? num(lo) : "*", std::isfinite(hi) ? num(hi) : "*");
     };
-    if (std::isfinite(p.x_min) || std::isfinite(p.x_max)) s += "set xrange " + range(p.x_min, p.x_max) + "\n";
-    if (std::isfinite(p.y_min) || std::isfinite(p.y_max)) s += "set yrange " + range(p.y_min, p.y_max) + "\n";
+    // An automatic axis whose data span a single value (one acceleration, a constant series) gets
+    // +-5 % (or +-1 at zero) around it: gnuplot would warn "empty x range" and adjust it itself.
+    double x_min = p.x_min, x_max = p.x_max, y_min = p.y_min, y_max = p.y_max;
+    auto widen_single_value = [](const std::vector<const std::vector<double>*>& data, bool log, double& lo, double& hi) {
+      if (std::isfinite(lo) || std::isfinite(hi)) return;
+      double a = std::numeric_limits<double>::infinity(), b = -a;
+      for (const auto* d : data)
+        for (double v : *d)
+          if (std::isfinite(v) && (!log || v > 0)) a = std::min(a, v), b = std::max(b, v);
+      if (!(a == b)) return;
+      const double d = a == 0 ? 1.0 : 0.05 * std::fabs(a);
+      lo = log ? a / 1.1 : a - d;
+      hi = log ? a * 1.1 : a + d;
+    };
+    if (!heat_map) {
+      std::vector<const std::vector<double>*> xs, ys;
+      for (const auto& se : p.series) xs.push_back(&se.x), ys.push_back(&se.y);
+      widen_single_value(xs, p.log_x, x_min, x_max);
+      std::vector<double> hl;
+      for (const auto& h : p.hlines) hl.push_back(h.y);
+      ys.push_back(&hl);
+      widen_single_value(ys, p.log_y, y_min, y_max);
+    }
+    if (std::isfinite(x_min) || std::isfinite(x_max)) s += "set xrange " + range(x_min, x_max) + "\n";
+    if (std::isfinite(y_min) || std::isfinite(y_max)) s += "set yrange " + range(y_min, y_max) + "\n";
     if (p.legend == "off") s += "unset key\n";
     else s += "set key " + p.legend + " Left reverse opaque box lc rgb '#bbbbbb' samplen 2.5 spacing 1.1\n";
     int obj = 1;

@@ -84,7 +84,10 @@ void grid(PlanContext& cx) {
   std::size_t samples_in_range = 0;
   if (cx.sampled)
     for (double xv : cx.surf.sampled()->x) samples_in_range += xv <= cx.x0 + cx.L * (1 + 1e-12);
-  if (cx.sampled && !cx.in.grid_points && (cx.cutoff_m == 0 || auto_knots(cx.cutoff_m) >= samples_in_range)) {
+  // The samples are the knots unless they are too few for a scan from rest to rest (two samples
+  // would leave no interior knot to move at) or more than the smoothed profile needs.
+  if (cx.sampled && !cx.in.grid_points && samples_in_range >= 3 &&
+      (cx.cutoff_m == 0 || auto_knots(cx.cutoff_m) >= samples_in_range)) {
     for (double xv : cx.surf.sampled()->x)
       if (xv <= cx.x0 + cx.L * (1 + 1e-12)) cx.x.push_back(std::min(xv, cx.x0 + cx.L));
     if (cx.x.back() < cx.x0 + cx.L * (1 - 1e-12)) cx.x.push_back(cx.x0 + cx.L);

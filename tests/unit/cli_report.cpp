@@ -118,7 +118,7 @@ TEST(CliReport, ThePlansRemediesAreNamedByTheFlags) {
   const auto html = dir / "r.html";
   const auto r = run_cli("report --surface " + quote(source_path("tests/reference/plan_profiles/step-10um.csv")) +
                          " --tolerance 0.5um -o " + quote(html));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 3) << r.err;  // the plan is infeasible (the report is written): exit 3, as plan
   const std::string page = read_file(html);
   EXPECT_NE(page.find("--tip-radius"), std::string::npos);
   EXPECT_EQ(page.find("PlanInput."), std::string::npos);
