@@ -1,5 +1,9 @@
 // scanbound curve: the velocity-amplitude curve of a sine surface (paper Fig. 4b, 5), its stages,
 // resonance and allowable velocity.
+#include <numbers>
+#include <optional>
+
+#include "scanbound/bounds.hpp"
 #include "scanbound/deviation.hpp"
 
 #include "common.hpp"
@@ -14,6 +18,7 @@ struct CurveOptions {
   std::size_t points = 600;
   bool transient = false;     // --transient: start-up oscillation from rest (paper Fig. 4a)
   int transient_periods = 10;  // --transient-periods
+  std::string coverage;        // --coverage: bounds over the probe's uncertainty box (docs/bounds.md)
 };
 
 const char* roman(int s) { return s == 1 ? "I" : s == 2 ? "II" : "III"; }
@@ -31,7 +36,10 @@ FieldFlags field_flags(const CurveOptions& o) {
           {"amplitude_m", a_flag, a},  // transient_max's arguments (--transient)
           {"spacing_m", "--spacing", o.spacing},
           {"periods", "--transient-periods"},
-          {"measure", "--measure", o.measure}};
+          {"measure", "--measure", o.measure},
+          {"coverage", "--coverage", o.coverage},
+          {"Probe.uncertainty", "--probe"},
+          {"tolerance_m", "--tolerance", o.tolerance}};
 }
 
 void run(const GlobalOptions& g, const CurveOptions& o) {
@@ -48,6 +56,25 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   in.measure = parse_measure(o.measure);
   const Probe p = g.load_probe();
   const CurveResult r = velocity_amplitude_curve(p, in);
+  // --coverage k: the worst case over the box [f_n +- k u(f_n)] x [xi +- k u(xi)] (bounds.hpp).
+  std::optional<ParameterBox> box;
+  std::vector<DeviationBound> bounds;
+  std::optional<AllowableVelocity> allowable_bound;
+  if (!o.coverage.empty()) {
+    double k = 0;
+    std::size_t used = 0;
+    try {
+      k = std::stod(o.coverage, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != o.coverage.size() || !(k > 0) || !std::isfinite(k))
+      throw InputError("--coverage", o.coverage, "must be a coverage factor > 0 (a plain number), e.g. 2");
+    box = uncertainty_box(p, k);
+    for (const auto& c : r.points)
+      bounds.push_back(steady_deviation_bound(p, *box, in.measure, in.amplitude_m, 2 * std::numbers::pi * c.frequency_hz));
+    allowable_bound = allowable_velocity_bound(p, *box, in.measure, in.amplitude_m, in.spacing_m, in.tolerance_m);
+  }
   // --transient: transient-included maxima over the first periods from rest (closed form).
   plot::TransientCurve tr;
   if (o.transient)
@@ -71,6 +98,17 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
     j["spacing_m"] = in.spacing_m;
     j["tolerance_m"] = in.tolerance_m;
     j["measure"] = to_string(in.measure);
+    if (box) {
+      j["coverage"] = box->coverage;
+      j["natural_frequency_range_hz"] = {box->natural_frequency_lo_hz, box->natural_frequency_hi_hz};
+      j["damping_ratio_range"] = {box->damping_ratio_lo, box->damping_ratio_hi};
+      j["allowable_velocity_bound_m_s"] = json_number(allowable_bound->velocity_m_s);
+      j["allowable_bound_status"] = to_string(allowable_bound->status);
+      for (std::size_t i = 0; i < bounds.size(); ++i) {
+        j["points"][i]["deviation_bound_m"] = json_number(bounds[i].deviation_m);
+        j["points"][i]["deviation_bound_at_corner"] = bounds[i].at_corner;
+      }
+    }
     if (o.transient) {
       j["transient_periods"] = o.transient_periods;
       j["transient"] = nlohmann::json::array();
@@ -97,6 +135,10 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   fmt::print("  allowable velocity   {}  for |{} deviation| <= {}{}\n", V(r.allowable.velocity_m_s),
              to_string(in.measure), L(in.tolerance_m),
              r.allowable.status == AllowableStatus::ok ? "" : " (" + r.allowable.message + ")");
+  if (box)
+    fmt::print("  under uncertainty    coverage k = {}: f_n in [{:.6g}, {:.6g}] Hz, xi in [{:.4g}, {:.4g}]: allowable velocity {}\n",
+               box->coverage, box->natural_frequency_lo_hz, box->natural_frequency_hi_hz, box->damping_ratio_lo,
+               box->damping_ratio_hi, V(allowable_bound->velocity_m_s));
   for (const auto& s : r.stages)
     fmt::print("  stage {:<3}           {} .. {}\n", roman(s.stage), V(s.from_m_s), V(s.to_m_s));
   fmt::print("  {:>12} {:>10} {:>14} {:>14} {:>14} {:>14}\n", "v [mm/s]", "f [Hz]", "A_m [um]", "A_m-A [um]",
@@ -129,6 +171,9 @@ const CommandRegistration reg_curve(20, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--points", o->points, "Number of velocities (linearly spaced)")->capture_default_str()->check(CLI::Range(2, 100000000));
   sub->add_option("--tolerance", o->tolerance, "Deviation tolerance, e.g. 1um")->capture_default_str();
   sub->add_option("--measure", o->measure, "Deviation measure: amplitude (the paper's), form or form-lag")->capture_default_str();
+  sub->add_option("--coverage", o->coverage,
+                  "Coverage factor k: also the deviation bound over the probe's uncertainty box f_n +- k u(f_n), xi +- k u(xi) "
+                  "(the probe file's [uncertainty], from identify), and the allowable velocity under it");
   sub->add_flag("--transient", o->transient,
                 "Also the start-up oscillation from rest (paper Fig. 4a): transient-included maxima, and the figure");
   sub->add_option("--transient-periods", o->transient_periods, "Periods from rest for --transient")

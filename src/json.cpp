@@ -224,4 +224,50 @@ void to_json(nlohmann::json& j, const IdentifyResult& r) {
   j["segment"] = seg.description;
 }
 
+void to_json(nlohmann::json& j, const SpherePathResult& r) {
+  j = {{"name", r.name},
+       {"circle_radius_m", json_number(r.circle_radius_m)},
+       {"scanned_length_m", json_number(r.scanned_length_m)},
+       {"run_up_length_m", json_number(r.run_up_length_m)},
+       {"time_s", json_number(r.time_s)},
+       {"normal_acceleration_m_s2", json_number(r.normal_acceleration_m_s2)},
+       {"centripetal_acceleration_m_s2", json_number(r.centripetal_acceleration_m_s2)},
+       {"points", r.points},
+       {"min_radial_deviation_m", json_number(r.min_radial_deviation_m)},
+       {"max_radial_deviation_m", json_number(r.max_radial_deviation_m)},
+       {"form_range_m", json_number(r.max_radial_deviation_m - r.min_radial_deviation_m)},
+       {"max_abs_dynamic_deviation_m", json_number(r.max_abs_dynamic_deviation_m)}};
+}
+
+void to_json(nlohmann::json& j, const SphereTestResult& r) {
+  j = {{"velocity_m_s", json_number(r.velocity_m_s)},
+       {"acceleration_m_s2", r.acceleration_m_s2 ? json_number(*r.acceleration_m_s2) : nlohmann::json(nullptr)},
+       {"sphere_diameter_m", json_number(r.sphere_diameter_m)},
+       {"tip_radius_m", json_number(r.tip_radius_m)},
+       {"form_range_m", json_number(r.form_range_m)},
+       {"size_error_m", json_number(r.size_error_m)},
+       {"radius_error_m", json_number(r.radius_error_m)},
+       {"fitted_diameter_m", json_number(r.fitted_diameter_m)},
+       {"centre_m", {json_number(r.centre_m[0]), json_number(r.centre_m[1]), json_number(r.centre_m[2])}},
+       {"inertial_offset_m", json_number(r.inertial_offset_m)},
+       {"time_s", json_number(r.time_s)},
+       {"time_step_s", json_number(r.time_step_s)},
+       {"points", r.points},
+       {"paths", r.paths}};
+}
+
+void to_json(nlohmann::json& j, const SpherePlanResult& r) {
+  j = {{"status", to_string(r.status)},
+       {"message", r.message},
+       {"binding", r.binding},
+       {"velocity_m_s", json_number(r.velocity_m_s)},
+       {"allowable_velocity_m_s", json_number(r.allowable_velocity_m_s)},
+       {"time_optimal_velocity_m_s", json_number(r.time_optimal_velocity_m_s)},
+       {"evaluations", r.evaluations},
+       {"form_range_m", json_number(r.test.form_range_m)},
+       {"size_error_m", json_number(r.test.size_error_m)},
+       {"time_s", json_number(r.test.time_s)},
+       {"test", r.test}};
+}
+
 }  // namespace scanbound

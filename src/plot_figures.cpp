@@ -677,4 +677,38 @@ Figure plan_figure(const PlanResult& r, const std::string& title) {
   return f;
 }
 
+Figure sphere_figure(const std::vector<SphereTestResult>& sweep, double mpe_m, const std::string& title) {
+  Figure f;
+  f.title = title;
+  Panel t, e;
+  t.title = "form range T about the least-squares centre";
+  t.x_label = "scan velocity v [mm/s]";
+  t.y_label = "T [µm]";
+  e.title = "size error (fitted diameter - nominal)";
+  e.x_label = "scan velocity v [mm/s]";
+  e.y_label = "size error [µm]";
+  Series ts, es, ec;
+  ts.label = "simulated test";
+  ts.style = Style::linespoints;
+  ts.color = "#1f77b4";
+  es = ts;
+  ec.label = "closed form 2 a_n/w_n^2, a_n = v^2/R";
+  ec.dashed = true;
+  ec.color = "#555555";
+  for (const auto& r : sweep) {
+    ts.x.push_back(r.velocity_m_s * to_mm);
+    ts.y.push_back(r.form_range_m * to_um);
+    es.x.push_back(r.velocity_m_s * to_mm);
+    es.y.push_back(r.size_error_m * to_um);
+    ec.x.push_back(r.velocity_m_s * to_mm);
+    ec.y.push_back(2 * r.inertial_offset_m * to_um);
+  }
+  t.series = {ts};
+  if (mpe_m > 0) t.hlines.push_back({mpe_m * to_um, "MPE"});
+  e.series = {es, ec};
+  f.panels = {t, e};
+  f.columns = 2;
+  return f;
+}
+
 }  // namespace scanbound::plot

@@ -20,6 +20,7 @@
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
+#include "scanbound/sphere.hpp"
 
 namespace scanbound {
 
@@ -78,5 +79,17 @@ void to_json(nlohmann::json& j, const PlanSegment& s);
 /// infeasible plan infeasible_position_m, infeasible_from_m, infeasible_to_m, smallest_deviation_m.
 /// The messages name PlanInput fields (rename_fields gives them a caller's names).
 void to_json(nlohmann::json& j, const PlanResult& r);
+
+/// name, circle_radius_m, scanned_length_m, run_up_length_m, time_s, normal_acceleration_m_s2,
+/// centripetal_acceleration_m_s2, points, min_radial_deviation_m, max_radial_deviation_m,
+/// form_range_m (max - min of the path's own points about the common centre), max_abs_dynamic_deviation_m.
+void to_json(nlohmann::json& j, const SpherePathResult& r);
+/// velocity_m_s, acceleration_m_s2 (null: no run-up), sphere_diameter_m, tip_radius_m, form_range_m,
+/// size_error_m, radius_error_m, fitted_diameter_m, centre_m, inertial_offset_m, time_s, time_step_s,
+/// points, paths.
+void to_json(nlohmann::json& j, const SphereTestResult& r);
+/// status, message, binding, velocity_m_s, allowable_velocity_m_s, time_optimal_velocity_m_s (null: no
+/// run-up), evaluations, form_range_m, size_error_m, time_s, test.
+void to_json(nlohmann::json& j, const SpherePlanResult& r);
 
 }  // namespace scanbound

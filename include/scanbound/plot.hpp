@@ -21,6 +21,7 @@
 #include "scanbound/analysis.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
+#include "scanbound/sphere.hpp"
 #include "scanbound/spectrum.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
@@ -209,5 +210,8 @@ struct TransientCurve {
 /// The scan plan: the profile it is verified against, v(x) of the plan and the baselines, the binding
 /// constraint shaded, and the simulated deviation against ±tolerance.
 [[nodiscard]] Figure plan_figure(const PlanResult& r, const std::string& title);
+/// The predicted ISO 10360-5 sphere test against velocity (docs/sphere.md): the form range T with the
+/// MPE when given (mpe_m > 0), and the size error with its closed form 2 g v^2/(R_c w_n^2).
+[[nodiscard]] Figure sphere_figure(const std::vector<SphereTestResult>& sweep, double mpe_m, const std::string& title);
 
 }  // namespace scanbound::plot

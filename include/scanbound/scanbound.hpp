@@ -15,6 +15,7 @@
 #include "scanbound/signal.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
+#include "scanbound/sphere.hpp"
 #include "scanbound/surface.hpp"
 #include "scanbound/units.hpp"
 #include "scanbound/version.hpp"
