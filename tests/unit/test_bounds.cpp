@@ -50,7 +50,7 @@ TEST(DeviationBound, MonteCarloNeverExceedsTheBoundAndTheGridAttainsIt) {
       const double w = two_pi * f;
       const DeviationBound b = steady_deviation_bound(p, box, m, A, w);
       double mc = 0;
-      for (int i = 0; i < 10000 / 6; ++i) mc = std::max(mc, reference_deviation(m, uf(rng), uz(rng), A, w));
+      for (int i = 0; i < 10000; ++i) mc = std::max(mc, reference_deviation(m, uf(rng), uz(rng), A, w));
       EXPECT_LE(mc, b.deviation_m * (1 + 1e-12)) << to_string(m) << " f = " << f;
       double grid = 0;
       for (int i = 0; i <= 300; ++i)
