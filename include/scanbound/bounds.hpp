@@ -5,8 +5,9 @@
 // the steady-state sine deviation over that box, found from its monotonicity:
 //   - at fixed f_n, |H| - 1 is decreasing in xi, and |H - 1| is increasing in xi for r = w/w_n < 1/sqrt 2
 //     and decreasing above: both measures take their extreme on the box's edges xi = xi_lo, xi = xi_hi;
-//   - along such an edge (f_n varying) the worst case is at a corner unless the resonance lies inside,
-//     so the edge is searched densely (and refined), which covers that case.
+//   - along such an edge (f_n varying) each measure is unimodal in q = (w/w_n)^2 with a closed-form peak
+//     (amplitude q* = 1 - 2 xi^2, form q* = (1 + sqrt(1 + 8 xi^2))/2), so the worst case is the largest of
+//     the four corners and the edges' peaks where they lie inside: exact, no search.
 // The form-lag measure has no such property (tau = 2 xi/w_n moves with both): the box is searched on a
 // dense 2-D grid, refined around its maximum.
 #include <string>
