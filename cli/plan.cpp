@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "common.hpp"
+#include "plan_closed.hpp"
 #include "scanbound/plot.hpp"
 #include "scanbound/filter.hpp"
 #include "scanbound/plan.hpp"
@@ -282,7 +283,11 @@ const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
                   "envelope; default: the probe file's tip_radius, else none)");
   sub->add_flag("--no-baselines", o->no_baselines, "Skip the baselines");
   sub->add_option("--filtered-output", o->filtered_output, "Write the smoothed profile the plan is made on (ISO 16610-21 mean line) as CSV");
-  sub->callback([&g, o] { run(g, *o, g); });
+  auto closed = add_plan_closed_options(*sub);  // closed profiles (roundness): cli/plan_closed.cpp
+  sub->callback([&g, o, closed] {
+    if (plan_surface_is_closed(o->surface)) return run_plan_closed(g, *closed, o->surface, o->tolerance);
+    run(g, *o, g);
+  });
 });
 
 }  // namespace

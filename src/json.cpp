@@ -1,6 +1,7 @@
 #include "scanbound/json.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace scanbound {
 
@@ -222,6 +223,60 @@ void to_json(nlohmann::json& j, const IdentifyResult& r) {
   j["envelope_decay_rate_1_s"] = json_number(r.envelope_decay_rate_1_s);
   j["envelope_damping_ratio"] = json_number(r.envelope_damping_ratio);
   j["segment"] = seg.description;
+}
+
+void to_json(nlohmann::json& j, const LeastSquaresCircle& c) {
+  j["centre_x_m"] = json_number(c.centre_x_m);
+  j["centre_y_m"] = json_number(c.centre_y_m);
+  j["radius_m"] = json_number(c.radius_m);
+}
+
+void to_json(nlohmann::json& j, const RoundnessFigures& f) {
+  to_json(j, f.circle);
+  j["ront_m"] = json_number(f.ront_m);
+  j["ront_filtered_m"] = f.ront_filtered_m ? json_number(*f.ront_filtered_m) : nlohmann::json(nullptr);
+}
+
+namespace {
+constexpr double rad_s_per_rpm = 2 * std::numbers::pi / 60;
+}  // namespace
+
+void to_json(nlohmann::json& j, const RoundnessResult& r) {
+  j["speed_rad_s"] = json_number(r.speed_rad_s);
+  j["speed_rpm"] = json_number(r.speed_rad_s / rad_s_per_rpm);
+  j["tangential_velocity_m_s"] = json_number(r.tangential_velocity_m_s);
+  j["true"] = r.true_profile;
+  j["indicated"] = r.indicated;
+  j["simulated"] = r.simulated ? nlohmann::json(*r.simulated) : nlohmann::json(nullptr);
+  j["ront_true_m"] = json_number(r.true_profile.ront_used_m());
+  j["ront_indicated_m"] = json_number(r.indicated.ront_used_m());
+  j["dynamic_error_m"] = json_number(r.dynamic_error_m);
+  j["ront_simulated_m"] = r.simulated ? json_number(r.simulated->ront_used_m()) : nlohmann::json(nullptr);
+  j["simulated_dynamic_error_m"] =
+      r.simulated_dynamic_error_m ? json_number(*r.simulated_dynamic_error_m) : nlohmann::json(nullptr);
+  if (r.simulation) {
+    const auto& s = *r.simulation;
+    j["simulation"] = {{"run_up_s", json_number(s.run_up_s)},       {"settling_s", json_number(s.settling_s)},
+                       {"duration_s", json_number(s.duration_s)},   {"revolutions", json_number(s.revolutions)},
+                       {"time_step_s", json_number(s.time_step_s)}};
+  } else {
+    j["simulation"] = nullptr;
+  }
+}
+
+void to_json(nlohmann::json& j, const ClosedPlanResult& r) {
+  j["status"] = to_string(r.status);
+  j["message"] = r.message;
+  j["speed_rad_s"] = json_number(r.speed_rad_s);
+  j["speed_rpm"] = json_number(r.speed_rad_s / rad_s_per_rpm);
+  j["limited_by_max_speed"] = r.limited_by_max_speed;
+  j["ront_true_m"] = json_number(r.ront_true_m);
+  j["dynamic_error_m"] = json_number(r.dynamic_error_m);
+  j["simulated_dynamic_error_m"] = json_number(r.simulated_dynamic_error_m);
+  j["run_up_s"] = json_number(r.run_up_s);
+  j["run_up_revolutions"] = json_number(r.run_up_revolutions);
+  j["settling_s"] = json_number(r.settling_s);
+  j["scan_time_s"] = json_number(r.scan_time_s);
 }
 
 }  // namespace scanbound

@@ -44,6 +44,13 @@ const std::vector<UnitEntry>& units_of(Quantity q) {
       {"N*m*s/rad", 1.0}, {"N*mm*s/rad", 1e-3}, {"mN*m*s/rad", 1e-3}};
   static const std::vector<UnitEntry> angle = {
       {"rad", 1.0}, {"mrad", 1e-3}, {"deg", std::numbers::pi / 180}};
+  // A rotation's speed n: 1 rpm = 2 pi / 60 rad/s, 1 rev/s = 2 pi rad/s. [1] is the example in messages.
+  static const std::vector<UnitEntry> angular_velocity = {
+      {"rad/s", 1.0}, {"rpm", 2 * std::numbers::pi / 60}, {"rev/s", 2 * std::numbers::pi},
+      {"deg/s", std::numbers::pi / 180}};
+  static const std::vector<UnitEntry> angular_acceleration = {
+      {"rad/s^2", 1.0}, {"rpm/s", 2 * std::numbers::pi / 60}, {"rev/s^2", 2 * std::numbers::pi},
+      {"deg/s^2", std::numbers::pi / 180}};
   switch (q) {
     case Quantity::length: return length;
     case Quantity::velocity: return velocity;
@@ -56,6 +63,8 @@ const std::vector<UnitEntry>& units_of(Quantity q) {
     case Quantity::linear_stiffness: return lin_stiff;
     case Quantity::rotational_damping: return rot_damp;
     case Quantity::angle: return angle;
+    case Quantity::angular_velocity: return angular_velocity;
+    case Quantity::angular_acceleration: return angular_acceleration;
   }
   return length;
 }
@@ -108,6 +117,8 @@ const char* quantity_name(Quantity q) {
     case Quantity::linear_stiffness: return "stiffness";
     case Quantity::rotational_damping: return "rotational damping";
     case Quantity::angle: return "angle";
+    case Quantity::angular_velocity: return "angular velocity";
+    case Quantity::angular_acceleration: return "angular acceleration";
   }
   return "quantity";
 }
@@ -139,7 +150,8 @@ bool is_known_unit(std::string_view unit) {
     if (u == extra) return true;
   for (Quantity q : {Quantity::length, Quantity::velocity, Quantity::acceleration, Quantity::jerk,
                      Quantity::frequency, Quantity::time, Quantity::inertia, Quantity::rotational_stiffness,
-                     Quantity::linear_stiffness, Quantity::rotational_damping, Quantity::angle})
+                     Quantity::linear_stiffness, Quantity::rotational_damping, Quantity::angle,
+                     Quantity::angular_velocity, Quantity::angular_acceleration})
     for (const auto& e : units_of(q))
       if (u == e.name) return true;
   return false;
@@ -233,7 +245,9 @@ std::string format_quantity(double v, Quantity q, int significant) {
     if (std::fabs(v) >= e.factor * 0.9999) best = &e;
   }
   if (!best) best = &table.front();
-  if (v == 0)  // zero in the SI unit ("0 s", "0 m"), not in the smallest one ("0 ns")
+  if (q == Quantity::angular_velocity) best = &table[1];      // a rotation's speed reads in rpm
+  if (q == Quantity::angular_acceleration) best = &table[0];  // its run-up in rad/s^2
+  if (v == 0 && q != Quantity::angular_velocity)  // zero in the SI unit ("0 s", "0 m"), not in the smallest one ("0 ns")
     for (const auto& e : table)
       if (e.factor == 1) best = &e;
   std::string name = best->name;

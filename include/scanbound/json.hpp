@@ -18,6 +18,7 @@
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
 #include "scanbound/probe.hpp"
+#include "scanbound/roundness.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/spectrum.hpp"
 
@@ -78,5 +79,19 @@ void to_json(nlohmann::json& j, const PlanSegment& s);
 /// infeasible plan infeasible_position_m, infeasible_from_m, infeasible_to_m, smallest_deviation_m.
 /// The messages name PlanInput fields (rename_fields gives them a caller's names).
 void to_json(nlohmann::json& j, const PlanResult& r);
+
+/// centre_x_m, centre_y_m, radius_m.
+void to_json(nlohmann::json& j, const LeastSquaresCircle& c);
+/// centre_x_m, centre_y_m, radius_m (the least-squares circle), ront_m, ront_filtered_m (null without a filter).
+void to_json(nlohmann::json& j, const RoundnessFigures& f);
+/// speed_rad_s, speed_rpm, tangential_velocity_m_s; true, indicated (steady state) and simulated (null
+/// when not simulated) RoundnessFigures; ront_true_m, ront_indicated_m, dynamic_error_m (after the filter
+/// when one is given), ront_simulated_m, simulated_dynamic_error_m; simulation (run_up_s, settling_s,
+/// duration_s, revolutions, time_step_s; null when not simulated).
+void to_json(nlohmann::json& j, const RoundnessResult& r);
+/// status, message, speed_rad_s, speed_rpm, limited_by_max_speed, ront_true_m, dynamic_error_m,
+/// simulated_dynamic_error_m, run_up_s, run_up_revolutions, settling_s, scan_time_s. The message names
+/// ClosedPlanInput fields.
+void to_json(nlohmann::json& j, const ClosedPlanResult& r);
 
 }  // namespace scanbound

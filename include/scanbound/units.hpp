@@ -19,6 +19,8 @@ enum class Quantity {
   linear_stiffness,      ///< N/m    (N/m, N/mm, N/um)
   rotational_damping,    ///< N*m*s/rad (N*m*s/rad, N*mm*s/rad)
   angle,                 ///< rad    (rad, deg, mrad)
+  angular_velocity,      ///< rad/s  (rad/s, rpm, rev/s, deg/s): a rotation's speed (roundness.hpp)
+  angular_acceleration,  ///< rad/s^2 (rad/s^2, rpm/s, rev/s^2, deg/s^2): a rotation's run-up
 };
 
 /// Name of the quantity for messages ("length").
