@@ -53,7 +53,7 @@ void plan_closed_refuse_open_options(const PlanClosedOptions& o, const GlobalOpt
                            "--end-velocity", "--measure", "--cutoff", "--length", "--grid-points", "--verify-against",
                            "--tip-radius", "--filtered-output", "--no-baselines", "--max-iterations"})
     if (o.command && o.command->count(name) > 0)
-      throw InputError(name, "(given)",
+      throw InputError(name, o.command->get_option(name)->results().empty() ? "" : o.command->get_option(name)->results().front(),
                        "does not apply to a closed profile: its plan takes --tolerance, --max-speed, --acceleration and --filter");
   if (!g.output.empty()) throw InputError("-o", g.output, "does not apply to a closed-profile plan (it writes no plan file)");
   if (!g.plot.empty()) throw InputError("--plot", g.plot, "does not apply to a closed-profile plan");

@@ -64,7 +64,9 @@ void print_text(const Probe& p, const ClosedProfile& c, const RoundnessInput& in
                  : std::string());
   const std::string filter = in.filter_upr ? fmt::format("Gaussian {} UPR", *in.filter_upr) : std::string("unfiltered");
   auto row = [&](const char* name, const RoundnessFigures& f) {
-    fmt::print("  {:<22} LS centre ({}, {}), radius {}; RONt {}{}\n", name, ql(f.circle.centre_x_m), ql(f.circle.centre_y_m),
+    // A centre below 1 fm is rounding (a profile without eccentricity): shown as 0.
+    const auto qc = [&](double v) { return ql(std::fabs(v) < 1e-15 ? 0.0 : v); };
+    fmt::print("  {:<22} LS centre ({}, {}), radius {}; RONt {}{}\n", name, qc(f.circle.centre_x_m), qc(f.circle.centre_y_m),
                format_quantity(f.circle.radius_m, Quantity::length, 9), ql(f.ront_m),
                f.ront_filtered_m ? fmt::format(", filtered ({}) {}", filter, ql(*f.ront_filtered_m)) : std::string());
   };

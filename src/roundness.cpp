@@ -626,8 +626,11 @@ ClosedPlanResult plan_closed_profile(const Probe& probe, const ClosedProfile& p,
   } else {
     out.limited_by_max_speed = true;
   }
-  // Step 4: verification by simulation with the run-up; 1 % slower while the simulation exceeds.
-  for (int attempt = 0; attempt < 20; ++attempt) {
+  // Step 4: verification by simulation with the run-up; 0.2 % slower while the simulation exceeds
+  // (at the bound the steady state meets the tolerance exactly; the simulation differs by its hold's
+  // error, ~1e-4 of the profile), at most 50 times (~10 %).
+  const double steady_speed = speed;
+  for (int attempt = 0; attempt < 50; ++attempt) {
     const SimulatedRevolution sim = simulate_rotation(probe, p, {speed, in.acceleration_rad_s2});
     const RoundnessFigures f = figures_of(uniform_closed_profile(sim.indicated), in.filter_upr);
     out.speed_rad_s = speed;
@@ -645,10 +648,12 @@ ClosedPlanResult plan_closed_profile(const Probe& probe, const ClosedProfile& p,
                                 format_quantity(out.dynamic_error_m, Quantity::length),
                                 format_quantity(out.simulated_dynamic_error_m, Quantity::length),
                                 format_quantity(in.tolerance_m, Quantity::length),
-                                attempt ? fmt::format(", {} % below the steady-state bound after verification", attempt) : "");
+                                attempt ? fmt::format(", {:.2g} % below the steady-state bound after verification",
+                                                      100 * (1 - speed / steady_speed))
+                                        : "");
       return out;
     }
-    speed *= 0.99;
+    speed *= 0.998;
   }
   out.status = ClosedPlanStatus::not_verified;
   out.message = fmt::format("the simulated RONt error {} exceeds ClosedPlanInput.tolerance_m {} at every speed tried "

@@ -147,7 +147,7 @@ struct RoundnessResult {
 /// Plan for a closed profile: the fastest speed whose |RONt_indicated - RONt_true| (after the filter)
 /// stays within the tolerance at every speed up to it, in periodic steady state (closed form, found by
 /// a log-spaced scan and bisection of the first crossing), then verified by simulate_rotation with the
-/// run-up at the given acceleration (the speed lowered by 1 % until the simulation agrees, at most 20 times).
+/// run-up at the given acceleration (the speed lowered by 0.2 % until the simulation agrees, at most 50 times).
 struct ClosedPlanInput {
   double tolerance_m = 0;                    ///< bound on |RONt_indicated - RONt_true| [m], > 0
   double max_speed_rad_s = 0;                ///< the machine's fastest speed [rad/s], > 0
