@@ -384,7 +384,7 @@ double roundness_transmission(double upr, double cutoff_upr) {
 
 ClosedProfile uniform_closed_profile(const ClosedProfile& p) {
   if (is_uniform(p.theta_rad)) return p;
-  const std::size_t n = next_pow2(std::max<std::size_t>(1024, 4 * p.theta_rad.size()));
+  const std::size_t n = next_pow2(std::max<std::size_t>(4096, 8 * p.theta_rad.size()));
   ClosedProfile q;
   q.nominal_radius_m = p.nominal_radius_m;
   q.description = p.description;

@@ -86,7 +86,7 @@ struct LeastSquaresCircle {
 /// Transmission a_k = exp(-pi (alpha k / UPR_c)^2), alpha = sqrt(ln 2 / pi), of harmonic k [1].
 [[nodiscard]] double roundness_transmission(double upr, double cutoff_upr);
 /// The profile on a uniform grid (as is when it is one already, else linear between its samples, periodic,
-/// on a power-of-2 grid of at least 4 samples per sample and 1024), filtered by the closed-profile Gaussian
+/// on a power-of-2 grid of at least 8 points per sample and 4096), filtered by the closed-profile Gaussian
 /// filter at `cutoff_upr` (one of roundness_filter_cutoffs(), else InputError naming cutoff_upr).
 [[nodiscard]] ClosedProfile filter_closed_profile(const ClosedProfile& p, int cutoff_upr);
 /// The uniform grid the analysis works on (see filter_closed_profile); a harmonic profile is its own.

@@ -62,7 +62,16 @@ TEST(CliRoundness, WrittenProfilesReadBackAsAClosedProfile) {
   // A measured profile in degrees and micrometres (tests/reference/roundness_profile.csv) is accepted.
   const auto m = run_json("roundness --surface " + quote(scanbound::test::source_path("tests/reference/roundness_profile.csv")) +
                           " --no-simulate --json");
-  EXPECT_GT(m["ront_true_m"].get<double>(), 2e-6);
+  // It is analysed on its uniform resampling (8 points per sample, linear between them), whose circle
+  // weights the samples by the arc they span, not equally: on these random angles its centre is 45 nm
+  // from the equally weighted one, so RONt is within 2 % of the samples' own, 3.0124 um
+  // (tests/reference/roundness_lsc.csv, numpy), not equal to it.
+  EXPECT_NEAR(m["ront_true_m"].get<double>(), 3.0124e-6, 0.06e-6);
+  // A figure of the profiles.
+  const auto fig = dir / "roundness.svg";
+  const auto f = run_cli("roundness --surface roundness:radius=10mm,harmonics=2:1um --no-simulate --plot " + quote(fig));
+  EXPECT_EQ(f.exit_code, 0) << f.err;
+  EXPECT_NE(scanbound::test::read_file(fig).find("<svg"), std::string::npos);
   fs::remove_all(dir);
 }
 
