@@ -10,6 +10,16 @@ Probe GlobalOptions::load_probe() const {
   return with_option("--probe", [&] { return resolve_probe(probe); });
 }
 
+UniformSignal load_recording(const GlobalOptions& g, const std::string& path, const SignalOptions& opt,
+                             const std::string& column, const std::string& time_column) {
+  if (column.empty()) {
+    const Probe p = g.load_probe();
+    if (p.channels && has_channels(read_csv(path), *p.channels))
+      return load_channel_signal_csv(path, *p.channels, opt, time_column);
+  }
+  return load_signal_csv(path, opt, column, time_column);
+}
+
 std::string with_flags(std::string text, const FieldFlags& flags) {
   std::vector<std::pair<std::string, std::string>> names;
   for (const auto& f : flags) names.emplace_back(f.field, f.flag);

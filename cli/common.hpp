@@ -11,6 +11,7 @@
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/json.hpp"
+#include "scanbound/signal.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound::cli {
@@ -108,5 +109,11 @@ double amplitude_option(const std::string& amplitude, const std::string& peak_to
 inline const char* amplitude_flag(const std::string& amplitude, const std::string& peak_to_valley) {
   return amplitude.empty() && !peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
 }
+
+// A recording for spectrum and identify: a multi-channel one combined by the probe's [channels]
+// calibration when the probe (--probe) has one, no --column is given and the file has every channel
+// column (docs/compare.md); else load_signal_csv.
+UniformSignal load_recording(const GlobalOptions& g, const std::string& path, const SignalOptions& opt,
+                             const std::string& column, const std::string& time_column);
 
 }  // namespace scanbound::cli

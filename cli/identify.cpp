@@ -27,7 +27,7 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
   SignalOptions so;
   so.resample = o.resample;
   so.min_samples = 64;
-  const UniformSignal s = load_signal_csv(o.file, so, o.column, o.time_column);
+  const UniformSignal s = load_recording(g, o.file, so, o.column, o.time_column);
   const IdentifyResult r = with_fields(flags, [&] { return identify_free_decay(s, opt); });
   if (r.status != IdentifyStatus::ok) g.exit_code = exit_status;
   std::string name = o.name.empty() ? std::filesystem::path(o.file).stem().string() : o.name;

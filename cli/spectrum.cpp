@@ -47,7 +47,7 @@ Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
     SignalOptions so;
     so.resample = o.resample;
     so.min_samples = 8;
-    out.s = load_signal_csv(o.file, so, o.column, o.time_column);
+    out.s = load_recording(g, o.file, so, o.column, o.time_column);
     out.source = o.file;
     out.label = "recording";
     return out;

@@ -65,6 +65,9 @@ void to_json(nlohmann::json& j, const Probe& p) {
     j["uncertainty"] = "standard uncertainty (k = 1)";
   }
   if (!p.note.empty()) j["note"] = p.note;
+  if (p.channels)
+    j["channels"] = {{"names", p.channels->names}, {"unit", p.channels->unit},
+                     {"coefficients", p.channels->coefficients}, {"offset_m", json_number(p.channels->offset_m)}};
 }
 
 void to_json(nlohmann::json& j, const CurvePoint& c) { put_fields(j, c, curve_point_fields()); }
@@ -222,6 +225,42 @@ void to_json(nlohmann::json& j, const IdentifyResult& r) {
   j["envelope_decay_rate_1_s"] = json_number(r.envelope_decay_rate_1_s);
   j["envelope_damping_ratio"] = json_number(r.envelope_damping_ratio);
   j["segment"] = seg.description;
+}
+
+void to_json(nlohmann::json& j, const DifferenceStats& s) {
+  j["count"] = s.count;
+  j["mean_m"] = json_number(s.mean_m);
+  j["mean_abs_m"] = json_number(s.mean_abs_m);
+  j["median_m"] = json_number(s.median_m);
+  j["mode_m"] = json_number(s.mode_m);
+  j["mode_bin_width_m"] = json_number(s.mode_bin_width_m);
+  j["rms_m"] = json_number(s.rms_m);
+  j["max_abs_m"] = json_number(s.max_abs_m);
+  j["p95_m"] = json_number(s.p95_m);
+}
+
+void to_json(nlohmann::json& j, const CompareResult& r) {
+  j["reference"] = r.reference;
+  j["shift_m"] = json_number(r.shift_m);
+  j["correlation"] = json_number(r.correlation);
+  j["grid_step_m"] = json_number(r.grid_step_m);
+  j["line_removed"] = r.line_removed;
+  j["line_slope"] = json_number(r.line_slope);
+  j["line_offset_m"] = json_number(r.line_offset_m);
+  j["subtracted"] = r.subtracted;
+  j["stats"] = r.stats;
+}
+
+void to_json(nlohmann::json& j, const RelativeResult& r) {
+  j["slow_velocity_m_s"] = r.slow_velocity_m_s > 0 ? json_number(r.slow_velocity_m_s) : nlohmann::json(nullptr);
+  j["entries"] = nlohmann::json::array();
+  for (const auto& e : r.entries) {
+    nlohmann::json x;
+    x["velocity_m_s"] = e.velocity_m_s > 0 ? json_number(e.velocity_m_s) : nlohmann::json(nullptr);
+    x["measured"] = e.measured;
+    x["predicted"] = e.predicted ? nlohmann::json(*e.predicted) : nlohmann::json(nullptr);
+    j["entries"].push_back(std::move(x));
+  }
 }
 
 }  // namespace scanbound

@@ -677,4 +677,73 @@ Figure plan_figure(const PlanResult& r, const std::string& title) {
   return f;
 }
 
+Figure compare_figure(const CompareResult& r, const std::string& title) {
+  if (r.x_m.empty()) throw InputError("comparison", "no series", "must hold its difference to be drawn");
+  const DifferenceStats& st = r.stats;
+  Figure f;
+  f.title = title;
+  Panel dv, hist;
+  dv.title = fmt::format("difference d = measured - reference (shift {:.4g} mm{})", r.shift_m * to_mm,
+                         r.line_removed ? ", line removed" : "");
+  dv.x_label = "position x [mm]";
+  dv.y_label = "difference d [µm]";
+  dv.legend = "top right";
+  std::vector<double> xd, yd;
+  decimate_minmax(r.x_m, r.difference_m, 4000, xd, yd);
+  dv.series.push_back(line("difference d", scaled(xd, to_mm), scaled(yd, to_um), "#1f77b4", false, 1.2));
+  dv.hlines.push_back({st.mean_m * to_um, "mean " + um(st.mean_m), "#d62728"});
+  hist.title = fmt::format("histogram (bin {}): mean {}, median {}, mode {}", um(st.mode_bin_width_m), um(st.mean_m),
+                           um(st.median_m), um(st.mode_m));
+  hist.x_label = "difference d [µm]";
+  hist.y_label = "samples";
+  hist.legend = "off";
+  // The bins of the mode (its width; Freedman-Diaconis bins come back to rounding).
+  const Histogram h = difference_histogram(
+      r.difference_m, st.mode_bin_width_m > 0 ? std::optional<double>{st.mode_bin_width_m} : std::nullopt);
+  Series bars;
+  bars.label = "";
+  bars.style = Style::steps;
+  bars.color = "#555555";
+  for (std::size_t k = 0; k < h.counts.size(); ++k) {
+    bars.x.push_back(h.edges_m[k] * to_um);
+    bars.y.push_back(static_cast<double>(h.counts[k]));
+  }
+  bars.x.push_back(h.edges_m.back() * to_um);
+  bars.y.push_back(h.counts.empty() ? 0.0 : static_cast<double>(h.counts.back()));
+  hist.series.push_back(std::move(bars));
+  hist.markers.push_back({st.mean_m * to_um, "mean", "#d62728"});
+  hist.markers.push_back({st.median_m * to_um, "median", "#2ca02c"});
+  hist.markers.push_back({st.mode_m * to_um, "mode", "#9467bd"});
+  hist.y_min = 0;
+  f.panels = {dv, hist};
+  return f;
+}
+
+Figure relative_figure(const RelativeResult& r, const std::vector<std::string>& labels, const std::string& title) {
+  static const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
+  Figure f;
+  f.title = title;
+  Panel p;
+  p.title = "relative deviation: each scan minus the slow scan, after alignment";
+  p.x_label = "position x [mm]";
+  p.y_label = "relative deviation [µm]";
+  p.legend = "top right";
+  std::vector<double> xd, yd;
+  for (std::size_t i = 0; i < r.entries.size(); ++i) {
+    const auto& e = r.entries[i];
+    const std::string name = i < labels.size() ? labels[i] : fmt::format("scan {}", i + 1);
+    const std::string color = colors[i % std::size(colors)];
+    decimate_minmax(e.measured.x_m, e.measured.difference_m, 4000, xd, yd);
+    p.series.push_back(line(fmt::format("{} (mean |d| {})", name, um(e.measured.stats.mean_abs_m)), scaled(xd, to_mm),
+                            scaled(yd, to_um), color, false, 1.2));
+    if (e.predicted) {
+      decimate_minmax(e.predicted->x_m, e.predicted->difference_m, 4000, xd, yd);
+      p.series.push_back(line(fmt::format("{} model (mean |d| {})", name, um(e.predicted->stats.mean_abs_m)),
+                              scaled(xd, to_mm), scaled(yd, to_um), color, true, 1.5));
+    }
+  }
+  f.panels = {p};
+  return f;
+}
+
 }  // namespace scanbound::plot

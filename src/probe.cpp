@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -284,6 +285,39 @@ std::vector<double> get_array(const toml::table& t, const std::string& key, cons
   throw InputError(param, node_text(*n), "must be an array of numbers");
 }
 
+// [channels]: names = ["B", "D", "F"], unit = "V", coefficients = [c_B, c_D, c_F] (m per unit, or 1 per
+// metre for a length unit), optional offset = "0um". d = sum c_i s_i + offset.
+ChannelCalibration parse_channels(const toml::node* n) {
+  const auto* t = n->as_table();
+  if (!t)
+    throw InputError("channels", node_text(*n), "must be a table: write [channels] on a line of its own, then its keys");
+  reject_unknown(*t, {"names", "unit", "coefficients", "offset"}, "channels");
+  ChannelCalibration c;
+  const toml::node* names = t->get("names");
+  const auto* arr = names ? names->as_array() : nullptr;
+  if (!arr || arr->empty())
+    throw InputError("channels.names", names ? node_text(*names) : "(missing)",
+                     "is required: an array of the channels' column names, e.g. [\"B\", \"D\", \"F\"]");
+  for (const auto& e : *arr) {
+    auto v = e.value<std::string>();
+    if (!v || v->empty()) throw InputError("channels.names", node_text(*names), "must hold non-empty strings only");
+    if (std::find(c.names.begin(), c.names.end(), *v) != c.names.end())
+      throw InputError("channels.names", *v, "is named twice: each channel once");
+    c.names.push_back(*v);
+  }
+  const toml::node* unit = t->get("unit");
+  if (!unit || !unit->is_string() || unit->as_string()->get().empty())
+    throw InputError("channels.unit", unit ? node_text(*unit) : "(missing)",
+                     "is required: the channels' unit as the recording's header writes it, e.g. \"V\" for B_V");
+  c.unit = unit->as_string()->get();
+  c.coefficients = get_array(*t, "coefficients", "channels");
+  if (c.coefficients.size() != c.names.size())
+    throw InputError("channels.coefficients", fmt::format("{} coefficients", c.coefficients.size()),
+                     fmt::format("must hold one coefficient per channel ({} names)", c.names.size()));
+  if (t->get("offset")) c.offset_m = get_quantity(*t, "offset", Quantity::length, "channels");
+  return c;
+}
+
 }  // namespace
 
 Probe parse_probe_toml(const std::string& text, const std::string& origin) {
@@ -294,7 +328,8 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
     throw InputError(origin, fmt::format("line {}", e.source().begin.line),
                      fmt::format("is not valid TOML: {}", e.description()));
   }
-  reject_unknown(doc, {"name", "modal", "physical", "transfer_function", "uncertainty", "note", "tip_radius"}, origin);
+  reject_unknown(doc, {"name", "modal", "physical", "transfer_function", "uncertainty", "note", "tip_radius", "channels"},
+                 origin);
   int tables = 0;
   for (const char* k : {"modal", "physical", "transfer_function"})
     if (doc.get(k)) ++tables;
@@ -365,6 +400,7 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
       throw InputError("probe.tip_radius", format_quantity(*p.tip_radius_m, Quantity::length),
                        "must be a length > 0 (the stylus tip's radius, e.g. \"1.5mm\")");
   }
+  if (auto n = doc.get("channels")) p.channels = parse_channels(n);
   return p;
 }
 
@@ -413,6 +449,14 @@ std::string probe_to_toml(const Probe& p) {
   }
   if (!p.note.empty()) doc.insert("note", p.note);
   if (p.tip_radius_m) doc.insert("tip_radius", q(*p.tip_radius_m, "m"));
+  if (p.channels) {
+    toml::array names, coefficients;
+    for (const auto& nm : p.channels->names) names.push_back(nm);
+    for (double c : p.channels->coefficients) coefficients.push_back(c);
+    toml::table ch{{"names", std::move(names)}, {"unit", p.channels->unit}, {"coefficients", std::move(coefficients)}};
+    if (p.channels->offset_m != 0) ch.insert("offset", q(p.channels->offset_m, "m"));
+    doc.insert("channels", std::move(ch));
+  }
   std::ostringstream ss;
   ss << "# scanbound probe file (see examples/data/probe-*.toml)\n" << doc << '\n';
   return ss.str();

@@ -129,4 +129,69 @@ UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt,
   return make_uniform_signal(t, z, opt, path);
 }
 
+namespace {
+
+bool channel_unit_is_length(const ChannelCalibration& cal) {
+  return is_known_unit(cal.unit) && [&] {
+    try {
+      (void)unit_factor(cal.unit, Quantity::length, "unit");
+      return true;
+    } catch (const InputError&) {
+      return false;
+    }
+  }();
+}
+
+const CsvColumn* find_channel(const CsvTable& table, const std::string& name) {
+  for (const auto& c : table.columns)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+}  // namespace
+
+bool has_channels(const CsvTable& table, const ChannelCalibration& cal) {
+  if (cal.names.empty()) return false;
+  for (const auto& n : cal.names)
+    if (!find_channel(table, n)) return false;
+  return true;
+}
+
+std::vector<double> combine_channels(const CsvTable& table, const ChannelCalibration& cal, const std::string& origin) {
+  if (cal.names.empty() || cal.names.size() != cal.coefficients.size())
+    throw InputError("ChannelCalibration.coefficients", fmt::format("{} coefficients", cal.coefficients.size()),
+                     fmt::format("must hold one coefficient per channel ({} names)", cal.names.size()));
+  const bool length = channel_unit_is_length(cal);
+  std::vector<double> d(table.rows(), cal.offset_m);
+  for (std::size_t i = 0; i < cal.names.size(); ++i) {
+    const CsvColumn* c = find_channel(table, cal.names[i]);
+    if (!c) {
+      std::string cols;
+      for (const auto& col : table.columns) cols += (cols.empty() ? "" : ", ") + col.header;
+      throw InputError(origin, cal.names[i],
+                       fmt::format("is a channel of the probe's [channels] but no column of the file (columns: {})", cols));
+    }
+    if (!length && c->unit != cal.unit && c->unit != header_unit_to_unit(cal.unit))
+      throw InputError(origin, c->header,
+                       fmt::format("has unit '{}', the probe's [channels] unit is '{}': record the channels in it, or "
+                                   "change the calibration", c->unit, cal.unit));
+    const std::vector<double> v = length ? to_si(*c, Quantity::length, origin) : c->values;
+    // d_row = sum_i c_i s_i(row) + offset
+    for (std::size_t r = 0; r < v.size(); ++r) d[r] += cal.coefficients[i] * v[r];
+  }
+  return d;
+}
+
+UniformSignal load_channel_signal_csv(const std::string& path, const ChannelCalibration& cal, const SignalOptions& opt,
+                                      const std::string& time_column) {
+  const CsvTable tab = read_csv(path);
+  const CsvColumn* tc = nullptr;
+  if (!time_column.empty()) tc = &tab.column(time_column, path);
+  else if (tab.has("t")) tc = &tab.column("t", path);
+  else tc = &tab.columns.front();
+  for (const auto& n : cal.names)
+    if (tc->name == n) throw InputError(path, tc->header, "is used as both time and channel column");
+  return make_uniform_signal(to_si(*tc, Quantity::time, path), combine_channels(tab, cal, path), opt, path);
+}
+
 }  // namespace scanbound

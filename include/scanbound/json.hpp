@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "scanbound/analysis.hpp"
+#include "scanbound/compare.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
@@ -78,5 +79,13 @@ void to_json(nlohmann::json& j, const PlanSegment& s);
 /// infeasible plan infeasible_position_m, infeasible_from_m, infeasible_to_m, smallest_deviation_m.
 /// The messages name PlanInput fields (rename_fields gives them a caller's names).
 void to_json(nlohmann::json& j, const PlanResult& r);
+/// count, mean_m, mean_abs_m, median_m, mode_m, mode_bin_width_m, rms_m, max_abs_m, p95_m.
+void to_json(nlohmann::json& j, const DifferenceStats& s);
+/// reference, shift_m, correlation, grid_step_m, line_removed, line_slope, line_offset_m, subtracted,
+/// stats (DifferenceStats); the series x_m and difference_m are not included (the CSV has them).
+void to_json(nlohmann::json& j, const CompareResult& r);
+/// slow_velocity_m_s (null if not given), entries: velocity_m_s (null if not given), measured
+/// (CompareResult), predicted (CompareResult or null).
+void to_json(nlohmann::json& j, const RelativeResult& r);
 
 }  // namespace scanbound

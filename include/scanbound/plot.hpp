@@ -19,6 +19,7 @@
 
 #include "scanbound/deviation.hpp"
 #include "scanbound/analysis.hpp"
+#include "scanbound/compare.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
 #include "scanbound/spectrum.hpp"
@@ -209,5 +210,13 @@ struct TransientCurve {
 /// The scan plan: the profile it is verified against, v(x) of the plan and the baselines, the binding
 /// constraint shaded, and the simulated deviation against ±tolerance.
 [[nodiscard]] Figure plan_figure(const PlanResult& r, const std::string& title);
+
+/// Comparing scans (docs/compare.md): the difference d against x, and its histogram (the bins
+/// difference_histogram makes for the mode) with the mean, median and mode marked.
+[[nodiscard]] Figure compare_figure(const CompareResult& r, const std::string& title);
+/// Relative deviations (paper Fig. 14): each fast scan's difference to the slow one against x, and
+/// the model's predicted difference dashed next to it when computed; labels[i] names entry i.
+[[nodiscard]] Figure relative_figure(const RelativeResult& r, const std::vector<std::string>& labels,
+                                     const std::string& title);
 
 }  // namespace scanbound::plot

@@ -49,6 +49,16 @@ struct ProbeUncertainty {
   std::string method;                                                      ///< e.g. "free-decay fit"
 };
 
+/// Calibration of a multi-channel recording (probe file table [channels], docs/compare.md): the
+/// deflection along the surface normal is d = sum_i c_i s_i + offset, s_i the channel signals.
+struct ChannelCalibration {
+  std::vector<std::string> names;     ///< column names of the channels in a recording, without unit ("B")
+  std::string unit;                   ///< the channels' unit as the header writes it ("V", "um"); a length
+                                      ///< unit means the signals are taken in m
+  std::vector<double> coefficients;   ///< c_i [m per unit of the channel; 1 (m/m) for a length unit]
+  double offset_m = 0;                ///< offset [m]
+};
+
 struct Probe {
   std::string name;                       ///< preset or file name, free text
   double natural_frequency_rad_s = 0;     ///< w_n [rad/s]
@@ -61,6 +71,7 @@ struct Probe {
   std::string note;                       ///< provenance, e.g. the paper's fault that concerns a preset
   std::optional<double> tip_radius_m;     ///< stylus tip radius [m] (probe file: tip_radius = "1.5mm"); none =
                                           ///< not given. The planner verifies against the profile's envelope for it
+  std::optional<ChannelCalibration> channels;  ///< multi-channel calibration (probe file [channels]); none = one channel
 };
 
 /// Builds a probe from modal values. Throws InputError if f_n <= 0, xi <= 0, or not finite.

@@ -5,6 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/io.hpp"
+#include "scanbound/probe.hpp"
+
 namespace scanbound {
 
 /// A uniformly sampled signal.
@@ -34,5 +37,18 @@ struct SignalOptions {
 /// (named `column`, else "z", else the first other column), units in the header (e.g. t_s,z_um).
 [[nodiscard]] UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt = {},
                               const std::string& column = "", const std::string& time_column = "");
+
+/// Multi-channel recordings (docs/compare.md): true if the table has a column for every channel of
+/// the calibration (by name, with the calibration's unit).
+[[nodiscard]] bool has_channels(const CsvTable& table, const ChannelCalibration& cal);
+/// The deflection along the surface normal of each row [m]: d = sum_i c_i s_i + offset, s_i the
+/// channel columns, in SI (m) when the calibration's unit is a length, else as written. InputError
+/// naming `origin` for a missing channel column or a column whose unit is not the calibration's.
+[[nodiscard]] std::vector<double> combine_channels(const CsvTable& table, const ChannelCalibration& cal,
+                                                   const std::string& origin);
+/// load_signal_csv for a multi-channel recording: the time column (named `time_column`, else "t",
+/// else the first) and the channels combined by combine_channels.
+[[nodiscard]] UniformSignal load_channel_signal_csv(const std::string& path, const ChannelCalibration& cal,
+                                                    const SignalOptions& opt = {}, const std::string& time_column = "");
 
 }  // namespace scanbound
