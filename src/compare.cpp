@@ -211,71 +211,132 @@ void detrend(std::vector<double>& v, bool line) {
   for (std::size_t i = 0; i < v.size(); ++i) v[i] -= mean + slope * (static_cast<double>(i) - im);
 }
 
+// Sliding sums by FFT: for sequences a (length n_a) and b (length n_b), zero-padded to N >= n_a + n_b - 1,
+//   xcorr(a, b)[k] = sum_j a_{j+k} b_j,  k = -(n_b - 1) .. n_a - 1,
+// is IFFT(FFT(a) conj(FFT(b))) / N, negative lags wrapped to the end (no lag wraps onto another).
+class SlidingSums {
+ public:
+  explicit SlidingSums(std::size_t N) : N_(N) {}
+  std::vector<std::complex<double>> spectrum(const std::vector<double>& a) const {
+    std::vector<double> pa(N_, 0.0);
+    std::copy(a.begin(), a.end(), pa.begin());
+    std::vector<std::complex<double>> f(N_ / 2 + 1);
+    detail::rfft(N_, pa.data(), f.data());
+    return f;
+  }
+  std::vector<double> xcorr(const std::vector<std::complex<double>>& fa, const std::vector<std::complex<double>>& fb) const {
+    const std::size_t nb = N_ / 2 + 1;
+    std::vector<std::complex<double>> full(N_);
+    for (std::size_t k = 0; k < nb; ++k) full[k] = fa[k] * std::conj(fb[k]);
+    for (std::size_t k = nb; k < N_; ++k) full[k] = std::conj(full[N_ - k]);  // Hermitian: a real result
+    detail::cfft(N_, full.data(), full.data(), +1);
+    std::vector<double> out(N_);
+    for (std::size_t k = 0; k < N_; ++k) out[k] = full[k].real() / static_cast<double>(N_);
+    return out;
+  }
+
+ private:
+  std::size_t N_;
+};
+
+// Least-squares alignment of M_i = m(a_m + i h) and R_j = r(a_r + j h). At lag k the samples
+// M_{j+k} and R_j overlap for the j where both exist; there, with a free offset, the misfit is
+//   E[k] = S_MM + S_RR - 2 S_MR - (S_M - S_R)^2 / n,
+// with n the overlap count, S_M = sum M, S_R = sum R, S_MM = sum M^2, S_RR = sum R^2, S_MR = sum M R over
+// the overlap: all five are sliding sums, xcorr of M, M^2, 1 against 1, R, R^2 (one FFT each, zero
+// padded). Among the lags whose overlap holds at least min_overlap n_M samples (or, if none does, half
+// the largest overlap), the largest S_MR gives a start, and the local minimum of E[k]/n (the mean
+// square difference) reached downhill from it is k*; the parabola
+// through E/n at k*-1, k*, k*+1 refines it: delta = (e_- - e_+) / (2 (e_- - 2 e_0 + e_+)), |delta| <= 1/2.
+// m(a_m + (j+k) h) = r(a_r + j h) means m(x) = r(x - s), so s = a_m - a_r + (k* + delta) h.
+// (The maximum of S_MR alone is biased towards lags where R has more energy in the window, by several
+// steps on a smooth profile; the global minimum of E/n alone may pick a shorter overlap a period away
+// on a periodic one.) The means are removed first: E does not change, and the sums stay small.
 struct Alignment {
   double shift_m = 0;
   double correlation = 0;
 };
 
-// Cross-correlation of M_i = m(a_m + i h) and R_j = r(a_r + j h), both detrended:
-//   c[k] = sum_j M_{j+k} R_j,  lags k = -(n_R - 1) .. n_M - 1,
-// computed as IFFT(FFT(M) conj(FFT(R))) on N >= n_M + n_R - 1 points (zero padded, no wrap-around).
-// m(a_m + (j+k) h) = r(a_r + j h) means m(x) = r(x - s) with s = a_m - a_r + k h. The peak lag k* is
-// refined by the parabola through c[k*-1], c[k*], c[k*+1]: delta = (c_- - c_+) / (2 (c_- - 2 c_0 + c_+)),
-// |delta| <= 1/2, s = a_m - a_r + (k* + delta) h. Lags whose shift exceeds max_shift are skipped.
 Alignment cross_correlate(std::vector<double> M, std::vector<double> R, double a_m, double a_r, double h,
-                          std::optional<double> max_shift, bool line) {
-  detrend(M, line);
-  detrend(R, line);
+                          std::optional<double> max_shift, double min_overlap) {
+  detrend(M, false);
+  detrend(R, false);
   const std::size_t nm = M.size(), nr = R.size();
   std::size_t N = 1;
   while (N < nm + nr - 1) N *= 2;
-  std::vector<double> pm(N, 0.0), pr(N, 0.0);
-  std::copy(M.begin(), M.end(), pm.begin());
-  std::copy(R.begin(), R.end(), pr.begin());
-  const std::size_t nb = N / 2 + 1;
-  std::vector<std::complex<double>> fm(nb), fr(nb);
-  detail::rfft(N, pm.data(), fm.data());
-  detail::rfft(N, pr.data(), fr.data());
-  // The full spectrum of the product (Hermitian), then one complex backward transform.
-  std::vector<std::complex<double>> full(N);
-  for (std::size_t k = 0; k < nb; ++k) full[k] = fm[k] * std::conj(fr[k]);
-  for (std::size_t k = nb; k < N; ++k) full[k] = std::conj(full[N - k]);
-  detail::cfft(N, full.data(), full.data(), +1);
-  // c at lag k (negative lags wrap to the end); FFTW's backward transform is N times the inverse.
-  const double inv_n = 1.0 / static_cast<double>(N);
-  const auto c = [&](long k) {
-    return inv_n * full[static_cast<std::size_t>(k >= 0 ? k : static_cast<long>(N) + k)].real();
+  const SlidingSums ss(N);
+  auto squares = [](const std::vector<double>& v) {
+    std::vector<double> q(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) q[i] = v[i] * v[i];
+    return q;
+  };
+  const auto fM = ss.spectrum(M), fR = ss.spectrum(R), fM2 = ss.spectrum(squares(M)), fR2 = ss.spectrum(squares(R));
+  const auto f1M = ss.spectrum(std::vector<double>(nm, 1.0)), f1R = ss.spectrum(std::vector<double>(nr, 1.0));
+  const auto S_MR = ss.xcorr(fM, fR), S_M = ss.xcorr(fM, f1R), S_R = ss.xcorr(f1M, fR), S_MM = ss.xcorr(fM2, f1R),
+             S_RR = ss.xcorr(f1M, fR2), S_n = ss.xcorr(f1M, f1R);
+  const auto at = [&](long k) { return static_cast<std::size_t>(k >= 0 ? k : static_cast<long>(N) + k); };
+  const auto count = [&](long k) { return std::round(S_n[at(k)]); };
+  const auto mse = [&](long k) {
+    const std::size_t i = at(k);
+    const double n = count(k);
+    const double e = S_MM[i] + S_RR[i] - 2 * S_MR[i] - (S_M[i] - S_R[i]) * (S_M[i] - S_R[i]) / n;
+    return std::max(e, 0.0) / n;
   };
   const long kmin = -static_cast<long>(nr - 1), kmax = static_cast<long>(nm - 1);
   const double base = a_m - a_r;
-  long best = 0;
-  double best_c = -std::numeric_limits<double>::infinity();
-  bool found = false;
-  for (long k = kmin; k <= kmax; ++k) {
-    const double s = base + h * static_cast<double>(k);
-    if (max_shift && std::abs(s) > *max_shift + 1e-9 * h) continue;
-    if (c(k) > best_c) {
-      best_c = c(k);
-      best = k;
-      found = true;
-    }
-  }
-  if (!found)
-    throw InputError("CompareOptions.max_shift_m", format_quantity(*max_shift, Quantity::length),
+  const auto allowed = [&](long k) {
+    return !max_shift || std::abs(base + h * static_cast<double>(k)) <= *max_shift + 1e-9 * h;
+  };
+  double largest = 0;
+  for (long k = kmin; k <= kmax; ++k)
+    if (allowed(k)) largest = std::max(largest, count(k));
+  if (!(largest >= 2))
+    throw InputError("CompareOptions.max_shift_m", max_shift ? format_quantity(*max_shift, Quantity::length) : "(none)",
                      fmt::format("leaves no shift to search: the scans start {} apart; give a larger max shift",
                                  format_quantity(base, Quantity::length)));
+  const double need = std::max(2.0, std::min(std::ceil(min_overlap * static_cast<double>(nm) * (1 - 1e-9)), std::ceil(largest / 2)));
+  const double need_full = std::max(2.0, std::ceil(min_overlap * static_cast<double>(nm) * (1 - 1e-9)));
+  const double threshold = largest >= need_full ? need_full : need;
+  const auto candidate = [&](long k) { return k >= kmin && k <= kmax && allowed(k) && count(k) >= threshold; };
+  // Coarse: the largest correlation sum S_MR (the means removed): it favours the larger overlap, so of
+  // a periodic profile's near-equal minima of E/n the one nearest full overlap is taken.
+  long best = 0;
+  double best_c = -std::numeric_limits<double>::infinity();
+  for (long k = kmin; k <= kmax; ++k) {
+    if (!candidate(k)) continue;
+    if (S_MR[at(k)] > best_c) {
+      best_c = S_MR[at(k)];
+      best = k;
+    }
+  }
+  // Fine: downhill on E/n from there to its local minimum (removes the sum's bias).
+  double best_e = mse(best);
+  for (;;) {
+    long next = best;
+    double next_e = best_e;
+    for (long k : {best - 1, best + 1})
+      if (candidate(k) && mse(k) < next_e) {
+        next = k;
+        next_e = mse(k);
+      }
+    if (next == best) break;
+    best = next;
+    best_e = next_e;
+  }
   double delta = 0;
-  if (best > kmin && best < kmax) {
-    const double cm = c(best - 1), c0 = c(best), cp = c(best + 1);
-    const double den = cm - 2 * c0 + cp;
-    if (den < 0) delta = std::clamp(0.5 * (cm - cp) / den, -0.5, 0.5);
+  if (best > kmin && best < kmax && allowed(best - 1) && allowed(best + 1) && count(best - 1) >= 2 && count(best + 1) >= 2) {
+    const double em = mse(best - 1), e0 = best_e, ep = mse(best + 1);
+    const double den = em - 2 * e0 + ep;
+    if (den > 0) delta = std::clamp(0.5 * (em - ep) / den, -0.5, 0.5);
   }
   Alignment al;
   al.shift_m = base + h * (static_cast<double>(best) + delta);
   if (max_shift) al.shift_m = std::clamp(al.shift_m, -*max_shift, *max_shift);
-  const double norm = std::sqrt(std::inner_product(M.begin(), M.end(), M.begin(), 0.0) *
-                                std::inner_product(R.begin(), R.end(), R.begin(), 0.0));
-  al.correlation = norm > 0 ? best_c / norm : 0;
+  // Pearson's correlation over the overlap at k*.
+  const std::size_t i = at(best);
+  const double n = count(best);
+  const double cov = S_MR[i] - S_M[i] * S_R[i] / n, vm = S_MM[i] - S_M[i] * S_M[i] / n, vr = S_RR[i] - S_R[i] * S_R[i] / n;
+  al.correlation = vm > 0 && vr > 0 ? std::clamp(cov / std::sqrt(vm * vr), -1.0, 1.0) : 0;
   return al;
 }
 
@@ -343,7 +404,14 @@ CompareResult compare_scans(const CompareInput& in) {
   if (o.align) {
     const auto M = sample(m, am, h, nm);
     const auto R = sample([&](double x) { return ref.height(x); }, ar, h, nr);
-    Alignment al = cross_correlate(M, R, am, ar, h, o.max_shift_m, o.remove_line);
+    // The first pass: with line removal, each profile without its own line (a start for the rounds below).
+    Alignment al = [&] {
+      if (!o.remove_line) return cross_correlate(M, R, am, ar, h, o.max_shift_m, o.min_overlap);
+      auto M0 = M, R0 = R;
+      detrend(M0, true);
+      detrend(R0, true);
+      return cross_correlate(M0, R0, am, ar, h, o.max_shift_m, o.min_overlap);
+    }();
     // With line removal, shift and line are found together: each profile's own line differs from the
     // relative tilt when the windows differ, which biases the first shift. So: the line of the
     // difference at the current shift (least squares over the overlap) is removed from M, and the
@@ -360,7 +428,7 @@ CompareResult compare_scans(const CompareInput& in) {
       const auto [a, b] = remove_line(xs, ds);
       std::vector<double> Mc(nm);
       for (std::size_t i = 0; i < nm; ++i) Mc[i] = M[i] - (a + b * (am + h * static_cast<double>(i)));
-      const Alignment next = cross_correlate(Mc, R, am, ar, h, o.max_shift_m, false);
+      const Alignment next = cross_correlate(Mc, R, am, ar, h, o.max_shift_m, o.min_overlap);
       const bool done = std::abs(next.shift_m - al.shift_m) < 1e-3 * h;
       al = next;
       if (done) break;
@@ -453,6 +521,7 @@ RelativeResult relative_deviation(const RelativeInput& in) {
   if (in.probe && in.velocities_m_s.empty())
     throw InputError("RelativeInput.velocities_m_s", "(none)",
                      "are required for the model's prediction: one velocity per scan, the slow one first");
+  validate_options(in.options);
   validate_profile(in.slow, "RelativeInput.slow");
   const Surface slow = sampled_surface(in.slow, "slow scan");
   RelativeResult out;
@@ -464,6 +533,15 @@ RelativeResult relative_deviation(const RelativeInput& in) {
                                                  "simulated slow scan");
   for (std::size_t i = 0; i < in.fast.size(); ++i) {
     RelativeEntry e;
+    // Scans of one surface: their spans must agree to min_overlap either way (compare_scans alone
+    // accepts a measured scan shorter than its reference).
+    validate_profile(in.fast[i], fmt::format("RelativeInput.fast[{}]", i));
+    const double span_fast = in.fast[i].x.back() - in.fast[i].x.front();
+    if (std::min(span_fast, length) < in.options.min_overlap * std::max(span_fast, length) * (1 - 1e-9))
+      throw InputError(fmt::format("RelativeInput.fast[{}]", i), in.names.empty() ? fmt::format("scan {}", i + 1) : in.names[i],
+                       fmt::format("spans {}, the slow scan {}: mismatched lengths (scans of one surface at several "
+                                   "velocities must cover the same length to CompareOptions.min_overlap)",
+                                   format_quantity(span_fast, Quantity::length), format_quantity(length, Quantity::length)));
     CompareInput ci;
     ci.measured = in.fast[i];
     ci.reference = slow;

@@ -85,13 +85,16 @@ TEST(CliCompare, RelativeWithTheModelsPrediction) {
   // Three scans of one sine at 5, 30, 60 mm/s made by `simulate -o` (the indicated column), compared
   // with --relative: each relative deviation and the model's prediction of it agree (they are the same
   // model here, up to the slow scan standing in for the true surface).
+  // A well-damped probe (xi = 0.3), so that the start-up transient, which the slow scan standing in
+  // for the true surface changes, is a small part of the RMS.
   const auto dir = scanbound::test::temp_dir("cli-compare-rel");
-  const std::string probe = "--probe paper-prototype";
+  scanbound::test::write_text(dir / "damped.toml", "[modal]\nnatural_frequency = \"100 Hz\"\ndamping_ratio = 0.3\n");
+  const std::string probe = "--probe " + quote(dir / "damped.toml");
   std::vector<std::string> files;
   for (const char* v : {"5mm/s", "30mm/s", "60mm/s"}) {
     const auto f = dir / (std::string("scan-") + std::to_string(files.size()) + ".csv");
     const auto r = run_cli("simulate " + probe + " --surface sine:amplitude=40um,spacing=2mm,length=20mm --motion uniform:velocity=" +
-                           v + " --time-step 0.1ms -o " + quote(f));
+                           v + " --time-step 0.2ms -o " + quote(f));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     files.push_back(quote(f));
   }
@@ -102,7 +105,7 @@ TEST(CliCompare, RelativeWithTheModelsPrediction) {
     const double m = j["entries"][i]["measured"]["stats"]["rms_m"].get<double>();
     const double p = j["entries"][i]["predicted"]["stats"]["rms_m"].get<double>();
     EXPECT_GT(m, 0);
-    EXPECT_NEAR(p, m, 0.05 * m) << i;
+    EXPECT_NEAR(p, m, 0.02 * m) << i;
   }
   // Deviation grows with velocity (paper Fig. 14).
   EXPECT_GT(j["entries"][1]["measured"]["stats"]["mean_abs_m"].get<double>(),
@@ -168,12 +171,13 @@ TEST(CliCompare, BadInputExitsTwoAndWritesNothing) {
       {"compare " + quote(dir / "nan.csv") + " " + quote(ref), {"MEASURED", "nan"}},
       {"compare " + quote(meas) + " " + quote(ref) + " --frobnicate", {"--frobnicate"}},
       {"compare " + quote(meas) + " " + quote(meas) + " --max-shift 3", {"--max-shift", "'3'"}},
-      {"compare " + quote(meas) + " " + quote(meas) + " --bin-width -1um", {"--bin-width"}},
+      {"compare " + quote(meas) + " " + quote(meas) + " --bin-width 0um", {"--bin-width", "0um"}},
       {"compare " + quote(meas) + " " + quote(meas) + " --min-overlap 2", {"--min-overlap", "'2'"}},
       {"compare " + quote(meas), {"REFERENCE", "two arguments"}},
       {"compare " + quote(meas) + " " + quote(dir / "missing.csv"), {"REFERENCE", "missing.csv"}},
       {"compare --relative " + quote(meas), {"FAST1"}},
       {"compare --relative " + quote(meas) + " " + quote(ref), {"FAST1", "mismatched lengths"}},
+      {"compare --relative " + quote(ref) + " " + quote(meas), {"FAST1", "mismatched lengths"}},
   };
   for (const auto& c : cases) {
     const auto r = run_cli(c.args + outputs);

@@ -61,8 +61,8 @@ TEST(CompareStats, MatchNumpyOnThreeSeries) {
 
 TEST(CompareStats, SmallSeriesByHand) {
   // d = {3, -1, 2, 2}: mean 1.5, median (2 + 2)/2 = 2, |d| sorted {1, 2, 2, 3}: p95 at rank 2.85 =
-  // 2 + 0.85 (3 - 2) = 2.85; rms sqrt(18/4). With bin 1: bins [-1,0) [0,1) [1,2) [2,3) [3,4) hold
-  // 1, 0, 0, 2, 1: mode 2.5.
+  // 2 + 0.85 (3 - 2) = 2.85; rms sqrt(18/4). With bin 1: ceil(4/1) = 4 bins [-1,0) [0,1) [1,2) [2,3],
+  // the last closed, hold 1, 0, 0, 3: mode 2.5.
   const std::vector<double> d = {3, -1, 2, 2};
   const DifferenceStats s = difference_stats(d, 1.0);
   EXPECT_DOUBLE_EQ(s.mean_m, 1.5);
