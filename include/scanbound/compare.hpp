@@ -70,7 +70,7 @@ struct CompareInput {
 struct CompareResult {
   double shift_m = 0;            ///< s: the measured scan matches the reference at x - s [m]
                                  ///< (d(x) = z_measured(x) - z_reference(x - s))
-  double correlation = 0;        ///< normalised cross-correlation at the peak [1], in [-1, 1]
+  double correlation = 0;        ///< Pearson's correlation of the two over the overlap at the shift [1]
   double grid_step_m = 0;        ///< common grid step h [m]
   bool line_removed = false;     ///< true if the least-squares line was removed
   double line_slope = 0;         ///< b of the removed line a + b x [1] (0 when not removed)
@@ -84,8 +84,9 @@ struct CompareResult {
 
 /// Aligns, subtracts and removes the line as CompareOptions says, and the statistics (docs/compare.md,
 /// "Alignment"). The measured scan and the reference are sampled by linear interpolation on one
-/// uniform grid of step h; the shift is the peak of their zero-padded cross-correlation (FFT), refined
-/// to a fraction of h by a parabola through the peak and its neighbours; the difference is taken on the
+/// uniform grid of step h; the shift minimises their mean square difference (with a free offset) over
+/// the overlap, from sliding sums computed by zero-padded FFT cross-correlations, started at the
+/// correlation peak and refined to a fraction of h by a parabola; the difference is taken on the
 /// grid x_k = lo + k h over the overlap [lo, hi] of the measured scan and the shifted reference (and of
 /// the map, when one is subtracted). InputError naming CompareInput.<field> or CompareOptions.<field>
 /// for bad input, no overlap or an overlap shorter than min_overlap of the measured span.
