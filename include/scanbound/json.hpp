@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "scanbound/analysis.hpp"
+#include "scanbound/compare.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
@@ -80,6 +81,14 @@ void to_json(nlohmann::json& j, const PlanSegment& s);
 /// infeasible plan infeasible_position_m, infeasible_from_m, infeasible_to_m, smallest_deviation_m.
 /// The messages name PlanInput fields (rename_fields gives them a caller's names).
 void to_json(nlohmann::json& j, const PlanResult& r);
+/// count, mean_m, mean_abs_m, median_m, mode_m, mode_bin_width_m, rms_m, max_abs_m, p95_m.
+void to_json(nlohmann::json& j, const DifferenceStats& s);
+/// reference, shift_m, correlation, grid_step_m, line_removed, line_slope, line_offset_m, subtracted,
+/// stats (DifferenceStats); the series x_m and difference_m are not included (the CSV has them).
+void to_json(nlohmann::json& j, const CompareResult& r);
+/// slow_velocity_m_s (null if not given), entries: velocity_m_s (null if not given), measured
+/// (CompareResult), predicted (CompareResult or null).
+void to_json(nlohmann::json& j, const RelativeResult& r);
 
 /// name, circle_radius_m, scanned_length_m, run_up_length_m, time_s, normal_acceleration_m_s2,
 /// centripetal_acceleration_m_s2, points, min_radial_deviation_m, max_radial_deviation_m,

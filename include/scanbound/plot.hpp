@@ -19,6 +19,7 @@
 
 #include "scanbound/deviation.hpp"
 #include "scanbound/analysis.hpp"
+#include "scanbound/compare.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
 #include "scanbound/sphere.hpp"
@@ -213,5 +214,13 @@ struct TransientCurve {
 /// The predicted ISO 10360-5 sphere test against velocity (docs/sphere.md): the form range T with the
 /// MPE when given (mpe_m > 0), and the size error with its closed form 2 g v^2/(R_c w_n^2).
 [[nodiscard]] Figure sphere_figure(const std::vector<SphereTestResult>& sweep, double mpe_m, const std::string& title);
+
+/// Comparing scans (docs/compare.md): the difference d against x, and its histogram (the bins
+/// difference_histogram makes for the mode) with the mean, median and mode marked.
+[[nodiscard]] Figure compare_figure(const CompareResult& r, const std::string& title);
+/// Relative deviations (paper Fig. 14): each fast scan's difference to the slow one against x, and
+/// the model's predicted difference dashed next to it when computed; labels[i] names entry i.
+[[nodiscard]] Figure relative_figure(const RelativeResult& r, const std::vector<std::string>& labels,
+                                     const std::string& title);
 
 }  // namespace scanbound::plot
