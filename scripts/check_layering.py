@@ -27,7 +27,7 @@ RANK = {
     "filter": 5, "local_model": 5,
     "deviation": 6, "spectrum": 6,
     "simulate": 7,
-    "analysis": 8, "identify": 8,
+    "analysis": 8, "identify": 8, "compensate": 8, "contact": 8,
     "plan": 9,
     "plot": 10, "json": 10,
     "paper": 11,

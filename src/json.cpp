@@ -190,6 +190,20 @@ void to_json(nlohmann::json& j, const PlanResult& r) {
   j["segments"] = r.segments;
 }
 
+void to_json(nlohmann::json& j, const CompensationResult& r) {
+  j["method"] = to_string(r.method);
+  j["lambda"] = json_number(r.lambda);
+  j["noise_rms_m"] = json_number(r.noise_rms_m);
+  j["signal_band_hz"] = json_number(r.signal_band_hz);
+  j["edge_samples"] = r.edge_samples;
+  j["coverage_factor"] = json_number(r.coverage_factor);
+  j["max_abs_band_m"] = json_number(r.max_abs_band_m);
+  j["rms_residual_m"] = json_number(r.rms_residual_m);
+  j["samples"] = r.z_m.size();
+  j["status"] = to_string(r.status);
+  j["message"] = r.message;
+}
+
 void to_json(nlohmann::json& j, const IdentifyResult& r) {
   const auto& seg = r.segment;
   j["status"] = to_string(r.status);

@@ -294,7 +294,7 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
     throw InputError(origin, fmt::format("line {}", e.source().begin.line),
                      fmt::format("is not valid TOML: {}", e.description()));
   }
-  reject_unknown(doc, {"name", "modal", "physical", "transfer_function", "uncertainty", "note", "tip_radius"}, origin);
+  reject_unknown(doc, {"name", "modal", "physical", "transfer_function", "uncertainty", "note", "tip_radius", "measuring_force", "preload_deflection"}, origin);
   int tables = 0;
   for (const char* k : {"modal", "physical", "transfer_function"})
     if (doc.get(k)) ++tables;
@@ -365,6 +365,18 @@ Probe parse_probe_toml(const std::string& text, const std::string& origin) {
       throw InputError("probe.tip_radius", format_quantity(*p.tip_radius_m, Quantity::length),
                        "must be a length > 0 (the stylus tip's radius, e.g. \"1.5mm\")");
   }
+  if (doc.get("measuring_force")) {
+    p.measuring_force_n = get_quantity(doc, "measuring_force", Quantity::force, "probe", false, 0.0);
+    if (!(*p.measuring_force_n > 0))
+      throw InputError("probe.measuring_force", format_quantity(*p.measuring_force_n, Quantity::force),
+                       "must be a force > 0 (the static measuring force, e.g. \"0.1N\")");
+  }
+  if (doc.get("preload_deflection")) {
+    p.preload_deflection_m = get_quantity(doc, "preload_deflection", Quantity::length, "probe", false, 0.0);
+    if (!(*p.preload_deflection_m > 0))
+      throw InputError("probe.preload_deflection", format_quantity(*p.preload_deflection_m, Quantity::length),
+                       "must be a length > 0 (the contact's static compression F0/k, e.g. \"80um\")");
+  }
   return p;
 }
 
@@ -413,6 +425,8 @@ std::string probe_to_toml(const Probe& p) {
   }
   if (!p.note.empty()) doc.insert("note", p.note);
   if (p.tip_radius_m) doc.insert("tip_radius", q(*p.tip_radius_m, "m"));
+  if (p.measuring_force_n) doc.insert("measuring_force", q(*p.measuring_force_n, "N"));
+  if (p.preload_deflection_m) doc.insert("preload_deflection", q(*p.preload_deflection_m, "m"));
   std::ostringstream ss;
   ss << "# scanbound probe file (see examples/data/probe-*.toml)\n" << doc << '\n';
   return ss.str();

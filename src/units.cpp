@@ -44,6 +44,7 @@ const std::vector<UnitEntry>& units_of(Quantity q) {
       {"N*m*s/rad", 1.0}, {"N*mm*s/rad", 1e-3}, {"mN*m*s/rad", 1e-3}};
   static const std::vector<UnitEntry> angle = {
       {"rad", 1.0}, {"mrad", 1e-3}, {"deg", std::numbers::pi / 180}};
+  static const std::vector<UnitEntry> force = {{"uN", 1e-6}, {"mN", 1e-3}, {"N", 1.0}};
   switch (q) {
     case Quantity::length: return length;
     case Quantity::velocity: return velocity;
@@ -56,6 +57,7 @@ const std::vector<UnitEntry>& units_of(Quantity q) {
     case Quantity::linear_stiffness: return lin_stiff;
     case Quantity::rotational_damping: return rot_damp;
     case Quantity::angle: return angle;
+    case Quantity::force: return force;
   }
   return length;
 }
@@ -108,6 +110,7 @@ const char* quantity_name(Quantity q) {
     case Quantity::linear_stiffness: return "stiffness";
     case Quantity::rotational_damping: return "rotational damping";
     case Quantity::angle: return "angle";
+    case Quantity::force: return "force";
   }
   return "quantity";
 }
@@ -139,7 +142,7 @@ bool is_known_unit(std::string_view unit) {
     if (u == extra) return true;
   for (Quantity q : {Quantity::length, Quantity::velocity, Quantity::acceleration, Quantity::jerk,
                      Quantity::frequency, Quantity::time, Quantity::inertia, Quantity::rotational_stiffness,
-                     Quantity::linear_stiffness, Quantity::rotational_damping, Quantity::angle})
+                     Quantity::linear_stiffness, Quantity::rotational_damping, Quantity::angle, Quantity::force})
     for (const auto& e : units_of(q))
       if (u == e.name) return true;
   return false;

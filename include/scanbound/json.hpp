@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "scanbound/analysis.hpp"
+#include "scanbound/compensate.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
@@ -67,6 +68,9 @@ void to_json(nlohmann::json& j, const Spectrogram& s);
 /// (release_time_s, fit_start_s, fit_end_s, release_in_record, ends_in_noise, clipped_samples, segment),
 /// the fit's statistics (cycles_used, samples_used, residual_rms_m, snr_db, sample_rate_hz) and the
 /// starting values (fft_frequency_hz, envelope_decay_rate_1_s, envelope_damping_ratio).
+/// Summary of a compensation (the series go to CSV): method, lambda, noise_rms_m, signal_band_hz,
+/// edge_samples, coverage_factor, max_abs_band_m, rms_residual_m, status, message.
+void to_json(nlohmann::json& j, const CompensationResult& r);
 void to_json(nlohmann::json& j, const IdentifyResult& r);
 /// velocity_m_s, scan_time_s, max_deviation_m, max_deviation_position_m, status, description.
 void to_json(nlohmann::json& j, const Baseline& b);

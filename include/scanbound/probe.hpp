@@ -61,6 +61,10 @@ struct Probe {
   std::string note;                       ///< provenance, e.g. the paper's fault that concerns a preset
   std::optional<double> tip_radius_m;     ///< stylus tip radius [m] (probe file: tip_radius = "1.5mm"); none =
                                           ///< not given. The planner verifies against the profile's envelope for it
+  std::optional<double> measuring_force_n;  ///< static measuring force F0 pressing the tip on the surface [N]
+                                            ///< (probe file: measuring_force = "0.1N"); none = not given (contact.hpp)
+  std::optional<double> preload_deflection_m;  ///< static compression of the contact, delta0 = F0 / k [m] (probe file:
+                                               ///< preload_deflection = "80um"); none = F0 / k_s of a physical probe
 };
 
 /// Builds a probe from modal values. Throws InputError if f_n <= 0, xi <= 0, or not finite.

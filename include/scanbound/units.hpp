@@ -19,6 +19,7 @@ enum class Quantity {
   linear_stiffness,      ///< N/m    (N/m, N/mm, N/um)
   rotational_damping,    ///< N*m*s/rad (N*m*s/rad, N*mm*s/rad)
   angle,                 ///< rad    (rad, deg, mrad)
+  force,                 ///< N      (uN, mN, N)
 };
 
 /// Name of the quantity for messages ("length").
