@@ -204,6 +204,21 @@ void to_json(nlohmann::json& j, const CompensationResult& r) {
   j["message"] = r.message;
 }
 
+void to_json(nlohmann::json& j, const ContactResult& r) {
+  j["status"] = to_string(r.status);
+  j["min_contact_force_n"] = json_number(r.min_contact_force_n);
+  j["min_force_position_m"] = json_number(r.min_force_position_m);
+  j["min_force_time_s"] = json_number(r.min_force_time_s);
+  j["time_step_s"] = json_number(r.time_step_s);
+  nlohmann::json flights = nlohmann::json::array();
+  for (const auto& f : r.flights)
+    flights.push_back({{"start_s", json_number(f.start_s)}, {"end_s", json_number(f.end_s)},
+                       {"start_position_m", json_number(f.start_position_m)},
+                       {"end_position_m", json_number(f.end_position_m)}, {"max_gap_m", json_number(f.max_gap_m)},
+                       {"landed", f.landed}});
+  j["flights"] = flights;
+}
+
 void to_json(nlohmann::json& j, const IdentifyResult& r) {
   const auto& seg = r.segment;
   j["status"] = to_string(r.status);

@@ -15,6 +15,7 @@
 
 #include "scanbound/analysis.hpp"
 #include "scanbound/compensate.hpp"
+#include "scanbound/contact.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
@@ -71,6 +72,9 @@ void to_json(nlohmann::json& j, const Spectrogram& s);
 /// Summary of a compensation (the series go to CSV): method, lambda, noise_rms_m, signal_band_hz,
 /// edge_samples, coverage_factor, max_abs_band_m, rms_residual_m, status, message.
 void to_json(nlohmann::json& j, const CompensationResult& r);
+/// status, min_contact_force_n, min_force_position_m, min_force_time_s, time_step_s, flights
+/// (start_s, end_s, start_position_m, end_position_m, max_gap_m, landed); no series.
+void to_json(nlohmann::json& j, const ContactResult& r);
 void to_json(nlohmann::json& j, const IdentifyResult& r);
 /// velocity_m_s, scan_time_s, max_deviation_m, max_deviation_position_m, status, description.
 void to_json(nlohmann::json& j, const Baseline& b);

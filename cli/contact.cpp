@@ -1,0 +1,138 @@
+// scanbound contact: the contact force along a scan, where it is smallest, the lift-off velocity on a
+// sine (closed form) and the free flights of a simulated scan (docs/liftoff.md).
+#include "common.hpp"
+#include "scanbound/contact.hpp"
+
+namespace scanbound::cli {
+namespace {
+
+struct ContactCliOptions {
+  std::string surface, motion, velocity, amplitude, peak_to_valley, spacing, length, time_step;
+};
+
+FieldFlags contact_field_flags(const ContactCliOptions& o) {
+  return {{"ContactOptions.length_m", "--length", o.length},
+          {"ContactOptions.time_step_s", "--time-step", o.time_step},
+          {"amplitude_m", amplitude_flag(o.amplitude, o.peak_to_valley)},
+          {"spacing_m", "--spacing", o.spacing}};
+}
+
+void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
+  check_output_path(g.output, "-o", {".csv"});
+  // The sine of the closed form: --amplitude (or --peak-to-valley) and --spacing; it is also the
+  // surface unless --surface is given.
+  const bool sine = !o.amplitude.empty() || !o.peak_to_valley.empty() || !o.spacing.empty();
+  double A = 0, l = 0;
+  if (sine) {
+    A = amplitude_option(o.amplitude, o.peak_to_valley);
+    l = positive_quantity_option(o.spacing, Quantity::length, "--spacing");
+  }
+  if (!sine && o.surface.empty())
+    throw InputError("--surface", "(missing)",
+                     "is required: give --surface SPEC, or the sine as --amplitude 40um --spacing 2mm");
+  if (o.velocity.empty() == o.motion.empty())
+    throw InputError("--velocity", o.velocity.empty() ? "(missing)" : o.velocity,
+                     "give exactly one of --velocity (a uniform scan) and --motion");
+  const Surface s = !o.surface.empty() ? with_option("--surface", [&] { return parse_surface_spec(o.surface); })
+                                       : sine_surface(A, l);
+  ContactOptions opt;
+  if (!o.length.empty()) opt.length_m = positive_quantity_option(o.length, Quantity::length, "--length");
+  else if (!(s.length() > 0) && sine) opt.length_m = 10 * l;
+  if (!o.time_step.empty()) opt.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
+  const double length = opt.length_m.value_or(s.length());
+  if (!(length > 0))
+    throw InputError("--length", "(missing)", "is required for a surface without a natural length: give e.g. --length 10mm");
+  double v = 0;
+  Motion m = uniform_motion(1.0);
+  if (!o.velocity.empty()) {
+    v = positive_quantity_option(o.velocity, Quantity::velocity, "--velocity");
+    m = uniform_motion(v);
+  } else {
+    m = with_option("--motion", [&] { return parse_motion_spec(o.motion, length); });
+  }
+  const Probe p = g.load_probe();
+  const ContactModel c = with_option("--probe", [&] { return contact_model(p); });
+  const ContactResult r = simulate_contact(p, c, s, m, opt);
+  if (r.status != ContactStatus::in_contact) g.exit_code = exit_status;
+  LiftoffVelocity lift;
+  double steady_force = 0, steady_pos = 0;
+  if (sine) {
+    lift = liftoff_velocity(p, c, A, l);
+    if (v > 0) {
+      steady_force = steady_min_contact_force(p, c, A, l, v);
+      steady_pos = steady_min_force_position(p, l, v);
+    }
+  }
+  if (!g.output.empty()) {
+    const auto& S = r.series;
+    write_series_csv(g.output, {"t_s", "x_m", "z_true_m", "z_indicated_m", "force_N"},
+                     {&S.t, &S.x, &S.z, &S.u, &S.force});
+  }
+  if (g.json) {
+    nlohmann::json j = r;
+    j["probe"] = p.name;
+    j["surface"] = s.description();
+    j["motion"] = m.description();
+    j["measuring_force_n"] = c.measuring_force_n;
+    j["preload_deflection_m"] = c.preload_deflection_m;
+    if (sine) {
+      j["liftoff_status"] = to_string(lift.status);
+      j["liftoff_velocity_m_s"] = json_number(lift.velocity_m_s);
+      if (v > 0) {
+        j["steady_min_contact_force_n"] = json_number(steady_force);
+        j["steady_min_force_position_m"] = json_number(steady_pos);
+      }
+    }
+    if (!g.output.empty()) j["series_file"] = g.output;
+    print_json(j);
+    return;
+  }
+  fmt::print("contact force: probe {}, F0 = {}, preload deflection {}\n  surface {}\n  motion  {}\n", p.name,
+             format_quantity(c.measuring_force_n, Quantity::force), format_quantity(c.preload_deflection_m, Quantity::length),
+             s.description(), m.description());
+  if (sine) {
+    if (lift.status == LiftoffStatus::ok)
+      fmt::print("  lift-off velocity on this sine (steady state, closed form): {}\n",
+                 format_quantity(lift.velocity_m_s, Quantity::velocity));
+    else
+      fmt::print("  lift-off velocity on this sine: never (A|H - 1| stays below the preload deflection)\n");
+    if (v > 0)
+      fmt::print("  steady-state minimum force at {}: {} at x = {} within each period\n",
+                 format_quantity(v, Quantity::velocity), format_quantity(steady_force, Quantity::force),
+                 format_quantity(steady_pos, Quantity::length));
+  }
+  fmt::print("  simulated from rest: minimum contact force {} at x = {} (t = {})\n",
+             format_quantity(r.min_contact_force_n, Quantity::force), format_quantity(r.min_force_position_m, Quantity::length),
+             format_quantity(r.min_force_time_s, Quantity::time));
+  if (r.flights.empty()) {
+    fmt::print("  status in_contact: the tip stays on the surface\n");
+  } else {
+    fmt::print("  status lifted_off (exit code 3): {} flight(s); the readings there are not the surface\n", r.flights.size());
+    const std::size_t shown = std::min<std::size_t>(r.flights.size(), 10);
+    for (std::size_t i = 0; i < shown; ++i) {
+      const auto& f = r.flights[i];
+      fmt::print("    x = {} .. {}{}, max gap {}\n", format_quantity(f.start_position_m, Quantity::length),
+                 format_quantity(f.end_position_m, Quantity::length), f.landed ? "" : " (scan ended in flight)",
+                 format_quantity(f.max_gap_m, Quantity::length));
+    }
+  }
+  if (!g.output.empty()) fmt::print("  series written to {}\n", g.output);
+}
+
+const CommandRegistration reg_contact(45, [](CLI::App& app, GlobalOptions& g) {
+  auto o = std::make_shared<ContactCliOptions>();
+  auto* sub = app.add_subcommand("contact",
+                                 "Contact force along a scan, lift-off velocity on a sine, and free flights (stylus lift-off)");
+  sub->add_option("--surface", o->surface, "Surface spec as for simulate (default: the sine of --amplitude and --spacing)");
+  sub->add_option("--amplitude", o->amplitude, "Sine semi-amplitude for the closed-form lift-off velocity, e.g. 40um");
+  sub->add_option("--peak-to-valley", o->peak_to_valley, "The sine's height as peak-to-valley instead of --amplitude");
+  sub->add_option("--spacing", o->spacing, "Sine spacing (wavelength), e.g. 2mm");
+  sub->add_option("--velocity", o->velocity, "Uniform scan velocity, e.g. 250mm/s");
+  sub->add_option("--motion", o->motion, "Motion spec as for simulate, instead of --velocity");
+  sub->add_option("--length", o->length, "Scan length (default: the surface's, or 10 periods of the sine)");
+  sub->add_option("--time-step", o->time_step, "Time step (default: from w_n and the surface content)");
+  sub->callback([&g, o] { with_fields(contact_field_flags(*o), [&] { contact_run(g, *o); }); });
+});
+
+}  // namespace
+}  // namespace scanbound::cli
