@@ -51,6 +51,7 @@ const std::vector<UnitEntry>& units_of(Quantity q) {
   static const std::vector<UnitEntry> angular_acceleration = {
       {"rad/s^2", 1.0}, {"rpm/s", 2 * std::numbers::pi / 60}, {"rev/s^2", 2 * std::numbers::pi},
       {"deg/s^2", std::numbers::pi / 180}};
+  static const std::vector<UnitEntry> force = {{"uN", 1e-6}, {"mN", 1e-3}, {"N", 1.0}};
   switch (q) {
     case Quantity::length: return length;
     case Quantity::velocity: return velocity;
@@ -65,6 +66,7 @@ const std::vector<UnitEntry>& units_of(Quantity q) {
     case Quantity::angle: return angle;
     case Quantity::angular_velocity: return angular_velocity;
     case Quantity::angular_acceleration: return angular_acceleration;
+    case Quantity::force: return force;
   }
   return length;
 }
@@ -119,6 +121,7 @@ const char* quantity_name(Quantity q) {
     case Quantity::angle: return "angle";
     case Quantity::angular_velocity: return "angular velocity";
     case Quantity::angular_acceleration: return "angular acceleration";
+    case Quantity::force: return "force";
   }
   return "quantity";
 }
@@ -151,7 +154,7 @@ bool is_known_unit(std::string_view unit) {
   for (Quantity q : {Quantity::length, Quantity::velocity, Quantity::acceleration, Quantity::jerk,
                      Quantity::frequency, Quantity::time, Quantity::inertia, Quantity::rotational_stiffness,
                      Quantity::linear_stiffness, Quantity::rotational_damping, Quantity::angle,
-                     Quantity::angular_velocity, Quantity::angular_acceleration})
+                     Quantity::angular_velocity, Quantity::angular_acceleration, Quantity::force})
     for (const auto& e : units_of(q))
       if (u == e.name) return true;
   return false;

@@ -21,6 +21,7 @@ enum class Quantity {
   angle,                 ///< rad    (rad, deg, mrad)
   angular_velocity,      ///< rad/s  (rad/s, rpm, rev/s, deg/s): a rotation's speed (roundness.hpp)
   angular_acceleration,  ///< rad/s^2 (rad/s^2, rpm/s, rev/s^2, deg/s^2): a rotation's run-up
+  force,                 ///< N      (uN, mN, N)
 };
 
 /// Name of the quantity for messages ("length").
