@@ -53,6 +53,10 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+# X3P files (src/x3p.cpp): the zip container, main.xml, and the MD5 checksums.
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(PUGIXML REQUIRED IMPORTED_TARGET pugixml)
+pkg_check_modules(LIBMD REQUIRED IMPORTED_TARGET libmd)
 
 include(GNUInstallDirs)
 
@@ -83,7 +87,8 @@ add_library(scanbound_core STATIC ${SCANBOUND_CORE_SOURCES})
 scanbound_library(scanbound_core core)
 # Eigen is in a public header (simulate.hpp: the state-space matrices); the rest is private.
 target_link_libraries(scanbound_core PUBLIC Eigen3::Eigen
-                                     PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP PkgConfig::FFTW3)
+                                     PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP PkgConfig::FFTW3
+                                             PkgConfig::LIBZIP PkgConfig::PUGIXML PkgConfig::LIBMD)
 # glibc's vector math library (libmvec, part of libc6-dev) for the simulation's block sine
 # (src/detail/vec_math.cpp); without it that file falls back to std::sin.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")

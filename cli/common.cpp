@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <filesystem>
 
 namespace scanbound::cli {
@@ -73,4 +74,84 @@ double amplitude_option(const std::string& amplitude, const std::string& peak_to
   return a;
 }
 
+namespace {
+// The library's fields of X3PReadOptions as the flags that set them.
+FieldFlags profile_file_field_flags(const ProfileFileFlags& f) {
+  return {{"X3PProfileSelection.row", "--row", f.row},
+          {"X3PProfileSelection.column", "--column", f.column},
+          {"X3PReadOptions.selection.row", "--row", f.row},
+          {"X3PReadOptions.selection.column", "--column", f.column},
+          {"X3PReadOptions.gaps", "--fill-gaps", f.fill_gaps},
+          {"GapOptions.fill", "--fill-gaps"},
+          {"GapOptions.max_gap_m", "--max-gap", f.max_gap}};
+}
+
+std::optional<std::size_t> profile_index_option(const std::string& text, const std::string& option) {
+  if (text.empty()) return std::nullopt;
+  std::size_t v = 0;
+  const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || p != text.data() + text.size())
+    throw InputError(option, text, "must be a 0-based index: a whole number >= 0 (the first row or column is 0)");
+  return v;
+}
+
+void profile_note_gaps(const std::string& file, const GapReport& r) {
+  if (const std::string s = r.summary(); !s.empty()) fmt::print(stderr, "note: {}: {}\n", file, s);
+}
+}  // namespace
+
+void add_profile_file_flags(CLI::App* sub, ProfileFileFlags& f, bool with_column) {
+  sub->add_option("--row", f.row, "X3P surface: the profile along x at this row (y index, 0-based)");
+  if (with_column) sub->add_option("--column", f.column, "X3P surface: the profile along y at this column (x index, 0-based)");
+  sub->add_option("--fill-gaps", f.fill_gaps,
+                  "X3P missing points inside the profile: none (an error naming the gap; default) or linear (bridged)");
+  sub->add_option("--max-gap", f.max_gap, "With --fill-gaps linear: the longest gap bridged, e.g. 20um (default: no limit)");
+}
+
+X3PReadOptions x3p_read_options(const ProfileFileFlags& f) {
+  X3PReadOptions o;
+  o.selection.row = profile_index_option(f.row, "--row");
+  o.selection.column = profile_index_option(f.column, "--column");
+  if (f.fill_gaps == "linear") o.gaps.fill = GapFill::linear;
+  else if (!f.fill_gaps.empty() && f.fill_gaps != "none")
+    throw InputError("--fill-gaps", f.fill_gaps, "must be none or linear");
+  if (!f.max_gap.empty()) {
+    if (o.gaps.fill != GapFill::linear)
+      throw InputError("--max-gap", f.max_gap, "applies with --fill-gaps linear only (it limits the bridged gaps)");
+    o.gaps.max_gap_m = positive_quantity_option(f.max_gap, Quantity::length, "--max-gap");
+  }
+  return o;
+}
+
+Surface load_surface_option(const std::string& spec, const ProfileFileFlags& f, const std::string& option) {
+  const X3PReadOptions opt = x3p_read_options(f);
+  const LoadedSurface s = with_option(option, [&] {
+    return with_fields(profile_file_field_flags(f), [&] { return parse_surface_spec(spec, opt); });
+  });
+  profile_note_gaps(spec, s.gaps);
+  return s.surface;
+}
+
+UniformSignal load_recording(const std::string& file, const SignalOptions& so, const std::string& column,
+                             const std::string& time_column, const ProfileFileFlags& f) {
+  if (!file.ends_with(".x3p")) {
+    if (!f.row.empty() || !f.fill_gaps.empty() || !f.max_gap.empty())
+      throw InputError(!f.row.empty() ? "--row" : !f.fill_gaps.empty() ? "--fill-gaps" : "--max-gap",
+                       !f.row.empty() ? f.row : !f.fill_gaps.empty() ? f.fill_gaps : f.max_gap,
+                       fmt::format("applies to X3P files only, not to '{}'", file));
+    return load_signal_csv(file, so, column, time_column);
+  }
+  if (!time_column.empty())
+    throw InputError("--time-column", time_column, "does not apply to an X3P file: its profile axis is the time axis");
+  ProfileFileFlags g = f;
+  g.column = column;
+  const X3PReadOptions opt = x3p_read_options(g);
+  return with_fields(profile_file_field_flags(g), [&] {
+    X3PLoadedProfile p = load_x3p_profile(file, opt);  // signal.hpp load_signal_x3p, with the report kept
+    profile_note_gaps(file, p.gaps);
+    return make_uniform_signal(p.x, p.z, so, p.description);
+  });
+}
+
 }  // namespace scanbound::cli
+

@@ -11,6 +11,8 @@
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/json.hpp"
+#include "scanbound/signal.hpp"
+#include "scanbound/surface.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound::cli {
@@ -39,7 +41,7 @@ auto with_option(const std::string& option, F&& f) -> decltype(f()) {
     return f();
   } catch (const InputError& e) {
     if (e.parameter().starts_with("--")) throw;
-    const std::string word = option.substr(2);  // "--motion" -> "motion"
+    const std::string word = option.starts_with("--") ? option.substr(2) : option;  // "--motion" -> "motion"
     if (e.parameter().starts_with(word))
       throw InputError(option + e.parameter().substr(word.size()), e.value(), e.rule());
     throw InputError(option + " " + e.parameter(), e.value(), e.rule());
@@ -109,4 +111,23 @@ inline const char* amplitude_flag(const std::string& amplitude, const std::strin
   return amplitude.empty() && !peak_to_valley.empty() ? "--peak-to-valley" : "--amplitude";
 }
 
+// --row, --column, --fill-gaps, --max-gap: which profile of an X3P file, and what to do with its
+// missing points (docs/x3p.md). The texts as given; parsed by x3p_read_options.
+struct ProfileFileFlags {
+  std::string row, column, fill_gaps, max_gap;
+};
+// Declares the flags on a command. with_column = false for a command whose --column already names a
+// CSV column (identify, spectrum): there --column N selects the X3P column too (load_recording).
+void add_profile_file_flags(CLI::App* sub, ProfileFileFlags& f, bool with_column = true);
+// The flags as the library's options; a bad value names its flag.
+X3PReadOptions x3p_read_options(const ProfileFileFlags& f);
+// The surface of a --surface spec: FILE.x3p through the flags, anything else through
+// parse_surface_spec (then a given --row/--column/--fill-gaps is an error). Missing points that were
+// trimmed or bridged are said on stderr ("note: ...") and in the surface's description.
+Surface load_surface_option(const std::string& spec, const ProfileFileFlags& f, const std::string& option = "--surface");
+// A recording: FILE.x3p (--column is then the X3P column index, --time-column does not apply) or a CSV.
+UniformSignal load_recording(const std::string& file, const SignalOptions& so, const std::string& column,
+                             const std::string& time_column, const ProfileFileFlags& f);
+
 }  // namespace scanbound::cli
+

@@ -10,6 +10,7 @@ namespace {
 
 struct IdentifyCliOptions {
   std::string file, column, time_column, release, end, name;
+  ProfileFileFlags profile;  // --row, --fill-gaps, --max-gap (X3P files; --column is the one above)
   bool resample = false;
 };
 
@@ -27,7 +28,7 @@ void run(GlobalOptions& g, const IdentifyCliOptions& o) {
   SignalOptions so;
   so.resample = o.resample;
   so.min_samples = 64;
-  const UniformSignal s = load_signal_csv(o.file, so, o.column, o.time_column);
+  const UniformSignal s = load_recording(o.file, so, o.column, o.time_column, o.profile);
   const IdentifyResult r = with_fields(flags, [&] { return identify_free_decay(s, opt); });
   if (r.status != IdentifyStatus::ok) g.exit_code = exit_status;
   std::string name = o.name.empty() ? std::filesystem::path(o.file).stem().string() : o.name;
@@ -76,11 +77,13 @@ const CommandRegistration reg_identify(70, [](CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<IdentifyCliOptions>();
   auto* sub = app.add_subcommand(
       "identify", "Identify the probe (f_n, xi with uncertainties) from a free-decay recording; -o FILE.toml saves it");
-  sub->add_option("FILE", o->file, "Recording: CSV with a time and a height column, units in the header (t_s,z_um)");
+  sub->add_option("FILE", o->file, "Recording: CSV with a time and a height column, units in the header (t_s,z_um), "
+                                    "or FILE.x3p (its axis read as time in s)");
   sub->add_option("--column", o->column,
                   "Signal column, its whole name with or without the unit (default z, else z_indicated, else the "
                   "first non-time column)");
   sub->add_option("--time-column", o->time_column, "Time column name (default t, else the first column)");
+  add_profile_file_flags(sub, o->profile, false);  // X3P: --column N is the x index
   sub->add_flag("--resample", o->resample, "Interpolate a non-uniformly sampled recording onto a uniform grid");
   sub->add_option("--release", o->release, "Start of the free decay (default: detected), e.g. 12ms");
   sub->add_option("--end", o->end, "End of the fit (default: where the decay sinks into the noise)");

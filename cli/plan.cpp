@@ -36,6 +36,7 @@ namespace {
 
 struct PlanOptions {
   std::string surface = "paper-arc";
+  ProfileFileFlags profile;  // --row, --column, --fill-gaps, --max-gap (X3P files)
   std::string tolerance = "0.08um", max_velocity = "200mm/s", max_acceleration = "200mm/s^2";
   std::string max_jerk, min_velocity, start_velocity, end_velocity, cutoff, length;
   std::string measure = "form";
@@ -226,7 +227,7 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   plot::check_plot_path(g.plot);
   PlanInput in = plan_input(o);
   with_fields(plan_flags(), [&] { validate(in); });
-  const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
+  const Surface s = load_surface_option(o.surface, o.profile);
   const Probe p = g.load_probe();
   if (o.tip_radius.empty() && p.tip_radius_m) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
   const PlanResult r = with_fields(plan_flags(), [&] { return plan_scan(p, s, in); });
@@ -258,7 +259,7 @@ const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand(
       "plan", "Fastest velocity profile v(x) whose simulated deviation stays inside a tolerance (default: paper-arc with the paper's limits)");
   sub->add_option("--surface", o->surface,
-                  "Surface: paper-arc | paper-sine | sine:amplitude=..,spacing=.. | bump:.. | A+B | FILE.csv (sampled profile)")
+                  "Surface: paper-arc | paper-sine | sine:amplitude=..,spacing=.. | bump:.. | A+B | FILE.csv (sampled profile) | FILE.x3p")
       ->capture_default_str();
   sub->add_option("--tolerance", o->tolerance, "Deviation bound, e.g. 0.08um")->capture_default_str();
   sub->add_option("--max-velocity", o->max_velocity, "Machine's maximum velocity")->capture_default_str();
@@ -270,6 +271,7 @@ const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--measure", o->measure, "Deviation measure: form (z_m - z) or form-lag (after the lag tau)")->capture_default_str();
   sub->add_option("--cutoff", o->cutoff,
                   "ISO 16610-21 Gaussian cutoff for sampled profiles (default 0.25mm; none = no smoothing)");
+  add_profile_file_flags(sub, o->profile);
   sub->add_option("--length", o->length, "Scan length (default: the surface's length)");
   sub->add_option("--grid-points", o->grid_points, "Planning grid knots (default: the samples, or automatic)");
   sub->add_option("--max-iterations", o->max_iterations, "Verification/tightening rounds")->capture_default_str();

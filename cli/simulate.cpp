@@ -11,6 +11,7 @@ namespace {
 
 struct SimulateOptions {
   std::string surface = "paper-sine", motion = "uniform:velocity=30mm/s", length, time_step, tolerance, cutoff;
+  ProfileFileFlags profile;  // --row, --column, --fill-gaps, --max-gap (X3P files)
 };
 
 // The library's fields as this command's flags (cli/common.hpp with_fields).
@@ -95,7 +96,7 @@ void print_text(const Probe& p, const Surface& s, const Motion& m, double length
 void run(GlobalOptions& g, const SimulateOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
   plot::check_plot_path(g.plot);
-  const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
+  const Surface s = load_surface_option(o.surface, o.profile);
   double length = o.length.empty() ? s.length() : positive_quantity_option(o.length, Quantity::length, "--length");
   if (!(length > 0))
     throw InputError("--length", o.length.empty() ? "(missing)" : o.length,
@@ -156,13 +157,14 @@ const CommandRegistration reg_simulate(40, [](CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand("simulate", "Exact simulation of the indicated profile for a surface and a motion");
   sub->add_option("--surface", o->surface,
                   "Surface: sine:amplitude=40um,spacing=2mm | bump:height=..,width=.. | paper-sine | paper-arc | "
-                  "paper-runout | A+B | FILE.csv (header with units, e.g. x_mm,z_um)")
+                  "paper-runout | A+B | FILE.csv (header with units, e.g. x_mm,z_um) | FILE.x3p")
       ->capture_default_str();
   sub->add_option("--motion", o->motion,
                   "Motion: uniform:velocity=30mm/s | accel:acceleration=200mm/s^2,velocity=60mm/s | "
                   "trapezoid:velocity=..,acceleration=.. | scurve:velocity=..,acceleration=..,jerk=5m/s^3 | plan:FILE.csv | "
                   "log:FILE.csv (a logged motion, columns t and x with units, e.g. t_s,x_mm)")
       ->capture_default_str();
+  add_profile_file_flags(sub, o->profile);
   sub->add_option("--length", o->length, "Scan length (default: the surface's own length)");
   sub->add_option("--time-step", o->time_step, "Time step (default: from w_n and the surface content)");
   sub->add_option("--tolerance", o->tolerance,

@@ -19,6 +19,7 @@ struct SpectrumCliOptions {
   std::string surface, motion, length, time_step, signal = "response";
   std::string window = "hann", zero_pad = "1", segment, overlap = "0.5";
   std::string column, time_column;
+  ProfileFileFlags profile;  // --row, --fill-gaps, --max-gap (X3P files; --column is the one above)
   bool resample = false, keep_mean = false, psd = false, spectrogram = false, sweep = false;
   std::string amplitude, peak_to_valley, spacing, velocities, periods = "32";
   std::size_t points = 20;
@@ -47,7 +48,7 @@ Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
     SignalOptions so;
     so.resample = o.resample;
     so.min_samples = 8;
-    out.s = load_signal_csv(o.file, so, o.column, o.time_column);
+    out.s = load_recording(o.file, so, o.column, o.time_column, o.profile);
     out.source = o.file;
     out.label = "recording";
     return out;
@@ -60,7 +61,9 @@ Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
     throw InputError(o.surface.empty() ? "--surface" : "--motion", "(missing)",
                      "is required with --surface/--motion: give both, e.g. --surface paper-sine "
                      "--motion uniform:velocity=30mm/s");
-  const Surface s = with_option("--surface", [&] { return parse_surface_spec(o.surface); });
+  ProfileFileFlags pf = o.profile;
+  pf.column = o.column;
+  const Surface s = load_surface_option(o.surface, pf);
   double length = o.length.empty() ? s.length() : positive_quantity_option(o.length, Quantity::length, "--length");
   if (!(length > 0))
     throw InputError("--length", o.length.empty() ? "(missing)" : o.length,
@@ -323,11 +326,13 @@ const CommandRegistration reg_spectrum(60, [](CLI::App& app, GlobalOptions& g) {
       "spectrum",
       "Amplitude spectrum (dominant frequency and amplitude), Welch PSD or spectrogram of a recording or a simulated "
       "scan; --sweep: spectrum against velocity for a sine surface");
-  sub->add_option("FILE", o->file, "Recording: CSV with a time and a height column, units in the header (t_s,z_um)");
+  sub->add_option("FILE", o->file, "Recording: CSV with a time and a height column, units in the header (t_s,z_um), "
+                                    "or FILE.x3p (its axis read as time in s)");
   sub->add_option("--column", o->column,
                   "Signal column, its whole name with or without the unit (z_indicated or z_indicated_m; default z, "
                   "else z_indicated, else the first non-time column)");
   sub->add_option("--time-column", o->time_column, "Time column name (default t, else the first column)");
+  add_profile_file_flags(sub, o->profile, false);  // X3P: --column N is the x index
   sub->add_flag("--resample", o->resample, "Interpolate a non-uniformly sampled recording onto a uniform grid");
   sub->add_option("--surface", o->surface, "Simulated scan: surface spec (as for simulate)");
   sub->add_option("--motion", o->motion, "Simulated scan: motion spec (as for simulate)");

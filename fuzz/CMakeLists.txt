@@ -1,7 +1,7 @@
 # Fuzz targets for every parser (fuzz/README.md). With SCANBOUND_BUILD_FUZZ (clang) each target is a
 # libFuzzer program (make fuzz); otherwise each is linked with replay_main.cpp, a driver that runs it on
 # its seed corpus, its regression inputs and seeded mutants of both, as a test (make test: a smoke run).
-set(SCANBOUND_FUZZ_TARGETS quantity spec csv probe_toml)
+set(SCANBOUND_FUZZ_TARGETS quantity spec csv probe_toml x3p)
 foreach(t ${SCANBOUND_FUZZ_TARGETS})
   if(SCANBOUND_BUILD_FUZZ)
     set(exe fuzz_${t})
@@ -20,3 +20,9 @@ foreach(t ${SCANBOUND_FUZZ_TARGETS})
   target_link_libraries(${exe} PRIVATE scanbound::core)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
+# fuzz_x3p packs main.xml texts into archives itself (libzip, as the library does).
+if(SCANBOUND_BUILD_FUZZ)
+  target_link_libraries(fuzz_x3p PRIVATE PkgConfig::LIBZIP)
+else()
+  target_link_libraries(fuzz_x3p_replay PRIVATE PkgConfig::LIBZIP)
+endif()

@@ -21,8 +21,8 @@ import sys
 RANK = {
     "error": 0, "version": 0,
     "units": 1, "measure": 1,
-    "io": 2,
-    "probe": 3,
+    "io": 2, "gaps": 2,
+    "probe": 3, "x3p": 3,
     "surface": 4, "motion": 4, "signal": 4,
     "filter": 5, "local_model": 5,
     "deviation": 6, "spectrum": 6,

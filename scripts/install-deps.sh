@@ -6,7 +6,8 @@ group=${1:-build}
 
 build_pkgs=(cmake ninja-build g++ make pkg-config
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
-  libgtest-dev libgmock-dev googletest libbenchmark-dev libboost-dev libfftw3-dev gnuplot-nox libpng-dev)
+  libgtest-dev libgmock-dev googletest libbenchmark-dev libboost-dev libfftw3-dev gnuplot-nox libpng-dev
+  libzip-dev libpugixml-dev libmd-dev nettle-dev)
 test_pkgs=(chromium fonts-dejavu-core)
 bench_pkgs=(python3-numpy python3-scipy)
 fuzz_pkgs=(clang libclang-rt-14-dev)

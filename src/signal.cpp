@@ -129,4 +129,9 @@ UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt,
   return make_uniform_signal(t, z, opt, path);
 }
 
+UniformSignal load_signal_x3p(const std::string& path, const SignalOptions& opt, const X3PReadOptions& x3p) {
+  X3PLoadedProfile p = load_x3p_profile(path, x3p);
+  return make_uniform_signal(p.x, p.z, opt, p.description);
+}
+
 }  // namespace scanbound

@@ -411,15 +411,17 @@ Surface parse_component(const std::string& spec_text) {
     spec.allow({"slope"});
     return tilt_surface(spec.number("slope"));
   }
+  if (kind.ends_with(".x3p")) return load_surface_x3p(spec_text).surface;
   if (kind.ends_with(".csv") || kind.find('/') != std::string::npos) return load_surface_csv(spec_text);
   throw InputError("surface", kind,
                    "is not a known surface kind: use sine:amplitude=..,spacing=.., bump:height=..,width=.., "
-                   "tilt:slope=.., paper-sine, paper-arc, paper-runout, a sum A+B, or a FILE.csv");
+                   "tilt:slope=.., paper-sine, paper-arc, paper-runout, a sum A+B, a FILE.csv or a FILE.x3p");
 }
 }  // namespace
 
 Surface parse_surface_spec(const std::string& spec) {
   if (spec.ends_with(".csv")) return load_surface_csv(spec);
+  if (spec.ends_with(".x3p")) return load_surface_x3p(spec).surface;
   std::vector<Surface> parts;
   size_t start = 0;
   while (true) {
@@ -460,6 +462,23 @@ Surface load_surface_csv(const std::string& path) {
   SampledProfile p{to_si(xc, Quantity::length, path), to_si(zc, Quantity::length, path)};
   require_strictly_increasing(p.x, path + " column x");
   return sampled_surface(std::move(p), "sampled profile " + path);
+}
+
+LoadedSurface load_surface_x3p(const std::string& path, const X3PReadOptions& opt) {
+  X3PLoadedProfile p = load_x3p_profile(path, opt);
+  const GapReport gaps = p.gaps;
+  return {sampled_surface({std::move(p.x), std::move(p.z)}, std::move(p.description)), gaps};
+}
+
+LoadedSurface parse_surface_spec(const std::string& spec, const X3PReadOptions& opt) {
+  if (spec.ends_with(".x3p")) return load_surface_x3p(spec, opt);
+  if (opt.selection.row || opt.selection.column)
+    throw InputError(opt.selection.row ? "X3PReadOptions.selection.row" : "X3PReadOptions.selection.column",
+                     std::to_string(opt.selection.row ? *opt.selection.row : *opt.selection.column),
+                     fmt::format("applies to X3P surfaces only, not to '{}'", spec));
+  if (opt.gaps.fill != GapFill::none || opt.gaps.max_gap_m)
+    throw InputError("X3PReadOptions.gaps", spec, "applies to X3P files only (a CSV profile has no missing points)");
+  return {parse_surface_spec(spec), {}};
 }
 
 }  // namespace scanbound

@@ -3,6 +3,18 @@ find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # odeint (header-only): the independent integrator, tests only
 find_package(PNG REQUIRED)  # libpng (Debian libpng-dev): decodes figures and browser screenshots in the plot tests
 include(GoogleTest)
+# X3P tests (tests/x3p_support.hpp): libzip builds archives, pugixml reads a written main.xml, and nettle
+# computes MD5 independently of the library's libmd.
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
+# The openGPS sample files (README there), read by the interop tests when present: never copied here.
+if(EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/x3p")
+  set(x3p_default "${PROJECT_SOURCE_DIR}/../shared/data/x3p")
+elseif(EXISTS "/work/shared/data/x3p")
+  set(x3p_default "/work/shared/data/x3p")
+else()
+  set(x3p_default "${PROJECT_SOURCE_DIR}/../shared/data/x3p")
+endif()
+set(SCANBOUND_X3P_SAMPLES "${x3p_default}" CACHE PATH "Folder of the openGPS X3P sample files (interop tests skip without it)")
 
 # Two executables, each registered per test case (ctest runs every case in its own process):
 # scanbound_library_tests from tests/unit/test_*.cpp, scanbound_cli_tests from tests/unit/cli_*.cpp.
@@ -26,10 +38,11 @@ foreach(group library cli)
     add_executable(${name} ${SCANBOUND_CLI_TEST_SOURCES})
   endif()
   target_link_libraries(${name} PRIVATE scanbound::plot scanbound::json fmt::fmt nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main
-                                        Boost::headers PNG::PNG)
+                                        Boost::headers PNG::PNG PkgConfig::LIBZIP PkgConfig::PUGIXML PkgConfig::NETTLE)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     SCANBOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SCANBOUND_X3P_SAMPLES="${SCANBOUND_X3P_SAMPLES}"
     SCANBOUND_CLI="$<TARGET_FILE:scanbound_cli>")
   if(SCANBOUND_PCH)
     if(group STREQUAL "library")

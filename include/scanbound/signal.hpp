@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/x3p.hpp"
+
 namespace scanbound {
 
 /// A uniformly sampled signal.
@@ -35,4 +37,13 @@ struct SignalOptions {
 [[nodiscard]] UniformSignal load_signal_csv(const std::string& path, const SignalOptions& opt = {},
                               const std::string& column = "", const std::string& time_column = "");
 
+/// A recording stored as an X3P profile (a PRF, or a row or column of a SUR; x3p.hpp load_x3p_profile):
+/// the profile's axis is read as the time axis, its positions as times [s] (X3P has no unit field; its
+/// axes are lengths, so a recording written as X3P stores t [s] where a profile stores x [m]), and
+/// the heights [m] as the signal. Missing points at the ends are trimmed; interior ones are refused or
+/// bridged (opt.gaps). The signal's origin is the profile's description, with the gap summary.
+[[nodiscard]] UniformSignal load_signal_x3p(const std::string& path, const SignalOptions& opt = {},
+                                            const X3PReadOptions& x3p = {});
+
 }  // namespace scanbound
+

@@ -6,6 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/gaps.hpp"
+#include "scanbound/x3p.hpp"
+
 namespace scanbound {
 
 namespace detail {
@@ -104,8 +107,21 @@ struct SurfaceFunction {
 ///   paper-sine | paper-arc | paper-runout
 ///   SPEC+SPEC+...      sum of components
 ///   FILE.csv           sampled profile (see load_surface_csv)
+///   FILE.x3p           an X3P profile (PRF); a surface (SUR) needs load_surface_x3p's row or column
 [[nodiscard]] Surface parse_surface_spec(const std::string& spec);
 /// CSV with a header naming columns and units, e.g. "x_mm,z_um"; x must increase strictly; >= 2 rows.
 [[nodiscard]] Surface load_surface_csv(const std::string& path);
+
+/// A profile read from a file, and what was done with its missing points.
+struct LoadedSurface {
+  Surface surface;  ///< the sampled profile (its description names the file, row/column and the gaps)
+  GapReport gaps;   ///< missing points trimmed at the ends, interior gaps bridged
+};
+/// The sampled profile of an X3P file (x3p.hpp load_x3p_profile): a profile (PRF), or a row or column
+/// of a surface (SUR); missing points handled by opt.gaps.
+[[nodiscard]] LoadedSurface load_surface_x3p(const std::string& path, const X3PReadOptions& opt = {});
+/// parse_surface_spec, with `opt` for a FILE.x3p spec (for any other spec a row, column or gap
+/// option is an InputError naming X3PReadOptions.selection or .gaps: they apply to X3P files only).
+[[nodiscard]] LoadedSurface parse_surface_spec(const std::string& spec, const X3PReadOptions& opt);
 
 }  // namespace scanbound
