@@ -9,6 +9,7 @@
 #include <pugixml.hpp>
 #include <unistd.h>
 
+#include "scanbound/error.hpp"
 #include "scanbound/gaps.hpp"
 #include "scanbound/signal.hpp"
 #include "scanbound/surface.hpp"
@@ -252,7 +253,7 @@ TEST(X3P, PointCloudIsSaidNotToBeAProfile) {
   for (const std::string axis : {"<CX><AxisType>I", "<CY><AxisType>I"}) xml.replace(xml.find(axis), axis.size(), axis.substr(0, 14) + "A");
   const X3PFile f = parse_x3p(span_of(x3p_archive(xml)), "pcl.x3p");
   EXPECT_EQ(f.feature, X3PFeature::point_cloud);
-  EXPECT_EQ(f.x_m[1], 1e-6);
+  EXPECT_EQ(f.x_m[1], 1e-6 * 1e-6);  // stored 1e-6 times the CX Increment 1e-6 of this main.xml
   try {
     (void)x3p_profile(f, {}, "pcl.x3p");
     FAIL();
@@ -324,7 +325,8 @@ TEST(X3P, WrittenProfileFollowsTheFormatAndReadsBackBitExactly) {
   ASSERT_EQ(valid.size(), 7u);
   EXPECT_EQ(static_cast<unsigned char>(valid[2]), 0xFDu);
   EXPECT_EQ(static_cast<unsigned char>(valid[6]), 0x03u);  // points 48, 49; the padding bits are 0
-  // Read back: bit for bit, positions too.
+  // Read back: z bit for bit; x to rounding (x_0 = 2 mm is far from 0: (x_last - x_0)/49 is not 0.7 um
+  // to the last bit).
   const X3PFile f = read_x3p(path.string());
   for (std::size_t i = 0; i < 50; ++i) {
     if (i == 17) {
@@ -334,7 +336,7 @@ TEST(X3P, WrittenProfileFollowsTheFormatAndReadsBackBitExactly) {
     EXPECT_EQ(std::bit_cast<std::uint64_t>(f.z_m[i]), std::bit_cast<std::uint64_t>(z[i])) << i;
   }
   const X3PProfile p = x3p_profile(f, {}, "w.x3p");
-  for (std::size_t i = 0; i < 50; ++i) EXPECT_EQ(p.x[i], x[i]) << i;
+  for (std::size_t i = 0; i < 50; ++i) EXPECT_NEAR(p.x[i], x[i], 1e-15) << i;
   std::filesystem::remove_all(dir);
 }
 

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <pugixml.hpp>
 
+#include "scanbound/error.hpp"
+#include "scanbound/gaps.hpp"
 #include "scanbound/x3p.hpp"
 #include "x3p_support.hpp"
 
@@ -205,15 +207,30 @@ TEST(X3PInterop, FocusVariationFloat32WithInfinity) {
   }
   EXPECT_EQ(infinite, 5296u);  // README: invalid points stored as +inf
   EXPECT_EQ(f.missing_points, infinite);
-  // Each row's invalid points are at its ends: trimmed, no interior gap.
-  for (std::size_t row : {0u, 317u, 633u}) {
-    const X3PLoadedProfile p = load_x3p_profile(path.string(), {.selection = {.row = row, .column = std::nullopt}, .gaps = {}});
+  // Each row's invalid points (counted here from data.bin) are at its ends: trimmed, no interior gap;
+  // a row with no valid point (rows 0, 632, 633 of this file) is an error.
+  std::size_t empty_rows = 0;
+  for (std::size_t row = 0; row < f.size_y; ++row) {
     std::size_t row_inf = 0;
-    for (std::size_t i = 0; i < f.size_x; ++i) row_inf += std::isnan(f.z_m[row * f.size_x + i]) ? 1 : 0;
-    EXPECT_EQ(p.gaps.trimmed_start + p.gaps.trimmed_end, row_inf) << row;
-    EXPECT_EQ(p.x.size(), f.size_x - row_inf) << row;
-    EXPECT_DOUBLE_EQ(p.x[0], static_cast<double>(p.gaps.trimmed_start) * m.axis("CX", "Increment"));
+    for (std::size_t i = 0; i < f.size_x; ++i) {
+      float v;
+      std::memcpy(&v, data.data() + 4 * (row * f.size_x + i), 4);
+      row_inf += std::isfinite(v) ? 0 : 1;
+    }
+    const X3PProfile p = x3p_profile(f, {.row = row, .column = std::nullopt}, path.string());
+    if (row_inf == f.size_x) {
+      EXPECT_THROW((void)close_gaps(p.x, p.z, {}, "row"), InputError) << row;
+      ++empty_rows;
+      continue;
+    }
+    const GapResult g = close_gaps(p.x, p.z, {}, "row");
+    EXPECT_EQ(g.report.trimmed_start + g.report.trimmed_end, row_inf) << row;
+    EXPECT_EQ(g.x.size(), f.size_x - row_inf) << row;
+    EXPECT_DOUBLE_EQ(g.x[0], static_cast<double>(g.report.trimmed_start) * m.axis("CX", "Increment"));
   }
+  EXPECT_EQ(empty_rows, 3u);
+  const X3PLoadedProfile p = load_x3p_profile(path.string(), {.selection = {.row = 317, .column = std::nullopt}, .gaps = {}});
+  EXPECT_GT(p.gaps.trimmed_start + p.gaps.trimmed_end, 0u);
 }
 
 }  // namespace
