@@ -35,8 +35,10 @@ std::string pack(const std::string& main_xml) {
   zip_source_keep(src);
   const std::pair<const char*, const std::string*> entries[] = {
       {"main.xml", &main_xml}, {"md5checksum.hex", &sum}, {"bindata/data.bin", &data}, {"bindata/valid.bin", &valid}};
-  for (const auto& [name, content] : entries)
-    zip_file_add(za, name, zip_source_buffer(za, content->data(), content->size(), 0), 0);
+  for (const auto& [name, content] : entries) {
+    const zip_int64_t i = zip_file_add(za, name, zip_source_buffer(za, content->data(), content->size(), 0), 0);
+    if (i >= 0) zip_set_file_compression(za, static_cast<zip_uint64_t>(i), ZIP_CM_STORE, 0);  // fast: no deflate
+  }
   zip_close(za);
   zip_stat_t st;
   zip_source_stat(src, &st);
