@@ -153,6 +153,36 @@ if(TARGET scanbound_cli)
   endif()
 endif()
 
+# The Python module (python/, docs/python.md): on by default when scanbound is the top-level project and
+# pybind11 (Debian pybind11-dev) and /usr/bin/python3 with NumPy are found. Off by default in the
+# sanitizer and fuzz builds: an ASan-instrumented module needs the ASan runtime preloaded into python3.
+set(SCANBOUND_PYTHON_DEFAULT OFF)
+if(PROJECT_IS_TOP_LEVEL AND NOT SCANBOUND_SANITIZE AND NOT SCANBOUND_BUILD_FUZZ
+   AND (NOT DEFINED SCANBOUND_BUILD_PYTHON OR SCANBOUND_BUILD_PYTHON))
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for (Debian's)")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+  if(Python3_FOUND AND Python3_NumPy_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+    if(pybind11_FOUND)
+      set(SCANBOUND_PYTHON_DEFAULT ON)
+    endif()
+  endif()
+endif()
+option(SCANBOUND_BUILD_PYTHON "Build the Python module scanbound (pybind11; python/)" ${SCANBOUND_PYTHON_DEFAULT})
+if(SCANBOUND_BUILD_PYTHON)
+  if(NOT pybind11_FOUND)
+    find_package(Python3 COMPONENTS Interpreter Development.Module NumPy REQUIRED)
+    find_package(pybind11 CONFIG REQUIRED)
+  endif()
+  # Relative to the install prefix: Debian's python3 finds PREFIX/lib/python3.X/dist-packages for the
+  # default prefix /usr/local (site.getsitepackages()).
+  set(SCANBOUND_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+      CACHE STRING "Where cmake --install puts the Python package scanbound (relative to the prefix, or absolute)")
+  add_subdirectory(python)
+endif()
+
 if(SCANBOUND_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

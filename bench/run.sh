@@ -66,6 +66,19 @@ else
 fi
 
 echo
+echo "== python_overhead.py (a 1e7-sample simulate through the Python module against the C++ call)"
+if [ -d "$build/python/scanbound" ]; then
+  if "$python" "$here/python_overhead.py" "$build" | tee "$results/python_overhead.txt"; then
+    :
+  else
+    echo "bench/run.sh: python_overhead.py FAILED" >&2
+    failed+=("python_overhead.py")
+  fi
+else
+  echo "(no Python module in $build: SCANBOUND_BUILD_PYTHON is off)"
+fi
+
+echo
 echo "================================ summary ================================"
 "$python" - "$results" "${ran[@]}" <<'EOF'
 import json, os, sys
@@ -112,6 +125,10 @@ fi
 if [ -f "$results/plan_reference.txt" ]; then
   echo "plan_reference.py (target: scanbound within 1 % of the reference):"
   grep -E "target" "$results/plan_reference.txt" | sed 's/^ */  /'
+fi
+if [ -f "$results/python_overhead.txt" ]; then
+  echo "python_overhead.py (target: Python within 5 % of the C++ call):"
+  grep -E "ratio|no C\+\+" "$results/python_overhead.txt" | sed 's/^ */  /'
 fi
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 if [ ${#failed[@]} -gt 0 ]; then

@@ -63,3 +63,22 @@ set_tests_properties(Consumer.FindPackageAfterInstall Consumer.AddSubdirectory P
 # defines no public API, no library string names a command-line flag.
 add_test(NAME Layering.NoBackEdgesAndNoFlagsInTheLibrary
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layering.py ${PROJECT_SOURCE_DIR})
+
+# The Python module (tests/python, pytest from Debian's python3-pytest), one ctest entry per file, run on
+# the build tree's package (BUILD/python). Not built in the sanitizer build (SCANBOUND_BUILD_PYTHON is off
+# there by default), hence also labelled nosan.
+if(TARGET scanbound_python)
+  file(GLOB SCANBOUND_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  set(cli_env)
+  if(TARGET scanbound_cli)
+    set(cli_env "SCANBOUND_CLI=$<TARGET_FILE:scanbound_cli>")
+  endif()
+  foreach(test_file ${SCANBOUND_PYTHON_TESTS})
+    get_filename_component(name ${test_file} NAME_WE)
+    add_test(NAME Python.${name}
+             COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
+                     SCANBOUND_SOURCE_DIR=${PROJECT_SOURCE_DIR} ${cli_env}
+                     ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
+    set_tests_properties(Python.${name} PROPERTIES LABELS "python;nosan" TIMEOUT 600)
+  endforeach()
+endif()
