@@ -11,9 +11,11 @@ import scanbound as sb
 
 probe = sb.builtin_probe("paper-table1")
 A, l, v = 40e-6, 2e-3, 0.1
-r = sb.simulate(probe, sb.sine_surface(A, l, length_m=0.4), sb.uniform_motion(v), time_step_s=2e-6)
+# 150 mm (75 periods, 1.5 s): the transient (time constant 1/(xi w_n) = 50 ms) is gone (e^-20) in the last 25.
+# dt = 10 us: the hold error (w dt)^2/12 is 1e-6 of the amplitude.
+r = sb.simulate(probe, sb.sine_surface(A, l, length_m=0.15), sb.uniform_motion(v), time_step_s=1e-5)
 t, z_m = r  # like python-control: t, y = response
-steady = np.max(np.abs(r.e[t >= r.duration_s - 50 * l / v]))
+steady = np.max(np.abs(r.e[t >= r.duration_s - 25 * l / v]))  # the last 25 periods (from t = 1 s)
 closed_form = sb.steady_deviation(probe, "form", A, 2 * np.pi * v / l)
 print(f"samples = {r.samples}")
 print(f"max_abs_deviation_m = {r.max_abs_deviation_m:.9e}")

@@ -3,8 +3,10 @@ the SI float the rest of scanbound takes (the library's own parser, units.hpp). 
 unknown unit or a unit of another quantity raises :class:`scanbound.InputError`.
 
 >>> from scanbound import units
->>> units.length("80um"), units.velocity("30 mm/s"), units.frequency("160Hz")
-(8e-05, 0.03, 160.0)
+>>> units.length("2.5mm"), units.velocity("30 mm/s"), units.frequency("160Hz")
+(0.0025, 0.03, 160.0)
+>>> round(units.length("80um") * 1e6, 12)
+80.0
 >>> units.parse("200mm/s^2", "acceleration")
 0.2
 >>> units.format(0.0481, "velocity")

@@ -7,16 +7,18 @@ namespace scanbound::python {
 
 namespace {
 const py::dtype& peak_dtype() {
-  static const py::dtype dt = struct_dtype({{"index", "i4", member_offset(&PeakHeight::index)},
+  // On the heap, never freed: a static py::object would be released after the interpreter ended.
+  static const py::dtype& dt = *new py::dtype(struct_dtype({{"index", "i4", member_offset(&PeakHeight::index)},
                                             {"position_m", "f8", member_offset(&PeakHeight::position_m)},
                                             {"velocity_m_s", "f8", member_offset(&PeakHeight::velocity_m_s)},
                                             {"indicated_height_m", "f8", member_offset(&PeakHeight::indicated_height_m)}},
-                                           sizeof(PeakHeight));
+                                           sizeof(PeakHeight)));
   return dt;
 }
 const py::dtype& sweep_point_dtype() {
   static_assert(sizeof(std::size_t) == 8, "u8 below");
-  static const py::dtype dt = struct_dtype(
+  // On the heap, never freed: a static py::object would be released after the interpreter ended.
+  static const py::dtype& dt = *new py::dtype(struct_dtype(
       {{"velocity_m_s", "f8", member_offset(&SweepPoint::velocity_m_s)},
        {"excitation_frequency_hz", "f8", member_offset(&SweepPoint::excitation_frequency_hz)},
        {"dominant_frequency_hz", "f8", member_offset(&SweepPoint::dominant_frequency_hz)},
@@ -28,7 +30,7 @@ const py::dtype& sweep_point_dtype() {
        {"samples", "u8", member_offset(&SweepPoint::samples)},
        {"steps_per_period", "u8", member_offset(&SweepPoint::steps_per_period)},
        {"time_step_s", "f8", member_offset(&SweepPoint::time_step_s)}},
-      sizeof(SweepPoint));
+      sizeof(SweepPoint)));
   return dt;
 }
 

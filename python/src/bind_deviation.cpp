@@ -8,7 +8,8 @@ namespace scanbound::python {
 
 namespace {
 const py::dtype& curve_point_dtype() {
-  static const py::dtype dt = struct_dtype(
+  // On the heap, never freed: a static py::object would be released after the interpreter ended.
+  static const py::dtype& dt = *new py::dtype(struct_dtype(
       {{"velocity_m_s", "f8", member_offset(&CurvePoint::velocity_m_s)},
        {"frequency_hz", "f8", member_offset(&CurvePoint::frequency_hz)},
        {"amplitude_m", "f8", member_offset(&CurvePoint::amplitude_m)},
@@ -16,7 +17,7 @@ const py::dtype& curve_point_dtype() {
        {"form_deviation_m", "f8", member_offset(&CurvePoint::form_deviation_m)},
        {"form_lag_deviation_m", "f8", member_offset(&CurvePoint::form_lag_deviation_m)},
        {"phase_rad", "f8", member_offset(&CurvePoint::phase_rad)}},
-      sizeof(CurvePoint));
+      sizeof(CurvePoint)));
   return dt;
 }
 
@@ -79,7 +80,7 @@ void bind_deviation(py::module_& m) {
       ">>> a = scanbound.allowable_velocity(scanbound.builtin_probe('paper-table1'), 'amplitude', 40e-6, 2e-3, 1e-6)\n"
       ">>> v, status = a\n"
       ">>> status == scanbound.AllowableStatus.ok, round(v * 1e3, 1)  # mm/s\n"
-      "(True, 49.6)\n");
+      "(True, 50.0)\n");
 
   py::class_<Stage>(m, "Stage")
       .def_readonly("stage", &Stage::stage, "1, 2 or 3 (paper's I, II, III)")

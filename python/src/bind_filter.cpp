@@ -10,7 +10,7 @@ void bind_filter(py::module_& m) {
   m.def("gaussian_transmission", py::vectorize(&gaussian_transmission), py::arg("wavelength_m"), py::arg("cutoff_m"),
         "Transmission of the mean line for wavelength [m] at cutoff [m] (50 % at the cutoff).\n\n"
         ">>> import scanbound\n"
-        ">>> float(scanbound.gaussian_transmission(0.25e-3, 0.25e-3))\n"
+        ">>> round(float(scanbound.gaussian_transmission(0.25e-3, 0.25e-3)), 12)\n"
         "0.5\n");
   m.def(
       "gaussian_filter",

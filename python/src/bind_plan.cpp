@@ -111,10 +111,18 @@ void bind_plan(py::module_& m) {
   SCANBOUND_PY_FIELD(infeasible_from_m);
   SCANBOUND_PY_FIELD(infeasible_to_m);
   SCANBOUND_PY_FIELD(smallest_deviation_m);
-  SCANBOUND_PY_FIELD(constant_velocity);
-  SCANBOUND_PY_FIELD(paper_strategy);
-  SCANBOUND_PY_FIELD(paper_as_published);
 #undef SCANBOUND_PY_FIELD
+  // The baselines (None when not computed), as objects inside the result (their arrays are views too).
+  auto baseline = [](std::optional<Baseline> PlanResult::*member) {
+    return [member](py::object self) -> py::object {
+      const auto& b = self.cast<const PlanResult&>().*member;
+      if (!b) return py::none();
+      return py::cast(&*b, py::return_value_policy::reference_internal, self);
+    };
+  };
+  r.def_property_readonly("constant_velocity", baseline(&PlanResult::constant_velocity), "Baseline or None")
+      .def_property_readonly("paper_strategy", baseline(&PlanResult::paper_strategy), "Baseline or None")
+      .def_property_readonly("paper_as_published", baseline(&PlanResult::paper_as_published), "Baseline or None");
   r.def("motion", [](const PlanResult& p) { return plan_motion(p); }, "The plan as a Motion (plan_motion).")
       .def("__iter__", [](py::object self) { return iterate_attributes(self, {"x_m", "v_m_s"}); })
       .def("__repr__", [](const PlanResult& p) {

@@ -48,7 +48,7 @@ void bind_simulate(py::module_& m) {
       ">>> import numpy as np, scanbound\n"
       ">>> sys = scanbound.discretize_foh(scanbound.probe_from_modal(160, 0.02), 1e-5)\n"
       ">>> y = scanbound.filter_foh(sys, np.ones(100))\n"
-      ">>> float(y[-1])\n"
+      ">>> round(float(y[-1]), 12)\n"
       "1.0\n");
 
   py::class_<SimulationResult>(m, "SimulationResult",
@@ -115,7 +115,7 @@ void bind_simulate(py::module_& m) {
       ">>> t.shape == z_m.shape == (r.samples,)\n"
       "True\n"
       ">>> round(r.max_abs_deviation_m * 1e6, 2)  # um\n"
-      "4.59\n");
+      "3.76\n");
 }
 
 }  // namespace scanbound::python

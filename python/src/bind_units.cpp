@@ -57,8 +57,8 @@ void bind_errors_and_units(py::module_& m) {
         "Parses '80um', '30mm/s', '160Hz', '1005 rad/s' into SI (Hz for a frequency). A bare number or a unit of\n"
         "another quantity is an InputError naming `parameter`. scanbound.units has one function per quantity.\n\n"
         ">>> import scanbound\n"
-        ">>> scanbound.parse_quantity('80um', scanbound.Quantity.length)\n"
-        "8e-05\n");
+        ">>> scanbound.parse_quantity('2.5mm', scanbound.Quantity.length)\n"
+        "0.0025\n");
   m.def("format_quantity", &format_quantity, py::arg("value"), py::arg("quantity"), py::arg("significant") = 4,
         "Formats an SI value with a unit chosen for its magnitude.\n\n"
         ">>> import scanbound\n"

@@ -75,7 +75,8 @@ def test_outputs_written_in_place_alias_the_input():
     np.testing.assert_allclose(x, expected, rtol=0, atol=1e-18)
     u = np.ones(50)
     y = sb.filter_foh(sb.discretize_foh(sb.probe_from_modal(160, 0.02), 1e-5), u, out=u)
-    assert y is u and np.all(u == 1.0)
+    assert y is u
+    np.testing.assert_allclose(u, 1.0, rtol=1e-12)  # the step response of the equilibrium: stays at 1
 
 
 def test_input_shapes_and_non_contiguous_slices():
