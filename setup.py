@@ -33,7 +33,9 @@ class CMakeExtension(Extension):
 
 class CMakeBuild(build_ext):
     def build_extension(self, ext):
-        build = os.path.abspath(os.path.join(self.build_temp, "cmake"))
+        # A CMake build folder next to build/ (same depth: ccache's CCACHE_BASEDIR then finds the same
+        # relative paths and reuses the objects of the normal build); SCANBOUND_PIP_BUILD_DIR overrides it.
+        build = os.path.abspath(os.environ.get("SCANBOUND_PIP_BUILD_DIR", os.path.join(HERE, "build-pip")))
         cmd = ["cmake", "-S", HERE, "-B", build, "-DCMAKE_BUILD_TYPE=Release", f"-DPython3_EXECUTABLE={sys.executable}",
                "-DSCANBOUND_BUILD_PYTHON=ON", "-DSCANBOUND_BUILD_TESTS=OFF", "-DSCANBOUND_BUILD_CLI=OFF",
                "-DSCANBOUND_BUILD_EXAMPLES=OFF", "-DSCANBOUND_INSTALL=OFF"]

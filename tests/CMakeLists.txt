@@ -82,3 +82,9 @@ if(TARGET scanbound_python)
     set_tests_properties(Python.${name} PROPERTIES LABELS "python;nosan" TIMEOUT 600)
   endforeach()
 endif()
+if(TARGET scanbound_python AND SCANBOUND_INSTALL)
+  add_test(NAME Python.InstallAndImport
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/check_install.sh ${PROJECT_BINARY_DIR}
+                   ${SCANBOUND_PYTHON_INSTALL_DIR} ${Python3_EXECUTABLE})
+  set_tests_properties(Python.InstallAndImport PROPERTIES LABELS "python;nosan" TIMEOUT 300)
+endif()

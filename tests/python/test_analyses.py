@@ -65,9 +65,9 @@ def test_acceleration_curve_matches_the_cpp_program(cli):
     c = sb.acceleration_amplitude_curve(p, [0.05, 0.2])
     a, d = c
     np.testing.assert_array_equal(a, [0.05, 0.2])
-    j = cli("--probe", "paper-table1", "accel", "--acceleration", "50mm/s^2,200mm/s^2")
-    points = j["points"] if isinstance(j, dict) and "points" in j else j
-    assert [pt["delta_amplitude_m"] for pt in points] == pytest.approx(list(d), rel=1e-12)
+    j = cli("--probe", "paper-table1", "accel", "--amplitude", "40um", "--spacing", "2mm", "--velocity", "60mm/s",
+            "--acceleration", "50mm/s^2", "--acceleration", "200mm/s^2")
+    assert [pt["delta_amplitude_m"] for pt in j["points"]] == pytest.approx(list(d), rel=1e-12)
     peaks = c.points[0].all_peaks
     assert peaks.dtype.names == ("index", "position_m", "velocity_m_s", "indicated_height_m")
     assert np.all(np.diff(peaks["position_m"]) > 0)
