@@ -137,9 +137,9 @@ void bind_surface(py::module_& m) {
       "1e-06\n");
   m.def("has_sampled_component", &has_sampled_component, py::arg("surface"));
   m.def("builtin_surface_names", &builtin_surface_names, "'paper-sine', 'paper-arc', 'paper-runout'.");
-  m.def("parse_surface_spec", &parse_surface_spec, py::arg("spec"),
+  m.def("parse_surface_spec", static_cast<Surface (*)(const std::string&)>(&parse_surface_spec), py::arg("spec"),
         "A surface spec: 'sine:amplitude=40um,spacing=2mm', 'bump:height=200um,width=30mm', 'paper-arc',\n"
-        "SPEC+SPEC, or FILE.csv.\n\n"
+        "SPEC+SPEC, FILE.csv, or a profile FILE.x3p.\n\n"
         ">>> import scanbound\n"
         ">>> round(scanbound.parse_surface_spec('paper-arc').length(), 6)\n"
         "0.09\n");
