@@ -486,11 +486,8 @@ X3PFile parse_x3p(std::span<const std::uint8_t> bytes, const std::string& origin
 }
 
 X3PFile read_x3p(const std::string& path, const X3PLimits& limits) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "(file)", "cannot be opened: it does not exist or is not readable");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  // A regular file of a sane size (io.hpp read_text_file: /dev/zero or a pipe would read forever).
+  const std::string bytes = read_text_file(path, "file");
   return parse_x3p(bytes_of(bytes), path, limits);
 }
 

@@ -19,6 +19,7 @@
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/surface.hpp"
+#include "scanbound/x3p.hpp"
 #include "support.hpp"
 
 namespace fs = std::filesystem;
@@ -28,12 +29,19 @@ using scanbound::test::expect_input_error;
 TEST(BoundedWork, FilesThatAreNotRegularOrTooLargeAreRefusedBeforeReading) {
   expect_input_error([] { (void)read_csv("/dev/zero"); }, {"file '/dev/zero'", "not a regular file"});
   expect_input_error([] { (void)load_probe_file("/dev/zero"); }, {"probe '/dev/zero'", "not a regular file"});
+  expect_input_error([] { (void)read_x3p("/dev/zero"); }, {"file '/dev/zero'", "not a regular file"});
   // A sparse file of 1.5 GB (no disk used): refused by its size, with both sizes in the message.
   const auto dir = scanbound::test::temp_dir("bounded-work");
   const auto big = dir / "big.csv";
   { std::ofstream(big) << "x_mm,z_um\n"; }
   fs::resize_file(big, 1'500'000'000);
   expect_input_error([&] { (void)read_csv(big.string()); }, {"is 1.5 GB", "larger than the 1 GB"});
+  const auto big_x3p = dir / "big.x3p";  // an X3P is read whole too
+  { std::ofstream(big_x3p) << "PK"; }
+  fs::resize_file(big_x3p, 1'500'000'000);  // sparse, as above
+  expect_input_error([&] { (void)parse_surface_spec(big_x3p.string()); }, {"is 1.5 GB", "larger than the 1 GB"});
+  fs::remove(big_x3p);
+  fs::remove(big);
   // A small limit reads nothing larger.
   scanbound::test::write_text(dir / "small.csv", "x_mm,z_um\n0,1\n1,2\n");
   EXPECT_EQ(read_text_file((dir / "small.csv").string(), "file").size(), 18u);
