@@ -106,7 +106,9 @@ const CommandRegistration reg_accel(30, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--peak-to-valley", o->peak_to_valley, "Sine peak-to-valley height 2A, e.g. 80um");
   sub->add_option("--spacing", o->spacing, "Sine spacing l, e.g. 2mm")->required();
   sub->add_option("--velocity", o->velocity, "Velocity reached after the acceleration, e.g. 60mm/s")->required();
-  sub->add_option("--acceleration", o->accelerations, "Acceleration from rest (repeat for a curve), e.g. 50mm/s^2")->required();
+  sub->add_option("--acceleration", o->accelerations, "Acceleration from rest (repeat, or a comma list, for a curve), e.g. 50mm/s^2,200mm/s^2")
+      ->delimiter(',')
+      ->required();
   sub->add_option("--peaks", o->peaks, "Periods FIRST,LAST compared by ΔA = A_LAST - A_FIRST")->capture_default_str();
   sub->add_option("--length", o->length, "Scan length (default: LAST periods)");
   sub->add_option("--time-step", o->time_step, "Simulation time step (default: automatic)");

@@ -109,3 +109,14 @@ TEST(CliDiagnoses, AFigureOfASingleAccelerationIsDrawn) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir / "a.svg"));
 }
+
+TEST(CliDiagnoses, AccelerationsAsACommaListAreTheRepeatedFlag) {
+  // "--acceleration 50mm/s^2,200mm/s^2" was read as 50 with the unit "mm/s^2,200mm/s^2".
+  const std::string base = "accel --json --spacing 2mm --amplitude 40um --velocity 60mm/s ";
+  const auto list = scanbound::test::run_json(base + "--acceleration 50mm/s^2,200mm/s^2");
+  const auto repeated = scanbound::test::run_json(base + "--acceleration 50mm/s^2 --acceleration 200mm/s^2");
+  ASSERT_EQ(list["points"].size(), 2u);
+  EXPECT_DOUBLE_EQ(list["points"][0]["acceleration_m_s2"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(list["points"][1]["acceleration_m_s2"].get<double>(), 0.2);
+  EXPECT_EQ(list.dump(), repeated.dump());
+}
