@@ -17,6 +17,10 @@ option(SCANBOUND_BUILD_BENCH "Build the benchmarks (make bench)" OFF)
 option(SCANBOUND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SCANBOUND_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
 option(SCANBOUND_BUILD_FUZZ "Build the parsers' fuzz targets with libFuzzer (clang; make fuzz)" OFF)
+# make test: beside the product, a sanitized twin of the library and the CLI (ASan + UBSan, -O1 -g1,
+# suffix _san), and the whole suite runs against both: the test files are compiled once and linked
+# twice (docs/develop.md, "Build setup"). SCANBOUND_SANITIZE instead instruments every target.
+option(SCANBOUND_SANITIZED_TWIN "Also build the library and CLI sanitized and run every test against them too" OFF)
 # Build speed (docs/develop.md, "Build setup"): precompiled headers for the library, the CLI and the
 # tests, and the CLI's files compiled in two unity batches. Neither changes what is built, only how fast.
 option(SCANBOUND_PCH "Precompiled headers (third-party and standard headers) for scanbound's targets" ON)
@@ -30,13 +34,6 @@ if(PROJECT_IS_TOP_LEVEL)
   if(NOT CMAKE_BUILD_TYPE)
     set(CMAKE_BUILD_TYPE Release)
   endif()
-endif()
-if(SCANBOUND_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
-  # ASan's instrumentation makes g++ 12 report libstdc++'s own std::regex/std::function internals as
-  # "may be used uninitialized" (false positives, known with -fsanitize); the Release build keeps the warning.
-  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 if(SCANBOUND_BUILD_FUZZ)
   # Coverage instrumentation for libFuzzer in every target, with ASan + UBSan (fuzz/README.md).
@@ -72,49 +69,109 @@ foreach(f ${SCANBOUND_PLOT_SOURCES} ${SCANBOUND_JSON_SOURCES})
   list(REMOVE_ITEM SCANBOUND_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
 endforeach()
 
-function(scanbound_library target export_name)
-  target_compile_features(${target} PUBLIC cxx_std_20)
-  target_include_directories(${target}
-    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-           $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
-           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name} POSITION_INDEPENDENT_CODE ON)
-  add_library(scanbound::${export_name} ALIAS ${target})
+# The sanitizer flags, for SCANBOUND_SANITIZE (every target) and for the twin's targets.
+set(SCANBOUND_SANITIZER_COMPILE_OPTIONS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+    # ASan's instrumentation makes g++ 12 report libstdc++'s own std::regex/std::function internals as
+    # "may be used uninitialized" (false positives, known with -fsanitize); the Release build keeps the warning.
+    -Wno-maybe-uninitialized)
+set(SCANBOUND_SANITIZER_LINK_OPTIONS -fsanitize=address,undefined)
+if(SCANBOUND_SANITIZE)
+  add_compile_options(${SCANBOUND_SANITIZER_COMPILE_OPTIONS})
+  add_link_options(${SCANBOUND_SANITIZER_LINK_OPTIONS})
+endif()
+
+# The three library targets and the CLI of one variant: SUFFIX "" is the product (scanbound::core,
+# ::plot, ::json, the program scanbound); "_san" is the sanitized twin (scanbound_core_san, ...,
+# BUILD/sanitized/scanbound), not installed. Both compile the same sources.
+function(scanbound_add_targets sfx)
+  set(core scanbound_core${sfx})
+  set(plot scanbound_plot${sfx})
+  set(json scanbound_json${sfx})
+  add_library(${core} STATIC ${SCANBOUND_CORE_SOURCES})
+  add_library(${plot} STATIC ${SCANBOUND_PLOT_SOURCES})
+  # The results as JSON (json.hpp): optional for a consumer, since its public header is nlohmann-json's.
+  add_library(${json} STATIC ${SCANBOUND_JSON_SOURCES})
+  foreach(pair "${core};core" "${plot};plot" "${json};json")
+    list(GET pair 0 target)
+    list(GET pair 1 export_name)
+    target_compile_features(${target} PUBLIC cxx_std_20)
+    target_include_directories(${target}
+      PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+             $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    if(sfx STREQUAL "")
+      set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name})
+      add_library(scanbound::${export_name} ALIAS ${target})
+    endif()
+  endforeach()
+  # Eigen is in a public header (simulate.hpp: the state-space matrices); the rest is private.
+  target_link_libraries(${core} PUBLIC Eigen3::Eigen
+                                PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP PkgConfig::FFTW3
+                                        PkgConfig::LIBZIP PkgConfig::PUGIXML PkgConfig::LIBMD)
+  if(SCANBOUND_LIBMVEC)
+    target_link_libraries(${core} PRIVATE ${SCANBOUND_LIBMVEC})
+  endif()
+  target_link_libraries(${plot} PUBLIC ${core} PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+  target_link_libraries(${json} PUBLIC ${core} nlohmann_json::nlohmann_json)
+  # Build speed: half of a library file's compile time is parsing Eigen, fmt and the standard headers.
+  if(SCANBOUND_PCH)
+    target_precompile_headers(${core} PRIVATE <Eigen/Core> <fmt/format.h>
+                              <algorithm> <cmath> <cstddef> <limits> <numbers> <string> <vector>)
+  endif()
+
+  # Command-line program: cli/*.cpp, each subcommand registers itself (cli/command.hpp).
+  if(SCANBOUND_BUILD_CLI)
+    set(cli scanbound_cli${sfx})
+    add_executable(${cli} ${SCANBOUND_CLI_SOURCES})
+    set_target_properties(${cli} PROPERTIES OUTPUT_NAME scanbound)
+    target_link_libraries(${cli} PRIVATE ${plot} ${json} CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+    # Every cli/*.cpp parses CLI11, nlohmann-json and fmt and generates code for the same
+    # header-only CLI11 functions and JSON instantiations; two unity batches (one per core) do that twice
+    # instead of once per file, and the precompiled header takes the parsing out of each batch.
+    if(SCANBOUND_UNITY_CLI)
+      list(LENGTH SCANBOUND_CLI_SOURCES n)
+      math(EXPR batch "(${n} + 1) / 2")
+      set_target_properties(${cli} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
+    endif()
+    if(SCANBOUND_PCH)
+      target_precompile_headers(${cli} PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>
+                                <algorithm> <cmath> <filesystem> <functional> <iostream> <set> <string> <vector>)
+    endif()
+  endif()
+
+  # The twin: ASan + UBSan at -O1 -g1 (line tables: stack traces keep file and line; a sanitized file
+  # compiles in about half the CPU time of -O2 -g). A target option comes after the build type's -O3.
+  if(sfx STREQUAL "_san")
+    foreach(target ${core} ${plot} ${json} ${cli})
+      target_compile_options(${target} PRIVATE ${SCANBOUND_SANITIZER_COMPILE_OPTIONS} -O1 -g1)
+    endforeach()
+    target_link_options(${core} INTERFACE ${SCANBOUND_SANITIZER_LINK_OPTIONS})
+    if(SCANBOUND_BUILD_CLI)
+      set_target_properties(${cli} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/sanitized)
+    endif()
+  endif()
 endfunction()
 
-add_library(scanbound_core STATIC ${SCANBOUND_CORE_SOURCES})
-scanbound_library(scanbound_core core)
-# Eigen is in a public header (simulate.hpp: the state-space matrices); the rest is private.
-target_link_libraries(scanbound_core PUBLIC Eigen3::Eigen
-                                     PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP PkgConfig::FFTW3
-                                             PkgConfig::LIBZIP PkgConfig::PUGIXML PkgConfig::LIBMD)
 # glibc's vector math library (libmvec, part of libc6-dev) for the simulation's block sine
 # (src/detail/vec_math.cpp); without it that file falls back to std::sin.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   find_library(SCANBOUND_LIBMVEC mvec)
   if(SCANBOUND_LIBMVEC)
     set_source_files_properties(src/detail/vec_math.cpp PROPERTIES COMPILE_DEFINITIONS SCANBOUND_LIBMVEC=1)
-    target_link_libraries(scanbound_core PRIVATE ${SCANBOUND_LIBMVEC})
   endif()
 endif()
-
-add_library(scanbound_plot STATIC ${SCANBOUND_PLOT_SOURCES})
-scanbound_library(scanbound_plot plot)
-target_link_libraries(scanbound_plot PUBLIC scanbound_core PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
-
-# The results as JSON (json.hpp): optional for a consumer, since its public header is nlohmann-json's.
-add_library(scanbound_json STATIC ${SCANBOUND_JSON_SOURCES})
-scanbound_library(scanbound_json json)
-target_link_libraries(scanbound_json PUBLIC scanbound_core nlohmann_json::nlohmann_json)
-
-# Command-line program: cli/*.cpp, each subcommand registers itself (cli/command.hpp).
 if(SCANBOUND_BUILD_CLI)
   find_package(CLI11 REQUIRED)
   file(GLOB SCANBOUND_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
-  add_executable(scanbound_cli ${SCANBOUND_CLI_SOURCES})
-  set_target_properties(scanbound_cli PROPERTIES OUTPUT_NAME scanbound)
-  target_link_libraries(scanbound_cli PRIVATE scanbound_plot scanbound_json CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+endif()
+scanbound_add_targets("")
+if(SCANBOUND_SANITIZED_TWIN)
+  if(SCANBOUND_SANITIZE OR SCANBOUND_BUILD_FUZZ)
+    message(FATAL_ERROR "SCANBOUND_SANITIZED_TWIN is for a plain build: SCANBOUND_SANITIZE and SCANBOUND_BUILD_FUZZ instrument every target already")
+  endif()
+  scanbound_add_targets(_san)
 endif()
 
 if(SCANBOUND_INSTALL)
@@ -136,26 +193,6 @@ if(SCANBOUND_INSTALL)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/scanboundConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/scanboundConfigVersion.cmake
           DESTINATION ${SCANBOUND_CMAKE_DIR})
   install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/scanbound)
-endif()
-
-# Build speed: half of a library file's compile time is parsing Eigen, fmt and the standard headers.
-if(SCANBOUND_PCH)
-  target_precompile_headers(scanbound_core PRIVATE <Eigen/Core> <fmt/format.h>
-                            <algorithm> <cmath> <cstddef> <limits> <numbers> <string> <vector>)
-endif()
-# Every cli/*.cpp parses CLI11, nlohmann-json and fmt and generates code for the same
-# header-only CLI11 functions and JSON instantiations; two unity batches (one per core) do that twice
-# instead of once per file, and the precompiled header takes the parsing out of each batch.
-if(TARGET scanbound_cli)
-  if(SCANBOUND_UNITY_CLI)
-    list(LENGTH SCANBOUND_CLI_SOURCES n)
-    math(EXPR batch "(${n} + 1) / 2")
-    set_target_properties(scanbound_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
-  endif()
-  if(SCANBOUND_PCH)
-    target_precompile_headers(scanbound_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h>
-                              <algorithm> <cmath> <filesystem> <functional> <iostream> <set> <string> <vector>)
-  endif()
 endif()
 
 # The Python module (python/, docs/python.md): on by default when scanbound is the top-level project and

@@ -1,8 +1,20 @@
 # scanbound: `make run` and `make test` do all the set-up on a fresh Debian 12 machine.
 BUILD      ?= build
-BUILD_SAN  ?= build-san
 JOBS       ?= $(shell nproc)
 CMAKE_GEN  := -G Ninja
+# ccache (Debian's, when installed): a clean clone then compiles only the files whose preprocessed text
+# the cache on this machine has not seen (CI runs on a clean clone of main). Paths are taken relative to
+# the clone, so two clones share entries; with a precompiled header a hit needs the pch sloppiness.
+# `make test CCACHE=` builds without it; CCACHE_DISABLE=1 measures a cold build (bench/README.md).
+CCACHE     ?= $(shell command -v ccache 2>/dev/null)
+ifneq ($(CCACHE),)
+CMAKE_GEN  += -DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)
+# (and for the builds the consumer tests make: CMake reads the launcher from the environment)
+export CMAKE_CXX_COMPILER_LAUNCHER := $(CCACHE)
+export CCACHE_BASEDIR := $(CURDIR)
+export CCACHE_NOHASHDIR := true
+export CCACHE_SLOPPINESS := pch_defines,time_macros,include_file_mtime,include_file_ctime
+endif
 
 .PHONY: all deps deps-test deps-bench deps-fuzz configure build run test test-fast test-san bench fuzz clean
 
@@ -32,23 +44,23 @@ build: configure
 run: build
 	$(BUILD)/scanbound plan
 
-# Whole suite, then the same suite with AddressSanitizer + UndefinedBehaviorSanitizer.
-test: deps-test build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
-	$(MAKE) test-san
+# The whole suite twice in one ctest run: against the product (Release) and against its sanitized twin
+# (ASan + UBSan at -O1 -g1: BUILD/sanitized/scanbound and the *_san libraries; tests named San.*). The
+# test files are compiled once and linked to both (tests/CMakeLists.txt; docs/develop.md, "Build setup").
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+test: deps-test
+	cmake -S . -B $(BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Release -DSCANBOUND_SANITIZED_TWIN=ON
+	cmake --build $(BUILD) -j $(JOBS)
+	cd $(BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
 
+# Only the product's tests, or only the twin's, on an existing build.
 test-fast: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE san
 
-# -O1 -g1 (line tables: stack traces keep file and line) instead of RelWithDebInfo's -O2 -g: a
-# sanitized file compiles in about half the CPU time (bench/README.md, "CI time").
-SAN_FLAGS ?= -O1 -g1 -DNDEBUG
 test-san: deps-test
-	cmake -S . -B $(BUILD_SAN) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCANBOUND_SANITIZE=ON \
-	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$(SAN_FLAGS)"
-	cmake --build $(BUILD_SAN) -j $(JOBS)
-	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j $(JOBS) -LE nosan
+	cmake -S . -B $(BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Release -DSCANBOUND_SANITIZED_TWIN=ON
+	cmake --build $(BUILD) -j $(JOBS)
+	cd $(BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) -L san
 
 # The benchmarks are off in a plain configure (SCANBOUND_BUILD_BENCH); this turns them on.
 bench: deps-bench configure
@@ -67,4 +79,4 @@ fuzz: deps-fuzz
 	fuzz/run.sh $(BUILD_FUZZ) $(FUZZ_SECONDS)
 
 clean:
-	rm -rf $(BUILD) $(BUILD_SAN) $(BUILD_FUZZ)
+	rm -rf $(BUILD) $(BUILD_FUZZ)

@@ -8,7 +8,8 @@ build_pkgs=(cmake ninja-build g++ make pkg-config
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev libboost-dev libfftw3-dev gnuplot-nox libpng-dev
   libzip-dev libpugixml-dev libmd-dev nettle-dev
-  pybind11-dev python3-pybind11 python3-dev python3-numpy)
+  pybind11-dev python3-pybind11 python3-dev python3-numpy
+  ccache)  # ccache: optional, the Makefile uses it when installed (a clean clone recompiles only what changed)
 # The Python module's tests: pytest, SciPy (lsim, the reference), matplotlib (the example that writes a PNG;
 # optional: that test is skipped without it).
 test_pkgs=(chromium fonts-dejavu-core python3-pytest python3-scipy python3-matplotlib)

@@ -16,7 +16,15 @@
 #include "scanbound/error.hpp"
 #include <unistd.h>
 
+// The variant of the executable (tests/variant.cpp): SCANBOUND_CLI names scanbound_test_cli, the path
+// of the program the CLI tests run (the product's, or the sanitized twin's).
+extern const char* const scanbound_test_cli;
+extern const bool scanbound_test_sanitized;
+
 namespace scanbound::test {
+
+// True when the library and the program under test carry ASan + UBSan (the twin's tests, "San.*").
+inline bool sanitized() { return scanbound_test_sanitized; }
 
 struct CliResult {
   int exit_code = -1;

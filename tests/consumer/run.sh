@@ -28,5 +28,6 @@ case "$mode" in
     ;;
   *) echo "run.sh: mode '$mode' is not install or subdir" >&2; exit 2 ;;
 esac
-cmake --build "$work/build" -j "$(nproc)" >"$work/build.log" || { cat "$work/build.log" >&2; exit 1; }
+# Only what the consumer links (scanbound::core and the program), not the subproject's other targets.
+cmake --build "$work/build" -j "$(nproc)" --target consumer >"$work/build.log" || { cat "$work/build.log" >&2; exit 1; }
 "$work/build/consumer"

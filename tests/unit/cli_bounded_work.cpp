@@ -16,16 +16,10 @@ using scanbound::test::run_cli;
 
 namespace {
 
-// ASan reserves terabytes of shadow address space: an address-space limit cannot be set under it.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-
 // run_cli under `ulimit -v` (KiB) outside the sanitizer build; the command as given inside it.
 scanbound::test::CliResult run_limited(const std::string& args) {
-  if (kSanitized) return run_cli(args);
+  // ASan reserves terabytes of shadow address space: an address-space limit cannot be set under it.
+  if (scanbound::test::sanitized()) return run_cli(args);
   const fs::path sh = scanbound::test::temp_dir("bounded-work-cli") / "limit.sh";
   scanbound::test::write_text(sh, "ulimit -v 1500000\nexec \"$@\"\n");
   // run_cli prefixes the program: run it through the script, which applies the limit first.
