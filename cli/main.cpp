@@ -10,6 +10,7 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/finite.hpp"
 #include "scanbound/version.hpp"
 
 namespace scanbound::cli {
@@ -44,7 +45,25 @@ CommandRegistration::CommandRegistration(int order, CommandSetup setup) {
   registry().emplace_back(order, std::move(setup));
 }
 
-void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << '\n'; }
+namespace {
+// The JSON's numbers, checked before anything is printed (scanbound/finite.hpp): a value that may be
+// absent is written as null by json_number, so a NaN or an infinity still in the document is a result
+// that overflowed. Its key path names it ("points[3].form_deviation_m").
+void require_finite_json(const nlohmann::json& j, const std::string& path) {
+  if (j.is_number_float()) {
+    require_finite_result(j.get<double>(), path.empty() ? "result" : path, [] { return std::string("these inputs"); });
+  } else if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) require_finite_json(value, path.empty() ? key : path + "." + key);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) require_finite_json(j[i], path + "[" + std::to_string(i) + "]");
+  }
+}
+}  // namespace
+
+void print_json(const nlohmann::json& j) {
+  require_finite_json(j, "");
+  std::cout << j.dump(2) << '\n';
+}
 
 }  // namespace scanbound::cli
 

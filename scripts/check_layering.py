@@ -20,7 +20,7 @@ import sys
 
 RANK = {
     "error": 0, "version": 0,
-    "units": 1, "measure": 1, "budget": 1,
+    "units": 1, "measure": 1, "budget": 1, "finite": 1,
     "io": 2, "gaps": 2,
     "probe": 3, "x3p": 3,
     "surface": 4, "motion": 4, "signal": 4,

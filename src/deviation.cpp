@@ -11,6 +11,7 @@
 
 #include "detail/huge_pages.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/finite.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound {
@@ -203,6 +204,22 @@ inline CurvePoint steady_point(double wn, double xi, double A, double l, double 
   return c;
 }
 
+// Every point's values finite (finite.hpp): A = 1e307 m, or l = 1e-300 m that puts v/l at 1e297 Hz
+// where |H| underflows and A|H| - A is 0 - A while the form's sqrt(q + 4 xi^2)/sD is inf/inf.
+void require_finite_points(const CurveInput& in, const CurveResult& r) {
+  for (const CurvePoint& c : r.points)
+    for (auto [v, field] : {std::pair{c.frequency_hz, "CurvePoint.frequency_hz"}, std::pair{c.amplitude_m, "CurvePoint.amplitude_m"},
+                            std::pair{c.amplitude_deviation_m, "CurvePoint.amplitude_deviation_m"},
+                            std::pair{c.form_deviation_m, "CurvePoint.form_deviation_m"},
+                            std::pair{c.form_lag_deviation_m, "CurvePoint.form_lag_deviation_m"},
+                            std::pair{c.phase_rad, "CurvePoint.phase_rad"}})
+      require_finite_result(v, field, [&] {
+        return fmt::format("CurveInput.amplitude_m = {} and CurveInput.spacing_m = {} at the velocity {} ({:g} Hz)",
+                           format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length),
+                           format_quantity(c.velocity_m_s, Quantity::velocity), c.frequency_hz);
+      });
+}
+
 }  // namespace
 
 CurvePoint curve_point(const Probe& p, double A, double l, double v) {
@@ -270,6 +287,7 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
   if (va > lo) r.stages.push_back({1, lo, va});
   if (vr > va) r.stages.push_back({2, va, vr});
   if (hi > std::max(vr, va) && !std::isnan(r.resonance_velocity_m_s)) r.stages.push_back({3, std::max(vr, va), hi});
+  require_finite_points(in, r);
   return r;
 }
 

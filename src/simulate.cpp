@@ -15,6 +15,7 @@
 #include "scanbound/local_model.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/filter.hpp"
+#include "scanbound/finite.hpp"
 #include "scanbound/units.hpp"
 
 namespace scanbound {
@@ -321,6 +322,12 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   r.max_abs_deviation_m = max_abs_out;
   r.max_abs_deviation_position_m = max_pos;
   r.rms_deviation_m = std::sqrt(sum_sq_out / static_cast<double>(n));
+  // The mean square is finite only when every sample's deviation is (and its square does not
+  // overflow): one check for the whole series (finite.hpp).
+  require_finite_result(r.rms_deviation_m, "SimulationResult.rms_deviation_m", [&] {
+    return fmt::format("the surface {} scanned by the motion {} (probe {}, f_n = {:g} Hz, xi = {:g})", s.description(),
+                       m.description(), p.name, p.natural_frequency_rad_s / (2 * std::numbers::pi), p.damping_ratio);
+  });
   return r;
 }
 

@@ -78,7 +78,7 @@ struct Probe {
                                                ///< preload_deflection = "80um"); none = F0 / k_s of a physical probe
 };
 
-/// Builds a probe from modal values. Throws InputError if f_n <= 0, xi <= 0, or not finite.
+/// Builds a probe from modal values. Throws InputError outside validate's bounds (below).
 [[nodiscard]] Probe probe_from_modal(double natural_frequency_hz, double damping_ratio, double static_gain = 1.0,
                        std::string name = "modal");
 /// From physical parameters; derives w_n, xi (or c) and K0.
@@ -86,7 +86,11 @@ struct Probe {
 /// From b0 / (a2 s^2 + a1 s + a0): w_n = sqrt(a0/a2), xi = a1/(2 sqrt(a0 a2)). The surface-to-output
 /// gain cannot be known without k_s, so static_gain is 1 (indicated height = true height at DC).
 [[nodiscard]] Probe probe_from_transfer_function(const TransferFunction& tf, std::string name = "transfer_function");
-/// Checks w_n > 0, xi > 0, finite; throws InputError otherwise.
+/// Checks the bounds where the model's double-precision arithmetic holds, throwing InputError (parameter,
+/// value, the range) outside them: f_n in [1 mHz, 10 MHz] (the step T_n/100, the sample counts of a scan and
+/// w_n^2 dt^2 of the discretization neither overflow nor underflow), xi in [1e-6, 1e3] (the poles
+/// -xi w_n +- w_n sqrt(xi^2 - 1) stay finite and distinct: xi = 1e308 made xi^2 infinite and every
+/// deviation 0), K0 in [1e-9, 1e9] m/m; every value finite. docs/design.md section 1 states them.
 void validate(const Probe& p);
 
 /// Derived quantities (NaN where a quantity does not exist for this damping).

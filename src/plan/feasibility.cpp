@@ -53,6 +53,19 @@ Step largest_smooth_step(const PlanContext& cx) {
   return worst;
 }
 
+// Hermite's remainder of one interval [a, b] split into `parts` equal parts, the largest part's, from
+// the surface's own height, slope and curvature.
+double largest_part_remainder(const Surface& s, double a, double b, int parts) {
+  double worst = 0, x0 = a, z0 = s.height(a), g0 = s.slope(a), c0 = s.curvature(a);
+  for (int k = 1; k <= parts; ++k) {
+    const double x1 = k == parts ? b : a + (b - a) * k / parts, dx = x1 - x0;
+    const double z1 = s.height(x1), g1 = s.slope(x1), c1 = s.curvature(x1);
+    worst = std::max(worst, std::fabs(z1 - z0 - dx * (g0 + g1) / 2 + dx * dx * (c1 - c0) / 12));
+    x0 = x1, z0 = z1, g0 = g1, c0 = c1;
+  }
+  return worst;
+}
+
 // Smallest |e| achievable at one knot under the local model for v^2 in [s_lo, s_hi], |a| <= a_max:
 //   e = -(tau G r + k C r^2 + k G a),  r = v.  Over a, |e| >= max(0, |tau G r + k C r^2| - |k| G a_max);
 //   over r, |tau G r + k C r^2| is smallest at an end of [r_lo, r_hi] or at its root r = -tau G/(k C).
@@ -96,6 +109,33 @@ std::optional<Infeasibility> find_step(const PlanContext& cx) {
       "at least {} at any usable speed, above the tolerance {}. {}",
       what, q_len(worst.height), q_len(worst.at), q_len(worst.height / 2), q_len(in.tolerance_m), todo);
   return r;
+}
+
+// Before a smooth surface (analytic, or the mean line) is called discontinuous, the grid is refined.
+// Hermite's remainder J of an interval is O(dx^5) where the profile is smooth, O(dx^2) where its
+// curvature jumps (the ends of paper-arc's raised cosine), O(dx) at a kink, and stays about the jump
+// at a step. The worst interval is split into 32 parts (J_32: the largest part's remainder): J_32 <
+// J/4 means the surface is continuous there and only the grid too coarse for the tolerance. The
+// observed order p = log(J/J_32)/log 32, clamped to [1, 5], gives the knots whose remainder is the
+// tolerance (half of what find_step refuses): n' - 1 = 1.2 (n - 1) (J/tol)^(1/p).
+std::optional<GridRefinement> grid_refinement(const PlanContext& cx) {
+  if (cx.va != VerifyAgainst::mean_line && cx.vsurf.sampled()) return std::nullopt;  // samples: find_step's own test
+  const Step worst = largest_smooth_step(cx);
+  const double tol = cx.in.tolerance_m;
+  if (!(worst.height / 2 > tol)) return std::nullopt;
+  const auto it = std::upper_bound(cx.x.begin(), cx.x.end(), worst.at);
+  if (it == cx.x.begin() || it == cx.x.end()) return std::nullopt;
+  const double a = *(it - 1), b = *it;
+  constexpr int parts = 32;
+  const double J32 = largest_part_remainder(cx.surf, a, b, parts);
+  if (!(J32 < worst.height / 4)) return std::nullopt;  // a step: find_step says so
+  GridRefinement g;
+  g.position_m = worst.at;
+  g.remainder_m = worst.height;
+  g.order = std::clamp(std::log(worst.height / std::max(J32, 1e-300)) / std::log(double(parts)), 1.0, 5.0);
+  const double n = static_cast<double>(cx.x.size());
+  g.grid_points_needed = 1.2 * (n - 1) * std::pow(worst.height / tol, 1 / g.order) + 1;
+  return g;
 }
 
 std::optional<Infeasibility> find_unreachable_knots(const PlanContext& cx) {

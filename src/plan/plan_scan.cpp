@@ -246,12 +246,10 @@ void check_jerk(const PlanInput& in, PlanResult& res) {
   }
 }
 
-}  // namespace
 
-PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in) {
-  validate(p);
-  validate(in);
-  const PlanContext cx = planning_surface_and_grid(p, surface, in);  // 1
+// Steps 2 to 8 on the context of step 1.
+PlanResult plan_in_context(const PlanContext& cx) {
+  const PlanInput& in = cx.in;
   PlanResult res = described(cx);
   std::optional<Infeasibility> why = find_step(cx);                    // 2
   if (!why) why = find_unreachable_knots(cx);
@@ -281,6 +279,66 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   conclude(cx, res, rounds, returned);
   check_jerk(in, res);
   return res;
+}
+
+// A grid too coarse for a smooth surface at this tolerance (grid_refinement, feasibility.cpp) is
+// refined, automatically, when the grid is automatic and the finer one fits the work limits (and the
+// automatic grid's 400001 knots), at most three times; otherwise the result says which grid would
+// resolve it.
+std::optional<std::size_t> refined_grid(const PlanContext& cx, const GridRefinement& g, bool automatic, std::string& why_not) {
+  constexpr double kBytesPerKnot = 256, kMaxAutomatic = 400001;  // grid.cpp bounded_work, grid
+  const double fits = std::min(kMaxAutomatic, std::floor(cx.in.limits.max_memory_bytes / kBytesPerKnot));
+  const double n = std::max(std::ceil(g.grid_points_needed), 1.5 * static_cast<double>(cx.x.size()));
+  const std::string resolve = fmt::format(
+      "the surface is continuous at x = {} (the remainder of Hermite's rule there, {}, falls as the interval shrinks, at "
+      "order {:.2g}: not a step) but the grid of {} knots is too coarse for the tolerance {}; about {:.0f} knots resolve it",
+      q_len(g.position_m), q_len(g.remainder_m), g.order, cx.x.size(), q_len(cx.in.tolerance_m), n);
+  if (!automatic) {
+    why_not = "infeasible on this grid: " + resolve + fmt::format(": give PlanInput.grid_points >= {:.0f} (or none, for the "
+                                                                  "automatic grid, refined as needed)", n);
+    return std::nullopt;
+  }
+  if (n > fits) {
+    why_not = "infeasible on the finest grid the work limits allow: " + resolve + fmt::format(
+        ", more than {:.0f} (the automatic grid's most, and PlanInput.limits.max_memory_bytes at 256 bytes per knot): raise "
+        "PlanInput.tolerance_m or shorten PlanInput.length_m", fits);
+    return std::nullopt;
+  }
+  return static_cast<std::size_t>(n);
+}
+
+// Steps 1 to 8 with the grid refinement of step 1: `automatic` the grid is the planner's choice,
+// `coarsest` the automatic grid's knots before any refinement (0: none yet).
+PlanResult plan_refined(const Probe& p, const Surface& surface, const PlanInput& in, bool automatic, std::size_t coarsest,
+                        int refinements) {
+  const PlanContext cx = planning_surface_and_grid(p, surface, in);  // 1
+  if (const auto g = grid_refinement(cx); g && refinements < 3) {
+    std::string why_not;
+    if (const auto n = refined_grid(cx, *g, automatic, why_not)) {
+      PlanInput fine = in;
+      fine.grid_points = *n;
+      return plan_refined(p, surface, fine, automatic, coarsest ? coarsest : cx.x.size(), refinements + 1);
+    }
+    Infeasibility coarse;
+    coarse.position_m = coarse.from_m = coarse.to_m = g->position_m;
+    coarse.smallest_deviation_m = g->remainder_m / 2;
+    coarse.message = why_not;
+    if (automatic) coarse.remedies = {PlanRemedy::raise_tolerance};
+    return infeasible_result(described(cx), coarse);
+  }
+  PlanResult res = plan_in_context(cx);
+  if (refinements > 0)
+    res.message += fmt::format(" (planned on {} knots: the automatic grid of {} did not resolve the surface to the tolerance)",
+                               cx.x.size(), coarsest);
+  return res;
+}
+
+}  // namespace
+
+PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in) {
+  validate(p);
+  validate(in);
+  return plan_refined(p, surface, in, !in.grid_points.has_value(), 0, 0);
 }
 
 }  // namespace scanbound

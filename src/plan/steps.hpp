@@ -73,6 +73,16 @@ struct Infeasibility {
 
 // A step of the profile the deviation is verified against (a jump the indicated height cannot follow).
 std::optional<Infeasibility> find_step(const PlanContext& cx);
+// A smooth surface whose remainder on this grid exceeds twice the tolerance, but falls as the grid is
+// refined: not a step, a grid too coarse (grid_refinement: the knots that resolve it; none when the
+// grid is fine enough, or when the remainder does not fall: a step).
+struct GridRefinement {
+  double position_m = nan;          // the worst interval's middle [m]
+  double remainder_m = nan;         // Hermite's remainder of the worst interval on this grid [m]
+  double order = nan;               // its observed order in the interval's length [1]
+  double grid_points_needed = nan;  // knots whose remainder is about the tolerance [1]
+};
+std::optional<GridRefinement> grid_refinement(const PlanContext& cx);
 // Knots that no velocity in [v_min, v_max] and acceleration in [-a_max, a_max] can satisfy.
 std::optional<Infeasibility> find_unreachable_knots(const PlanContext& cx);
 

@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
 #include <regex>
+
+#include <fmt/format.h>
 
 #include "browser.hpp"
 #include "scanbound/plot.hpp"
@@ -40,16 +44,16 @@ const std::vector<Case>& cases() {
   static const std::vector<Case> c = {
       {"probe", "--probe paper-eq10 probe",
        {"Bode diagram of probe paper-eq10", "frequency f [Hz]", "|H| [dB]", "arg H [deg]",
-        "paper-eq10 (f_n = 159.98 Hz, ξ = 0.02025)", "peak 159.92 Hz"}},
+        "paper-eq10 (f_n = ", "peak "}},
       {"curve", "curve --peak-to-valley 80um --spacing 2mm --tolerance 1um",
        {"scan velocity v [mm/s]", "indicated amplitude A_m [µm]", "|amplitude deviation| [µm]", "tolerance 1 µm",
-        "true amplitude A = 40 µm", "stage I", "stage II", "stage III", "resonance 319.9 mm/s", "allowable 50 mm/s"}},
+        "true amplitude A = 40 µm", "stage I", "stage II", "stage III", "resonance ", "allowable "}},
       {"curve-transient", "curve --peak-to-valley 80um --spacing 2mm --velocities 5mm/s:160mm/s --transient",
        {"Start-up oscillation from rest", "position x [mm]", "e = z_indicated - z_true [µm]", "v = 5 mm/s", "v = 160 mm/s",
         "with the start-up transient (first 10 periods)", "steady state A(|H| - 1)", "max z_indicated - A [µm]"}},
       {"accel",
        "accel --peak-to-valley 80um --spacing 2mm --velocity 60mm/s --acceleration 50mm/s^2 --acceleration 200mm/s^2",
-       {"z_indicated [µm]", "A_k - A [µm]", "acceleration a [mm/s²]", "ΔA [µm]", "a = 50 mm/s², ΔA = 0.315 µm",
+       {"z_indicated [µm]", "A_k - A [µm]", "acceleration a [mm/s²]", "ΔA [µm]", "a = 50 mm/s², ΔA = ",
         "chosen peaks 1, 5", "ΔA (exact simulation)"}},
       {"simulate", "simulate --surface paper-arc --motion uniform:velocity=40mm/s --tolerance 0.08um",
        {"true profile z_true", "indicated z_indicated", "deviation e [µm]", "local quasi-static estimate e_local", "height [µm]", "tolerance ±0.08 µm",
@@ -62,14 +66,14 @@ const std::vector<Case>& cases() {
       // spectrogram as a heat map (Fig. 16) of an accelerated scan and of a recording.
       {"spectrum", "spectrum --surface paper-sine --motion uniform:velocity=30mm/s",
        {"Amplitude spectrum of simulated response (probe paper-table1", "amplitude spectrum (hann window, resolution 3 Hz)",
-        "frequency f [Hz]", "amplitude [µm]", "simulated response z_indicated", "dominant 15 Hz, 40.35 µm", "peak 159.73 Hz"}},
+        "frequency f [Hz]", "amplitude [µm]", "simulated response z_indicated", "dominant ", "peak "}},
       {"spectrum-psd", "spectrum --surface paper-sine --motion uniform:velocity=30mm/s --psd",
        {"Power spectral density of simulated response", "Welch power spectral density (40 segments of 256 samples",
         "frequency f [Hz]", "PSD [µm²/Hz]", "simulated response z_indicated"}},
       {"spectrum-sweep", "spectrum --sweep --amplitude 40um --spacing 2mm --velocities 10mm/s:400mm/s --points 5",
        {"Spectrum against velocity: probe paper-table1, sine A = 40 µm, l = 2 mm", "scan velocity v [mm/s]",
         "dominant frequency of z_indicated", "dominant frequency [Hz]", "amplitude at the dominant frequency", "amplitude [µm]",
-        "FFT of the simulated scan", "f = v/l", "closed form A|H(j 2π v/l)|", "resonance 319.9 mm/s"}},
+        "FFT of the simulated scan", "f = v/l", "closed form A|H(j 2π v/l)|", "resonance "}},
       {"spectrum-spectrogram",
        "spectrum --surface paper-sine --motion accel:acceleration=200mm/s^2,velocity=200mm/s --spectrogram --segment 50ms "
        "--overlap 0.75",
@@ -80,15 +84,80 @@ const std::vector<Case>& cases() {
         "frequency f [Hz]", "amplitude [µm]", "<image"}},
       // identify (Fig. 9): the decay with the fit and its envelope, and the spectrum of the fitted segment.
       {"identify", "identify " + decay_prototype,
-       {"Free-decay identification of ", "decay-prototype.csv: ok", "free decay: f_n = 143.99", "time t [s]", "z [µm]",
+       {"Free-decay identification of ", "decay-prototype.csv: ok", "free decay: f_n = ", "time t [s]", "z [µm]",
         "recording", "fitted model", "envelope: offset + drift ± B exp(-ξ ω_n t)", "release 0.1003 s",
         "amplitude spectrum of the fitted segment (hann window", "frequency f [Hz]", "amplitude [µm]",
-        "recording, fitted segment", "f_d = 143.9"}},
+        "recording, fitted segment", "f_d = "}},
       {"identify-clipped", "identify " + decay_clipped,
-       {"decay-clipped.csv: ok", "free decay: f_n = 849.9", "fitted model", "envelope: offset + drift",
-        "amplitude spectrum of the fitted segment", "f_d = 849.9"}},
+       {"decay-clipped.csv: ok", "free decay: f_n = ", "fitted model", "envelope: offset + drift",
+        "amplitude spectrum of the fitted segment", "f_d = "}},
   };
   return c;
+}
+
+// The numbers in the figures' labels, each against an independent value: a closed form of the model
+// computed here, or the parameters a committed recording was made with (examples/data/make_decay.py).
+//   paper-eq10, b0/(a2 s^2 + a1 s + a0) = 13/(0.22 s^2 + 8.9573 s + 222300): w_n = sqrt(a0/a2),
+//     xi = a1/(2 sqrt(a0 a2)); |H| peaks at f_r = f_n sqrt(1 - 2 xi^2).
+//   paper-table1: w_n = sqrt(k_sp/J) = sqrt(22.234/2.2e-5), xi = 0.02. On a sine of spacing l = 2 mm
+//     the excitation is f = v/l, so the resonance velocity is l f_r. The allowable velocity of the
+//     amplitude measure, A(|H| - 1) = tol with A = 40 um, tol = 1 um, is |H| = 1 + tol/A, i.e. with
+//     u = r^2: u^2 - (2 - 4 xi^2) u + 1 - 1/|H|^2 = 0, the smaller root, v = l f_n sqrt(u).
+//   The uniform 30 mm/s scan of paper-sine (A = 40 um, l = 2 mm): the dominant line at f = v/l = 15 Hz
+//     with amplitude A|H(j 2 pi 15 Hz)|; the start-up transient rings at f_d = f_n sqrt(1 - xi^2) and
+//     decays, which the stationary sub-bin interpolation places within a tenth of the 3 Hz bin.
+//   The recordings: decay-prototype.csv made with f_n = 144 Hz, xi = 0.0225 and decay-clipped.csv with
+//     850 Hz, 0.01: the identified f_n and f_d within 4 of the standard uncertainty the label states.
+struct LabelNumbers {
+  std::string pattern;            // regex with the number(s) as groups
+  std::vector<double> expected;   // one per group
+  std::vector<double> tolerance;  // one per group (at least the label's rounding)
+};
+
+double u_of(const std::string& svg, const std::string& pattern) {
+  std::smatch m;
+  return std::regex_search(svg, m, std::regex(pattern)) ? std::stod(m[1].str()) : NAN;
+}
+
+std::vector<LabelNumbers> label_numbers(const std::string& name, const std::string& svg) {
+  const double two_pi = 2 * std::numbers::pi;
+  const double wn10 = std::sqrt(222300 / 0.22), xi10 = 8.9573 / (2 * std::sqrt(222300 * 0.22)), fn10 = wn10 / two_pi;
+  const double fn1 = std::sqrt(22.234 / 2.2e-5) / two_pi, xi1 = 0.02, l = 2e-3;
+  const double fr1 = fn1 * std::sqrt(1 - 2 * xi1 * xi1);
+  const double H = 1 + 1e-6 / 40e-6, b = 2 - 4 * xi1 * xi1, u = (b - std::sqrt(b * b - 4 * (1 - 1 / (H * H)))) / 2;
+  const double r15 = 15 / fn1, H15 = 1 / std::sqrt(std::pow(1 - r15 * r15, 2) + std::pow(2 * xi1 * r15, 2));
+  if (name == "probe")
+    return {{R"(f_n = ([0-9.]+) Hz, ξ = ([0-9.]+)\))", {fn10, xi10}, {0.006, 6e-6}},
+            {R"(peak ([0-9.]+) Hz)", {fn10 * std::sqrt(1 - 2 * xi10 * xi10)}, {0.006}}};
+  if (name == "curve")
+    return {{R"(resonance ([0-9.]+) mm/s)", {1e3 * l * fr1}, {0.06}},
+            {R"(allowable ([0-9.]+) mm/s)", {1e3 * l * fn1 * std::sqrt(u)}, {0.006}}};
+  if (name == "spectrum-sweep") return {{R"(resonance ([0-9.]+) mm/s)", {1e3 * l * fr1}, {0.06}}};
+  if (name == "spectrum")
+    return {{R"(dominant ([0-9.]+) Hz, ([0-9.]+) µm)", {15, 40 * H15}, {0.0006, 0.006}},
+            {R"(peak ([0-9.]+) Hz)", {fn1 * std::sqrt(1 - xi1 * xi1)}, {0.3}}};
+  auto decay = [&](double fn, double xi) {
+    const double uf = u_of(svg, R"(f_n = [0-9.]+ Hz ± ([0-9.e+-]+) Hz)");
+    return std::vector<LabelNumbers>{{R"(free decay: f_n = ([0-9.]+) Hz)", {fn}, {4 * uf}},
+                                     {R"(f_d = ([0-9.]+) Hz)", {fn * std::sqrt(1 - xi * xi)}, {4 * uf}}};
+  };
+  if (name == "identify") return decay(144, 0.0225);
+  if (name == "identify-clipped") return decay(850, 0.01);
+  return {};
+}
+
+void expect_label_numbers(const std::string& name, const std::string& svg) {
+  for (const auto& n : label_numbers(name, svg)) {
+    std::smatch m;
+    if (!std::regex_search(svg, m, std::regex(n.pattern))) {
+      ADD_FAILURE() << name << ": no label matches " << n.pattern;
+      continue;
+    }
+    for (std::size_t k = 0; k < n.expected.size(); ++k) {
+      ASSERT_TRUE(std::isfinite(n.tolerance[k])) << name << ": " << n.pattern;
+      EXPECT_NEAR(std::stod(m[k + 1].str()), n.expected[k], n.tolerance[k]) << name << ": " << m[0].str();
+    }
+  }
 }
 
 }  // namespace
@@ -129,6 +198,14 @@ TEST(CliPlot, EveryCommandDrawsItsFigure) {
     const std::string svg = slurp(fig);
     EXPECT_GT(svg.size(), 5000u) << c.name;
     for (const auto& t : c.texts) EXPECT_NE(svg.find(t), std::string::npos) << c.name << ": '" << t << "' missing";
+    expect_label_numbers(c.name, svg);
+    // The accelerated scan's label shows the ΔA the analysis computed (its JSON; ΔA itself is checked
+    // against Boost.Odeint in test_deviation's accelerated-scan test).
+    if (c.name == "accel") {
+      const auto j = scanbound::test::run_json(c.args + " --json");
+      const double dA = j["points"][0]["delta_amplitude_m"].get<double>();
+      EXPECT_NE(svg.find(fmt::format("a = 50 mm/s², ΔA = {:.3g} µm", dA * 1e6)), std::string::npos) << dA;
+    }
   }
   // Nothing else in the folder: no temporary files, no script unless asked.
   std::size_t n = 0;

@@ -55,6 +55,7 @@ struct DecayCrb {
   double damping_ratio_rel = 0;      // sqrt(CRB(xi)) / xi [1]
   std::size_t samples = 0;           // samples after the release
   double jacobian_check = 0;         // max |analytic - central difference| / max |column|
+  double correlation = 0;            // CRB correlation of f_n and xi [1]
 };
 
 DecayCrb decay_crb(DecaySpec p, double noise_sd_m) {
@@ -112,6 +113,7 @@ DecayCrb decay_crb(DecaySpec p, double noise_sd_m) {
   const Eigen::Matrix<double, 6, 6> Cov = F.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
   out.natural_frequency_rel = std::sqrt(Cov(0, 0));
   out.damping_ratio_rel = std::sqrt(Cov(1, 1));
+  out.correlation = Cov(0, 1) / std::sqrt(Cov(0, 0) * Cov(1, 1));
   out.samples = m;
   return out;
 }
@@ -257,6 +259,70 @@ TEST(Identify, CramerRaoBoundSaysWhereTheTargetIsReachable) {
     EXPECT_LT(3 * c.natural_frequency_rel * std::pow(10.0, -30.0 / 20), target_f);
     EXPECT_LT(3 * c.damping_ratio_rel * std::pow(10.0, -30.0 / 20), target_xi);
   }
+}
+
+// The propagation of the fit's covariance from (sigma, w_d) to (f_n, xi) (src/identify/classify.cpp,
+// decay_statistics) against the Cramér-Rao covariance taken directly in (f_n, xi) (decay_crb, which
+// never passes through sigma and w_d). The fit reports s^2 (J^T J)^-1 at its estimate, the bound is
+// sigma^2 (J^T J)^-1 at the truth: on the same samples (release and end given, so the fit's window is
+// the bound's) and at 100 dB, where the estimate is the truth to ~1e-5, the two differ by the factor
+// s^2/sigma^2 only, which cancels in the ratio R = (u(xi)/xi) / (u(f_n)/f_n). So the library's R must be
+// the bound's R to well below 1 %.
+// R depends on the sign of dxi/dw_d: with w_n^2 = sigma^2 + w_d^2 and xi = sigma/w_n,
+//   dxi = (w_d^2 dsigma - sigma w_d dw_d) / w_n^3,
+//   u(xi)^2 = (w_d^4 C_ss - 2 sigma w_d^3 C_sw + sigma^2 w_d^2 C_ww) / w_n^6,
+// and a flipped sign changes only the cross term. The test maps the bound's covariance to
+// (sigma, w_d) (M = d(sigma, w_d)/d(w_n, xi) = [[xi, w_n], [sqrt(1 - xi^2), -w_n xi/sqrt(1 - xi^2)]]),
+// computes R with the flipped sign, and asserts in each case that it misses the bound's R by at
+// least 5 times the tolerance the library must meet: the cases are chosen where sigma and w_d
+// correlate (heavy damping, few cycles), so each one kills that mutant with margin.
+TEST(IdentifyUncertainty, PropagationToDampingRatioMatchesTheBoundsCovariance) {
+  constexpr double tol = 2e-3;  // |R_library / R_bound - 1|
+  int cases = 0;
+  for (double xi : {0.1, 0.2, 0.25})
+    for (double q : {5.0, 20.0})
+      for (double cycles : {6.0, 12.0}) {
+        DecaySpec p;
+        p.damping_ratio = xi;
+        p.sampling_ratio = q;
+        p.decay_cycles = cycles;
+        p.tail_cycles = 0;
+        p.noise = 1e-5;  // 100 dB
+        p.seed = static_cast<unsigned>(500 + cases);
+        SCOPED_TRACE(describe(p) + fmt::format(", {} cycles", cycles));
+        const auto rec = make_decay(p);
+        const DecayCrb c = decay_crb(p, p.noise * rec.amplitude_m);
+        IdentifyOptions opt;
+        opt.release_time_s = rec.release_time_s;
+        opt.end_time_s = rec.t.back() + 0.5 * rec.time_step_s;
+        opt.min_cycles = 1;
+        const auto r = identify(p, opt);
+        ASSERT_TRUE(r.has_estimate()) << r.message;
+        const double R_lib = (r.damping_ratio_uncertainty / r.damping_ratio) /
+                             (r.natural_frequency_uncertainty_hz / r.natural_frequency_hz);
+        const double R_crb = c.damping_ratio_rel / c.natural_frequency_rel;
+        // The bound's covariance in (sigma, w_d), and u(xi) back from it with either sign.
+        const double wn = 2 * std::numbers::pi * p.natural_frequency_hz, sq = std::sqrt(1 - xi * xi);
+        const double sg = xi * wn, wd = wn * sq;
+        Eigen::Matrix2d Cwx;  // absolute covariance of (w_n, xi)
+        const double uw = c.natural_frequency_rel * wn, ux = c.damping_ratio_rel * xi;
+        Cwx << uw * uw, c.correlation * uw * ux, c.correlation * uw * ux, ux * ux;
+        Eigen::Matrix2d M;
+        M << xi, wn, sq, -wn * xi / sq;
+        const Eigen::Matrix2d Cso = M * Cwx * M.transpose();
+        auto u_xi = [&](double sign) {
+          const Eigen::RowVector2d g(wd * wd / (wn * wn * wn), sign * sg * wd / (wn * wn * wn));
+          return std::sqrt((g * Cso * g.transpose())(0, 0));
+        };
+        EXPECT_NEAR(u_xi(-1) / ux, 1, 1e-9) << "the test's own map to (sigma, w_d) and back";
+        const double R_flipped = (u_xi(+1) / xi) / c.natural_frequency_rel;
+        std::printf("  xi %.3g fs/f_n %2.0f cycles %4.1f: correlation(f_n, xi) %+.3f, R library/bound %.6f, flipped sign %.4f\n",
+                    xi, q, cycles, c.correlation, R_lib / R_crb, R_flipped / R_crb);
+        EXPECT_NEAR(R_lib / R_crb, 1, tol);
+        EXPECT_GT(std::abs(R_flipped / R_crb - 1), 5 * tol) << "this case cannot tell the sign of dxi/dw_d";
+        ++cases;
+      }
+  EXPECT_EQ(cases, 12);
 }
 
 // Our estimator against that bound, at 40 dB over the grid xi = 0.002 - 0.2, 5x and 20x, N = 40

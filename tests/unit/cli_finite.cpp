@@ -1,0 +1,85 @@
+// Issue 15 item 3 on the command line: no NaN ever passes as a result. A probe outside the model's
+// range is exit 2 naming the key, the value and the range; a result of valid inputs that overflows is
+// exit 2 naming the result and the flags; nothing is written or replaced in either case.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "support.hpp"
+
+namespace fs = std::filesystem;
+using scanbound::test::quote;
+using scanbound::test::read_file;
+using scanbound::test::run_cli;
+using scanbound::test::write_text;
+
+namespace {
+
+// Runs ARGS with `-o OUT` where OUT already holds "old": exit 2, every fragment in the message, no
+// output on stdout, OUT unchanged and no other file beside it.
+void expect_refused_and_nothing_written(const std::string& name, const std::string& args, const std::string& ext,
+                                        const std::vector<std::string>& fragments) {
+  SCOPED_TRACE(name + ": " + args);
+  const auto dir = scanbound::test::temp_dir("cli-finite-" + name);
+  const fs::path out = dir / ("out" + ext);
+  write_text(out, "old");
+  const auto r = run_cli(args + " -o " + quote(out));
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  for (const auto& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << "'" << f << "' missing in: " << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("ok"), std::string::npos) << r.out;
+  EXPECT_EQ(read_file(out), "old");
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.path() != out;
+  EXPECT_EQ(files, 0u);
+}
+
+}  // namespace
+
+// The issue's three probe files: damping_ratio = 1e308 (it gave "ok: verified: max deviation 0 m"),
+// f_n = 1e-300 Hz (curve printed -nan columns with exit 0), modal = 5 (accepted with f_n = 0 Hz and
+// written back as a file scanbound rejects).
+TEST(CliFinite, ProbesOutsideTheModelsRangeAreExit2AndWriteNothing) {
+  const auto dir = scanbound::test::temp_dir("cli-finite-probes");
+  const fs::path xi = dir / "xi.toml", fn = dir / "fn.toml", m5 = dir / "m5.toml";
+  write_text(xi, "[modal]\nnatural_frequency = \"160Hz\"\ndamping_ratio = 1e308\n");
+  write_text(fn, "[modal]\nnatural_frequency = \"1e-300Hz\"\ndamping_ratio = 0.02\n");
+  write_text(m5, "modal = 5\n");
+  expect_refused_and_nothing_written("xi-plan", "plan --probe " + quote(xi), ".csv",
+                                     {"--probe", "damping ratio '1e+308'", "outside the model's range [1e-06, 1000]"});
+  expect_refused_and_nothing_written("xi-probe", "probe --probe " + quote(xi), ".toml",
+                                     {"damping ratio '1e+308'", "[1e-06, 1000]"});
+  expect_refused_and_nothing_written("fn-curve", "curve --amplitude 40um --spacing 2mm --probe " + quote(fn), ".csv",
+                                     {"--probe", "natural frequency f_n '1e-300 Hz'", "[0.001, 1e+07] Hz"});
+  expect_refused_and_nothing_written("m5-probe", "probe --probe " + quote(m5), ".toml",
+                                     {"modal '5'", "must be a table", "[modal]"});
+  expect_refused_and_nothing_written("m5-simulate", "simulate --probe " + quote(m5), ".csv", {"modal '5'", "must be a table"});
+}
+
+// Valid inputs whose arithmetic overflows: a 1e307 m sine at a 1e-300 m spacing (|H| underflows, the
+// form deviation is inf/inf) and a 1e200 m sine (its deviation's square overflows). Each result is
+// named with the flags that gave it; --json prints nothing, -o writes nothing.
+TEST(CliFinite, ResultsThatOverflowAreExit2NamingTheResultAndTheFlags) {
+  expect_refused_and_nothing_written("curve", "curve --amplitude 1e307m --spacing 1e-300m", ".csv",
+                                     {"CurvePoint.", "is not finite", "--amplitude", "--spacing"});
+  expect_refused_and_nothing_written("curve-json", "curve --amplitude 1e307m --spacing 1e-300m --json", ".csv",
+                                     {"CurvePoint.", "is not finite"});
+  expect_refused_and_nothing_written("simulate",
+                                     "simulate --surface sine:amplitude=1e200m,spacing=2mm --motion uniform:velocity=30mm/s",
+                                     ".csv", {"SimulationResult.rms_deviation_m 'inf' is not finite", "sine"});
+  const auto r = run_cli("curve --amplitude 1e307m --spacing 1e-300m");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+}
+
+// The plan of the issue's item 6 at the size of a test: --grid-points given and too coarse for the
+// smooth paper-arc at 0.12 nm is no longer "a discontinuity ... at any speed" but says the surface is
+// continuous and which grid resolves it (exit 3: the analysis ran).
+TEST(CliFinite, CoarseGridOnASmoothSurfaceNamesTheGridNotAStep) {
+  const auto r = run_cli("plan --surface paper-arc --tolerance 0.12nm --grid-points 2001 --no-baselines");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(r.out.find("steps by"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the surface is continuous at x = 60"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("give --grid-points >= "), std::string::npos) << r.out;
+}
