@@ -66,7 +66,7 @@ TEST(CliFinite, ResultsThatOverflowAreExit2NamingTheResultAndTheFlags) {
   expect_refused_and_nothing_written("curve-json", "curve --amplitude 1e307m --spacing 1e-300m --json", ".csv",
                                      {"CurvePoint.", "is not finite"});
   expect_refused_and_nothing_written("simulate",
-                                     "simulate --surface sine:amplitude=1e200m,spacing=2mm --motion uniform:velocity=30mm/s",
+                                     "simulate --surface sine:amplitude=1e200m,spacing=2mm --motion uniform:velocity=30mm/s --length 4mm",
                                      ".csv", {"SimulationResult.rms_deviation_m 'inf' is not finite", "sine"});
   const auto r = run_cli("curve --amplitude 1e307m --spacing 1e-300m");
   EXPECT_EQ(r.exit_code, 2);

@@ -5,12 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
 #include <regex>
-
-#include <fmt/format.h>
 
 #include "browser.hpp"
 #include "scanbound/plot.hpp"
@@ -204,7 +203,9 @@ TEST(CliPlot, EveryCommandDrawsItsFigure) {
     if (c.name == "accel") {
       const auto j = scanbound::test::run_json(c.args + " --json");
       const double dA = j["points"][0]["delta_amplitude_m"].get<double>();
-      EXPECT_NE(svg.find(fmt::format("a = 50 mm/s², ΔA = {:.3g} µm", dA * 1e6)), std::string::npos) << dA;
+      char label[64];
+      std::snprintf(label, sizeof label, "a = 50 mm/s², ΔA = %.3g µm", dA * 1e6);
+      EXPECT_NE(svg.find(label), std::string::npos) << label;
     }
   }
   // Nothing else in the folder: no temporary files, no script unless asked.

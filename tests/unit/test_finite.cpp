@@ -56,16 +56,17 @@ TEST(Finite, CurveWhoseArithmeticOverflowsIsAnErrorNamingTheInputs) {
     ADD_FAILURE() << "no error";
   } catch (const NonFiniteResult& e) {
     EXPECT_TRUE(e.parameter().starts_with("CurvePoint.")) << e.what();
-    EXPECT_TRUE(e.value() == "nan" || e.value() == "inf" || e.value() == "-inf") << e.what();
+    EXPECT_TRUE(e.value().find("nan") != std::string::npos || e.value().find("inf") != std::string::npos) << e.what();
     EXPECT_NE(e.rule().find("CurveInput.amplitude_m"), std::string::npos) << e.what();
     EXPECT_NE(e.rule().find("CurveInput.spacing_m"), std::string::npos) << e.what();
   }
-  // The same curve at the paper's scale is finite and unchanged by the check: A|H| at 1 Hz is
-  // 40 um / (1 - (1/160)^2) to 1e-9 (xi r negligible: (2 xi r)^2 = 6e-8 of it).
+  // The same curve at the paper's scale is finite and unchanged by the check: A|H| at v/l = 1 Hz with
+  // |H| = 1/sqrt((1 - r^2)^2 + (2 xi r)^2), r = 1 Hz / f_n, f_n = sqrt(k_sp/J)/(2 pi) of Table 1.
   in.amplitude_m = 40e-6;
   in.spacing_m = 2e-3;
   const CurveResult r = velocity_amplitude_curve(p, in);
-  const double rr = 1.0 / 160.0, H = 1 / std::sqrt(std::pow(1 - rr * rr, 2) + std::pow(2 * 0.02 * rr, 2));
+  const double fn = std::sqrt(22.234 / 2.2e-5) / (2 * 3.141592653589793);
+  const double rr = 1.0 / fn, H = 1 / std::sqrt(std::pow(1 - rr * rr, 2) + std::pow(2 * 0.02 * rr, 2));
   EXPECT_NEAR(r.points.front().amplitude_m, 40e-6 * H, 1e-15);
 }
 

@@ -267,7 +267,7 @@ TEST(Identify, CramerRaoBoundSaysWhereTheTargetIsReachable) {
 // sigma^2 (J^T J)^-1 at the truth: on the same samples (release and end given, so the fit's window is
 // the bound's) and at 100 dB, where the estimate is the truth to ~1e-5, the two differ by the factor
 // s^2/sigma^2 only, which cancels in the ratio R = (u(xi)/xi) / (u(f_n)/f_n). So the library's R must be
-// the bound's R to well below 1 %.
+// the bound's R to 2e-4 (it is within 2e-5).
 // R depends on the sign of dxi/dw_d: with w_n^2 = sigma^2 + w_d^2 and xi = sigma/w_n,
 //   dxi = (w_d^2 dsigma - sigma w_d dw_d) / w_n^3,
 //   u(xi)^2 = (w_d^4 C_ss - 2 sigma w_d^3 C_sw + sigma^2 w_d^2 C_ww) / w_n^6,
@@ -277,7 +277,7 @@ TEST(Identify, CramerRaoBoundSaysWhereTheTargetIsReachable) {
 // least 5 times the tolerance the library must meet: the cases are chosen where sigma and w_d
 // correlate (heavy damping, few cycles), so each one kills that mutant with margin.
 TEST(IdentifyUncertainty, PropagationToDampingRatioMatchesTheBoundsCovariance) {
-  constexpr double tol = 2e-3;  // |R_library / R_bound - 1|
+  constexpr double tol = 2e-4;  // |R_library / R_bound - 1|
   int cases = 0;
   for (double xi : {0.1, 0.2, 0.25})
     for (double q : {5.0, 20.0})

@@ -3,6 +3,7 @@
 // so the refined position, height and velocity are known in closed form.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 

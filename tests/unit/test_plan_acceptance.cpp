@@ -28,11 +28,12 @@ PlanInput trapezoid_input(double tolerance_m) {
 }  // namespace
 
 // The first candidate of a plan is a fixed motion (the trapezoid) whose verified deviation M0 does not
-// depend on the tolerance. With the tolerance M0 / f for f = 1.0005, 1.005, 1.015 the local model still
+// depend on the tolerance. With the tolerance M0 / f for f = 1.0005, 1.002, 1.005 the local model still
 // allows v_max everywhere (so the first candidate is the same motion), but it exceeds the tolerance by
 // the factor f: the planner must not accept it (with one round: not_converged, reporting M0; with
 // rounds: tightened to within the tolerance). A planner that accepted up to 1.02 x the tolerance would
 // return the trapezoid as "ok" in all three cases; one that accepted up to 1.001 x, in the first.
+// (At M0 / 1.015 the local model already binds: the first candidate is no longer the trapezoid.)
 TEST(PlanAcceptance, AFirstCandidateJustAboveTheToleranceIsRefused) {
   const Probe p = builtin_probe("paper-table1");
   const Surface s = parse_surface_spec("paper-arc");
@@ -42,7 +43,7 @@ TEST(PlanAcceptance, AFirstCandidateJustAboveTheToleranceIsRefused) {
   ASSERT_NEAR(loose.scan_time_s, 0.09 / 0.04 + 0.04 / 0.2, 1e-5) << "not the trapezoid";
   const double M0 = loose.max_deviation_m;
   ASSERT_GT(M0, 1e-8);
-  for (double f : {1.0005, 1.005, 1.015}) {
+  for (double f : {1.0005, 1.002, 1.005}) {
     SCOPED_TRACE("tolerance = M0 / " + std::to_string(f));
     PlanInput one = trapezoid_input(M0 / f);
     one.max_iterations = 1;
