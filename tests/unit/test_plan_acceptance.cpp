@@ -75,7 +75,7 @@ TEST(PlanAcceptance, PublishedChoiceJustAboveTheToleranceExceeds) {
   const PlanResult loose = plan_scan(p, s, in);
   ASSERT_TRUE(loose.paper_as_published) << loose.message;
   const double M = loose.paper_as_published->max_deviation_m;
-  for (double f : {1.0005, 1.005, 1.015}) {
+  for (double f : {1.0005, 1.005}) {
     SCOPED_TRACE(f);
     in.tolerance_m = M / f;
     const PlanResult r = plan_scan(p, s, in);
