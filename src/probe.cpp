@@ -285,13 +285,52 @@ std::vector<double> get_array(const toml::table& t, const std::string& key, cons
   throw InputError(param, node_text(*n), "must be an array of numbers");
 }
 
+// [channels] coefficients as three rows [[x...], [y...], [z...]] of N numbers each: the matrix M of
+// delta = M s, and the normal n (key `normal`, default [0, 0, 1]) normalized to unit length. The row
+// used for the normal deflection is c_j = sum_k n_k M_kj, so d = n . (M s) + offset.
+void parse_channel_matrix(const toml::table& t, ChannelCalibration& c) {
+  const toml::array& rows = *t.get("coefficients")->as_array();
+  const std::string param = "channels.coefficients";
+  if (rows.size() != 3)
+    throw InputError(param, node_text(*t.get("coefficients")),
+                     fmt::format("has {} rows: a calibration matrix has 3 rows (deflection along x, y, z) of one "
+                                 "coefficient per channel, or give one row [c_1, ...] for the normal alone", rows.size()));
+  std::array<std::vector<double>, 3> m;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto* row = rows[k].as_array();
+    if (!row) throw InputError(param, node_text(rows[k]), "mixes rows and numbers: give 3 rows of numbers");
+    for (const auto& e : *row) {
+      auto v = e.value<double>();
+      if (!v || !std::isfinite(*v)) throw InputError(fmt::format("{} row {}", param, k + 1), node_text(*row), "must hold finite numbers only");
+      m[k].push_back(*v);
+    }
+    if (m[k].size() != c.names.size())
+      throw InputError(fmt::format("{} row {}", param, k + 1), fmt::format("{} coefficients", m[k].size()),
+                       fmt::format("must hold one coefficient per channel ({} names)", c.names.size()));
+  }
+  std::array<double, 3> n{0, 0, 1};
+  if (t.get("normal")) {
+    const std::vector<double> v = get_array(t, "normal", "channels");
+    if (v.size() != 3) throw InputError("channels.normal", node_text(*t.get("normal")), "must be [nx, ny, nz]: three numbers");
+    const double len = std::hypot(v[0], v[1], v[2]);
+    if (!(len > 0)) throw InputError("channels.normal", node_text(*t.get("normal")), "must not be the zero vector");
+    n = {v[0] / len, v[1] / len, v[2] / len};
+  }
+  c.coefficients.assign(c.names.size(), 0.0);
+  for (std::size_t j = 0; j < c.names.size(); ++j)
+    for (std::size_t k = 0; k < 3; ++k) c.coefficients[j] += n[k] * m[k][j];
+  c.matrix = m;
+  c.normal = n;
+}
+
 // [channels]: names = ["B", "D", "F"], unit = "V", coefficients = [c_B, c_D, c_F] (m per unit, or 1 per
-// metre for a length unit), optional offset = "0um". d = sum c_i s_i + offset.
+// metre for a length unit) or three rows of a matrix with an optional normal, optional offset = "0um".
+// d = sum c_i s_i + offset.
 ChannelCalibration parse_channels(const toml::node* n) {
   const auto* t = n->as_table();
   if (!t)
     throw InputError("channels", node_text(*n), "must be a table: write [channels] on a line of its own, then its keys");
-  reject_unknown(*t, {"names", "unit", "coefficients", "offset"}, "channels");
+  reject_unknown(*t, {"names", "unit", "coefficients", "normal", "offset"}, "channels");
   ChannelCalibration c;
   const toml::node* names = t->get("names");
   const auto* arr = names ? names->as_array() : nullptr;
@@ -310,7 +349,16 @@ ChannelCalibration parse_channels(const toml::node* n) {
     throw InputError("channels.unit", unit ? node_text(*unit) : "(missing)",
                      "is required: the channels' unit as the recording's header writes it, e.g. \"V\" for B_V");
   c.unit = unit->as_string()->get();
-  c.coefficients = get_array(*t, "coefficients", "channels");
+  const toml::node* coef = t->get("coefficients");
+  const auto* coef_rows = coef ? coef->as_array() : nullptr;
+  if (coef_rows && !coef_rows->empty() && (*coef_rows)[0].is_array()) {
+    parse_channel_matrix(*t, c);
+  } else {
+    if (t->get("normal"))
+      throw InputError("channels.normal", node_text(*t->get("normal")),
+                       "applies to a calibration matrix only: give coefficients as 3 rows [[x...], [y...], [z...]]");
+    c.coefficients = get_array(*t, "coefficients", "channels");
+  }
   if (c.coefficients.size() != c.names.size())
     throw InputError("channels.coefficients", fmt::format("{} coefficients", c.coefficients.size()),
                      fmt::format("must hold one coefficient per channel ({} names)", c.names.size()));
@@ -461,8 +509,20 @@ std::string probe_to_toml(const Probe& p) {
   if (p.channels) {
     toml::array names, coefficients;
     for (const auto& nm : p.channels->names) names.push_back(nm);
-    for (double c : p.channels->coefficients) coefficients.push_back(c);
+    if (p.channels->matrix) {
+      for (const auto& row : *p.channels->matrix) {
+        toml::array r;
+        for (double c : row) r.push_back(c);
+        coefficients.push_back(std::move(r));
+      }
+    } else {
+      for (double c : p.channels->coefficients) coefficients.push_back(c);
+    }
     toml::table ch{{"names", std::move(names)}, {"unit", p.channels->unit}, {"coefficients", std::move(coefficients)}};
+    if (p.channels->normal) {
+      const auto& nv = *p.channels->normal;
+      ch.insert("normal", toml::array{nv[0], nv[1], nv[2]});
+    }
     if (p.channels->offset_m != 0) ch.insert("offset", q(p.channels->offset_m, "m"));
     doc.insert("channels", std::move(ch));
   }

@@ -508,6 +508,36 @@ std::vector<double> positions(const X3PAxis& axis, const std::vector<double>& ab
                          fmt::format("is an absolute axis whose positions along the profile do not increase strictly"));
   return p;
 }
+// Record1 Rotation R (r11..r33, row-major) maps a point p of the instrument's axes to R p. A profile is
+// the heights z along a straight line of the x-y plane, with x the distance along it. A rotation about
+// the z axis alone (r13 = r23 = r31 = r32 = 0, r33 = 1; the upper-left 2x2 block a plane rotation)
+// moves that line in the plane but keeps every distance along it and every height: the profile is the
+// same, so it is applied by leaving the profile as it is. Any other rotation tilts the heights
+// (z' = r31 x + r32 y + r33 z): the rotated points no longer lie on the profile's uniform grid nor
+// in one vertical plane, and a profile would need the surface resampled in 3-D, which scanbound does
+// not do; such a file is refused with a clear message (docs/x3p.md).
+void check_profile_rotation(const std::array<double, 9>& r, const std::string& origin) {
+  const std::string text = fmt::format("Rotation [{}; {}; {}]", fmt::format("{:.6g} {:.6g} {:.6g}", r[0], r[1], r[2]),
+                                       fmt::format("{:.6g} {:.6g} {:.6g}", r[3], r[4], r[5]),
+                                       fmt::format("{:.6g} {:.6g} {:.6g}", r[6], r[7], r[8]));
+  // R^T R = I (to 1e-6): a rotation, not a scaling or shear.
+  constexpr double tol = 1e-6;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d += r[3 * k + i] * r[3 * k + j];
+      if (std::fabs(d - (i == j ? 1.0 : 0.0)) > tol)
+        throw InputError(origin, text, "is not a rotation matrix (its columns must be orthonormal, R^T R = I)");
+    }
+  const bool about_z = std::fabs(r[2]) <= tol && std::fabs(r[5]) <= tol && std::fabs(r[6]) <= tol &&
+                       std::fabs(r[7]) <= tol && std::fabs(r[8] - 1) <= tol;
+  if (!about_z)
+    throw InputError(origin, text,
+                     "tilts the heights (it is not a rotation about the z axis alone): a profile taken from rotated "
+                     "points would need the surface resampled in 3-D, which scanbound does not do; level the data "
+                     "in the instrument's software and write it without Rotation (or with the identity)");
+}
+
 }  // namespace
 
 X3PProfile x3p_profile(const X3PFile& f, const X3PProfileSelection& sel, const std::string& origin) {
@@ -515,6 +545,7 @@ X3PProfile x3p_profile(const X3PFile& f, const X3PProfileSelection& sel, const s
     throw InputError(origin, "FeatureType PCL",
                      "is a point cloud (a list of points with absolute x, y, z), not a profile: scanbound reads "
                      "profiles (PRF) and surfaces (SUR)");
+  if (f.rotation) check_profile_rotation(*f.rotation, origin);
   if (sel.row && sel.column)
     throw InputError("X3PProfileSelection.row", std::to_string(*sel.row),
                      "and X3PProfileSelection.column are both given: choose one profile");

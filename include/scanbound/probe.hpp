@@ -4,6 +4,7 @@
 // A calibrated probe indicates z_m = v/K0, so z_m = H(s) z with
 //   H(s) = w_n^2 / (s^2 + 2 xi w_n s + w_n^2),  w_n = sqrt(k_sp/J),  xi = c/(2 sqrt(k_sp J)),
 //   K0 = k_s L_s L_1 / k_sp.
+#include <array>
 #include <complex>
 #include <limits>
 #include <optional>
@@ -51,12 +52,21 @@ struct ProbeUncertainty {
 
 /// Calibration of a multi-channel recording (probe file table [channels], docs/compare.md): the
 /// deflection along the surface normal is d = sum_i c_i s_i + offset, s_i the channel signals.
+/// With a 3 x N matrix M (the deflection vector delta = M s, in the probe's x, y, z) and the unit
+/// surface normal n, the row is c = n^T M, so d = n . (M s) + offset.
 struct ChannelCalibration {
   std::vector<std::string> names;     ///< column names of the channels in a recording, without unit ("B")
   std::string unit;                   ///< the channels' unit as the header writes it ("V", "um"); a length
                                       ///< unit means the signals are taken in m
-  std::vector<double> coefficients;   ///< c_i [m per unit of the channel; 1 (m/m) for a length unit]
-  double offset_m = 0;                ///< offset [m]
+  std::vector<double> coefficients;   ///< c_i [m per unit of the channel; 1 (m/m) for a length unit]; n^T M
+                                      ///< when `matrix` is given
+  double offset_m = 0;                ///< offset along the normal [m]
+  /// The 3 x N matrix M, rows x, y, z of the deflection vector [m per unit of the channel], when the
+  /// probe file gives `coefficients` as three rows; none = a one-row calibration.
+  std::optional<std::array<std::vector<double>, 3>> matrix;
+  /// The unit surface normal n in the probe's x, y, z [1] (probe file `normal`, normalized; default
+  /// [0, 0, 1], the third row), when `matrix` is given.
+  std::optional<std::array<double, 3>> normal;
 };
 
 struct Probe {

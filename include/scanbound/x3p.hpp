@@ -2,8 +2,8 @@
 // X3P files (ISO 25178-72, formerly ISO 5436-2 XML): a zip container holding main.xml (the axes, the
 // instrument, the points or a link to them), md5checksum.hex, and optionally bindata/data.bin
 // (little-endian points) and bindata/valid.bin (one bit per point, LSB first). Both schema
-// generations (2007/2008 "ISO5436 - 2000" and 2020 ISO 25178-72) are read; files are written in the
-// form both accept. Profiles for the rest of the library come from x3p_profile (docs/x3p.md).
+// generations (2007/2008 "ISO5436 - 2000" and 2020 ISO 25178-72, one target namespace) are read; files
+// are written in the 2007 form, which the 2020 schema also accepts (docs/x3p.md). Profiles for the rest of the library come from x3p_profile (docs/x3p.md).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -45,7 +45,9 @@ struct X3PFile {
   X3PFeature feature = X3PFeature::profile;  ///< Record1 FeatureType
   std::string revision;                      ///< Record1 Revision as written ("ISO5436 - 2000")
   X3PAxis x, y, z;                           ///< Record1 Axes CX, CY, CZ
-  std::optional<std::array<double, 9>> rotation;  ///< Record1 Axes Rotation r11..r33 [1], if given
+  /// Record1 Axes Rotation r11..r33 (row-major) [1], if given; x3p_profile accepts a rotation about z
+  /// alone (it keeps the profile) and refuses any other (docs/x3p.md).
+  std::optional<std::array<double, 9>> rotation;
   std::size_t size_x = 0;  ///< MatrixDimension SizeX (PCL: ListDimension) [count]
   std::size_t size_y = 1;  ///< MatrixDimension SizeY (1 for PRF and PCL) [count]
   /// Heights [m], size_x * size_y, x fastest; a missing point (empty Datum, cleared valid bit, NaN or
@@ -102,7 +104,8 @@ struct X3PProfile {
 /// The profile `sel` names. InputError (parameter X3PProfileSelection.row/.column or `origin`): a
 /// point cloud (PCL: not a profile); a surface without a row or column, with both, or with an index
 /// outside the matrix; a row other than 0 or a column of a profile; a direction whose axis is
-/// absolute with positions that do not increase.
+/// absolute with positions that do not increase; a Rotation that is not a rotation matrix or tilts
+/// the heights (anything but a rotation about the z axis, which leaves a profile unchanged).
 [[nodiscard]] X3PProfile x3p_profile(const X3PFile& file, const X3PProfileSelection& sel, const std::string& origin);
 
 /// Which profile of an X3P file, and what to do with its missing points.

@@ -6,6 +6,8 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <numbers>
+#include <fmt/format.h>
 #include <pugixml.hpp>
 #include <unistd.h>
 
@@ -143,6 +145,120 @@ TEST(X3P, ReadsTheNewerSchemaWithADefaultNamespace) {
   const X3PProfile c = x3p_profile(f, {.row = std::nullopt, .column = 0}, "new.x3p");
   EXPECT_EQ(c.z, (std::vector<double>{1e-6, 3e-6}));
   EXPECT_EQ(c.x, (std::vector<double>{0, 2e-6}));
+}
+
+// A main.xml of the 2020 generation (openGPS schema second revision, ISO 25178-72): the same target
+// namespace and unqualified children as the 2007 one, a schemaLocation naming the newer schema, a
+// Revision other than "ISO5436 - 2000", and elements the reader does not know (an extension in each
+// record and after Record4), which must be read past. `axes` is the CX/CY/CZ text.
+std::string x3p_2020_main_xml(const std::string& feature, const std::string& axes, const std::string& record3) {
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"no\"?>\n"
+         "<p:ISO5436_2 xmlns:p=\"http://www.opengps.eu/2008/ISO5436_2\" "
+         "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
+         "xsi:schemaLocation=\"http://www.opengps.eu/2008/ISO5436_2 http://www.opengps.eu/2008/ISO5436_2/ISO5436_2.xsd\">\n"
+         "  <Record1>\n    <Revision>ISO25178-72:2017/Amd1:2020</Revision>\n    <FeatureType>" + feature +
+         "</FeatureType>\n    <Axes>" + axes + "</Axes>\n    <Extension2020><Note>unknown to the reader</Note></Extension2020>\n"
+         "  </Record1>\n"
+         "  <Record2>\n    <Date>2020-01-20T10:00:00+01:00</Date>\n    <Instrument><Manufacturer>M</Manufacturer>"
+         "<Model>X</Model><Serial>1</Serial><Version>2</Version></Instrument>\n    <CalibrationDate>2020-01-01T00:00:00"
+         "</CalibrationDate>\n    <ProbingSystem><Type>NonContacting</Type><Identification>CSI</Identification></ProbingSystem>\n"
+         "    <Comment>2020 generation</Comment>\n    <Extension2020/>\n  </Record2>\n"
+         "  <Record3>\n" + record3 + "\n    <Extension2020><Mask>ignored</Mask></Extension2020>\n  </Record3>\n"
+         "  <Record4>\n    <ChecksumFile>md5checksum.hex</ChecksumFile>\n  </Record4>\n"
+         "  <VendorSpecificID>http://example.org/vendor</VendorSpecificID>\n</p:ISO5436_2>\n";
+}
+
+const char* axes_incremental =
+    "<CX><AxisType>I</AxisType><DataType>D</DataType><Increment>5e-7</Increment><Offset>1e-6</Offset></CX>"
+    "<CY><AxisType>I</AxisType><DataType>D</DataType><Increment>2e-6</Increment><Offset>0</Offset></CY>"
+    "<CZ><AxisType>A</AxisType><DataType>D</DataType><Increment>1</Increment><Offset>0</Offset></CZ>";
+
+TEST(X3P, Reads2020GenerationProfile) {
+  // PRF of 3 points in bindata/data.bin (float64): x = 1e-6 + i 5e-7 [m], z as written.
+  const std::string data = test::le_bytes(std::vector<double>{1e-7, -2e-7, 3e-7});
+  const std::string r3 = "<MatrixDimension><SizeX>3</SizeX><SizeY>1</SizeY><SizeZ>1</SizeZ></MatrixDimension>"
+                         "<DataLink><PointDataLink>bindata/data.bin</PointDataLink><MD5ChecksumPointData>" +
+                         test::nettle_md5(data) + "</MD5ChecksumPointData></DataLink>";
+  const X3PFile f = parse_x3p(span_of(x3p_archive(x3p_2020_main_xml("PRF", axes_incremental, r3), {{"bindata/data.bin", data}})), "prf2020.x3p");
+  EXPECT_EQ(f.revision, "ISO25178-72:2017/Amd1:2020");
+  EXPECT_EQ(f.probing_system, "NonContacting");
+  EXPECT_EQ(f.comment, "2020 generation");
+  const X3PProfile p = x3p_profile(f, {}, "prf2020.x3p");
+  EXPECT_EQ(p.z, (std::vector<double>{1e-7, -2e-7, 3e-7}));
+  EXPECT_EQ(p.x, (std::vector<double>{1e-6, 1e-6 + 5e-7, 1e-6 + 2 * 5e-7}));
+}
+
+TEST(X3P, Reads2020GenerationSurface) {
+  // SUR 2 x 2 as a DataList, one empty Datum: row 1 = points 2, 3.
+  const std::string r3 = "<MatrixDimension><SizeX>2</SizeX><SizeY>2</SizeY><SizeZ>1</SizeZ></MatrixDimension>" +
+                         datum_list({"1e-6", "2e-6", "", "4e-6"});
+  const X3PFile f = parse_x3p(span_of(x3p_archive(x3p_2020_main_xml("SUR", axes_incremental, r3))), "sur2020.x3p");
+  EXPECT_EQ(f.feature, X3PFeature::surface);
+  EXPECT_EQ(f.missing_points, 1u);
+  const X3PProfile r = x3p_profile(f, {.row = 1, .column = std::nullopt}, "sur2020.x3p");
+  EXPECT_TRUE(std::isnan(r.z[0]));
+  EXPECT_EQ(r.z[1], 4e-6);
+  const X3PProfile c = x3p_profile(f, {.row = std::nullopt, .column = 1}, "sur2020.x3p");
+  EXPECT_EQ(c.z, (std::vector<double>{2e-6, 4e-6}));
+  EXPECT_EQ(c.x, (std::vector<double>{0, 2e-6}));  // along y: the CY increment
+}
+
+TEST(X3P, Reads2020GenerationPointCloud) {
+  // PCL: absolute x, y, z per point (ListDimension), read, then refused as a profile.
+  const std::string axes =
+      "<CX><AxisType>A</AxisType><DataType>D</DataType></CX><CY><AxisType>A</AxisType><DataType>D</DataType></CY>"
+      "<CZ><AxisType>A</AxisType><DataType>D</DataType></CZ>";
+  const std::string r3 = "<ListDimension>2</ListDimension>" + datum_list({"1e-6;2e-6;3e-7", "4e-6;5e-6;6e-7"});
+  const X3PFile f = parse_x3p(span_of(x3p_archive(x3p_2020_main_xml("PCL", axes, r3))), "pcl2020.x3p");
+  EXPECT_EQ(f.feature, X3PFeature::point_cloud);
+  EXPECT_EQ(f.x_m, (std::vector<double>{1e-6, 4e-6}));
+  EXPECT_EQ(f.y_m, (std::vector<double>{2e-6, 5e-6}));
+  EXPECT_EQ(f.z_m, (std::vector<double>{3e-7, 6e-7}));
+  EXPECT_THROW((void)x3p_profile(f, {}, "pcl2020.x3p"), InputError);
+}
+
+// A PRF of 3 points with the given Rotation r11..r33.
+X3PFile rotated_profile(const std::array<double, 9>& r) {
+  std::string rot = "<Rotation>";
+  const char* names[] = {"r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33"};
+  for (int i = 0; i < 9; ++i) rot += fmt::format("<{0}>{1:.17g}</{0}>", names[i], r[i]);
+  rot += "</Rotation>";
+  std::string xml = x3p_main_xml("PRF", 3, 1, "D", datum_list({"1e-6", "2e-6", "3e-6"}));
+  xml.insert(xml.find("</Axes>"), rot);
+  return parse_x3p(span_of(x3p_archive(xml)), "rot.x3p");
+}
+
+TEST(X3P, RotationAboutZKeepsTheProfileATiltIsRefused) {
+  // Identity and a rotation by 30 deg about z: distances along the line and heights unchanged, so
+  // the profile is the file's own (x = i 1e-6 m, z as written).
+  const double c = std::cos(std::numbers::pi / 6), s = std::sin(std::numbers::pi / 6);
+  for (const auto& r : {std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1}, std::array<double, 9>{c, -s, 0, s, c, 0, 0, 0, 1}}) {
+    const X3PFile f = rotated_profile(r);
+    ASSERT_TRUE(f.rotation);
+    EXPECT_EQ((*f.rotation)[1], r[1]);
+    const X3PProfile p = x3p_profile(f, {}, "rot.x3p");
+    EXPECT_EQ(p.z, (std::vector<double>{1e-6, 2e-6, 3e-6}));
+    EXPECT_EQ(p.x, (std::vector<double>{0, 1e-6, 2e-6}));
+  }
+  // A tilt of 1 deg about y (z' = -sin(a) x + cos(a) z): refused, naming the matrix.
+  const double a = std::numbers::pi / 180;
+  const X3PFile tilted = rotated_profile({std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a)});
+  try {
+    (void)x3p_profile(tilted, {}, "rot.x3p");
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("rot.x3p"), std::string::npos) << m;
+    EXPECT_NE(m.find("Rotation ["), std::string::npos) << m;
+    EXPECT_NE(m.find("tilts the heights"), std::string::npos) << m;
+  }
+  // Not a rotation at all (a scaling): refused as such.
+  try {
+    (void)x3p_profile(rotated_profile({2, 0, 0, 0, 1, 0, 0, 0, 1}), {}, "rot.x3p");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is not a rotation matrix"), std::string::npos) << e.what();
+  }
 }
 
 TEST(X3P, BinaryInt16WithScaleAndValidBits) {
