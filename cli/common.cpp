@@ -132,13 +132,54 @@ Surface load_surface_option(const std::string& spec, const ProfileFileFlags& f, 
   return s.surface;
 }
 
+bool is_x3p_file(const std::string& file) { return file.ends_with(".x3p"); }
+
+std::optional<std::pair<std::string, std::string>> given_profile_file_flag(const ProfileFileFlags& f) {
+  if (!f.row.empty()) return std::pair<std::string, std::string>{"--row", f.row};
+  if (!f.column.empty()) return std::pair<std::string, std::string>{"--column", f.column};
+  if (!f.fill_gaps.empty()) return std::pair<std::string, std::string>{"--fill-gaps", f.fill_gaps};
+  if (!f.max_gap.empty()) return std::pair<std::string, std::string>{"--max-gap", f.max_gap};
+  return std::nullopt;
+}
+
+void require_no_profile_file_flags(const ProfileFileFlags& f, const std::string& what) {
+  if (const auto given = given_profile_file_flag(f))
+    throw InputError(given->first, given->second, fmt::format("applies to X3P files only, not to {}", what));
+}
+
+ProfileFileFlags x3p_flags_with_column(const ProfileFileFlags& f, const std::string& column) {
+  ProfileFileFlags g = f;
+  g.column = column;
+  return g;
+}
+
+X3PLoadedProfile load_x3p_profile_option(const std::string& file, const ProfileFileFlags& f) {
+  const X3PReadOptions opt = x3p_read_options(f);
+  X3PLoadedProfile p = with_fields(profile_file_field_flags(f), [&] { return load_x3p_profile(file, opt); });
+  profile_note_gaps(file, p.gaps);
+  return p;
+}
+
+SampledProfile load_scan_option(const std::string& file, const ProfileFileFlags& f, const std::string& option) {
+  const Surface s = load_surface_option(file, f, option);
+  if (!s.sampled())
+    throw InputError(option, file, fmt::format("is {}, not a measured scan: give a profile file (CSV x_mm,z_um or FILE.x3p)",
+                                               s.description()));
+  return *s.sampled();
+}
+
+ClosedProfile load_closed_profile_option(const std::string& spec, const std::string& option) {
+  if (is_x3p_file(spec))
+    throw InputError(option, spec,
+                     "is an X3P file, which holds heights z over x (and y), not a closed profile r(theta) of one "
+                     "revolution (ISO 25178-72 has no polar axis): write the closed profile as a CSV theta_deg,r_um");
+  return with_option(option, [&] { return parse_closed_profile_spec(spec); });
+}
+
 UniformSignal load_recording(const GlobalOptions& global, const std::string& file, const SignalOptions& so,
                              const std::string& column, const std::string& time_column, const ProfileFileFlags& f) {
-  if (!file.ends_with(".x3p")) {
-    if (!f.row.empty() || !f.fill_gaps.empty() || !f.max_gap.empty())
-      throw InputError(!f.row.empty() ? "--row" : !f.fill_gaps.empty() ? "--fill-gaps" : "--max-gap",
-                       !f.row.empty() ? f.row : !f.fill_gaps.empty() ? f.fill_gaps : f.max_gap,
-                       fmt::format("applies to X3P files only, not to '{}'", file));
+  if (!is_x3p_file(file)) {
+    require_no_profile_file_flags(x3p_flags_with_column(f, ""), fmt::format("'{}'", file));
     // A multi-channel CSV combined by the probe's [channels] calibration (docs/compare.md).
     if (column.empty()) {
       const Probe p = global.load_probe();
@@ -149,14 +190,9 @@ UniformSignal load_recording(const GlobalOptions& global, const std::string& fil
   }
   if (!time_column.empty())
     throw InputError("--time-column", time_column, "does not apply to an X3P file: its profile axis is the time axis");
-  ProfileFileFlags g = f;
-  g.column = column;
-  const X3PReadOptions opt = x3p_read_options(g);
-  return with_fields(profile_file_field_flags(g), [&] {
-    X3PLoadedProfile p = load_x3p_profile(file, opt);  // signal.hpp load_signal_x3p, with the report kept
-    profile_note_gaps(file, p.gaps);
-    return make_uniform_signal(p.x, p.z, so, p.description);
-  });
+  // signal.hpp load_signal_x3p, with the gap report said: the profile's axis is time [s].
+  const X3PLoadedProfile p = load_x3p_profile_option(file, x3p_flags_with_column(f, column));
+  return make_uniform_signal(p.x, p.z, so, p.description);
 }
 
 }  // namespace scanbound::cli

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
+#include <utility>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,6 +13,7 @@
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/json.hpp"
+#include "scanbound/roundness.hpp"
 #include "scanbound/signal.hpp"
 #include "scanbound/surface.hpp"
 #include "scanbound/units.hpp"
@@ -125,6 +128,25 @@ X3PReadOptions x3p_read_options(const ProfileFileFlags& f);
 // parse_surface_spec (then a given --row/--column/--fill-gaps is an error). Missing points that were
 // trimmed or bridged are said on stderr ("note: ...") and in the surface's description.
 Surface load_surface_option(const std::string& spec, const ProfileFileFlags& f, const std::string& option = "--surface");
+// True for a FILE.x3p argument (the extension the surface and signal loaders read as X3P).
+bool is_x3p_file(const std::string& file);
+// The first of --row, --column, --fill-gaps, --max-gap that was given, as (flag, text); none if none.
+std::optional<std::pair<std::string, std::string>> given_profile_file_flag(const ProfileFileFlags& f);
+// Refuses X3P flags for a run in which no argument is an X3P file: "--row '3' applies to X3P files only".
+void require_no_profile_file_flags(const ProfileFileFlags& f, const std::string& what);
+// For a command whose --column names a CSV column (identify, spectrum, compare, compensate): the flags
+// with that --column as the X3P column index (x index of a surface, 0-based).
+ProfileFileFlags x3p_flags_with_column(const ProfileFileFlags& f, const std::string& column);
+// The profile of FILE.x3p through the flags (x3p.hpp load_x3p_profile): a bad flag value or a row,
+// column or gap the file refuses names its flag; trimmed or bridged points are said on stderr.
+X3PLoadedProfile load_x3p_profile_option(const std::string& file, const ProfileFileFlags& f);
+// A scan file as a sampled profile: FILE.x3p through the flags, any other through parse_surface_spec
+// (a profile file); `option` names the argument in errors ("MEASURED", "--subtract").
+SampledProfile load_scan_option(const std::string& file, const ProfileFileFlags& f, const std::string& option);
+// A closed profile (roundness, plan --closed): FILE.x3p is refused with a message saying why (an X3P
+// file holds heights z over x, y; a closed profile is r(theta) over one revolution), anything else
+// through parse_closed_profile_spec.
+ClosedProfile load_closed_profile_option(const std::string& spec, const std::string& option = "--surface");
 // A recording: FILE.x3p (--column is then the X3P column index, --time-column does not apply) or a CSV;
 // a multi-channel CSV is combined by the probe's [channels] calibration when the probe (--probe) has
 // one, no --column is given and the file has every channel column (docs/compare.md).

@@ -1,6 +1,7 @@
 // scanbound compare: a measured scan against a reference (a scan or a surface spec), aligned by
 // cross-correlation, and the statistics of the difference; --relative: scans of one surface at
 // several velocities against the slowest (paper Fig. 14), with the model's prediction (docs/compare.md).
+#include <algorithm>
 #include <filesystem>
 
 #include "common.hpp"
@@ -16,6 +17,7 @@ struct CompareCliOptions {
   std::vector<std::string> files;
   bool relative = false, no_align = false, remove_line = false;
   std::string subtract, max_shift, bin_width, grid_step, min_overlap, velocities, column;
+  ProfileFileFlags profile;  // --row, --fill-gaps, --max-gap (and --column as the x index) for FILE.x3p scans
   const CLI::Option* probe_option = nullptr;  // the global --probe, to know whether it was given
 };
 
@@ -25,6 +27,7 @@ auto compare_argument(const std::string& name, F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const InputError& e) {
+    if (e.parameter().starts_with("--")) throw;  // an X3P flag (--row ...) names itself
     throw InputError(name + " " + e.parameter(), e.value(), e.rule());
   }
 }
@@ -40,7 +43,9 @@ FieldFlags compare_field_flags(const CompareCliOptions& o) {
 
 // A scan: a multi-channel CSV when the probe has [channels] and the file has those columns (x column
 // "x", else the first), a CSV column chosen by --column, else any surface file the surface loaders read.
-SampledProfile compare_load_profile(const std::string& path, const Probe& probe, const std::string& column) {
+SampledProfile compare_load_profile(const std::string& path, const Probe& probe, const std::string& column,
+                                    const ProfileFileFlags& x3p) {
+  if (is_x3p_file(path)) return load_scan_option(path, x3p_flags_with_column(x3p, column), path);
   if (path.ends_with(".csv") || path.ends_with(".CSV")) {
     const CsvTable tab = read_csv(path);
     const bool channels = column.empty() && probe.channels && has_channels(tab, *probe.channels);
@@ -60,9 +65,10 @@ SampledProfile compare_load_profile(const std::string& path, const Probe& probe,
 }
 
 // The reference: a scan file like the measured one, or any surface spec (paper-arc, sine:...).
-Surface compare_load_reference(const std::string& spec, const Probe& probe, const std::string& column) {
+Surface compare_load_reference(const std::string& spec, const Probe& probe, const std::string& column,
+                               const ProfileFileFlags& x3p) {
   const bool file = spec.ends_with(".csv") || spec.ends_with(".CSV") || std::filesystem::exists(spec);
-  if (file) return sampled_surface(compare_load_profile(spec, probe, column), "scan " + spec);
+  if (file) return sampled_surface(compare_load_profile(spec, probe, column, x3p), "scan " + spec);
   return parse_surface_spec(spec);
 }
 
@@ -94,6 +100,12 @@ std::string compare_alignment_text(const CompareResult& r) {
   return t + "\n";
 }
 
+// --row, --fill-gaps, --max-gap apply to the X3P arguments; without one they are an error.
+void compare_check_x3p_flags(const CompareCliOptions& o, const std::vector<std::string>& args) {
+  if (std::none_of(args.begin(), args.end(), [](const std::string& a) { return is_x3p_file(a); }))
+    require_no_profile_file_flags(x3p_flags_with_column(o.profile, ""), "CSV scans or surface specs");
+}
+
 void run_pair(const GlobalOptions& g, const CompareCliOptions& o) {
   if (o.files.size() != 2)
     throw InputError(o.files.empty() ? "MEASURED" : "REFERENCE", fmt::format("{} file(s)", o.files.size()),
@@ -101,11 +113,15 @@ void run_pair(const GlobalOptions& g, const CompareCliOptions& o) {
                      "SLOW FAST1 ...");
   if (!o.velocities.empty()) throw InputError("--velocities", o.velocities, "belongs to --relative SLOW FAST1 ...");
   const Probe probe = g.load_probe();
+  compare_check_x3p_flags(o, {o.files[0], o.files[1], o.subtract});
   CompareInput in;
   in.options = compare_options(o);
-  in.measured = compare_argument("MEASURED", [&] { return compare_load_profile(o.files[0], probe, o.column); });
-  in.reference = compare_argument("REFERENCE", [&] { return compare_load_reference(o.files[1], probe, o.column); });
-  if (!o.subtract.empty()) in.subtract = with_option("--subtract", [&] { return parse_surface_spec(o.subtract); });
+  in.measured = compare_argument("MEASURED", [&] { return compare_load_profile(o.files[0], probe, o.column, o.profile); });
+  in.reference = compare_argument("REFERENCE", [&] { return compare_load_reference(o.files[1], probe, o.column, o.profile); });
+  if (!o.subtract.empty())
+    in.subtract = is_x3p_file(o.subtract)
+                      ? load_surface_option(o.subtract, x3p_flags_with_column(o.profile, o.column), "--subtract")
+                      : with_option("--subtract", [&] { return parse_surface_spec(o.subtract); });
   const FieldFlags flags = [&] {
     FieldFlags f = compare_field_flags(o);
     f.push_back({"CompareInput.measured", "MEASURED", o.files[0]});
@@ -155,9 +171,11 @@ void run_relative(const GlobalOptions& g, const CompareCliOptions& o) {
   const Probe probe = g.load_probe();
   RelativeInput in;
   in.options = compare_options(o);
-  in.slow = compare_argument("SLOW", [&] { return compare_load_profile(o.files[0], probe, o.column); });
+  compare_check_x3p_flags(o, o.files);
+  in.slow = compare_argument("SLOW", [&] { return compare_load_profile(o.files[0], probe, o.column, o.profile); });
   for (std::size_t i = 1; i < o.files.size(); ++i) {
-    in.fast.push_back(compare_argument(fmt::format("FAST{}", i), [&] { return compare_load_profile(o.files[i], probe, o.column); }));
+    in.fast.push_back(compare_argument(fmt::format("FAST{}", i),
+                                       [&] { return compare_load_profile(o.files[i], probe, o.column, o.profile); }));
     in.names.push_back(o.files[i]);
   }
   if (!o.velocities.empty()) in.velocities_m_s = compare_velocities(o.velocities);
@@ -248,7 +266,9 @@ const CommandRegistration reg_compare(75, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--velocities", o->velocities,
                   "--relative: the scans' velocities, the slow one first, e.g. 5mm/s,30mm/s,60mm/s; with --probe the "
                   "model's prediction is shown next to each");
-  sub->add_option("--column", o->column, "Height column of CSV scans (default z, else z_true; e.g. z_indicated)");
+  sub->add_option("--column", o->column,
+                  "Height column of CSV scans (default z, else z_true; e.g. z_indicated); of an X3P surface: the x index");
+  add_profile_file_flags(sub, o->profile, false);  // X3P: --column N is the x index
   sub->callback([&g, o] { with_fields(compare_field_flags(*o), [&] { run(g, *o); }); });
 });
 

@@ -9,6 +9,7 @@ namespace {
 
 struct CompensateCliOptions {
   std::string file, method = "wiener", lambda, noise, column, velocity;
+  ProfileFileFlags profile;  // --row, --fill-gaps, --max-gap (and --column as the x index) for FILE.x3p
 };
 
 FieldFlags compensate_field_flags(const CompensateCliOptions& o) {
@@ -24,7 +25,24 @@ struct CompensateRecord {
   std::vector<double> x, z_true;
 };
 
+// FILE.x3p: its profile's axis is time [s], or with --velocity the position x [m] (t = x / v); its
+// heights are the indicated signal (no z_true).
+CompensateRecord compensate_read_x3p(const CompensateCliOptions& o) {
+  const X3PLoadedProfile p = load_x3p_profile_option(o.file, x3p_flags_with_column(o.profile, o.column));
+  CompensateRecord rec;
+  std::vector<double> t = p.x;
+  if (!o.velocity.empty()) {
+    const double v = positive_quantity_option(o.velocity, Quantity::velocity, "--velocity");
+    rec.x = p.x;
+    for (double& ti : t) ti = (ti - p.x.front()) / v;
+  }
+  rec.y = make_uniform_signal(t, p.z, {}, p.description);
+  return rec;
+}
+
 CompensateRecord compensate_read(const CompensateCliOptions& o) {
+  if (is_x3p_file(o.file)) return compensate_read_x3p(o);
+  require_no_profile_file_flags(x3p_flags_with_column(o.profile, ""), fmt::format("'{}'", o.file));
   const CsvTable tab = read_csv(o.file);
   const std::string& f = o.file;
   CompensateRecord rec;
@@ -123,7 +141,8 @@ const CommandRegistration reg_compensate(75, [](CLI::App& app, GlobalOptions& g)
   sub->add_option("--method", o->method, "wiener (Tikhonov inverse, FFT) or rts (Kalman + RTS smoother)")->capture_default_str();
   sub->add_option("--lambda", o->lambda, "Tikhonov weight (default: |H|^2 at the band edge where the record meets 10x its noise floor)");
   sub->add_option("--noise", o->noise, "Sensor noise RMS, e.g. 20nm (default: estimated from the record's upper band)");
-  sub->add_option("--column", o->column, "Indicated height column (default z_indicated, else z)");
+  sub->add_option("--column", o->column, "Indicated height column (default z_indicated, else z); of an X3P surface: the x index");
+  add_profile_file_flags(sub, o->profile, false);  // X3P: --column N is the x index
   sub->add_option("--velocity", o->velocity, "Scan velocity for a file with x but no t column, e.g. 250mm/s");
   sub->callback([&g, o] { with_fields(compensate_field_flags(*o), [&] { compensate_run(g, *o); }); });
 });

@@ -8,6 +8,7 @@ namespace {
 
 struct ContactCliOptions {
   std::string surface, motion, velocity, amplitude, peak_to_valley, spacing, length, time_step;
+  ProfileFileFlags profile;  // --row, --column, --fill-gaps, --max-gap for --surface FILE.x3p
 };
 
 FieldFlags contact_field_flags(const ContactCliOptions& o) {
@@ -33,8 +34,8 @@ void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
   if (o.velocity.empty() == o.motion.empty())
     throw InputError("--velocity", o.velocity.empty() ? "(missing)" : o.velocity,
                      "give exactly one of --velocity (a uniform scan) and --motion");
-  const Surface s = !o.surface.empty() ? with_option("--surface", [&] { return parse_surface_spec(o.surface); })
-                                       : sine_surface(A, l);
+  if (o.surface.empty()) require_no_profile_file_flags(o.profile, "the sine of --amplitude and --spacing");
+  const Surface s = !o.surface.empty() ? load_surface_option(o.surface, o.profile) : sine_surface(A, l);
   ContactOptions opt;
   if (!o.length.empty()) opt.length_m = positive_quantity_option(o.length, Quantity::length, "--length");
   else if (!(s.length() > 0) && sine) opt.length_m = 10 * l;
@@ -124,6 +125,7 @@ const CommandRegistration reg_contact(45, [](CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand("contact",
                                  "Contact force along a scan, lift-off velocity on a sine, and free flights (stylus lift-off)");
   sub->add_option("--surface", o->surface, "Surface spec as for simulate (default: the sine of --amplitude and --spacing)");
+  add_profile_file_flags(sub, o->profile);
   sub->add_option("--amplitude", o->amplitude, "Sine semi-amplitude for the closed-form lift-off velocity, e.g. 40um");
   sub->add_option("--peak-to-valley", o->peak_to_valley, "The sine's height as peak-to-valley instead of --amplitude");
   sub->add_option("--spacing", o->spacing, "Sine spacing (wavelength), e.g. 2mm");

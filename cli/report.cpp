@@ -11,12 +11,14 @@ namespace {
 struct ReportOptions {
   std::string surface = "paper-arc", tolerance = "0.08um", max_velocity = "200mm/s", max_acceleration = "200mm/s^2",
               amplitude, spacing, measure = "form";
+  ProfileFileFlags profile;  // --row, --column, --fill-gaps, --max-gap for --surface FILE.x3p
 };
 
 const CommandRegistration reg_report(95, [](CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<ReportOptions>();
   auto* sub = app.add_subcommand("report", "One self-contained HTML report of every analysis (-o report.html)");
   sub->add_option("--surface", o->surface, "Surface to plan (as for plan/simulate)")->capture_default_str();
+  add_profile_file_flags(sub, o->profile);
   sub->add_option("--tolerance", o->tolerance, "Deviation tolerance")->capture_default_str();
   sub->add_option("--max-velocity", o->max_velocity, "Machine's maximum velocity")->capture_default_str();
   sub->add_option("--max-acceleration", o->max_acceleration, "Machine's maximum acceleration")->capture_default_str();
@@ -30,6 +32,7 @@ const CommandRegistration reg_report(95, [](CLI::App& app, GlobalOptions& g) {
     plot::check_plot_path((std::filesystem::path(g.output).parent_path() / "figure.svg").string(), "-o");
     ReportInput in;
     in.surface_spec = o->surface;
+    in.surface = load_surface_option(o->surface, o->profile);
     in.tolerance_m = positive_quantity_option(o->tolerance, Quantity::length, "--tolerance");
     in.max_velocity_m_s = positive_quantity_option(o->max_velocity, Quantity::velocity, "--max-velocity");
     in.max_acceleration_m_s2 = positive_quantity_option(o->max_acceleration, Quantity::acceleration, "--max-acceleration");

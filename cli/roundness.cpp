@@ -88,7 +88,7 @@ void print_text(const Probe& p, const ClosedProfile& c, const RoundnessInput& in
 void run(GlobalOptions& g, const RoundnessOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
   plot::check_plot_path(g.plot);
-  const ClosedProfile c = with_option("--surface", [&] { return parse_closed_profile_spec(o.surface); });
+  const ClosedProfile c = load_closed_profile_option(o.surface);
   RoundnessInput in;
   in.rotation = with_option("--motion", [&] { return parse_rotation_spec(o.motion, c.nominal_radius_m); });
   in.filter_upr = roundness_filter_option(o.filter);

@@ -195,7 +195,7 @@ ReportSummary build_report(const ReportInput& in) {
   if (in.measure == DeviationMeasure::amplitude)
     throw InputError("ReportInput.measure", to_string(in.measure),
                      "cannot be planned for, and the report keeps one measure throughout: use form or form_lag");
-  const Surface surf = parse_surface_spec(in.surface_spec);
+  const Surface surf = in.surface ? *in.surface : parse_surface_spec(in.surface_spec);
   const SampledProfile* prof = surf.sampled();
   std::optional<AmplitudeSpectrum> prof_spectrum;
   std::vector<ProfileWavelength> wl;

@@ -18,7 +18,10 @@ namespace scanbound {
 
 struct ReportInput {
   Probe probe;
-  std::string surface_spec = "paper-arc";  ///< what the plan is made for (as for `plan --surface`)
+  std::string surface_spec = "paper-arc";  ///< what the plan is made for (as for `plan --surface`); names it on the page
+  /// The surface of surface_spec, already loaded (a caller that reads FILE.x3p with a row, column or
+  /// gap options); none = parse_surface_spec(surface_spec).
+  std::optional<Surface> surface;
   double tolerance_m = 0.08e-6;            ///< deviation bound of the plan and the curve [m]
   double max_velocity_m_s = 0.2;           ///< v_max [m/s]
   double max_acceleration_m_s2 = 0.2;      ///< a_max [m/s^2]

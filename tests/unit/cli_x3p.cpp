@@ -4,6 +4,7 @@
 // pugixml and nettle's MD5 against the format.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <pugixml.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -274,5 +276,247 @@ TEST(CliX3P, RecordingAsX3P) {
   r = run_cli("spectrum " + (dir / "r.csv").string() + " --row 1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--row"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
+
+// ---- every command that takes a --surface or a recording, through the one helper in cli/common ----
+
+namespace {
+
+// A SUR of two rows in bindata/data.bin (float64): row 0 flat, row 1 z1; CX Increment `dx` and Offset
+// `x0` [m] (the profile axis; a recording's time axis), CY Increment 2e-6 m.
+fs::path write_two_rows(const fs::path& dir, const std::string& name, const std::vector<double>& z1, double dx, double x0) {
+  std::vector<double> v(z1.size(), 0.0);
+  v.insert(v.end(), z1.begin(), z1.end());
+  const std::string data = scanbound::test::le_bytes(v);
+  std::string xml = scanbound::test::x3p_main_xml(
+      "SUR", z1.size(), 2, "D",
+      "<DataLink><PointDataLink>bindata/data.bin</PointDataLink><MD5ChecksumPointData>" + scanbound::test::nettle_md5(data) +
+          "</MD5ChecksumPointData></DataLink>");
+  char cx[160];
+  std::snprintf(cx, sizeof cx, "<Increment>%.17g</Increment><Offset>%.17g</Offset>", dx, x0);
+  const std::string old = "<Increment>1e-6</Increment><Offset>0</Offset>";  // CX's, the first axis
+  xml.replace(xml.find(old), old.size(), cx);
+  const fs::path p = dir / name;
+  scanbound::test::write_bytes(p, scanbound::test::x3p_archive(xml, {{"bindata/data.bin", data}}));
+  return p;
+}
+
+// The same row as a CSV `header` (e.g. "x_m,z_m"), positions x0 + i dx as the reader computes them.
+fs::path write_row_csv(const fs::path& dir, const std::string& name, const std::string& header, const std::vector<double>& z,
+                       double dx, double x0) {
+  std::string text = header + "\n";
+  char buf[96];
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g\n", x0 + static_cast<double>(i) * dx, z[i]);
+    text += buf;
+  }
+  scanbound::test::write_text(dir / name, text);
+  return dir / name;
+}
+
+// Every number of a and b (at any depth) equal; strings are skipped (they name the input files).
+// Returns how many numbers were compared.
+std::size_t expect_same_numbers(const nlohmann::json& a, const nlohmann::json& b, const std::string& where = "") {
+  std::size_t n = 0;
+  if (a.is_number() && b.is_number()) {
+    EXPECT_EQ(a.get<double>(), b.get<double>()) << where;
+    return 1;
+  }
+  if (a.is_object() && b.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it)
+      if (b.contains(it.key())) n += expect_same_numbers(it.value(), b.at(it.key()), where + "." + it.key());
+    return n;
+  }
+  if (a.is_array() && b.is_array()) {
+    EXPECT_EQ(a.size(), b.size()) << where;
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) n += expect_same_numbers(a[i], b[i], where + "[" + std::to_string(i) + "]");
+    return n;
+  }
+  EXPECT_EQ(a.type(), b.type()) << where;
+  return 0;
+}
+
+// Row 1 of the surface: a 2 um sine of spacing 1 mm over 4 mm (401 points 10 um apart).
+std::vector<double> row_sine() {
+  std::vector<double> z(401);
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] = 2e-6 * std::sin(2 * std::numbers::pi * static_cast<double>(i) * 1e-5 / 1e-3);
+  return z;
+}
+
+struct RowFiles {
+  fs::path dir, x3p, csv;
+};
+RowFiles row_files(const std::string& tag) {
+  RowFiles f;
+  f.dir = scanbound::test::temp_dir("cli-x3p-" + tag);
+  f.x3p = write_two_rows(f.dir, "s.x3p", row_sine(), 1e-5, 0);
+  f.csv = write_row_csv(f.dir, "row1.csv", "x_m,z_m", row_sine(), 1e-5, 0);
+  return f;
+}
+
+// `command` with ARG replaced by "FILE.x3p --row 1" and by the row's CSV: the same numbers; without
+// --row: exit 2 naming --row.
+void expect_row_as_csv(const RowFiles& f, const std::string& command, std::size_t min_numbers = 1) {
+  auto with = [&](const std::string& arg) {
+    std::string c = command;
+    c.replace(c.find("ARG"), 3, arg);
+    return c;
+  };
+  const auto a = scanbound::test::run_json(with(scanbound::test::quote(f.x3p) + " --row 1"));
+  const auto b = scanbound::test::run_json(with(scanbound::test::quote(f.csv)));
+  EXPECT_GE(expect_same_numbers(a, b), min_numbers) << command;
+  const auto bad = run_cli(with(scanbound::test::quote(f.x3p)));
+  EXPECT_EQ(bad.exit_code, 2) << command << ": " << bad.err;
+  EXPECT_NE(bad.err.find("--row"), std::string::npos) << command << ": " << bad.err;
+}
+
+}  // namespace
+
+TEST(CliX3P, PlanTakesAnX3PRow) {
+  const RowFiles f = row_files("plan");
+  expect_row_as_csv(f, "plan --surface ARG --tolerance 0.2um --no-baselines --json", 3);
+  fs::remove_all(f.dir);
+}
+
+TEST(CliX3P, ReportTakesAnX3PRowWithTheSameFlags) {
+  const RowFiles f = row_files("report");
+  const std::string page = scanbound::test::quote(f.dir / "r.html");
+  expect_row_as_csv(f, "report --surface ARG --tolerance 0.2um --json -o " + page, 3);
+  // --fill-gaps and --max-gap are taken too (a value other than none/linear names the flag).
+  const auto bad = run_cli("report --surface " + scanbound::test::quote(f.x3p) + " --row 1 --fill-gaps cubic -o " + page);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--fill-gaps"), std::string::npos) << bad.err;
+  fs::remove_all(f.dir);
+}
+
+TEST(CliX3P, ContactTakesAnX3PRow) {
+  const RowFiles f = row_files("contact");
+  expect_row_as_csv(f, "contact --surface ARG --velocity 20mm/s --probe " +
+                           scanbound::test::quote(scanbound::test::source_path("examples/data/probe-contact.toml")) + " --json", 3);
+  fs::remove_all(f.dir);
+}
+
+TEST(CliX3P, SpectrumTakesAnX3PRowAsSurface) {
+  const RowFiles f = row_files("spectrum");
+  expect_row_as_csv(f, "spectrum --surface ARG --motion uniform:velocity=10mm/s --json", 2);
+  fs::remove_all(f.dir);
+}
+
+TEST(CliX3P, CompareTakesX3PScansAndSubtract) {
+  // The row against its own CSV: a zero difference, either way round, and as --subtract.
+  const RowFiles f = row_files("compare");
+  const std::string x3p = scanbound::test::quote(f.x3p), csv = scanbound::test::quote(f.csv);
+  auto j = scanbound::test::run_json("compare " + x3p + " " + csv + " --row 1 --no-align --json");
+  EXPECT_EQ(j["stats"]["max_abs_m"].get<double>(), 0.0);
+  j = scanbound::test::run_json("compare " + csv + " " + x3p + " --row 1 --no-align --json");
+  EXPECT_EQ(j["stats"]["max_abs_m"].get<double>(), 0.0);
+  j = scanbound::test::run_json("compare " + csv + " sine:amplitude=1um,spacing=3mm --subtract " + x3p + " --row 1 --no-align --json");
+  ASSERT_EQ(j.count("stats"), 1u);
+  // --column N is the X3P x index (a column along y of 2 points is too short for a scan, but read).
+  auto bad = run_cli("compare " + x3p + " " + csv + " --no-align");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--row"), std::string::npos) << bad.err;
+  bad = run_cli("compare " + csv + " " + csv + " --row 1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--row '1'"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("X3P files only"), std::string::npos) << bad.err;
+  fs::remove_all(f.dir);
+}
+
+TEST(CliX3P, CompensateTakesAnX3PRowWithVelocity) {
+  const RowFiles f = row_files("compensate");
+  expect_row_as_csv(f, "compensate ARG --velocity 10mm/s --probe paper-table1 --json", 3);
+  const auto bad = run_cli("compensate " + scanbound::test::quote(f.csv) + " --velocity 10mm/s --max-gap 1um");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--max-gap"), std::string::npos) << bad.err;
+  fs::remove_all(f.dir);
+}
+
+TEST(CliX3P, IdentifyTakesAnX3PRowAsTheRecording) {
+  // A free decay (tests/unit/free_decay_synth.hpp's closed form) as row 1 of a surface whose x axis is
+  // time: the same identification as its CSV t_s,z_m, and f_n, xi of the synthesis.
+  const auto dir = scanbound::test::temp_dir("cli-x3p-identify");
+  std::vector<double> z;
+  const double dt = 1 / (10 * 144.0);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, 3e-9);  // 80 dB below the 30 um decay
+  for (int i = 0; i < 1000; ++i) {
+    const double t = i * dt, wn = 2 * std::numbers::pi * 144, s = 0.0225 * wn, wd = wn * std::sqrt(1 - 0.0225 * 0.0225);
+    z.push_back(noise(rng) +
+                (t < 0.05 ? 30e-6 : 30e-6 * std::exp(-s * (t - 0.05)) * (std::cos(wd * (t - 0.05)) + s / wd * std::sin(wd * (t - 0.05)))));
+  }
+  const RowFiles f{dir, write_two_rows(dir, "d.x3p", z, dt, 0), write_row_csv(dir, "d.csv", "t_s,z_m", z, dt, 0)};
+  expect_row_as_csv(f, "identify ARG --json", 4);
+  const auto j = scanbound::test::run_json("identify " + scanbound::test::quote(f.x3p) + " --row 1 --json");
+  EXPECT_NEAR(j["natural_frequency_hz"].get<double>(), 144, 0.144);
+  EXPECT_NEAR(j["damping_ratio"].get<double>(), 0.0225, 0.0225 * 0.01);
+  fs::remove_all(dir);
+}
+
+TEST(CliX3P, RoundnessRefusesAnX3PFileSayingWhy) {
+  const RowFiles f = row_files("roundness");
+  const auto r = run_cli("roundness --surface " + scanbound::test::quote(f.x3p) + " --no-simulate");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--surface"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not a closed profile"), std::string::npos) << r.err;
+  fs::remove_all(f.dir);
+}
+
+TEST(CliX3P, ChannelMatrixFeedsIdentifySpectrumAndCompare) {
+  // [channels] with M = [[1e-5, 0, -2e-6], [0, 3e-6, 0], [2e-6, 4e-6, 1e-6]] m/V and n = [0, 3, 4]:
+  // by hand n/|n| . M = (0.8 * 2e-6, 0.6 * 3e-6 + 0.8 * 4e-6, 0.8 * 1e-6) = (1.6e-6, 5e-6, 8e-7) m/V.
+  // With D = 0.2 V and F = -1.25 V held, D and F add 5e-6 * 0.2 - 8e-7 * 1.25 = 0, so B = d / 1.6e-6
+  // carries the deflection d alone.
+  const auto dir = scanbound::test::temp_dir("cli-x3p-matrix");
+  const std::string probe = scanbound::test::quote(dir / "probe.toml");
+  scanbound::test::write_text(dir / "probe.toml",
+                              "[modal]\nnatural_frequency = \"144 Hz\"\ndamping_ratio = 0.0225\n"
+                              "[channels]\nnames = [\"B\", \"D\", \"F\"]\nunit = \"V\"\n"
+                              "coefficients = [[1e-5, 0, -2e-6], [0, 3e-6, 0], [2e-6, 4e-6, 1e-6]]\nnormal = [0, 3, 4]\n");
+  char buf[128];
+  // identify: a free decay (f_n 144 Hz, xi 0.0225) on the channels, and the same d as one channel.
+  std::string ch = "t_s,B_V,D_V,F_V\n", one = "t_s,z_m\n";
+  const double dt = 1 / 1440.0, wn = 2 * std::numbers::pi * 144, sg = 0.0225 * wn, wd = wn * std::sqrt(1 - 0.0225 * 0.0225);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0, 3e-9);
+  for (int i = 0; i < 1000; ++i) {
+    const double t = i * dt, u = t - 0.05;
+    const double d = noise(rng) + (u < 0 ? 30e-6 : 30e-6 * std::exp(-sg * u) * (std::cos(wd * u) + sg / wd * std::sin(wd * u)));
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g,0.2,-1.25\n", t, d / 1.6e-6);
+    ch += buf;
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g\n", t, d);
+    one += buf;
+  }
+  scanbound::test::write_text(dir / "decay_ch.csv", ch);
+  scanbound::test::write_text(dir / "decay.csv", one);
+  const auto a = scanbound::test::run_json("identify " + scanbound::test::quote(dir / "decay_ch.csv") + " --probe " + probe + " --json");
+  const auto b = scanbound::test::run_json("identify " + scanbound::test::quote(dir / "decay.csv") + " --json");
+  EXPECT_NEAR(a["natural_frequency_hz"].get<double>(), b["natural_frequency_hz"].get<double>(), 1e-6);
+  EXPECT_NEAR(a["damping_ratio"].get<double>(), b["damping_ratio"].get<double>(), 1e-8);
+  EXPECT_NEAR(a["natural_frequency_hz"].get<double>(), 144, 0.144);
+  // spectrum: 0.1 V on B and 0.2 V on F at 50 Hz, in phase: 1.6e-6 * 0.1 + 8e-7 * 0.2 = 0.32 um.
+  std::string tone = "t_s,B_V,D_V,F_V\n";
+  for (int i = 0; i < 2000; ++i) {
+    const double t = i / 1000.0, s = std::sin(2 * std::numbers::pi * 50 * t);
+    std::snprintf(buf, sizeof buf, "%.6f,%.12f,0.2,%.12f\n", t, 0.1 * s, 0.2 * s);
+    tone += buf;
+  }
+  scanbound::test::write_text(dir / "tone.csv", tone);
+  const auto s = scanbound::test::run_json("spectrum " + scanbound::test::quote(dir / "tone.csv") + " --probe " + probe + " --json");
+  EXPECT_NEAR(s["dominant_amplitude_m"].get<double>(), 0.32e-6, 0.32e-9);
+  EXPECT_NEAR(s["dominant_frequency_hz"].get<double>(), 50, 1e-3);
+  // compare: a profile on the channels against the same heights as x_m,z_m.
+  std::string prof = "x_mm,B_V,D_V,F_V\n";
+  const auto z = row_sine();
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g,0.2,-1.25\n", static_cast<double>(i) * 1e-2, z[i] / 1.6e-6);
+    prof += buf;
+  }
+  scanbound::test::write_text(dir / "prof_ch.csv", prof);
+  const auto ref = write_row_csv(dir, "ref.csv", "x_m,z_m", z, 1e-5, 0);
+  const auto c = scanbound::test::run_json("compare " + scanbound::test::quote(dir / "prof_ch.csv") + " " +
+                                           scanbound::test::quote(ref) + " --probe " + probe + " --no-align --json");
+  EXPECT_LT(c["stats"]["max_abs_m"].get<double>(), 1e-15);
   fs::remove_all(dir);
 }
