@@ -61,9 +61,7 @@ Signal load_signal(const GlobalOptions& g, const SpectrumCliOptions& o) {
     throw InputError(o.surface.empty() ? "--surface" : "--motion", "(missing)",
                      "is required with --surface/--motion: give both, e.g. --surface paper-sine "
                      "--motion uniform:velocity=30mm/s");
-  ProfileFileFlags pf = o.profile;
-  pf.column = o.column;
-  const Surface s = load_surface_option(o.surface, pf);
+  const Surface s = load_surface_option(o.surface, x3p_flags_with_column(o.profile, o.column));
   double length = o.length.empty() ? s.length() : positive_quantity_option(o.length, Quantity::length, "--length");
   if (!(length > 0))
     throw InputError("--length", o.length.empty() ? "(missing)" : o.length,

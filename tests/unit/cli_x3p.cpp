@@ -14,6 +14,7 @@
 #include <pugixml.hpp>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "support.hpp"
@@ -382,7 +383,17 @@ TEST(CliX3P, PlanTakesAnX3PRow) {
 TEST(CliX3P, ReportTakesAnX3PRowWithTheSameFlags) {
   const RowFiles f = row_files("report");
   const std::string page = scanbound::test::quote(f.dir / "r.html");
-  expect_row_as_csv(f, "report --surface ARG --tolerance 0.2um --json -o " + page, 3);
+  // One report (gnuplot makes it slow): the row's content is the 2 um sine of spacing 1 mm it was
+  // written with (the spectrum's peak read at the profile's resolution: 0.2 % on the wavelength).
+  const auto j = scanbound::test::run_json("report --surface " + scanbound::test::quote(f.x3p) + " --row 1 --tolerance 0.2um --json -o " + page);
+  ASSERT_FALSE(j["dominant_wavelengths"].empty());
+  EXPECT_NEAR(j["dominant_wavelengths"][0]["wavelength_m"].get<double>(), 1e-3, 2e-6);
+  EXPECT_NEAR(j["dominant_wavelengths"][0]["amplitude_m"].get<double>(), 2e-6, 2e-8);
+  EXPECT_EQ(j["plan_status"], "ok");
+  auto norow = run_cli("report --surface " + scanbound::test::quote(f.x3p) + " -o " + scanbound::test::quote(f.dir / "n.html"));
+  EXPECT_EQ(norow.exit_code, 2);
+  EXPECT_NE(norow.err.find("--row"), std::string::npos) << norow.err;
+  EXPECT_FALSE(fs::exists(f.dir / "n.html"));
   // --fill-gaps and --max-gap are taken too (a value other than none/linear names the flag).
   const auto bad = run_cli("report --surface " + scanbound::test::quote(f.x3p) + " --row 1 --fill-gaps cubic -o " + page);
   EXPECT_EQ(bad.exit_code, 2);
@@ -407,13 +418,13 @@ TEST(CliX3P, CompareTakesX3PScansAndSubtract) {
   // The row against its own CSV: a zero difference, either way round, and as --subtract.
   const RowFiles f = row_files("compare");
   const std::string x3p = scanbound::test::quote(f.x3p), csv = scanbound::test::quote(f.csv);
+  // (zero up to the rounding of the common grid's interpolation: 1e-18 m against heights of 2e-6 m)
   auto j = scanbound::test::run_json("compare " + x3p + " " + csv + " --row 1 --no-align --json");
-  EXPECT_EQ(j["stats"]["max_abs_m"].get<double>(), 0.0);
+  EXPECT_LT(j["stats"]["max_abs_m"].get<double>(), 1e-18);
   j = scanbound::test::run_json("compare " + csv + " " + x3p + " --row 1 --no-align --json");
-  EXPECT_EQ(j["stats"]["max_abs_m"].get<double>(), 0.0);
+  EXPECT_LT(j["stats"]["max_abs_m"].get<double>(), 1e-18);
   j = scanbound::test::run_json("compare " + csv + " sine:amplitude=1um,spacing=3mm --subtract " + x3p + " --row 1 --no-align --json");
   ASSERT_EQ(j.count("stats"), 1u);
-  // --column N is the X3P x index (a column along y of 2 points is too short for a scan, but read).
   auto bad = run_cli("compare " + x3p + " " + csv + " --no-align");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--row"), std::string::npos) << bad.err;
@@ -518,5 +529,44 @@ TEST(CliX3P, ChannelMatrixFeedsIdentifySpectrumAndCompare) {
   const auto c = scanbound::test::run_json("compare " + scanbound::test::quote(dir / "prof_ch.csv") + " " +
                                            scanbound::test::quote(ref) + " --probe " + probe + " --no-align --json");
   EXPECT_LT(c["stats"]["max_abs_m"].get<double>(), 1e-15);
+  fs::remove_all(dir);
+}
+
+TEST(CliX3P, EveryMalformedFileIsExit2AndWritesNothing) {
+  // The list through the program: missing data.bin, a link outside the container, a data.bin
+  // of the wrong size, an unknown DataType, an entity bomb, deep nesting, and a tilting Rotation.
+  const auto dir = scanbound::test::temp_dir("cli-x3p-malformed");
+  namespace t = scanbound::test;
+  const std::string data = t::le_bytes(std::vector<double>{1e-6, 2e-6, 3e-6});
+  auto link = [&](const std::string& target) {
+    return t::x3p_main_xml("PRF", 3, 1, "D", "<DataLink><PointDataLink>" + target + "</PointDataLink></DataLink>");
+  };
+  const std::string list = datums({1e-6, 2e-6, 3e-6});
+  std::string bomb = t::x3p_main_xml("PRF", 3, 1, "D", list);
+  bomb.insert(bomb.find('\n') + 1, "<!DOCTYPE z [<!ENTITY a \"aaaaaaaaaa\"><!ENTITY b \"&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;\">]>\n");
+  std::string deep = t::x3p_main_xml("PRF", 3, 1, "D", list);
+  std::string nest;
+  for (int i = 0; i < 100; ++i) nest = "<a>" + nest + "</a>";
+  deep.insert(deep.find("<Record4>"), nest);
+  std::string tilt = t::x3p_main_xml("PRF", 3, 1, "D", list);
+  tilt.insert(tilt.find("</Axes>"), "<Rotation><r11>0.8</r11><r12>0</r12><r13>0.6</r13><r21>0</r21><r22>1</r22><r23>0</r23>"
+                                    "<r31>-0.6</r31><r32>0</r32><r33>0.8</r33></Rotation>");
+  const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
+      {"nodata.x3p", t::x3p_archive(link("bindata/data.bin")), "is missing from the archive"},
+      {"outside.x3p", t::x3p_archive(link("../data.bin"), {{"../data.bin", data}}), "inside the container"},
+      {"size.x3p", t::x3p_archive(link("bindata/data.bin"), {{"bindata/data.bin", data.substr(0, 16)}}), "disagrees with main.xml"},
+      {"type.x3p", t::x3p_archive(t::x3p_main_xml("PRF", 3, 1, "Z", list)), "not a known DataType"},
+      {"bomb.x3p", t::x3p_archive(bomb), "has a DOCTYPE"},
+      {"deep.x3p", t::x3p_archive(deep), "deeper than 64 levels"},
+      {"tilt.x3p", t::x3p_archive(tilt), "tilts the heights"}};
+  for (const auto& [name, bytes, msg] : cases) {
+    t::write_bytes(dir / name, bytes);
+    const auto out = dir / "out.csv";
+    const auto r = run_cli("convert " + (dir / name).string() + " " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(msg), std::string::npos) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << name;
+  }
   fs::remove_all(dir);
 }
