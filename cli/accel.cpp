@@ -4,6 +4,7 @@
 #include "scanbound/analysis.hpp"
 
 #include "common.hpp"
+#include "progress.hpp"
 #include "scanbound/plot.hpp"
 
 namespace scanbound::cli {
@@ -55,8 +56,12 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
   std::tie(in.first_peak, in.last_peak) = parse_peaks(o.peaks);
   if (!o.length.empty()) in.length_m = positive_quantity_option(o.length, Quantity::length, "--length");
   if (!o.time_step.empty()) in.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
+  in.threads = g.threads;
   const Probe p = g.load_probe();
+  ProgressLine progress("accel");
+  in.progress = progress.callback();
   const auto pts = acceleration_amplitude_curve(p, in);
+  progress.finish();
   if (!g.plot.empty()) plot::render(plot::accel_figure(p, in, pts), g.plot, {g.keep_plot_script});
 
   if (!g.output.empty()) {

@@ -25,6 +25,7 @@ struct GlobalOptions {
   std::string output;                  // -o FILE (series as CSV, or a probe/plan file)
   std::string plot;                    // --plot FILE.svg|png|pdf
   bool keep_plot_script = false;       // --keep-plot-script
+  unsigned threads = 0;                // --threads N: threads of sweeps and plans [1]; 0 = hardware concurrency
   int exit_code = exit_ok;             // set by a command whose status is not ok
   std::string command_line;            // the command as typed (recorded by `report`)
 

@@ -7,6 +7,7 @@
 #include "scanbound/deviation.hpp"
 
 #include "common.hpp"
+#include "progress.hpp"
 #include "scanbound/plot.hpp"
 
 namespace scanbound::cli {
@@ -55,7 +56,10 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   in.points = static_cast<std::size_t>(o.points);
   in.tolerance_m = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   in.measure = parse_measure(o.measure);
+  in.threads = g.threads;
   const Probe p = g.load_probe();
+  ProgressLine progress("curve");
+  in.progress = progress.callback(0, o.transient ? 0.05 : 1);
   const CurveResult r = velocity_amplitude_curve(p, in);
   // --coverage k: the worst case over the box [f_n +- k u(f_n)] x [xi +- k u(xi)] (bounds.hpp).
   std::optional<ParameterBox> box;
@@ -80,7 +84,8 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
   plot::TransientCurve tr;
   if (o.transient)
     tr = plot::transient_curve(p, in.amplitude_m, in.spacing_m, lo, hi, std::min<std::size_t>(in.points, 80),
-                               o.transient_periods);
+                               o.transient_periods, g.threads, progress.callback(0.05, 1));
+  progress.finish();
   if (!g.plot.empty()) {
     const auto fig = o.transient ? plot::transient_figure(p, in.amplitude_m, in.spacing_m,
                                                           {lo, lo + (hi - lo) / 3, lo + 2 * (hi - lo) / 3, hi},

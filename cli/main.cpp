@@ -74,6 +74,10 @@ int main(int argc, char** argv) {
   app.add_option("--plot", global.plot, "Write a figure (.svg, .png or .pdf)");
   app.add_flag("--keep-plot-script", global.keep_plot_script,
                "Keep the gnuplot script and data next to the figure");
+  app.add_option("--threads", global.threads,
+                 "Threads for sweeps, plans and long simulations (default: all cores; 1 = serial, for reproducible "
+                 "timing). Results do not depend on it")
+      ->check(CLI::Range(1u, 1024u));
   app.set_version_flag("--version", std::string("scanbound ") + scanbound::version_string);
 
   // An empty output name is an error, not "no output" (CLI11 would take "" as a value and the

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "common.hpp"
+#include "progress.hpp"
 #include "plan_closed.hpp"
 #include "scanbound/plot.hpp"
 #include "scanbound/filter.hpp"
@@ -232,7 +233,11 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   const Surface s = load_surface_option(o.surface, o.profile);
   const Probe p = g.load_probe();
   if (o.tip_radius.empty() && p.tip_radius_m) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
+  in.threads = g.threads;
+  ProgressLine progress("plan");
+  in.progress = progress.callback();
   const PlanResult r = with_fields(plan_flags(), [&] { return plan_scan(p, s, in); });
+  progress.finish();
   const bool have_plan = r.status != PlanStatus::infeasible && r.x_m.size() >= 2;
   if (have_plan && !g.output.empty()) write_plan_csv(g.output, p, o.surface, in, r);
   if (!o.filtered_output.empty() && r.surface.sampled()) {

@@ -1,5 +1,6 @@
 // scanbound report -o report.html: one self-contained HTML page with every analysis (src/report.cpp).
 #include "common.hpp"
+#include "progress.hpp"
 #include <filesystem>
 
 #include "scanbound/plot.hpp"
@@ -42,7 +43,11 @@ const CommandRegistration reg_report(95, [](CLI::App& app, GlobalOptions& g) {
     in.command_line = g.command_line;
     for (const auto& f : plan_flags()) in.field_names.emplace_back(f.field, f.flag);
     in.probe = g.load_probe();
+    in.threads = g.threads;
+    ProgressLine progress("report");
+    in.progress = progress.callback();
     const auto r = build_report(in);
+    progress.finish();
     write_file_atomic(g.output, r.html);
     if (r.plan_status != PlanStatus::ok) g.exit_code = exit_status;  // as plan: the report is written, the plan is not ok
     if (g.json) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common.hpp"
+#include "progress.hpp"
 #include "scanbound/motion.hpp"
 #include "scanbound/analysis.hpp"
 #include "scanbound/plot.hpp"
@@ -157,8 +158,12 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
   for (std::size_t i = 0; i < points; ++i)
     in.velocities_m_s.push_back(points == 1 ? vlo : vlo + (vhi - vlo) * static_cast<double>(i) / static_cast<double>(points - 1));
   in.window = parse_window(o.window);
+  in.threads = g.threads;
   const Probe p = g.load_probe();
+  ProgressLine progress("spectrum");
+  in.progress = progress.callback();
   const SweepResult r = spectrum_sweep(p, in);
+  progress.finish();
 
   if (!g.output.empty()) {
     write_points_csv<SweepPoint>(g.output, r.points, sweep_point_fields());

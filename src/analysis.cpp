@@ -6,8 +6,10 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <mutex>
 #include <numbers>
 
+#include "detail/parallel.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/motion.hpp"
@@ -72,13 +74,19 @@ std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const Accel
                      "must be two period indices FIRST,LAST with 1 <= FIRST < LAST");
   const Surface surf = sine_surface(in.amplitude_m, in.spacing_m);
   const double length = in.length_m.value_or(in.last_peak * in.spacing_m);
-  std::vector<AccelPoint> out;
-  for (double a : in.accelerations_m_s2) {
+  // One simulated scan per acceleration, each written to its own slot (detail/parallel.hpp): the
+  // threaded curve is the serial one bit for bit, and an error is the one of the first acceleration
+  // that fails, as in the serial loop.
+  std::vector<AccelPoint> out(in.accelerations_m_s2.size());
+  detail::parallel_for(out.size(), in.threads, [&](std::size_t ia) {
+    const double a = in.accelerations_m_s2[ia];
     require_positive(a, Quantity::acceleration, "AccelInput.accelerations_m_s2");
     Motion m = accel_motion(a, in.velocity_m_s);
     SimulationOptions opt;
     opt.length_m = length;
     opt.time_step_s = in.time_step_s;
+    // (SimulationOptions gains a `threads` field in the streaming work: set it to 1 here, the
+    // accelerations being the parallel unit.)
     SimulationResult r = simulate(p, surf, m, opt);
     AccelPoint pt;
     pt.acceleration_m_s2 = a;
@@ -91,8 +99,8 @@ std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const Accel
     const auto& l = pt.all_peaks[static_cast<std::size_t>(in.last_peak - 1)];
     pt.peaks = {f, l};
     pt.delta_amplitude_m = l.indicated_height_m - f.indicated_height_m;
-    out.push_back(std::move(pt));
-  }
+    out[ia] = std::move(pt);
+  }, in.progress);
   return out;
 }
 
@@ -162,12 +170,19 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
   require_evaluations(total_steps, in.limits, "SweepInput.velocities_m_s",
                       fmt::format("{} velocities", in.velocities_m_s.size()), "simulation steps",
                       "give fewer velocities, fewer SweepInput.periods or higher velocities");
-  for (std::size_t iv = 0; iv < plan.size(); ++iv) {
+  // One simulated scan and two spectra per velocity, each written to its own slot (detail/parallel.hpp):
+  // the threaded sweep is the serial one bit for bit. The progress counts simulated steps, not points
+  // (a slow velocity's scan is many times a fast one's).
+  r.points.resize(plan.size());
+  double steps_done = 0;  // under progress_mutex
+  std::mutex progress_mutex;
+  detail::parallel_for(plan.size(), in.threads, [&](std::size_t iv) {
     const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
     const auto [dt, skip, steps_per_window, per_period] = plan[iv];
     SimulationOptions so;
     so.time_step_s = dt;
     so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
+    // (SimulationOptions.threads, when it exists: 1 here, the velocities being the parallel unit.)
     const SimulationResult sim = simulate(p, surf, uniform_motion(v), so);
     const auto& S = sim.series;
     const std::size_t n0 = std::min(skip, S.z_m.size() - 1);
@@ -189,8 +204,13 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
     pt.samples = zm.size();
     pt.steps_per_period = static_cast<std::size_t>(per_period);
     pt.time_step_s = sim.time_step_s;
-    r.points.push_back(pt);
-  }
+    r.points[iv] = pt;
+    if (in.progress) {  // under the lock: the fractions reported rise
+      std::lock_guard lock(progress_mutex);
+      steps_done += static_cast<double>(skip + steps_per_window);
+      in.progress(std::min(1.0, steps_done / total_steps));
+    }
+  });
   return r;
 }
 

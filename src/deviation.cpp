@@ -5,11 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <system_error>
-#include <thread>
 #include <vector>
 
 #include "detail/huge_pages.hpp"
+#include "detail/parallel.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/units.hpp"
 
@@ -237,30 +236,15 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
   auto point = [&](std::size_t i) {
     return steady_point(wn, xi, in.amplitude_m, in.spacing_m, in.velocity_min_m_s + dv * static_cast<double>(i));
   };
-  // The points are independent: a large curve is split over the hardware threads. Every point is
+  // The points are independent: a large curve is split over the threads in blocks of 2^16 points
+  // (a point costs ~50 ns: one task per point would cost more than it computes). Every point is
   // computed by the same code whatever the split, so the result does not depend on it.
-  constexpr std::size_t min_points_per_thread = std::size_t{1} << 16;
-  const std::size_t threads =
-      std::min<std::size_t>({std::max(1u, std::thread::hardware_concurrency()), 8, n / min_points_per_thread});
-  if (threads <= 1) {
-    for (std::size_t i = 0; i < n; ++i) r.points.push_back(point(i));  // each point written once
-  } else {
-    r.points.resize(n);
-    auto fill = [&](std::size_t a, std::size_t b) {
-      for (std::size_t i = a; i < b; ++i) r.points[i] = point(i);
-    };
-    const std::size_t chunk = (n + threads - 1) / threads;
-    std::size_t done = chunk;  // [0, chunk) is this thread's part
-    {
-      std::vector<std::jthread> pool;
-      try {
-        for (std::size_t a = chunk; a < n; a += chunk, done = a) pool.emplace_back(fill, a, std::min(n, a + chunk));
-      } catch (const std::system_error&) {  // no more threads: this thread computes the rest
-      }
-      fill(0, chunk);
-      if (done < n) fill(done, n);
-    }  // joins
-  }
+  constexpr std::size_t block = std::size_t{1} << 16;
+  const std::size_t blocks = (n + block - 1) / block;
+  r.points.resize(n);  // CurvePoint's constructor writes nothing: no serial zeroing
+  detail::parallel_for(blocks, in.threads, [&](std::size_t b) {
+    for (std::size_t i = b * block, e = std::min(n, i + block); i < e; ++i) r.points[i] = point(i);
+  }, in.progress);
   r.resonance_velocity_m_s = resonance_velocity(p, in.spacing_m);
   r.allowable = allowable_velocity(p, in.measure, in.amplitude_m, in.spacing_m, in.tolerance_m);
   // Stages, clipped to the curve's range: I [v_min, v_allow], II [v_allow, v_res], III [v_res, v_max].
@@ -381,6 +365,15 @@ TransientMax transient_max(const Probe& p, double A, double l, double v, int per
   return out;
 }
 
+std::vector<TransientMax> transient_maxima(const Probe& p, double A, double l, const std::vector<double>& velocities,
+                                           int periods, unsigned threads, const ProgressCallback& progress) {
+  // Each velocity's maximum is its own closed-form scan (transient_max): one task per velocity, each
+  // written to its slot, so the threaded result is the serial one bit for bit.
+  std::vector<TransientMax> out(velocities.size());
+  detail::parallel_for(velocities.size(), threads,
+                       [&](std::size_t i) { out[i] = transient_max(p, A, l, velocities[i], periods); }, progress);
+  return out;
+}
 
 double sine_response_from_rest(const Probe& p, double A, double w, double t) {
   validate(p);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -18,12 +19,13 @@
 namespace scanbound {
 
 namespace {
-std::string trim(std::string_view s) {
+std::string_view trim_view(std::string_view s) {
   size_t b = 0, e = s.size();
   while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
   while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return std::string(s.substr(b, e - b));
+  return s.substr(b, e - b);
 }
+std::string trim(std::string_view s) { return std::string(trim_view(s)); }
 
 std::vector<std::string> split(const std::string& line, char sep) {
   std::vector<std::string> out;
@@ -94,35 +96,35 @@ std::string CsvTable::comment_value(const std::string& key) const {
   return {};
 }
 
+// One pass over the text with string views: no copy of the text, no string per line or per cell
+// (a 1e7-row profile is 2e7 cells); numbers by std::from_chars. The column vectors are reserved for
+// the number of line breaks (an upper bound of the rows).
 CsvTable parse_csv(const std::string& text, const std::string& origin) {
-  // Line endings: LF, CRLF, and the CR alone of old Mac files (a CR not followed by LF ends a line).
-  std::string normalized;
-  const std::string* body = &text;
-  if (text.find('\r') != std::string::npos) {
-    normalized = text;
-    for (std::size_t i = 0; i < normalized.size(); ++i)
-      if (normalized[i] == '\r' && (i + 1 == normalized.size() || normalized[i + 1] != '\n')) normalized[i] = '\n';
-    body = &normalized;
-  }
-  std::istringstream in(*body);
-  std::string line;
-  size_t lineno = 0;
   CsvTable table;
   bool have_header = false;
-  while (std::getline(in, line)) {
+  const std::size_t line_breaks = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  const char* pos = text.data();
+  const char* const end = text.data() + text.size();
+  size_t lineno = 0;
+  while (pos < end) {
+    // Line endings: LF, CRLF, and the CR alone of old Mac files (a CR not followed by LF ends a line).
+    const char* eol = pos;
+    while (eol < end && *eol != '\n' && *eol != '\r') ++eol;
+    std::string_view line(pos, static_cast<std::size_t>(eol - pos));
+    pos = eol;
+    if (pos < end && *pos++ == '\r' && pos < end && *pos == '\n') ++pos;  // past LF, CR or CRLF
     ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (lineno == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // UTF-8 byte-order mark
-    std::string t = trim(line);
+    if (lineno == 1 && line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);  // UTF-8 byte-order mark
+    const std::string_view t = trim_view(line);
     if (t.empty()) continue;
     if (t[0] == '#') {
-      table.comments.push_back(trim(std::string_view(t).substr(1)));
+      table.comments.push_back(trim(t.substr(1)));
       continue;
     }
-    auto cells = split(t, ',');
     if (!have_header) {
+      const auto cells = split(std::string(t), ',');
       if (const auto sep = t.find_first_of(";\t"); sep != std::string::npos && cells.size() == 1)
-        throw InputError(origin, t,
+        throw InputError(origin, std::string(t),
                          fmt::format("has its columns separated by {}: separate them by commas, e.g. x_mm,z_um",
                                      t[sep] == ';' ? "semicolons" : "tabs"));
       // The header must name every column with a unit.
@@ -130,42 +132,47 @@ CsvTable parse_csv(const std::string& text, const std::string& origin) {
         double dummy;
         auto [p, ec] = std::from_chars(c.data(), c.data() + c.size(), dummy);
         if (ec == std::errc() && !c.empty())
-          throw InputError(origin, t,
+          throw InputError(origin, std::string(t),
                            "has no header: the first line must name the columns with units, e.g. "
                            "x_mm,z_um or t_s,z_um");
         auto [name, unit] = split_header(c);
         if (name.empty() || unit.empty())
-          throw InputError(origin, t,
+          throw InputError(origin, std::string(t),
                            fmt::format("has a header cell '{}' without a unit: name each column "
                                        "with its unit, e.g. x_mm,z_um or t_s,z_um",
                                        c));
         for (const auto& prev : table.columns)
           if (prev.name == name)
-            throw InputError(origin, t,
+            throw InputError(origin, std::string(t),
                              fmt::format("names the column '{}' twice ('{}' and '{}'): give each column its own name",
                                          name, prev.header, c));
         table.columns.push_back({name, unit, {}, c});
+        table.columns.back().values.reserve(line_breaks);
       }
       have_header = true;
       continue;
     }
-    if (cells.size() != table.columns.size())
-      throw InputError(origin, t,
-                       fmt::format("line {} has {} cells; the header has {} columns", lineno,
-                                   cells.size(), table.columns.size()));
-    for (size_t i = 0; i < cells.size(); ++i) {
-      const std::string& c = cells[i];
+    const std::size_t cells = static_cast<std::size_t>(std::count(t.begin(), t.end(), ',')) + 1;
+    if (cells != table.columns.size())
+      throw InputError(origin, std::string(t),
+                       fmt::format("line {} has {} cells; the header has {} columns", lineno, cells,
+                                   table.columns.size()));
+    std::size_t from = 0;
+    for (size_t i = 0; i < cells; ++i) {
+      const std::size_t comma = std::min(t.find(',', from), t.size());
+      const std::string_view c = trim_view(t.substr(from, comma - from));
+      from = comma + 1;
       double v = 0;
       const char* b = c.data();
       const char* e = c.data() + c.size();
       if (b != e && *b == '+') ++b;
       auto [p, ec] = std::from_chars(b, e, v);
       if (ec != std::errc() || p != e || c.empty())
-        throw InputError(origin, c,
+        throw InputError(origin, std::string(c),
                          fmt::format("line {}, column '{}': cell is not a number", lineno,
                                      table.columns[i].name));
       if (!std::isfinite(v))
-        throw InputError(origin, c,
+        throw InputError(origin, std::string(c),
                          fmt::format("line {}, column '{}': cell is not finite (NaN or inf)", lineno,
                                      table.columns[i].name));
       table.columns[i].values.push_back(v);

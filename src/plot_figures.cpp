@@ -217,15 +217,15 @@ Figure curve_family_figure(const Probe& p, const std::vector<CurveInput>& inputs
 }
 
 TransientCurve transient_curve(const Probe& p, double A, double l, double v0, double v1, std::size_t points,
-                               int periods) {
+                               int periods, unsigned threads, const ProgressCallback& progress) {
   if (points < 2) throw InputError("points", std::to_string(points), "must be >= 2");
   TransientCurve c;
   for (std::size_t i = 0; i < points; ++i) {
     const double v = v0 + (v1 - v0) * static_cast<double>(i) / static_cast<double>(points - 1);
     c.velocity_m_s.push_back(v);
-    c.transient.push_back(transient_max(p, A, l, v, periods));
     c.steady_deviation_m.push_back(steady_deviation(p, DeviationMeasure::amplitude, A, two_pi * v / l));
   }
+  c.transient = transient_maxima(p, A, l, c.velocity_m_s, periods, threads, progress);  // the costly part, threaded
   return c;
 }
 

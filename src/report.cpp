@@ -255,6 +255,12 @@ ReportSummary build_report(const ReportInput& in) {
   ci.velocity_max_m_s = std::max(in.max_velocity_m_s, std::isfinite(vres) ? 1.6 * vres : in.max_velocity_m_s);
   ci.points = 1500;
   ci.measure = in.measure;
+  ci.threads = in.threads;
+  // Progress: the sections' shares of a typical report's time (the spectra and the plan dominate).
+  auto stage_progress = [&](double from, double to) -> ProgressCallback {
+    if (!in.progress) return {};
+    return [&in, from, to](double f) { in.progress(from + (to - from) * f); };
+  };
   const auto cr = velocity_amplitude_curve(p, ci);
   pg.p(fmt::format("Sine of semi-amplitude {} and spacing {} (from {}), tolerance {} on the {} deviation.", L(A), L(l),
                    sine.origin, L(in.tolerance_m), measure));
@@ -273,6 +279,8 @@ ReportSummary build_report(const ReportInput& in) {
                            in.max_acceleration_m_s2};
   // The scans run at the allowable velocity: a tolerance so tight that they would be too long to
   // simulate (bounded work) leaves this section without its figure, not the report without its plan.
+  ai.threads = in.threads;
+  ai.progress = stage_progress(0.02, 0.25);
   std::vector<AccelPoint> ap;
   std::string accel_refused;
   try {
@@ -300,6 +308,8 @@ ReportSummary build_report(const ReportInput& in) {
   si.amplitude_m = A;
   si.spacing_m = l;
   for (int i = 0; i < 40; ++i) si.velocities_m_s.push_back(ci.velocity_max_m_s * (i + 1) / 40.0);
+  si.threads = in.threads;
+  si.progress = stage_progress(0.25, 0.6);
   const auto sw = spectrum_sweep(p, si);
   pg.figure(plot::sweep_figure(p, si, sw, "Spectrum against velocity"),
             fmt::format("Dominant frequency of the simulated response follows v/l ({:.4g} Hz at {}); its amplitude peaks "
@@ -314,6 +324,8 @@ ReportSummary build_report(const ReportInput& in) {
   pi.max_velocity_m_s = in.max_velocity_m_s;
   pi.max_acceleration_m_s2 = in.max_acceleration_m_s2;
   if (in.surface_spec == "paper-arc") pi.published = paper_arc_published_strategy();
+  pi.threads = in.threads;
+  pi.progress = stage_progress(0.6, 0.98);
   const PlanResult pr = plan_scan(p, surf, pi);
   auto named = [&](const std::string& text) { return rename_fields(text, in.field_names); };
   auto bl = [](const std::optional<Baseline>& b) {

@@ -35,6 +35,9 @@ struct AccelInput {
   int last_peak = 5;
   std::optional<double> length_m;     ///< scan length [m]; none = until last_peak periods are covered
   std::optional<double> time_step_s;  ///< [s]; none = automatic (choose_time_step)
+  unsigned threads = 0;               ///< threads [1] over which the accelerations are split: 0 = the hardware
+                                      ///< concurrency, 1 = serial; the result does not depend on it (bit-identical)
+  ProgressCallback progress;          ///< fraction of the accelerations done [1], for a progress display; empty = none
 };
 struct AccelPoint {
   double acceleration_m_s2;       ///< [m/s^2]
@@ -57,6 +60,9 @@ struct SweepInput {
                                        ///< (8e-5 at 200); where that would exceed 1e-3 of the deviation A|H - 1|
                                        ///< (low speeds), N is raised to pi / sqrt(3e-3 |H - 1|/|H|)
   WorkLimits limits;                   ///< the simulated steps over all velocities must fit limits.max_evaluations
+  unsigned threads = 0;               ///< threads [1] over which the velocities are split: 0 = the hardware
+                                      ///< concurrency, 1 = serial; the result does not depend on it (bit-identical)
+  ProgressCallback progress;          ///< fraction of the velocities done [1], for a progress display; empty = none
 };
 struct SweepPoint {
   double velocity_m_s = 0;                   ///< v [m/s]

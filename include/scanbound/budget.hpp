@@ -4,6 +4,7 @@
 // estimate, the limit and how to shrink the request: a user never meets std::bad_alloc or a run that
 // does not end. Inputs that can ask for much work carry a WorkLimits (SimulationOptions, CurveInput,
 // SweepInput, PlanInput); raise its fields for larger runs on a larger machine.
+#include <functional>
 #include <string>
 
 namespace scanbound {
@@ -14,6 +15,11 @@ struct WorkLimits {
   double max_evaluations = 2e10;  ///< model evaluations (simulation steps, closed-form samples) [1];
                                   ///< about a minute at the engine's speed on one core
 };
+
+/// Progress of a long analysis: called with the fraction of its work done, 0 to 1 [1], from the
+/// analysis' threads one call at a time. The library never prints; the command line shows it (on a
+/// terminal only). An empty function: no reports.
+using ProgressCallback = std::function<void(double fraction)>;
 
 /// The largest input file read whole [B] (1 GB): larger files, and files that are not regular files
 /// (/dev/zero, a pipe), are refused before reading (io.hpp read_text_file).

@@ -70,6 +70,9 @@ struct CurveInput {
   double tolerance_m = 1e-6;         ///< [m]
   DeviationMeasure measure = DeviationMeasure::amplitude;
   WorkLimits limits;                 ///< points * sizeof(CurvePoint) must fit limits.max_memory_bytes
+  unsigned threads = 0;               ///< threads [1] over which the points are split: 0 = the hardware
+                                      ///< concurrency, 1 = serial; the result does not depend on it (bit-identical)
+  ProgressCallback progress;          ///< fraction of the points done [1], for a progress display; empty = none
 };
 struct CurveResult {
   std::vector<CurvePoint> points;
@@ -90,6 +93,12 @@ struct TransientMax {
 };
 [[nodiscard]] TransientMax transient_max(const Probe& p, double amplitude_m, double spacing_m, double velocity_m_s,
                            int periods);
+
+/// transient_max at each of `velocities_m_s` [m/s] (the curve with transients, `curve --transient`),
+/// split over `threads` threads (0 = hardware concurrency, 1 = serial; bit-identical either way).
+[[nodiscard]] std::vector<TransientMax> transient_maxima(const Probe& p, double amplitude_m, double spacing_m,
+                                                         const std::vector<double>& velocities_m_s, int periods,
+                                                         unsigned threads = 0, const ProgressCallback& progress = {});
 
 /// Closed form: indicated height z_m(t) [m] for z(t) = A sin(omega t) from rest (z_m(0) = 0,
 /// dz_m/dt(0) = 0), any damping (under-, critically, over-damped):

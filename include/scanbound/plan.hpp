@@ -100,6 +100,9 @@ struct PlanInput {
   WorkLimits limits;
   int max_iterations = 40;               ///< verification/tightening rounds, >= 1
   bool baselines = true;                 ///< compute the constant-velocity and paper baselines
+  unsigned threads = 0;               ///< threads [1] over which the baselines and verifications are split: 0 = the hardware
+                                      ///< concurrency, 1 = serial; the result does not depend on it (bit-identical)
+  ProgressCallback progress;          ///< fraction of the baselines and verifications done [1], for a progress display; empty = none
   std::optional<PublishedStrategy> published;  ///< also verify the paper's published choice
 };
 /// InputError naming the field ("PlanInput.tolerance_m") for a violated rule: tolerance <= 0,

@@ -169,7 +169,8 @@ struct TransientCurve {
   std::vector<double> steady_deviation_m;     ///< A(|H| - 1) [m]
 };
 [[nodiscard]] TransientCurve transient_curve(const Probe& p, double amplitude_m, double spacing_m, double v_min_m_s,
-                               double v_max_m_s, std::size_t points, int periods);
+                               double v_max_m_s, std::size_t points, int periods, unsigned threads = 0,
+                               const ProgressCallback& progress = {});  ///< threads: as transient_maxima
 [[nodiscard]] Figure transient_figure(const Probe& p, double amplitude_m, double spacing_m,
                         const std::vector<double>& shown_velocities_m_s, int periods,
                         const TransientCurve& curve, double tolerance_m);

@@ -35,6 +35,9 @@ struct ReportInput {
   /// messages say "PlanInput.tip_radius_m"; a command-line caller passes its flags ("--tip-radius").
   /// Fields not listed keep their library names.
   std::vector<std::pair<std::string, std::string>> field_names;
+  unsigned threads = 0;                    ///< threads [1] for the sweeps and the plan: 0 = the hardware
+                                           ///< concurrency, 1 = serial; the page does not depend on it
+  ProgressCallback progress;               ///< fraction of the report done [1], for a progress display
 };
 
 /// A wavelength found in a sampled profile's amplitude spectrum.

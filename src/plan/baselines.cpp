@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
+#include "detail/parallel.hpp"
 #include "plan/steps.hpp"
 #include "scanbound/units.hpp"
 
@@ -201,6 +203,17 @@ Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps) 
   return b;
 }
 
+void compute_baselines(const PlanContext& cx, PlanResult& res) {
+  const auto& in = cx.in;
+  std::vector<std::function<void()>> tasks;
+  if (in.baselines) {
+    tasks.emplace_back([&] { res.constant_velocity = constant_velocity_baseline(cx); });
+    tasks.emplace_back([&] { res.paper_strategy = paper_strategy_baseline(cx); });
+  }
+  if (in.published) tasks.emplace_back([&] { res.paper_as_published = published_baseline(cx, *in.published); });
+  detail::parallel_for(tasks.size(), in.threads, [&](std::size_t i) { tasks[i](); });
+}
+
 // The plan's motion from a velocity table: knot times, interval accelerations (v^2 linear in x;
 // the last knot repeats the last interval's) and the discrete jerk.
 void fill_motion(PlanResult& res, const std::vector<double>& x, const std::vector<double>& v) {
@@ -226,16 +239,27 @@ ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& 
   const auto& in = cx.in;
   ReturnedMotion chosen;
   if (!r.verified) return chosen;
-  for (const auto* b : {&res.constant_velocity, &res.paper_strategy}) {
-    if (!b->has_value() || (*b)->status != BaselineStatus::ok) continue;
-    const Baseline& bl = **b;
+  // The candidates that could beat the plan are verified concurrently (their verifications are
+  // independent), then chosen in the serial order: `best` only falls along the loop, so a candidate it
+  // admits was admitted against the plan's duration too, and the choice is the serial one.
+  const std::optional<Baseline>* const candidates[] = {&res.constant_velocity, &res.paper_strategy};
+  auto admissible = [&](const std::optional<Baseline>& b, double best) {
+    if (!b.has_value() || b->status != BaselineStatus::ok) return false;
+    if (!(b->scan_time_s < best) || !(b->max_deviation_m <= in.tolerance_m)) return false;
+    return !(in.max_jerk_m_s3 && max_abs(discrete_jerk(b->x_m, b->v_m_s)) > *in.max_jerk_m_s3);
+  };
+  std::optional<Verified> ver[2];
+  detail::parallel_for(2, in.threads, [&](std::size_t k) {
+    const auto& b = *candidates[k];
+    if (admissible(b, r.best.ver.duration)) ver[k] = verify_table(cx, b->x_m, b->v_m_s, true);
+  });
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& b = *candidates[k];
     const double best = chosen.baseline ? chosen.ver.duration : r.best.ver.duration;
-    if (!(bl.scan_time_s < best) || !(bl.max_deviation_m <= in.tolerance_m)) continue;
-    if (in.max_jerk_m_s3 && max_abs(discrete_jerk(bl.x_m, bl.v_m_s)) > *in.max_jerk_m_s3) continue;
-    Verified vb = verify_table(cx, bl.x_m, bl.v_m_s, true);
-    if (vb.max_abs > in.tolerance_m || !(vb.duration < best)) continue;
-    chosen.baseline = &bl;
-    chosen.ver = std::move(vb);
+    if (!ver[k] || !admissible(b, best)) continue;
+    if (ver[k]->max_abs > in.tolerance_m || !(ver[k]->duration < best)) continue;
+    chosen.baseline = &*b;
+    chosen.ver = std::move(*ver[k]);
   }
   return chosen;
 }

@@ -251,7 +251,13 @@ void check_jerk(const PlanInput& in, PlanResult& res) {
 PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in) {
   validate(p);
   validate(in);
+  // Progress at the ends of the steps, by their usual shares of the time (the rounds' verifications
+  // and the baselines' dominate).
+  auto progress = [&](double f) {
+    if (in.progress) in.progress(f);
+  };
   const PlanContext cx = planning_surface_and_grid(p, surface, in);  // 1
+  progress(0.1);
   PlanResult res = described(cx);
   std::optional<Infeasibility> why = find_step(cx);                    // 2
   if (!why) why = find_unreachable_knots(cx);
@@ -264,15 +270,13 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
     res.min_tightening = rounds.min_tightening;
     res.jerk_window_s = rounds.best.jerk_window_s;
   }
+  progress(0.5);
   // A motion to report (a plan, or the last one tried when the tightening reached its floor): the
   // baselines to compare it with, the fastest verified motion returned, its binding constraints.
   ReturnedMotion returned;
   if (!why || why->motion_kept) {
-    if (in.baselines) {                                                // 7
-      res.constant_velocity = constant_velocity_baseline(cx);
-      res.paper_strategy = paper_strategy_baseline(cx);
-    }
-    if (in.published) res.paper_as_published = published_baseline(cx, *in.published);
+    compute_baselines(cx, res);                                        // 7
+    progress(0.9);
     returned = fastest_verified_motion(cx, res, rounds);
     write_motion(cx, res, rounds, returned);
     res.segments = binding_segments(cx, res, rounds, returned);       // 8
@@ -280,6 +284,7 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   if (why) return infeasible_result(std::move(res), *why);  // the one infeasible exit
   conclude(cx, res, rounds, returned);
   check_jerk(in, res);
+  progress(1.0);
   return res;
 }
 

@@ -138,6 +138,10 @@ void relax(const PlanContext& cx, PlanRounds& r);
 Baseline constant_velocity_baseline(const PlanContext& cx);
 Baseline paper_strategy_baseline(const PlanContext& cx);
 Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps);
+// The baselines PlanInput asks for (baselines: constant velocity and paper strategy; published), into
+// res, computed concurrently on up to PlanInput.threads threads (each baseline is its own task writing
+// its own field: the same result as one after the other).
+void compute_baselines(const PlanContext& cx, PlanResult& res);
 
 // The motion a PlanResult returns: the TOPP-RA plan, or a faster verified baseline.
 struct ReturnedMotion {
