@@ -79,6 +79,15 @@ else
 fi
 
 echo
+echo "== cli_speed.py (issue 11: sweeps on 1 and 2 threads; plan of a 1e6- and 1e7-sample CSV profile)"
+if "$python" "$here/cli_speed.py" "$build" "${quick[@]}" | tee "$results/cli_speed.txt"; then
+  :
+else
+  echo "bench/run.sh: cli_speed.py FAILED" >&2
+  failed+=("cli_speed.py")
+fi
+
+echo
 echo "================================ summary ================================"
 "$python" - "$results" "${ran[@]}" <<'EOF'
 import json, os, sys
@@ -129,6 +138,10 @@ fi
 if [ -f "$results/python_overhead.txt" ]; then
   echo "python_overhead.py (target: Python within 5 % of the C++ call):"
   grep -E "ratio|no C\+\+" "$results/python_overhead.txt" | sed 's/^ */  /'
+fi
+if [ -f "$results/cli_speed.txt" ]; then
+  echo "cli_speed.py (targets: sweeps >= 1.8x on 2 threads; plan of 1e6 samples < 1 s, 1e7 < 10 s):"
+  grep -E "met|MISSED" "$results/cli_speed.txt" | sed 's/^ */  /'
 fi
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 if [ ${#failed[@]} -gt 0 ]; then

@@ -1,0 +1,136 @@
+#!/usr/bin/python3
+"""Command-line speed of issue 11, targets 4 and 5, end to end (process start to exit).
+
+usage: cli_speed.py BUILD_DIR [--quick]
+
+Target 4, sweeps on both cores: each sweep command (curve with transients, spectrum sweep,
+acceleration curve, plan with its baselines) is run with --threads 1 and --threads 2; the speed-up is
+the ratio of their real times (target >= 1.8 on 2 cores), and the JSON outputs must be identical byte
+for byte. CPU time (user + system) is printed next to the real time: on a machine shared with other
+work, real time on 2 threads shows the load, CPU time the work.
+
+Target 5, plan of a sampled profile: a CSV profile of 1e6 and 1e7 samples (a sum of sines sampled
+every 1 um, with noise, x_mm,z_um) is generated in a temporary folder and planned end to end
+(`scanbound plan --surface FILE --json`); targets 1 s and 10 s. The peer in the same run is
+`cat FILE > /dev/null` (reading the file), and the peak resident memory is reported.
+Exit status 1 if a command fails or the thread counts disagree; missed targets are reported, not
+failed (machines are noisy).
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+
+def run_measured(cmd):
+    """Real time, CPU time and peak RSS of one child, by fork/exec and wait4."""
+    r_out, w_out = os.pipe()
+    t0 = time.perf_counter()
+    pid = os.fork()
+    if pid == 0:
+        os.dup2(w_out, 1)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.close(r_out)
+        os.execv(cmd[0], cmd)
+    os.close(w_out)
+    chunks = []
+    while True:
+        b = os.read(r_out, 1 << 16)
+        if not b:
+            break
+        chunks.append(b)
+    os.close(r_out)
+    _, status, ru = os.wait4(pid, 0)
+    real = time.perf_counter() - t0
+    return {
+        "real": real,
+        "cpu": ru.ru_utime + ru.ru_stime,
+        "rss": ru.ru_maxrss * 1024,
+        "out": b"".join(chunks),
+        "code": os.waitstatus_to_exitcode(status),
+    }
+
+
+def best_of(cmd, repeat):
+    runs = [run_measured(cmd) for _ in range(repeat)]
+    return min(runs, key=lambda r: r["real"])
+
+
+def sweeps(exe, quick):
+    print("Target 4: sweeps, --threads 1 against --threads 2 (real time; best of 2)")
+    print(f"  {'sweep':<26} {'1 thread':>18} {'2 threads':>18} {'speed-up':>9}  {'target':>7}  identical")
+    cases = [
+        ("curve --transient", ["curve", "--amplitude", "40um", "--spacing", "2mm", "--velocities", "5mm/s:160mm/s",
+                               "--points", "80", "--transient", "--transient-periods", "40" if not quick else "10"]),
+        ("spectrum --sweep", ["spectrum", "--sweep", "--amplitude", "40um", "--spacing", "2mm", "--velocities",
+                              "20mm/s:600mm/s", "--points", "40" if not quick else "8"]),
+        ("accel", ["accel", "--amplitude", "40um", "--spacing", "2mm", "--velocity", "60mm/s", "--acceleration",
+                   "50mm/s^2,100mm/s^2,150mm/s^2,200mm/s^2,250mm/s^2,300mm/s^2,400mm/s^2,500mm/s^2", "--peaks", "1,5"]),
+        ("plan (baselines)", ["--probe", "paper-eq10", "plan", "--surface", "paper-arc"]),
+    ]
+    ok = True
+    for name, args in cases:
+        r1 = best_of([exe, "--threads", "1"] + args + ["--json"], 2)
+        r2 = best_of([exe, "--threads", "2"] + args + ["--json"], 2)
+        same = r1["out"] == r2["out"] and r1["code"] == 0 and r2["code"] == 0
+        ok = ok and same
+        sp = r1["real"] / r2["real"]
+        print(f"  {name:<26} {r1['real']:6.2f} s (cpu {r1['cpu']:5.2f}) {r2['real']:6.2f} s (cpu {r2['cpu']:5.2f}) "
+              f"{sp:8.2f}x  {'met' if sp >= 1.8 else 'MISSED':>7}  {'yes' if same else 'NO'}")
+    return ok
+
+
+def write_profile(path, n):
+    rng = np.random.default_rng(11)
+    x = np.arange(n) * 1e-3  # mm: 1 um spacing
+    z = 2.0 * np.sin(2 * np.pi * x / 2.5) + 0.5 * np.sin(2 * np.pi * x / 0.8 + 1) + 0.05 * rng.standard_normal(n)
+    with open(path, "w") as f:
+        f.write("x_mm,z_um\n")
+        block = 1_000_000
+        for a in range(0, n, block):
+            b = min(n, a + block)
+            np.savetxt(f, np.column_stack([x[a:b], z[a:b]]), fmt="%.6f,%.5f")
+
+
+def plans(exe, quick):
+    print("Target 5: plan of a sampled CSV profile, end to end (best of 2 for 1e6, one run for 1e7)")
+    print(f"  {'samples':>8} {'file':>9} {'cat':>8} {'plan':>9} {'cpu':>8} {'peak RSS':>10} {'target':>7}  status")
+    ok = True
+    with tempfile.TemporaryDirectory(prefix="scanbound-bench-plan-") as d:
+        for n, target, repeat in ((1_000_000, 1.0, 2), (10_000_000, 10.0, 1)):
+            if quick and n > 1_000_000:
+                continue
+            path = os.path.join(d, f"profile_{n}.csv")
+            write_profile(path, n)
+            t0 = time.perf_counter()
+            subprocess.run(["cat", path], stdout=subprocess.DEVNULL, check=True)
+            cat = time.perf_counter() - t0
+            r = best_of([exe, "--threads", "2", "plan", "--surface", path, "--tolerance", "0.5um", "--json"], repeat)
+            status = "exit %d" % r["code"]
+            if r["code"] in (0, 3):
+                status = json.loads(r["out"]).get("status", "?")
+            else:
+                ok = False
+            print(f"  {n:>8.0e} {os.path.getsize(path) / 1e6:7.0f}MB {cat:7.3f}s {r['real']:8.2f}s {r['cpu']:7.2f}s "
+                  f"{r['rss'] / 2**20:8.0f}MiB {'met' if r['real'] < target else 'MISSED':>7}  {status}")
+    return ok
+
+
+def main():
+    build = sys.argv[1] if len(sys.argv) > 1 else "build"
+    quick = "--quick" in sys.argv
+    exe = os.path.abspath(os.path.join(build, "scanbound"))
+    print(f"machine: {os.cpu_count()} cores, load average {' '.join(open('/proc/loadavg').read().split()[:3])}")
+    ok = sweeps(exe, quick)
+    ok = plans(exe, quick) and ok
+    print(f"load average after: {' '.join(open('/proc/loadavg').read().split()[:3])}")
+    sys.exit(0 if ok else 1)
+
+
+if __name__ == "__main__":
+    main()
