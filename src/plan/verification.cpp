@@ -18,7 +18,12 @@ Verified verify_motion(const Probe& p, const Surface& s, const Motion& m, double
                        bool keep, std::optional<double> time_step = {}) {
   SimulationOptions opt;
   opt.length_m = length;
-  opt.keep_series = true;
+  // The form deviation is the engine's own e = z_m - z: without a series to keep, its summary (max |e|,
+  // the first sample where it is reached, and that sample's x: simulate() takes them from the same e
+  // values with the same comparison) is the answer, with no series of size N allocated. The form-lag
+  // deviation reads z_m between samples, so it needs the series.
+  const bool summary_only = !keep && meas == DeviationMeasure::form;
+  opt.keep_series = !summary_only;
   opt.time_step_s = time_step;
   SimulationResult r;
   try {
@@ -34,6 +39,11 @@ Verified verify_motion(const Probe& p, const Surface& s, const Motion& m, double
   }
   Verified out;
   out.duration = r.duration_s;
+  if (summary_only) {
+    out.max_abs = std::max(r.max_abs_deviation_m, 0.0);
+    out.position = r.max_abs_deviation_position_m;
+    return out;
+  }
   auto& S = r.series;
   const std::size_t n = S.t.size();
   std::vector<double> e(n);
