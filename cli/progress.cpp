@@ -61,7 +61,7 @@ void ProgressLine::update(double fraction) {
   const double total = elapsed / std::min(fraction, 1.0);
   if (!shown_ && estimate_rule_ && total < 2) return;
   std::string text = fmt::format("{}: {:.0f} %", label_, 100 * std::min(fraction, 1.0));
-  const std::string left = progress_time_left(total - elapsed);
+  const std::string left = fraction < 1 ? progress_time_left(total - elapsed) : std::string();
   if (!left.empty()) text += " (" + left + ")";
   const std::size_t w = text.size();
   if (w < width_) text += std::string(width_ - w, ' ');  // cover the longer line before
