@@ -5,6 +5,9 @@
 //               bench/compare_scipy.py times those on the same system and input)
 //   simulate    the whole scan: positions x(t_k) and surface z(x_k) evaluated in blocks, the
 //               recurrence, and the summary (max |e|, its position, rms e), keep_series = false
+//   recurrence  (issue 11, target 3) on 1e8 samples, in the same run: memcpy of the input (the
+//               memory stream), the plain recursion (detail/foh.hpp, one sample after another) and
+//               filter_foh's chunked recurrence on 1 and 2 threads (detail/foh_chunked.hpp)
 //   curve       velocity_amplitude_curve: per velocity |H|, arg H and the three steady deviations,
 //               plus the resonance and allowable velocity (split over the hardware threads; its
 //               cpu column is the whole process's CPU time)
@@ -15,8 +18,11 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <vector>
+
+#include "../src/detail/foh.hpp"  // the plain recursion, for the ratio
 
 #include "scanbound/deviation.hpp"
 #include "scanbound/motion.hpp"
@@ -91,6 +97,49 @@ void BM_simulate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(samples));
 }
 
+// The 1e8-sample input, made once for the four recurrence benchmarks (800 MB).
+const std::vector<double>& big_input() {
+  static const std::vector<double> u = sine_input(100'000'000);
+  return u;
+}
+
+void BM_memcpy(benchmark::State& state) {
+  const auto& u = big_input();
+  std::vector<double> y(u.size());
+  for (auto _ : state) {
+    std::memcpy(y.data(), u.data(), u.size() * sizeof(double));
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(u.size()));
+}
+
+void BM_plain_recursion(benchmark::State& state) {
+  const auto& u = big_input();
+  const DiscreteSystem sys = discretize_foh(probe(), kTimeStep);
+  std::vector<double> y(u.size());
+  for (auto _ : state) {
+    detail::run_foh(
+        sys, u.size(), [&](std::size_t k) { return u[k]; }, [&](std::size_t k, double zm, double) { y[k] = zm; });
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(u.size()));
+}
+
+void BM_chunked(benchmark::State& state) {
+  const auto& u = big_input();
+  const DiscreteSystem sys = discretize_foh(probe(), kTimeStep);
+  std::vector<double> y(u.size());
+  for (auto _ : state) {
+    filter_foh(sys, u, y, static_cast<unsigned>(state.range(0)));
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(std::to_string(state.range(0)) + " thread(s)");
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(u.size()));
+}
+
 void BM_curve(benchmark::State& state) {
   CurveInput in;  // the paper's A80/2 sine: A = 40 um, l = 2 mm, 2 mm/s .. 600 mm/s, tolerance 1 um
   in.points = static_cast<std::size_t>(state.range(0));
@@ -108,6 +157,9 @@ void BM_curve(benchmark::State& state) {
 
 BENCHMARK(BM_filter)->Name("filter_foh")->Arg(1'000'000)->Arg(10'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_filter_alloc)->Name("filter_foh_alloc")->Arg(1'000'000)->Arg(10'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_memcpy)->Name("recurrence/memcpy")->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_plain_recursion)->Name("recurrence/plain")->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_chunked)->Name("recurrence/chunked")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
 BENCHMARK(BM_simulate)->Name("simulate")->Arg(1'000'000)->Arg(10'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_curve)
     ->Name("curve")

@@ -79,6 +79,15 @@ else
 fi
 
 echo
+echo "== cli_stream.py (issue 11: the whole simulate --json job of 1e8 samples against NumPy/SciPy)"
+if "$python" "$here/cli_stream.py" "$build" | tee "$results/cli_stream.txt"; then
+  :
+else
+  echo "bench/run.sh: cli_stream.py FAILED" >&2
+  failed+=("cli_stream.py")
+fi
+
+echo
 echo "================================ summary ================================"
 "$python" - "$results" "${ran[@]}" <<'EOF'
 import json, os, sys

@@ -20,6 +20,7 @@ FieldFlags field_flags(const SimulateOptions& o) {
           {"SimulationOptions.time_step_s", "--time-step", o.time_step},
           {"SimulationOptions.local_cutoff_m", "--cutoff", o.cutoff},
           {"cutoff", "--cutoff", o.cutoff},  // mean_line_surface's argument
+          {"SimulationOptions.keep_series = false", "no -o and no --plot (the summary streams in constant memory)"},
           {"measure", "--measure"}};
 }
 
@@ -105,7 +106,11 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     throw InputError("--length", format_quantity(length, Quantity::length),
                      fmt::format("is longer than the sampled profile ({})", format_quantity(s.length(), Quantity::length)));
   const Motion m = with_option("--motion", [&] { return parse_motion_spec(o.motion, length); });
-  const SimulationOptions opt = simulation_options(o, s, length);
+  SimulationOptions opt = simulation_options(o, s, length);
+  // Only a written or plotted series is kept; the summary and the peaks stream (O(1) memory).
+  opt.keep_series = !g.output.empty() || !g.plot.empty();
+  const double period = s.period();
+  if (period > 0) opt.peak_spacing_m = period;
   double tolerance = 0;
   if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   const Probe p = g.load_probe();
@@ -113,9 +118,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
   const SimulationResult r = simulate(p, s, m, opt);
   const bool exceeded = tolerance > 0 && !(r.max_abs_deviation_m <= tolerance);
   if (exceeded) g.exit_code = exit_status;
-  const double period = s.period();
-  std::vector<PeakHeight> peaks;
-  if (period > 0) peaks = period_peaks(r, period);
+  const std::vector<PeakHeight>& peaks = r.peaks;
   if (!g.plot.empty())
     plot::render(plot::simulation_figure(r, tolerance, fmt::format("Simulation: probe {}, {}, {}", p.name, s.description(), m.description())),
                  g.plot, {g.keep_plot_script});

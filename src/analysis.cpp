@@ -79,10 +79,12 @@ std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const Accel
     SimulationOptions opt;
     opt.length_m = length;
     opt.time_step_s = in.time_step_s;
+    opt.keep_series = false;  // the peaks stream (SimulationOptions::peak_spacing_m): nothing of the run's size
+    opt.peak_spacing_m = in.spacing_m;
     SimulationResult r = simulate(p, surf, m, opt);
     AccelPoint pt;
     pt.acceleration_m_s2 = a;
-    pt.all_peaks = period_peaks(r, in.spacing_m);
+    pt.all_peaks = std::move(r.peaks);
     if (static_cast<int>(pt.all_peaks.size()) < in.last_peak)
       throw InputError("AccelInput.last_peak", std::to_string(in.last_peak),
                        fmt::format("is beyond the scan: only {} complete periods in {}", pt.all_peaks.size(),

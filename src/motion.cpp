@@ -37,6 +37,10 @@ struct UniformModel final : detail::MotionModel {
   }
   double velocity(double) const override { return v; }
   double acceleration(double) const override { return 0; }
+  void velocities(std::span<const double>, std::span<double> out) const override { std::fill(out.begin(), out.end(), v); }
+  void accelerations(std::span<const double>, std::span<double> out) const override {
+    std::fill(out.begin(), out.end(), 0.0);
+  }
   double time_at(double x) const override { return x / v; }
   double max_velocity() const override { return v; }
   std::string description() const override {
@@ -287,6 +291,18 @@ void Motion::positions(std::span<const double> t, std::span<double> x) const {
 }
 double Motion::velocity(double t) const { return model_->velocity(t); }
 double Motion::acceleration(double t) const { return model_->acceleration(t); }
+void Motion::velocities(std::span<const double> t, std::span<double> v) const {
+  if (v.size() != t.size())
+    throw InputError("velocities", fmt::format("{} times, {} velocities", t.size(), v.size()),
+                     "must have one velocity per time");
+  model_->velocities(t, v);
+}
+void Motion::accelerations(std::span<const double> t, std::span<double> a) const {
+  if (a.size() != t.size())
+    throw InputError("accelerations", fmt::format("{} times, {} accelerations", t.size(), a.size()),
+                     "must have one acceleration per time");
+  model_->accelerations(t, a);
+}
 double Motion::time_at(double x) const { return model_->time_at(x); }
 double Motion::max_velocity() const { return model_->max_velocity(); }
 std::string Motion::description() const { return model_->description(); }

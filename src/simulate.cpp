@@ -7,10 +7,11 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <type_traits>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "detail/foh.hpp"
+#include "detail/foh_chunked.hpp"
 #include "detail/huge_pages.hpp"
 #include "scanbound/local_model.hpp"
 #include "scanbound/error.hpp"
@@ -51,20 +52,20 @@ DiscreteSystem discretize_foh(const Probe& p, double dt) {
   return s;
 }
 
-void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::span<double> output) {
+void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::span<double> output,
+                unsigned threads) {
   if (output.size() != input.size())
     throw InputError("output", std::to_string(output.size()), "must have the size of the input");
-  // Reading u_{k+1} happens before writing output k, so output may alias input.
-  detail::run_foh(
-      sys, input.size(), [&](std::size_t k) { return input[k]; },
-      [&](std::size_t k, double zm, double) { output[k] = zm; });
+  // The chunked recurrence (detail/foh_chunked.hpp) with simulate()'s chunks, so that the two agree
+  // to the bit; it reads a group's inputs before writing its outputs, so output may alias input.
+  detail::chunked_filter(sys, input, output, detail::ChunkedFoh::default_chunk, threads);
 }
 
-std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input) {
+std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input, unsigned threads) {
   // A large output buffer gets huge pages before its first touch (detail/huge_pages.hpp).
   std::vector<double> out;
   detail::resize_with_huge_pages(out, input.size());
-  filter_foh(sys, input, out);
+  filter_foh(sys, input, out, threads);
   return out;
 }
 
@@ -131,19 +132,30 @@ TimeGrid time_grid(const Probe& p, const Surface& s, const Motion& m, const Simu
     throw InputError("SimulationOptions.time_step_s", format_value(*opt.time_step_s), "must be a finite time > 0");
   g.dt = opt.time_step_s ? *opt.time_step_s : choose_time_step(p, s, m);
   const double steps = std::ceil(g.duration / g.dt - 1e-9);
-  if (steps + 1 > static_cast<double>(opt.max_samples))
+  // Only a kept series is held in memory: 7 or 8 columns (t, x, v, a, z, z_m, e, e_local) of doubles.
+  // A summary-only run holds a few blocks, whatever its length.
+  if (opt.keep_series) {
+    constexpr double series_bytes_per_sample = 8 * sizeof(double);
+    const double needed = (steps + 1) * series_bytes_per_sample;
+    const std::string hint = "or SimulationOptions.keep_series = false (the summary alone streams in constant memory)";
+    if (steps + 1 > static_cast<double>(opt.max_samples))
+      throw InputError("SimulationOptions.time_step_s", format_quantity(g.dt, Quantity::time),
+                       fmt::format("gives {:.3g} samples over {}, more than the limit {} of a kept series (it would need "
+                                   "about {} of memory): use a larger SimulationOptions.time_step_s, a shorter "
+                                   "SimulationOptions.length_m, {}",
+                                   steps + 1, format_quantity(g.duration, Quantity::time), opt.max_samples,
+                                   format_bytes(needed), hint));
+    const double max_samples_in_memory = opt.limits.max_memory_bytes / series_bytes_per_sample;
+    require_memory(needed, opt.limits, "SimulationOptions.time_step_s", format_quantity(g.dt, Quantity::time),
+                   fmt::format("a series of {:.3g} samples over {}", steps + 1, format_quantity(g.duration, Quantity::time)),
+                   fmt::format("give a SimulationOptions.time_step_s of at least {}, a shorter SimulationOptions.length_m, {}",
+                               format_quantity(g.duration / std::max(1.0, max_samples_in_memory - 1), Quantity::time),
+                               hint));
+  }
+  if (!(steps + 1 < 9e15))  // the sample index stays an exact integer in a double
     throw InputError("SimulationOptions.time_step_s", format_quantity(g.dt, Quantity::time),
-                     fmt::format("gives {:.3g} samples over {}, more than the limit {}: use a larger "
-                                 "SimulationOptions.time_step_s or a shorter SimulationOptions.length_m",
-                                 steps + 1, format_quantity(g.duration, Quantity::time), opt.max_samples));
-  // The series hold at most 8 columns (t, x, v, a, z, z_m, e, e_local) of doubles.
-  constexpr double series_bytes_per_sample = 8 * sizeof(double);
-  const double max_samples_in_memory = opt.limits.max_memory_bytes / series_bytes_per_sample;
-  require_memory((steps + 1) * series_bytes_per_sample, opt.limits, "SimulationOptions.time_step_s",
-                 format_quantity(g.dt, Quantity::time),
-                 fmt::format("{:.3g} samples over {}", steps + 1, format_quantity(g.duration, Quantity::time)),
-                 fmt::format("give a SimulationOptions.time_step_s of at least {} or a shorter SimulationOptions.length_m",
-                             format_quantity(g.duration / std::max(1.0, max_samples_in_memory - 1), Quantity::time)));
+                     fmt::format("gives {:.3g} samples over {}: use a larger SimulationOptions.time_step_s", steps + 1,
+                                 format_quantity(g.duration, Quantity::time)));
   g.n = static_cast<std::size_t>(std::max(1.0, steps)) + 1;
   if (g.duration > 0) g.dt = g.duration / static_cast<double>(g.n - 1);
   return g;
@@ -210,13 +222,150 @@ LocalSetup local_setup(const Surface& s, const SimulationOptions& opt, Simulatio
 
 }  // namespace
 
-// The pipeline: time grid (step 1), local-estimate setup (step 2), then step 3, the block loop, and
-// the summary. The loop stays in this function on purpose (about 90 lines): its sink is a lambda over
-// the loop's locals with compile-time keep/local flags, which keeps the accumulators in registers and
-// the summary-only loop free of calls; split across functions they would go through memory.
+namespace {
+
+// Step 4 (with SimulationOptions::peak_spacing_m): the indicated height of every complete period,
+// found while the samples stream by, with the values of analysis.cpp period_peaks on the kept
+// series to the bit. Period k (a = (k-1) l, b = k l) takes the samples from the first with x >= a
+// up to the last before the first with x > b; x does not decrease, so a sample at x = b belongs to
+// periods k and k + 1: two periods are open at once (`cur`, k, and `nxt`, k + 1). Each remembers its
+// largest z_m (the first of equals) with the samples on either side of it, for the parabola.
+class PeakStream {
+ public:
+  PeakStream(const Motion& m, double spacing, double x_end)
+      : m_(m), l_(spacing), complete_(static_cast<int>(std::floor(x_end / spacing * (1 + 1e-12)))) {}
+
+  // Sample j (in order, from 0): position x [m], indicated height zm [m], time t [s].
+  void add(std::size_t j, double x, double zm, double t) {
+    for (Candidate* c : {&cur_, &nxt_})
+      if (c->want_next && j == c->j + 1) {
+        c->next = {x, zm, t};
+        c->has_next = true;
+        c->want_next = false;
+      }
+    while (k_ <= complete_ && x > b(k_)) {  // period k is over (or had no samples)
+      close(cur_, k_);
+      cur_ = nxt_;
+      nxt_ = {};
+      ++k_;
+    }
+    if (k_ <= complete_) {
+      if (x >= a(k_)) feed(cur_, j, x, zm, t);
+      if (k_ + 1 <= complete_ && x >= a(k_ + 1)) feed(nxt_, j, x, zm, t);
+    }
+    prev_ = {x, zm, t};
+    have_prev_ = true;
+  }
+
+  // Samples j0 .. j0 + count - 1. Fast path: a run of samples strictly inside the open period
+  // (a <= x < b, so in no other period) with no neighbour pending is only a running maximum.
+  void add_block(std::size_t j0, const double* x, const double* zm, const double* t, std::size_t count) {
+    std::size_t q = 0;
+    while (q < count) {
+      if (k_ <= complete_ && !cur_.want_next && !nxt_.want_next && x[q] >= a(k_) && x[q] < b(k_)) {
+        const double bk = b(k_);
+        double best = cur_.best;
+        std::size_t e = q, qb = count;
+        for (; e < count && x[e] < bk; ++e)  // x does not decrease: every x[e] >= a
+          if (zm[e] > best) {
+            best = zm[e];
+            qb = e;
+          }
+        if (qb < count) {
+          cur_.best = best;
+          cur_.j = j0 + qb;
+          cur_.at = {x[qb], zm[qb], t[qb]};
+          cur_.has_prev = qb > 0 || have_prev_;
+          if (qb > 0) cur_.prev = {x[qb - 1], zm[qb - 1], t[qb - 1]};
+          else cur_.prev = prev_;
+          cur_.has_next = qb + 1 < e;
+          cur_.want_next = !cur_.has_next;
+          if (cur_.has_next) cur_.next = {x[qb + 1], zm[qb + 1], t[qb + 1]};
+        }
+        prev_ = {x[e - 1], zm[e - 1], t[e - 1]};
+        have_prev_ = true;
+        q = e;
+        continue;
+      }
+      add(j0 + q, x[q], zm[q], t[q]);
+      ++q;
+    }
+  }
+
+  std::vector<PeakHeight> finish() {
+    if (k_ <= complete_) close(cur_, k_);
+    if (k_ + 1 <= complete_) close(nxt_, k_ + 1);
+    return std::move(out_);
+  }
+
+ private:
+  struct Sample {
+    double x = 0, zm = 0, t = 0;
+  };
+  struct Candidate {
+    double best = -std::numeric_limits<double>::infinity();
+    std::size_t j = 0;
+    Sample at, prev, next;
+    bool has_prev = false, has_next = false, want_next = false;
+  };
+  double a(int k) const { return (k - 1) * l_; }
+  double b(int k) const { return k * l_; }
+  void feed(Candidate& c, std::size_t j, double x, double zm, double t) {
+    if (zm > c.best) {
+      c.best = zm;
+      c.j = j;
+      c.at = {x, zm, t};
+      c.prev = prev_;
+      c.has_prev = have_prev_;
+      c.has_next = false;
+      c.want_next = true;
+    }
+  }
+  // As period_peaks: the sampled maximum, refined by the parabola through its neighbours when both
+  // lie in the period.
+  void close(const Candidate& c, int k) {
+    if (!(c.best > -std::numeric_limits<double>::infinity())) return;
+    PeakHeight best{k, c.at.x, m_.velocity(c.at.t), c.at.zm};
+    if (c.has_prev && c.has_next && c.prev.x >= a(k) && c.next.x <= b(k)) {
+      const double ym = c.prev.zm, y0 = c.at.zm, yp = c.next.zm;
+      const double den = ym - 2 * y0 + yp;
+      if (den < 0) {
+        const double delta = 0.5 * (ym - yp) / den;
+        best.indicated_height_m = y0 - 0.25 * (ym - yp) * delta;
+        const Sample& side = delta < 0 ? c.prev : c.next;
+        const double f = std::fabs(delta);
+        best.position_m = c.at.x + f * (side.x - c.at.x);
+        const double v0 = best.velocity_m_s;
+        best.velocity_m_s = v0 + f * (m_.velocity(side.t) - v0);
+      }
+    }
+    if (std::isfinite(best.indicated_height_m)) out_.push_back(best);
+  }
+
+  const Motion& m_;
+  double l_;
+  int complete_;
+  int k_ = 1;
+  Candidate cur_, nxt_;
+  Sample prev_;
+  bool have_prev_ = false;
+  std::vector<PeakHeight> out_;
+};
+
+}  // namespace
+
+// The pipeline: time grid (step 1), local-estimate setup (step 2), then step 3, the loop over groups
+// of samples (each: the input a block at a time, the chunked recurrence over the group, the summary
+// of e, then a block at a time the local estimate, the peaks (step 4) and the kept series), and the
+// summary. Nothing in it grows with the run unless the series is kept.
 SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
   validate(p);
   const TimeGrid g = time_grid(p, s, m, opt);
+  if (opt.peak_spacing_m && !(*opt.peak_spacing_m > 0 && std::isfinite(*opt.peak_spacing_m)))
+    throw InputError("SimulationOptions.peak_spacing_m", format_value(*opt.peak_spacing_m),
+                     "must be a finite length > 0 (the surface's period)");
+  if (opt.block_samples && *opt.block_samples == 0)
+    throw InputError("SimulationOptions.block_samples", "0", "must be at least 1 sample");
   const std::size_t n = g.n;
   const double dt = g.dt;
   const DiscreteSystem sys = discretize_foh(p, dt);
@@ -224,103 +373,132 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
 
   SimulationResult r;
   const LocalSetup ls = local_setup(s, opt, r);
-  const bool local = ls.on;
-  const Surface& deriv = ls.deriv;
-  const double local_from = ls.from, local_to = ls.to;
+  const bool local = ls.on, keep = opt.keep_series;
   r.samples = n;
   r.duration_s = dt * static_cast<double>(n - 1);
   r.time_step_s = dt;
   auto& S = r.series;
-  if (opt.keep_series) {
+  if (keep) {
     for (auto* v : {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e}) detail::resize_with_huge_pages(*v, n);
     if (local) detail::resize_with_huge_pages(S.e_local, n);
   }
-  // The input is evaluated a block at a time: t_k = k dt, x_k = x0 + x(t_k) by Motion::positions,
-  // u_k = z(x_k) by Surface::heights (one virtual call per block instead of two per sample, and the
-  // sine's vector form), then the recurrence runs over the block with no call in its loop. The
-  // buffers are a ring of two blocks: the recurrence reads u_{k+1} before it hands over sample k, so
-  // sample k may lie in the block before the newest one, whose t_k and x_k are still in the other half.
-  constexpr std::size_t block = 1024, mask = 2 * block - 1;  // block even: see FohKernel
-  std::vector<double> tb(2 * block), xb(2 * block), zb(2 * block);
-  std::size_t next = 0;  // first sample not evaluated yet
-  auto fill = [&] {
-    const std::size_t len = std::min(block, n - next), off = next & mask;
-    const std::span<double> tt(tb.data() + off, len), xx(xb.data() + off, len), zz(zb.data() + off, len);
-    // k as a signed integer: the same double (k < 2^53), converted without unsigned fix-ups
-    for (std::size_t i = 0; i < len; ++i) tt[i] = dt * static_cast<double>(static_cast<std::int64_t>(next + i));
-    m.positions(tt, xx);
-    for (double& x : xx) x = x0 + x;
-    s.heights(xx, zz);
-    next += len;
-  };
-  const auto input = [&](std::size_t k) { return zb[k & mask]; };
-  // Summary: max |e| remembers its sample index only; its position x0 + x(t_k) is evaluated once at
-  // the end (the motion is deterministic, so this is the same value).
-  double max_abs_out = -1, sum_sq_out = 0, max_local = -1, max_local_pos = 0;
-  std::size_t max_k_out = n;
-  // keep_series and local_estimate are compile-time flags of the sink, so that the summary-only
-  // loop has no calls in it (a call clobbers every vector register: the state would live on the
-  // stack). The accumulators are locals of the loop's function, kept in registers.
-  auto run = [&](auto keep, auto local) {
-    double max_abs = -1, sum_sq = 0;
-    std::size_t max_k = n;
-    const auto sink = [&](std::size_t k, double zm, double z) {
-      const double e = zm - z;
-      sum_sq += e * e;
-      if (std::fabs(e) > max_abs) {
-        max_abs = std::fabs(e);
-        max_k = k;
-      }
-      if constexpr (keep) {
-        const double t = tb[k & mask];
-        S.t[k] = t;
-        S.x[k] = xb[k & mask];
-        S.v[k] = m.velocity(t);
-        S.a[k] = m.acceleration(t);
-        S.z[k] = z;
-        S.z_m[k] = zm;
-        S.e[k] = e;
-      }
-      if constexpr (local) {
-        // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp)
-        const double t = tb[k & mask], x = xb[k & mask];
-        const double el = local_deviation(p, DeviationMeasure::form, deriv.slope(x), deriv.curvature(x), m.velocity(t),
-                                          m.acceleration(t));
-        if (std::fabs(el) > max_local && x >= local_from && x <= local_to) {
-          max_local = std::fabs(el);
-          max_local_pos = x;
-        }
-        if constexpr (keep) S.e_local[k] = el;
-      }
-    };
-    // advance() stops at an even k with k + 2 > next - 1; the next block is evaluated when the next
-    // two-step needs u_{k+2}. When the loop ends every input up to u_{n-1} has been evaluated (k is
-    // even and blocks end at multiples of the even block size), as finish's one-step tail needs.
-    fill();
-    detail::FohKernel foh(sys, input(0));
-    while (foh.index() + 2 <= n - 1) {
-      if (foh.index() + 2 >= next) fill();
-      foh.advance(next - 1, input, sink);
+  // t_k = k dt (k as a signed integer: the same double for k < 2^53, converted without unsigned
+  // fix-ups), x_k = x0 + x(t_k).
+  const auto time_of = [dt](std::size_t k) { return dt * static_cast<double>(static_cast<std::int64_t>(k)); };
+  std::optional<PeakStream> peaks;
+  if (opt.peak_spacing_m) peaks.emplace(m, *opt.peak_spacing_m, x0 + m.position(time_of(n - 1)));
+  const LocalModel lm = local_model(p, DeviationMeasure::form);
+
+  constexpr std::size_t chunk = detail::ChunkedFoh::default_chunk;
+  const std::size_t G = detail::ChunkedFoh::lanes * chunk;
+  const std::size_t B = std::min(G, opt.block_samples.value_or(G));
+  std::vector<double> tb(G), xb(G), ub(G), zb(G), eb(G);  // one group: t, x, z, z_m, e
+  std::vector<double> iota(G);
+  for (std::size_t i = 0; i < G; ++i) iota[i] = static_cast<double>(i);
+  std::vector<double> vb, ab, sb, cb, lb;                 // one block: v, a, z', z'', e_local
+  if (keep || local) vb.resize(B), ab.resize(B);
+  if (local) sb.resize(B), cb.resize(B), lb.resize(B);
+  std::optional<detail::ChunkedFoh> foh;
+  double sum_sq = 0, max_abs = -1, max_local = -1, max_local_pos = 0;
+  std::size_t max_k = n;
+  for (std::size_t s0 = 0; s0 < n; s0 += G) {
+    const std::size_t len = std::min(G, n - s0);
+    // (a) the input, a block at a time: one virtual call per block and column (and the sine's
+    // vector form), none per sample.
+    for (std::size_t o = 0; o < len; o += B) {
+      const std::size_t bl = std::min(B, len - o);
+      const std::span<double> tt(tb.data() + o, bl), xx(xb.data() + o, bl), uu(ub.data() + o, bl);
+      // k = (s0 + o) + i as a double sum of two integers (exact below 2^53, so the same double as
+      // time_of's conversion), which vectorizes where the integer conversion does not
+      const double base = static_cast<double>(static_cast<std::int64_t>(s0 + o));
+      for (std::size_t i = 0; i < bl; ++i) tt[i] = dt * (base + iota[i]);
+      m.positions(tt, xx);
+      for (double& x : xx) x = x0 + x;
+      s.heights(xx, uu);
     }
-    foh.finish(n, input, sink);
-    max_abs_out = max_abs;
-    sum_sq_out = sum_sq;
-    max_k_out = max_k;
-  };
-  using yes = std::true_type;
-  using no = std::false_type;
-  if (opt.keep_series)
-    local ? run(yes{}, yes{}) : run(yes{}, no{});
-  else
-    local ? run(no{}, yes{}) : run(no{}, no{});
-  const double max_pos = max_k_out < n ? x0 + m.position(dt * static_cast<double>(max_k_out)) : 0.0;
+    // (b) the recurrence: whole groups chunked (detail/foh_chunked.hpp), the last part sequentially.
+    if (!foh) foh.emplace(sys, ub[0], chunk);
+    if (len == G)
+      foh->run_group(ub.data(), zb.data());
+    else
+      foh->run_sequential(ub.data(), zb.data(), len);
+    // (c) e = z_m - z, its sum of squares in four interleaved partial sums per group (added in a
+    // fixed order: the result depends on the sample index only), and its largest magnitude, the
+    // first of equals.
+    double acc[4] = {0, 0, 0, 0}, gmax[4] = {-1, -1, -1, -1};
+    std::size_t i = 0;
+    for (; i + 4 <= len; i += 4)
+      for (std::size_t q = 0; q < 4; ++q) {
+        const double e = zb[i + q] - ub[i + q];
+        eb[i + q] = e;
+        acc[q] += e * e;
+        const double ae = std::fabs(e);
+        gmax[q] = ae > gmax[q] ? ae : gmax[q];
+      }
+    for (std::size_t q = 0; i < len; ++i, ++q) {
+      const double e = zb[i] - ub[i];
+      eb[i] = e;
+      acc[q] += e * e;
+      const double ae = std::fabs(e);
+      gmax[q] = ae > gmax[q] ? ae : gmax[q];
+    }
+    sum_sq += (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    const double group_max = std::max(std::max(gmax[0], gmax[1]), std::max(gmax[2], gmax[3]));
+    if (group_max > max_abs) {
+      std::size_t j = 0;
+      while (!(std::fabs(eb[j]) == group_max)) ++j;
+      max_abs = group_max;
+      max_k = s0 + j;
+    }
+    // (d) a block at a time: v and a, the local estimate, the peaks, the kept series.
+    if (!(keep || local || peaks)) continue;
+    for (std::size_t o = 0; o < len; o += B) {
+      const std::size_t bl = std::min(B, len - o);
+      const std::span<const double> tt(tb.data() + o, bl), xx(xb.data() + o, bl);
+      const std::span<double> vv(vb.data(), keep || local ? bl : 0), aa(ab.data(), keep || local ? bl : 0);
+      m.velocities(tt.first(vv.size()), vv);
+      m.accelerations(tt.first(aa.size()), aa);
+      if (local) {
+        // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp
+        // local_deviation, the same products), with the derivatives a block at a time.
+        ls.deriv.slopes(xx, {sb.data(), bl});
+        ls.deriv.curvatures(xx, {cb.data(), bl});
+        for (std::size_t q = 0; q < bl; ++q) {
+          const double zdot = sb[q] * vv[q], zddot = cb[q] * vv[q] * vv[q] + sb[q] * aa[q];
+          lb[q] = -lm.tau_s * zdot - lm.k_s2 * zddot;
+        }
+        for (std::size_t q = 0; q < bl; ++q)
+          if (std::fabs(lb[q]) > max_local && xx[q] >= ls.from && xx[q] <= ls.to) {
+            max_local = std::fabs(lb[q]);
+            max_local_pos = xx[q];
+          }
+      }
+      if (peaks) peaks->add_block(s0 + o, xx.data(), zb.data() + o, tt.data(), bl);
+      if (keep) {
+        const auto put = [&](std::vector<double>& col, const double* from) {
+          std::copy(from, from + bl, col.begin() + static_cast<std::ptrdiff_t>(s0 + o));
+        };
+        put(S.t, tb.data() + o);
+        put(S.x, xb.data() + o);
+        put(S.v, vb.data());
+        put(S.a, ab.data());
+        put(S.z, ub.data() + o);
+        put(S.z_m, zb.data() + o);
+        put(S.e, eb.data() + o);
+        if (local) put(S.e_local, lb.data());
+      }
+    }
+  }
+  // max |e| remembers its sample index only; its position x0 + x(t_k) is evaluated once here (the
+  // motion is deterministic, so this is the same value).
   if (local) {
     r.max_abs_local_deviation_m = max_local;
     r.max_abs_local_deviation_position_m = max_local_pos;
   }
-  r.max_abs_deviation_m = max_abs_out;
-  r.max_abs_deviation_position_m = max_pos;
-  r.rms_deviation_m = std::sqrt(sum_sq_out / static_cast<double>(n));
+  r.max_abs_deviation_m = max_abs;
+  r.max_abs_deviation_position_m = max_k < n ? x0 + m.position(time_of(max_k)) : 0.0;
+  r.rms_deviation_m = std::sqrt(sum_sq / static_cast<double>(n));
+  if (peaks) r.peaks = peaks->finish();
   return r;
 }
 

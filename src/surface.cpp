@@ -48,6 +48,18 @@ struct SineModel final : detail::SurfaceModel {
   }
   double slope(double x) const override { return A * k * std::cos(k * x + phase); }
   double curvature(double x) const override { return -A * k * k * std::sin(k * x + phase); }
+  // As heights(): the arguments, their block cosine/sine, the scaling (the products of slope() and
+  // curvature()).
+  void slopes(std::span<const double> x, std::span<double> out) const override {
+    for (std::size_t i = 0; i < x.size(); ++i) out[i] = k * x[i] + phase;
+    detail::cos_block(out, out);
+    for (double& v : out) v = A * k * v;
+  }
+  void curvatures(std::span<const double> x, std::span<double> out) const override {
+    for (std::size_t i = 0; i < x.size(); ++i) out[i] = k * x[i] + phase;
+    detail::sin_block(out, out);
+    for (double& v : out) v = -A * k * k * v;
+  }
   double length() const override { return len; }
   double shortest_feature() const override { return l; }
   double period() const override { return l; }
@@ -137,6 +149,26 @@ struct SumModel final : detail::SurfaceModel {
     double s = 0;
     for (const auto& p : parts) s += p.curvature(x);
     return s;
+  }
+  // Per chunk, the parts' block values added in the order slope() and curvature() add them.
+  template <class Eval>
+  void sum_blocks(std::span<const double> x, std::span<double> z, Eval eval) const {
+    double part[chunk], sum[chunk];
+    for (std::size_t b = 0; b < x.size(); b += chunk) {
+      const std::size_t len = std::min(chunk, x.size() - b);
+      std::fill(sum, sum + len, 0.0);
+      for (const auto& p : parts) {
+        eval(p, x.subspan(b, len), std::span<double>(part, len));
+        for (std::size_t i = 0; i < len; ++i) sum[i] += part[i];
+      }
+      std::copy(sum, sum + len, z.begin() + static_cast<std::ptrdiff_t>(b));
+    }
+  }
+  void slopes(std::span<const double> x, std::span<double> z) const override {
+    sum_blocks(x, z, [](const Surface& p, std::span<const double> a, std::span<double> b) { p.slopes(a, b); });
+  }
+  void curvatures(std::span<const double> x, std::span<double> z) const override {
+    sum_blocks(x, z, [](const Surface& p, std::span<const double> a, std::span<double> b) { p.curvatures(a, b); });
   }
   double length() const override {
     double l = 0;
@@ -288,6 +320,18 @@ void Surface::heights(std::span<const double> x, std::span<double> z) const {
 }
 double Surface::slope(double x) const { return model_->slope(x); }
 double Surface::curvature(double x) const { return model_->curvature(x); }
+void Surface::slopes(std::span<const double> x, std::span<double> out) const {
+  if (out.size() != x.size())
+    throw InputError("slopes", fmt::format("{} positions, {} slopes", x.size(), out.size()),
+                     "must have one slope per position");
+  model_->slopes(x, out);
+}
+void Surface::curvatures(std::span<const double> x, std::span<double> out) const {
+  if (out.size() != x.size())
+    throw InputError("curvatures", fmt::format("{} positions, {} curvatures", x.size(), out.size()),
+                     "must have one curvature per position");
+  model_->curvatures(x, out);
+}
 double Surface::length() const { return model_->length(); }
 double Surface::shortest_feature() const { return model_->shortest_feature(); }
 double Surface::start() const { return model_->start(); }

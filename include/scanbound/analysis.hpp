@@ -15,13 +15,7 @@
 
 namespace scanbound {
 
-/// Accelerated scans (paper Fig. 6-7).
-struct PeakHeight {
-  int index;                  ///< k, 1-based surface period
-  double position_m;          ///< x of the maximum of z_m within (k-1) l <= x <= k l [m]
-  double velocity_m_s;        ///< v there [m/s]
-  double indicated_height_m;  ///< A_k = max z_m over the period [m]
-};
+/// Accelerated scans (paper Fig. 6-7). PeakHeight is in simulate.hpp.
 /// A_k for every complete period of a simulated scan over a periodic surface of spacing l; the
 /// sampled maximum is refined by a parabola through its two neighbours.
 [[nodiscard]] std::vector<PeakHeight> period_peaks(const SimulationResult& r, double spacing_m);

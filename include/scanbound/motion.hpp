@@ -19,6 +19,11 @@ class Motion {
   void positions(std::span<const double> t_s, std::span<double> x_m) const;
   double velocity(double t_s) const;       ///< v(t) [m/s]
   double acceleration(double t_s) const;   ///< a(t) [m/s^2]
+  /// v_m_s[i] = velocity(t_s[i]) [m/s] for a block of times [s] (same sizes, else InputError; may
+  /// alias), bit-identical to velocity().
+  void velocities(std::span<const double> t_s, std::span<double> v_m_s) const;
+  /// a_m_s2[i] = acceleration(t_s[i]) [m/s^2], likewise.
+  void accelerations(std::span<const double> t_s, std::span<double> a_m_s2) const;
   /// Time at which x first reaches x_m [s]; +inf if never.
   double time_at(double x_m) const;
   double max_velocity() const;             ///< largest v over the motion [m/s]

@@ -27,16 +27,39 @@ struct DiscreteSystem {
 [[nodiscard]] DiscreteSystem discretize_foh(const Probe& p, double time_step_s);
 
 /// Runs the discrete system over a uniformly sampled input u [m] (linear between samples), from the
-/// equilibrium state x_0 = [u_0, 0]. Returns z_m at the same samples [m].
-[[nodiscard]] std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input);
+/// equilibrium state x_0 = [u_0, 0]. Returns z_m at the same samples [m]. The recurrence runs in
+/// chunks whose zero-state responses are independent (docs/stream.md): the same values as the
+/// sample-by-sample recursion to rounding (1e-12 of the peak), and as simulate()'s z_m to the bit.
+/// threads [1]: 0 = the hardware's; the result does not depend on it.
+[[nodiscard]] std::vector<double> filter_foh(const DiscreteSystem& sys, std::span<const double> input,
+                                             unsigned threads = 1);
 /// The same, writing into `output` (same size as input; may alias input).
-void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::span<double> output);
+void filter_foh(const DiscreteSystem& sys, std::span<const double> input, std::span<double> output,
+                unsigned threads = 1);
+
+/// The indicated height of one surface period (analysis.hpp period_peaks; simulate() with
+/// SimulationOptions::peak_spacing_m finds them while streaming).
+struct PeakHeight {
+  int index;                  ///< k, 1-based surface period
+  double position_m;          ///< x of the maximum of z_m within (k-1) l <= x <= k l [m]
+  double velocity_m_s;        ///< v there [m/s]
+  double indicated_height_m;  ///< A_k = max z_m over the period [m]
+};
 
 struct SimulationOptions {
   std::optional<double> length_m;     ///< scan length [m], > 0; none = the surface's natural length
   std::optional<double> time_step_s;  ///< dt [s], > 0; none = chosen by choose_time_step
   std::optional<double> duration_s;   ///< simulated time [s], > 0; none = until x reaches the length
-  bool keep_series = true;    ///< keep t, x, v, a, z, z_m, e (false: only the summary)
+  /// Keep t, x, v, a, z, z_m, e (8 bytes per sample and column). false: only the summary (and the
+  /// peaks), computed a block at a time in memory that does not grow with the run.
+  bool keep_series = true;
+  /// Spacing l [m] of a periodic surface (> 0): also find the indicated height A_k of every complete
+  /// period (SimulationResult::peaks, the values of analysis.hpp period_peaks on the kept series, to
+  /// the bit); none = no peaks.
+  std::optional<double> peak_spacing_m;
+  /// Samples per block of the input's evaluation and the summary [1] (> 0); none = the recurrence's
+  /// group. The results do not depend on it (a test sets it at random).
+  std::optional<std::size_t> block_samples;
   bool local_estimate = false;  ///< also evaluate the local quasi-static estimate e_local (form measure,
                                 /// deviation.hpp local_deviation) at every sample, next to the exact e
   /// Cutoff [m] of the ISO 16610-21 Gaussian mean line whose slope and curvature the local estimate
@@ -47,9 +70,12 @@ struct SimulationOptions {
   /// raw samples' finite differences are noise); > 0 = this cutoff (InputError naming cutoff if it is
   /// longer than the profile).
   std::optional<double> local_cutoff_m;
-  std::size_t max_samples = 50'000'000;  ///< refuse larger runs (InputError naming time_step_s)
-  /// Memory bound [B]: the series (8 columns of 8 bytes per sample) must fit in limits.max_memory_bytes,
-  /// else InputError naming time_step_s with the estimate, before anything is allocated.
+  /// Refuse a kept series of more samples [1] (InputError naming time_step_s with the memory it would
+  /// need); a summary-only run (keep_series = false) holds nothing of the run's size and has no cap.
+  std::size_t max_samples = 50'000'000;
+  /// Memory bound [B]: a kept series (8 columns of 8 bytes per sample) must fit in
+  /// limits.max_memory_bytes, else InputError naming time_step_s with the estimate, before anything is
+  /// allocated.
   WorkLimits limits;
 };
 
@@ -80,6 +106,7 @@ struct SimulationResult {
   double local_cutoff_m = 0;                      ///< cutoff of the mean line its derivatives came from [m];
                                                   /// 0 = the surface's own (analytic) derivatives
   std::string local_derivatives;                  ///< which slope and curvature it used, or why it has none
+  std::vector<PeakHeight> peaks;  ///< with SimulationOptions::peak_spacing_m: A_k of every complete period
 };
 
 /// Accuracy: the simulation is exact for the piecewise-linear input through the samples. For smooth

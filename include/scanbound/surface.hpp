@@ -34,6 +34,12 @@ class Surface {
   void heights(std::span<const double> x_m, std::span<double> z_m) const;
   double slope(double x_m) const;              ///< dz/dx [1]
   double curvature(double x_m) const;          ///< d2z/dx2 [1/m]
+  /// slope_1[i] = slope(x_m[i]) [1] for a block of positions [m], as heights() (same sizes, else
+  /// InputError; may alias): the sine and bump through the vector sine/cosine (within 4 ulp of
+  /// slope()), everything else bit-identical.
+  void slopes(std::span<const double> x_m, std::span<double> slope_1) const;
+  /// curvature_1_m[i] = curvature(x_m[i]) [1/m], likewise.
+  void curvatures(std::span<const double> x_m, std::span<double> curvature_1_m) const;
   /// Natural length of the surface [m]: the sampled span, the paper examples' length; 0 if unbounded.
   double length() const;
   /// Shortest length scale of its content [m] (sine spacing, bump width, sample spacing); used to

@@ -20,6 +20,13 @@ struct SurfaceModel {
   }
   virtual double slope(double x) const = 0;
   virtual double curvature(double x) const = 0;
+  // The same for slope() and curvature() (out may alias x); the default loops.
+  virtual void slopes(std::span<const double> x, std::span<double> out) const {
+    for (std::size_t i = 0; i < x.size(); ++i) out[i] = slope(x[i]);
+  }
+  virtual void curvatures(std::span<const double> x, std::span<double> out) const {
+    for (std::size_t i = 0; i < x.size(); ++i) out[i] = curvature(x[i]);
+  }
   virtual double length() const = 0;
   virtual double shortest_feature() const = 0;
   virtual double start() const { return 0; }
@@ -39,6 +46,13 @@ struct MotionModel {
   }
   virtual double velocity(double t) const = 0;
   virtual double acceleration(double t) const = 0;
+  // v[i] = velocity(t[i]), a[i] = acceleration(t[i]) (out may alias t), to the bit; the default loops.
+  virtual void velocities(std::span<const double> t, std::span<double> v) const {
+    for (std::size_t i = 0; i < t.size(); ++i) v[i] = velocity(t[i]);
+  }
+  virtual void accelerations(std::span<const double> t, std::span<double> a) const {
+    for (std::size_t i = 0; i < t.size(); ++i) a[i] = acceleration(t[i]);
+  }
   virtual double time_at(double x) const = 0;
   virtual double max_velocity() const = 0;
   virtual std::string description() const = 0;

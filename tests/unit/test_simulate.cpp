@@ -858,7 +858,9 @@ TEST(Simulate, BlockwiseEngineEqualsTheRecurrenceOnItsSeries) {
       }
       EXPECT_EQ(r.max_abs_deviation_m, std::fabs(S.e[kmax]));
       EXPECT_EQ(r.max_abs_deviation_position_m, S.x[kmax]);
-      EXPECT_EQ(r.rms_deviation_m, std::sqrt(sum_sq / static_cast<double>(r.samples)));
+      // the sum of squares is taken in four interleaved partial sums per group (simulate.cpp): the
+      // same to rounding as this one-by-one sum
+      EXPECT_NEAR(r.rms_deviation_m, std::sqrt(sum_sq / static_cast<double>(r.samples)), 1e-14 * r.rms_deviation_m);
       SimulationOptions summary = opt;
       summary.keep_series = false;
       const SimulationResult q = simulate(p, s, m, summary);

@@ -1,0 +1,74 @@
+#pragma once
+// The FOH recurrence with its dependency chain broken into chunks, so that it runs near the memory
+// stream (docs/stream.md has the derivation).
+//
+// The recurrence x_{k+1} = phi x_k + gamma0 u_k + gamma1 (u_{k+1} - u_k), z_m,k = x_k[0] needs
+// u_{k+1} to advance. In the shifted state x'_k = x_k - g u_k (g = gamma1) it needs u_k only:
+//   x'_{k+1} = phi x_k + (gamma0 - gamma1) u_k = phi x'_k + d u_k,   d = phi gamma1 + gamma0 - gamma1,
+//   z_m,k   = x'_k[0] + g[0] u_k,
+// from x'_0 = [u_0, 0] - g u_0 (the equilibrium x_0 = [u_0, 0]).
+//
+// Chunks. Samples are taken in groups of `lanes` chunks of L samples. Within chunk c starting at s
+// the state is the sum of its zero-input and zero-state responses:
+//   x'_{s+j} = phi^j x'_s + r_{c,j},   r_{c,0} = 0,  r_{c,j+1} = phi r_{c,j} + d u_{s+j},
+// so the zero-state responses r of the group's chunks run independently, side by side in SIMD lanes
+// (structure of arrays: lane = chunk). The chunk-start states then follow sequentially, one 2x2
+// product per chunk,
+//   x'_{s+L} = phi^L x'_s + r_{c,L},
+// and the outputs are z_m,s+j = [phi^j]_{0,:} x'_s + r_{c,j}[0] + g[0] u_{s+j} with the first rows
+// of phi^j (j < L) precomputed once in long double. A group's result depends only on its inputs and
+// its start state, so the outputs do not depend on how the caller splits the samples into groups'
+// worth of work; the samples after the last whole group run the plain recursion. Against the plain
+// recursion the result differs by rounding only (each output is a sum of two terms instead of one
+// chained sum; the tests hold it within 1e-12 of the peak).
+#include <Eigen/Core>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "scanbound/simulate.hpp"
+
+namespace scanbound::detail {
+
+class ChunkedFoh {
+ public:
+  static constexpr std::size_t lanes = 8;          // chunks per group (two AVX2 vectors, four SSE2)
+  static constexpr std::size_t default_chunk = 256;  // L: a group of 8 x 256 samples is 16 kB a column
+
+  // State x_0 = [u_0, 0]; chunk length L >= 1.
+  ChunkedFoh(const DiscreteSystem& sys, double u0, std::size_t chunk = default_chunk);
+
+  std::size_t chunk_length() const { return L_; }
+  std::size_t group_size() const { return lanes * L_; }
+
+  // z_m for the next group_size() samples from their inputs u (y may alias u).
+  void run_group(const double* u, double* y);
+  // z_m for the next `count` samples by the plain recursion (the tail after the last whole group).
+  void run_sequential(const double* u, double* y, std::size_t count);
+  // Either: whole groups while they fit, the rest sequentially; count arbitrary (y may alias u).
+  void run(const double* u, double* y, std::size_t count);
+
+  // Split form of run_group for threads: the zero-state responses of one group (any thread; ends
+  // receives the lanes' r_{c,L}, 2 per lane, and the scratch zs the lanes' r_{c,j}[0] + g[0] u);
+  // then, in group order on one thread, advance() takes the ends and returns the lanes' start
+  // states (2 per lane); then finish() writes the outputs (any thread).
+  void zero_state(const double* u, double* zs, double* ends) const;
+  void advance(const double* ends, double* starts);
+  void finish(const double* zs, const double* starts, double* y) const;
+
+ private:
+  double p00_, p01_, p10_, p11_;  // phi
+  double d0_, d1_, g0_;           // d and g[0]
+  double L00_, L01_, L10_, L11_;  // phi^L
+  std::size_t L_;
+  std::vector<double> pw0_, pw1_;  // [phi^j]_{0,0}, [phi^j]_{0,1}, j = 0 .. L - 1
+  std::vector<double> zs_;         // scratch of run_group: lanes x L
+  double s0_, s1_;                 // x' at the next sample
+};
+
+// z_m of the whole input from equilibrium (filter_foh), with `threads` threads (0 = hardware) over
+// runs of groups; the result does not depend on the thread count.
+void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y,
+                    std::size_t chunk = ChunkedFoh::default_chunk, unsigned threads = 1);
+
+}  // namespace scanbound::detail

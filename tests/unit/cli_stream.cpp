@@ -1,0 +1,69 @@
+// Stats-only runs stream (issue 11, target 1): `simulate --json` without -o or --plot holds nothing
+// of the run's size, so 1e8 samples run under an address-space limit of 200 MB; a kept series is
+// capped with a message that gives the memory it would need and how to shrink it.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "support.hpp"
+
+namespace fs = std::filesystem;
+using scanbound::test::quote;
+using scanbound::test::run_cli;
+
+namespace {
+
+// ASan reserves terabytes of shadow address space: an address-space limit cannot be set under it.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kStreamSanitized = true;
+#else
+constexpr bool kStreamSanitized = false;
+#endif
+
+}  // namespace
+
+TEST(CliStream, HundredMillionSampleSummaryRunsUnder200MBOfAddressSpace) {
+  if (kStreamSanitized) GTEST_SKIP() << "no address-space limit under ASan";
+  const fs::path sh = scanbound::test::temp_dir("cli-stream") / "limit.sh";
+  scanbound::test::write_text(sh, "ulimit -v 200000\nexec \"$@\"\n");
+  // 2000 mm at 100 mm/s with a 0.2 us step: 1e8 steps (a series would need 6.4 GB).
+  const std::string args = "simulate --surface sine:amplitude=40um,spacing=2mm --motion uniform:velocity=100mm/s "
+                           "--length 2000mm --time-step 0.2us --json";
+  const auto r = run_cli("--version >/dev/null; sh " + quote(sh) + " '" + std::string(SCANBOUND_CLI) + "' " + args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["samples"].get<double>(), 100'000'001.0);
+  // 1000 complete periods, each A_k close to the steady amplitude A |H(j 2 pi v / l)| (f = 50 Hz,
+  // far below the probe's resonance: within 1 % of A).
+  ASSERT_EQ(j["peaks"].size(), 1000u);
+  EXPECT_NEAR(j["peaks"][999]["indicated_height_m"].get<double>(), 40e-6, 0.4e-6);
+  EXPECT_GT(j["max_abs_deviation_m"].get<double>(), 0);
+}
+
+TEST(CliStream, SummaryIsTheSameWithAndWithoutAWrittenSeries) {
+  const auto dir = scanbound::test::temp_dir("cli-stream");
+  const auto out = dir / "series.csv";
+  const std::string args = "simulate --surface sine:amplitude=40um,spacing=2mm --motion accel:acceleration=200mm/s^2,velocity=60mm/s "
+                           "--length 12mm --json";
+  const auto streamed = scanbound::test::run_json(args);
+  const auto kept = scanbound::test::run_json(args + " -o " + quote(out));
+  ASSERT_TRUE(fs::exists(out));
+  for (const char* key : {"samples", "max_abs_deviation_m", "max_abs_deviation_position_m", "rms_deviation_m",
+                          "max_abs_local_deviation_m", "peaks"})
+    EXPECT_EQ(streamed[key], kept[key]) << key;
+  EXPECT_EQ(streamed["peaks"].size(), 6u);
+}
+
+TEST(CliStream, KeptSeriesBeyondTheCapSaysTheMemoryAndHowToShrinkIt) {
+  const auto dir = scanbound::test::temp_dir("cli-stream");
+  const auto out = dir / "capped.csv";
+  // 1000 mm at 100 mm/s with 0.1 us: 1e8 samples, beyond the 5e7 a series may hold
+  const std::string args = "simulate --surface sine:amplitude=40um,spacing=2mm --motion uniform:velocity=100mm/s "
+                           "--length 1000mm --time-step 0.1us -o " + quote(out);
+  const auto r = run_cli(args);
+  EXPECT_EQ(r.exit_code, 2);
+  for (const std::string s : {"--time-step", "1e+08 samples", "6.4 GB", "--length", "no -o and no --plot"})
+    EXPECT_NE(r.err.find(s), std::string::npos) << "'" << s << "' missing in\n" << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
