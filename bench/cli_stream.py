@@ -60,7 +60,7 @@ def main():
     samples = int(sys.argv[sys.argv.index("--samples") + 1]) if "--samples" in sys.argv else 100_000_000
     exe = os.path.join(build, "scanbound")
     probe = json.loads(subprocess.run([exe, "probe", "--json"], capture_output=True, check=True).stdout)
-    wn, xi = probe["natural_frequency_rad_s"], probe["damping_ratio"]
+    wn, xi = probe["angular_natural_frequency_rad_s"], probe["damping_ratio"]
     dt_auto = 2 * np.pi / wn / 100  # choose_time_step: T_n / 100 (the sine's l / v / 100 is longer)
     length_mm = (samples - 1) * dt_auto * V * 1e3
     cmd = [exe, "simulate", "--surface", f"sine:amplitude={A * 1e6:g}um,spacing={L * 1e3:g}mm",

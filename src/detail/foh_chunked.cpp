@@ -171,7 +171,7 @@ void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::s
   const std::size_t G = k.group_size(), groups = n / G;
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   // Below a few rounds' worth of groups per thread the threads cost more than they save.
-  constexpr std::size_t round_groups = 8;  // groups per thread and round: 8 x 16 kB x 2 columns in L2
+  constexpr std::size_t round_groups = 32;  // groups per thread and round: 32 x 16 kB x 2 columns, about L2
   if (threads < 2 || groups < 4 * round_groups * threads) {
     k.run(u.data(), y.data(), n);
     return;

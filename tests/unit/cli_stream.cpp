@@ -3,6 +3,7 @@
 // capped with a message that gives the memory it would need and how to shrink it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -34,10 +35,12 @@ TEST(CliStream, HundredMillionSampleSummaryRunsUnder200MBOfAddressSpace) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["samples"].get<double>(), 100'000'001.0);
-  // 1000 complete periods, each A_k close to the steady amplitude A |H(j 2 pi v / l)| (f = 50 Hz,
-  // far below the probe's resonance: within 1 % of A).
+  // 1000 complete periods; the last one's A_k is the steady amplitude A |H(j w)| of the default probe
+  // paper-table1 (f_n = 160 Hz, xi = 0.02) at f = v / l = 50 Hz, r = f / f_n:
+  //   |H| = 1 / sqrt((1 - r^2)^2 + (2 xi r)^2)  (the start transient has decayed: e^{-xi w_n 20 s})
   ASSERT_EQ(j["peaks"].size(), 1000u);
-  EXPECT_NEAR(j["peaks"][999]["indicated_height_m"].get<double>(), 40e-6, 0.4e-6);
+  const double ratio = 50.0 / 160.0, steady = 40e-6 / std::hypot(1 - ratio * ratio, 2 * 0.02 * ratio);
+  EXPECT_NEAR(j["peaks"][999]["indicated_height_m"].get<double>(), steady, 1e-4 * steady);
   EXPECT_GT(j["max_abs_deviation_m"].get<double>(), 0);
 }
 
@@ -50,7 +53,7 @@ TEST(CliStream, SummaryIsTheSameWithAndWithoutAWrittenSeries) {
   const auto kept = scanbound::test::run_json(args + " -o " + quote(out));
   ASSERT_TRUE(fs::exists(out));
   for (const char* key : {"samples", "max_abs_deviation_m", "max_abs_deviation_position_m", "rms_deviation_m",
-                          "max_abs_local_deviation_m", "peaks"})
+                          "local_max_abs_deviation_m", "peaks"})
     EXPECT_EQ(streamed[key], kept[key]) << key;
   EXPECT_EQ(streamed["peaks"].size(), 6u);
 }

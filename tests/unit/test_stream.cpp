@@ -11,6 +11,7 @@
 
 #include "../../src/detail/foh_chunked.hpp"  // the recurrence's chunk length is an internal parameter
 #include "scanbound/analysis.hpp"
+#include "scanbound/error.hpp"
 #include "scanbound/local_model.hpp"
 #include "scanbound/simulate.hpp"
 
@@ -147,7 +148,7 @@ TEST(Stream, KeptSeriesCapNamesTheMemoryAndTheStreamingWayOut) {
   }
   opt.keep_series = false;  // the cap is on what is held: a summary-only run has none
   const SimulationResult r = simulate(p, sine_surface(40e-6, 2e-3), uniform_motion(0.03), opt);
-  EXPECT_EQ(r.samples, 333'334u);
+  EXPECT_EQ(r.samples, 333'335u);  // ceil(0.01 m / 0.03 m/s / 1 us) steps + 1
   EXPECT_GT(r.max_abs_deviation_m, 0);
 }
 
@@ -193,7 +194,11 @@ TEST(Stream, ChunkedRecurrenceOnTenMillionSamplesAndTwoThreads) {
   const double dt = 2 * std::numbers::pi / p.natural_frequency_rad_s / 50;
   const DiscreteSystem sys = discretize_foh(p, dt);
   std::mt19937_64 rng(3);
-  const std::vector<double> u = test_input(10'000'000, dt, p.natural_frequency_rad_s, rng);
+  // a 10007-sample stretch of the test input repeated (incommensurate with the chunks), to keep the
+  // case short
+  const std::vector<double> piece = test_input(10'007, dt, p.natural_frequency_rad_s, rng);
+  std::vector<double> u(10'000'000);
+  for (std::size_t j = 0; j < u.size(); ++j) u[j] = piece[j % piece.size()];
   const std::vector<double> ref = sequential_reference(sys, u);
   const std::vector<double> one = filter_foh(sys, u, 1), two = filter_foh(sys, u, 2);
   double peak = 0, err = 0;
