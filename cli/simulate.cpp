@@ -20,7 +20,7 @@ FieldFlags field_flags(const SimulateOptions& o) {
           {"SimulationOptions.time_step_s", "--time-step", o.time_step},
           {"SimulationOptions.local_cutoff_m", "--cutoff", o.cutoff},
           {"cutoff", "--cutoff", o.cutoff},  // mean_line_surface's argument
-          {"SimulationOptions.keep_series = false", "no -o and no --plot (the summary streams in constant memory)"},
+          {"SimulationOptions.keep_series = false", "no -o and no --plot"},
           {"measure", "--measure"}};
 }
 
@@ -109,12 +109,21 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
   SimulationOptions opt = simulation_options(o, s, length);
   // Only a written or plotted series is kept; the summary and the peaks stream (O(1) memory).
   opt.keep_series = !g.output.empty() || !g.plot.empty();
+  // The peaks are listed per period: a list of more than cli_listed_peaks_max would itself grow with
+  // the run (and flood the output), so beyond that a note says so instead.
+  constexpr double cli_listed_peaks_max = 20000;
   const double period = s.period();
-  if (period > 0) opt.peak_spacing_m = period;
+  const bool list_peaks = period > 0 && length / period <= cli_listed_peaks_max;
+  if (list_peaks) opt.peak_spacing_m = period;
   double tolerance = 0;
   if (!o.tolerance.empty()) tolerance = positive_quantity_option(o.tolerance, Quantity::length, "--tolerance");
   const Probe p = g.load_probe();
-  const std::vector<std::string> notes = plan_notes(o, p);
+  std::vector<std::string> notes = plan_notes(o, p);
+  if (period > 0 && !list_peaks)
+    notes.push_back(fmt::format("the peak height per period is not listed: {:.3g} periods, more than {:g}; give a "
+                                "--length of at most {} to list them",
+                                length / period, cli_listed_peaks_max,
+                                format_quantity(cli_listed_peaks_max * period, Quantity::length)));
   const SimulationResult r = simulate(p, s, m, opt);
   const bool exceeded = tolerance > 0 && !(r.max_abs_deviation_m <= tolerance);
   if (exceeded) g.exit_code = exit_status;
@@ -148,7 +157,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     if (!g.output.empty()) j["series_file"] = g.output;
     if (!g.plot.empty()) j["plot_file"] = g.plot;
     if (!notes.empty()) j["notes"] = notes;
-    j["peaks"] = peaks;
+    if (list_peaks) j["peaks"] = peaks;
     print_json(j);
     return;
   }
