@@ -152,6 +152,11 @@ TimeGrid time_grid(const Probe& p, const Surface& s, const Motion& m, const Simu
                                format_quantity(g.duration / std::max(1.0, max_samples_in_memory - 1), Quantity::time),
                                hint));
   }
+  // Every run is bounded in time: its steps are model evaluations (WorkLimits.max_evaluations, about
+  // a minute), kept or not.
+  require_evaluations(steps + 1, opt.limits, "SimulationOptions.time_step_s", format_quantity(g.dt, Quantity::time),
+                      fmt::format("simulation steps over {}", format_quantity(g.duration, Quantity::time)),
+                      "use a larger SimulationOptions.time_step_s or a shorter SimulationOptions.length_m");
   if (!(steps + 1 < 9e15))  // the sample index stays an exact integer in a double
     throw InputError("SimulationOptions.time_step_s", format_quantity(g.dt, Quantity::time),
                      fmt::format("gives {:.3g} samples over {}: use a larger SimulationOptions.time_step_s", steps + 1,
