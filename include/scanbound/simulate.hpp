@@ -71,7 +71,8 @@ struct SimulationOptions {
   /// longer than the profile).
   std::optional<double> local_cutoff_m;
   /// Refuse a kept series of more samples [1] (InputError naming time_step_s with the memory it would
-  /// need); a summary-only run (keep_series = false) holds nothing of the run's size and has no cap.
+  /// need); a summary-only run (keep_series = false) holds nothing of the run's size and has no cap
+  /// but limits.max_evaluations on its steps (about a minute), as every run.
   std::size_t max_samples = 50'000'000;
   /// Memory bound [B]: a kept series (8 columns of 8 bytes per sample) must fit in
   /// limits.max_memory_bytes, else InputError naming time_step_s with the estimate, before anything is
