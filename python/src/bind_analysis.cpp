@@ -126,7 +126,7 @@ void bind_analysis(py::module_& m) {
   m.def(
       "spectrum_sweep",
       [](const Probe& p, const InArray& velocities_m_s, double amplitude_m, double spacing_m, int periods,
-         bool skip_transient, py::object window, int samples_per_period) {
+         bool skip_transient, py::object window, int samples_per_period, std::optional<WorkLimits> limits) {
         SweepInput in;
         in.velocities_m_s = as_vector(velocities_m_s, "velocities_m_s");
         in.amplitude_m = amplitude_m;
@@ -135,13 +135,14 @@ void bind_analysis(py::module_& m) {
         in.skip_transient = skip_transient;
         in.window = to_window(window);
         in.samples_per_period = samples_per_period;
+        if (limits) in.limits = *limits;
         py::gil_scoped_release nogil;
         return spectrum_sweep(p, in);
       },
       py::arg("probe"), py::arg("velocities_m_s"), py::kw_only(), py::arg("amplitude_m") = SweepInput{}.amplitude_m,
       py::arg("spacing_m") = SweepInput{}.spacing_m, py::arg("periods") = SweepInput{}.periods,
       py::arg("skip_transient") = true, py::arg("window") = "hann",
-      py::arg("samples_per_period") = SweepInput{}.samples_per_period,
+      py::arg("samples_per_period") = SweepInput{}.samples_per_period, py::arg("limits") = py::none(),
       "Simulates a uniform sine scan at each velocity [m/s] and takes the dominant spectral peak of z_m and of\n"
       "e (SweepInput's fields as keywords). The GIL is released.");
 }

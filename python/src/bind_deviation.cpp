@@ -108,7 +108,7 @@ void bind_deviation(py::module_& m) {
   m.def(
       "velocity_amplitude_curve",
       [](const Probe& p, double amplitude_m, double spacing_m, double velocity_min_m_s, double velocity_max_m_s,
-         std::size_t points, double tolerance_m, py::object measure) {
+         std::size_t points, double tolerance_m, py::object measure, std::optional<WorkLimits> limits) {
         CurveInput in;
         in.amplitude_m = amplitude_m;
         in.spacing_m = spacing_m;
@@ -117,13 +117,14 @@ void bind_deviation(py::module_& m) {
         in.points = points;
         in.tolerance_m = tolerance_m;
         in.measure = to_measure(measure);
+        if (limits) in.limits = *limits;
         py::gil_scoped_release nogil;
         return velocity_amplitude_curve(p, in);
       },
       py::arg("probe"), py::kw_only(), py::arg("amplitude_m") = CurveInput{}.amplitude_m,
       py::arg("spacing_m") = CurveInput{}.spacing_m, py::arg("velocity_min_m_s") = CurveInput{}.velocity_min_m_s,
       py::arg("velocity_max_m_s") = CurveInput{}.velocity_max_m_s, py::arg("points") = CurveInput{}.points,
-      py::arg("tolerance_m") = CurveInput{}.tolerance_m, py::arg("measure") = "amplitude",
+      py::arg("tolerance_m") = CurveInput{}.tolerance_m, py::arg("measure") = "amplitude", py::arg("limits") = py::none(),
       "The velocity-amplitude curve and the allowable velocity (CurveInput's fields as keywords, SI). The GIL\n"
       "is released.\n\n"
       ">>> import scanbound\n"

@@ -136,7 +136,7 @@ void bind_plan(py::module_& m) {
          double max_acceleration_m_s2, std::optional<double> max_jerk_m_s3, double start_velocity_m_s,
          double end_velocity_m_s, py::object measure, std::optional<double> cutoff_m, py::object verify_against,
          std::optional<double> tip_radius_m, std::optional<double> length_m, std::optional<std::size_t> grid_points,
-         int max_iterations, bool baselines, std::optional<PublishedStrategy> published) {
+         int max_iterations, bool baselines, std::optional<PublishedStrategy> published, std::optional<WorkLimits> limits) {
         PlanInput in;
         in.tolerance_m = tolerance_m;
         in.max_velocity_m_s = max_velocity_m_s;
@@ -154,6 +154,7 @@ void bind_plan(py::module_& m) {
         in.max_iterations = max_iterations;
         in.baselines = baselines;
         in.published = published;
+        if (limits) in.limits = *limits;
         py::gil_scoped_release nogil;
         return plan_scan(p, s, in);
       },
@@ -164,7 +165,7 @@ void bind_plan(py::module_& m) {
       py::arg("cutoff_m") = py::none(), py::arg("verify_against") = "automatic", py::arg("tip_radius_m") = py::none(),
       py::arg("length_m") = py::none(), py::arg("grid_points") = py::none(),
       py::arg("max_iterations") = PlanInput{}.max_iterations, py::arg("baselines") = true,
-      py::arg("published") = py::none(),
+      py::arg("published") = py::none(), py::arg("limits") = py::none(),
       "The fastest verified scan within the tolerance (PlanInput's fields as keywords, SI). Invalid input raises\n"
       "InputError naming the PlanInput field; an infeasible problem is a status. The GIL is released.\n\n"
       ">>> import scanbound\n"

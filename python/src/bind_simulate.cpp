@@ -90,7 +90,7 @@ void bind_simulate(py::module_& m) {
       "simulate",
       [](const Probe& p, const Surface& s, const Motion& mo, std::optional<double> length_m,
          std::optional<double> time_step_s, std::optional<double> duration_s, bool keep_series, bool local_estimate,
-         std::optional<double> local_cutoff_m, std::size_t max_samples) {
+         std::optional<double> local_cutoff_m, std::size_t max_samples, std::optional<WorkLimits> limits) {
         SimulationOptions opt;
         opt.length_m = length_m;
         opt.time_step_s = time_step_s;
@@ -99,13 +99,14 @@ void bind_simulate(py::module_& m) {
         opt.local_estimate = local_estimate;
         opt.local_cutoff_m = local_cutoff_m;
         opt.max_samples = max_samples;
+        if (limits) opt.limits = *limits;
         py::gil_scoped_release nogil;
         return simulate(p, s, mo, opt);
       },
       py::arg("probe"), py::arg("surface"), py::arg("motion"), py::kw_only(), py::arg("length_m") = py::none(),
       py::arg("time_step_s") = py::none(), py::arg("duration_s") = py::none(), py::arg("keep_series") = true,
       py::arg("local_estimate") = false, py::arg("local_cutoff_m") = py::none(),
-      py::arg("max_samples") = SimulationOptions{}.max_samples,
+      py::arg("max_samples") = SimulationOptions{}.max_samples, py::arg("limits") = py::none(),
       "Simulates exactly what the probe indicates for the surface scanned with the motion (SimulationOptions'\n"
       "fields as keywords, SI). Returns a SimulationResult (`t, z_m = result`). The GIL is released.\n\n"
       ">>> import scanbound\n"

@@ -84,6 +84,7 @@ py::array struct_array(std::vector<T>&& v, const py::dtype& dt) {
 
 /// One function per library module (python/src/bind_<module>.cpp), called in this order by module.cpp.
 void bind_errors_and_units(py::module_& m);
+void bind_budget(py::module_& m);
 void bind_probe(py::module_& m);
 void bind_surface(py::module_& m);
 void bind_filter(py::module_& m);
@@ -94,6 +95,14 @@ void bind_spectrum(py::module_& m);
 void bind_analysis(py::module_& m);
 void bind_identify(py::module_& m);
 void bind_plan(py::module_& m);
+void bind_gaps(py::module_& m);
+void bind_x3p(py::module_& m);
+void bind_compare(py::module_& m);
+void bind_roundness(py::module_& m);
+void bind_compensate(py::module_& m);
+void bind_contact(py::module_& m);
+void bind_sphere(py::module_& m);
+void bind_bounds(py::module_& m);
 void bind_json(py::module_& m);
 
 }  // namespace scanbound::python

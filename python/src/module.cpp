@@ -10,6 +10,7 @@ PYBIND11_MODULE(_scanbound, m) {
   m.doc() = "scanbound: dynamic deviation of contact scanning probes and the fastest scan within a tolerance";
   m.attr("__version__") = scanbound::version_string;
   sp::bind_errors_and_units(m);
+  sp::bind_budget(m);
   sp::bind_probe(m);
   sp::bind_surface(m);
   sp::bind_filter(m);
@@ -20,5 +21,13 @@ PYBIND11_MODULE(_scanbound, m) {
   sp::bind_analysis(m);
   sp::bind_identify(m);
   sp::bind_plan(m);
+  sp::bind_gaps(m);
+  sp::bind_x3p(m);
+  sp::bind_compare(m);
+  sp::bind_roundness(m);
+  sp::bind_compensate(m);
+  sp::bind_contact(m);
+  sp::bind_sphere(m);
+  sp::bind_bounds(m);
   sp::bind_json(m);
 }
