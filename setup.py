@@ -5,7 +5,9 @@
 
 The extension is CMake's target scanbound_python (python/CMakeLists.txt) in a configure of its own with
 the tests, the command-line program and the examples off; CMAKE_ARGS (environment) adds CMake arguments,
-e.g. CMAKE_ARGS=-DCMAKE_CXX_COMPILER_LAUNCHER=ccache. Offline: nothing is downloaded.
+e.g. CMAKE_ARGS=-DCMAKE_CXX_COMPILER_LAUNCHER=ccache. SCANBOUND_PIP_BUILD_DIR names the CMake build folder
+(default build-pip/); when it is an already configured one (the normal build/), it is only built, not
+reconfigured, so its objects are reused. Offline: nothing is downloaded.
 """
 import glob
 import os
@@ -47,7 +49,11 @@ class CMakeBuild(build_ext):
         if shutil.which("ninja"):
             cmd += ["-G", "Ninja"]
         cmd += shlex.split(os.environ.get("CMAKE_ARGS", ""))
-        subprocess.check_call(cmd)
+        # An existing configured build folder (SCANBOUND_PIP_BUILD_DIR=build, the normal build) is only built:
+        # configuring it with the options above would turn its tests and CLI off.
+        reuse = "SCANBOUND_PIP_BUILD_DIR" in os.environ and os.path.exists(os.path.join(build, "CMakeCache.txt"))
+        if not reuse:
+            subprocess.check_call(cmd)
         subprocess.check_call(["cmake", "--build", build, "--target", "scanbound_python", "-j", str(os.cpu_count() or 1)])
         built = glob.glob(os.path.join(build, "python", "scanbound", "_scanbound*.so"))
         if len(built) != 1:
