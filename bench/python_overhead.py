@@ -38,8 +38,16 @@ def cpp_times():
     except (OSError, ValueError):
         return {}
     k = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
-    return {b["name"]: b["real_time"] * k[b.get("time_unit", "ns")] for b in data.get("benchmarks", [])
-            if b.get("run_type", "iteration") == "iteration"}
+    # the least over repetitions (--benchmark_repetitions=N gives N iteration entries per name), to compare
+    # like with like: the best of REPEATS Python calls against the best C++ run
+    best = {}
+    for b in data.get("benchmarks", []):
+        if b.get("run_type", "iteration") != "iteration":
+            continue
+        name = b.get("run_name", b["name"])
+        t = b["real_time"] * k[b.get("time_unit", "ns")]
+        best[name] = min(best.get(name, t), t)
+    return best
 
 
 probe = sb.builtin_probe("paper-table1")

@@ -116,7 +116,7 @@ void bind_compare(py::module_& m) {
       py::arg("bin_width_m") = py::none(), py::arg("grid_step_m") = py::none(), py::arg("min_overlap") = d.min_overlap,
       "A measured scan (a sampled Surface or a pair x, z [m]) against a reference (any Surface, or a pair):\n"
       "aligned by cross-correlation, a map subtracted, a line removed, the statistics of the difference\n"
-      "(CompareOptions' fields as keywords). The GIL is released.\n\n"
+      "(CompareOptions' fields as keywords). A pair of arrays is copied once. The GIL is released.\n\n"
       ">>> import numpy as np, scanbound\n"
       ">>> x = np.linspace(0, 20e-3, 2001)\n"
       ">>> ref = scanbound.sine_surface(5e-6, 2e-3) + scanbound.sine_surface(1e-6, 0.7e-3)\n"

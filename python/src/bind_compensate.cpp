@@ -67,7 +67,7 @@ void bind_compensate(py::module_& m) {
       py::arg("probe"), py::arg("t_s"), py::arg("indicated"), py::kw_only(), py::arg("method") = "wiener",
       py::arg("lambda_") = py::none(), py::arg("noise_rms_m") = py::none(),
       py::arg("coverage_factor") = d.coverage_factor,
-      "The same from times t_s [s] and indicated heights [m].\n\n"
+      "The same from times t_s [s] and indicated heights [m] (copied once into a UniformSignal).\n\n"
       ">>> import numpy as np, scanbound\n"
       ">>> p = scanbound.probe_from_modal(160, 0.05)\n"
       ">>> t = np.arange(8192) * 1e-4\n"

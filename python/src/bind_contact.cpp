@@ -1,12 +1,23 @@
 // Stylus lift-off (contact.hpp): the contact model, the closed-form lift-off velocity, simulate_contact.
 #include "common.hpp"
 
+#include <functional>
+
 #include "scanbound/contact.hpp"
 #include "scanbound/error.hpp"
 
 namespace scanbound::python {
 
 namespace {
+// A float or an array of velocities -> a float or an array of the same shape (one call per element).
+py::object map_velocity(const py::object& v, const std::function<double(double)>& f) {
+  if (py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)) return py::float_(f(v.cast<double>()));
+  const InArray a = v.cast<InArray>();
+  std::vector<double> out(static_cast<std::size_t>(a.size()));
+  const double* in = a.data();
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = f(in[i]);
+  return to_array(std::move(out), std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()));
+}
 template <std::vector<double> ContactSeries::*member>
 py::array_t<double> series_view(py::object self) {
   return member_array(self.cast<const ContactResult&>().series.*member, self);
@@ -20,16 +31,26 @@ void bind_contact(py::module_& m) {
       .def_readwrite("measuring_force_n", &ContactModel::measuring_force_n, "F0 [N]")
       .def_readwrite("preload_deflection_m", &ContactModel::preload_deflection_m, "delta0 [m]");
   m.def("contact_model", &contact_model, py::arg("probe"), "F0 and delta0 from the probe (InputError if it has none).");
-  m.def("steady_min_contact_force", py::vectorize(&steady_min_contact_force), py::arg("probe"), py::arg("contact"),
+  m.def(
+      "steady_min_contact_force",
+      [](const Probe& p, const ContactModel& c, double amplitude_m, double spacing_m, const py::object& v) {
+        return map_velocity(v, [&](double x) { return steady_min_contact_force(p, c, amplitude_m, spacing_m, x); });
+      },
+      py::arg("probe"), py::arg("contact"),
         py::arg("amplitude_m"), py::arg("spacing_m"), py::arg("velocity_m_s"),
-        "F0 (1 - A|H(jw) - 1|/delta0) [N] on z = A sin(2 pi x/l) at velocity v [m/s] (vectorised).\n\n"
+        "F0 (1 - A|H(jw) - 1|/delta0) [N] on z = A sin(2 pi x/l) at velocity v [m/s] (a float, or an array of velocities).\n\n"
         ">>> import scanbound\n"
         ">>> c = scanbound.ContactModel(0.1, 10e-6)\n"
         ">>> p = scanbound.probe_from_modal(160, 0.02)\n"
         ">>> float(scanbound.steady_min_contact_force(p, c, 40e-6, 2e-3, 0.0))\n"
         "0.1\n");
-  m.def("steady_min_force_position", py::vectorize(&steady_min_force_position), py::arg("probe"), py::arg("spacing_m"),
-        py::arg("velocity_m_s"), "Where in the period [0, l) the steady minimum force occurs [m] (vectorised).");
+  m.def(
+      "steady_min_force_position",
+      [](const Probe& p, double spacing_m, const py::object& v) {
+        return map_velocity(v, [&](double x) { return steady_min_force_position(p, spacing_m, x); });
+      },
+      py::arg("probe"), py::arg("spacing_m"),
+        py::arg("velocity_m_s"), "Where in the period [0, l) the steady minimum force occurs [m] (a float or an array).");
   py::enum_<LiftoffStatus>(m, "LiftoffStatus").value("ok", LiftoffStatus::ok).value("never", LiftoffStatus::never);
   py::class_<LiftoffVelocity>(m, "LiftoffVelocity", "Unpacks as `velocity_m_s, status = result`.")
       .def_readonly("status", &LiftoffVelocity::status)

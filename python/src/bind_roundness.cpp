@@ -84,7 +84,7 @@ void bind_roundness(py::module_& m) {
         return least_squares_circle(as_vector(theta, "theta_rad"), as_vector(r, "r_m"));
       },
       py::arg("theta_rad"), py::arg("r_m"),
-      "The linearised least-squares circle (R, a, b) of samples theta [rad], r [m].\n\n"
+      "The linearised least-squares circle (R, a, b) of samples theta [rad], r [m] (copied once).\n\n"
       ">>> import numpy as np, scanbound\n"
       ">>> th = np.linspace(0, 2 * np.pi, 360, endpoint=False)\n"
       ">>> a, b, R = scanbound.least_squares_circle(th, 5e-3 + 2e-6 * np.cos(th) - 1e-6 * np.sin(th))\n"

@@ -163,7 +163,7 @@ void bind_x3p(py::module_& m) {
       py::arg("x_m"), py::arg("z_m"), py::kw_only(), py::arg("probing_system") = X3PWriteOptions{}.probing_system,
       py::arg("comment") = "", py::arg("date") = "",
       "A profile as the bytes of an X3P file: x [m] uniformly spaced, z [m] (NaN = missing), stored as float64\n"
-      "(reads back bit for bit). X3PWriteOptions' fields as keywords.");
+      "(reads back bit for bit). X3PWriteOptions' fields as keywords. The arrays are copied once.");
   m.def(
       "write_x3p_profile",
       [](const std::string& path, const InArray& x, const InArray& z, std::string probing_system, std::string comment,
