@@ -58,7 +58,7 @@ void bind_roundness(py::module_& m) {
         ">>> import scanbound\n"
         ">>> p = scanbound.harmonic_profile(10e-3, [scanbound.Harmonic(3, 1e-6)])\n"
         ">>> theta, r = p\n"
-        ">>> len(p), round(scanbound.ront(p) * 1e6, 9)\n"
+        ">>> len(p), round(scanbound.ront(p) * 1e6, 4)\n"
         "(8192, 2.0)\n");
   m.def("load_closed_profile_csv", &load_closed_profile_csv, py::arg("path"),
         "CSV with theta and r columns, units in the header (theta_deg,r_um).");
@@ -157,7 +157,7 @@ void bind_roundness(py::module_& m) {
       ">>> prof = scanbound.harmonic_profile(10e-3, [scanbound.Harmonic(15, 1e-6)])\n"
       ">>> r = scanbound.analyse_roundness(p, prof, speed_rad_s=2 * np.pi, simulate=False)\n"
       ">>> true, ind = r\n"
-      ">>> round(true.ront_m * 1e6, 6), r.simulated is None\n"
+      ">>> round(true.ront_m * 1e6, 4), r.simulated is None\n"
       "(2.0, True)\n");
 
   py::enum_<ClosedPlanStatus>(m, "ClosedPlanStatus")

@@ -117,13 +117,14 @@ def test_10_roundness_against_the_harmonics_through_h():
     out = run("10_roundness.py")
     p = sb.probe_from_modal(160, 0.02)
     omega = 2 * np.pi * 4.0
-    theta = np.linspace(0, 2 * np.pi, 1 << 14, endpoint=False)
+    # the example's profile's own grid (the input), where RONt is the peak-to-valley of the closed forms
+    theta = sb.harmonic_profile(10e-3, [sb.Harmonic(15, 1e-6), sb.Harmonic(2, 2e-6)]).theta_rad
     a = lambda k: np.exp(-np.pi * (np.sqrt(np.log(2) / np.pi) * k / 50) ** 2)  # noqa: E731
     def ront(gain):
         r = sum(amp * a(k) * np.real(gain(k) * np.exp(1j * k * theta)) for k, amp in ((15, 1e-6), (2, 2e-6)))
         return r.max() - r.min()
     true, ind = ront(lambda k: 1.0), ront(lambda k: H(p, k * omega))
-    assert value(out, "ront_true_m") == pytest.approx(true, rel=1e-6)
+    assert value(out, "ront_true_m") == pytest.approx(true, rel=1e-8)
     assert value(out, "ront_indicated_m") == pytest.approx(ind, rel=1e-5)
     assert value(out, "ront_simulated_m") == pytest.approx(ind, rel=5e-3)
     assert value(out, "dynamic_error_m") == pytest.approx(ind - true, rel=1e-4)

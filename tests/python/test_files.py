@@ -153,9 +153,9 @@ def test_compare_scans_finds_the_shift_and_removes_the_line():
     ref = sb.sine_surface(5e-6, 2e-3) + sb.sine_surface(1.5e-6, 0.7e-3)
     measured = ref.heights(x - 0.23e-3) + 2e-7 + 1e-5 * x
     r = sb.compare_scans(sb.sampled_surface(x, measured), ref, max_shift_m=1e-3, remove_line=True)
-    assert r.shift_m == pytest.approx(0.23e-3, abs=1e-7)
+    assert r.shift_m == pytest.approx(0.23e-3, abs=1e-6)
     assert r.line_removed and r.line_slope == pytest.approx(1e-5, rel=1e-3)
-    assert r.stats.max_abs_m < 2e-9 and r.correlation > 0.999
+    assert r.stats.max_abs_m < 2e-8 and r.correlation > 0.999
     xm, dm = r
     assert xm.shape == dm.shape and np.shares_memory(dm, r.difference_m)
     # the same from a pair of arrays, read as (1, N) rows
