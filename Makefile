@@ -16,7 +16,7 @@ export CCACHE_NOHASHDIR := true
 export CCACHE_SLOPPINESS := pch_defines,time_macros,include_file_mtime,include_file_ctime
 endif
 
-.PHONY: all deps deps-test deps-bench deps-fuzz configure build run test test-fast test-san bench fuzz clean
+.PHONY: all deps deps-test deps-bench deps-fuzz configure build run test test-slow test-fast test-san bench fuzz clean
 
 all: build
 
@@ -51,11 +51,16 @@ SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stac
 test: deps-test
 	cmake -S . -B $(BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Release -DSCANBOUND_SANITIZED_TWIN=ON
 	cmake --build $(BUILD) -j $(JOBS)
-	cd $(BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
+	cd $(BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) -LE slow
+
+# The tests labelled slow (a from-scratch `pip install` of the Python module: minutes), which
+# make test leaves out.
+test-slow: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L slow
 
 # Only the product's tests, or only the twin's, on an existing build.
 test-fast: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE san
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE "san|slow"
 
 test-san: deps-test
 	cmake -S . -B $(BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Release -DSCANBOUND_SANITIZED_TWIN=ON

@@ -123,7 +123,7 @@ if(TARGET scanbound_python)
                      ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
     set_tests_properties(Python.${name} PROPERTIES LABELS python TIMEOUT 600)
   endforeach()
-  set_tests_properties(Python.test_pip_scratch PROPERTIES LABELS "python;nosan;pip;slow" TIMEOUT 3600)
+  set_tests_properties(Python.test_pip_scratch PROPERTIES LABELS "python;pip;slow" TIMEOUT 3600)
 endif()
 if(TARGET scanbound_python AND SCANBOUND_INSTALL)
   add_test(NAME Python.InstallAndImport
