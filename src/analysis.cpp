@@ -182,7 +182,7 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
     SimulationOptions so;
     so.time_step_s = dt;
     so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
-    // (SimulationOptions.threads, when it exists: 1 here, the velocities being the parallel unit.)
+    // (simulate runs on one thread: the velocities are the parallel unit.)
     const SimulationResult sim = simulate(p, surf, uniform_motion(v), so);
     const auto& S = sim.series;
     const std::size_t n0 = std::min(skip, S.z_m.size() - 1);
