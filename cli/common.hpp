@@ -33,6 +33,20 @@ inline double positive_quantity_option(const std::string& text, Quantity q, cons
   return v;
 }
 
+// A coverage factor k (a plain number > 0, e.g. 2: the model box f_n +- k u(f_n), xi +- k u(xi); bounds.hpp).
+inline double coverage_option(const std::string& text, const std::string& option) {
+  double k = 0;
+  std::size_t used = 0;
+  try {
+    k = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size() || !(k > 0) || !std::isfinite(k))
+    throw InputError(option, text.empty() ? "(missing)" : text, "must be a coverage factor > 0 (a plain number), e.g. 2");
+  return k;
+}
+
 // Runs f(); an InputError it throws is re-thrown with the option's name in front of its parameter,
 // so "file 'x.csv' does not exist" reads "--surface file 'x.csv' does not exist".
 template <class F>

@@ -29,6 +29,16 @@ const FieldFlags& plan_flags() {
       {"PlanInput.length_m", "--length"},
       {"PlanInput.grid_points", "--grid-points"},
       {"PlanInput.max_iterations", "--max-iterations"},
+      {"PlanInput.min_contact_force_n", "--min-contact-force"},
+      {"PlanInput.uncertainty", "--coverage"},
+      {"PlanInput.compensation.natural_frequency_error", "--model-error"},
+      {"PlanInput.compensation.damping_ratio_error", "--model-error"},
+      {"PlanInput.compensation.floor_m", "--noise"},
+      {"PlanInput.compensation", "--compensated"},
+      {"coverage", "--coverage"},
+      {"Probe.uncertainty", "--probe"},
+      {"probe.measuring_force", "--probe"},
+      {"probe.preload_deflection", "--probe"},
   };
   return flags;
 }
@@ -46,7 +56,57 @@ struct PlanOptions {
   long long grid_points = 0;  // signed: "-1" is an error, not 2^64 - 1
   int max_iterations = 40;
   bool no_baselines = false;
+  std::string coverage;            // --coverage k: the robust plan over the probe's uncertainty box
+  std::string min_contact_force;   // --min-contact-force F: a further bound (contact.hpp)
+  bool compensated = false;        // --compensated: plan for the residual after compensation
+  std::string model_error, noise;  // --model-error e_f,e_xi and --noise sigma of the compensation model
 };
+
+// A relative error: "0.5%" or a plain fraction "0.005", >= 0.
+double plan_relative_error(const std::string& text, const std::string& flag) {
+  std::string t = text;
+  double scale = 1;
+  if (!t.empty() && t.back() == '%') t.pop_back(), scale = 0.01;
+  double v = 0;
+  std::size_t used = 0;
+  try {
+    v = std::stod(t, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (t.empty() || used != t.size() || !(v >= 0) || !std::isfinite(v))
+    throw InputError(flag, text, "must be a relative error >= 0: a percentage (0.5%) or a fraction (0.005)");
+  return v * scale;
+}
+
+// --compensated: the model errors from --model-error e_f,e_xi, else the probe's uncertainty box at the
+// coverage (--coverage, else k = 2); the floor k sigma from --noise (below resonance |1/H| <= 1, so the
+// compensated noise band is at most k sigma; docs/compensation.md).
+std::optional<CompensationModel> plan_compensation_model(const PlanOptions& o, const Probe& p) {
+  if (!o.compensated) {
+    if (!o.model_error.empty()) throw InputError("--model-error", o.model_error, "applies with --compensated only");
+    if (!o.noise.empty()) throw InputError("--noise", o.noise, "applies with --compensated only");
+    return std::nullopt;
+  }
+  const double k = o.coverage.empty() ? 2.0 : coverage_option(o.coverage, "--coverage");
+  double floor = 0;
+  if (!o.noise.empty()) floor = k * quantity_option(o.noise, Quantity::length, "--noise");
+  if (!(floor >= 0)) throw InputError("--noise", o.noise, "must be a length >= 0 (the sensor noise RMS, e.g. 20nm)");
+  if (!o.model_error.empty()) {
+    const auto comma = o.model_error.find(',');
+    if (comma == std::string::npos)
+      throw InputError("--model-error", o.model_error, "must be two relative errors, of f_n and of xi, e.g. 0.5%,5%");
+    CompensationModel c;
+    c.natural_frequency_error = plan_relative_error(o.model_error.substr(0, comma), "--model-error");
+    c.damping_ratio_error = plan_relative_error(o.model_error.substr(comma + 1), "--model-error");
+    c.floor_m = floor;
+    return c;
+  }
+  if (!p.uncertainty)
+    throw InputError("--compensated", p.name,
+                     "needs the model's error: give --model-error (e.g. 0.5%,5%) or a probe file with [uncertainty] (identify writes it)");
+  return with_fields(plan_flags(), [&] { return compensation_model_from_box(p, uncertainty_box(p, k), floor); });
+}
 
 // The plan against a baseline, in plain words: "plan 23.5 % shorter (1.31x faster)" or
 // "plan 12.5x slower (+1151.9 % time)".
@@ -100,6 +160,36 @@ void print_text(const Probe& p, const std::string& probe_option, const std::stri
                b->status == BaselineStatus::exceeds ? fmt::format(" > tolerance {}", ql(r.tolerance_m)) : std::string(),
                returned ? "returned as the plan" : comparison(b->scan_time_s, r.scan_time_s));
   };
+  if (r.robust) {
+    const auto& c = *r.robust;
+    fmt::print("  robust over the model box (coverage k = {}: f_n in [{:.6g}, {:.6g}] Hz, xi in [{:.4g}, {:.4g}]): worst max "
+               "deviation {} (f_n = {:.6g} Hz, xi = {:.4g}{}), planned for {} in {} round{}, {} models in the last\n",
+               c.box.coverage, c.box.natural_frequency_lo_hz, c.box.natural_frequency_hi_hz, c.box.damping_ratio_lo,
+               c.box.damping_ratio_hi, ql(c.max_deviation_m), c.natural_frequency_hz, c.damping_ratio,
+               c.at_corner ? ", a corner" : "", ql(c.planned_tolerance_m), c.rounds, c.rounds == 1 ? "" : "s", c.models);
+  }
+  if (r.contact) {
+    const auto& c = *r.contact;
+    fmt::print("  contact force: at least {} asked (F0 = {}, preload {}: e <= {}); simulated minimum {} at x = {}{}\n",
+               format_quantity(c.min_contact_force_n, Quantity::force), format_quantity(c.measuring_force_n, Quantity::force),
+               ql(c.preload_deflection_m), ql(c.deviation_limit_m),
+               format_quantity(c.verified_min_contact_force_n, Quantity::force), ql(c.position_m),
+               c.lifted_off ? " (LIFTED OFF)" : "");
+  }
+  if (r.compensation) {
+    const auto& c = *r.compensation;
+    fmt::print("  compensated scan: model error f_n {:.3g} %, xi {:.3g} % -> residual <= {:.4g} max|e| + {}; |e| planned for {}, "
+               "residual bound {}\n",
+               100 * c.model.natural_frequency_error, 100 * c.model.damping_ratio_error, c.residual_factor,
+               ql(c.model.floor_m), ql(c.deviation_tolerance_m), ql(c.residual_bound_m));
+    if (std::isfinite(c.time_saved_s))
+      fmt::print("  time saved by compensating: {} ({} compensated against {} uncompensated at the same verified deviation {}, "
+                 "{:.3g}x faster)\n",
+                 qt(c.time_saved_s), qt(r.scan_time_s), qt(c.uncompensated_scan_time_s), ql(in.tolerance_m), c.speedup);
+    else
+      fmt::print("  time saved by compensating: no comparison (the uncompensated plan at {} is {})\n", ql(in.tolerance_m),
+                 to_string(c.uncompensated_status));
+  }
   fmt::print("  baselines (each verified by simulation against the same profile; status ok, or exceeds the tolerance):\n");
   base("constant velocity", r.constant_velocity);
   base("paper's strategy", r.paper_strategy);
@@ -213,6 +303,7 @@ nlohmann::json plan_json(const Probe& p, const std::string& surface, const PlanI
   j["measure"] = to_string(in.measure);
   j["max_velocity_m_s"] = in.max_velocity_m_s;
   j["max_acceleration_m_s2"] = in.max_acceleration_m_s2;
+  if (r.compensation) j["compensation"]["tolerance_m"] = in.tolerance_m;  // what the residual is held to
   if (in.max_jerk_m_s3) {
     double jm = 0;
     for (double v : r.jerk_m_s3) jm = std::max(jm, std::fabs(v));
@@ -232,6 +323,16 @@ void run(const GlobalOptions& g, const PlanOptions& o, GlobalOptions& gm) {
   const Surface s = load_surface_option(o.surface, o.profile);
   const Probe p = g.load_probe();
   if (o.tip_radius.empty() && p.tip_radius_m) in.tip_radius_m = p.tip_radius_m;  // the probe file's tip_radius, if any
+  // Issue 14's extensions: the robust plan, the contact force, compensation.
+  if (!o.coverage.empty())
+    in.uncertainty = with_fields(plan_flags(), [&] { return uncertainty_box(p, coverage_option(o.coverage, "--coverage")); });
+  if (!o.min_contact_force.empty()) {
+    const double f = quantity_option(o.min_contact_force, Quantity::force, "--min-contact-force");
+    if (!(f >= 0)) throw InputError("--min-contact-force", o.min_contact_force, "must be a force >= 0, e.g. 0.05N");
+    in.min_contact_force_n = f;
+  }
+  in.compensation = plan_compensation_model(o, p);
+  with_fields(plan_flags(), [&] { validate(in); });
   const PlanResult r = with_fields(plan_flags(), [&] { return plan_scan(p, s, in); });
   const bool have_plan = r.status != PlanStatus::infeasible && r.x_m.size() >= 2;
   if (have_plan && !g.output.empty()) write_plan_csv(g.output, p, o.surface, in, r);
@@ -286,9 +387,27 @@ const CommandRegistration reg(60, [](CLI::App& app, GlobalOptions& g) {
                   "envelope; default: the probe file's tip_radius, else none)");
   sub->add_flag("--no-baselines", o->no_baselines, "Skip the baselines");
   sub->add_option("--filtered-output", o->filtered_output, "Write the smoothed profile the plan is made on (ISO 16610-21 mean line) as CSV");
+  sub->add_option("--coverage", o->coverage,
+                  "Coverage factor k, e.g. 2: the robust plan, holding the tolerance for every model of the probe's "
+                  "uncertainty box f_n +- k u(f_n), xi +- k u(xi) (the probe file's [uncertainty]; docs/bounds.md)");
+  sub->add_option("--min-contact-force", o->min_contact_force,
+                  "Least contact force along the scan, e.g. 0.05N (needs measuring_force in the probe file; docs/liftoff.md)");
+  sub->add_flag("--compensated", o->compensated,
+                "Plan a scan to be compensated afterwards (scanbound compensate): the tolerance bounds the residual "
+                "after compensation; reports the time saved against the uncompensated plan (docs/compensation.md)");
+  sub->add_option("--model-error", o->model_error,
+                  "With --compensated: relative errors of the model's f_n and xi, e.g. 0.5%,5% (default: the probe's "
+                  "uncertainty box at --coverage, else k = 2)");
+  sub->add_option("--noise", o->noise, "With --compensated: the sensor noise RMS, e.g. 20nm (a floor of k sigma)");
   auto closed = add_plan_closed_options(*sub);  // closed profiles (roundness): cli/plan_closed.cpp
   sub->callback([&g, o, closed] {
-    if (plan_surface_is_closed(o->surface)) return run_plan_closed(g, *closed, o->surface, o->tolerance);
+    if (plan_surface_is_closed(o->surface)) {
+      for (auto [flag, given] : {std::pair{"--coverage", !o->coverage.empty()},
+                                 std::pair{"--min-contact-force", !o->min_contact_force.empty()},
+                                 std::pair{"--compensated", o->compensated}})
+        if (given) throw InputError(flag, o->surface, "applies to open profiles only, not to a closed profile (roundness)");
+      return run_plan_closed(g, *closed, o->surface, o->tolerance);
+    }
     run(g, *o, g);
   });
 });

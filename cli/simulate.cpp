@@ -1,6 +1,7 @@
 // scanbound simulate: exact simulation of what the probe indicates for a surface scanned with a motion.
 #include "scanbound/deviation.hpp"
 #include "scanbound/analysis.hpp"
+#include "scanbound/bounds.hpp"
 #include "scanbound/simulate.hpp"
 
 #include "common.hpp"
@@ -11,6 +12,7 @@ namespace {
 
 struct SimulateOptions {
   std::string surface = "paper-sine", motion = "uniform:velocity=30mm/s", length, time_step, tolerance, cutoff;
+  std::string coverage;  // --coverage k: the worst case over the probe's uncertainty box (bounds.hpp)
   ProfileFileFlags profile;  // --row, --column, --fill-gaps, --max-gap (X3P files)
 };
 
@@ -20,7 +22,9 @@ FieldFlags field_flags(const SimulateOptions& o) {
           {"SimulationOptions.time_step_s", "--time-step", o.time_step},
           {"SimulationOptions.local_cutoff_m", "--cutoff", o.cutoff},
           {"cutoff", "--cutoff", o.cutoff},  // mean_line_surface's argument
-          {"measure", "--measure"}};
+          {"measure", "--measure"},
+          {"coverage", "--coverage", o.coverage},
+          {"Probe.uncertainty", "--probe"}};
 }
 
 // --cutoff and --time-step as the simulation's options (the local estimate is always asked for).
@@ -61,8 +65,9 @@ std::vector<std::string> plan_notes(const SimulateOptions& o, const Probe& p) {
 
 void print_text(const Probe& p, const Surface& s, const Motion& m, double length, const SimulationResult& r,
                 double tolerance, const std::vector<std::string>& notes, const std::vector<PeakHeight>& peaks,
-                const GlobalOptions& g) {
-  const bool exceeded = tolerance > 0 && !(r.max_abs_deviation_m <= tolerance);
+                const GlobalOptions& g, const std::optional<ParameterBox>& box, const std::optional<SimulationBound>& bound) {
+  const double checked = bound ? bound->max_abs_deviation_m : r.max_abs_deviation_m;
+  const bool exceeded = tolerance > 0 && !(checked <= tolerance);
   fmt::print("simulation: probe {}\n  surface  {}\n  motion   {}\n", p.name, s.description(), m.description());
   fmt::print("  length {}, duration {}, {} samples at dt = {}\n", format_quantity(length, Quantity::length),
              format_quantity(r.duration_s, Quantity::time), r.samples, format_quantity(r.time_step_s, Quantity::time));
@@ -76,9 +81,17 @@ void print_text(const Probe& p, const Surface& s, const Motion& m, double length
                format_quantity(r.max_abs_local_deviation_position_m, Quantity::length), r.local_derivatives);
   else
     fmt::print("  local quasi-static estimate: not computed; derivatives {}\n", r.local_derivatives);
+  if (box && bound)
+    fmt::print("  under uncertainty (coverage k = {}: f_n in [{:.6g}, {:.6g}] Hz, xi in [{:.4g}, {:.4g}]): max |e| <= {} "
+               "(worst model f_n = {:.6g} Hz, xi = {:.4g}{}, at x = {}; {} models simulated at dt = {})\n",
+               box->coverage, box->natural_frequency_lo_hz, box->natural_frequency_hi_hz, box->damping_ratio_lo,
+               box->damping_ratio_hi, format_quantity(bound->max_abs_deviation_m, Quantity::length),
+               bound->natural_frequency_hz, bound->damping_ratio, bound->at_corner ? ", a corner" : "",
+               format_quantity(bound->max_abs_deviation_position_m, Quantity::length), bound->models,
+               format_quantity(bound->time_step_s, Quantity::time));
   if (tolerance > 0)
-    fmt::print("  tolerance {}: {}\n", format_quantity(tolerance, Quantity::length),
-               exceeded ? "EXCEEDED (exit code 3)" : "within");
+    fmt::print("  tolerance {}{}: {}\n", format_quantity(tolerance, Quantity::length),
+               bound ? " (against the bound over the box)" : "", exceeded ? "EXCEEDED (exit code 3)" : "within");
   for (const auto& n : notes) fmt::print("  note: {}\n", n);
   if (!peaks.empty()) {
     fmt::print("  indicated peak height per period:\n");
@@ -111,7 +124,17 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
   const Probe p = g.load_probe();
   const std::vector<std::string> notes = plan_notes(o, p);
   const SimulationResult r = simulate(p, s, m, opt);
-  const bool exceeded = tolerance > 0 && !(r.max_abs_deviation_m <= tolerance);
+  // --coverage k: the same scan simulated over the model box (bounds.hpp simulation_deviation_bound);
+  // the tolerance is then checked against the bound.
+  std::optional<ParameterBox> box;
+  std::optional<SimulationBound> bound;
+  if (!o.coverage.empty()) {
+    box = uncertainty_box(p, coverage_option(o.coverage, "--coverage"));
+    SimulationOptions bo = opt;
+    bo.time_step_s = r.time_step_s;  // the nominal run's step (or --time-step) for every model
+    bound = simulation_deviation_bound(p, *box, s, m, bo);
+  }
+  const bool exceeded = tolerance > 0 && !((bound ? bound->max_abs_deviation_m : r.max_abs_deviation_m) <= tolerance);
   if (exceeded) g.exit_code = exit_status;
   const double period = s.period();
   std::vector<PeakHeight> peaks;
@@ -138,6 +161,17 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     j["surface"] = s.description();
     j["motion"] = m.description();
     j["length_m"] = length;
+    if (box && bound) {
+      j["coverage"] = box->coverage;
+      j["natural_frequency_range_hz"] = {box->natural_frequency_lo_hz, box->natural_frequency_hi_hz};
+      j["damping_ratio_range"] = {box->damping_ratio_lo, box->damping_ratio_hi};
+      j["max_abs_deviation_bound_m"] = json_number(bound->max_abs_deviation_m);
+      j["deviation_bound_position_m"] = json_number(bound->max_abs_deviation_position_m);
+      j["deviation_bound_model"] = {{"natural_frequency_hz", bound->natural_frequency_hz},
+                                    {"damping_ratio", bound->damping_ratio},
+                                    {"at_corner", bound->at_corner}};
+      j["models_simulated"] = bound->models;
+    }
     if (tolerance > 0) {
       j["tolerance_m"] = tolerance;
       j["within_tolerance"] = !exceeded;
@@ -149,7 +183,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     print_json(j);
     return;
   }
-  print_text(p, s, m, length, r, tolerance, notes, peaks, g);
+  print_text(p, s, m, length, r, tolerance, notes, peaks, g, box, bound);
 }
 
 const CommandRegistration reg_simulate(40, [](CLI::App& app, GlobalOptions& g) {
@@ -172,6 +206,9 @@ const CommandRegistration reg_simulate(40, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--cutoff", o->cutoff,
                   "Sampled profiles: ISO 16610-21 Gaussian cutoff of the mean line whose slope and curvature the "
                   "local estimate uses (default 0.25 mm, as plan; none: no local estimate)");
+  sub->add_option("--coverage", o->coverage,
+                  "Coverage factor k, e.g. 2: also simulate the scan over the probe's uncertainty box f_n +- k u(f_n), "
+                  "xi +- k u(xi) (the probe file's [uncertainty]) and report the worst max |e| (docs/bounds.md)");
   sub->callback([&g, o] { with_fields(field_flags(*o), [&] { run(g, *o); }); });
 });
 

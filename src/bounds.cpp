@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "scanbound/error.hpp"
+#include "scanbound/simulate.hpp"
 
 namespace scanbound {
 
@@ -46,7 +47,15 @@ namespace {
 // max of f over [a, b]: n samples, then golden-section search on the bracket around the best sample
 // (exact when f is unimodal there; the samples are kept if the refinement finds nothing larger).
 template <class F>
+std::pair<double, double> maximise_1d_n(F&& f, double a, double b, int n, int golden_iterations);
+
+template <class F>
 std::pair<double, double> maximise_1d(F&& f, double a, double b, int n) {
+  return maximise_1d_n(f, a, b, n, 80);
+}
+
+template <class F>
+std::pair<double, double> maximise_1d_n(F&& f, double a, double b, int n, int golden_iterations) {
   if (!(b > a)) return {a, f(a)};
   double best_x = a, best = -std::numeric_limits<double>::infinity();
   int best_i = 0;
@@ -58,7 +67,7 @@ std::pair<double, double> maximise_1d(F&& f, double a, double b, int n) {
   double lo = a + (b - a) * std::max(0, best_i - 1) / (n - 1), hi = a + (b - a) * std::min(n - 1, best_i + 1) / (n - 1);
   const double g = (std::sqrt(5.0) - 1) / 2;
   double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo), f1 = f(x1), f2 = f(x2);
-  for (int k = 0; k < 80; ++k) {
+  for (int k = 0; k < golden_iterations; ++k) {
     if (f1 < f2) {
       lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = f(x2);
     } else {
@@ -135,6 +144,74 @@ AllowableVelocity allowable_velocity_bound(const Probe& p, const ParameterBox& b
   AllowableVelocity out = allowable_velocity(probe_at(p, flo, xi), m, A, l, tol);
   out.message = fmt::format("{} (worst model in the box: f_n = {:.6g} Hz, xi = {:.6g})", out.message, flo, xi);
   (void)neg_v;
+  return out;
+}
+
+}  // namespace scanbound
+
+namespace scanbound {
+
+BoxMaximum maximise_over_box(const ParameterBox& box, const std::function<double(double, double)>& f,
+                             const BoxSearch& search) {
+  if (search.grid_points < 2 || search.passes < 0 || search.refine_points < 3 || search.golden_iterations < 0)
+    throw InputError("BoxSearch", fmt::format("{}/{}/{}/{}", search.grid_points, search.passes, search.refine_points,
+                                              search.golden_iterations),
+                     "needs grid_points >= 2, passes >= 0, refine_points >= 3, golden_iterations >= 0");
+  const double flo = box.natural_frequency_lo_hz, fhi = box.natural_frequency_hi_hz;
+  const double zlo = box.damping_ratio_lo, zhi = box.damping_ratio_hi;
+  BoxMaximum out;
+  out.value = -std::numeric_limits<double>::infinity();
+  auto eval = [&](double fn, double xi) {
+    ++out.evaluations;
+    const double v = f(fn, xi);
+    if (v > out.value) {
+      out.value = v, out.natural_frequency_hz = fn, out.damping_ratio = xi;
+      out.at_corner = (fn == flo || fn == fhi) && (xi == zlo || xi == zhi);
+    }
+    return v;
+  };
+  // 1. The grid (its first and last points are the box's edges exactly: the corners are evaluated).
+  const int n = search.grid_points;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      eval(i == n - 1 ? fhi : flo + (fhi - flo) * i / (n - 1), j == n - 1 ? zhi : zlo + (zhi - zlo) * j / (n - 1));
+  // 2. Refinement: along xi at the best f_n, then along f_n at the best xi (maximise_1d: samples, then
+  //    golden section on the bracket around the best sample).
+  for (int pass = 0; pass < search.passes; ++pass) {
+    const double fb = out.natural_frequency_hz, zb = out.damping_ratio;
+    if (zhi > zlo) (void)maximise_1d_n([&](double xi) { return eval(fb, xi); }, zlo, zhi, search.refine_points, search.golden_iterations);
+    const double zb2 = out.damping_ratio;
+    if (fhi > flo) (void)maximise_1d_n([&](double fn) { return eval(fn, zb2); }, flo, fhi, search.refine_points, search.golden_iterations);
+    if (out.natural_frequency_hz == fb && out.damping_ratio == zb) break;  // nothing better: converged
+  }
+  return out;
+}
+
+SimulationBound simulation_deviation_bound(const Probe& p, const ParameterBox& box, const Surface& s, const Motion& m,
+                                           const SimulationOptions& opt, const BoxSearch& search) {
+  SimulationOptions o = opt;
+  o.keep_series = false;
+  o.local_estimate = false;
+  // One time step for every model: the finest the box needs (T_n / 100 is smallest at f_hi).
+  if (!o.time_step_s) o.time_step_s = choose_time_step(probe_at(p, box.natural_frequency_hi_hz, p.damping_ratio), s, m);
+  Probe q = probe_at(p, box.natural_frequency_lo_hz, box.damping_ratio_lo);
+  SimulationBound out;
+  out.time_step_s = *o.time_step_s;
+  const BoxMaximum mx = maximise_over_box(
+      box,
+      [&](double fn, double xi) {
+        q.natural_frequency_rad_s = 2 * std::numbers::pi * fn;
+        q.damping_ratio = xi;
+        return simulate(q, s, m, o).max_abs_deviation_m;
+      },
+      search);
+  const SimulationResult worst = simulate(probe_at(p, mx.natural_frequency_hz, mx.damping_ratio), s, m, o);
+  out.max_abs_deviation_m = worst.max_abs_deviation_m;
+  out.max_abs_deviation_position_m = worst.max_abs_deviation_position_m;
+  out.natural_frequency_hz = mx.natural_frequency_hz;
+  out.damping_ratio = mx.damping_ratio;
+  out.at_corner = mx.at_corner;
+  out.models = mx.evaluations;
   return out;
 }
 

@@ -192,6 +192,43 @@ void to_json(nlohmann::json& j, const PlanResult& r) {
   if (r.paper_as_published) b["paper_as_published"] = *r.paper_as_published;
   j["baselines"] = b;
   j["segments"] = r.segments;
+  if (r.robust) {
+    const auto& c = *r.robust;
+    j["robust"] = {{"coverage", c.box.coverage},
+                   {"natural_frequency_range_hz", {c.box.natural_frequency_lo_hz, c.box.natural_frequency_hi_hz}},
+                   {"damping_ratio_range", {c.box.damping_ratio_lo, c.box.damping_ratio_hi}},
+                   {"planned_tolerance_m", json_number(c.planned_tolerance_m)},
+                   {"max_deviation_m", json_number(c.max_deviation_m)},
+                   {"worst_natural_frequency_hz", json_number(c.natural_frequency_hz)},
+                   {"worst_damping_ratio", json_number(c.damping_ratio)},
+                   {"at_corner", c.at_corner},
+                   {"models", c.models},
+                   {"rounds", c.rounds}};
+  }
+  if (r.contact) {
+    const auto& c = *r.contact;
+    j["contact"] = {{"min_contact_force_n", json_number(c.min_contact_force_n)},
+                    {"measuring_force_n", json_number(c.measuring_force_n)},
+                    {"preload_deflection_m", json_number(c.preload_deflection_m)},
+                    {"deviation_limit_m", json_number(c.deviation_limit_m)},
+                    {"verified_min_contact_force_n", json_number(c.verified_min_contact_force_n)},
+                    {"position_m", json_number(c.position_m)},
+                    {"lifted_off", c.lifted_off}};
+  }
+  if (r.compensation) {
+    const auto& c = *r.compensation;
+    j["compensation"] = {{"natural_frequency_error", json_number(c.model.natural_frequency_error)},
+                         {"damping_ratio_error", json_number(c.model.damping_ratio_error)},
+                         {"floor_m", json_number(c.model.floor_m)},
+                         {"residual_factor", json_number(c.residual_factor)},
+                         {"deviation_tolerance_m", json_number(c.deviation_tolerance_m)},
+                         {"residual_bound_m", json_number(c.residual_bound_m)},
+                         {"scan_time_s", json_number(r.scan_time_s)},
+                         {"uncompensated_status", to_string(c.uncompensated_status)},
+                         {"uncompensated_scan_time_s", json_number(c.uncompensated_scan_time_s)},
+                         {"time_saved_s", json_number(c.time_saved_s)},
+                         {"speedup", json_number(c.speedup)}};
+  }
 }
 
 void to_json(nlohmann::json& j, const CompensationResult& r) {

@@ -34,7 +34,9 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/bounds.hpp"
 #include "scanbound/budget.hpp"
+#include "scanbound/contact.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/motion.hpp"
@@ -70,6 +72,22 @@ enum class VerifyAgainst {
 };
 [[nodiscard]] const char* to_string(VerifyAgainst v);  // "automatic", "profile", "tip-envelope", "mean-line"
 
+/// What compensation (compensate.hpp) leaves of the deviation e = z_m - z, for planning a fast scan that
+/// is compensated afterwards (docs/compensation.md, "Planning for the residual"). With the model's
+/// relative errors e_f = |df_n|/f_n and e_xi = |dxi|/xi, the compensated residual is, to first order,
+///   r = G e,  G(S) = -e_f (1 + S/(S + 2 xi)) + e_xi 2 xi/(S + 2 xi),  S = s/w_n,
+/// whose impulse response has an L1 norm of at most 3 e_f + e_xi, so max|r| <= (3 e_f + e_xi) max|e| + floor.
+struct CompensationModel {
+  double natural_frequency_error = 0;  ///< e_f = |f_n,true - f_n,model| / f_n, bound [1], >= 0
+  double damping_ratio_error = 0;      ///< e_xi = |xi_true - xi_model| / xi, bound [1], >= 0
+  double floor_m = 0;                  ///< residual not proportional to e [m], >= 0: the compensated noise
+                                       ///< band k sigma (below resonance |1/H| <= 1), and the regularization's bias
+};
+/// rho = 3 e_f + e_xi [1]: the factor of the residual bound.
+[[nodiscard]] double compensation_residual_factor(const CompensationModel& c);
+/// The model errors of a box (bounds.hpp): e_f = k u(f_n)/f_n, e_xi = k u(xi)/xi (the box's half-widths).
+[[nodiscard]] CompensationModel compensation_model_from_box(const Probe& p, const ParameterBox& box, double floor_m = 0);
+
 struct PlanInput {
   double tolerance_m = 0.08e-6;          ///< deviation bound [m], > 0
   double max_velocity_m_s = 0.2;         ///< v_max [m/s], > 0
@@ -101,6 +119,18 @@ struct PlanInput {
   int max_iterations = 40;               ///< verification/tightening rounds, >= 1
   bool baselines = true;                 ///< compute the constant-velocity and paper baselines
   std::optional<PublishedStrategy> published;  ///< also verify the paper's published choice
+  /// Robust plan: the tolerance must hold for every model of this box (bounds.hpp uncertainty_box).
+  /// The plan is made for the nominal probe with a tolerance tightened until the box's worst verified
+  /// deviation (maximise_over_box over the planner's own verification) is within the tolerance.
+  std::optional<ParameterBox> uncertainty;
+  /// Least contact force allowed along the scan [N], >= 0 and < F0; needs the probe's contact model
+  /// (contact.hpp contact_model). Since F = F0 (1 - e/delta0), it bounds e <= delta0 (1 - F_min/F0),
+  /// which the plan takes as a further bound on |e|; the plan is then checked by simulate_contact.
+  std::optional<double> min_contact_force_n;
+  /// Plan a scan that is compensated afterwards: tolerance_m bounds the residual after compensation,
+  /// rho max|e| + floor (CompensationModel), so |e| is planned for (tolerance_m - floor)/rho; the
+  /// uncompensated plan at the same tolerance is made too, for the time saved.
+  std::optional<CompensationModel> compensation;
 };
 /// InputError naming the field ("PlanInput.tolerance_m") for a violated rule: tolerance <= 0,
 /// v_max <= 0 or < v_min, a_max <= 0, jerk <= 0 or with a start/end velocity, start/end velocity < 0 or
@@ -194,6 +224,41 @@ struct PlanResult {
   double infeasible_to_m = std::numeric_limits<double>::quiet_NaN();        ///< [m]
   double smallest_deviation_m = std::numeric_limits<double>::quiet_NaN();   ///< [m]
   std::optional<Baseline> constant_velocity, paper_strategy, paper_as_published;
+  /// With PlanInput::uncertainty: the plan verified over the box.
+  struct RobustCheck {
+    ParameterBox box;                   ///< the box [Hz], [1]
+    double planned_tolerance_m = 0;     ///< the tightened tolerance the nominal plan was made for [m]
+    double max_deviation_m = 0;         ///< worst verified max |e| over the box [m]
+    double natural_frequency_hz = 0;    ///< the worst model's f_n [Hz]
+    double damping_ratio = 0;           ///< the worst model's xi [1]
+    bool at_corner = false;             ///< the worst model is a corner
+    std::size_t models = 0;             ///< models verified in the last round [1]
+    int rounds = 0;                     ///< plan + box verification rounds [1]
+  };
+  std::optional<RobustCheck> robust;
+  /// With PlanInput::min_contact_force_n: the contact constraint and its check by simulation.
+  struct ContactCheck {
+    double min_contact_force_n = 0;     ///< the least force allowed [N]
+    double measuring_force_n = 0;       ///< F0 [N]
+    double preload_deflection_m = 0;    ///< delta0 [m]
+    double deviation_limit_m = 0;       ///< delta0 (1 - F_min/F0), the bound on e it implies [m]
+    double verified_min_contact_force_n = 0;  ///< min F along the plan, simulate_contact (nominal probe) [N]
+    double position_m = 0;              ///< x of it [m]
+    bool lifted_off = false;            ///< the simulation found a free flight
+  };
+  std::optional<ContactCheck> contact;
+  /// With PlanInput::compensation: the plan for the residual, against the uncompensated plan.
+  struct CompensationPlan {
+    CompensationModel model;
+    double residual_factor = 0;               ///< rho = 3 e_f + e_xi [1]
+    double deviation_tolerance_m = 0;         ///< (tolerance - floor)/rho: what |e| was planned for [m]
+    double residual_bound_m = 0;              ///< rho max|e| + floor of the returned plan [m]
+    PlanStatus uncompensated_status = PlanStatus::ok;  ///< the plan without compensation at the same tolerance
+    double uncompensated_scan_time_s = std::numeric_limits<double>::quiet_NaN();  ///< its scan time [s]
+    double time_saved_s = std::numeric_limits<double>::quiet_NaN();  ///< uncompensated minus compensated [s]
+    double speedup = std::numeric_limits<double>::quiet_NaN();       ///< their ratio [1]
+  };
+  std::optional<CompensationPlan> compensation;
 };
 
 /// Plans, verifies and compares. Invalid input throws InputError; infeasible problems are a status.

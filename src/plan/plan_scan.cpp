@@ -148,6 +148,7 @@ void validate(const PlanInput& in) {
     throw InputError("PlanInput.grid_points", std::to_string(*in.grid_points), "must be >= 2 (no value for automatic)");
   if (in.max_iterations < 1)
     throw InputError("PlanInput.max_iterations", std::to_string(in.max_iterations), "must be >= 1");
+  validate_extensions(in);
 }
 
 Motion plan_motion(const PlanResult& r) {
@@ -248,7 +249,7 @@ void check_jerk(const PlanInput& in, PlanResult& res) {
 
 }  // namespace
 
-PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in) {
+PlanResult plan_scan_nominal(const Probe& p, const Surface& surface, const PlanInput& in) {
   validate(p);
   validate(in);
   const PlanContext cx = planning_surface_and_grid(p, surface, in);  // 1

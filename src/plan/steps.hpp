@@ -102,6 +102,8 @@ struct Verified {
 };
 Motion table_from(const std::vector<double>& x, const std::vector<double>& v);
 Verified verify_with(const PlanContext& cx, const Motion& m, bool keep);
+// The same verification for another model of the probe (the robust plan's box, extensions.cpp).
+Verified verify_with_probe(const PlanContext& cx, const Probe& q, const Motion& m, bool keep);
 Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep);
 
 // How the deviation at a knot is read off the verified series (see deviation_at_knots).
@@ -154,5 +156,13 @@ void fill_motion(PlanResult& res, const std::vector<double>& x, const std::vecto
 // The binding constraint along the returned motion (res.x_m, v_m_s, a_m_s2, jerk_m_s3).
 std::vector<PlanSegment> binding_segments(const PlanContext& cx, const PlanResult& res, const PlanRounds& r,
                                           const ReturnedMotion& m);
+
+// ---- The planner without the extensions (plan_scan.cpp), and the extensions' rules (extensions.cpp) ----
+
+// Steps 1 to 8 for the nominal probe; plan_scan (extensions.cpp) adds the robust plan, the contact
+// constraint and compensation around it.
+PlanResult plan_scan_nominal(const Probe& p, const Surface& surface, const PlanInput& in);
+// The rules of PlanInput::uncertainty, min_contact_force_n, compensation (validate calls it).
+void validate_extensions(const PlanInput& in);
 
 }  // namespace scanbound::plan_steps

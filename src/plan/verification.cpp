@@ -2,6 +2,7 @@
 // the probe meets, its time step, and the verified deviation read at the knots.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "plan/steps.hpp"
 #include "scanbound/simulate.hpp"
@@ -100,17 +101,21 @@ Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
 // delta per step. The step is therefore
 //   delta = clamp(4e-3 T / max dm, dx_min / 16, dx_min),   dt = min(T_n / 100, delta / V)
 // (1e-3 of the tolerance T where the kinks allow, else 16 steps per smallest sample interval).
-Verified verify_with(const PlanContext& cx, const Motion& m, bool keep) {
+Verified verify_with(const PlanContext& cx, const Motion& m, bool keep) { return verify_with_probe(cx, cx.p, m, keep); }
+
+// For another model q of the probe (the robust plan): the same steps, at q's natural period where it is shorter.
+Verified verify_with_probe(const PlanContext& cx, const Probe& q, const Motion& m, bool keep) {
   double dt = 0;  // 0: the engine's own step (choose_time_step)
   const double V = m.max_velocity();
-  if (cx.polyline_step_m > 0 && V > 0) dt = std::min(cx.Tn / 100, cx.polyline_step_m / V);
+  const double Tn = std::min(cx.Tn, 2 * std::numbers::pi / q.natural_frequency_rad_s);
+  if (cx.polyline_step_m > 0 && V > 0) dt = std::min(Tn / 100, cx.polyline_step_m / V);
   if (cx.step_length_m > 0 && V > 0) {
-    dt = std::min(cx.Tn / 100, cx.step_length_m / V);
+    dt = std::min(Tn / 100, cx.step_length_m / V);
     const double zdd = V * V * cx.max_curvature_1_m + cx.in.max_acceleration_m_s2 * cx.max_slope;
     if (zdd > 0) dt = std::min(dt, std::sqrt(8e-3 * cx.in.tolerance_m / zdd));
     dt = std::max(dt, cx.sample_dx_m / V);
   }
-  return verify_motion(cx.p, cx.vsurf, m, cx.L, cx.in.measure, keep, dt > 0 ? std::optional<double>(dt) : std::nullopt);
+  return verify_motion(q, cx.vsurf, m, cx.L, cx.in.measure, keep, dt > 0 ? std::optional<double>(dt) : std::nullopt);
 }
 
 Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep) {

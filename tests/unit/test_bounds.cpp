@@ -8,9 +8,14 @@
 #include <complex>
 #include <numbers>
 #include <random>
+#include <vector>
 
+#include "../reference/odeint_reference.hpp"
 #include "scanbound/bounds.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/motion.hpp"
+#include "scanbound/simulate.hpp"
+#include "scanbound/surface.hpp"
 
 using namespace scanbound;
 
@@ -126,4 +131,82 @@ TEST(DeviationBound, BoxNeedsUncertaintiesAndAPositiveLowerEnd) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.parameter(), "coverage");
   }
+}
+
+// ---- simulate --coverage: the worst simulated max |e| of a scan over the box (simulation_deviation_bound) ----
+
+namespace {
+// A short scan from rest with its transient: z = 40 um sin(2 pi x / 2 mm) at 150 mm/s over 6 mm (40 ms,
+// r = 0.47), every model simulated with the same step.
+struct ShortScan {
+  Surface s = sine_surface(40e-6, 2e-3);
+  Motion m = uniform_motion(0.15);
+  SimulationOptions opt;
+  ShortScan() {
+    opt.length_m = 6e-3;
+    opt.time_step_s = 1.0 / (164 * 100);
+    opt.keep_series = false;
+  }
+};
+}  // namespace
+
+// 10 000 models drawn uniformly over the box (fixed seed), each simulated: none exceeds the reported bound;
+// the bound is a model's own max |e| (re-simulated at the model it names), and a 9 x 9 grid over the box
+// comes within 1e-3 of it (it is attained, not only an upper limit).
+TEST(SimulationBound, MonteCarloOverTheBoxNeverExceedsTheBound) {
+  const Probe p = uncertain_probe();
+  const ParameterBox box = uncertainty_box(p, 2);
+  const ShortScan sc;
+  const SimulationBound b = simulation_deviation_bound(p, box, sc.s, sc.m, sc.opt);
+  EXPECT_DOUBLE_EQ(b.time_step_s, *sc.opt.time_step_s);
+  EXPECT_GE(b.models, 25u);
+  std::mt19937_64 rng(1414);
+  std::uniform_real_distribution<double> uf(box.natural_frequency_lo_hz, box.natural_frequency_hi_hz),
+      uz(box.damping_ratio_lo, box.damping_ratio_hi);
+  double mc = 0;
+  for (int i = 0; i < 10000; ++i)
+    mc = std::max(mc, simulate(probe_at(p, uf(rng), uz(rng)), sc.s, sc.m, sc.opt).max_abs_deviation_m);
+  EXPECT_LE(mc, b.max_abs_deviation_m * (1 + 1e-12));
+  EXPECT_GE(mc, b.max_abs_deviation_m * 0.99);  // the draws come close: the bound is not loose
+  EXPECT_DOUBLE_EQ(simulate(probe_at(p, b.natural_frequency_hz, b.damping_ratio), sc.s, sc.m, sc.opt).max_abs_deviation_m,
+                   b.max_abs_deviation_m);
+  double grid = 0;
+  for (int i = 0; i <= 8; ++i)
+    for (int j = 0; j <= 8; ++j)
+      grid = std::max(grid, simulate(probe_at(p, 156 + i, 0.014 + 0.0015 * j), sc.s, sc.m, sc.opt).max_abs_deviation_m);
+  EXPECT_LE(grid, b.max_abs_deviation_m * (1 + 1e-12));
+  EXPECT_GE(grid, b.max_abs_deviation_m * (1 - 1e-3));
+  // Below resonance a lower f_n deviates more: the nominal model's max |e| is below the bound.
+  EXPECT_LT(simulate(p, sc.s, sc.m, sc.opt).max_abs_deviation_m, b.max_abs_deviation_m);
+}
+
+// The worst model's max |e| against an independent integration of its ODE (Boost.Odeint, dense output
+// every 1/20 of the engine's step): the bound is the deviation of a real model, not an artefact of the step.
+TEST(SimulationBound, TheWorstModelAgreesWithOdeint) {
+  const Probe p = uncertain_probe();
+  const ParameterBox box = uncertainty_box(p, 2);
+  const ShortScan sc;
+  const SimulationBound b = simulation_deviation_bound(p, box, sc.s, sc.m, sc.opt);
+  const double T = 6e-3 / 0.15, wn = two_pi * b.natural_frequency_hz;
+  std::vector<double> times;
+  for (double t = 0; t <= T; t += *sc.opt.time_step_s / 20) times.push_back(t);
+  auto z = [](double t) { return 40e-6 * std::sin(two_pi * 0.15 * t / 2e-3); };
+  const auto y = scanbound::test::odeint_response(wn, b.damping_ratio, z, times, {}, 0, 0,
+                                                  scanbound::test::OdeintSettings{1e-13, 1e-12, 40e-6});
+  double ref = 0;
+  for (std::size_t k = 0; k < times.size(); ++k) ref = std::max(ref, std::abs(y[k] - z(times[k])));
+  EXPECT_NEAR(b.max_abs_deviation_m, ref, 2e-3 * ref);  // the engine's hold error at T_n/100 (simulate.hpp)
+}
+
+TEST(SimulationBound, BoxSearchRejectsAnEmptySearch) {
+  const Probe p = uncertain_probe();
+  const ParameterBox box = uncertainty_box(p, 2);
+  EXPECT_THROW((void)maximise_over_box(box, [](double, double) { return 0.0; }, BoxSearch{1, 0, 3, 0}), InputError);
+  // A function with its maximum inside: the search finds it (f = -(f_n - 159.3)^2 - (xi - 0.0217)^2 1e6).
+  const BoxMaximum mx = maximise_over_box(box, [](double fn, double xi) {
+    return -(fn - 159.3) * (fn - 159.3) - 1e6 * (xi - 0.0217) * (xi - 0.0217);
+  });
+  EXPECT_NEAR(mx.natural_frequency_hz, 159.3, 1e-3);
+  EXPECT_NEAR(mx.damping_ratio, 0.0217, 1e-5);
+  EXPECT_FALSE(mx.at_corner);
 }
