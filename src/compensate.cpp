@@ -108,21 +108,25 @@ struct Estimate {
   std::vector<double> z, residual, variance;  // variance of the noise part [m^2] per sample
 };
 
-// Tikhonov / Wiener inverse: Z_k = conj(H_k) R_k / (|H_k|^2 + lambda) on the odd extension, then the
+// Tikhonov / Wiener inverse: Z_k = conj(H_k) R_k / (|H_k|^2 + lambda_k), lambda_k = lambda (w_k/w_s)^4 (a
+// weight rising as w^4: the Wiener filter of a signal prior S_z ~ w^-4, the stationary form of the RTS
+// smoother below; a constant lambda = |H(w_s)|^2 >= 1 would bias all content below resonance by
+// lambda/(|H|^2 + lambda), up to half of it, when f_s < sqrt(2) f_n), on the odd extension, then the
 // line added back through 1/H exactly: 1/H = 1 + (2 xi/w_n) s + s^2/w_n^2 maps a + b t to
-// a + b t + 2 xi b / w_n. Residual: Y - H Z = R lambda/(|H|^2 + lambda) (the line is matched exactly).
-// Noise: white noise of variance sigma^2 through the filter W = conj(H)/(|H|^2 + lambda) has
+// a + b t + 2 xi b / w_n. Residual: Y - H Z = R lambda_k/(|H|^2 + lambda_k) (the line is matched exactly).
+// Noise: white noise of variance sigma^2 through the filter W = conj(H)/(|H|^2 + lambda_k) has
 // variance sigma^2 (1/m) sum_k |W_k|^2 (stationary approximation; the reflection at the ends is
 // neglected).
-Estimate wiener(const Spectrum& sp, double wn, double xi, double lambda, double sigma2) {
+Estimate wiener(const Spectrum& sp, double wn, double xi, double lambda, double sigma2, double ws) {
   std::vector<cd> z(sp.y.size()), res(sp.y.size());
   double gain2 = 0;
   for (std::size_t k = 0; k < sp.y.size(); ++k) {
     const double w = 2 * std::numbers::pi * double(k) / (double(sp.m) * sp.dt);
     const cd H = response(wn, xi, w);
-    const double d = std::norm(H) + lambda;
+    const double rw = w / ws, lam = lambda * rw * rw * rw * rw;  // lambda (w/w_s)^4
+    const double d = std::norm(H) + lam;
     z[k] = std::conj(H) * sp.y[k] / d;
-    res[k] = sp.y[k] * (lambda / d);
+    res[k] = sp.y[k] * (lam / d);
     const double g = std::norm(H) / (d * d);
     gain2 += (k == 0 || 2 * k == sp.m) ? g : 2 * g;
   }
@@ -265,7 +269,7 @@ CompensationResult compensate(const Probe& p, const UniformSignal& indicated, co
   // Step 3: the estimate, and the same with the model moved by its standard uncertainty.
   auto run = [&](double w, double x) {
     return in.method == CompensationMethod::rts ? rts(indicated, w, x, lambda, sigma2, ws)
-                                                : wiener(sp, w, x, lambda, sigma2);
+                                                : wiener(sp, w, x, lambda, sigma2, ws);
   };
   const Estimate est = run(wn, xi);
   std::vector<double> model_var(sp.n, 0.0);

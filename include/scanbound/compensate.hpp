@@ -1,7 +1,8 @@
 #pragma once
 // Dynamic compensation: the true profile z recovered from what the probe indicated, z_m = H(s) z,
 // by a regularized inverse of H (docs/compensation.md). Two methods:
-//   wiener: the Tikhonov / Wiener inverse in the frequency domain, Z = conj(H) Y / (|H|^2 + lambda);
+//   wiener: the Tikhonov / Wiener inverse in the frequency domain, Z = conj(H) Y / (|H|^2 + lambda (w/w_s)^4)
+//           (lambda at the band edge w_s, rising as w^4: the stationary form of the smoother below);
 //   rts:    a Kalman filter and Rauch-Tung-Striebel smoother on the probe's state-space model with
 //           the surface height as an integrated-random-walk state.
 // The record must be uniformly sampled in time (a scan at a constant velocity, or resampled).
@@ -33,7 +34,8 @@ enum class CompensationStatus {
 
 struct CompensationInput {
   CompensationMethod method = CompensationMethod::wiener;
-  std::optional<double> lambda;       ///< Tikhonov weight lambda [1], > 0; none = |H(f_s)|^2 at the signal band edge f_s
+  std::optional<double> lambda;       ///< Tikhonov weight at the band edge, lambda [1], > 0 (the weight at w is
+                                      ///< lambda (w/w_s)^4); none = |H(f_s)|^2 at the signal band edge f_s
   std::optional<double> noise_rms_m;  ///< RMS of the white sensor noise [m], > 0; none = estimated from the record
   double coverage_factor = 2;         ///< k of the uncertainty band [1], > 0
 };
