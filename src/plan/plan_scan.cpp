@@ -249,7 +249,7 @@ void check_jerk(const PlanInput& in, PlanResult& res) {
 
 }  // namespace
 
-PlanResult plan_scan_nominal(const Probe& p, const Surface& surface, const PlanInput& in) {
+PlanResult plan_steps::plan_scan_nominal(const Probe& p, const Surface& surface, const PlanInput& in) {
   validate(p);
   validate(in);
   const PlanContext cx = planning_surface_and_grid(p, surface, in);  // 1

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -170,3 +171,32 @@ TEST(Compensate, RejectsBadInput) {
 }
 
 }  // namespace
+
+// Below resonance the band edge f_s can lie under sqrt(2) f_n, where |H(f_s)| >= 1: compensation must
+// still not take content away. The steady sine (closed form, as above) at r = 0.1 and 0.3 with 20 nm of
+// white noise: the compensated error is a fraction of the uncompensated deviation A|H - 1| (a constant
+// weight lambda = |H(f_s)|^2 >= 1, the rule before session 7, removed up to half of the sine).
+TEST(Compensate, DoesNotRemoveContentWhenTheBandEdgeIsBelowResonance) {
+  const Probe p = builtin_probe("paper-table1");
+  const double wn = p.natural_frequency_rad_s, A = 40e-6, dt = 2 * std::numbers::pi / wn / 100;
+  for (double r : {0.1, 0.3}) {
+    const double w = r * wn;
+    const std::complex<double> H = frequency_response(p, w);
+    std::mt19937_64 gen(14);
+    std::normal_distribution<double> noise(0.0, 20e-9);
+    std::vector<double> t, y, z;
+    for (int j = 0; j < 8000; ++j) {
+      t.push_back(j * dt);
+      z.push_back(A * std::sin(w * j * dt + 0.3));
+      y.push_back(A * std::abs(H) * std::sin(w * j * dt + 0.3 + std::arg(H)) + noise(gen));
+    }
+    for (auto method : {CompensationMethod::wiener, CompensationMethod::rts}) {
+      CompensationInput in;
+      in.method = method;
+      const CompensationResult c = compensate(p, make_uniform_signal(t, y), in);
+      const double unc = A * std::abs(H - 1.0);
+      const double err = max_abs_interior(c.z_m, z, std::max<std::size_t>(c.edge_samples, 200));
+      EXPECT_LT(err, 0.2 * unc) << "r = " << r << " " << to_string(method) << ", f_s = " << c.signal_band_hz;
+    }
+  }
+}
