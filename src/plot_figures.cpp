@@ -705,6 +705,13 @@ Figure sphere_figure(const std::vector<SphereTestResult>& sweep, double mpe_m, c
   }
   t.series = {ts};
   if (mpe_m > 0) t.hlines.push_back({mpe_m * to_um, "MPE"});
+  // T >= 0: the axis starts at 0. A sphere without form error has T at the rounding level (1e-12 um);
+  // drawn on gnuplot's automatic range that noise would look like a result, so the axis then spans 1 um
+  // (or the MPE line).
+  t.y_min = 0;
+  double t_max = 0;
+  for (double v : ts.y) t_max = std::max(t_max, v);
+  if (t_max < 1e-6) t.y_max = mpe_m > 0 ? 1.1 * mpe_m * to_um : 1.0;
   e.series = {es, ec};
   f.panels = {t, e};
   f.columns = 2;

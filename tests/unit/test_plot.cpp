@@ -414,3 +414,22 @@ TEST(Plot, IdentifyFigureWithoutAModel) {
   render(f, (dir / "id.svg").string());
   EXPECT_NE(slurp(dir / "id.svg").find("amplitude spectrum of the recording"), std::string::npos);
 }
+
+// The sphere figure's T panel starts at 0, and a sweep whose T is rounding noise (a sphere without form
+// error: T ~ 1e-12 um) is drawn on a 1 um axis (the MPE's, when given), not on gnuplot's automatic range
+// that would show the noise as a curve.
+TEST(PlotFigures, SphereFigureDoesNotZoomIntoRoundingNoise) {
+  std::vector<scanbound::SphereTestResult> sweep(3);
+  for (int i = 0; i < 3; ++i) {
+    sweep[i].velocity_m_s = 0.05 * (i + 1);
+    sweep[i].form_range_m = 5.2e-18;
+    sweep[i].size_error_m = 1e-6 * (i + 1);
+  }
+  const scanbound::plot::Figure f = scanbound::plot::sphere_figure(sweep, 0, "t");
+  ASSERT_EQ(f.panels.size(), 2u);
+  EXPECT_EQ(f.panels[0].y_min, 0);
+  EXPECT_EQ(f.panels[0].y_max, 1.0);
+  EXPECT_NEAR(scanbound::plot::sphere_figure(sweep, 2e-6, "t").panels[0].y_max, 2.2, 1e-12);
+  sweep[1].form_range_m = 0.5e-6;  // a real form range: the automatic upper end
+  EXPECT_TRUE(std::isnan(scanbound::plot::sphere_figure(sweep, 0, "t").panels[0].y_max));
+}
