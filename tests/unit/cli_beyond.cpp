@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <complex>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -145,8 +146,9 @@ TEST(CliBeyond, PlanCompensatedStatesTheTimeSavedOnTheArcAndOnASampledProfile) {
     EXPECT_LE(c["residual_bound_m"].get<double>(), 0.08e-6 * (1 + 1e-12));
     EXPECT_DOUBLE_EQ(c["tolerance_m"].get<double>(), 0.08e-6);
     const auto plain = run_json(base + " --json");
-    const auto wide = run_json("plan --surface " + surface + " --no-baselines --tolerance " +
-                               std::to_string(0.08 / 0.065 * 1000) + "nm --json");
+    char wide_tol[64];
+    std::snprintf(wide_tol, sizeof wide_tol, "%.17gnm", 80.0 / 0.065);
+    const auto wide = run_json("plan --surface " + surface + " --no-baselines --tolerance " + wide_tol + " --json");
     EXPECT_NEAR(c["uncompensated_scan_time_s"].get<double>(), plain["scan_time_s"].get<double>(), 1e-12) << surface;
     EXPECT_NEAR(j["scan_time_s"].get<double>(), wide["scan_time_s"].get<double>(), 1e-6 * wide["scan_time_s"].get<double>())
         << surface;
