@@ -262,9 +262,11 @@ CompensationResult compensate(const Probe& p, const UniformSignal& indicated, co
   const double fs = double(edge_bin) / (double(sp.m) * sp.dt);
   const double ws = 2 * std::numbers::pi * fs;
 
-  // Step 2: lambda = |H(j w_s)|^2: the inverse follows 1/H up to f_s and rolls off above it, where the
-  // record holds noise only.
-  const double lambda = in.lambda ? *in.lambda : std::norm(response(wn, xi, ws));
+  // Step 2: lambda = min(1, |H(j w_s)|^2) at the band edge (the weight at w is lambda (w/w_s)^4): the
+  // inverse follows 1/H up to f_s and rolls off above it, where the record holds noise only. Near or
+  // below resonance |H(w_s)| >= 1 and its square (up to 1/(4 xi^2) at resonance) would take a share
+  // lambda (w/w_s)^4 / |H(w)|^2 of the content below f_s away; 1 is where the roll-off starts at f_s there.
+  const double lambda = in.lambda ? *in.lambda : std::min(1.0, std::norm(response(wn, xi, ws)));
 
   // Step 3: the estimate, and the same with the model moved by its standard uncertainty.
   auto run = [&](double w, double x) {

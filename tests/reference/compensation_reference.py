@@ -10,7 +10,7 @@ Independent of scanbound: numpy and scipy only. It
    noise (numpy default_rng, seed 14);
 3. writes that record (t_s, x_m, z_true_m, z_indicated_m: the noisy indicated height) to
    compensation_scan.csv, so the C++ test compensates the very same samples;
-4. compensates it with numpy's FFT by the formula of docs/compensation.md (Tikhonov inverse, lambda (w/w_s)^4 with lambda = |H(f_s)|^2 at the
+4. compensates it with numpy's FFT by the formula of docs/compensation.md (Tikhonov inverse, lambda (w/w_s)^4 with lambda = min(1, |H(f_s)|^2) at the
    signal band edge f_s where the periodogram meets 10x the noise floor, itself from the median of the periodogram's upper half),
    with the nominal model and with f_n + 0.5 %, xi + 5 %, and writes the values the test compares
    with to compensation_expected.json.
@@ -93,7 +93,7 @@ def compensate(t, y, wn, xi):
     P = np.abs(Y[: m // 2 + 1]) ** 2
     sigma2 = noise_floor(P, m)
     fs = signal_band(P, m, dt, sigma2)
-    lam = abs(H(2 * np.pi * fs, wn, xi)) ** 2
+    lam = min(1.0, abs(H(2 * np.pi * fs, wn, xi)) ** 2)  # at most 1: |H(f_s)| >= 1 near and below resonance
     lam_k = lam * (w / (2 * np.pi * fs)) ** 4  # the weight rises as w^4 from lam at the band edge
     Z = np.conj(Hk) * Y / (np.abs(Hk) ** 2 + lam_k)
     zr = np.real(np.fft.ifft(Z))[:n]
