@@ -101,7 +101,7 @@ TEST(CliBeyond, PlanCoverageReplaysWithinTheToleranceAtEveryCorner) {
 TEST(CliBeyond, PlanMinContactForceHoldsTheClosedFormVelocity) {
   const std::string probe = quote(scanbound::test::source_path("examples/data/probe-contact.toml"));
   const auto j = run_json("--probe " + probe + " plan --surface sine:amplitude=40um,spacing=2mm --length 8mm --tolerance 50um "
-                          "--max-acceleration 2m/s^2 --no-baselines --min-contact-force 0.05N --json");
+                          "--max-acceleration 10m/s^2 --no-baselines --min-contact-force 0.05N --json");
   ASSERT_EQ(j["status"], "ok") << j.dump();
   ASSERT_TRUE(j.contains("contact"));
   EXPECT_NEAR(j["contact"]["deviation_limit_m"].get<double>(), 10e-6, 1e-15);
