@@ -35,7 +35,7 @@ enum class CompensationStatus {
 struct CompensationInput {
   CompensationMethod method = CompensationMethod::wiener;
   std::optional<double> lambda;       ///< Tikhonov weight at the band edge, lambda [1], > 0 (the weight at w is
-                                      ///< lambda (w/w_s)^4); none = |H(f_s)|^2 at the signal band edge f_s
+                                      ///< lambda (w/w_s)^4); none = min(1, |H(f_s)|^2) at the signal band edge f_s
   std::optional<double> noise_rms_m;  ///< RMS of the white sensor noise [m], > 0; none = estimated from the record
   double coverage_factor = 2;         ///< k of the uncertainty band [1], > 0
 };
