@@ -62,7 +62,7 @@ TEST(CliBeyond, SimulateCoverageIsTheWorstOfTheBoxAndHoldsAtItsCorners) {
 
 TEST(CliBeyond, CoverageBadInputNamesTheFlag) {
   const std::string scan = " simulate --surface sine:amplitude=40um,spacing=2mm --motion uniform:velocity=150mm/s --length 6mm";
-  for (const std::string bad : {"abc", "0", "-1", "2x"}) {
+  for (const std::string& bad : {"abc", "0", "-1", "2x"}) {
     const auto r = run_cli("--probe " + modal_probe() + scan + " --coverage " + bad);
     EXPECT_EQ(r.exit_code, 2) << bad;
     EXPECT_NE(r.err.find("--coverage"), std::string::npos) << r.err;
@@ -120,7 +120,7 @@ TEST(CliBeyond, PlanMinContactForceHoldsTheClosedFormVelocity) {
   EXPECT_GE(vmax, lo * 0.9);  // the start-up transient costs the rest (test_plan_beyond.cpp)
   // Bad input: a bare number, a force at F0, a probe without a measuring force.
   const std::string base = " plan --surface sine:amplitude=40um,spacing=2mm --length 8mm --no-baselines";
-  for (const std::string bad : {"0.05", "0.1N", "-1N"}) {
+  for (const std::string& bad : {"0.05", "0.1N", "-1N"}) {
     const auto r = run_cli("--probe " + probe + base + " --min-contact-force " + bad);
     EXPECT_EQ(r.exit_code, 2) << bad << r.out;
     EXPECT_NE(r.err.find("--min-contact-force"), std::string::npos) << r.err;
@@ -135,7 +135,7 @@ TEST(CliBeyond, PlanMinContactForceHoldsTheClosedFormVelocity) {
 // separate runs without the flag, on the paper's arc (the default surface) and on a sampled profile.
 TEST(CliBeyond, PlanCompensatedStatesTheTimeSavedOnTheArcAndOnASampledProfile) {
   const std::string sampled = quote(scanbound::test::source_path("tests/reference/plan_profiles/sine-0.8mm.csv"));
-  for (const std::string surface : {std::string("paper-arc"), sampled}) {
+  for (const std::string& surface : {std::string("paper-arc"), sampled}) {
     const std::string base = "plan --surface " + surface + " --no-baselines --tolerance 0.08um";
     const auto j = run_json(base + " --compensated --model-error 0.5%,5% --json");
     ASSERT_EQ(j["status"], "ok") << j.dump().substr(0, 400);
