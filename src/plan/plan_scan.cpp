@@ -148,6 +148,7 @@ void validate(const PlanInput& in) {
     throw InputError("PlanInput.grid_points", std::to_string(*in.grid_points), "must be >= 2 (no value for automatic)");
   if (in.max_iterations < 1)
     throw InputError("PlanInput.max_iterations", std::to_string(in.max_iterations), "must be >= 1");
+  validate_extensions(in);
 }
 
 Motion plan_motion(const PlanResult& r) {
@@ -340,7 +341,8 @@ PlanResult plan_refined(const Probe& p, const Surface& surface, const PlanInput&
 
 }  // namespace
 
-PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in) {
+// The plan without issue 14's extensions (extensions.cpp plan_scan adds them around it).
+PlanResult plan_steps::plan_scan_nominal(const Probe& p, const Surface& surface, const PlanInput& in) {
   validate(p);
   validate(in);
   return plan_refined(p, surface, in, !in.grid_points.has_value(), 0, 0);
