@@ -193,7 +193,9 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     if (!g.output.empty()) j["series_file"] = g.output;
     if (!g.plot.empty()) j["plot_file"] = g.plot;
     if (!notes.empty()) j["notes"] = notes;
-    if (list_peaks) j["peaks"] = peaks;
+    // The key is always there: the list per period (empty for a surface without a period), or null
+    // when there are too many periods to list (the note says so).
+    j["peaks"] = (list_peaks || period <= 0) ? nlohmann::json(peaks) : nlohmann::json(nullptr);
     print_json(j);
     return;
   }
