@@ -231,7 +231,8 @@ def test_long_analyses_release_the_gil(name):
         "sphere_test": lambda: sb.sphere_test(p, sb.SphereTestInput(velocity_m_s=0.1, time_step_s=2e-5)),
         "analyse_roundness": lambda: sb.analyse_roundness(
             p, sb.harmonic_profile(10e-3, [sb.Harmonic(15, 1e-6)], 1 << 16), speed_rad_s=0.5),
-        "compensate": lambda: sb.compensate(p, np.arange(1 << 16) * 1e-5, np.sin(np.arange(1 << 16) * 1e-3) * 1e-6,
+        # 2^18 samples: about 70 ms on an idle machine (2^16 took 18.5 ms there, too short to observe)
+        "compensate": lambda: sb.compensate(p, np.arange(1 << 18) * 1e-5, np.sin(np.arange(1 << 18) * 1e-3) * 1e-6,
                                             method="rts"),
     }
     window = {}
