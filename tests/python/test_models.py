@@ -10,6 +10,7 @@ import scipy.optimize
 import scipy.signal
 
 import scanbound as sb
+from gilutil import run_beside_python
 
 
 def H(wn, xi, w):
@@ -224,8 +225,6 @@ def test_compensate_recovers_a_profile_scipy_lsim_filtered():
 def test_long_analyses_release_the_gil(name):
     # While the analysis runs in a thread the main thread keeps executing Python: it could not if the call
     # held the GIL.
-    import threading
-    import time
     p = sb.probe_from_modal(160, 0.02)
     calls = {
         "sphere_test": lambda: sb.sphere_test(p, sb.SphereTestInput(velocity_m_s=0.1, time_step_s=2e-5)),
@@ -235,21 +234,6 @@ def test_long_analyses_release_the_gil(name):
         "compensate": lambda: sb.compensate(p, np.arange(1 << 18) * 1e-5, np.sin(np.arange(1 << 18) * 1e-3) * 1e-6,
                                             method="rts"),
     }
-    window = {}
-
-    def run():
-        window["start"] = time.perf_counter()
-        calls[name]()
-        window["end"] = time.perf_counter()
-
-    th = threading.Thread(target=run)
-    ticks = []
-    th.start()
-    while th.is_alive():
-        ticks.append(time.perf_counter())
-        time.sleep(0.001)
-    th.join()
-    a, b = window["start"], window["end"]
-    inside = [t for t in ticks if a + 0.2 * (b - a) < t < a + 0.8 * (b - a)]
+    a, b, inside = run_beside_python(calls[name])
     assert b - a > 0.02, b - a
     assert len(inside) >= 3

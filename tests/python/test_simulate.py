@@ -1,13 +1,12 @@
 """simulate and the FOH filter from Python: values against SciPy's lsim and the C++ program, zero-copy
 outputs, input shapes, the GIL."""
-import threading
-import time
 
 import numpy as np
 import pytest
 import scipy.signal
 
 import scanbound as sb
+from gilutil import run_beside_python
 
 
 def probe_tf(p):
@@ -141,21 +140,7 @@ def test_simulate_releases_the_gil():
     # While a long simulation runs in a thread, the main thread keeps executing Python: it could not if the
     # call held the GIL.
     p, s = sb.builtin_probe("paper-table1"), sb.sine_surface(40e-6, 2e-3)
-    window = {}
-
-    def run():
-        window["start"] = time.perf_counter()
-        sb.simulate(p, s, sb.uniform_motion(0.03), length_m=0.2, time_step_s=1e-6, keep_series=False)
-        window["end"] = time.perf_counter()
-
-    th = threading.Thread(target=run)
-    ticks = []
-    th.start()
-    while th.is_alive():
-        ticks.append(time.perf_counter())
-        time.sleep(0.001)
-    th.join()
-    a, b = window["start"], window["end"]
-    inside = [t for t in ticks if a + 0.2 * (b - a) < t < a + 0.8 * (b - a)]
+    a, b, inside = run_beside_python(
+        lambda: sb.simulate(p, s, sb.uniform_motion(0.03), length_m=0.2, time_step_s=1e-6, keep_series=False))
     assert b - a > 0.02
     assert len(inside) >= 3
