@@ -64,13 +64,16 @@ def best_of(cmd, repeat):
 def sweeps(exe, quick):
     print("Target 4: sweeps, --threads 1 against --threads 2 (real time; best of 2)")
     print(f"  {'sweep':<26} {'1 thread':>18} {'2 threads':>18} {'speed-up':>9}  {'target':>7}  identical")
+    # Sizes: each sweep takes a second or more on one thread, so that the process start (~10 ms) and
+    # the serial set-up do not hide the speed-up; --quick shrinks them for a check of the script.
+    accels = ",".join(f"{a}mm/s^2" for a in range(20, 2020, 20 if not quick else 200))
     cases = [
         ("curve --transient", ["curve", "--amplitude", "40um", "--spacing", "2mm", "--velocities", "5mm/s:160mm/s",
-                               "--points", "80", "--transient", "--transient-periods", "40" if not quick else "10"]),
+                               "--points", "80", "--transient", "--transient-periods", "1000" if not quick else "10"]),
         ("spectrum --sweep", ["spectrum", "--sweep", "--amplitude", "40um", "--spacing", "2mm", "--velocities",
-                              "20mm/s:600mm/s", "--points", "40" if not quick else "8"]),
+                              "20mm/s:600mm/s", "--points", "2000" if not quick else "8"]),
         ("accel", ["accel", "--amplitude", "40um", "--spacing", "2mm", "--velocity", "60mm/s", "--acceleration",
-                   "50mm/s^2,100mm/s^2,150mm/s^2,200mm/s^2,250mm/s^2,300mm/s^2,400mm/s^2,500mm/s^2", "--peaks", "1,5"]),
+                   accels, "--peaks", "1,50", "--length", "4000mm" if not quick else "200mm"]),
         ("plan (baselines)", ["--probe", "paper-eq10", "plan", "--surface", "paper-arc"]),
     ]
     ok = True

@@ -4,8 +4,11 @@
 #   run.sh subdir   BUILD_DIR SOURCE_DIR   add_subdirectory(SOURCE_DIR)
 set -euo pipefail
 mode=$1 build=$2 src=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/scanbound-consumer-$mode-XXXXXX")
-trap 'rm -rf "$work"' EXIT
+# A fixed folder inside the build tree, emptied first: its paths are the same in every clone, so ccache
+# (CCACHE_BASEDIR, set by the Makefile) finds the subproject's objects again; a mktemp folder defeated it.
+work=$build/consumer-$mode
+rm -rf "$work"
+mkdir -p "$work"
 gen=()
 if command -v ninja >/dev/null; then gen=(-G Ninja); fi
 case "$mode" in
