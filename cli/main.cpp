@@ -7,6 +7,10 @@
 #include <new>
 #include <vector>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "command.hpp"
 #include "common.hpp"
 #include "scanbound/error.hpp"
@@ -67,8 +71,26 @@ void print_json(const nlohmann::json& j) {
 
 }  // namespace scanbound::cli
 
+// glibc's malloc, by default, gives freed memory at the top of the heap back to the kernel (trim) and
+// maps blocks over a moving threshold afresh: a sweep that simulates one scan after another (spectrum
+// --sweep, curve --transient, accel, the plan's verifications) then faults every page of every scan's
+// series in again, on every thread. Measured on `spectrum --sweep --points 2000`: 131 000 page faults
+// and a third of the time in the kernel and memset; with the settings below 2 700, and 1.7x faster.
+// A process-wide setting, so the program makes it, not the library: blocks up to 32 MiB come from the
+// heap (larger ones, a long series, are still mapped and unmapped), and the heap is trimmed only above
+// 1 GiB free.
+namespace {
+void tune_malloc() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace scanbound::cli;
+  tune_malloc();
   CLI::App app{
       "scanbound: dynamic deviation of contact scanning probes, and the fastest scan within a "
       "tolerance"};

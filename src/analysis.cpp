@@ -9,6 +9,7 @@
 #include <mutex>
 #include <numbers>
 
+#include "detail/fft.hpp"
 #include "detail/parallel.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
@@ -148,8 +149,13 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
     const double period = in.spacing_m / v;
     const std::complex<double> H = frequency_response(p, 2 * kPi / period);
     const double hold = std::ceil(kPi / std::sqrt(3 * hold_share * std::abs(H - 1.0) / std::abs(H)));
-    const double per_period = std::max(hold, static_cast<double>(in.samples_per_period) *
-                                                 (in.skip_transient ? 1.0 : std::max(1.0, std::ceil(period / tn))));
+    // N is then rounded up to a 5-smooth number (detail/fft.hpp): the window's length is N times
+    // `periods`, and a length with a large prime factor made FFTW's planning, serialized under its
+    // mutex, the larger part of a threaded sweep. The excitation still falls on bin `periods` exactly.
+    const double least = std::max(hold, static_cast<double>(in.samples_per_period) *
+                                            (in.skip_transient ? 1.0 : std::max(1.0, std::ceil(period / tn))));
+    const double per_period =
+        least < 1e15 ? static_cast<double>(detail::fft_friendly_length(static_cast<std::size_t>(least))) : least;
     const double window = static_cast<double>(in.periods) * per_period;
     const double dt = period / per_period;
     const double skip = std::ceil(t_skip / dt);

@@ -6,6 +6,7 @@
 // Conventions (FFTW's, unnormalized):
 //   forward:  X_k = sum_{j=0}^{n-1} x_j e^{-2 pi i j k / n}
 //   backward: x_j = sum_{k=0}^{n-1} X_k e^{+2 pi i j k / n}   (n times the inverse)
+#include <algorithm>
 #include <complex>
 #include <cstddef>
 #include <memory>
@@ -42,5 +43,24 @@ using ComplexBuffer = FftBuffer<std::complex<double>>;
 void rfft(std::size_t n, const double* in, std::complex<double>* out);
 // Complex transform of length n, in place allowed (in == out). sign: -1 forward, +1 backward.
 void cfft(std::size_t n, std::complex<double>* in, std::complex<double>* out, int sign);
+
+// The least n' >= n whose prime factors are 2, 3 and 5 only (a "5-smooth" length): FFTW plans such a
+// length with its fastest codelets and few candidates, where a length with a large prime factor takes
+// Rader's or Bluestein's algorithm and a long planner search (under the planner mutex, so it also
+// serializes threaded sweeps). Consecutive 5-smooth numbers differ by under 7 % above 100.
+inline std::size_t fft_friendly_length(std::size_t n) {
+  if (n <= 1) return 1;
+  std::size_t best = static_cast<std::size_t>(-1);
+  for (std::size_t p5 = 1; p5 < best; p5 *= 5) {
+    for (std::size_t p35 = p5; p35 < best; p35 *= 3) {
+      std::size_t m = p35;
+      while (m < n) m *= 2;  // the least 2^a p35 >= n
+      best = std::min(best, m);
+      if (p35 >= n) break;
+    }
+    if (p5 >= n) break;
+  }
+  return best;
+}
 
 }  // namespace scanbound::detail

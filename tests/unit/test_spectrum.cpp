@@ -285,7 +285,8 @@ TEST(Spectrum, SweepDeviationIsTheClosedFormFrom1To600MmPerS) {
 // The sweep's sampling: periods x N analysed samples after the transient, N a whole number of steps
 // per excitation period, at least samples_per_period and at least the hold bound
 // pi / sqrt(3e-3 |H - 1|/|H|) (the piecewise-linear input's loss (pi/N)^2/3 |H| is then <= 1e-3 of
-// |H - 1|); with the transient kept (skip_transient = false) every step also resolves T_n; a probe
+// |H - 1|), rounded up to the next number with no prime factor above 5 (found here by trial
+// division, counting up: the FFT's length is then fast to plan); with the transient kept (skip_transient = false) every step also resolves T_n; a probe
 // whose transient would need more samples than the simulation's limit is refused before any
 // simulation, naming the velocity.
 TEST(Spectrum, SweepSamplingAndItsLimit) {
@@ -299,12 +300,21 @@ TEST(Spectrum, SweepSamplingAndItsLimit) {
     const std::complex<double> H = 1.0 / std::complex<double>(1 - rr * rr, 2 * xi * rr);
     return kPi / std::sqrt(3e-3 * std::abs(H - 1.0) / std::abs(H));
   };
+  auto five_smooth = [](std::size_t m) {
+    for (std::size_t q : {2, 3, 5})
+      while (m % q == 0) m /= q;
+    return m == 1;
+  };
+  auto next_five_smooth = [&](double least) {
+    auto m = static_cast<std::size_t>(std::ceil(least));
+    while (!five_smooth(m)) ++m;
+    return static_cast<double>(m);
+  };
   const auto r = spectrum_sweep(p, in);
   for (const auto& pt : r.points) {
     SCOPED_TRACE(pt.velocity_m_s);
     const double period = in.spacing_m / pt.velocity_m_s;
-    EXPECT_GE(static_cast<double>(pt.steps_per_period), std::max(200.0, hold_bound(pt.velocity_m_s)));
-    EXPECT_LE(static_cast<double>(pt.steps_per_period), std::max(200.0, hold_bound(pt.velocity_m_s)) + 1);
+    EXPECT_EQ(static_cast<double>(pt.steps_per_period), next_five_smooth(std::max(200.0, hold_bound(pt.velocity_m_s))));
     EXPECT_EQ(pt.samples, 4u * pt.steps_per_period);
     EXPECT_NEAR(pt.analysed_duration_s, 4 * period, 1e-9 * period);
     EXPECT_NEAR(pt.time_step_s * static_cast<double>(pt.steps_per_period), period, 1e-12 * period);
@@ -317,6 +327,7 @@ TEST(Spectrum, SweepSamplingAndItsLimit) {
   for (const auto& pt : k.points) {
     const double period = in.spacing_m / pt.velocity_m_s;
     EXPECT_GE(static_cast<double>(pt.steps_per_period), std::max(200 * std::ceil(period / tn), hold_bound(pt.velocity_m_s)));
+    EXPECT_TRUE(five_smooth(pt.steps_per_period)) << pt.steps_per_period;
     EXPECT_EQ(pt.samples, 4u * pt.steps_per_period) << pt.velocity_m_s;
     EXPECT_LE(pt.analysed_duration_s / static_cast<double>(pt.samples), tn / 200 * (1 + 1e-12));
     EXPECT_NEAR(pt.analysed_duration_s, 4 * period, 1e-9 * period);
