@@ -147,7 +147,12 @@ function(scanbound_add_targets sfx)
     foreach(target ${core} ${plot} ${json} ${cli})
       target_compile_options(${target} PRIVATE ${SCANBOUND_SANITIZER_COMPILE_OPTIONS} -O1 -g1)
     endforeach()
-    target_link_options(${core} INTERFACE ${SCANBOUND_SANITIZER_LINK_OPTIONS})
+    # -no-pie for every executable linked to the twin (the CLI, the test and fuzz-replay programs): a
+    # sanitized position-independent executable spends most of its start in the dynamic loader's
+    # relative relocations (ASan's metadata of every global), and the suite starts one such process
+    # per test and per CLI call: `sanitized/scanbound --version` took 350 ms against 32 ms for the
+    # product (perf: 21 % _dl_relocate_object, 21 % page faults of the relocated pages).
+    target_link_options(${core} INTERFACE ${SCANBOUND_SANITIZER_LINK_OPTIONS} -no-pie)
     if(SCANBOUND_BUILD_CLI)
       set_target_properties(${cli} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/sanitized)
     endif()

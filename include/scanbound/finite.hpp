@@ -11,6 +11,7 @@
 // are not results of this kind and are not checked here.
 #include <cmath>
 #include <string>
+#include <string_view>
 
 #include "scanbound/error.hpp"
 
@@ -31,10 +32,13 @@ class NonFiniteResult : public InputError {
 }
 
 /// Throws NonFiniteResult(field, value, non_finite_rule(inputs())) unless v is finite. `inputs` is
-/// called only then (it formats the inputs for the message).
+/// called only then (it formats the inputs for the message). `field` is a view: a check of every
+/// point of a 1e6-point curve must not build a string per value (a `const std::string&` made the
+/// curve 5x slower, one heap allocation per long field name).
 template <class Inputs>
-void require_finite_result(double v, const std::string& field, Inputs&& inputs) {
-  if (!std::isfinite(v)) throw NonFiniteResult(field, format_value(v), non_finite_rule(inputs()));
+void require_finite_result(double v, std::string_view field, Inputs&& inputs) {
+  if (!std::isfinite(v)) [[unlikely]]
+    throw NonFiniteResult(std::string(field), format_value(v), non_finite_rule(inputs()));
 }
 
 }  // namespace scanbound
