@@ -203,20 +203,27 @@ inline CurvePoint steady_point(double wn, double xi, double A, double l, double 
   return c;
 }
 
-// Every point's values finite (finite.hpp): A = 1e307 m, or l = 1e-300 m that puts v/l at 1e297 Hz
+// A point's values finite (finite.hpp): A = 1e307 m, or l = 1e-300 m that puts v/l at 1e297 Hz
 // where |H| underflows and A|H| - A is 0 - A while the form's sqrt(q + 4 xi^2)/sD is inf/inf.
-void require_finite_points(const CurveInput& in, const CurveResult& r) {
-  for (const CurvePoint& c : r.points)
-    for (auto [v, field] : {std::pair{c.frequency_hz, "CurvePoint.frequency_hz"}, std::pair{c.amplitude_m, "CurvePoint.amplitude_m"},
-                            std::pair{c.amplitude_deviation_m, "CurvePoint.amplitude_deviation_m"},
-                            std::pair{c.form_deviation_m, "CurvePoint.form_deviation_m"},
-                            std::pair{c.form_lag_deviation_m, "CurvePoint.form_lag_deviation_m"},
-                            std::pair{c.phase_rad, "CurvePoint.phase_rad"}})
-      require_finite_result(v, field, [&] {
-        return fmt::format("CurveInput.amplitude_m = {} and CurveInput.spacing_m = {} at the velocity {} ({:g} Hz)",
-                           format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length),
-                           format_quantity(c.velocity_m_s, Quantity::velocity), c.frequency_hz);
-      });
+// Called on each point where it is computed, on the curve's threads (a serial pass over a 1e6-point
+// curve afterwards was a quarter of its time); parallel_for rethrows the lowest index's error, the
+// serial loop's.
+void require_finite_point(const CurveInput& in, const CurvePoint& c) {
+  const double sum = c.frequency_hz + c.amplitude_m + c.amplitude_deviation_m + c.form_deviation_m +
+                     c.form_lag_deviation_m + c.phase_rad;
+  if (std::isfinite(sum)) [[likely]]
+    return;  // the sum is finite only if every term is (a NaN or an infinity propagates)
+  for (auto [v, field] : {std::pair{c.frequency_hz, "CurvePoint.frequency_hz"}, std::pair{c.amplitude_m, "CurvePoint.amplitude_m"},
+                          std::pair{c.amplitude_deviation_m, "CurvePoint.amplitude_deviation_m"},
+                          std::pair{c.form_deviation_m, "CurvePoint.form_deviation_m"},
+                          std::pair{c.form_lag_deviation_m, "CurvePoint.form_lag_deviation_m"},
+                          std::pair{c.phase_rad, "CurvePoint.phase_rad"}})
+    require_finite_result(v, field, [&] {
+      return fmt::format("CurveInput.amplitude_m = {} and CurveInput.spacing_m = {} at the velocity {} ({:g} Hz)",
+                         format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length),
+                         format_quantity(c.velocity_m_s, Quantity::velocity), c.frequency_hz);
+    });
+  // (a sum that overflowed although every term is finite finds nothing here: the point passes)
 }
 
 }  // namespace
@@ -260,7 +267,10 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
   const std::size_t blocks = (n + block - 1) / block;
   r.points.resize(n);  // CurvePoint's constructor writes nothing: no serial zeroing
   detail::parallel_for(blocks, in.threads, [&](std::size_t b) {
-    for (std::size_t i = b * block, e = std::min(n, i + block); i < e; ++i) r.points[i] = point(i);
+    for (std::size_t i = b * block, e = std::min(n, i + block); i < e; ++i) {
+      r.points[i] = point(i);
+      require_finite_point(in, r.points[i]);
+    }
   }, in.progress);
   r.resonance_velocity_m_s = resonance_velocity(p, in.spacing_m);
   r.allowable = allowable_velocity(p, in.measure, in.amplitude_m, in.spacing_m, in.tolerance_m);
@@ -271,7 +281,6 @@ CurveResult velocity_amplitude_curve(const Probe& p, const CurveInput& in) {
   if (va > lo) r.stages.push_back({1, lo, va});
   if (vr > va) r.stages.push_back({2, va, vr});
   if (hi > std::max(vr, va) && !std::isnan(r.resonance_velocity_m_s)) r.stages.push_back({3, std::max(vr, va), hi});
-  require_finite_points(in, r);
   return r;
 }
 
