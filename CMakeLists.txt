@@ -145,7 +145,13 @@ function(scanbound_add_targets sfx)
   # compiles in about half the CPU time of -O2 -g). A target option comes after the build type's -O3.
   if(sfx STREQUAL "_san")
     foreach(target ${core} ${plot} ${json} ${cli})
-      target_compile_options(${target} PRIVATE ${SCANBOUND_SANITIZER_COMPILE_OPTIONS} -O1 -g1)
+      # --param asan-globals=0: no redzones around globals. With UBSan beside it, ASan put redzones
+      # around each of UBSan's ~10^5 static check descriptors and registered them all at every start:
+      # a 16 MB .data (the product's: 14 kB) and a third of each sanitized process's start, and the
+      # suite starts thousands. Heap, stack and use-after-free checks are unchanged; an overflow of a
+      # global array is what the twin no longer sees (the library has a handful: window coefficients, a
+      # PNG trailer).
+      target_compile_options(${target} PRIVATE ${SCANBOUND_SANITIZER_COMPILE_OPTIONS} -O1 -g1 --param=asan-globals=0)
     endforeach()
     # -no-pie for every executable linked to the twin (the CLI, the test and fuzz-replay programs): a
     # sanitized position-independent executable spends most of its start in the dynamic loader's
