@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Command-line speed of issue 11, targets 4 and 5, end to end (process start to exit).
 
-usage: cli_speed.py BUILD_DIR [--quick]
+usage: cli_speed.py BUILD_DIR [--quick] [--plans-only]
+
+--plans-only skips the sweeps (target 4) and runs target 5 alone.
 
 Target 4, sweeps on both cores: each sweep command (curve with transients, spectrum sweep,
 acceleration curve, plan with its baselines) is run with --threads 1 and --threads 2; the speed-up is
@@ -99,7 +101,7 @@ def write_profile(path, n):
 
 def plans(exe, quick):
     print("Target 5: plan of a sampled CSV profile, end to end (best of 2 for 1e6, one run for 1e7)")
-    print(f"  {'samples':>8} {'file':>9} {'cat':>8} {'plan':>9} {'cpu':>8} {'peak RSS':>10} {'target':>7}  status")
+    print(f"  {'samples':>8} {'file':>9} {'cat':>8} {'plan':>9} {'cpu':>8} {'plan/cat':>9} {'peak RSS':>10} {'target':>7}  status")
     ok = True
     with tempfile.TemporaryDirectory(prefix="scanbound-bench-plan-") as d:
         for n, target, repeat in ((1_000_000, 1.0, 2), (10_000_000, 10.0, 1)):
@@ -117,7 +119,7 @@ def plans(exe, quick):
             else:
                 ok = False
             print(f"  {n:>8.0e} {os.path.getsize(path) / 1e6:7.0f}MB {cat:7.3f}s {r['real']:8.2f}s {r['cpu']:7.2f}s "
-                  f"{r['rss'] / 2**20:8.0f}MiB {'met' if r['real'] < target else 'MISSED':>7}  {status}")
+                  f"{r['real'] / cat:8.0f}x {r['rss'] / 2**20:8.0f}MiB {'met' if r['real'] < target else 'MISSED':>7}  {status}")
     return ok
 
 
@@ -126,7 +128,7 @@ def main():
     quick = "--quick" in sys.argv
     exe = os.path.abspath(os.path.join(build, "scanbound"))
     print(f"machine: {os.cpu_count()} cores, load average {' '.join(open('/proc/loadavg').read().split()[:3])}")
-    ok = sweeps(exe, quick)
+    ok = True if "--plans-only" in sys.argv else sweeps(exe, quick)
     ok = plans(exe, quick) and ok
     print(f"load average after: {' '.join(open('/proc/loadavg').read().split()[:3])}")
     sys.exit(0 if ok else 1)

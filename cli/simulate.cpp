@@ -5,6 +5,7 @@
 #include "scanbound/simulate.hpp"
 
 #include "common.hpp"
+#include "progress.hpp"
 #include "scanbound/plot.hpp"
 
 namespace scanbound::cli {
@@ -137,7 +138,13 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
                                 "--length of at most {} to list them",
                                 length / period, cli_listed_peaks_max,
                                 format_quantity(cli_listed_peaks_max * period, Quantity::length)));
+  // A long run (1e8 samples: several seconds) shows its progress on a terminal's stderr (progress.hpp);
+  // the coverage runs below do not report.
+  ProgressLine progress("simulate");
+  opt.progress = progress.callback();
   const SimulationResult r = simulate(p, s, m, opt);
+  opt.progress = {};
+  progress.finish();
   // --coverage k: the same scan simulated over the model box (bounds.hpp simulation_deviation_bound);
   // the tolerance is then checked against the bound.
   std::optional<ParameterBox> box;

@@ -88,11 +88,22 @@ struct PiecewiseModel final : detail::MotionModel {
     }
     hint.store(h, std::memory_order_relaxed);
   }
-  double velocity(double tq) const override {
-    if (tq <= 0) return v.front();
-    size_t i = segment_by_time(tq);
+  double velocity_in(double tq, size_t i) const {
     double ai = i + 1 < t.size() ? a[i] : 0;
     return v[i] + ai * (tq - t[i]);
+  }
+  double velocity(double tq) const override {
+    if (tq <= 0) return v.front();
+    return velocity_in(tq, segment_by_time(tq));
+  }
+  // A block: one walk of the segments from the previous sample's (the values of velocity()).
+  void velocities(std::span<const double> ts, std::span<double> out) const override {
+    size_t h = hint.load(std::memory_order_relaxed);
+    for (size_t k = 0; k < ts.size(); ++k) {
+      const double tq = ts[k];
+      out[k] = tq <= 0 ? v.front() : velocity_in(tq, segment_from(tq, h));
+    }
+    hint.store(h, std::memory_order_relaxed);
   }
   double acceleration(double tq) const override {
     if (tq < 0) return 0;

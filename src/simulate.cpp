@@ -379,7 +379,7 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
 
   SimulationResult r;
   const LocalSetup ls = local_setup(s, opt, r);
-  const bool local = ls.on, keep = opt.keep_series;
+  const bool local = ls.on, keep = opt.keep_series, observed = static_cast<bool>(opt.on_block);
   r.samples = n;
   r.duration_s = dt * static_cast<double>(n - 1);
   r.time_step_s = dt;
@@ -402,12 +402,15 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   std::vector<double> iota(G);
   for (std::size_t i = 0; i < G; ++i) iota[i] = static_cast<double>(i);
   std::vector<double> vb, ab, sb, cb, lb;                 // one block: v, a, z', z'', e_local
-  if (keep || local) vb.resize(B), ab.resize(B);
+  if (keep || local || observed) vb.resize(B), ab.resize(B);
   if (local) sb.resize(B), cb.resize(B), lb.resize(B);
   std::optional<detail::ChunkedFoh> foh;
   double sum_sq = 0, max_abs = -1, max_local = -1, max_local_pos = 0;
   std::size_t max_k = n;
+  // Progress about 200 times over the run, after a group (nothing per sample).
+  const std::size_t groups = (n + G - 1) / G, report_every = std::max<std::size_t>(1, groups / 200);
   for (std::size_t s0 = 0; s0 < n; s0 += G) {
+    if (opt.progress && s0 > 0 && (s0 / G) % report_every == 0) opt.progress(static_cast<double>(s0) / static_cast<double>(n));
     const std::size_t len = std::min(G, n - s0);
     // (a) the input, a block at a time: one virtual call per block and column (and the sine's
     // vector form), none per sample.
@@ -457,11 +460,11 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
       max_k = s0 + j;
     }
     // (d) a block at a time: v and a, the local estimate, the peaks, the kept series.
-    if (!(keep || local || peaks)) continue;
+    if (!(keep || local || peaks || observed)) continue;
     for (std::size_t o = 0; o < len; o += B) {
       const std::size_t bl = std::min(B, len - o);
       const std::span<const double> tt(tb.data() + o, bl), xx(xb.data() + o, bl);
-      const std::span<double> vv(vb.data(), keep || local ? bl : 0), aa(ab.data(), keep || local ? bl : 0);
+      const std::span<double> vv(vb.data(), keep || local || observed ? bl : 0), aa(ab.data(), keep || local ? bl : 0);
       m.velocities(tt.first(vv.size()), vv);
       m.accelerations(tt.first(aa.size()), aa);
       if (local) {
@@ -480,6 +483,9 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
           }
       }
       if (peaks) peaks->add_block(s0 + o, xx.data(), zb.data() + o, tt.data(), bl);
+      if (observed)
+        opt.on_block(SimulationBlock{s0 + o, tt, xx, {vb.data(), bl}, {ub.data() + o, bl}, {zb.data() + o, bl},
+                                     {eb.data() + o, bl}});
       if (keep) {
         const auto put = [&](std::vector<double>& col, const double* from) {
           std::copy(from, from + bl, col.begin() + static_cast<std::ptrdiff_t>(s0 + o));

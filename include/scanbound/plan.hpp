@@ -121,6 +121,9 @@ struct PlanInput {
   unsigned threads = 0;               ///< threads [1] over which the baselines and verifications are split: 0 = the hardware
                                       ///< concurrency, 1 = serial; the result does not depend on it (bit-identical)
   ProgressCallback progress;          ///< fraction of the baselines and verifications done [1], for a progress display; empty = none
+  /// Samples per block of the verification's stream [1] (> 0; SimulationOptions::block_samples); none =
+  /// the engine's group. The result does not depend on it (a test sets it at random).
+  std::optional<std::size_t> verification_block_samples;
   std::optional<PublishedStrategy> published;  ///< also verify the paper's published choice
   /// Robust plan: the tolerance must hold for every model of this box (bounds.hpp uncertainty_box).
   /// The plan is made for the nominal probe with a tolerance tightened until the box's worst verified
@@ -208,6 +211,9 @@ struct PlanResult {
   double max_deviation_position_m = std::numeric_limits<double>::quiet_NaN();  ///< x of it [m]
   double tolerance_m = 0;                ///< [m]
   int iterations = 0;                    ///< planning + verification rounds
+  /// Time step of the returned motion's verification [s] (simulate's SimulationOptions::time_step_s
+  /// replays it); NaN without a motion.
+  double verification_time_step_s = std::numeric_limits<double>::quiet_NaN();
   DeviationMeasure measure = DeviationMeasure::form;
   double cutoff_m = 0;                   ///< ISO cutoff used [m]; 0 = none (analytic or unfiltered)
   std::string reference;                 ///< what the deviation is measured against, in words

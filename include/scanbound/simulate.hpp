@@ -4,6 +4,8 @@
 // between samples (first-order hold) its discretization through the matrix exponential of the
 // augmented system is exact (docs/design.md section 3).
 #include <Eigen/Core>
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -46,6 +48,18 @@ struct PeakHeight {
   double indicated_height_m;  ///< A_k = max z_m over the period [m]
 };
 
+/// A block of consecutive samples as simulate() computes them (SimulationOptions::on_block): spans
+/// valid during the call only, all of the same size.
+struct SimulationBlock {
+  std::size_t first = 0;           ///< index of the block's first sample [1]
+  std::span<const double> t;       ///< time [s]
+  std::span<const double> x;       ///< position [m]
+  std::span<const double> v;       ///< velocity [m/s]
+  std::span<const double> z;       ///< true height [m]
+  std::span<const double> z_m;     ///< indicated height [m]
+  std::span<const double> e;       ///< deviation z_m - z [m]
+};
+
 struct SimulationOptions {
   std::optional<double> length_m;     ///< scan length [m], > 0; none = the surface's natural length
   std::optional<double> time_step_s;  ///< dt [s], > 0; none = chosen by choose_time_step
@@ -60,6 +74,13 @@ struct SimulationOptions {
   /// Samples per block of the input's evaluation and the summary [1] (> 0); none = the recurrence's
   /// group. The results do not depend on it (a test sets it at random).
   std::optional<std::size_t> block_samples;
+  /// Called with every block of samples, in order (first = 0, then each block after the last), from
+  /// the thread that runs simulate(): a caller reduces the run to what it needs without a kept
+  /// series (the planner's verification, docs/stream.md). Empty: not called.
+  std::function<void(const SimulationBlock&)> on_block;
+  /// Fraction of the samples done [1], reported about 200 times over the run (after a group of
+  /// samples), for a progress display (cli/progress.hpp); empty = none.
+  ProgressCallback progress;
   bool local_estimate = false;  ///< also evaluate the local quasi-static estimate e_local (form measure,
                                 /// deviation.hpp local_deviation) at every sample, next to the exact e
   /// Cutoff [m] of the ISO 16610-21 Gaussian mean line whose slope and curvature the local estimate

@@ -14,6 +14,11 @@ inline std::size_t interval_from(const std::vector<double>& a, double q, std::si
   if (n < 2 || q <= a[0]) return 0;
   if (q >= a[n - 1]) return n - 2;
   std::size_t lo = std::min(hint, n - 2), hi;  // invariant sought: a[lo] <= q < a[hi]
+  // The common cases first: the hint's interval or the next one.
+  if (a[lo] <= q) {
+    if (q < a[lo + 1]) return lo;
+    if (lo + 2 < n && q < a[lo + 2]) return lo + 1;
+  }
   if (a[lo] <= q) {
     std::size_t step = 1;
     hi = lo + 1;

@@ -30,8 +30,7 @@ Baseline constant_velocity_baseline(const PlanContext& cx) {
     return jerk_limited(cx.x, cap2, v, in.max_acceleration_m_s2, {}, *in.max_jerk_m_s3).v;
   };
   auto run = [&](double v) {
-    return jerk ? verify_table(cx, cx.x, jerk_table(v), false)
-                : verify_with(cx, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L), false);
+    return jerk ? verify_table(cx, cx.x, jerk_table(v)) : verify_with(cx, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L));
   };
   if (jerk) b.description = "constant velocity, ramps from and to rest at a_max through the jerk limiter";
   double lo = nan, hi = nan;
@@ -138,24 +137,13 @@ Baseline paper_strategy_baseline(const PlanContext& cx) {
       v = jerk_limited(cx.x, cap, *std::max_element(v.begin(), v.end()), in.max_acceleration_m_s2, {},
                        *in.max_jerk_m_s3).v;
     }
-    r = verify_table(cx, cx.x, v, true);
+    // The worst |e| > tol per feature nearest to it (over which, or nearest to which, the tolerance
+    // is exceeded), from the verification's stream.
+    VerifyWants wants;
+    wants.features = &fspan;
+    r = verify_table(cx, cx.x, v, wants);
     if (r.max_abs <= in.tolerance_m) break;
-    // Scale the features over which (or nearest to which) the tolerance is exceeded.
-    std::vector<double> worst(fv.size(), 0.0);
-    for (std::size_t k = 0; k < r.e.size(); ++k) {
-      if (std::fabs(r.e[k]) <= in.tolerance_m) continue;
-      int best = -1;
-      double dist = inf;
-      for (std::size_t f = 0; f < fspan.size(); ++f) {
-        const double d = r.x[k] < fspan[f].first ? fspan[f].first - r.x[k]
-                         : r.x[k] > fspan[f].second ? r.x[k] - fspan[f].second : 0.0;
-        if (d < dist) {
-          dist = d;
-          best = static_cast<int>(f);
-        }
-      }
-      if (best >= 0) worst[best] = std::max(worst[best], std::fabs(r.e[k]));
-    }
+    const std::vector<double>& worst = r.feature_worst;
     bool changed = false;
     for (std::size_t f = 0; f < fv.size(); ++f)
       if (worst[f] > 0) {
@@ -194,7 +182,7 @@ Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps) 
   }
   b.v_m_s = capped_profile(cx.x, cap, ps.acceleration_m_s2);
   b.x_m = cx.x;
-  Verified r = verify_table(cx, cx.x, b.v_m_s, false);
+  Verified r = verify_table(cx, cx.x, b.v_m_s);
   b.velocity_m_s = ps.feature_velocity_m_s;
   b.scan_time_s = r.duration;
   b.max_deviation_m = r.max_abs;
@@ -203,15 +191,20 @@ Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps) 
   return b;
 }
 
-void compute_baselines(const PlanContext& cx, PlanResult& res) {
+std::vector<std::function<void()>> baseline_tasks(const PlanContext& cx, PlanResult& res) {
   const auto& in = cx.in;
   std::vector<std::function<void()>> tasks;
   if (in.baselines) {
-    tasks.emplace_back([&] { res.constant_velocity = constant_velocity_baseline(cx); });
-    tasks.emplace_back([&] { res.paper_strategy = paper_strategy_baseline(cx); });
+    tasks.emplace_back([&cx, &res] { res.constant_velocity = constant_velocity_baseline(cx); });
+    tasks.emplace_back([&cx, &res] { res.paper_strategy = paper_strategy_baseline(cx); });
   }
-  if (in.published) tasks.emplace_back([&] { res.paper_as_published = published_baseline(cx, *in.published); });
-  detail::parallel_for(tasks.size(), in.threads, [&](std::size_t i) { tasks[i](); });
+  if (in.published) tasks.emplace_back([&cx, &res, &in] { res.paper_as_published = published_baseline(cx, *in.published); });
+  return tasks;
+}
+
+void compute_baselines(const PlanContext& cx, PlanResult& res) {
+  const std::vector<std::function<void()>> tasks = baseline_tasks(cx, res);
+  detail::parallel_for(tasks.size(), cx.in.threads, [&](std::size_t i) { tasks[i](); });
 }
 
 // The plan's motion from a velocity table: knot times, interval accelerations (v^2 linear in x;
@@ -220,10 +213,9 @@ void fill_motion(PlanResult& res, const std::vector<double>& x, const std::vecto
   const std::size_t m = x.size();
   res.x_m = x;
   res.v_m_s = v;
-  res.t_s.assign(m, 0.0);
+  res.t_s = knot_times(x, v);  // the times the verification reads e_m at (verify_table)
   res.a_m_s2.assign(m, 0.0);
   for (std::size_t i = 0; i + 1 < m; ++i) {
-    res.t_s[i + 1] = res.t_s[i] + 2 * (x[i + 1] - x[i]) / (v[i] + v[i + 1]);
     res.a_m_s2[i] = (v[i + 1] * v[i + 1] - v[i] * v[i]) / (2 * (x[i + 1] - x[i]));
   }
   res.a_m_s2[m - 1] = m >= 2 ? res.a_m_s2[m - 2] : 0.0;
@@ -251,7 +243,9 @@ ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& 
   std::optional<Verified> ver[2];
   detail::parallel_for(2, in.threads, [&](std::size_t k) {
     const auto& b = *candidates[k];
-    if (admissible(b, r.best.ver.duration)) ver[k] = verify_table(cx, b->x_m, b->v_m_s, true);
+    VerifyWants wants;
+    wants.knots = KnotReading::nearest;
+    if (admissible(b, r.best.ver.duration)) ver[k] = verify_table(cx, b->x_m, b->v_m_s, wants);
   });
   for (std::size_t k = 0; k < 2; ++k) {
     const auto& b = *candidates[k];

@@ -100,7 +100,7 @@ PlanResult robust_plan(const Probe& p, const Surface& s, PlanInput q, const Para
     if (r.status != PlanStatus::ok) break;
     const PlanContext cx = planning_surface_and_grid(p, s, q);
     const Motion m = plan_motion(r);
-    auto worst_at = [&](double fn, double xi) { return verify_with_probe(cx, probe_at(p, fn, xi), m, false).max_abs; };
+    auto worst_at = [&](double fn, double xi) { return verify_with_probe(cx, probe_at(p, fn, xi), m).max_abs; };
     BoxMaximum mx = maximise_over_box(box, worst_at, BoxSearch{3, 0, 3, 0});
     if (mx.value <= T) mx = maximise_over_box(box, worst_at, BoxSearch{5, 1, 5, 12});
     rc.max_deviation_m = mx.value;

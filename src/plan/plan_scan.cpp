@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <exception>
 
+#include "detail/parallel.hpp"
 #include "plan/steps.hpp"
 #include "scanbound/units.hpp"
 
@@ -146,6 +148,8 @@ void validate(const PlanInput& in) {
   }
   if (in.grid_points && *in.grid_points < 2)
     throw InputError("PlanInput.grid_points", std::to_string(*in.grid_points), "must be >= 2 (no value for automatic)");
+  if (in.verification_block_samples && *in.verification_block_samples == 0)
+    throw InputError("PlanInput.verification_block_samples", "0", "must be at least 1 sample (no value for the engine's group)");
   if (in.max_iterations < 1)
     throw InputError("PlanInput.max_iterations", std::to_string(in.max_iterations), "must be >= 1");
   validate_extensions(in);
@@ -189,12 +193,15 @@ PlanResult infeasible_result(PlanResult res, const Infeasibility& why) {
 void write_motion(const PlanContext& cx, PlanResult& res, const PlanRounds& r, const ReturnedMotion& m) {
   if (m.baseline) {
     fill_motion(res, m.baseline->x_m, m.baseline->v_m_s);
-    res.e_m = deviation_at_knots(m.ver, res.t_s, KnotReading::nearest);
   } else {
     fill_motion(res, cx.x, r.best.v);
-    res.e_m = deviation_at_knots(r.best.ver, res.t_s, KnotReading::interpolated);
   }
+  // The deviation at the knots, read in the verification's stream (VerifyWants::knots: the
+  // TOPP-RA plan's interpolated, a baseline's at the nearest sample).
   const Verified& ver = m.baseline ? m.ver : r.best.ver;
+  res.e_m = ver.e_knots;
+  if (res.e_m.size() != res.x_m.size()) res.e_m.assign(res.x_m.size(), nan);
+  res.verification_time_step_s = ver.time_step;
   res.scan_time_s = ver.duration;
   res.max_deviation_m = ver.max_abs;
   res.max_deviation_position_m = ver.position;
@@ -253,18 +260,51 @@ PlanResult plan_in_context(const PlanContext& cx) {
   const PlanInput& in = cx.in;
   // Progress at the ends of the steps, by their usual shares of the time (the rounds' verifications
   // and the baselines' dominate).
+  double reported = 0;  // the fractions reported only rise (the parallel part reports its own)
   auto progress = [&](double f) {
-    if (in.progress) in.progress(f);
+    if (in.progress && f > reported) in.progress(reported = f);
   };
   progress(0.1);
   PlanResult res = described(cx);
   std::optional<Infeasibility> why = find_step(cx);                    // 2
   if (!why) why = find_unreachable_knots(cx);
   PlanRounds rounds;
-  if (!why) {
+  auto run_rounds = [&] {
     rounds = plan_verify_tighten(cx);                                  // 3-6
-    why = rounds.infeasible;
     if (rounds.verified) relax(cx, rounds);                            // 6
+  };
+  bool baselines_done = false;
+  if (!why) {
+    // The rounds and the baselines (7) are independent: on two or more threads they run side by side,
+    // the baselines into a result of their own, taken only when a motion is reported (an error of
+    // theirs is raised only then, as when they ran after the rounds); the same result as in turn.
+    PlanResult side;
+    const std::vector<std::function<void()>> tasks = baseline_tasks(cx, side);
+    if (!tasks.empty() && detail::thread_count(in.threads, tasks.size() + 1) > 1) {
+      std::vector<std::exception_ptr> errors(tasks.size());
+      detail::parallel_for(
+          tasks.size() + 1, in.threads,
+          [&](std::size_t i) {
+            if (i == 0) return run_rounds();
+            try {
+              tasks[i - 1]();
+            } catch (...) {
+              errors[i - 1] = std::current_exception();
+            }
+          },
+          [&](double f) { progress(0.1 + 0.8 * f); });
+      if (!rounds.infeasible || rounds.infeasible->motion_kept) {
+        for (const auto& e : errors)
+          if (e) std::rethrow_exception(e);
+        res.constant_velocity = std::move(side.constant_velocity);
+        res.paper_strategy = std::move(side.paper_strategy);
+        res.paper_as_published = std::move(side.paper_as_published);
+        baselines_done = true;
+      }
+    } else {
+      run_rounds();
+    }
+    why = rounds.infeasible;
     res.iterations = rounds.iterations;
     res.min_tightening = rounds.min_tightening;
     res.jerk_window_s = rounds.best.jerk_window_s;
@@ -274,7 +314,7 @@ PlanResult plan_in_context(const PlanContext& cx) {
   // baselines to compare it with, the fastest verified motion returned, its binding constraints.
   ReturnedMotion returned;
   if (!why || why->motion_kept) {
-    compute_baselines(cx, res);                                        // 7
+    if (!baselines_done) compute_baselines(cx, res);                   // 7
     progress(0.9);
     returned = fastest_verified_motion(cx, res, rounds);
     write_motion(cx, res, rounds, returned);

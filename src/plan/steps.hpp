@@ -9,9 +9,11 @@
 //   6. tightening and relaxation    tightening.cpp
 //   7. baselines, returned motion   baselines.cpp
 //   8. binding segments             segments.cpp
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "scanbound/deviation.hpp"
@@ -105,21 +107,50 @@ JerkLimited jerk_limited(const std::vector<double>& x, const std::vector<double>
 
 // ---- 5. Verification (verification.cpp) ----
 
-// Deviation measured along a simulated scan: max |e| and where.
+// 1/8 of the shortest feature (a smoothed profile's cutoff), at most L/8: the tightening's and the
+// relaxation's windows reach this far beyond the places they act on [m] (tightening.cpp).
+double feature_reach(const PlanContext& cx);
+
+// How the deviation at a knot is read off the verified samples (see VerifyWants::knots).
+enum class KnotReading { interpolated, nearest };
+
+// What a verification reduces its samples to, beyond max |e| and where: each in the same single pass
+// over the samples as the simulation streams them (nothing of the run's size is held).
+struct VerifyWants {
+  // The deviation at the knot times of the verified table (verify_table only; the times as
+  // fill_motion computes them), read from the samples every dt at t_i:
+  //   interpolated: linear between the samples j = floor(t_i/dt) and j + 1 (the TOPP-RA plan);
+  //   nearest:      the sample j = round(t_i/dt) (a baseline returned as the plan);
+  // j at most the last sample. (The two readings differ by up to dt |de/dt|; one rule for both would
+  // change the e_m column a baseline plan writes.)
+  std::optional<KnotReading> knots;
+  bool exceedance = false;        // Verified::ratio: the tightening's exceedance ratios at the planning knots
+  double slack_window_m = -1;     // >= 0: Verified::slack, E_j = max |e_k| over |x_k - x_j| <= w, at cx.x
+  double exceed_window_m = -1;    // >= 0: Verified::exceed, the same over the samples with |e_k| > tol (else 0)
+  // Verified::feature_worst: per feature (disjoint x spans, increasing), the largest |e_k| > tol among
+  // the samples for which it is the nearest feature (the first of equally near ones); 0 = none.
+  const std::vector<std::pair<double, double>>* features = nullptr;
+};
+
+// Deviation measured along a simulated scan: max |e| and where, and what VerifyWants asked for.
 struct Verified {
   double max_abs = 0, position = nan, duration = nan;
-  std::vector<double> t, x, v, e;  // series (e = the chosen measure at t), kept on request
+  double time_step = nan;          // dt of the verification [s]
+  std::vector<double> e_knots;     // VerifyWants::knots: one value per knot, nan without samples
+  std::vector<double> ratio;       // VerifyWants::exceedance: r per planning knot (1 where nothing exceeds)
+  std::vector<double> slack;       // VerifyWants::slack_window_m
+  std::vector<double> exceed;      // VerifyWants::exceed_window_m
+  std::vector<double> feature_worst;  // VerifyWants::features
 };
 Motion table_from(const std::vector<double>& x, const std::vector<double>& v);
-Verified verify_with(const PlanContext& cx, const Motion& m, bool keep);
+// The knot times of a velocity table (v^2 linear in x between knots): t_0 = 0,
+// t_{i+1} = t_i + 2 (x_{i+1} - x_i)/(v_i + v_{i+1}) [s].
+std::vector<double> knot_times(const std::vector<double>& x, const std::vector<double>& v);
+Verified verify_with(const PlanContext& cx, const Motion& m, const VerifyWants& wants = {});
 // The same verification for another model of the probe (the robust plan's box, extensions.cpp).
-Verified verify_with_probe(const PlanContext& cx, const Probe& q, const Motion& m, bool keep);
-Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep);
-
-// How the deviation at a knot is read off the verified series (see deviation_at_knots).
-enum class KnotReading { interpolated, nearest };
-// The verified deviation at the knot times t_s: one value per knot, nan without a series.
-std::vector<double> deviation_at_knots(const Verified& ver, const std::vector<double>& t_s, KnotReading reading);
+Verified verify_with_probe(const PlanContext& cx, const Probe& q, const Motion& m, const VerifyWants& wants = {});
+Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const std::vector<double>& v,
+                      const VerifyWants& wants = {});
 
 // ---- 3 to 6. The plan rounds: TOPP pass, jerk limit, verification, tightening (tightening.cpp) ----
 
@@ -154,6 +185,8 @@ Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps);
 // res, computed concurrently on up to PlanInput.threads threads (each baseline is its own task writing
 // its own field: the same result as one after the other).
 void compute_baselines(const PlanContext& cx, PlanResult& res);
+// The same as tasks, one per baseline, each writing its own field of res (run them in any order, on any thread).
+std::vector<std::function<void()>> baseline_tasks(const PlanContext& cx, PlanResult& res);
 
 // The motion a PlanResult returns: the TOPP-RA plan, or a faster verified baseline.
 struct ReturnedMotion {

@@ -10,16 +10,14 @@
 
 namespace scanbound::plan_steps {
 
-namespace {
-
-constexpr double min_factor = 1e-3;  // the tightening's floor: T_i >= 1e-3 tol
-
-// 1/8 of the shortest feature (a smoothed profile's cutoff), at most L/8: the tightening's and the
-// relaxation's windows reach this far beyond the places they act on [m].
 double feature_reach(const PlanContext& cx) {
   const double feat = cx.cutoff_m > 0 ? cx.cutoff_m : cx.surf.shortest_feature();
   return std::isfinite(feat) ? std::min(feat, cx.L) / 8 : 0.0;
 }
+
+namespace {
+
+constexpr double min_factor = 1e-3;  // the tightening's floor: T_i >= 1e-3 tol
 
 GridLimits grid_limits(const PlanInput& in) {
   GridLimits lim;
@@ -124,32 +122,8 @@ Infeasibility tightening_floor(const PlanContext& cx, const Verified& ver) {
 // before the run to a quarter period (plus 1/8 feature) after it by 0.97/r (the deviation scales
 // about linearly with the local bound: v ~ T where the lag term binds, v^2 ~ T where curvature
 // binds; the 3 % margin saves rounds: on the 1e6-sample benchmark profile 5 rounds instead of 8
-// at 0.99/r, for a 0.7 % longer scan). Returns r per knot (1 where nothing exceeds).
-std::vector<double> exceedance_ratios(const PlanContext& cx, const Verified& ver) {
-  const double tol = cx.in.tolerance_m, reach = feature_reach(cx);
-  const std::size_t n = cx.x.size();
-  std::vector<double> ratio(n, 1.0);
-  for (std::size_t k = 0; k < ver.e.size();) {
-    if (std::fabs(ver.e[k]) <= tol) {
-      ++k;
-      continue;
-    }
-    std::size_t k0 = k;
-    double r = 0, vmx = 0;
-    while (k < ver.e.size() && std::fabs(ver.e[k]) > tol) {
-      r = std::max(r, std::fabs(ver.e[k]) / tol);
-      vmx = std::max(vmx, ver.v[k]);
-      ++k;
-    }
-    const double xa = ver.x[k0] - vmx * cx.Tn - reach, xb = ver.x[k - 1] + 0.25 * vmx * cx.Tn + reach;
-    std::size_t ja = static_cast<std::size_t>(std::lower_bound(cx.x.begin(), cx.x.end(), xa) - cx.x.begin());
-    std::size_t jb = static_cast<std::size_t>(std::upper_bound(cx.x.begin(), cx.x.end(), xb) - cx.x.begin());
-    ja = ja > 0 ? ja - 1 : 0;
-    jb = std::min(n - 1, jb);
-    for (std::size_t j = ja; j <= jb; ++j) ratio[j] = std::max(ratio[j], r);
-  }
-  return ratio;
-}
+// at 0.99/r, for a 0.7 % longer scan). The ratios r per knot (1 where nothing exceeds) come from the
+// verification's stream (VerifyWants::exceedance, verification.cpp ExceedanceStream).
 
 // The response of the deviation to the factor, learnt per knot: a knot that exceeded in the last
 // round too, whose factor was then multiplied by q < 1, has seen its ratio go from r_prev to r;
@@ -186,27 +160,17 @@ bool tighten_factors(const std::vector<double>& ratio, std::vector<double>& prev
   return !floor_hit;
 }
 
-// E_j = max |e_k| over the samples with |x_k - x_j| <= w (x_k non-decreasing), counting only
-// |e_k| > tol_only: a sliding maximum (monotone deque), O(n).
-std::vector<double> window_max(const PlanContext& cx, const Verified& vr, double w, double tol_only) {
-  const std::size_t n = cx.x.size();
-  std::vector<double> E(n, 0.0);
-  std::vector<std::size_t> dq(vr.e.size());
-  std::size_t head = 0, tail = 0, next = 0, first = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    while (next < vr.e.size() && vr.x[next] <= cx.x[j] + w) {
-      const double a = std::fabs(vr.e[next]);
-      if (a > tol_only) {
-        while (tail > head && std::fabs(vr.e[dq[tail - 1]]) <= a) --tail;
-        dq[tail++] = next;
-      }
-      ++next;
-    }
-    while (first < next && vr.x[first] < cx.x[j] - w) ++first;
-    while (head < tail && dq[head] < first) ++head;
-    E[j] = head < tail ? std::fabs(vr.e[dq[head]]) : 0.0;
-  }
-  return E;
+// What a candidate's verification reduces its samples to: the exceedance ratios (tightening), the
+// slack E_j over its own relaxation window w = V T_n + reach (V its top speed: the window relax()
+// uses once it is the kept plan), the exceedances X_j over the kept plan's window (relaxation
+// trials: exceed_window_m >= 0), and the deviation at its knots (the returned plan's e_m).
+VerifyWants candidate_wants(const PlanContext& cx, const std::vector<double>& v, double exceed_window_m = -1) {
+  VerifyWants w;
+  w.knots = KnotReading::interpolated;
+  w.exceedance = true;
+  w.slack_window_m = *std::max_element(v.begin(), v.end()) * cx.Tn + feature_reach(cx);
+  w.exceed_window_m = exceed_window_m;
+  return w;
 }
 
 }  // namespace
@@ -232,13 +196,13 @@ PlanRounds plan_verify_tighten(const PlanContext& cx) {
       r.infeasible = comes_to_rest(cx, *i);
       return r;
     }
-    c.ver = verify_table(cx, cx.x, c.v, true);
+    c.ver = verify_table(cx, cx.x, c.v, candidate_wants(cx, c.v));
     if (c.ver.max_abs <= in.tolerance_m) {
       r.verified = true;
       break;
     }
     if (it == in.max_iterations) break;
-    if (!tighten_factors(exceedance_ratios(cx, c.ver), prev_ratio, prev_mult, c.f, r.min_tightening)) {
+    if (!tighten_factors(c.ver.ratio, prev_ratio, prev_mult, c.f, r.min_tightening)) {
       r.infeasible = tightening_floor(cx, c.ver);
       break;
     }
@@ -267,7 +231,7 @@ void relax(const PlanContext& cx, PlanRounds& r) {
     const double V = *std::max_element(ok.v.begin(), ok.v.end());
     const double w = V * cx.Tn + reach;
     if (raise) {
-      const std::vector<double> E = window_max(cx, ok.ver, w, -1.0);
+      const std::vector<double>& E = ok.ver.slack;  // window w: candidate_wants
       bool moved = false;
       for (std::size_t j = 0; j < n; ++j) {
         trial.f[j] = ok.f[j];
@@ -280,7 +244,7 @@ void relax(const PlanContext& cx, PlanRounds& r) {
     }
     ++r.iterations;
     if (!make_motion(cx, trial) || rest_knot(trial.v)) break;
-    trial.ver = verify_table(cx, cx.x, trial.v, true);
+    trial.ver = verify_table(cx, cx.x, trial.v, candidate_wants(cx, trial.v, w));
     if (trial.ver.max_abs <= tol && trial.ver.duration <= ok.ver.duration) {
       std::swap(ok, trial);  // trial's factors are set from the kept ones in the next round
       raise = true;
@@ -289,7 +253,7 @@ void relax(const PlanContext& cx, PlanRounds& r) {
     // Halve the raise (in log) where the tried plan exceeds and keep it elsewhere; after a
     // second failure in a row, everywhere (the cause can lie upstream of the exceedance, beyond
     // the window: ringing after a change of acceleration decays over 1/(xi w_n)).
-    const std::vector<double> X = window_max(cx, trial.ver, w, tol);
+    const std::vector<double>& X = trial.ver.exceed;
     bool moved = false;
     for (std::size_t j = 0; j < n; ++j)
       if ((X[j] > 0 || !raise) && trial.f[j] > ok.f[j]) {

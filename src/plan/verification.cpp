@@ -2,7 +2,10 @@
 // the probe meets, its time step, and the verified deviation read at the knots.
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "plan/steps.hpp"
 #include "scanbound/simulate.hpp"
@@ -12,75 +15,344 @@ namespace scanbound::plan_steps {
 
 namespace {
 
-// form:     e(t) = z_m(t) - z(t)
-// form-lag: e(t) = z_m(t + tau) - z(t), tau = 2 xi / w_n, z_m between samples linearly interpolated;
-//           defined for t <= t_end - tau.
-Verified verify_motion(const Probe& p, const Surface& s, const Motion& m, double length, DeviationMeasure meas,
-                       bool keep, std::optional<double> time_step = {}) {
+// E_j = max |e_k| over the samples with x_j - w <= x_k <= x_j + w (counting only |e_k| > tol_only),
+// for the knots x_j (non-decreasing), as the samples stream by in order of x. A sample's knots are
+// the range [B_k, A_k - 1] with A_k = #{j: x_j - w <= x_k} and B_k = #{j: x_j + w < x_k}; both only
+// grow with x_k. Consecutive samples with the same (A, B) form a class (at most 2 n + 1 of them: each
+// change moves A or B); the classes enter a monotone deque (decreasing maxima), and knot j is final
+// once a sample with B > j arrives: its E_j is then the deque's front after the classes with A <= j
+// have left it. O(samples + knots) time, O(knots) memory, and the same maxima as a sliding window
+// over the held samples (a maximum does not depend on the order).
+class WindowMaxStream {
+ public:
+  WindowMaxStream(const std::vector<double>& knots, double w, double tol_only)
+      : x_(knots), w_(w), tol_only_(tol_only), out_(knots.size(), 0.0) {
+    dq_.reserve(64);
+  }
+  void add(double x, double ae) {
+    // The common case: the sample is in the open class (below the next knot's x_j - w, not beyond
+    // the next x_j + w).
+    if (!(open_ && x < next_a_ && x <= next_b_)) new_class(x);
+    if (ae > tol_only_ && ae > cur_) cur_ = ae;
+  }
+  std::vector<double> finish() {
+    close_class();
+    finalize_below(x_.size());
+    return std::move(out_);
+  }
+
+ private:
+  struct Class {
+    std::size_t a;  // A of the class: it reaches the knots below a
+    double max;
+  };
+  void new_class(double x) {
+    const std::size_t n = x_.size();
+    std::size_t a = a_, b = b_;
+    while (a < n && x_[a] - w_ <= x) ++a;
+    while (b < n && x_[b] + w_ < x) ++b;
+    close_class();
+    finalize_below(b);
+    a_ = a, b_ = b;
+    next_a_ = a < n ? x_[a] - w_ : inf;
+    next_b_ = b < n ? x_[b] + w_ : inf;
+    open_ = true;
+    cur_ = -1;
+  }
+  void close_class() {
+    if (!open_) return;
+    open_ = false;
+    if (cur_ < 0 || a_ <= b_) return;  // no sample counted, or no knot within reach
+    while (dq_.size() > head_ && dq_.back().max <= cur_) dq_.pop_back();
+    dq_.push_back({a_, cur_});
+  }
+  // Knots below b are final (no later sample reaches them).
+  void finalize_below(std::size_t b) {
+    for (; done_ < b; ++done_) {
+      while (head_ < dq_.size() && dq_[head_].a <= done_) ++head_;
+      out_[done_] = head_ < dq_.size() ? dq_[head_].max : 0.0;
+    }
+    if (head_ > 1024 && head_ * 2 > dq_.size()) {  // compact the consumed front
+      dq_.erase(dq_.begin(), dq_.begin() + static_cast<std::ptrdiff_t>(head_));
+      head_ = 0;
+    }
+  }
+  const std::vector<double>& x_;
+  double w_, tol_only_;
+  std::vector<double> out_;
+  std::vector<Class> dq_;
+  std::size_t head_ = 0, done_ = 0;
+  std::size_t a_ = 0, b_ = 0;
+  double next_a_ = 0, next_b_ = 0;  // x_a - w and x_b + w: where the class changes
+  bool open_ = false;
+  double cur_ = -1;                 // the open class's largest counted |e|; -1: none yet
+};
+
+// The deviation at the knot times t_i (non-decreasing) from the samples e_k at k dt, streamed in
+// order (VerifyWants::knots): interpolated between j = floor(t_i/dt) and j + 1, or the nearest j =
+// round(t_i/dt); j at most the last sample. A knot whose j is below the latest sample k is read when
+// sample k arrives; the rest, at the end, from the last sample.
+class KnotReadingStream {
+ public:
+  KnotReadingStream(std::vector<double> t, KnotReading reading)
+      : t_(std::move(t)), reading_(reading), out_(t_.size(), nan) {}
+  void add(std::size_t k, double t, double e) {
+    if (k == 0) t0_ = t;
+    else if (k - 1 >= next_j_) read(k, t, e);
+    prev_ = e;
+    ++count_;
+  }
+  std::vector<double> finish() {
+    if (count_ > 0)
+      for (; i_ < t_.size(); ++i_) out_[i_] = prev_;
+    return std::move(out_);
+  }
+
+ private:
+  // The sample a knot is read at: floor(t_i/dt) (interpolated, from there to the next) or round(t_i/dt).
+  std::size_t sample_of(double ti) const {
+    const double fpos = ti / dt_;
+    return reading_ == KnotReading::nearest ? static_cast<std::size_t>(std::lround(fpos))
+                                            : static_cast<std::size_t>(std::max(0.0, fpos));
+  }
+  // Sample k (>= 1) has arrived: the knots read at sample k - 1.
+  void read(std::size_t k, double t, double e) {
+    if (k == 1) dt_ = t - t0_;  // t_1 - t_0 of the samples, as read from a held series
+    const std::size_t j = k - 1;
+    for (; i_ < t_.size(); ++i_) {
+      if (sample_of(t_[i_]) > j) break;
+      if (reading_ == KnotReading::nearest) {
+        out_[i_] = prev_;
+      } else {
+        const double fr = t_[i_] / dt_ - static_cast<double>(j);
+        out_[i_] = prev_ + fr * (e - prev_);
+      }
+    }
+    next_j_ = i_ < t_.size() ? sample_of(t_[i_]) : std::numeric_limits<std::size_t>::max();
+  }
+  std::vector<double> t_;
+  KnotReading reading_;
+  std::vector<double> out_;
+  std::size_t i_ = 0, count_ = 0;
+  std::size_t next_j_ = 0;  // the sample the next knot is read at (0 until dt is known)
+  double t0_ = 0, dt_ = 1, prev_ = 0;
+};
+
+// Where the verified deviation exceeds tol: every run of samples with |e| > tol, at ratio
+// r = max |e|/tol over the run, marks the planning knots from one natural period of travel (at the
+// run's top speed, plus `reach`) before the run to a quarter period (plus `reach`) after it with r
+// (the largest such r per knot; 1 where none): the tightening's exceedance ratios (tightening.cpp).
+class ExceedanceStream {
+ public:
+  ExceedanceStream(const std::vector<double>& knots, double tol, double Tn, double reach)
+      : x_(knots), tol_(tol), Tn_(Tn), reach_(reach), ratio_(knots.size(), 1.0) {}
+  void add(double x, double v, double ae) {
+    if (ae <= tol_) {
+      if (in_run_) end_run();
+      return;
+    }
+    if (!in_run_) {
+      in_run_ = true;
+      x0_ = x;
+      r_ = 0;
+      vmx_ = 0;
+    }
+    r_ = std::max(r_, ae / tol_);
+    vmx_ = std::max(vmx_, v);
+    x1_ = x;
+  }
+  std::vector<double> finish() {
+    if (in_run_) end_run();
+    return std::move(ratio_);
+  }
+
+ private:
+  void end_run() {
+    in_run_ = false;
+    const std::size_t n = x_.size();
+    const double xa = x0_ - vmx_ * Tn_ - reach_, xb = x1_ + 0.25 * vmx_ * Tn_ + reach_;
+    std::size_t ja = static_cast<std::size_t>(std::lower_bound(x_.begin(), x_.end(), xa) - x_.begin());
+    std::size_t jb = static_cast<std::size_t>(std::upper_bound(x_.begin(), x_.end(), xb) - x_.begin());
+    ja = ja > 0 ? ja - 1 : 0;
+    jb = std::min(n - 1, jb);
+    for (std::size_t j = ja; j <= jb; ++j) ratio_[j] = std::max(ratio_[j], r_);
+  }
+  const std::vector<double>& x_;
+  double tol_, Tn_, reach_;
+  std::vector<double> ratio_;
+  bool in_run_ = false;
+  double x0_ = 0, x1_ = 0, r_ = 0, vmx_ = 0;
+};
+
+// The largest |e| > tol per nearest feature (VerifyWants::features): the paper strategy's rule.
+class FeatureWorstStream {
+ public:
+  FeatureWorstStream(const std::vector<std::pair<double, double>>& spans, double tol)
+      : spans_(spans), tol_(tol), worst_(spans.size(), 0.0) {}
+  void add(double x, double ae) {
+    if (ae <= tol_) return;
+    int best = -1;
+    double dist = inf;
+    for (std::size_t f = 0; f < spans_.size(); ++f) {
+      const double d = x < spans_[f].first ? spans_[f].first - x : x > spans_[f].second ? x - spans_[f].second : 0.0;
+      if (d < dist) {
+        dist = d;
+        best = static_cast<int>(f);
+      }
+    }
+    if (best >= 0) worst_[static_cast<std::size_t>(best)] = std::max(worst_[static_cast<std::size_t>(best)], ae);
+  }
+  std::vector<double> finish() { return std::move(worst_); }
+
+ private:
+  const std::vector<std::pair<double, double>>& spans_;
+  double tol_;
+  std::vector<double> worst_;
+};
+
+// The measured samples (sample k: t, x, v and the deviation e of the measure) in order, into every
+// reduction asked for.
+//   form:     e_k = z_m,k - z_k
+//   form-lag: e_k = z_m(t_k + tau) - z_k, tau = 2 xi / w_n, z_m linearly interpolated between the
+//             samples j = floor((t_k + tau)/dt) and j + 1; defined while j + 1 < n (the last
+//             samples, within tau of the end, have none). Sample k waits in a delay line until
+//             z_m,j+1 has arrived; the z_m samples before the oldest waiting j are dropped, so the
+//             line holds about tau/dt samples, not the run.
+class MeasureStream {
+ public:
+  MeasureStream(const PlanContext& cx, const Probe& p, const VerifyWants& wants, std::vector<double> knot_t)
+      : lag_(cx.in.measure == DeviationMeasure::form_lag), tau_(group_delay(p)) {
+    const double tol = cx.in.tolerance_m;
+    if (wants.knots) knots_.emplace(std::move(knot_t), *wants.knots);
+    if (wants.exceedance) {
+      exceed_runs_.emplace(cx.x, tol, cx.Tn, feature_reach(cx));
+    }
+    if (wants.slack_window_m >= 0) slack_.emplace(cx.x, wants.slack_window_m, -1.0);
+    if (wants.exceed_window_m >= 0) exceed_.emplace(cx.x, wants.exceed_window_m, tol);
+    if (wants.features) features_.emplace(*wants.features, tol);
+  }
+
+  void add_block(const SimulationBlock& b) {
+    const std::size_t len = b.t.size();
+    if (!lag_) {
+      for (std::size_t q = 0; q < len; ++q) measured(b.first + q, b.t[q], b.x[q], b.v[q], b.e[q]);
+      return;
+    }
+    if (dt_ == 0 && b.first == 0 && len > 1) dt_ = b.t[1] - b.t[0];
+    for (std::size_t q = 0; q < len; ++q) {
+      const std::size_t k = b.first + q;
+      if (k == 1 && dt_ == 0) dt_ = b.t[q] - t_first_;
+      if (k == 0) t_first_ = b.t[q];
+      zm_.push_back(b.z_m[q]);
+      waiting_.push_back({b.t[q], b.x[q], b.v[q], b.z[q]});
+      drain(k);
+    }
+  }
+
+  void finish(Verified& out) {
+    out.max_abs = std::max(max_abs_, 0.0);
+    out.position = position_;
+    if (knots_) out.e_knots = knots_->finish();
+    if (exceed_runs_) out.ratio = exceed_runs_->finish();
+    if (slack_) out.slack = slack_->finish();
+    if (exceed_) out.exceed = exceed_->finish();
+    if (features_) out.feature_worst = features_->finish();
+  }
+
+ private:
+  struct Waiting {
+    double t, x, v, z;
+  };
+  // The waiting samples whose z_m(t + tau) the samples up to `last` determine. dt (the engine's
+  // t_1 - t_0; simulate's time step) is known from the second sample on; before it nothing is read.
+  void drain(std::size_t last) {
+    if (dt_ == 0) return;
+    while (!waiting_.empty()) {
+      const Waiting& w = waiting_.front();
+      const double fpos = (w.t + tau_) / dt_;
+      const std::size_t j = static_cast<std::size_t>(fpos);
+      if (j + 1 > last) break;
+      const double f = fpos - static_cast<double>(j);
+      const double zj = zm_[j - zm_base_], zj1 = zm_[j + 1 - zm_base_];
+      measured(out_k_++, w.t, w.x, w.v, zj + f * (zj1 - zj) - w.z);
+      waiting_.pop_front();
+      // z_m before j is no longer needed (j does not decrease along k).
+      while (zm_base_ < j) {
+        zm_.pop_front();
+        ++zm_base_;
+      }
+    }
+  }
+
+  void measured(std::size_t k, double t, double x, double v, double e) {
+    const double ae = std::fabs(e);
+    if (ae > max_abs_) {
+      max_abs_ = ae;
+      position_ = x;
+    }
+    if (knots_) knots_->add(k, t, e);
+    if (exceed_runs_) exceed_runs_->add(x, v, ae);
+    if (slack_) slack_->add(x, ae);
+    if (exceed_) exceed_->add(x, ae);
+    if (features_) features_->add(x, ae);
+  }
+
+  bool lag_;
+  double tau_;
+  double dt_ = 0, t_first_ = 0;
+  std::deque<double> zm_;       // z_m from sample zm_base_ on (form-lag)
+  std::size_t zm_base_ = 0;
+  std::deque<Waiting> waiting_;  // samples whose z_m(t + tau) is still to come (form-lag)
+  std::size_t out_k_ = 0;       // index of the next measured sample (form-lag)
+  double max_abs_ = -1, position_ = nan;
+  std::optional<KnotReadingStream> knots_;
+  std::optional<ExceedanceStream> exceed_runs_;
+  std::optional<WindowMaxStream> slack_, exceed_;
+  std::optional<FeatureWorstStream> features_;
+};
+
+bool wants_samples(const VerifyWants& w) {
+  return w.knots || w.exceedance || w.slack_window_m >= 0 || w.exceed_window_m >= 0 || w.features;
+}
+
+// The simulation of motion m with probe p at step time_step (none: the engine's), reduced as `wants`
+// asks. Without a reduction the form deviation is the engine's own summary (max |e| = max |z_m - z|,
+// the first sample where it is reached, and that sample's x); anything else streams the samples
+// through MeasureStream. Nothing of the run's size is allocated.
+Verified verify_motion(const PlanContext& cx, const Probe& p, const Motion& m, const VerifyWants& wants,
+                       std::vector<double> knot_t, std::optional<double> time_step) {
   SimulationOptions opt;
-  opt.length_m = length;
-  // The form deviation is the engine's own e = z_m - z: without a series to keep, its summary (max |e|,
-  // the first sample where it is reached, and that sample's x: simulate() takes them from the same e
-  // values with the same comparison) is the answer, with no series of size N allocated. The form-lag
-  // deviation reads z_m between samples, so it needs the series.
-  const bool summary_only = !keep && meas == DeviationMeasure::form;
-  opt.keep_series = !summary_only;
+  opt.length_m = cx.L;
+  opt.keep_series = false;
   opt.time_step_s = time_step;
+  opt.block_samples = cx.in.verification_block_samples;
+  const bool summary_only = !wants_samples(wants) && cx.in.measure == DeviationMeasure::form;
+  std::optional<MeasureStream> stream;
+  if (!summary_only) {
+    stream.emplace(cx, p, wants, std::move(knot_t));
+    opt.on_block = [&](const SimulationBlock& b) { stream->add_block(b); };
+  }
   SimulationResult r;
   try {
-    r = simulate(p, s, m, opt);
+    r = simulate(p, cx.vsurf, m, opt);
   } catch (const InputError& e) {
     // The simulation's own limits (its step is the planner's choice, not the caller's): the plan asks
     // for a scan too slow to verify, which the caller answers through the plan's inputs.
     if (!e.parameter().starts_with("SimulationOptions.")) throw;
-    throw InputError("the planned motion", format_quantity(m.time_at(length), Quantity::time) + " long",
+    throw InputError("the planned motion", format_quantity(m.time_at(cx.L), Quantity::time) + " long",
                      fmt::format("is too long to verify by simulation ({}): loosen PlanInput.tolerance_m, or raise "
                                  "PlanInput.min_velocity_m_s or PlanInput.max_velocity_m_s",
                                  e.rule().substr(0, e.rule().find(": "))));
   }
   Verified out;
   out.duration = r.duration_s;
+  out.time_step = r.time_step_s;
   if (summary_only) {
     out.max_abs = std::max(r.max_abs_deviation_m, 0.0);
     out.position = r.max_abs_deviation_position_m;
     return out;
   }
-  auto& S = r.series;
-  const std::size_t n = S.t.size();
-  std::vector<double> e(n);
-  std::size_t count = n;
-  if (meas == DeviationMeasure::form_lag) {
-    const double tau = group_delay(p), dt = r.time_step_s;
-    count = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double tq = S.t[k] + tau;
-      const double fpos = tq / dt;
-      std::size_t j = static_cast<std::size_t>(fpos);
-      if (j + 1 >= n) break;
-      const double f = fpos - static_cast<double>(j);
-      e[k] = S.z_m[j] + f * (S.z_m[j + 1] - S.z_m[j]) - S.z[k];
-      ++count;
-    }
-    e.resize(count);
-  } else {
-    e = S.e;
-  }
-  double mx = -1;
-  for (std::size_t k = 0; k < count; ++k)
-    if (std::fabs(e[k]) > mx) {
-      mx = std::fabs(e[k]);
-      out.position = S.x[k];
-    }
-  out.max_abs = std::max(mx, 0.0);
-  if (keep) {
-    out.t = std::move(S.t);
-    out.x = std::move(S.x);
-    out.v = std::move(S.v);
-    out.t.resize(count);
-    out.x.resize(count);
-    out.v.resize(count);
-    out.e = std::move(e);
-  }
+  stream->finish(out);
   return out;
 }
 
@@ -111,11 +383,15 @@ Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
 // delta per step. The step is therefore
 //   delta = clamp(4e-3 T / max dm, dx_min / 16, dx_min),   dt = min(T_n / 100, delta / V)
 // (1e-3 of the tolerance T where the kinks allow, else 16 steps per smallest sample interval).
-Verified verify_with(const PlanContext& cx, const Motion& m, bool keep) { return verify_with_probe(cx, cx.p, m, keep); }
+Verified verify_with(const PlanContext& cx, const Motion& m, const VerifyWants& wants) {
+  return verify_with_probe(cx, cx.p, m, wants);
+}
 
-// For another model q of the probe (the robust plan): the same steps, at q's natural period where it is shorter.
-Verified verify_with_probe(const PlanContext& cx, const Probe& q, const Motion& m, bool keep) {
-  double dt = 0;  // 0: the engine's own step (choose_time_step)
+namespace {
+
+// The verification step for motion m of probe q (see above); 0: the engine's own (choose_time_step).
+double verification_step(const PlanContext& cx, const Probe& q, const Motion& m) {
+  double dt = 0;
   const double V = m.max_velocity();
   const double Tn = std::min(cx.Tn, 2 * std::numbers::pi / q.natural_frequency_rad_s);
   if (cx.polyline_step_m > 0 && V > 0) dt = std::min(Tn / 100, cx.polyline_step_m / V);
@@ -125,39 +401,30 @@ Verified verify_with_probe(const PlanContext& cx, const Probe& q, const Motion& 
     if (zdd > 0) dt = std::min(dt, std::sqrt(8e-3 * cx.in.tolerance_m / zdd));
     dt = std::max(dt, cx.sample_dx_m / V);
   }
-  return verify_motion(q, cx.vsurf, m, cx.L, cx.in.measure, keep, dt > 0 ? std::optional<double>(dt) : std::nullopt);
+  return dt;
 }
 
-Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const std::vector<double>& v, bool keep) {
-  return verify_with(cx, table_from(x, v), keep);
+}  // namespace
+
+// For another model q of the probe (the robust plan): the same steps, at q's natural period where it is shorter.
+Verified verify_with_probe(const PlanContext& cx, const Probe& q, const Motion& m, const VerifyWants& wants) {
+  if (wants.knots) throw std::logic_error("verify_with: knot readings need the table (verify_table)");
+  const double dt = verification_step(cx, q, m);
+  return verify_motion(cx, q, m, wants, {}, dt > 0 ? std::optional<double>(dt) : std::nullopt);
 }
 
-// The simulated deviation at the knots, from the series sampled every dt: at knot time t_i,
-//   interpolated: linear between the samples j = floor(t_i/dt) and j + 1 (the TOPP-RA plan);
-//   nearest:      the sample j = round(t_i/dt) (a baseline returned as the plan).
-// The two readings are kept as they were (they differ by up to dt |de/dt|; one rule for both would
-// change the e_m column a baseline plan writes).
-std::vector<double> deviation_at_knots(const Verified& ver, const std::vector<double>& t_s, KnotReading reading) {
-  const std::size_t n = t_s.size();
-  std::vector<double> e(n, nan);
-  if (ver.t.empty() || ver.e.empty()) return e;
-  const double dt = ver.t.size() > 1 ? ver.t[1] - ver.t[0] : 1;
-  const std::size_t last = ver.e.size() - 1;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (reading == KnotReading::nearest) {
-      e[i] = ver.e[std::min(last, static_cast<std::size_t>(std::lround(t_s[i] / dt)))];
-      continue;
-    }
-    const double fpos = t_s[i] / dt;
-    const std::size_t j = std::min(last, static_cast<std::size_t>(std::max(0.0, fpos)));
-    if (j + 1 < ver.e.size()) {
-      const double fr = fpos - static_cast<double>(j);
-      e[i] = ver.e[j] + fr * (ver.e[j + 1] - ver.e[j]);
-    } else {
-      e[i] = ver.e[j];
-    }
-  }
-  return e;
+std::vector<double> knot_times(const std::vector<double>& x, const std::vector<double>& v) {
+  std::vector<double> t(x.size(), 0.0);
+  for (std::size_t i = 0; i + 1 < x.size(); ++i) t[i + 1] = t[i] + 2 * (x[i + 1] - x[i]) / (v[i] + v[i + 1]);
+  return t;
+}
+
+Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const std::vector<double>& v,
+                      const VerifyWants& wants) {
+  const Motion m = table_from(x, v);
+  const double dt = verification_step(cx, cx.p, m);
+  return verify_motion(cx, cx.p, m, wants, wants.knots ? knot_times(x, v) : std::vector<double>{},
+                       dt > 0 ? std::optional<double>(dt) : std::nullopt);
 }
 
 }  // namespace scanbound::plan_steps

@@ -87,6 +87,27 @@ TEST(CliProgress, ShownOnATerminalAndErasedAtTheEnd) {
   EXPECT_NO_THROW((void)nlohmann::json::parse(r.out));
 }
 
+// A long stats-only simulation (1e8 samples take seconds) reports its progress too; here 2e7 samples
+// (0.2 s) with the line asked for from the first report (SCANBOUND_PROGRESS_AFTER_S=0).
+TEST(CliProgress, SimulateShowsProgressOnATerminal) {
+  const std::string args = "simulate --surface sine:amplitude=40um,spacing=2mm --motion uniform:velocity=100mm/s "
+                           "--length 400mm --time-step 0.2us --json";
+  const PtyRun r = run_with_terminal_stderr(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("\rsimulate: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("left)"), std::string::npos) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.back(), '\r');  // erased at the end
+  const auto j = nlohmann::json::parse(r.out);  // stdout: the JSON document alone
+  EXPECT_EQ(j["samples"].get<double>(), 20'000'001.0);
+  // stderr a file: nothing on it, and the same document
+  setenv("SCANBOUND_PROGRESS_AFTER_S", "0", 1);
+  const auto plain = run_cli(args);
+  unsetenv("SCANBOUND_PROGRESS_AFTER_S");
+  EXPECT_EQ(plain.err, "");
+  EXPECT_EQ(plain.out, r.out);
+}
+
 TEST(CliProgress, NothingWhenStderrIsAFileOrAPipe) {
   const auto dir = scanbound::test::temp_dir("cli-progress-pipe");
   const auto out = dir / "out.txt", err = dir / "err.txt";
