@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <string>
 
 #include "support.hpp"
@@ -59,4 +61,32 @@ TEST(CliStream, KeptSeriesBeyondTheCapSaysTheMemoryAndHowToShrinkIt) {
   for (const std::string s : {"--time-step", "1e+08 samples", "6.4 GB", "--length", "no -o and no --plot"})
     EXPECT_NE(r.err.find(s), std::string::npos) << "'" << s << "' missing in\n" << r.err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The plan's verification streams too (issue 11, target 5): a 1e6-sample profile (a 2 um sine of
+// 2.5 mm sampled every 0.1 um over 100 mm) is planned and verified under an address-space limit of
+// 200 MB. Its 2.8e6-step verification held as series (7 columns, then 4 more for the tightening)
+// needed about 250 MB on top of the profile and the grid before session 8.
+TEST(CliStream, PlanOfAMillionSampleProfileRunsUnder200MBOfAddressSpace) {
+  if (scanbound::test::sanitized()) GTEST_SKIP() << "no address-space limit under ASan";
+  const auto dir = scanbound::test::temp_dir("cli-stream-plan");
+  const fs::path csv = dir / "profile.csv", sh = dir / "limit.sh";
+  {
+    std::FILE* f = std::fopen(csv.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("x_mm,z_um\n", f);
+    for (int i = 0; i < 1'000'000; ++i) {
+      const double x = i * 1e-4;
+      std::fprintf(f, "%.6f,%.5f\n", x, 2.0 * std::sin(2 * std::numbers::pi * x / 2.5));
+    }
+    std::fclose(f);
+  }
+  scanbound::test::write_text(sh, "ulimit -v 200000\nexec \"$@\"\n");
+  const auto r = run_cli("--version >/dev/null; sh " + quote(sh) + " '" + std::string(SCANBOUND_CLI) +
+                         "' --threads 2 plan --surface " + quote(csv) + " --tolerance 0.5um --no-baselines --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_LE(j["max_deviation_m"].get<double>(), 0.5e-6);
+  EXPECT_GT(j["max_deviation_m"].get<double>(), 0.0);
 }

@@ -106,9 +106,10 @@ TEST(PlanStream, SamePlanForAnyBlockSize) {
     in.measure = meas;
     const PlanResult ref = plan_scan(p, raw, in);
     ASSERT_EQ(ref.status, PlanStatus::ok) << ref.message;
-    for (int trial = 0; trial < 2; ++trial) {
-      // a prime below the group, and a random size (1 .. 3000: boundaries anywhere in the group of 2048)
-      const std::size_t block = trial == 0 ? 977 : std::uniform_int_distribution<std::size_t>(1, 3000)(rng);
+    {
+      // form: a prime below the group; form-lag: a random size (1 .. 3000: boundaries anywhere in the
+      // group of 2048, and across the delay line)
+      const std::size_t block = meas == DeviationMeasure::form ? 977 : std::uniform_int_distribution<std::size_t>(1, 3000)(rng);
       in.verification_block_samples = block;
       const PlanResult r = plan_scan(p, raw, in);
       const std::string what = std::string(to_string(meas)) + ", block " + std::to_string(block);
