@@ -168,12 +168,33 @@ SampledProfile load_scan_option(const std::string& file, const ProfileFileFlags&
   return *s.sampled();
 }
 
-ClosedProfile load_closed_profile_option(const std::string& spec, const std::string& option) {
-  if (is_x3p_file(spec))
-    throw InputError(option, spec,
-                     "is an X3P file, which holds heights z over x (and y), not a closed profile r(theta) of one "
-                     "revolution (ISO 25178-72 has no polar axis): write the closed profile as a CSV theta_deg,r_um");
-  return with_option(option, [&] { return parse_closed_profile_spec(spec); });
+ClosedProfile load_closed_profile_option(const std::string& spec, const ClosedX3PFlags& x3p, const std::string& option) {
+  if (!is_x3p_file(spec)) {
+    for (const auto& [flag, text] : {std::pair<const char*, const std::string&>{"--nominal-radius", x3p.nominal_radius},
+                                     {"--x3p-angle", x3p.angle}})
+      if (!text.empty()) throw InputError(flag, text, fmt::format("applies to an X3P closed profile only, not to '{}'", spec));
+    return with_option(option, [&] { return parse_closed_profile_spec(spec); });
+  }
+  if (x3p.nominal_radius.empty())
+    throw InputError("--nominal-radius", "(missing)",
+                     fmt::format("is required for the X3P closed profile '{}': its z is the radius deviation r - R_0 from the "
+                                 "nominal radius R_0, e.g. --nominal-radius 10mm",
+                                 spec));
+  const double r0 = parse_quantity(x3p.nominal_radius, Quantity::length, "--nominal-radius");
+  if (!(r0 > 0)) throw InputError("--nominal-radius", x3p.nominal_radius, "must be a radius > 0");
+  std::optional<X3PAngleUnit> unit;
+  if (x3p.angle == "rad") unit = X3PAngleUnit::rad;
+  else if (x3p.angle == "deg") unit = X3PAngleUnit::deg;
+  else if (!x3p.angle.empty())
+    throw InputError("--x3p-angle", x3p.angle, "must be rad or deg (how the file's CX positions are read as the angle)");
+  try {
+    return load_closed_profile_x3p(spec, r0, unit);
+  } catch (const InputError& e) {
+    if (e.parameter() == "angle_unit") throw InputError("--x3p-angle", "(not given)", e.rule());
+    if (e.parameter() == "nominal_radius_m") throw InputError("--nominal-radius", x3p.nominal_radius, e.rule());
+    if (e.parameter().starts_with(spec)) throw InputError(option + " " + e.parameter(), e.value(), e.rule());
+    throw;
+  }
 }
 
 UniformSignal load_recording(const GlobalOptions& global, const std::string& file, const SignalOptions& so,

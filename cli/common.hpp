@@ -157,10 +157,15 @@ X3PLoadedProfile load_x3p_profile_option(const std::string& file, const ProfileF
 // A scan file as a sampled profile: FILE.x3p through the flags, any other through parse_surface_spec
 // (a profile file); `option` names the argument in errors ("MEASURED", "--subtract").
 SampledProfile load_scan_option(const std::string& file, const ProfileFileFlags& f, const std::string& option);
-// A closed profile (roundness, plan --closed): FILE.x3p is refused with a message saying why (an X3P
-// file holds heights z over x, y; a closed profile is r(theta) over one revolution), anything else
-// through parse_closed_profile_spec.
-ClosedProfile load_closed_profile_option(const std::string& spec, const std::string& option = "--surface");
+// --nominal-radius and --x3p-angle: how an X3P profile is read as a closed profile (roundness.hpp
+// load_closed_profile_x3p: CX the angle, z the radius deviation from the nominal radius).
+struct ClosedX3PFlags {
+  std::string nominal_radius, angle;
+};
+// A closed profile (roundness): FILE.x3p through load_closed_profile_x3p with the flags (a bad value
+// names its flag), anything else through parse_closed_profile_spec (then a given flag is an error).
+ClosedProfile load_closed_profile_option(const std::string& spec, const ClosedX3PFlags& x3p = {},
+                                         const std::string& option = "--surface");
 // A recording: FILE.x3p (--column is then the X3P column index, --time-column does not apply) or a CSV;
 // a multi-channel CSV is combined by the probe's [channels] calibration when the probe (--probe) has
 // one, no --column is given and the file has every channel column (docs/compare.md).

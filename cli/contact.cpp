@@ -1,13 +1,18 @@
 // scanbound contact: the contact force along a scan, where it is smallest, the lift-off velocity on a
 // sine (closed form) and the free flights of a simulated scan (docs/liftoff.md).
+#include <cmath>
+
 #include "common.hpp"
 #include "scanbound/contact.hpp"
+#include "scanbound/plot.hpp"
 
 namespace scanbound::cli {
 namespace {
 
 struct ContactCliOptions {
   std::string surface, motion, velocity, amplitude, peak_to_valley, spacing, length, time_step;
+  std::string amplitudes;   // --amplitudes LOW:HIGH: the lift-off velocity against amplitude (a sweep)
+  long long points = 8;     // --points: amplitudes of the sweep (log-spaced)
   ProfileFileFlags profile;  // --row, --column, --fill-gaps, --max-gap for --surface FILE.x3p
 };
 
@@ -15,11 +20,83 @@ FieldFlags contact_field_flags(const ContactCliOptions& o) {
   return {{"ContactOptions.length_m", "--length", o.length},
           {"ContactOptions.time_step_s", "--time-step", o.time_step},
           {"amplitude_m", amplitude_flag(o.amplitude, o.peak_to_valley)},
-          {"spacing_m", "--spacing", o.spacing}};
+          {"spacing_m", "--spacing", o.spacing},
+          {"amplitudes_m", "--amplitudes", o.amplitudes}};
+}
+
+// --amplitudes LOW:HIGH: the closed-form lift-off velocity at each of --points log-spaced amplitudes
+// and its simulated check (contact.hpp liftoff_sweep); the figure is v_lift against A.
+void contact_sweep_run(GlobalOptions& g, const ContactCliOptions& o) {
+  for (const auto& [flag, text] : {std::pair<const char*, const std::string&>{"--amplitude", o.amplitude},
+                                   {"--peak-to-valley", o.peak_to_valley}, {"--velocity", o.velocity},
+                                   {"--motion", o.motion}, {"--surface", o.surface}, {"--length", o.length},
+                                   {"--time-step", o.time_step}})
+    if (!text.empty())
+      throw InputError(flag, text, "does not apply to the --amplitudes sweep (each amplitude is a steady-state scan of the sine)");
+  require_no_profile_file_flags(o.profile, "the --amplitudes sweep");
+  const auto [lo, hi] = parse_range(o.amplitudes, Quantity::length, "--amplitudes");
+  if (!(lo > 0)) throw InputError("--amplitudes", o.amplitudes, "must be a range of amplitudes > 0, e.g. 5um:200um");
+  if (o.points < 1 || o.points > 200) throw InputError("--points", std::to_string(o.points), "must be 1 .. 200");
+  const double l = positive_quantity_option(o.spacing, Quantity::length, "--spacing");
+  const Probe p = g.load_probe();
+  const ContactModel c = with_option("--probe", [&] { return contact_model(p); });
+  std::vector<double> amplitudes;
+  const auto n = static_cast<std::size_t>(o.points);
+  for (std::size_t i = 0; i < n; ++i)
+    amplitudes.push_back(n == 1 ? lo : lo * std::pow(hi / lo, static_cast<double>(i) / static_cast<double>(n - 1)));
+  const std::vector<LiftoffSweepPoint> sweep = liftoff_sweep(p, c, amplitudes, l);
+  if (!g.plot.empty())
+    plot::render(plot::liftoff_sweep_figure(p, c, l, sweep,
+                                            fmt::format("Lift-off velocity against amplitude: probe {}, F0 = {}, δ0 = {}, l = {}", p.name,
+                                                        format_quantity(c.measuring_force_n, Quantity::force),
+                                                        format_quantity(c.preload_deflection_m, Quantity::length),
+                                                        format_quantity(l, Quantity::length))),
+                 g.plot, {g.keep_plot_script});
+  if (!g.output.empty()) {
+    std::vector<double> a, vc, vs;
+    for (const auto& pt : sweep) {
+      a.push_back(pt.amplitude_m);
+      vc.push_back(pt.closed_form.velocity_m_s);
+      vs.push_back(pt.simulated.velocity_m_s);
+    }
+    write_series_csv(g.output, {"surface_amplitude_m", "liftoff_velocity_m_s", "simulated_liftoff_velocity_m_s"}, {&a, &vc, &vs});
+  }
+  if (g.json) {
+    nlohmann::json j;
+    j["probe"] = p.name;
+    j["measuring_force_n"] = c.measuring_force_n;
+    j["preload_deflection_m"] = c.preload_deflection_m;
+    j["spacing_m"] = l;
+    j["liftoff_sweep"] = nlohmann::json::array();
+    for (const auto& pt : sweep)
+      j["liftoff_sweep"].push_back({{"surface_amplitude_m", pt.amplitude_m},
+                                    {"liftoff_status", to_string(pt.closed_form.status)},
+                                    {"liftoff_velocity_m_s", json_number(pt.closed_form.velocity_m_s)},
+                                    {"simulated_status", to_string(pt.simulated.status)},
+                                    {"simulated_liftoff_velocity_m_s", json_number(pt.simulated.velocity_m_s)},
+                                    {"simulations", pt.simulated.simulations}});
+    if (!g.output.empty()) j["series_file"] = g.output;
+    if (!g.plot.empty()) j["plot_file"] = g.plot;
+    print_json(j);
+    return;
+  }
+  fmt::print("lift-off velocity against amplitude: probe {}, F0 = {}, preload deflection {}, sine spacing {}\n", p.name,
+             format_quantity(c.measuring_force_n, Quantity::force), format_quantity(c.preload_deflection_m, Quantity::length),
+             format_quantity(l, Quantity::length));
+  fmt::print("  {:>14} {:>24} {:>24}\n", "A", "closed form", "simulated steady state");
+  auto V = [](double v) { return std::isfinite(v) ? format_quantity(v, Quantity::velocity) : std::string("-"); };
+  for (const auto& pt : sweep)
+    fmt::print("  {:>14} {:>24} {:>24}\n", format_quantity(pt.amplitude_m, Quantity::length),
+               pt.closed_form.status == LiftoffStatus::ok ? V(pt.closed_form.velocity_m_s) : std::string("never"),
+               V(pt.simulated.velocity_m_s));
+  if (!g.output.empty()) fmt::print("  {} amplitudes written to {}\n", sweep.size(), g.output);
+  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
 void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
+  plot::check_plot_path(g.plot);
+  if (!o.amplitudes.empty()) return contact_sweep_run(g, o);
   // The sine of the closed form: --amplitude (or --peak-to-valley) and --spacing; it is also the
   // surface unless --surface is given.
   const bool sine = !o.amplitude.empty() || !o.peak_to_valley.empty() || !o.spacing.empty();
@@ -37,6 +114,7 @@ void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
   if (o.surface.empty()) require_no_profile_file_flags(o.profile, "the sine of --amplitude and --spacing");
   const Surface s = !o.surface.empty() ? load_surface_option(o.surface, o.profile) : sine_surface(A, l);
   ContactOptions opt;
+  opt.keep_series = !g.output.empty() || !g.plot.empty();
   if (!o.length.empty()) opt.length_m = positive_quantity_option(o.length, Quantity::length, "--length");
   else if (!(s.length() > 0) && sine) opt.length_m = 10 * l;
   if (!o.time_step.empty()) opt.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
@@ -64,6 +142,14 @@ void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
       steady_pos = steady_min_force_position(p, l, v);
     }
   }
+  if (!g.plot.empty())
+    plot::render(plot::contact_figure(r, c,
+                                      fmt::format("Contact force: probe {}, F0 = {}, δ0 = {}, {}, {}", p.name,
+                                                  format_quantity(c.measuring_force_n, Quantity::force),
+                                                  format_quantity(c.preload_deflection_m, Quantity::length), s.description(),
+                                                  m.description()),
+                                      sine && v > 0 ? steady_force : std::numeric_limits<double>::quiet_NaN()),
+                 g.plot, {g.keep_plot_script});
   if (!g.output.empty()) {
     const auto& S = r.series;
     write_series_csv(g.output, {"t_s", "x_m", "z_true_m", "z_indicated_m", "force_N"},
@@ -85,6 +171,7 @@ void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
       }
     }
     if (!g.output.empty()) j["series_file"] = g.output;
+    if (!g.plot.empty()) j["plot_file"] = g.plot;
     print_json(j);
     return;
   }
@@ -118,6 +205,7 @@ void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
     }
   }
   if (!g.output.empty()) fmt::print("  series written to {}\n", g.output);
+  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
 }
 
 const CommandRegistration reg_contact(45, [](CLI::App& app, GlobalOptions& g) {
@@ -133,6 +221,10 @@ const CommandRegistration reg_contact(45, [](CLI::App& app, GlobalOptions& g) {
   sub->add_option("--motion", o->motion, "Motion spec as for simulate, instead of --velocity");
   sub->add_option("--length", o->length, "Scan length (default: the surface's, or 10 periods of the sine)");
   sub->add_option("--time-step", o->time_step, "Time step (default: from w_n and the surface content)");
+  sub->add_option("--amplitudes", o->amplitudes,
+                  "Instead of one scan: the lift-off velocity against amplitude LOW:HIGH on the sine of --spacing, closed "
+                  "form and simulated steady state (the figure of --plot), e.g. 5um:200um");
+  sub->add_option("--points", o->points, "Amplitudes of --amplitudes (log-spaced)")->capture_default_str();
   sub->callback([&g, o] { with_fields(contact_field_flags(*o), [&] { contact_run(g, *o); }); });
 });
 

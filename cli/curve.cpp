@@ -90,6 +90,7 @@ void run(const GlobalOptions& g, const CurveOptions& o) {
     const auto fig = o.transient ? plot::transient_figure(p, in.amplitude_m, in.spacing_m,
                                                           {lo, lo + (hi - lo) / 3, lo + 2 * (hi - lo) / 3, hi},
                                                           o.transient_periods, tr, in.tolerance_m)
+                     : box ? plot::curve_bound_figure(p, in, r, *box, bounds, *allowable_bound)
                                  : plot::curve_figure(p, in, r);
     plot::render(fig, g.plot, {g.keep_plot_script});
   }

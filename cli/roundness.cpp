@@ -16,6 +16,7 @@ struct RoundnessOptions {
   std::string motion = "rotation:speed=30rpm";
   std::string filter = "none";
   bool no_simulate = false;
+  ClosedX3PFlags x3p;  // --nominal-radius, --x3p-angle for --surface FILE.x3p
 };
 
 // The library's fields as this command's flags (cli/common.hpp with_fields).
@@ -88,7 +89,7 @@ void print_text(const Probe& p, const ClosedProfile& c, const RoundnessInput& in
 void run(GlobalOptions& g, const RoundnessOptions& o) {
   check_output_path(g.output, "-o", {".csv"});
   plot::check_plot_path(g.plot);
-  const ClosedProfile c = load_closed_profile_option(o.surface);
+  const ClosedProfile c = load_closed_profile_option(o.surface, o.x3p);
   RoundnessInput in;
   in.rotation = with_option("--motion", [&] { return parse_rotation_spec(o.motion, c.nominal_radius_m); });
   in.filter_upr = roundness_filter_option(o.filter);
@@ -122,8 +123,13 @@ const CommandRegistration reg_roundness(45, [](CLI::App& app, GlobalOptions& g) 
                                  "Closed profile on a rotating part (ISO 12181): LS circle, RONt true and indicated, dynamic error");
   sub->add_option("--surface", o->surface,
                   "Closed profile: roundness:radius=10mm,harmonics=K:AMPLITUDE[@PHASE]/... | FILE.csv (theta_deg,r_um or "
-                  "theta_rad,r_m, one revolution)")
+                  "theta_rad,r_m, one revolution) | FILE.x3p (a profile: CX the angle, z the radius deviation; --nominal-radius)")
       ->capture_default_str();
+  sub->add_option("--nominal-radius", o->x3p.nominal_radius,
+                  "X3P closed profile: the nominal radius R_0, r = R_0 + z (required for --surface FILE.x3p), e.g. 10mm");
+  sub->add_option("--x3p-angle", o->x3p.angle,
+                  "X3P closed profile: CX positions are the angle in rad or deg (default: recognised when the profile covers "
+                  "2 pi or 360 within one increment)");
   sub->add_option("--motion", o->motion,
                   "Rotation: rotation:speed=30rpm[,acceleration=10rad/s^2] | rotation:velocity=30mm/s (tangential)")
       ->capture_default_str();

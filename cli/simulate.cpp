@@ -153,9 +153,19 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
   const bool exceeded = tolerance > 0 && !((bound ? bound->max_abs_deviation_m : r.max_abs_deviation_m) <= tolerance);
   if (exceeded) g.exit_code = exit_status;
   const std::vector<PeakHeight>& peaks = r.peaks;
-  if (!g.plot.empty())
-    plot::render(plot::simulation_figure(r, tolerance, fmt::format("Simulation: probe {}, {}, {}", p.name, s.description(), m.description())),
-                 g.plot, {g.keep_plot_script});
+  if (!g.plot.empty()) {
+    const std::string title = fmt::format("Simulation: probe {}, {}, {}", p.name, s.description(), m.description());
+    if (box && bound) {
+      // The worst model of the box simulated once more, with its series, at the bound's time step.
+      SimulationOptions wo = opt;
+      wo.time_step_s = bound->time_step_s;
+      wo.peak_spacing_m.reset();
+      const SimulationResult worst = simulate(probe_at(p, bound->natural_frequency_hz, bound->damping_ratio), s, m, wo);
+      plot::render(plot::simulation_bound_figure(r, worst, *box, *bound, tolerance, title), g.plot, {g.keep_plot_script});
+    } else {
+      plot::render(plot::simulation_figure(r, tolerance, title), g.plot, {g.keep_plot_script});
+    }
+  }
 
   if (!g.output.empty()) {
     const auto& S = r.series;

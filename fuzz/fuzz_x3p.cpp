@@ -4,12 +4,11 @@
 //        bindata/data.bin of 16 float64 and a bindata/valid.bin of 2 bytes (so the XML parser and the
 //        record readers are reached instead of the checksum);
 //   else the whole input is the archive's bytes (the zip reader, the checksums).
-#include <zip.h>
-
 #include <cstring>
 #include <span>
 #include <vector>
 
+#include "../tests/zip_support.hpp"
 #include "fuzz_target.hpp"
 #include "scanbound/gaps.hpp"
 #include "scanbound/x3p.hpp"
@@ -28,26 +27,10 @@ std::string pack(const std::string& main_xml) {
   static const std::string valid = "\xFF\x7F";
   const std::string sum = scanbound::md5_hex({reinterpret_cast<const std::uint8_t*>(main_xml.data()), main_xml.size()}) +
                           " *main.xml\n";
-  zip_error_t err;
-  zip_error_init(&err);
-  zip_source_t* src = zip_source_buffer_create(nullptr, 0, 0, &err);
-  zip_t* za = zip_open_from_source(src, ZIP_TRUNCATE, &err);
-  zip_source_keep(src);
-  const std::pair<const char*, const std::string*> entries[] = {
-      {"main.xml", &main_xml}, {"md5checksum.hex", &sum}, {"bindata/data.bin", &data}, {"bindata/valid.bin", &valid}};
-  for (const auto& [name, content] : entries) {
-    const zip_int64_t i = zip_file_add(za, name, zip_source_buffer(za, content->data(), content->size(), 0), 0);
-    if (i >= 0) zip_set_file_compression(za, static_cast<zip_uint64_t>(i), ZIP_CM_STORE, 0);  // fast: no deflate
-  }
-  zip_close(za);
-  zip_stat_t st;
-  zip_source_stat(src, &st);
-  zip_source_open(src);
-  std::string out(st.size, '\0');
-  zip_source_read(src, out.data(), out.size());
-  zip_source_close(src);
-  zip_source_free(src);
-  return out;
+  // One zip helper with the tests (tests/zip_support.hpp), stored uncompressed: a run stays fast.
+  return scanbound::test::make_zip({{"main.xml", main_xml}, {"md5checksum.hex", sum}, {"bindata/data.bin", data},
+                                    {"bindata/valid.bin", valid}},
+                                   true);
 }
 
 }  // namespace

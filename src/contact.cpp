@@ -246,4 +246,98 @@ ContactResult simulate_contact(const Probe& p, const ContactModel& c, const Surf
   return r;
 }
 
+// ---- The lift-off velocity by simulation ----
+
+const char* to_string(SimulatedLiftoffStatus s) { return s == SimulatedLiftoffStatus::ok ? "ok" : "not_bracketed"; }
+
+namespace {
+void check_search(const LiftoffSearch& s) {
+  if (!(s.settle_time_constants > 0 && std::isfinite(s.settle_time_constants)))
+    throw InputError("LiftoffSearch.settle_time_constants", format_value(s.settle_time_constants), "must be > 0");
+  if (!(s.judged_periods >= 1 && std::isfinite(s.judged_periods)))
+    throw InputError("LiftoffSearch.judged_periods", format_value(s.judged_periods), "must be >= 1");
+  if (!(s.steps_per_period >= 20 && std::isfinite(s.steps_per_period)))
+    throw InputError("LiftoffSearch.steps_per_period", format_value(s.steps_per_period), "must be >= 20");
+  if (!(s.relative_tolerance > 0 && s.relative_tolerance < 1))
+    throw InputError("LiftoffSearch.relative_tolerance", format_value(s.relative_tolerance), "must be in (0, 1)");
+}
+}  // namespace
+
+// A uniform scan from rest: the start-up transient decays as e^{-xi w_n t}, so after
+// settle_time_constants decay times 1/(xi w_n) the scan is in its steady state (a flight during the
+// transient ends in a landing, and the contact dynamics are the same LTI system again). Over the next
+// judged_periods periods of the sine the largest e = u - z is the steady state's: >= delta0 is lift-off.
+double simulated_steady_max_deviation(const Probe& p, const ContactModel& c, double amplitude_m, double spacing_m,
+                                      double velocity_m_s, const LiftoffSearch& search) {
+  check_sine(amplitude_m, spacing_m);
+  check_search(search);
+  validate(p);
+  if (!(velocity_m_s > 0 && std::isfinite(velocity_m_s)))
+    throw InputError("velocity_m_s", format_value(velocity_m_s), "must be a velocity > 0");
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const double settle = search.settle_time_constants / (xi * wn), period = spacing_m / velocity_m_s;
+  const double duration = settle + search.judged_periods * period;
+  ContactOptions opt;
+  opt.length_m = velocity_m_s * duration;
+  opt.time_step_s = std::min(period, 2 * std::numbers::pi / wn) / search.steps_per_period;
+  opt.keep_series = true;
+  const ContactResult r = simulate_contact(p, c, sine_surface(amplitude_m, spacing_m), uniform_motion(velocity_m_s), opt);
+  double e_max = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < r.series.t.size(); ++i)
+    if (r.series.t[i] >= settle) e_max = std::max(e_max, r.series.u[i] - r.series.z[i]);
+  return e_max;
+}
+
+// Bisection on the predicate "the simulated steady state lifts off" (max e >= delta0) between a
+// velocity that stays in contact and one that lifts off.
+SimulatedLiftoff simulated_liftoff_velocity(const Probe& p, const ContactModel& c, double amplitude_m, double spacing_m,
+                                            double low_m_s, double high_m_s, const LiftoffSearch& search) {
+  if (!(low_m_s > 0 && std::isfinite(low_m_s))) throw InputError("low_m_s", format_value(low_m_s), "must be a velocity > 0");
+  if (!(high_m_s > low_m_s && std::isfinite(high_m_s)))
+    throw InputError("high_m_s", format_value(high_m_s), "must be a finite velocity above low_m_s");
+  SimulatedLiftoff out;
+  auto lifts = [&](double v) {
+    ++out.simulations;
+    return simulated_steady_max_deviation(p, c, amplitude_m, spacing_m, v, search) >= c.preload_deflection_m;
+  };
+  double lo = low_m_s, hi = high_m_s;
+  if (lifts(lo) || !lifts(hi)) {
+    out.status = SimulatedLiftoffStatus::not_bracketed;
+    out.velocity_m_s = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
+  while (hi - lo > search.relative_tolerance * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (lifts(mid) ? hi : lo) = mid;
+  }
+  out.velocity_m_s = 0.5 * (lo + hi);
+  return out;
+}
+
+// The bracket is the closed form's value x [0.8, 1.25]; for A < delta0 the steady state lifts off only in
+// a band around resonance whose upper end can be nearer, so the high end is tried closer in (1.05, 1.01).
+std::vector<LiftoffSweepPoint> liftoff_sweep(const Probe& p, const ContactModel& c, const std::vector<double>& amplitudes_m,
+                                             double spacing_m, const LiftoffSearch& search) {
+  std::vector<LiftoffSweepPoint> out;
+  for (double A : amplitudes_m) {
+    LiftoffSweepPoint pt;
+    pt.amplitude_m = A;
+    pt.closed_form = liftoff_velocity(p, c, A, spacing_m);
+    pt.simulated.status = SimulatedLiftoffStatus::not_bracketed;
+    pt.simulated.velocity_m_s = std::numeric_limits<double>::quiet_NaN();
+    if (pt.closed_form.status == LiftoffStatus::ok) {
+      const double v = pt.closed_form.velocity_m_s;
+      std::size_t sims = 0;
+      for (double up : {1.25, 1.05, 1.01}) {
+        pt.simulated = simulated_liftoff_velocity(p, c, A, spacing_m, 0.8 * v, up * v, search);
+        sims += pt.simulated.simulations;
+        if (pt.simulated.status == SimulatedLiftoffStatus::ok) break;
+      }
+      pt.simulated.simulations = sims;
+    }
+    out.push_back(pt);
+  }
+  return out;
+}
+
 }  // namespace scanbound

@@ -788,3 +788,162 @@ Figure relative_figure(const RelativeResult& r, const std::vector<std::string>& 
 }
 
 }  // namespace scanbound::plot
+
+// ---- Stylus lift-off and bounds under model uncertainty (issue 14) ----
+
+namespace scanbound::plot {
+
+namespace {
+constexpr double to_mn = 1e3;  // N -> mN
+std::string mn(double f, int sig = 4) { return fmt::format("{:.{}g} mN", f * to_mn, sig); }
+
+// The flights as shaded bands (the first labelled), at most max_bands of them.
+void add_flight_bands(Panel& pn, const std::vector<FlightInterval>& flights, std::size_t max_bands) {
+  for (std::size_t i = 0; i < flights.size() && i < max_bands; ++i) {
+    Band b;
+    b.x_from = flights[i].start_position_m * to_mm;
+    b.x_to = flights[i].end_position_m * to_mm;
+    b.color = "#d62728";
+    b.opacity = 0.22;
+    b.label = i == 0 ? "free flight" : "";
+    pn.bands.push_back(b);
+  }
+}
+}  // namespace
+
+Figure contact_figure(const ContactResult& r, const ContactModel& c, const std::string& title, double steady_min_force_n,
+                      std::size_t max_bands) {
+  const auto& S = r.series;
+  if (S.x.empty()) throw InputError("contact", "no series", "must keep its series (ContactOptions.keep_series) to be drawn");
+  Figure f;
+  f.title = title;
+  const bool lifted = !r.flights.empty();
+  const double x_min = r.min_force_position_m * to_mm;
+  Panel fp;
+  fp.title = lifted ? fmt::format("contact force: lifted off, {} free flight(s){}", r.flights.size(),
+                                  r.flights.size() > max_bands ? fmt::format(" (the first {} shaded)", max_bands) : std::string())
+                    : std::string("contact force: the tip stays on the surface");
+  fp.x_label = "position x [mm]";
+  fp.y_label = "contact force F [mN]";
+  fp.legend = "bottom right";
+  std::vector<double> xd, yd;
+  decimate_minmax(S.x, S.force, 4000, xd, yd);
+  fp.series.push_back(line("contact force F", scaled(xd, to_mm), scaled(yd, to_mn), "#1f77b4", false, 1.5));
+  Series at = line(lifted ? fmt::format("first lift-off at x = {:.5g} mm", x_min)
+                          : fmt::format("min F = {} at x = {:.5g} mm", mn(r.min_contact_force_n), x_min),
+                   {x_min}, {r.min_contact_force_n * to_mn}, "#000000");
+  at.style = Style::points;
+  at.point_size = 1.4;
+  fp.series.push_back(at);
+  fp.markers.push_back({x_min, "", "#000000"});
+  fp.hlines.push_back({c.measuring_force_n * to_mn, "F0 = " + mn(c.measuring_force_n), "#555555"});
+  fp.hlines.push_back({0, "F = 0: contact lost", "#d62728"});
+  if (std::isfinite(steady_min_force_n))
+    fp.hlines.push_back({steady_min_force_n * to_mn, "steady state F_min = " + mn(steady_min_force_n) + " (closed form)", "#2ca02c"});
+  add_flight_bands(fp, r.flights, max_bands);
+
+  Panel hp;
+  hp.title = lifted ? "surface z_true and stylus height z_indicated (free flights shaded)"
+                    : "surface z_true and stylus height z_indicated";
+  hp.x_label = "position x [mm]";
+  hp.y_label = "height [µm]";
+  hp.legend = "top right";
+  decimate_minmax(S.x, S.z, 4000, xd, yd);
+  hp.series.push_back(line("surface z_true", scaled(xd, to_mm), scaled(yd, to_um), "#555555", false, 2.0));
+  decimate_minmax(S.x, S.u, 4000, xd, yd);
+  hp.series.push_back(line("stylus z_indicated", scaled(xd, to_mm), scaled(yd, to_um), "#1f77b4", true, 1.5));
+  add_flight_bands(hp, r.flights, max_bands);
+  f.panels = {fp, hp};
+  return f;
+}
+
+Figure liftoff_sweep_figure(const Probe& p, const ContactModel& c, double spacing_m, const std::vector<LiftoffSweepPoint>& sweep,
+                            const std::string& title) {
+  if (sweep.empty()) throw InputError("sweep", "(empty)", "must hold at least one amplitude to be drawn");
+  Figure f;
+  f.title = title;
+  Panel pn;
+  double a_lo = INFINITY, a_hi = 0;
+  for (const auto& pt : sweep) a_lo = std::min(a_lo, pt.amplitude_m), a_hi = std::max(a_hi, pt.amplitude_m);
+  if (!(a_hi > a_lo)) a_lo /= 1.5, a_hi *= 1.5;
+  // The closed form on a dense log grid (never: a gap in the line).
+  Series cf = line("closed form: A |H(j 2π v/l) - 1| = δ0", {}, {}, "#1f77b4", false, 2);
+  for (int i = 0; i <= 300; ++i) {
+    const double A = a_lo * std::pow(a_hi / a_lo, i / 300.0);
+    const LiftoffVelocity v = liftoff_velocity(p, c, A, spacing_m);
+    cf.x.push_back(A * to_um);
+    cf.y.push_back(v.status == LiftoffStatus::ok ? v.velocity_m_s * to_mm : NAN);
+  }
+  Series sim = line("", {}, {}, "#d62728");
+  sim.style = Style::points;
+  sim.point_size = 1.3;
+  double worst = 0;
+  for (const auto& pt : sweep) {
+    if (pt.simulated.status != SimulatedLiftoffStatus::ok) continue;
+    sim.x.push_back(pt.amplitude_m * to_um);
+    sim.y.push_back(pt.simulated.velocity_m_s * to_mm);
+    if (pt.closed_form.status == LiftoffStatus::ok)
+      worst = std::max(worst, std::fabs(pt.simulated.velocity_m_s / pt.closed_form.velocity_m_s - 1));
+  }
+  sim.label = fmt::format("simulated steady state ({} points; largest difference {:.2g} %)", sim.x.size(), 100 * worst);
+  pn.series = {cf, sim};
+  const LiftoffSweepPoint& last = sweep.back();
+  pn.title = last.closed_form.status == LiftoffStatus::ok && last.simulated.status == SimulatedLiftoffStatus::ok
+                 ? fmt::format("at A = {}: v_lift = {} closed form, {} simulated", um(last.amplitude_m, 4),
+                               mm_s(last.closed_form.velocity_m_s, 6), mm_s(last.simulated.velocity_m_s, 6))
+                 : std::string("lift-off velocity of the steady state");
+  pn.x_label = "sine amplitude A [µm]";
+  pn.y_label = "lift-off velocity v_lift [mm/s]";
+  pn.log_x = true;
+  pn.log_y = true;
+  pn.legend = "top right";
+  const double d0 = c.preload_deflection_m;
+  if (d0 >= a_lo && d0 <= a_hi) pn.markers.push_back({d0 * to_um, "A = δ0 = " + um(d0, 4), "#555555"});
+  f.panels = {pn};
+  return f;
+}
+
+Figure curve_bound_figure(const Probe& p, const CurveInput& in, const CurveResult& r, const ParameterBox& box,
+                          const std::vector<DeviationBound>& bounds, const AllowableVelocity& allowable_bound) {
+  Figure f = curve_figure(p, in, r);
+  const std::string box_text = fmt::format("f_n in [{:.6g}, {:.6g}] Hz, ξ in [{:.5g}, {:.5g}] (coverage k = {:g})",
+                                           box.natural_frequency_lo_hz, box.natural_frequency_hi_hz, box.damping_ratio_lo,
+                                           box.damping_ratio_hi, box.coverage);
+  f.title += "; under model uncertainty " + box_text;
+  Panel& d = f.panels[1];
+  d.title = fmt::format("{} deviation: nominal and the worst case over the box", to_string(in.measure));
+  std::vector<double> v, b;
+  for (std::size_t i = 0; i < r.points.size() && i < bounds.size(); ++i) {
+    v.push_back(r.points[i].velocity_m_s * to_mm);
+    b.push_back(bounds[i].deviation_m * to_um);
+  }
+  d.series.push_back(line(fmt::format("worst case over the box (k = {:g})", box.coverage), v, b, "#9467bd", true, 2));
+  if (allowable_bound.status == AllowableStatus::ok && std::isfinite(allowable_bound.velocity_m_s))
+    for (Panel& pn : f.panels)
+      pn.markers.push_back({allowable_bound.velocity_m_s * to_mm, "allowable under the bound " + mm_s(allowable_bound.velocity_m_s),
+                            "#9467bd"});
+  return f;
+}
+
+Figure simulation_bound_figure(const SimulationResult& nominal, const SimulationResult& worst, const ParameterBox& box,
+                               const SimulationBound& bound, double tolerance_m, const std::string& title) {
+  Figure f = simulation_figure(nominal, tolerance_m, title);
+  f.title += fmt::format("; under model uncertainty f_n in [{:.6g}, {:.6g}] Hz, ξ in [{:.5g}, {:.5g}] (coverage k = {:g})",
+                         box.natural_frequency_lo_hz, box.natural_frequency_hi_hz, box.damping_ratio_lo, box.damping_ratio_hi,
+                         box.coverage);
+  Panel& dv = f.panels[1];
+  dv.title = fmt::format("deviation e: nominal max |e| = {}, bound over the box max |e| <= {}", um(nominal.max_abs_deviation_m, 4),
+                         um(bound.max_abs_deviation_m, 4));
+  if (!worst.series.x.empty()) {
+    std::vector<double> xd, yd;
+    decimate_minmax(worst.series.x, worst.series.e, 4000, xd, yd);
+    dv.series.push_back(line(fmt::format("worst model f_n = {:.6g} Hz, ξ = {:.5g}{}", bound.natural_frequency_hz,
+                                         bound.damping_ratio, bound.at_corner ? " (a corner)" : ""),
+                             scaled(xd, to_mm), scaled(yd, to_um), "#9467bd", true, 1.3));
+  }
+  dv.hlines.push_back({bound.max_abs_deviation_m * to_um, "bound ±" + um(bound.max_abs_deviation_m, 4), "#9467bd"});
+  dv.hlines.push_back({-bound.max_abs_deviation_m * to_um, "", "#9467bd"});
+  return f;
+}
+
+}  // namespace scanbound::plot

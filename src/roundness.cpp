@@ -16,11 +16,13 @@
 #include "detail/fft.hpp"
 #include "detail/spec.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/filter.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/motion.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/surface.hpp"
 #include "scanbound/units.hpp"
+#include "scanbound/x3p.hpp"
 
 namespace scanbound {
 
@@ -240,6 +242,49 @@ ClosedProfile load_closed_profile_csv(const std::string& path) {
   return closed_profile(std::move(theta), std::move(r), path, path);
 }
 
+// An X3P profile as a closed profile: theta = CX position x scale (1 for rad, pi/180 for deg), r = R_0 + z.
+// Without a unit, CX is one revolution when N points at increment d span N d = 2 pi or 360 within d
+// (an incremental axis's last point is one increment short of closing the circle).
+ClosedProfile load_closed_profile_x3p(const std::string& path, double nominal_radius_m, std::optional<X3PAngleUnit> unit) {
+  if (!(nominal_radius_m > 0 && std::isfinite(nominal_radius_m)))
+    throw InputError("nominal_radius_m", nominal_radius_m == 0 ? std::string("(missing)") : format_value(nominal_radius_m),
+                     "is required for an X3P closed profile, a radius > 0: the file's z is the radius deviation r - R_0");
+  const X3PFile f = read_x3p(path);
+  if (f.feature != X3PFeature::profile)
+    throw InputError(path, f.feature == X3PFeature::surface ? "FeatureType SUR" : "FeatureType PCL",
+                     "is not a profile: a closed profile is an X3P PRF whose CX is the angle and z the radius deviation");
+  const X3PProfile prof = x3p_profile(f, {}, path);
+  const std::size_t n = prof.x.size();
+  std::size_t missing = 0;
+  for (double z : prof.z) missing += std::isfinite(z) ? 0 : 1;
+  if (missing > 0)
+    throw InputError(path, fmt::format("{} missing point(s)", missing),
+                     "has missing points: a closed profile needs every point of the revolution");
+  if (n < 3) throw InputError(path, fmt::format("{} point(s)", n), "must have at least 3 points round the circle");
+  const double step = (prof.x.back() - prof.x.front()) / static_cast<double>(n - 1), cover = step * static_cast<double>(n);
+  if (!unit) {
+    if (std::fabs(cover - two_pi) <= step) unit = X3PAngleUnit::rad;
+    else if (std::fabs(cover - 360) <= step) unit = X3PAngleUnit::deg;
+    else
+      throw InputError("angle_unit", "(not given)",
+                       fmt::format("is needed for {}: its {} CX positions at increment {:.6g} cover {:.6g}, neither 2 pi (rad) nor "
+                                   "360 (deg) within one increment; say how CX is to be read (rad or deg)",
+                                   path, n, step, cover));
+  }
+  const double scale = *unit == X3PAngleUnit::rad ? 1.0 : std::numbers::pi / 180;
+  std::vector<double> theta(n), r(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    theta[i] = prof.x[i] * scale;
+    r[i] = nominal_radius_m + prof.z[i];
+  }
+  ClosedProfile p = closed_profile(std::move(theta), std::move(r),
+                                   fmt::format("{} (CX as the angle in {}, z as r - {:.6g} mm)", prof.description,
+                                               *unit == X3PAngleUnit::rad ? "rad" : "deg", nominal_radius_m * 1e3),
+                                   path);
+  p.nominal_radius_m = nominal_radius_m;
+  return p;
+}
+
 bool is_closed_profile_spec(const std::string& spec) {
   if (spec.starts_with("roundness:") || spec == "roundness") return true;
   if (!spec.ends_with(".csv")) return false;
@@ -375,12 +420,10 @@ const std::vector<int>& roundness_filter_cutoffs() {
 
 // The Gaussian weighting function of ISO 16610-21 on the circle: its transmission for a profile of k
 // undulations per revolution at the cutoff UPR_c is a_k = exp(-pi (alpha k / UPR_c)^2),
-// alpha = sqrt(ln 2 / pi), so a = exp(-ln 2) = 1/2 at k = UPR_c (the mean line; ISO 12181-2).
-double roundness_transmission(double upr, double cutoff_upr) {
-  const double alpha = std::sqrt(std::numbers::ln2 / std::numbers::pi);
-  const double q = alpha * upr / cutoff_upr;
-  return std::exp(-std::numbers::pi * q * q);
-}
+// alpha = sqrt(ln 2 / pi), so a = exp(-ln 2) = 1/2 at k = UPR_c (the mean line; ISO 12181-2). That is
+// the open profile's transmission (filter.hpp) with the wavelength 1/k and the cutoff 1/UPR_c in
+// revolutions: one formula, one implementation (k = 0, the mean radius, has wavelength inf: a = 1).
+double roundness_transmission(double upr, double cutoff_upr) { return gaussian_transmission(1 / upr, 1 / cutoff_upr); }
 
 ClosedProfile uniform_closed_profile(const ClosedProfile& p) {
   if (is_uniform(p.theta_rad)) return p;

@@ -719,6 +719,9 @@ std::string format_x3p_profile(const std::vector<double>& x, const std::vector<d
   pugi::xml_node cz = axes.append_child("CZ");
   add_text(cz, "AxisType", "A");
   add_text(cz, "DataType", "D");
+  // The 2020 schema requires DataType and Increment on every axis (the 2007 one leaves both optional):
+  // Increment 1 keeps the stored float64 heights as they are (z = Offset + Increment s, Offset 0).
+  add_text(cz, "Increment", "1");
   pugi::xml_node r2 = root.append_child("Record2");
   const std::string date = opt.date.empty() ? now_iso8601() : opt.date;
   add_text(r2, "Date", date);

@@ -1,8 +1,10 @@
 #pragma once
-// Test helpers for X3P: zip archives built here with libzip (to make well- and ill-formed files),
+// Test helpers for X3P: zip archives built with libzip (zip_support.hpp) (to make well- and ill-formed files),
 // entries read back with libzip, and MD5 from nettle (independent of the library's libmd).
 #include <nettle/md5.h>
 #include <zip.h>
+
+#include "zip_support.hpp"  // make_zip, ZipEntries
 
 #include <cstdint>
 #include <cstring>
@@ -15,30 +17,6 @@
 #include <vector>
 
 namespace scanbound::test {
-
-using ZipEntries = std::vector<std::pair<std::string, std::string>>;
-
-// A zip archive of the entries, as bytes.
-inline std::string make_zip(const ZipEntries& entries) {
-  zip_error_t err;
-  zip_error_init(&err);
-  zip_source_t* src = zip_source_buffer_create(nullptr, 0, 0, &err);
-  zip_t* za = zip_open_from_source(src, ZIP_TRUNCATE, &err);
-  zip_source_keep(src);
-  for (const auto& [name, data] : entries) {
-    zip_source_t* s = zip_source_buffer(za, data.data(), data.size(), 0);
-    if (zip_file_add(za, name.c_str(), s, ZIP_FL_ENC_UTF_8) < 0) throw std::runtime_error("zip_file_add " + name);
-  }
-  if (zip_close(za) != 0) throw std::runtime_error("zip_close");
-  zip_stat_t st;
-  zip_source_stat(src, &st);
-  zip_source_open(src);
-  std::string out(st.size, '\0');
-  zip_source_read(src, out.data(), out.size());
-  zip_source_close(src);
-  zip_source_free(src);
-  return out;
-}
 
 // The entry `name` of the archive at `path` (nullopt when it is absent).
 inline std::optional<std::string> zip_entry(const std::filesystem::path& path, const std::string& name) {

@@ -95,4 +95,49 @@ struct ContactResult {
 [[nodiscard]] ContactResult simulate_contact(const Probe& p, const ContactModel& c, const Surface& s, const Motion& m,
                                              const ContactOptions& opt = {});
 
+/// ---- The lift-off velocity found by simulation (the closed form's independent check) ----
+
+/// How simulated_liftoff_velocity judges one velocity: a uniform scan of the sine from rest, simulated
+/// by simulate_contact for settle_time_constants decay times 1/(xi w_n) (the start-up transient decays
+/// as e^{-xi w_n t}) and then judged_periods periods of the sine; the steady state lifts off when the
+/// largest deviation e = u - z over the judged periods reaches delta0 (the force F0 (1 - e/delta0) = 0).
+struct LiftoffSearch {
+  double settle_time_constants = 12;   ///< transient decay times before judging [1], > 0
+  double judged_periods = 3;           ///< sine periods judged [1], >= 1
+  double steps_per_period = 400;       ///< time steps per period of the sine or of the probe, the shorter [1], >= 20
+  double relative_tolerance = 1e-5;    ///< bisection ends when the bracket is narrower than this fraction of it [1], > 0
+};
+
+enum class SimulatedLiftoffStatus {
+  ok,             ///< velocity_m_s is where the simulated steady state starts to lift off
+  not_bracketed,  ///< the low end already lifts off or the high end stays in contact: no crossing found
+};
+[[nodiscard]] const char* to_string(SimulatedLiftoffStatus s);  // "ok", "not_bracketed"
+
+struct SimulatedLiftoff {
+  SimulatedLiftoffStatus status = SimulatedLiftoffStatus::ok;
+  double velocity_m_s = 0;              ///< lift-off velocity by simulation [m/s]; NaN when not bracketed
+  std::size_t simulations = 0;          ///< scans simulated [1]
+};
+/// Simulated steady-state largest deviation max e = max(u - z) over the judged periods of a uniform scan
+/// at velocity_m_s from rest (see LiftoffSearch) [m]; >= delta0 means the steady state lifts off.
+[[nodiscard]] double simulated_steady_max_deviation(const Probe& p, const ContactModel& c, double amplitude_m,
+                                                    double spacing_m, double velocity_m_s, const LiftoffSearch& search = {});
+/// The lift-off velocity by bisection on the simulated steady state between low_m_s (must stay in
+/// contact) and high_m_s (must lift off): no closed form used. Status not_bracketed otherwise.
+[[nodiscard]] SimulatedLiftoff simulated_liftoff_velocity(const Probe& p, const ContactModel& c, double amplitude_m,
+                                                          double spacing_m, double low_m_s, double high_m_s,
+                                                          const LiftoffSearch& search = {});
+
+/// One amplitude of a lift-off sweep: the closed form and, where it exists, the simulated check.
+struct LiftoffSweepPoint {
+  double amplitude_m = 0;               ///< sine semi-amplitude A [m]
+  LiftoffVelocity closed_form;          ///< liftoff_velocity
+  SimulatedLiftoff simulated;           ///< simulated_liftoff_velocity on [0.8, 1.25] x the closed form (not_bracketed when never)
+};
+/// The lift-off velocity against amplitude on a sine of spacing l: closed form and simulated for each A.
+[[nodiscard]] std::vector<LiftoffSweepPoint> liftoff_sweep(const Probe& p, const ContactModel& c,
+                                                           const std::vector<double>& amplitudes_m, double spacing_m,
+                                                           const LiftoffSearch& search = {});
+
 }  // namespace scanbound

@@ -19,7 +19,9 @@
 
 #include "scanbound/deviation.hpp"
 #include "scanbound/analysis.hpp"
+#include "scanbound/bounds.hpp"
 #include "scanbound/compare.hpp"
+#include "scanbound/contact.hpp"
 #include "scanbound/identify.hpp"
 #include "scanbound/plan.hpp"
 #include "scanbound/sphere.hpp"
@@ -223,5 +225,30 @@ struct TransientCurve {
 /// the model's predicted difference dashed next to it when computed; labels[i] names entry i.
 [[nodiscard]] Figure relative_figure(const RelativeResult& r, const std::vector<std::string>& labels,
                                      const std::string& title);
+
+/// Stylus lift-off (docs/liftoff.md): the contact force [mN] along the scan with F0 and F = 0 marked,
+/// the free flights shaded (at most max_bands of them; the legend says when more), the minimum force
+/// (or, when it lifted off, the first lift-off) marked; steady_min_force_n, when finite, the closed-form
+/// steady-state minimum on a sine as a dashed line. Second panel: z_true and the stylus height.
+[[nodiscard]] Figure contact_figure(const ContactResult& r, const ContactModel& c, const std::string& title,
+                                    double steady_min_force_n = std::numeric_limits<double>::quiet_NaN(),
+                                    std::size_t max_bands = 400);
+/// The lift-off velocity against the sine's amplitude A at spacing l (docs/liftoff.md): the closed form
+/// (liftoff_velocity) as a curve over the sweep's amplitude range (log axes), the simulated lift-off
+/// velocities (simulated_liftoff_velocity) as points, A = delta0 marked.
+[[nodiscard]] Figure liftoff_sweep_figure(const Probe& p, const ContactModel& c, double spacing_m,
+                                          const std::vector<LiftoffSweepPoint>& sweep, const std::string& title);
+
+/// The velocity-amplitude curve under model uncertainty (docs/bounds.md): curve_figure's panels with,
+/// on the deviation panel, the bound over the box (steady_deviation_bound at each point) next to the
+/// nominal |deviation|, and the nominal allowable velocity and the one under the bound
+/// (allowable_velocity_bound) both marked.
+[[nodiscard]] Figure curve_bound_figure(const Probe& p, const CurveInput& in, const CurveResult& r, const ParameterBox& box,
+                                        const std::vector<DeviationBound>& bounds, const AllowableVelocity& allowable_bound);
+/// simulate --coverage: simulation_figure of the nominal run with the worst model's deviation (its
+/// series, `worst`) dashed next to the nominal one, and the bound over the box as +-max |e| lines.
+[[nodiscard]] Figure simulation_bound_figure(const SimulationResult& nominal, const SimulationResult& worst,
+                                             const ParameterBox& box, const SimulationBound& bound, double tolerance_m,
+                                             const std::string& title);
 
 }  // namespace scanbound::plot

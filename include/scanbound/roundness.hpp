@@ -49,6 +49,17 @@ struct ClosedProfile {
                                              std::size_t samples = 0);
 /// CSV with a theta and an r (or r_true) column, units in the header (theta_deg,r_um or theta_rad,r_m, ...).
 [[nodiscard]] ClosedProfile load_closed_profile_csv(const std::string& path);
+/// How an X3P profile's CX axis is read as the angle of a closed profile.
+enum class X3PAngleUnit { rad, deg };
+/// A closed profile from an X3P profile file (docs/roundness.md "X3P"). ISO 25178-72 has no polar axis,
+/// so the file is read as: a PRF whose CX positions are the angle theta (in angle_unit: rad or deg;
+/// not given: recognised when its N points at increment d cover one revolution, N d = 2 pi (rad) or
+/// N d = 360 (deg) within one increment d) and whose z is the radius deviation r - R_0 [m], with
+/// r = nominal_radius_m + z. InputError (parameter = path, angle_unit or nominal_radius_m): not a PRF
+/// (SUR, PCL), missing points, CX not recognisable as one revolution without angle_unit, nominal
+/// radius not > 0, and closed_profile's closure checks.
+[[nodiscard]] ClosedProfile load_closed_profile_x3p(const std::string& path, double nominal_radius_m,
+                                                    std::optional<X3PAngleUnit> angle_unit = std::nullopt);
 /// True for "roundness:..." and for a .csv file whose header has a column named theta.
 [[nodiscard]] bool is_closed_profile_spec(const std::string& spec);
 /// Parses a closed-profile spec:

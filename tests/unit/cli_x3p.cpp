@@ -465,12 +465,18 @@ TEST(CliX3P, IdentifyTakesAnX3PRowAsTheRecording) {
   fs::remove_all(dir);
 }
 
-TEST(CliX3P, RoundnessRefusesAnX3PFileSayingWhy) {
+// roundness takes an X3P profile (PRF: CX the angle, z the radius deviation; tests/unit/cli_roundness_x3p.cpp),
+// and refuses a surface (SUR) saying why, and any X3P file without --nominal-radius.
+TEST(CliX3P, RoundnessRefusesAnX3PSurfaceSayingWhy) {
   const RowFiles f = row_files("roundness");
-  const auto r = run_cli("roundness --surface " + scanbound::test::quote(f.x3p) + " --no-simulate");
+  auto r = run_cli("roundness --surface " + scanbound::test::quote(f.x3p) + " --nominal-radius 10mm --no-simulate");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--surface"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("not a closed profile"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("FeatureType SUR"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("is not a profile"), std::string::npos) << r.err;
+  r = run_cli("roundness --surface " + scanbound::test::quote(f.x3p) + " --no-simulate");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--nominal-radius"), std::string::npos) << r.err;
   fs::remove_all(f.dir);
 }
 
