@@ -252,6 +252,8 @@ const char* to_string(SimulatedLiftoffStatus s) { return s == SimulatedLiftoffSt
 
 namespace {
 void check_search(const LiftoffSearch& s) {
+  if (!(s.ramp_time_constants >= 0 && std::isfinite(s.ramp_time_constants)))
+    throw InputError("LiftoffSearch.ramp_time_constants", format_value(s.ramp_time_constants), "must be >= 0");
   if (!(s.settle_time_constants > 0 && std::isfinite(s.settle_time_constants)))
     throw InputError("LiftoffSearch.settle_time_constants", format_value(s.settle_time_constants), "must be > 0");
   if (!(s.judged_periods >= 1 && std::isfinite(s.judged_periods)))
@@ -263,10 +265,11 @@ void check_search(const LiftoffSearch& s) {
 }
 }  // namespace
 
-// A uniform scan from rest: the start-up transient decays as e^{-xi w_n t}, so after
-// settle_time_constants decay times 1/(xi w_n) the scan is in its steady state (a flight during the
-// transient ends in a landing, and the contact dynamics are the same LTI system again). Over the next
-// judged_periods periods of the sine the largest e = u - z is the steady state's: >= delta0 is lift-off.
+// The velocity ramps up from rest at a = v / T_ramp (T_ramp = ramp_time_constants / (xi w_n): slow
+// against the probe, so the stylus follows the contact steady state of the rising frequency and no
+// start-up transient lifts it off), then stays at v for settle_time_constants decay times 1/(xi w_n)
+// (what is left of the ramp's transient decays as e^{-xi w_n t}). Over the next judged_periods periods
+// of the sine the largest e = u - z is the steady state's: >= delta0 is lift-off.
 double simulated_steady_max_deviation(const Probe& p, const ContactModel& c, double amplitude_m, double spacing_m,
                                       double velocity_m_s, const LiftoffSearch& search) {
   check_sine(amplitude_m, spacing_m);
@@ -274,17 +277,19 @@ double simulated_steady_max_deviation(const Probe& p, const ContactModel& c, dou
   validate(p);
   if (!(velocity_m_s > 0 && std::isfinite(velocity_m_s)))
     throw InputError("velocity_m_s", format_value(velocity_m_s), "must be a velocity > 0");
-  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  const double settle = search.settle_time_constants / (xi * wn), period = spacing_m / velocity_m_s;
-  const double duration = settle + search.judged_periods * period;
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio, tau = 1 / (xi * wn);
+  const double ramp = search.ramp_time_constants * tau, settle = search.settle_time_constants * tau;
+  const double period = spacing_m / velocity_m_s, judged_from = ramp + settle;
+  const double duration = judged_from + search.judged_periods * period;
   ContactOptions opt;
-  opt.length_m = velocity_m_s * duration;
+  opt.length_m = velocity_m_s * (duration - ramp / 2);  // the ramp covers v T_ramp / 2
   opt.time_step_s = std::min(period, 2 * std::numbers::pi / wn) / search.steps_per_period;
   opt.keep_series = true;
-  const ContactResult r = simulate_contact(p, c, sine_surface(amplitude_m, spacing_m), uniform_motion(velocity_m_s), opt);
+  const Motion m = ramp > 0 ? accel_motion(velocity_m_s / ramp, velocity_m_s) : uniform_motion(velocity_m_s);
+  const ContactResult r = simulate_contact(p, c, sine_surface(amplitude_m, spacing_m), m, opt);
   double e_max = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < r.series.t.size(); ++i)
-    if (r.series.t[i] >= settle) e_max = std::max(e_max, r.series.u[i] - r.series.z[i]);
+    if (r.series.t[i] >= judged_from) e_max = std::max(e_max, r.series.u[i] - r.series.z[i]);
   return e_max;
 }
 

@@ -894,9 +894,14 @@ Figure liftoff_sweep_figure(const Probe& p, const ContactModel& c, double spacin
                  : std::string("lift-off velocity of the steady state");
   pn.x_label = "sine amplitude A [µm]";
   pn.y_label = "lift-off velocity v_lift [mm/s]";
-  pn.log_x = true;
-  pn.log_y = true;
-  pn.legend = "top right";
+  pn.log_x = true;  // the velocity on a linear axis: a log one would show a single decade label
+  pn.legend = "bottom left";
+  // The velocity axis from 0 to 15 % above the highest value.
+  double v_lo = INFINITY, v_hi = 0;
+  for (const auto* sr : {&cf, &sim})
+    for (double v : sr->y)
+      if (std::isfinite(v) && v > 0) v_lo = std::min(v_lo, v), v_hi = std::max(v_hi, v);
+  if (v_hi > 0) pn.y_min = 0, pn.y_max = v_hi * 1.15;
   const double d0 = c.preload_deflection_m;
   if (d0 >= a_lo && d0 <= a_hi) pn.markers.push_back({d0 * to_um, "A = δ0 = " + um(d0, 4), "#555555"});
   f.panels = {pn};
@@ -932,7 +937,7 @@ Figure simulation_bound_figure(const SimulationResult& nominal, const Simulation
                          box.natural_frequency_lo_hz, box.natural_frequency_hi_hz, box.damping_ratio_lo, box.damping_ratio_hi,
                          box.coverage);
   Panel& dv = f.panels[1];
-  dv.title = fmt::format("deviation e: nominal max |e| = {}, bound over the box max |e| <= {}", um(nominal.max_abs_deviation_m, 4),
+  dv.title = fmt::format("deviation e: nominal max |e| = {}, bound over the box max |e| ≤ {}", um(nominal.max_abs_deviation_m, 4),
                          um(bound.max_abs_deviation_m, 4));
   if (!worst.series.x.empty()) {
     std::vector<double> xd, yd;

@@ -97,15 +97,20 @@ struct ContactResult {
 
 /// ---- The lift-off velocity found by simulation (the closed form's independent check) ----
 
-/// How simulated_liftoff_velocity judges one velocity: a uniform scan of the sine from rest, simulated
-/// by simulate_contact for settle_time_constants decay times 1/(xi w_n) (the start-up transient decays
-/// as e^{-xi w_n t}) and then judged_periods periods of the sine; the steady state lifts off when the
-/// largest deviation e = u - z over the judged periods reaches delta0 (the force F0 (1 - e/delta0) = 0).
+/// How simulated_liftoff_velocity judges one velocity: a scan of the sine simulated by simulate_contact
+/// whose velocity ramps up from rest at constant acceleration over ramp_time_constants decay times
+/// 1/(xi w_n), then stays at v for settle_time_constants more (the transient decays as e^{-xi w_n t}),
+/// then judged_periods periods of the sine; the steady state lifts off when the largest deviation
+/// e = u - z over the judged periods reaches delta0 (the force F0 (1 - e/delta0) = 0). The slow ramp
+/// matters: started at v from rest, the start-up transient can lift the stylus off below the closed-form
+/// velocity, and it then stays on a periodic orbit with flights (it does not return to contact), so a
+/// scan from rest would not find the contact steady state's lift-off (docs/liftoff.md).
 struct LiftoffSearch {
-  double settle_time_constants = 12;   ///< transient decay times before judging [1], > 0
+  double ramp_time_constants = 24;     ///< duration of the ramp from rest to v in decay times [1], >= 0
+  double settle_time_constants = 12;   ///< decay times at v before judging [1], > 0
   double judged_periods = 3;           ///< sine periods judged [1], >= 1
-  double steps_per_period = 400;       ///< time steps per period of the sine or of the probe, the shorter [1], >= 20
-  double relative_tolerance = 1e-5;    ///< bisection ends when the bracket is narrower than this fraction of it [1], > 0
+  double steps_per_period = 200;       ///< time steps per period of the sine or of the probe, the shorter [1], >= 20
+  double relative_tolerance = 1e-4;    ///< bisection ends when the bracket is narrower than this fraction of it [1], > 0
 };
 
 enum class SimulatedLiftoffStatus {

@@ -234,7 +234,7 @@ struct TransientCurve {
                                     double steady_min_force_n = std::numeric_limits<double>::quiet_NaN(),
                                     std::size_t max_bands = 400);
 /// The lift-off velocity against the sine's amplitude A at spacing l (docs/liftoff.md): the closed form
-/// (liftoff_velocity) as a curve over the sweep's amplitude range (log axes), the simulated lift-off
+/// (liftoff_velocity) as a curve over the sweep's amplitude range (log amplitude axis), the simulated lift-off
 /// velocities (simulated_liftoff_velocity) as points, A = delta0 marked.
 [[nodiscard]] Figure liftoff_sweep_figure(const Probe& p, const ContactModel& c, double spacing_m,
                                           const std::vector<LiftoffSweepPoint>& sweep, const std::string& title);

@@ -179,9 +179,9 @@ TEST(CliFigures, SimulateCoverageFigureShowsTheBoundAndTheWorstModel) {
   const auto dir = temp_dir("cli-fig-simulate");
   const auto fig = dir / "sim.svg";
   const std::string scan = " simulate --surface sine:amplitude=40um,spacing=2mm --motion uniform:velocity=150mm/s --length 6mm";
-  const auto j = run_json("--probe " + modal_probe() + scan + " --coverage 2 --tolerance 5um --json --plot " + quote(fig));
+  const auto j = run_json("--probe " + modal_probe() + scan + " --coverage 2 --tolerance 50um --json --plot " + quote(fig));
   const std::string svg = read_file(fig);
-  for (const char* t : {"true profile z_true", "deviation e [µm]", "tolerance ±5 µm", "(a corner)"}) EXPECT_NE(svg.find(t), std::string::npos) << t;
+  for (const char* t : {"true profile z_true", "deviation e [µm]", "tolerance ±50 µm", "(a corner)"}) EXPECT_NE(svg.find(t), std::string::npos) << t;
   // Far below resonance the worst model is the corner of lowest f_n (docs/bounds.md): simulated alone,
   // as a probe file of its own at the same time step, its max |e| is the bound the figure states.
   EXPECT_NEAR(label_number(svg, R"(worst model f_n = ([0-9.]+) Hz)"), 143, 1e-9);
@@ -192,7 +192,7 @@ TEST(CliFigures, SimulateCoverageFigureShowsTheBoundAndTheWorstModel) {
                           std::to_string(j["time_step_s"].get<double>() * 1e6) + "us --json");
   const double worst_um = c["max_abs_deviation_m"].get<double>() * 1e6;
   EXPECT_NEAR(label_number(svg, R"(bound ±([0-9.]+) µm)"), worst_um, 1e-3 * worst_um);
-  EXPECT_NEAR(label_number(svg, R"(bound over the box max \|e\| <= ([0-9.]+) µm)"), worst_um, 1e-3 * worst_um);
+  EXPECT_NEAR(label_number(svg, R"(bound over the box max \|e\| ≤ ([0-9.]+) µm)"), worst_um, 1e-3 * worst_um);
   const double nominal_um = j["max_abs_deviation_m"].get<double>() * 1e6;
   EXPECT_LT(nominal_um, worst_um);
   EXPECT_NEAR(label_number(svg, R"(nominal max \|e\| = ([0-9.]+) µm)"), nominal_um, 1e-3 * nominal_um);
