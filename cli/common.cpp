@@ -56,6 +56,14 @@ void check_output_path(const std::string& path, const std::string& option,
 
 void write_series_csv(const std::string& path, const std::vector<std::string>& header,
                       const std::vector<const std::vector<double>*>& columns) {
+  // The last check before a file (finite.hpp): the engines check their results where they are made,
+  // so a NaN here is a series no engine check covers; it is refused, not written as "nan".
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::vector<double>& col = *columns[c];
+    for (std::size_t r = 0; r < col.size(); ++r)
+      require_finite_result(col[r], fmt::format("-o column {} at row {}", c < header.size() ? header[c] : "?", r + 1),
+                            [] { return std::string("these inputs"); });
+  }
   write_csv_atomic(path, header, columns);
 }
 

@@ -11,6 +11,7 @@
 
 #include "command.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/finite.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/json.hpp"
 #include "scanbound/roundness.hpp"

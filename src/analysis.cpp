@@ -99,9 +99,39 @@ std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const Accel
     const auto& l = pt.all_peaks[static_cast<std::size_t>(in.last_peak - 1)];
     pt.peaks = {f, l};
     pt.delta_amplitude_m = l.indicated_height_m - f.indicated_height_m;
+    require_finite(FiniteCheck(fmt::format("AccelPoint[{}]", ia),
+                               [&] {
+                                 return fmt::format(
+                                     "AccelInput.amplitude_m = {}, AccelInput.spacing_m = {} at the acceleration {}",
+                                     format_quantity(in.amplitude_m, Quantity::length),
+                                     format_quantity(in.spacing_m, Quantity::length),
+                                     format_quantity(a, Quantity::acceleration));
+                               }),
+                   pt);
     out[ia] = std::move(pt);
   }, in.progress);
   return out;
+}
+
+void require_finite(const FiniteCheck& check, const AccelPoint& p) {
+  check("delta_amplitude_m", p.delta_amplitude_m);
+  for (std::size_t i = 0; i < p.all_peaks.size(); ++i) {
+    const auto& k = p.all_peaks[i];
+    check.nested(fmt::format("all_peaks[{}]", i))("position_m", k.position_m)("velocity_m_s", k.velocity_m_s)(
+        "indicated_height_m", k.indicated_height_m);
+  }
+}
+
+void require_finite(const FiniteCheck& check, const SweepResult& r) {
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    const SweepPoint& p = r.points[i];
+    const FiniteCheck c = check.nested(fmt::format("points[{}]", i));
+    c("velocity_m_s", p.velocity_m_s)("excitation_frequency_hz", p.excitation_frequency_hz)(
+        "dominant_frequency_hz", p.dominant_frequency_hz)("dominant_amplitude_m", p.dominant_amplitude_m)(
+        "steady_amplitude_m", p.steady_amplitude_m)(
+        "deviation_dominant_frequency_hz", p.deviation_dominant_frequency_hz)("deviation_dominant_amplitude_m",
+                                                                              p.deviation_dominant_amplitude_m);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -211,6 +241,13 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
       in.progress(std::min(1.0, steps_done / total_steps));
     }
   });
+  require_finite(FiniteCheck("SweepResult",
+                             [&] {
+                               return fmt::format("SweepInput.amplitude_m = {} and SweepInput.spacing_m = {}",
+                                                  format_quantity(in.amplitude_m, Quantity::length),
+                                                  format_quantity(in.spacing_m, Quantity::length));
+                             }),
+                 r);
   return r;
 }
 

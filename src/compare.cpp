@@ -128,6 +128,12 @@ DifferenceStats difference_stats(std::span<const double> d, std::optional<double
   st.mode_m = 0.5 * (h.edges_m[best] + h.edges_m[best + 1]);
   const double range = h.edges_m.back() - h.edges_m.front();
   st.mode_bin_width_m = range > 0 && bin_width_m ? *bin_width_m : range / static_cast<double>(h.counts.size());
+  require_finite(FiniteCheck("DifferenceStats",
+                             [&] {
+                               return fmt::format("the difference of {} values whose largest |d| is {}", n,
+                                                  format_quantity(max_abs, Quantity::length));
+                             }),
+                 st);
   return st;
 }
 
@@ -481,7 +487,39 @@ CompareResult compare_scans(const CompareInput& in) {
     r.line_slope = b;
   }
   r.stats = difference_stats(r.difference_m, o.bin_width_m);
+  require_finite(
+      FiniteCheck("CompareResult",
+                  [&] {
+                    double largest = 0;
+                    for (double z : mp.z) largest = std::max(largest, std::abs(z));
+                    return fmt::format(
+                        "CompareInput.measured ({} samples, largest |z| {}) against CompareInput.reference ({})",
+                        mp.z.size(), format_quantity(largest, Quantity::length), r.reference);
+                  }),
+      r);
   return r;
+}
+
+void require_finite(const FiniteCheck& check, const DifferenceStats& s) {
+  check("mean_m", s.mean_m)("mean_abs_m", s.mean_abs_m)("median_m", s.median_m)("mode_m", s.mode_m)(
+      "mode_bin_width_m", s.mode_bin_width_m)("rms_m", s.rms_m)("max_abs_m", s.max_abs_m)("p95_m", s.p95_m);
+}
+
+void require_finite(const FiniteCheck& check, const CompareResult& r) {
+  check("shift_m", r.shift_m)("correlation", r.correlation)("grid_step_m", r.grid_step_m)("line_slope", r.line_slope)(
+      "line_offset_m", r.line_offset_m);
+  check.series("x_m", r.x_m).series("difference_m", r.difference_m);
+  require_finite(check.nested("stats"), r.stats);
+}
+
+void require_finite(const FiniteCheck& check, const RelativeResult& r) {
+  check("slow_velocity_m_s", r.slow_velocity_m_s);
+  for (std::size_t i = 0; i < r.entries.size(); ++i) {
+    const FiniteCheck c = check.nested(fmt::format("entries[{}]", i));
+    c("velocity_m_s", r.entries[i].velocity_m_s);
+    require_finite(c.nested("measured"), r.entries[i].measured);
+    if (r.entries[i].predicted) require_finite(c.nested("predicted"), *r.entries[i].predicted);
+  }
 }
 
 namespace {

@@ -13,6 +13,7 @@
 
 #include "detail/fft.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/units.hpp"
 
 namespace scanbound {
 namespace {
@@ -311,7 +312,23 @@ CompensationResult compensate(const Probe& p, const UniformSignal& indicated, co
                     : "the record's content reaches the upper half of its band or it has no noise: the noise "
                       "floor could not be separated from the signal, so the Nyquist frequency was taken as the "
                       "band edge; sample faster, or give CompensationInput.noise_rms_m and CompensationInput.lambda";
+  require_finite(FiniteCheck("CompensationResult",
+                             [&] {
+                               double largest = 0;
+                               for (double v : indicated.values) largest = std::max(largest, std::abs(v));
+                               return fmt::format(
+                                   "the record of {} samples at dt = {:g} s whose largest |value| is {} (probe {})",
+                                   indicated.values.size(), indicated.time_step_s,
+                                   format_quantity(largest, Quantity::length), p.name);
+                             }),
+                 r);
   return r;
+}
+
+void require_finite(const FiniteCheck& check, const CompensationResult& r) {
+  check("lambda", r.lambda)("noise_rms_m", r.noise_rms_m)("signal_band_hz", r.signal_band_hz)(
+      "coverage_factor", r.coverage_factor)("max_abs_band_m", r.max_abs_band_m)("rms_residual_m", r.rms_residual_m);
+  check.series("z_m", r.z_m).series("band_m", r.band_m).series("residual_m", r.residual_m);
 }
 
 }  // namespace scanbound

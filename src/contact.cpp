@@ -49,6 +49,14 @@ void check_sine(double amplitude_m, double spacing_m) {
   if (!(spacing_m > 0 && std::isfinite(spacing_m)))
     throw InputError("spacing_m", format_value(spacing_m), "must be a length > 0");
 }
+
+// The sine (and velocity) of a closed form, for a NonFiniteResult's message (finite.hpp).
+std::string sine_inputs(double amplitude_m, double spacing_m, double velocity_m_s) {
+  std::string s = fmt::format("amplitude_m = {} and spacing_m = {}", format_quantity(amplitude_m, Quantity::length),
+                              format_quantity(spacing_m, Quantity::length));
+  if (velocity_m_s > 0) s += " at the velocity " + format_quantity(velocity_m_s, Quantity::velocity);
+  return s;
+}
 }  // namespace
 
 // In the steady state e = z_m - z = Im{A (H - 1) e^{j w t}} = A|H - 1| sin(w t + arg(H - 1)), so the
@@ -57,7 +65,11 @@ double steady_min_contact_force(const Probe& p, const ContactModel& c, double am
                                 double velocity_m_s) {
   check_sine(amplitude_m, spacing_m);
   const double w = 2 * std::numbers::pi * velocity_m_s / spacing_m;
-  return c.measuring_force_n * (1 - amplitude_m * std::abs(frequency_response(p, w) - 1.0) / c.preload_deflection_m);
+  const double f =
+      c.measuring_force_n * (1 - amplitude_m * std::abs(frequency_response(p, w) - 1.0) / c.preload_deflection_m);
+  require_finite_result(f, "steady_min_contact_force",
+                        [&] { return sine_inputs(amplitude_m, spacing_m, velocity_m_s); });
+  return f;
 }
 
 double steady_min_force_position(const Probe& p, double spacing_m, double velocity_m_s) {
@@ -101,6 +113,8 @@ LiftoffVelocity liftoff_velocity(const Probe& p, const ContactModel& c, double a
     return out;
   }
   out.velocity_m_s = std::sqrt(q) * p.natural_frequency_rad_s * spacing_m / (2 * std::numbers::pi);
+  require_finite_result(out.velocity_m_s, "LiftoffVelocity.velocity_m_s",
+                        [&] { return sine_inputs(amplitude_m, spacing_m, 0); });
   return out;
 }
 
@@ -243,7 +257,31 @@ ContactResult simulate_contact(const Probe& p, const ContactModel& c, const Surf
     r.flights.back().end_position_m = m.position(duration);
   }
   r.status = r.flights.empty() ? ContactStatus::in_contact : ContactStatus::lifted_off;
+  require_finite(FiniteCheck("ContactResult",
+                             [&] {
+                               return fmt::format(
+                                   "the surface {} scanned by the motion {} (probe {}, F0 = {}, preload deflection {})",
+                                   s.description(), m.description(), p.name, format_quantity(F0, Quantity::force),
+                                   format_quantity(d0, Quantity::length));
+                             }),
+                 r);
   return r;
+}
+
+void require_finite(const FiniteCheck& check, const ContactResult& r) {
+  check("min_contact_force_n", r.min_contact_force_n)("min_force_position_m", r.min_force_position_m)(
+      "min_force_time_s", r.min_force_time_s)("time_step_s", r.time_step_s);
+  for (std::size_t i = 0; i < r.flights.size(); ++i) {
+    const FlightInterval& f = r.flights[i];
+    check.nested(fmt::format("flights[{}]", i))("start_s", f.start_s)("end_s", f.end_s)(
+        "start_position_m", f.start_position_m)("end_position_m", f.end_position_m)("max_gap_m", f.max_gap_m);
+  }
+  const ContactSeries& S = r.series;
+  check.series("series.t", S.t)
+      .series("series.x", S.x)
+      .series("series.z", S.z)
+      .series("series.u", S.u)
+      .series("series.force", S.force);
 }
 
 }  // namespace scanbound

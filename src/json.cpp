@@ -66,9 +66,17 @@ void to_json(nlohmann::json& j, const Probe& p) {
     j["uncertainty"] = "standard uncertainty (k = 1)";
   }
   if (!p.note.empty()) j["note"] = p.note;
-  if (p.channels)
-    j["channels"] = {{"names", p.channels->names}, {"unit", p.channels->unit},
-                     {"coefficients", p.channels->coefficients}, {"offset_m", json_number(p.channels->offset_m)}};
+  if (p.channels) {
+    const auto& ch = *p.channels;
+    j["channels"] = {{"names", ch.names},
+                     {"unit", ch.unit},
+                     {"coefficients", ch.coefficients},
+                     {"offset_m", json_number(ch.offset_m)}};
+    // The 3 x N matrix M and the unit normal n the reduced coefficients n^T M came from (probe file
+    // [channels] coefficients = three rows, normal), when the file gave a matrix.
+    if (ch.matrix) j["channels"]["matrix"] = {(*ch.matrix)[0], (*ch.matrix)[1], (*ch.matrix)[2]};
+    if (ch.normal) j["channels"]["normal"] = {(*ch.normal)[0], (*ch.normal)[1], (*ch.normal)[2]};
+  }
 }
 
 void to_json(nlohmann::json& j, const CurvePoint& c) { put_fields(j, c, curve_point_fields()); }

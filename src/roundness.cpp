@@ -523,6 +523,17 @@ SimulatedRevolution simulate_rotation(const Probe& probe, const ClosedProfile& p
 
 // ---- the analysis ----
 
+namespace {
+// The profile and the speed, for a NonFiniteResult's message (finite.hpp).
+std::string roundness_inputs(const ClosedProfile& p, double speed_rad_s, const char* speed_field) {
+  double largest = 0;
+  for (double r : p.r_m) largest = std::max(largest, std::abs(r - p.nominal_radius_m));
+  return fmt::format("the closed profile of {} points (R_0 = {}, largest |r - R_0| {}) at {} = {}", p.r_m.size(),
+                     format_quantity(p.nominal_radius_m, Quantity::length), format_quantity(largest, Quantity::length),
+                     speed_field, format_quantity(speed_rad_s, Quantity::angular_velocity));
+}
+}  // namespace
+
 RoundnessResult analyse_roundness(const Probe& probe, const ClosedProfile& p, const RoundnessInput& in) {
   require_speed(in.rotation.speed_rad_s, "RoundnessInput.rotation.speed_rad_s");
   require_acceleration(in.rotation.acceleration_rad_s2, "RoundnessInput.rotation.acceleration_rad_s2");
@@ -543,7 +554,33 @@ RoundnessResult analyse_roundness(const Probe& probe, const ClosedProfile& p, co
     r.simulated = figures_of(uniform_closed_profile(r.simulation->indicated), in.filter_upr);
     r.simulated_dynamic_error_m = r.simulated->ront_used_m() - r.true_profile.ront_used_m();
   }
+  require_finite(
+      FiniteCheck("RoundnessResult",
+                  [&] { return roundness_inputs(p, in.rotation.speed_rad_s, "RoundnessInput.rotation.speed_rad_s"); }),
+      r);
   return r;
+}
+
+namespace {
+void require_finite_figures(const FiniteCheck& c, const RoundnessFigures& f) {
+  c("circle.centre_x_m", f.circle.centre_x_m)("circle.centre_y_m", f.circle.centre_y_m)(
+      "circle.radius_m", f.circle.radius_m)("ront_m", f.ront_m)("ront_filtered_m", f.ront_filtered_m);
+}
+}  // namespace
+
+void require_finite(const FiniteCheck& check, const RoundnessResult& r) {
+  require_finite_figures(check.nested("true_profile"), r.true_profile);
+  require_finite_figures(check.nested("indicated"), r.indicated);
+  if (r.simulated) require_finite_figures(check.nested("simulated"), *r.simulated);
+  check("dynamic_error_m", r.dynamic_error_m)("simulated_dynamic_error_m", r.simulated_dynamic_error_m)(
+      "speed_rad_s", r.speed_rad_s)("tangential_velocity_m_s", r.tangential_velocity_m_s);
+  if (r.simulation) {
+    const SimulatedRevolution& s = *r.simulation;
+    check.nested("simulation")("run_up_s", s.run_up_s)("settling_s", s.settling_s)("duration_s", s.duration_s)(
+        "revolutions", s.revolutions)("time_step_s", s.time_step_s);
+    check.series("simulation.indicated.r_m", s.indicated.r_m);
+  }
+  check.series("true_grid.r_m", r.true_grid.r_m).series("indicated_grid.r_m", r.indicated_grid.r_m);
 }
 
 // ---- the plan ----
@@ -557,7 +594,8 @@ const char* to_string(ClosedPlanStatus s) {
   return "unknown";
 }
 
-ClosedPlanResult plan_closed_profile(const Probe& probe, const ClosedProfile& p, const ClosedPlanInput& in) {
+namespace {
+ClosedPlanResult closed_plan(const Probe& probe, const ClosedProfile& p, const ClosedPlanInput& in) {
   if (!(in.tolerance_m > 0) || !std::isfinite(in.tolerance_m))
     throw InputError("ClosedPlanInput.tolerance_m", format_value(in.tolerance_m), "must be a finite length > 0");
   require_speed(in.max_speed_rad_s, "ClosedPlanInput.max_speed_rad_s");
@@ -662,6 +700,23 @@ ClosedPlanResult plan_closed_profile(const Probe& probe, const ClosedProfile& p,
                             format_quantity(in.tolerance_m, Quantity::length),
                             format_quantity(out.speed_rad_s, Quantity::angular_velocity));
   return out;
+}
+
+}  // namespace
+
+ClosedPlanResult plan_closed_profile(const Probe& probe, const ClosedProfile& p, const ClosedPlanInput& in) {
+  ClosedPlanResult out = closed_plan(probe, p, in);
+  require_finite(
+      FiniteCheck("ClosedPlanResult",
+                  [&] { return roundness_inputs(p, in.max_speed_rad_s, "ClosedPlanInput.max_speed_rad_s"); }),
+      out);
+  return out;
+}
+
+void require_finite(const FiniteCheck& check, const ClosedPlanResult& r) {
+  check("speed_rad_s", r.speed_rad_s)("ront_true_m", r.ront_true_m)("dynamic_error_m", r.dynamic_error_m)(
+      "simulated_dynamic_error_m", r.simulated_dynamic_error_m)("run_up_s", r.run_up_s)(
+      "run_up_revolutions", r.run_up_revolutions)("settling_s", r.settling_s)("scan_time_s", r.scan_time_s);
 }
 
 }  // namespace scanbound

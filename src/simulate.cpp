@@ -507,11 +507,24 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   if (peaks) r.peaks = peaks->finish();
   // The mean square is finite only when every sample's deviation is (and its square does not
   // overflow): one check for the whole series (finite.hpp).
-  require_finite_result(r.rms_deviation_m, "SimulationResult.rms_deviation_m", [&] {
-    return fmt::format("the surface {} scanned by the motion {} (probe {}, f_n = {:g} Hz, xi = {:g})", s.description(),
-                       m.description(), p.name, p.natural_frequency_rad_s / (2 * std::numbers::pi), p.damping_ratio);
-  });
+  require_finite(FiniteCheck("SimulationResult",
+                             [&] {
+                               return fmt::format(
+                                   "the surface {} scanned by the motion {} (probe {}, f_n = {:g} Hz, xi = {:g})",
+                                   s.description(), m.description(), p.name,
+                                   p.natural_frequency_rad_s / (2 * std::numbers::pi), p.damping_ratio);
+                             }),
+                 r);
   return r;
+}
+
+void require_finite(const FiniteCheck& check, const SimulationResult& r) {
+  check("rms_deviation_m", r.rms_deviation_m)("duration_s", r.duration_s)("time_step_s", r.time_step_s)(
+      "max_abs_deviation_m", r.max_abs_deviation_m)("max_abs_deviation_position_m", r.max_abs_deviation_position_m)(
+      "local_cutoff_m", r.local_cutoff_m);
+  if (r.local_estimate_computed)
+    check("max_abs_local_deviation_m", r.max_abs_local_deviation_m)("max_abs_local_deviation_position_m",
+                                                                    r.max_abs_local_deviation_position_m);
 }
 
 }  // namespace scanbound

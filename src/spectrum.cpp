@@ -93,6 +93,13 @@ Scratch& scratch(std::size_t n_in, std::size_t n_out) {
   return s;
 }
 
+// What a spectrum was made of, for a NonFiniteResult's message (finite.hpp).
+std::string spectrum_inputs(const char* what, std::span<const double> x, double dt) {
+  double largest = 0;
+  for (double v : x) largest = std::max(largest, std::abs(v));
+  return fmt::format("the {} of {} samples at dt = {:g} s whose largest |value| is {:g}", what, x.size(), dt, largest);
+}
+
 double mean_of(std::span<const double> x) {
   return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
 }
@@ -203,7 +210,29 @@ AmplitudeSpectrum amplitude_spectrum(std::span<const double> x, double dt, const
     if (s.amplitude[k] > best_a) { best_a = s.amplitude[k]; best = k; }
   }
   if (best > 0) s.dominant = interpolate_peak(s, best);
+  require_finite(FiniteCheck("AmplitudeSpectrum", [&] { return spectrum_inputs("amplitude spectrum", x, dt); }), s);
   return s;
+}
+
+void require_finite(const FiniteCheck& check, const AmplitudeSpectrum& s) {
+  check("sample_rate_hz", s.sample_rate_hz)("frequency_resolution_hz", s.frequency_resolution_hz)("bin_spacing_hz",
+                                                                                                  s.bin_spacing_hz);
+  check.series("amplitude", s.amplitude);
+  if (s.dominant.bin > 0)
+    check("dominant.frequency_hz", s.dominant.frequency_hz)("dominant.amplitude", s.dominant.amplitude);
+}
+
+void require_finite(const FiniteCheck& check, const PowerSpectralDensity& s) {
+  check("bin_spacing_hz", s.bin_spacing_hz).series("psd", s.psd);
+  double power = 0;  // Parseval, as the JSON's total_power_m2
+  for (double v : s.psd) power += v * s.bin_spacing_hz;
+  check("psd (total power, sum of P_k df)", power);
+}
+
+void require_finite(const FiniteCheck& check, const Spectrogram& s) {
+  check("segment_duration_s", s.segment_duration_s)("hop_s", s.hop_s)("frequency_resolution_hz",
+                                                                      s.frequency_resolution_hz);
+  check.series("amplitude", s.amplitude);
 }
 
 SpectralPeak interpolate_peak(const AmplitudeSpectrum& s, std::size_t k) {
@@ -331,6 +360,7 @@ PowerSpectralDensity welch_psd(std::span<const double> x, double dt, const Welch
     const bool single = k == 0 || (L % 2 == 0 && k == bins - 1);
     r.psd[k] *= (single ? 1.0 : 2.0) / (fs * sw2 * static_cast<double>(seg.count));
   }
+  require_finite(FiniteCheck("PowerSpectralDensity", [&] { return spectrum_inputs("Welch density", x, dt); }), r);
   return r;
 }
 
@@ -368,6 +398,7 @@ Spectrogram spectrogram(std::span<const double> x, double dt, double t0, const S
     row[0] /= 2;
     if (N % 2 == 0) row[r.bins - 1] /= 2;
   }
+  require_finite(FiniteCheck("Spectrogram", [&] { return spectrum_inputs("spectrogram", x, dt); }), r);
   return r;
 }
 

@@ -43,6 +43,14 @@ cplx ipow(cplx w, int k) {
   return r;
 }
 
+// The test's inputs, for a NonFiniteResult's message (finite.hpp).
+std::string sphere_inputs(const Probe& p, const SphereTestInput& in) {
+  return fmt::format(
+      "SphereTestInput.sphere_diameter_m = {} at SphereTestInput.velocity_m_s = {} (probe {}, f_n = {:g} Hz)",
+      format_quantity(in.sphere_diameter_m, Quantity::length), format_quantity(in.velocity_m_s, Quantity::velocity),
+      p.name, p.natural_frequency_rad_s / (2 * std::numbers::pi));
+}
+
 void check_finite_positive(double v, const std::string& field, const char* what) {
   if (!(v > 0) || !std::isfinite(v)) throw InputError(field, format_value(v), fmt::format("must be a finite {} > 0", what));
 }
@@ -277,7 +285,35 @@ SphereTestResult sphere_test(const Probe& p, const SphereTestInput& in) {
   res.form_range_m = hi - lo;
   res.points = all.size();
   if (in.keep_points) res.indicated_points_m = std::move(all);
+  require_finite(FiniteCheck("SphereTestResult", [&] { return sphere_inputs(p, in); }), res);
   return res;
+}
+
+void require_finite(const FiniteCheck& check, const SphereTestResult& r) {
+  check("velocity_m_s", r.velocity_m_s)("acceleration_m_s2", r.acceleration_m_s2)(
+      "sphere_diameter_m", r.sphere_diameter_m)("tip_radius_m", r.tip_radius_m)(
+      "inertial_offset_m", r.inertial_offset_m)("centre_m[0]", r.centre_m[0])("centre_m[1]", r.centre_m[1])(
+      "centre_m[2]", r.centre_m[2])("fitted_diameter_m", r.fitted_diameter_m)("size_error_m", r.size_error_m)(
+      "radius_error_m", r.radius_error_m)("form_range_m", r.form_range_m)("time_s", r.time_s)("time_step_s",
+                                                                                              r.time_step_s);
+  for (std::size_t i = 0; i < r.paths.size(); ++i) {
+    const SpherePathResult& q = r.paths[i];
+    check.nested(fmt::format("paths[{}]", i))("circle_radius_m", q.circle_radius_m)(
+        "scanned_length_m", q.scanned_length_m)("run_up_length_m", q.run_up_length_m)("time_s", q.time_s)(
+        "normal_acceleration_m_s2", q.normal_acceleration_m_s2)("centripetal_acceleration_m_s2",
+                                                                q.centripetal_acceleration_m_s2)(
+        "min_radial_deviation_m", q.min_radial_deviation_m)("max_radial_deviation_m", q.max_radial_deviation_m)(
+        "max_abs_dynamic_deviation_m", q.max_abs_dynamic_deviation_m);
+  }
+  for (std::size_t i = 0; i < r.indicated_points_m.size(); ++i)
+    for (std::size_t k = 0; k < 3; ++k)
+      check(fmt::format("indicated_points_m[{}][{}]", i, k), r.indicated_points_m[i][k]);
+}
+
+void require_finite(const FiniteCheck& check, const SpherePlanResult& r) {
+  check("velocity_m_s", r.velocity_m_s)("allowable_velocity_m_s", r.allowable_velocity_m_s);
+  if (r.test.acceleration_m_s2) check("time_optimal_velocity_m_s", r.time_optimal_velocity_m_s);
+  require_finite(check.nested("test"), r.test);
 }
 
 std::vector<SphereTestResult> sphere_test_sweep(const Probe& p, const SphereTestInput& in,
@@ -388,6 +424,7 @@ SpherePlanResult plan_sphere_test(const Probe& p, const SphereTestInput& in, con
                             format_quantity(out.test.time_s, Quantity::time), format_quantity(out.test.form_range_m, Quantity::length),
                             format_quantity(plan.mpe_m, Quantity::length), out.binding,
                             out.message_note.empty() ? "" : "; " + out.message_note);
+  require_finite(FiniteCheck("SpherePlanResult", [&] { return sphere_inputs(p, in); }), out);
   return out;
 }
 

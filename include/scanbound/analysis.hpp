@@ -39,6 +39,9 @@ struct AccelPoint {
   std::vector<PeakHeight> peaks;  ///< the chosen peaks (first, last)
   std::vector<PeakHeight> all_peaks;  ///< every period's peak
 };
+/// delta_amplitude_m and every peak's position, velocity and height finite (finite.hpp); the curve
+/// checks each point with it.
+void require_finite(const FiniteCheck& check, const AccelPoint& p);
 [[nodiscard]] std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const AccelInput& in);
 
 /// Spectrum against velocity for z = A sin(2 pi x / l) scanned at uniform velocities v.
@@ -75,6 +78,9 @@ struct SweepResult {
   std::vector<SweepPoint> points;
   double resonance_velocity_m_s = std::numeric_limits<double>::quiet_NaN();  ///< f_peak l [m/s]; NaN if none
 };
+/// Every point's numbers finite (resonance_velocity_m_s is NaN by design when the probe has no
+/// resonance, null in JSON); spectrum_sweep checks its result with it.
+void require_finite(const FiniteCheck& check, const SweepResult& r);
 /// Simulates each scan exactly (simulate()) and takes the dominant peak of z_m and of e.
 [[nodiscard]] SweepResult spectrum_sweep(const Probe& p, const SweepInput& in);
 

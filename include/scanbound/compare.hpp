@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/finite.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
 
@@ -27,6 +28,10 @@ struct DifferenceStats {
   double p95_m = 0;              ///< 95th percentile of |d_i|, linear between order statistics at rank
                                  ///< 0.95 (n - 1) (numpy's default) [m]
 };
+
+/// Every statistic finite (finite.hpp): a difference of 1e300 m has a finite mean but its square,
+/// and so the RMS, overflows.
+void require_finite(const FiniteCheck& check, const DifferenceStats& s);
 
 /// The percentile of `values` at fraction q in [0, 1]: the sorted values s_0..s_{n-1} linear between
 /// ranks, s at rank q (n - 1) (numpy.percentile's default "linear"). InputError for an empty series or
@@ -82,6 +87,9 @@ struct CompareResult {
   std::string reference;         ///< description of the reference, for messages
 };
 
+/// shift_m, correlation, grid_step_m, line_slope, line_offset_m, every x_m and difference_m, and the
+/// stats finite (finite.hpp); compare_scans checks its result with it.
+void require_finite(const FiniteCheck& check, const CompareResult& r);
 /// Aligns, subtracts and removes the line as CompareOptions says, and the statistics (docs/compare.md,
 /// "Alignment"). The measured scan and the reference are sampled by linear interpolation on one
 /// uniform grid of step h; the shift minimises their mean square difference (with a free offset) over
@@ -117,6 +125,9 @@ struct RelativeResult {
   std::vector<RelativeEntry> entries;    ///< one per fast scan, in order
 };
 
+/// Each entry's measured and predicted comparison (require_finite of CompareResult); slow_velocity_m_s
+/// and velocity_m_s are 0 when not given (null in JSON).
+void require_finite(const FiniteCheck& check, const RelativeResult& r);
 /// Each fast scan against the slow one with compare_scans; with velocities and a probe, the prediction:
 /// the slow profile as the true surface, simulated exactly (simulate, uniform motion) at v_i and at
 /// v_slow, the two indicated profiles compared with the same options. InputError naming

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/finite.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/signal.hpp"
 
@@ -56,6 +57,11 @@ struct CompensationResult {
   CompensationStatus status = CompensationStatus::ok;
   std::string message;              ///< what the status means for this record
 };
+
+/// lambda, noise_rms_m, signal_band_hz, coverage_factor, max_abs_band_m, rms_residual_m and every sample
+/// of z_m, band_m and residual_m finite (finite.hpp); compensate checks its result with it (a record of
+/// 1e200 m overflows its power spectrum).
+void require_finite(const FiniteCheck& check, const CompensationResult& r);
 
 /// Compensates the indicated record y (UniformSignal values [m], time step [s]) for the probe's
 /// dynamics. The band combines the noise propagated through the estimator and, when the probe carries

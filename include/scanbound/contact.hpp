@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/finite.hpp"
 #include "scanbound/motion.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
@@ -92,6 +93,10 @@ struct ContactResult {
 /// Event-driven simulation with free flight: exact per step in each phase (contact: the FOH
 /// discretization of simulate.hpp; flight: the closed form of u'' = -w_n^2 delta0 - 2 xi w_n u'), the
 /// switching instants found by bisection on the exact partial-step solution (to 1e-12 of a step).
+/// The scalars, every flight's times, positions and gap, and the kept series finite (finite.hpp);
+/// simulate_contact checks its result with it (a sine of 1e300 m overflows the contact force).
+/// steady_min_contact_force and liftoff_velocity (status ok) check their values the same way.
+void require_finite(const FiniteCheck& check, const ContactResult& r);
 [[nodiscard]] ContactResult simulate_contact(const Probe& p, const ContactModel& c, const Surface& s, const Motion& m,
                                              const ContactOptions& opt = {});
 

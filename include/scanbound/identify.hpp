@@ -35,6 +35,7 @@
 #include <string>
 
 #include "scanbound/error.hpp"
+#include "scanbound/finite.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/spectrum.hpp"
 
@@ -123,6 +124,11 @@ struct IdentifyResult {
   double model(double t_s) const;
 };
 
+/// With status ok (a probe model), the estimates natural_frequency_hz, damping_ratio, damped_frequency_hz,
+/// decay_rate_1_s, quality_factor, amplitude_m, offset_m and drift_m_s finite (finite.hpp). The other
+/// statuses carry NaN by design where there is no estimate, as do the uncertainties and snr_db where
+/// the fit cannot give them (null in JSON); they are not checked. identify_free_decay checks its result.
+void require_finite(const FiniteCheck& check, const IdentifyResult& r);
 /// Identifies the free decay in a uniformly sampled recording (UniformSignal values in m).
 /// InputError for a recording that cannot be analysed (see make_uniform_signal; the error names the
 /// UniformSignal field) or options that break their rules (naming the IdentifyOptions field, also for a

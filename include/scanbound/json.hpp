@@ -42,7 +42,9 @@ using PointFields = std::vector<std::pair<const char*, double Point::*>>;
 [[nodiscard]] const PointFields<SweepPoint>& sweep_point_fields();
 
 /// name, source, characteristics (natural_frequency_hz, damping_ratio, resonance_frequency_hz, ...),
-/// the physical parameters when known, and the standard uncertainties when given.
+/// the physical parameters when known, and the standard uncertainties when given; a [channels]
+/// calibration as channels: names, unit, coefficients (the reduced row n^T M), offset_m, and with a
+/// calibration matrix also matrix (its three rows x, y, z) and normal (the unit normal n).
 void to_json(nlohmann::json& j, const Probe& p);
 void to_json(nlohmann::json& j, const CurvePoint& c);
 void to_json(nlohmann::json& j, const Stage& s);

@@ -39,6 +39,7 @@
 #include "scanbound/contact.hpp"
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
+#include "scanbound/finite.hpp"
 #include "scanbound/motion.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
@@ -264,6 +265,12 @@ struct PlanResult {
   std::optional<CompensationPlan> compensation;
 };
 
+/// With status ok (a plan to use), scan_time_s, max_deviation_m and its position, the motion's x_m, t_s,
+/// v_m_s, a_m_s2 and e_m, and the segments finite (finite.hpp). An infeasible or not-converged plan
+/// keeps NaN by design where it has no value (scan_time_s, the infeasible_* of the other status), as do
+/// the compensation's uncompensated figures when that plan is not ok (null in JSON). plan_scan checks
+/// its result with it.
+void require_finite(const FiniteCheck& check, const PlanResult& r);
 /// Plans, verifies and compares. Invalid input throws InputError; infeasible problems are a status.
 [[nodiscard]] PlanResult plan_scan(const Probe& p, const Surface& s, const PlanInput& in);
 

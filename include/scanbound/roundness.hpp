@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/finite.hpp"
 #include "scanbound/probe.hpp"
 
 namespace scanbound {
@@ -141,6 +142,10 @@ struct RoundnessResult {
   ClosedProfile true_grid;                 ///< the true profile on the analysis grid [m]
   ClosedProfile indicated_grid;            ///< the steady-state indicated profile on that grid [m]
 };
+/// The circles, RONt values and dynamic errors (the filtered ones and the simulation's when present),
+/// the speeds, the simulation's figures and both grids' radii finite (finite.hpp); analyse_roundness
+/// checks its result with it.
+void require_finite(const FiniteCheck& check, const RoundnessResult& r);
 /// Checks the input (InputError naming RoundnessInput.<field>) and analyses the profile.
 [[nodiscard]] RoundnessResult analyse_roundness(const Probe& probe, const ClosedProfile& p, const RoundnessInput& in);
 
@@ -173,6 +178,8 @@ struct ClosedPlanResult {
   double settling_s = 0;                    ///< settling_time [s]
   double scan_time_s = 0;                   ///< run-up + settling + one revolution [s]
 };
+/// Every number finite (an infeasible plan's speed and times are 0); plan_closed_profile checks its result with it.
+void require_finite(const FiniteCheck& check, const ClosedPlanResult& r);
 [[nodiscard]] ClosedPlanResult plan_closed_profile(const Probe& probe, const ClosedProfile& p, const ClosedPlanInput& in);
 
 }  // namespace scanbound

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "scanbound/budget.hpp"
+#include "scanbound/finite.hpp"
 #include "scanbound/motion.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
@@ -117,6 +118,10 @@ struct SimulationResult {
 /// dt = min(T_n / 100, shortest_feature / v_max / 100) with T_n = 2 pi / w_n [s]; for a sampled
 /// profile the second term is sample spacing / v_max (one step per sample interval).
 [[nodiscard]] double choose_time_step(const Probe& p, const Surface& s, const Motion& m);
+/// rms_deviation_m first (finite only when every sample's e and its square are: one check for the
+/// series), then duration_s, time_step_s, max_abs_deviation_m and its position, local_cutoff_m, and the local
+/// estimate's figures when computed, finite (finite.hpp); simulate checks its result with it.
+void require_finite(const FiniteCheck& check, const SimulationResult& r);
 [[nodiscard]] SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m,
                           const SimulationOptions& opt = {});
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/finite.hpp"
 #include "scanbound/signal.hpp"  // the recordings analysed here (UniformSignal)
 
 namespace scanbound {
@@ -56,6 +57,10 @@ struct AmplitudeSpectrum {
   SpectralPeak dominant;             ///< the largest peak in [min_frequency_hz, max_frequency_hz]
 };
 
+/// The rates, every amplitude finite, and the dominant peak's frequency and amplitude when one was found
+/// (dominant.bin > 0; none in the band: NaN by design, null in JSON). NonFiniteResult otherwise
+/// (finite.hpp); amplitude_spectrum checks its result with it (a signal of 1e160 m overflows |X_k|^2).
+void require_finite(const FiniteCheck& check, const AmplitudeSpectrum& s);
 /// Amplitude spectrum of x sampled at time_step_s [s]. InputError if x has < 2 samples, non-finite
 /// values, dt <= 0 or zero_padding < 1.
 [[nodiscard]] AmplitudeSpectrum amplitude_spectrum(std::span<const double> x, double time_step_s,
@@ -85,6 +90,8 @@ struct PowerSpectralDensity {
   std::size_t segments = 0;
   std::size_t segment_length = 0;
 };
+/// bin_spacing_hz, every density value finite, and their sum sum_k P_k df (the total power JSON reports).
+void require_finite(const FiniteCheck& check, const PowerSpectralDensity& s);
 /// Welch: P_k = mean over segments of c_k |X_k|^2 / (f_s sum w^2), c_k = 2 (1 at DC, Nyquist), so
 /// sum_k P_k df = mean of sum (w x)^2 / sum w^2 (Parseval; the mean square for the rectangular window).
 [[nodiscard]] PowerSpectralDensity welch_psd(std::span<const double> x, double time_step_s, const WelchOptions& opt = {});
@@ -106,6 +113,9 @@ struct Spectrogram {
   double frequency_resolution_hz = 0;  ///< 1 / (L dt) [Hz]
   double at(std::size_t frame, std::size_t bin) const { return amplitude[frame * bins + bin]; }
 };
+/// segment_duration_s, hop_s, frequency_resolution_hz and every amplitude finite.
+void require_finite(const FiniteCheck& check, const Spectrogram& s);
+/// Each function checks its result with require_finite before it returns it.
 [[nodiscard]] Spectrogram spectrogram(std::span<const double> x, double time_step_s, double start_time_s = 0,
                         const StftOptions& opt = {});
 

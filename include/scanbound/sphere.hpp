@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/finite.hpp"
 #include "scanbound/probe.hpp"
 
 namespace scanbound {
@@ -95,6 +96,9 @@ struct SphereTestResult {
   std::vector<std::array<double, 3>> indicated_points_m;  ///< only with keep_points [m]
 };
 
+/// Every number of the test, its paths and its kept points finite (acceleration_m_s2 when given);
+/// sphere_test checks its result with it (finite.hpp).
+void require_finite(const FiniteCheck& check, const SphereTestResult& r);
 /// Validates the input (InputError naming SphereTestInput.<field>).
 void validate(const SphereTestInput& in);
 /// Predicts the test: simulates every path (simulate()), fits the least-squares sphere to all indicated
@@ -130,6 +134,9 @@ struct SpherePlanResult {
   int evaluations = 0;                 ///< simulated tests
   SphereTestResult test;               ///< the test at velocity_m_s (T <= MPE verified by it when ok)
 };
+/// velocity_m_s, allowable_velocity_m_s, time_optimal_velocity_m_s (inf by design without a run-up, null
+/// in JSON) and the test finite; plan_sphere_test checks its result with it.
+void require_finite(const FiniteCheck& check, const SpherePlanResult& r);
 /// The velocity limit is max_velocity_m_s, lowered to the largest whose run-up fits every partial path's
 /// free arc. Grid of log-spaced velocities from min to that limit, first one with T > MPE, bisection below it; then
 /// the velocity is the least of that, the machine limit and the velocity minimising tau (with a run-up

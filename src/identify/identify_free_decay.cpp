@@ -129,7 +129,22 @@ IdentifyResult identify_free_decay(const UniformSignal& recording, const Identif
   // 1. The recording.
   const Recording r = prepare_recording(recording);
   // 2. Starting frequencies; steps 3-5 from each.
-  return analyse_candidates(r, opt, starting_frequencies(r));
+  IdentifyResult out = analyse_candidates(r, opt, starting_frequencies(r));
+  require_finite(FiniteCheck("IdentifyResult",
+                             [&] {
+                               return fmt::format("the recording of {} samples at dt = {:g} s", recording.values.size(),
+                                                  recording.time_step_s);
+                             }),
+                 out);
+  return out;
+}
+
+void require_finite(const FiniteCheck& check, const IdentifyResult& r) {
+  if (r.status != IdentifyStatus::ok) return;
+  check("natural_frequency_hz", r.natural_frequency_hz)("damping_ratio", r.damping_ratio)(
+      "damped_frequency_hz", r.damped_frequency_hz)("decay_rate_1_s", r.decay_rate_1_s)(
+      "quality_factor", r.quality_factor)("amplitude_m", r.amplitude_m)("offset_m", r.offset_m)("drift_m_s",
+                                                                                                r.drift_m_s);
 }
 
 Probe identified_probe(const IdentifyResult& r, const std::string& name) {

@@ -166,7 +166,8 @@ void check_contact(const Probe& p, PlanResult& r, PlanResult::ContactCheck c) {
 
 }  // namespace
 
-PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in) {
+namespace {
+PlanResult plan_with_extensions(const Probe& p, const Surface& surface, const PlanInput& in) {
   validate(p);
   validate(in);
   if (!in.uncertainty && !in.min_contact_force_n && !in.compensation) return plan_scan_nominal(p, surface, in);
@@ -210,6 +211,32 @@ PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in
   }
   r.tolerance_m = Te;  // what the verified max |e| is held to
   return r;
+}
+}  // namespace
+
+PlanResult plan_scan(const Probe& p, const Surface& surface, const PlanInput& in) {
+  PlanResult r = plan_with_extensions(p, surface, in);
+  require_finite(FiniteCheck("PlanResult",
+                             [&] {
+                               return fmt::format("the surface {} at PlanInput.tolerance_m = {} (probe {})",
+                                                  surface.description(), q_len(in.tolerance_m), p.name);
+                             }),
+                 r);
+  return r;
+}
+
+void require_finite(const FiniteCheck& check, const PlanResult& r) {
+  if (r.status != PlanStatus::ok) return;
+  check("scan_time_s", r.scan_time_s)("max_deviation_m", r.max_deviation_m)("max_deviation_position_m",
+                                                                            r.max_deviation_position_m);
+  check.series("x_m", r.x_m)
+      .series("t_s", r.t_s)
+      .series("v_m_s", r.v_m_s)
+      .series("a_m_s2", r.a_m_s2)
+      .series("e_m", r.e_m);
+  for (std::size_t i = 0; i < r.segments.size(); ++i)
+    check.nested(fmt::format("segments[{}]", i))("from_m", r.segments[i].from_m)("to_m", r.segments[i].to_m)(
+        "max_velocity_m_s", r.segments[i].max_velocity_m_s);
 }
 
 }  // namespace scanbound

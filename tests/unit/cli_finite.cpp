@@ -3,8 +3,12 @@
 // exit 2 naming the result and the flags; nothing is written or replaced in either case.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "support.hpp"
 
@@ -82,4 +86,77 @@ TEST(CliFinite, CoarseGridOnASmoothSurfaceNamesTheGridNotAStep) {
   EXPECT_EQ(r.out.find("steps by"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("the surface is continuous at x = 60"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("give --grid-points >= "), std::string::npos) << r.out;
+}
+
+namespace {
+
+// CSV text of a sine z = A sin(2 pi f t) sampled at fs, n samples: header "t_s,z_m".
+std::string finite_sine_csv(double amplitude_m, double f_hz, double fs_hz, int n, const char* header = "t_s,z_m") {
+  std::string s = std::string(header) + "\n";
+  for (int j = 0; j < n; ++j)
+    s += fmt::format("{},{:.9e}\n", j / fs_hz, amplitude_m * std::sin(2 * 3.141592653589793 * f_hz * j / fs_hz));
+  return s;
+}
+
+}  // namespace
+
+// Every command's result is checked where the library makes it (one require_finite per result type,
+// finite.hpp): valid inputs whose arithmetic overflows are exit 2 naming the result's field, with
+// nothing printed on stdout and no -o file written or replaced (an existing one is kept).
+//  - spectrum: a 1e160 m sine; |X_k| ~ A n / 4 = 1.3e163 at its bin, |X_k|^2 overflows (the amplitude,
+//    the Welch density and the spectrogram all square it);
+//  - compare: heights of +-1e300 m; the mean of d is finite, d^2 = 1e600 overflows the RMS;
+//  - compensate: a 1e200 m record; its periodogram (|Y_k|^2 ~ 1e400) overflows the noise floor;
+//  - contact: a 1e307 m sine; A |H - 1| / delta0 (~1e311) overflows the steady force and the flight's gap;
+//  - roundness: R_0 = 1e300 m at 1e300 rpm; the tangential velocity Omega R_0 = 1e299 x 1e300 overflows.
+TEST(CliFinite, EachCommandRefusesAResultThatOverflowsAndWritesNothing) {
+  const auto dir = scanbound::test::temp_dir("cli-finite-commands");
+  const fs::path rec = dir / "rec.csv", big = dir / "big.csv", ref = dir / "ref.csv", cmp = dir / "cmp.csv",
+                 probe = dir / "force.toml";
+  write_text(rec, finite_sine_csv(1e160, 50, 1000, 512));
+  std::string b = "x_mm,z_m\n", r = "x_mm,z_um\n";
+  for (int j = 0; j < 64; ++j) {
+    b += fmt::format("{},{}\n", 0.1 * j, j % 2 ? "1e300" : "-1e300");
+    r += fmt::format("{},{:.6f}\n", 0.1 * j, std::sin(j / 3.0));
+  }
+  write_text(big, b);
+  write_text(ref, r);
+  write_text(cmp, finite_sine_csv(1e200, 30, 10000, 1024));
+  write_text(probe,
+             "measuring_force = \"0.1N\"\npreload_deflection = \"80um\"\n[modal]\nnatural_frequency = \"160Hz\"\n"
+             "damping_ratio = 0.02\n");
+  const std::vector<std::string> not_finite = {"is not finite", "overflowed"};
+  auto with = [&](std::vector<std::string> v) {
+    v.insert(v.end(), not_finite.begin(), not_finite.end());
+    return v;
+  };
+  expect_refused_and_nothing_written("spectrum", "spectrum " + quote(rec), ".csv",
+                                     with({"AmplitudeSpectrum.amplitude[", "512 samples", "1e+160"}));
+  expect_refused_and_nothing_written("spectrum-json", "spectrum --json " + quote(rec), ".csv",
+                                     with({"AmplitudeSpectrum."}));
+  expect_refused_and_nothing_written("spectrum-psd", "spectrum --psd " + quote(rec), ".csv",
+                                     with({"AmplitudeSpectrum."}));
+  expect_refused_and_nothing_written(
+      "spectrum-sweep", "spectrum --sweep --amplitude 1e200m --spacing 2mm --velocities 10mm/s:30mm/s --points 2",
+      ".csv", with({"SimulationResult.rms_deviation_m"}));
+  expect_refused_and_nothing_written("compare", "compare " + quote(big) + " " + quote(ref), ".csv",
+                                     with({"DifferenceStats.rms_m 'inf'"}));
+  expect_refused_and_nothing_written("compare-json", "compare --json --no-align " + quote(big) + " " + quote(ref),
+                                     ".csv", with({"DifferenceStats.rms_m 'inf'"}));
+  expect_refused_and_nothing_written("compensate", "compensate " + quote(cmp), ".csv",
+                                     with({"CompensationResult.", "1024 samples"}));
+  expect_refused_and_nothing_written(
+      "contact", "contact --probe " + quote(probe) + " --amplitude 1e307m --spacing 2mm --velocity 30mm/s", ".csv",
+      with({"ContactResult.", "sine, amplitude 1e+307 m"}));
+  expect_refused_and_nothing_written(
+      "roundness",
+      "roundness --surface roundness:radius=1e300m,harmonics=2:1um --motion rotation:speed=1e300rpm "
+      "--no-simulate",
+      ".csv", with({"RoundnessResult.tangential_velocity_m_s 'inf'", "--motion"}));
+  // sphere and accel simulate each path or acceleration: the simulation's own check refuses them.
+  expect_refused_and_nothing_written("sphere", "sphere --velocity 1e200m/s --time-step 1ms", ".csv",
+                                     with({"SimulationResult.rms_deviation_m", "sphere path"}));
+  expect_refused_and_nothing_written("accel",
+                                     "accel --amplitude 1e200m --spacing 2mm --velocity 60mm/s --acceleration 50mm/s^2",
+                                     ".csv", with({"SimulationResult.rms_deviation_m"}));
 }

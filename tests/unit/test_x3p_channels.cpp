@@ -4,6 +4,7 @@
 
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
+#include "scanbound/json.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/signal.hpp"
 
@@ -73,6 +74,36 @@ TEST(ChannelMatrix, MalformedMatrixOrNormalIsAnErrorNamingTheKey) {
   EXPECT_NE(message("coefficients = [[1, 2], [3, 4], [5, 6]]\nnormal = [0, 1]\n").find("channels.normal"), std::string::npos);
   EXPECT_NE(message("coefficients = [1, 2]\nnormal = [0, 0, 1]\n").find("applies to a calibration matrix only"),
             std::string::npos);
+}
+
+// The probe's JSON (probe --json, and every command's "probe" part) carries the calibration as the file
+// gave it: the matrix's three rows and the normal (normalized: [0, 3, 4] / 5), next to the reduced row
+// n^T M worked by hand above, (1.6e-6, 5e-6, 8e-7).
+TEST(ChannelMatrix, JsonPrintsTheMatrixAndTheNormalBesideTheReducedRow) {
+  const nlohmann::json j = parse_probe_toml(channel_matrix_probe("normal = [0, 3, 4]\n"));
+  const auto& c = j.at("channels");
+  const std::vector<std::vector<double>> M = {{1e-5, 0, -2e-6}, {0, 3e-6, 0}, {2e-6, 4e-6, 1e-6}};
+  EXPECT_EQ(c.at("matrix").get<std::vector<std::vector<double>>>(), M);
+  const auto n = c.at("normal").get<std::vector<double>>();
+  ASSERT_EQ(n.size(), 3u);
+  EXPECT_EQ(n[0], 0);
+  EXPECT_NEAR(n[1], 0.6, 1e-15);
+  EXPECT_NEAR(n[2], 0.8, 1e-15);
+  const auto row = c.at("coefficients").get<std::vector<double>>();
+  ASSERT_EQ(row.size(), 3u);
+  EXPECT_NEAR(row[0], 1.6e-6, 1e-21);
+  EXPECT_NEAR(row[1], 5e-6, 1e-21);
+  EXPECT_NEAR(row[2], 8e-7, 1e-21);
+  EXPECT_EQ(c.at("names"), nlohmann::json({"B", "D", "F"}));
+  EXPECT_NEAR(c.at("offset_m").get<double>(), 1e-7, 1e-22);
+  // Without `normal` the default z is printed; a one-row calibration has neither key.
+  const nlohmann::json z = parse_probe_toml(channel_matrix_probe(""));
+  EXPECT_EQ(z.at("channels").at("normal").get<std::vector<double>>(), (std::vector<double>{0, 0, 1}));
+  const nlohmann::json one = parse_probe_toml(
+      "[modal]\nnatural_frequency = \"144 Hz\"\ndamping_ratio = 0.02\n"
+      "[channels]\nnames = [\"B\", \"D\"]\nunit = \"V\"\ncoefficients = [1e-5, 2e-6]\n");
+  EXPECT_FALSE(one.at("channels").contains("matrix"));
+  EXPECT_FALSE(one.at("channels").contains("normal"));
 }
 
 }  // namespace
