@@ -39,8 +39,10 @@ struct CommandRegistration {
   CommandRegistration(int order, CommandSetup setup);
 };
 
-// Prints a JSON object on stdout (one line-terminated document).
+// Prints a JSON object on stdout (one line-terminated document), after check_json_finite.
 void print_json(const nlohmann::json& j);
+// NonFiniteResult for a number in j that is not finite, named by its key path ("points[3].form_deviation_m").
+void check_json_finite(const nlohmann::json& j);
 
 // Adds an option that takes a quantity with units; the value is parsed (and checked) when the
 // command runs via parse_quantity, so the message names the option.

@@ -61,10 +61,31 @@ void write_series_csv(const std::string& path, const std::vector<std::string>& h
   for (std::size_t c = 0; c < columns.size(); ++c) {
     const std::vector<double>& col = *columns[c];
     for (std::size_t r = 0; r < col.size(); ++r)
-      require_finite_result(col[r], fmt::format("-o column {} at row {}", c < header.size() ? header[c] : "?", r + 1),
-                            [] { return std::string("these inputs"); });
+      if (!std::isfinite(col[r]))
+        require_finite_result(col[r], fmt::format("-o column {} at row {}", c < header.size() ? header[c] : "?", r + 1),
+                              [] { return std::string("these inputs"); });
   }
   write_csv_atomic(path, header, columns);
+}
+
+void finish_command(const GlobalOptions& g, const CommandOutputs& out) {
+  const bool plot = !g.plot.empty() && out.figure, csv = !g.output.empty() && out.csv;
+  nlohmann::json j;
+  if (g.json) {
+    j = out.json();
+    if (!g.output.empty() && !out.output_key.empty()) j[out.output_key] = g.output;
+    if (plot) j["plot_file"] = g.plot;
+    check_json_finite(j);
+  }
+  if (plot) out.figure();
+  if (csv) out.csv();
+  if (g.json) {
+    print_json(j);
+    return;
+  }
+  out.text();
+  if (csv) fmt::print("  {}written to {}\n", out.output_what.empty() ? "" : out.output_what + " ", g.output);
+  if (plot) fmt::print("  figure written to {}\n", g.plot);
 }
 
 double amplitude_option(const std::string& amplitude, const std::string& peak_to_valley) {

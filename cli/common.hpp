@@ -3,10 +3,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <optional>
-#include <utility>
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "command.hpp"
@@ -105,6 +106,20 @@ void check_output_path(const std::string& path, const std::string& option,
 // Writes series columns (header cells carry their units, values SI) to `path` atomically.
 void write_series_csv(const std::string& path, const std::vector<std::string>& header,
                       const std::vector<const std::vector<double>*>& columns);
+
+// The end of a command that draws a figure (--plot), writes a CSV (-o) and prints JSON (--json) or
+// text (compare, contact, spectrum). In this order: the JSON is made and checked finite (a refused
+// result writes nothing), the figure is rendered, the CSV written, and the JSON printed, or the text
+// followed by a line per file written ("  difference written to F", "  figure written to F").
+struct CommandOutputs {
+  std::function<void()> figure;          // renders --plot; empty = the command draws none
+  std::function<void()> csv;             // writes -o
+  std::function<nlohmann::json()> json;  // the JSON object, without the file keys
+  std::function<void()> text;            // the text, without the file lines
+  std::string output_key;                // the JSON key naming the -o file ("" = none)
+  std::string output_what;               // what -o holds, for its line ("" = "  written to F")
+};
+void finish_command(const GlobalOptions& g, const CommandOutputs& out);
 
 // Rows of result structs as CSV, one column per member of the json part's shared table
 // (json.hpp curve_point_fields, ...), so a column and its JSON key are the same name.

@@ -131,24 +131,32 @@ void run_pair(const GlobalOptions& g, const CompareCliOptions& o) {
   const CompareResult r = with_fields(flags, [&] { return compare_scans(in); });
 
   // The figure is built before -o is written, so a figure that cannot be drawn leaves no output.
-  if (!g.plot.empty())
-    plot::render(plot::compare_figure(r, fmt::format("{} against {}", o.files[0], o.files[1])), g.plot, {g.keep_plot_script});
-  if (!g.output.empty()) write_series_csv(g.output, {"x_m", "difference_m"}, {&r.x_m, &r.difference_m});
-  if (g.json) {
-    nlohmann::json j = r;
-    j["measured"] = o.files[0];
-    if (!o.subtract.empty()) j["subtract"] = o.subtract;
-    if (!g.output.empty()) j["output_file"] = g.output;
-    if (!g.plot.empty()) j["plot_file"] = g.plot;
-    print_json(j);
-    return;
-  }
-  fmt::print("{} against {} ({}):\n", o.files[0], o.files[1], r.reference);
-  fmt::print("{}", compare_alignment_text(r));
-  fmt::print("  difference d = measured - reference{}:\n", r.subtracted ? " - systematic map" : "");
-  fmt::print("{}", compare_stats_text(r.stats));
-  if (!g.output.empty()) fmt::print("  difference written to {}\n", g.output);
-  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
+  finish_command(g, {.figure =
+                         [&] {
+                           plot::render(plot::compare_figure(r, fmt::format("{} against {}", o.files[0], o.files[1])),
+                                        g.plot, {g.keep_plot_script});
+                         },
+                     .csv =
+                         [&] {
+                           write_series_csv(g.output, {"x_m", "difference_m"}, {&r.x_m, &r.difference_m});
+                         },
+                     .json =
+                         [&] {
+                           nlohmann::json j = r;
+                           j["measured"] = o.files[0];
+                           if (!o.subtract.empty()) j["subtract"] = o.subtract;
+                           return j;
+                         },
+                     .text =
+                         [&] {
+                           fmt::print("{} against {} ({}):\n", o.files[0], o.files[1], r.reference);
+                           fmt::print("{}", compare_alignment_text(r));
+                           fmt::print("  difference d = measured - reference{}:\n",
+                                      r.subtracted ? " - systematic map" : "");
+                           fmt::print("{}", compare_stats_text(r.stats));
+                         },
+                     .output_key = "output_file",
+                     .output_what = "difference"});
 }
 
 std::vector<double> compare_velocities(const std::string& text) {
@@ -193,10 +201,7 @@ void run_relative(const GlobalOptions& g, const CompareCliOptions& o) {
     flags.push_back({fmt::format("RelativeInput.fast[{}]", i - 1), fmt::format("FAST{}", i), o.files[i]});
   const RelativeResult r = with_fields(flags, [&] { return relative_deviation(in); });
 
-  if (!g.plot.empty())
-    plot::render(plot::relative_figure(r, in.names, fmt::format("Relative deviation against {}", o.files[0])), g.plot,
-                 {g.keep_plot_script});
-  if (!g.output.empty()) {
+  const auto csv = [&] {
     std::vector<double> scan, predicted, x, d;
     for (std::size_t i = 0; i < r.entries.size(); ++i) {
       const auto add = [&](const CompareResult& c, double pred) {
@@ -211,31 +216,40 @@ void run_relative(const GlobalOptions& g, const CompareCliOptions& o) {
       if (r.entries[i].predicted) add(*r.entries[i].predicted, 1);
     }
     write_series_csv(g.output, {"scan_1", "predicted_1", "x_m", "difference_m"}, {&scan, &predicted, &x, &d});
-  }
-  if (g.json) {
+  };
+  const auto json = [&] {
     nlohmann::json j = r;
     j["slow"] = o.files[0];
     for (std::size_t i = 0; i < r.entries.size(); ++i) j["entries"][i]["file"] = o.files[i + 1];
     j["probe"] = probe_given ? nlohmann::json(probe.name) : nlohmann::json(nullptr);
-    if (!g.output.empty()) j["output_file"] = g.output;
-    if (!g.plot.empty()) j["plot_file"] = g.plot;
-    print_json(j);
-    return;
-  }
-  fmt::print("relative deviation against the slow scan {}{}:\n", o.files[0],
-             r.slow_velocity_m_s > 0 ? " at " + format_quantity(r.slow_velocity_m_s, Quantity::velocity) : "");
-  for (std::size_t i = 0; i < r.entries.size(); ++i) {
-    const auto& e = r.entries[i];
-    fmt::print("  {}{}:\n", o.files[i + 1], e.velocity_m_s > 0 ? " at " + format_quantity(e.velocity_m_s, Quantity::velocity) : "");
-    fmt::print("{}", compare_alignment_text(e.measured));
-    fmt::print("{}", compare_stats_text(e.measured.stats));
-    if (e.predicted) {
-      fmt::print("    model (probe {}), the slow scan simulated at both velocities:\n", probe.name);
-      fmt::print("{}", compare_stats_text(e.predicted->stats));
+    return j;
+  };
+  const auto text = [&] {
+    fmt::print("relative deviation against the slow scan {}{}:\n", o.files[0],
+               r.slow_velocity_m_s > 0 ? " at " + format_quantity(r.slow_velocity_m_s, Quantity::velocity) : "");
+    for (std::size_t i = 0; i < r.entries.size(); ++i) {
+      const auto& e = r.entries[i];
+      fmt::print("  {}{}:\n", o.files[i + 1],
+                 e.velocity_m_s > 0 ? " at " + format_quantity(e.velocity_m_s, Quantity::velocity) : "");
+      fmt::print("{}", compare_alignment_text(e.measured));
+      fmt::print("{}", compare_stats_text(e.measured.stats));
+      if (e.predicted) {
+        fmt::print("    model (probe {}), the slow scan simulated at both velocities:\n", probe.name);
+        fmt::print("{}", compare_stats_text(e.predicted->stats));
+      }
     }
-  }
-  if (!g.output.empty()) fmt::print("  differences written to {}\n", g.output);
-  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
+  };
+  finish_command(g, {.figure =
+                         [&] {
+                           plot::render(plot::relative_figure(r, in.names,
+                                                              fmt::format("Relative deviation against {}", o.files[0])),
+                                        g.plot, {g.keep_plot_script});
+                         },
+                     .csv = csv,
+                     .json = json,
+                     .text = text,
+                     .output_key = "output_file",
+                     .output_what = "differences"});
 }
 
 void run(const GlobalOptions& g, const CompareCliOptions& o) {

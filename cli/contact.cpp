@@ -64,12 +64,7 @@ void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
       steady_pos = steady_min_force_position(p, l, v);
     }
   }
-  if (!g.output.empty()) {
-    const auto& S = r.series;
-    write_series_csv(g.output, {"t_s", "x_m", "z_true_m", "z_indicated_m", "force_N"},
-                     {&S.t, &S.x, &S.z, &S.u, &S.force});
-  }
-  if (g.json) {
+  const auto json = [&] {
     nlohmann::json j = r;
     j["probe"] = p.name;
     j["surface"] = s.description();
@@ -84,40 +79,51 @@ void contact_run(GlobalOptions& g, const ContactCliOptions& o) {
         j["steady_min_force_position_m"] = json_number(steady_pos);
       }
     }
-    if (!g.output.empty()) j["series_file"] = g.output;
-    print_json(j);
-    return;
-  }
-  fmt::print("contact force: probe {}, F0 = {}, preload deflection {}\n  surface {}\n  motion  {}\n", p.name,
-             format_quantity(c.measuring_force_n, Quantity::force), format_quantity(c.preload_deflection_m, Quantity::length),
-             s.description(), m.description());
-  if (sine) {
-    if (lift.status == LiftoffStatus::ok)
-      fmt::print("  lift-off velocity on this sine (steady state, closed form): {}\n",
-                 format_quantity(lift.velocity_m_s, Quantity::velocity));
-    else
-      fmt::print("  lift-off velocity on this sine: never (A|H - 1| stays below the preload deflection)\n");
-    if (v > 0)
-      fmt::print("  steady-state minimum force at {}: {} at x = {} within each period\n",
-                 format_quantity(v, Quantity::velocity), format_quantity(steady_force, Quantity::force),
-                 format_quantity(steady_pos, Quantity::length));
-  }
-  fmt::print("  simulated from rest: minimum contact force {} at x = {} (t = {})\n",
-             format_quantity(r.min_contact_force_n, Quantity::force), format_quantity(r.min_force_position_m, Quantity::length),
-             format_quantity(r.min_force_time_s, Quantity::time));
-  if (r.flights.empty()) {
-    fmt::print("  status in_contact: the tip stays on the surface\n");
-  } else {
-    fmt::print("  status lifted_off (exit code 3): {} flight(s); the readings there are not the surface\n", r.flights.size());
-    const std::size_t shown = std::min<std::size_t>(r.flights.size(), 10);
-    for (std::size_t i = 0; i < shown; ++i) {
-      const auto& f = r.flights[i];
-      fmt::print("    x = {} .. {}{}, max gap {}\n", format_quantity(f.start_position_m, Quantity::length),
-                 format_quantity(f.end_position_m, Quantity::length), f.landed ? "" : " (scan ended in flight)",
-                 format_quantity(f.max_gap_m, Quantity::length));
+    return j;
+  };
+  const auto text = [&] {
+    fmt::print("contact force: probe {}, F0 = {}, preload deflection {}\n  surface {}\n  motion  {}\n", p.name,
+               format_quantity(c.measuring_force_n, Quantity::force),
+               format_quantity(c.preload_deflection_m, Quantity::length), s.description(), m.description());
+    if (sine) {
+      if (lift.status == LiftoffStatus::ok)
+        fmt::print("  lift-off velocity on this sine (steady state, closed form): {}\n",
+                   format_quantity(lift.velocity_m_s, Quantity::velocity));
+      else
+        fmt::print("  lift-off velocity on this sine: never (A|H - 1| stays below the preload deflection)\n");
+      if (v > 0)
+        fmt::print("  steady-state minimum force at {}: {} at x = {} within each period\n",
+                   format_quantity(v, Quantity::velocity), format_quantity(steady_force, Quantity::force),
+                   format_quantity(steady_pos, Quantity::length));
     }
-  }
-  if (!g.output.empty()) fmt::print("  series written to {}\n", g.output);
+    fmt::print("  simulated from rest: minimum contact force {} at x = {} (t = {})\n",
+               format_quantity(r.min_contact_force_n, Quantity::force),
+               format_quantity(r.min_force_position_m, Quantity::length),
+               format_quantity(r.min_force_time_s, Quantity::time));
+    if (r.flights.empty()) {
+      fmt::print("  status in_contact: the tip stays on the surface\n");
+    } else {
+      fmt::print("  status lifted_off (exit code 3): {} flight(s); the readings there are not the surface\n",
+                 r.flights.size());
+      const std::size_t shown = std::min<std::size_t>(r.flights.size(), 10);
+      for (std::size_t i = 0; i < shown; ++i) {
+        const auto& f = r.flights[i];
+        fmt::print("    x = {} .. {}{}, max gap {}\n", format_quantity(f.start_position_m, Quantity::length),
+                   format_quantity(f.end_position_m, Quantity::length), f.landed ? "" : " (scan ended in flight)",
+                   format_quantity(f.max_gap_m, Quantity::length));
+      }
+    }
+  };
+  finish_command(g, {.csv =
+                         [&] {
+                           const auto& S = r.series;
+                           write_series_csv(g.output, {"t_s", "x_m", "z_true_m", "z_indicated_m", "force_N"},
+                                            {&S.t, &S.x, &S.z, &S.u, &S.force});
+                         },
+                     .json = json,
+                     .text = text,
+                     .output_key = "series_file",
+                     .output_what = "series"});
 }
 
 const CommandRegistration reg_contact(45, [](CLI::App& app, GlobalOptions& g) {

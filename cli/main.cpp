@@ -60,8 +60,10 @@ void require_finite_json(const nlohmann::json& j, const std::string& path) {
 }
 }  // namespace
 
+void check_json_finite(const nlohmann::json& j) { require_finite_json(j, ""); }
+
 void print_json(const nlohmann::json& j) {
-  require_finite_json(j, "");
+  check_json_finite(j);
   std::cout << j.dump(2) << '\n';
 }
 

@@ -163,78 +163,82 @@ void run_sweep(const GlobalOptions& g, const SpectrumCliOptions& o) {
   const SweepResult r = spectrum_sweep(p, in);
   progress.finish();
 
-  if (!g.output.empty()) {
-    write_points_csv<SweepPoint>(g.output, r.points, sweep_point_fields());
-  }
-  if (!g.plot.empty())
-    plot::render(plot::sweep_figure(p, in, r,
-                                    fmt::format("Spectrum against velocity: probe {}, sine A = {}, l = {}", p.name,
-                                                format_quantity(in.amplitude_m, Quantity::length),
-                                                format_quantity(in.spacing_m, Quantity::length))),
-                 g.plot, {g.keep_plot_script});
-  if (g.json) {
-    nlohmann::json j = r;
-    j["probe"] = p.name;
-    j["surface_amplitude_m"] = in.amplitude_m;
-    j["spacing_m"] = in.spacing_m;
-    j["periods"] = in.periods;
-    j["window"] = to_string(in.window);
-    if (!g.plot.empty()) j["plot_file"] = g.plot;
-    print_json(j);
-    return;
-  }
-  fmt::print("spectrum against velocity: probe {}, sine A = {}, l = {} ({} periods analysed per velocity, {} window)\n",
-             p.name, format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length),
-             in.periods, to_string(in.window));
-  if (std::isfinite(r.resonance_velocity_m_s))
-    fmt::print("  resonance velocity {}\n", format_quantity(r.resonance_velocity_m_s, Quantity::velocity));
-  fmt::print("  {:>12} {:>12} {:>12} {:>14} {:>14} {:>14}\n", "v", "v/l [Hz]", "f_dom [Hz]", "A_dom", "A|H|", "e_dom");
-  for (const auto& pt : r.points)
-    fmt::print("  {:>12} {:>12.6g} {:>12.6g} {:>14} {:>14} {:>14}\n", format_quantity(pt.velocity_m_s, Quantity::velocity),
-               pt.excitation_frequency_hz, pt.dominant_frequency_hz, format_quantity(pt.dominant_amplitude_m, Quantity::length),
-               format_quantity(pt.steady_amplitude_m, Quantity::length),
-               format_quantity(pt.deviation_dominant_amplitude_m, Quantity::length));
-  if (!g.output.empty()) fmt::print("  points written to {}\n", g.output);
-  if (!g.plot.empty()) fmt::print("  figure written to {}\n", g.plot);
+  finish_command(
+      g, {.figure =
+              [&] {
+                plot::render(plot::sweep_figure(p, in, r,
+                                                fmt::format("Spectrum against velocity: probe {}, sine A = {}, l = {}",
+                                                            p.name, format_quantity(in.amplitude_m, Quantity::length),
+                                                            format_quantity(in.spacing_m, Quantity::length))),
+                             g.plot, {g.keep_plot_script});
+              },
+          .csv = [&] { write_points_csv<SweepPoint>(g.output, r.points, sweep_point_fields()); },
+          .json =
+              [&] {
+                nlohmann::json j = r;
+                j["probe"] = p.name;
+                j["surface_amplitude_m"] = in.amplitude_m;
+                j["spacing_m"] = in.spacing_m;
+                j["periods"] = in.periods;
+                j["window"] = to_string(in.window);
+                return j;
+              },
+          .text =
+              [&] {
+                fmt::print(
+                    "spectrum against velocity: probe {}, sine A = {}, l = {} ({} periods analysed per velocity, {} "
+                    "window)\n",
+                    p.name, format_quantity(in.amplitude_m, Quantity::length),
+                    format_quantity(in.spacing_m, Quantity::length), in.periods, to_string(in.window));
+                if (std::isfinite(r.resonance_velocity_m_s))
+                  fmt::print("  resonance velocity {}\n",
+                             format_quantity(r.resonance_velocity_m_s, Quantity::velocity));
+                fmt::print("  {:>12} {:>12} {:>12} {:>14} {:>14} {:>14}\n", "v", "v/l [Hz]", "f_dom [Hz]", "A_dom",
+                           "A|H|", "e_dom");
+                for (const auto& pt : r.points)
+                  fmt::print("  {:>12} {:>12.6g} {:>12.6g} {:>14} {:>14} {:>14}\n",
+                             format_quantity(pt.velocity_m_s, Quantity::velocity), pt.excitation_frequency_hz,
+                             pt.dominant_frequency_hz, format_quantity(pt.dominant_amplitude_m, Quantity::length),
+                             format_quantity(pt.steady_amplitude_m, Quantity::length),
+                             format_quantity(pt.deviation_dominant_amplitude_m, Quantity::length));
+              },
+          .output_what = "points"});
 }
 
-// --psd: the Welch density into j["psd"], its figure and its CSV.
-void welch_part(const GlobalOptions& g, const SpectrumCliOptions& o, const Signal& sig, Window window, double overlap,
-                nlohmann::json& j, plot::Figure& fig) {
+// --psd: the Welch density into psd and j["psd"], and its figure; returns the text line.
+std::string welch_part(const GlobalOptions& g, const SpectrumCliOptions& o, const Signal& sig, Window window,
+                       double overlap, nlohmann::json& j, plot::Figure& fig, PowerSpectralDensity& psd) {
   const UniformSignal& s = sig.s;
   const double dt = s.time_step_s;
-  const bool plot = !g.plot.empty();
   WelchOptions wo;
   wo.window = window;
   wo.overlap = overlap;
   wo.remove_mean = !o.keep_mean;
   wo.segment_length = segment_samples(o, s, 256);
-  const PowerSpectralDensity psd = welch_psd(s.values, dt, wo);
+  psd = welch_psd(s.values, dt, wo);
   j["psd"] = psd;
   j["psd"]["segment_duration_s"] = dt * static_cast<double>(psd.segment_length);
   j["psd"]["overlap"] = overlap;
-  if (plot) fig = plot::psd_figure(psd, "Power spectral density of " + sig.source, sig.label);
-  if (!g.output.empty()) write_series_csv(g.output, {"frequency_hz", "psd_m2_Hz"}, {&psd.frequency_hz, &psd.psd});
-  if (!g.json)
-    fmt::print("Welch PSD of {}: {} segments of {} ({} samples, {} window, overlap {}), total power {} rms\n",
-               sig.source, psd.segments, format_quantity(dt * static_cast<double>(psd.segment_length), Quantity::time),
-               psd.segment_length, to_string(window), overlap, format_quantity(j["psd"]["rms_m"].get<double>(), Quantity::length));
+  if (!g.plot.empty()) fig = plot::psd_figure(psd, "Power spectral density of " + sig.source, sig.label);
+  return fmt::format("Welch PSD of {}: {} segments of {} ({} samples, {} window, overlap {}), total power {} rms\n",
+                     sig.source, psd.segments,
+                     format_quantity(dt * static_cast<double>(psd.segment_length), Quantity::time), psd.segment_length,
+                     to_string(window), overlap, format_quantity(j["psd"]["rms_m"].get<double>(), Quantity::length));
 }
 
-// --spectrogram: the STFT into j["spectrogram"] (with the ridge of dominant frequencies), its figure
-// and its CSV.
-void spectrogram_part(const GlobalOptions& g, const SpectrumCliOptions& o, const Signal& sig, Window window,
-                      double overlap, double pad, nlohmann::json& j, plot::Figure& fig) {
+// --spectrogram: the STFT into sg and j["spectrogram"] (with the ridge of dominant frequencies), and its
+// figure; returns the text line.
+std::string spectrogram_part(const GlobalOptions& g, const SpectrumCliOptions& o, const Signal& sig, Window window,
+                             double overlap, double pad, nlohmann::json& j, plot::Figure& fig, Spectrogram& sg) {
   const UniformSignal& s = sig.s;
   const double dt = s.time_step_s;
-  const bool plot = !g.plot.empty();
   StftOptions st;
   st.window = window;
   st.overlap = overlap;
   st.zero_padding = pad;
   st.remove_mean = !o.keep_mean;
   st.segment_length = segment_samples(o, s, default_spectrogram_segment(s.values.size()));
-  const Spectrogram sg = spectrogram(s.values, dt, s.start_time_s, st);
+  sg = spectrogram(s.values, dt, s.start_time_s, st);
   nlohmann::json ridge = nlohmann::json::array();
   for (std::size_t f = 0; f < sg.frames; ++f) {
     std::size_t best = 1;
@@ -245,23 +249,24 @@ void spectrogram_part(const GlobalOptions& g, const SpectrumCliOptions& o, const
   j["spectrogram"] = sg;
   j["spectrogram"]["overlap"] = overlap;
   j["spectrogram"]["ridge"] = ridge;
-  if (plot) fig = plot::spectrogram_figure(sg, "Spectrogram of " + sig.source);
-  if (!g.output.empty()) {
-    std::vector<double> tt, ff, aa;
-    tt.reserve(sg.amplitude.size());
-    ff.reserve(sg.amplitude.size());
-    for (std::size_t f = 0; f < sg.frames; ++f)
-      for (std::size_t k = 0; k < sg.bins; ++k) {
-        tt.push_back(sg.time_s[f]);
-        ff.push_back(sg.frequency_hz[k]);
-      }
-    aa = sg.amplitude;
-    write_series_csv(g.output, {"t_s", "frequency_hz", "spectral_amplitude_m"}, {&tt, &ff, &aa});
-  }
-  if (!g.json)
-    fmt::print("spectrogram of {}: {} frames of {} every {} ({} window), resolution {:.6g} Hz\n", sig.source, sg.frames,
-               format_quantity(sg.segment_duration_s, Quantity::time), format_quantity(sg.hop_s, Quantity::time),
-               to_string(window), sg.frequency_resolution_hz);
+  if (!g.plot.empty()) fig = plot::spectrogram_figure(sg, "Spectrogram of " + sig.source);
+  return fmt::format("spectrogram of {}: {} frames of {} every {} ({} window), resolution {:.6g} Hz\n", sig.source,
+                     sg.frames, format_quantity(sg.segment_duration_s, Quantity::time),
+                     format_quantity(sg.hop_s, Quantity::time), to_string(window), sg.frequency_resolution_hz);
+}
+
+// The spectrogram's -o: one row per frame and bin, t_s,frequency_hz,spectral_amplitude_m.
+void spectrogram_write_csv(const std::string& path, const Spectrogram& sg) {
+  std::vector<double> tt, ff, aa;
+  tt.reserve(sg.amplitude.size());
+  ff.reserve(sg.amplitude.size());
+  for (std::size_t f = 0; f < sg.frames; ++f)
+    for (std::size_t k = 0; k < sg.bins; ++k) {
+      tt.push_back(sg.time_s[f]);
+      ff.push_back(sg.frequency_hz[k]);
+    }
+  aa = sg.amplitude;
+  write_series_csv(path, {"t_s", "frequency_hz", "spectral_amplitude_m"}, {&tt, &ff, &aa});
 }
 
 void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
@@ -292,42 +297,51 @@ void run(const GlobalOptions& g, const SpectrumCliOptions& o) {
   // The figure is built before -o is written, so a figure that cannot be drawn leaves no output.
   const bool plot = !g.plot.empty();
   plot::Figure fig;
+  PowerSpectralDensity psd;
+  Spectrogram sg;
+  std::string part_text;
+  std::function<void()> csv;
   if (o.psd) {
-    welch_part(g, o, sig, window, overlap, j, fig);
+    part_text = welch_part(g, o, sig, window, overlap, j, fig, psd);
+    csv = [&] { write_series_csv(g.output, {"frequency_hz", "psd_m2_Hz"}, {&psd.frequency_hz, &psd.psd}); };
   } else if (o.spectrogram) {
-    spectrogram_part(g, o, sig, window, overlap, pad, j, fig);
+    part_text = spectrogram_part(g, o, sig, window, overlap, pad, j, fig, sg);
+    csv = [&] { spectrogram_write_csv(g.output, sg); };
   } else {
     if (plot) fig = plot::spectrum_figure(sp, "Amplitude spectrum of " + sig.source, sig.label);
-    if (!g.output.empty())
+    csv = [&] {
       write_series_csv(g.output, {"frequency_hz", "spectral_amplitude_m"}, {&sp.frequency_hz, &sp.amplitude});
+    };
   }
-  if (plot) plot::render(fig, g.plot, {g.keep_plot_script});
-  if (g.json) {
-    if (plot) j["plot_file"] = g.plot;
-    print_json(j);
-    return;
-  }
-  fmt::print("spectrum of {}: {} samples at {:.6g} Hz, {} window, FFT length {}\n", sig.source, sp.samples,
-             sp.sample_rate_hz, to_string(window), sp.fft_length);
-  fmt::print("  dominant frequency {:.8g} Hz, amplitude {} (resolution {:.4g} Hz, interpolated)\n",
-             sp.dominant.frequency_hz, format_quantity(sp.dominant.amplitude, Quantity::length, 6),
-             sp.frequency_resolution_hz);
-  for (std::size_t i = 1; i < peaks.size(); ++i)
-    fmt::print("  peak {:.8g} Hz, amplitude {}\n", peaks[i].frequency_hz, format_quantity(peaks[i].amplitude, Quantity::length, 6));
-  // A dominant "frequency" within two resolutions of 0 Hz is no oscillation the record resolves: a
-  // step (the release of a free decay), a drift or the record's own length. Say so, and name the
-  // strongest peak above it.
-  if (sp.dominant.frequency_hz < 2 * sp.frequency_resolution_hz) {
-    const auto above = std::find_if(peaks.begin(), peaks.end(),
-                                    [&](const SpectralPeak& pk) { return pk.frequency_hz >= 2 * sp.frequency_resolution_hz; });
-    fmt::print("  note: the dominant component lies within two resolutions of 0 Hz: a step, a drift or the record's length, "
-               "not an oscillation it resolves{}; for a free-decay recording use `scanbound identify`\n",
-               above == peaks.end() ? std::string()
-                                    : fmt::format(" (strongest oscillation: {:.8g} Hz, {})", above->frequency_hz,
-                                                  format_quantity(above->amplitude, Quantity::length, 6)));
-  }
-  if (!g.output.empty()) fmt::print("  written to {}\n", g.output);
-  if (plot) fmt::print("  figure written to {}\n", g.plot);
+  const auto text = [&] {
+    fmt::print("{}", part_text);
+    fmt::print("spectrum of {}: {} samples at {:.6g} Hz, {} window, FFT length {}\n", sig.source, sp.samples,
+               sp.sample_rate_hz, to_string(window), sp.fft_length);
+    fmt::print("  dominant frequency {:.8g} Hz, amplitude {} (resolution {:.4g} Hz, interpolated)\n",
+               sp.dominant.frequency_hz, format_quantity(sp.dominant.amplitude, Quantity::length, 6),
+               sp.frequency_resolution_hz);
+    for (std::size_t i = 1; i < peaks.size(); ++i)
+      fmt::print("  peak {:.8g} Hz, amplitude {}\n", peaks[i].frequency_hz,
+                 format_quantity(peaks[i].amplitude, Quantity::length, 6));
+    // A dominant "frequency" within two resolutions of 0 Hz is no oscillation the record resolves: a
+    // step (the release of a free decay), a drift or the record's own length. Say so, and name the
+    // strongest peak above it.
+    if (sp.dominant.frequency_hz < 2 * sp.frequency_resolution_hz) {
+      const auto above = std::find_if(peaks.begin(), peaks.end(), [&](const SpectralPeak& pk) {
+        return pk.frequency_hz >= 2 * sp.frequency_resolution_hz;
+      });
+      fmt::print(
+          "  note: the dominant component lies within two resolutions of 0 Hz: a step, a drift or the record's length, "
+          "not an oscillation it resolves{}; for a free-decay recording use `scanbound identify`\n",
+          above == peaks.end() ? std::string()
+                               : fmt::format(" (strongest oscillation: {:.8g} Hz, {})", above->frequency_hz,
+                                             format_quantity(above->amplitude, Quantity::length, 6)));
+    }
+  };
+  finish_command(g, {.figure = [&] { plot::render(fig, g.plot, {g.keep_plot_script}); },
+                     .csv = csv,
+                     .json = [&] { return j; },
+                     .text = text});
 }
 
 const CommandRegistration reg_spectrum(60, [](CLI::App& app, GlobalOptions& g) {
