@@ -117,14 +117,18 @@ void require_finite(const FiniteCheck& check, const AccelPoint& p) {
   check("delta_amplitude_m", p.delta_amplitude_m);
   for (std::size_t i = 0; i < p.all_peaks.size(); ++i) {
     const auto& k = p.all_peaks[i];
-    check.nested(fmt::format("all_peaks[{}]", i))("position_m", k.position_m)("velocity_m_s", k.velocity_m_s)(
-        "indicated_height_m", k.indicated_height_m);
+    if (!all_finite({k.position_m, k.velocity_m_s, k.indicated_height_m}))
+      check.nested(fmt::format("all_peaks[{}]", i))("position_m", k.position_m)("velocity_m_s", k.velocity_m_s)(
+          "indicated_height_m", k.indicated_height_m);
   }
 }
 
 void require_finite(const FiniteCheck& check, const SweepResult& r) {
   for (std::size_t i = 0; i < r.points.size(); ++i) {
     const SweepPoint& p = r.points[i];
+    if (all_finite({p.velocity_m_s, p.excitation_frequency_hz, p.dominant_frequency_hz, p.dominant_amplitude_m,
+                    p.steady_amplitude_m, p.deviation_dominant_frequency_hz, p.deviation_dominant_amplitude_m}))
+      continue;
     const FiniteCheck c = check.nested(fmt::format("points[{}]", i));
     c("velocity_m_s", p.velocity_m_s)("excitation_frequency_hz", p.excitation_frequency_hz)(
         "dominant_frequency_hz", p.dominant_frequency_hz)("dominant_amplitude_m", p.dominant_amplitude_m)(

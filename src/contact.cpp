@@ -273,8 +273,9 @@ void require_finite(const FiniteCheck& check, const ContactResult& r) {
       "min_force_time_s", r.min_force_time_s)("time_step_s", r.time_step_s);
   for (std::size_t i = 0; i < r.flights.size(); ++i) {
     const FlightInterval& f = r.flights[i];
-    check.nested(fmt::format("flights[{}]", i))("start_s", f.start_s)("end_s", f.end_s)(
-        "start_position_m", f.start_position_m)("end_position_m", f.end_position_m)("max_gap_m", f.max_gap_m);
+    if (!all_finite({f.start_s, f.end_s, f.start_position_m, f.end_position_m, f.max_gap_m}))
+      check.nested(fmt::format("flights[{}]", i))("start_s", f.start_s)("end_s", f.end_s)(
+          "start_position_m", f.start_position_m)("end_position_m", f.end_position_m)("max_gap_m", f.max_gap_m);
   }
   const ContactSeries& S = r.series;
   check.series("series.t", S.t)

@@ -307,7 +307,8 @@ void require_finite(const FiniteCheck& check, const SphereTestResult& r) {
   }
   for (std::size_t i = 0; i < r.indicated_points_m.size(); ++i)
     for (std::size_t k = 0; k < 3; ++k)
-      check(fmt::format("indicated_points_m[{}][{}]", i, k), r.indicated_points_m[i][k]);
+      if (!std::isfinite(r.indicated_points_m[i][k]))
+        check(fmt::format("indicated_points_m[{}][{}]", i, k), r.indicated_points_m[i][k]);
 }
 
 void require_finite(const FiniteCheck& check, const SpherePlanResult& r) {

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <initializer_list>
 #include <optional>
 #include <span>
 #include <string>
@@ -45,6 +46,14 @@ class NonFiniteResult : public InputError {
 template <class Inputs>
 void require_finite_result(double v, const std::string& field, Inputs&& inputs) {
   if (!std::isfinite(v)) throw NonFiniteResult(field, format_value(v), non_finite_rule(inputs()));
+}
+
+/// True when every value is finite: a guard that keeps a loop's per-element names (FiniteCheck::nested
+/// with an index) from being formatted unless an element fails.
+[[nodiscard]] inline bool all_finite(std::initializer_list<double> values) {
+  for (double v : values)
+    if (!std::isfinite(v)) return false;
+  return true;
 }
 
 /// The checks of one result, its numbers named "Result.field" (FiniteCheck("CompareResult", ...)

@@ -235,8 +235,9 @@ void require_finite(const FiniteCheck& check, const PlanResult& r) {
       .series("a_m_s2", r.a_m_s2)
       .series("e_m", r.e_m);
   for (std::size_t i = 0; i < r.segments.size(); ++i)
-    check.nested(fmt::format("segments[{}]", i))("from_m", r.segments[i].from_m)("to_m", r.segments[i].to_m)(
-        "max_velocity_m_s", r.segments[i].max_velocity_m_s);
+    if (!all_finite({r.segments[i].from_m, r.segments[i].to_m, r.segments[i].max_velocity_m_s}))
+      check.nested(fmt::format("segments[{}]", i))("from_m", r.segments[i].from_m)("to_m", r.segments[i].to_m)(
+          "max_velocity_m_s", r.segments[i].max_velocity_m_s);
 }
 
 }  // namespace scanbound
