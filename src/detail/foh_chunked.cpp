@@ -1,7 +1,7 @@
 #include "detail/foh_chunked.hpp"
 
 #include <algorithm>
-#include <barrier>
+#include <atomic>
 #include <cstring>
 #include <thread>
 
@@ -12,6 +12,38 @@ namespace scanbound::detail {
 namespace {
 
 using v4d = double __attribute__((vector_size(32)));
+
+// A barrier for the rounds of chunked_filter that spins before it sleeps. A round is ~50-100 us of
+// work per thread, and std::barrier put the waiting thread to sleep on a futex at every one of the
+// three phases: on this VM the wake-up took as long as the work (1e8 samples on 2 threads: 137 ms
+// real for 116 ms of CPU, 1.10x the single thread). Spinning up to ~50 us covers a phase's imbalance;
+// past that (a loaded machine, where the other thread is not running) the thread waits on the atomic
+// (futex), so it does not burn the core the other one needs.
+class SpinBarrier {
+ public:
+  explicit SpinBarrier(unsigned count) : count_(count) {}
+  void arrive_and_wait() {
+    const unsigned gen = generation_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == count_) {
+      arrived_.store(0, std::memory_order_relaxed);
+      generation_.store(gen + 1, std::memory_order_release);
+      generation_.notify_all();
+      return;
+    }
+    for (int spin = 0; spin < 2000; ++spin) {  // ~50 us of pause instructions
+      if (generation_.load(std::memory_order_acquire) != gen) return;
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    }
+    while (generation_.load(std::memory_order_acquire) == gen) generation_.wait(gen, std::memory_order_acquire);
+  }
+
+ private:
+  const unsigned count_;
+  std::atomic<unsigned> arrived_{0};
+  std::atomic<unsigned> generation_{0};
+};
 
 struct Coeffs {
   double p00, p01, p10, p11, d0, d1, g0;
@@ -183,7 +215,7 @@ void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::s
   const std::size_t per_round = round_groups * threads, rounds = groups / per_round;
   std::vector<std::vector<double>> scratch(threads, std::vector<double>(round_groups * G));
   std::vector<double> ends(per_round * 2 * ChunkedFoh::lanes), starts(ends.size());
-  std::barrier sync(static_cast<std::ptrdiff_t>(threads));
+  SpinBarrier sync(threads);
   auto work = [&](unsigned t) {
     for (std::size_t r = 0; r < rounds; ++r) {
       const std::size_t first = r * per_round + t * round_groups;  // this thread's first group
