@@ -209,21 +209,15 @@ inline CurvePoint steady_point(double wn, double xi, double A, double l, double 
 // curve afterwards was a quarter of its time); parallel_for rethrows the lowest index's error, the
 // serial loop's.
 void require_finite_point(const CurveInput& in, const CurvePoint& c) {
-  const double sum = c.frequency_hz + c.amplitude_m + c.amplitude_deviation_m + c.form_deviation_m +
-                     c.form_lag_deviation_m + c.phase_rad;
-  if (std::isfinite(sum)) [[likely]]
-    return;  // the sum is finite only if every term is (a NaN or an infinity propagates)
-  for (auto [v, field] : {std::pair{c.frequency_hz, "CurvePoint.frequency_hz"}, std::pair{c.amplitude_m, "CurvePoint.amplitude_m"},
-                          std::pair{c.amplitude_deviation_m, "CurvePoint.amplitude_deviation_m"},
-                          std::pair{c.form_deviation_m, "CurvePoint.form_deviation_m"},
-                          std::pair{c.form_lag_deviation_m, "CurvePoint.form_lag_deviation_m"},
-                          std::pair{c.phase_rad, "CurvePoint.phase_rad"}})
-    require_finite_result(v, field, [&] {
-      return fmt::format("CurveInput.amplitude_m = {} and CurveInput.spacing_m = {} at the velocity {} ({:g} Hz)",
-                         format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length),
-                         format_quantity(c.velocity_m_s, Quantity::velocity), c.frequency_hz);
-    });
-  // (a sum that overflowed although every term is finite finds nothing here: the point passes)
+  if (all_finite({c.frequency_hz, c.amplitude_m, c.amplitude_deviation_m, c.form_deviation_m, c.form_lag_deviation_m,
+                  c.phase_rad})) [[likely]]
+    return;
+  FiniteCheck("CurvePoint", [&] {
+    return fmt::format("CurveInput.amplitude_m = {} and CurveInput.spacing_m = {} at the velocity {} ({:g} Hz)",
+                       format_quantity(in.amplitude_m, Quantity::length), format_quantity(in.spacing_m, Quantity::length),
+                       format_quantity(c.velocity_m_s, Quantity::velocity), c.frequency_hz);
+  })("frequency_hz", c.frequency_hz)("amplitude_m", c.amplitude_m)("amplitude_deviation_m", c.amplitude_deviation_m)(
+      "form_deviation_m", c.form_deviation_m)("form_lag_deviation_m", c.form_lag_deviation_m)("phase_rad", c.phase_rad);
 }
 
 }  // namespace
