@@ -189,18 +189,22 @@ class FeatureWorstStream {
  public:
   FeatureWorstStream(const std::vector<std::pair<double, double>>& spans, double tol)
       : spans_(spans), tol_(tol), worst_(spans.size(), 0.0) {}
+  // The spans are disjoint and increasing, so the nearest one is the last span starting at or before
+  // x (distance 0 inside it, x - its end after it) or the first starting after x (its start - x); the
+  // spans further away are strictly farther. At equal distances the first wins. O(log F) per sample.
   void add(double x, double ae) {
-    if (ae <= tol_) return;
-    int best = -1;
-    double dist = inf;
-    for (std::size_t f = 0; f < spans_.size(); ++f) {
-      const double d = x < spans_[f].first ? spans_[f].first - x : x > spans_[f].second ? x - spans_[f].second : 0.0;
-      if (d < dist) {
-        dist = d;
-        best = static_cast<int>(f);
-      }
+    if (ae <= tol_ || spans_.empty()) return;
+    const auto after = std::upper_bound(spans_.begin(), spans_.end(), x,
+                                        [](double v, const std::pair<double, double>& s) { return v < s.first; });
+    std::size_t best = static_cast<std::size_t>(after - spans_.begin());
+    if (after == spans_.end()) {
+      best -= 1;
+    } else if (after != spans_.begin()) {
+      const auto& before = *(after - 1);
+      const double d_before = x <= before.second ? 0.0 : x - before.second;
+      if (d_before <= after->first - x) best -= 1;
     }
-    if (best >= 0) worst_[static_cast<std::size_t>(best)] = std::max(worst_[static_cast<std::size_t>(best)], ae);
+    worst_[best] = std::max(worst_[best], ae);
   }
   std::vector<double> finish() { return std::move(worst_); }
 
