@@ -53,10 +53,11 @@ foreach(group library cli)
   target_include_directories(${objects} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              $<TARGET_PROPERTY:scanbound_core,INTERFACE_INCLUDE_DIRECTORIES>)
   target_link_libraries(${objects} PRIVATE ${SCANBOUND_TEST_THIRD_PARTY})
-  target_compile_definitions(${objects} PRIVATE
-    SCANBOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SCANBOUND_X3P_SAMPLES="${SCANBOUND_X3P_SAMPLES}"
-    SCANBOUND_CLI=scanbound_test_cli)
+  # No absolute path in the test files' compile lines: the source and sample folders are defined in
+  # variant.cpp alone (read through support.hpp), so that ccache serves the test files and their
+  # precompiled header to a clone at another path (its base_dir rewrites paths of the command line,
+  # not inside a -D value).
+  target_compile_definitions(${objects} PRIVATE SCANBOUND_CLI=scanbound_test_cli)
   if(SCANBOUND_PCH)
     if(group STREQUAL "library")
       target_precompile_headers(${objects} PRIVATE ${SCANBOUND_TEST_PCH_HEADERS})
@@ -73,7 +74,8 @@ foreach(group library cli)
     else()
       set(cli "")
     endif()
-    target_compile_definitions(${name} PRIVATE SCANBOUND_VARIANT_CLI="${cli}")
+    target_compile_definitions(${name} PRIVATE SCANBOUND_VARIANT_CLI="${cli}"
+      SCANBOUND_VARIANT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SCANBOUND_VARIANT_X3P_SAMPLES="${SCANBOUND_X3P_SAMPLES}")
     if(sfx STREQUAL "_san")
       target_compile_definitions(${name} PRIVATE SCANBOUND_VARIANT_SANITIZED=1)
       gtest_discover_tests(${name} TEST_PREFIX San. DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 LABELS san)

@@ -20,6 +20,10 @@
 // of the program the CLI tests run (the product's, or the sanitized twin's).
 extern const char* const scanbound_test_cli;
 extern const bool scanbound_test_sanitized;
+// The source tree and the openGPS X3P sample folder (tests/variant.cpp; not compile definitions of the
+// test files, so that their compile lines hold no absolute path).
+extern const char* const scanbound_test_source_dir;
+extern const char* const scanbound_test_x3p_samples;
 
 namespace scanbound::test {
 
@@ -86,7 +90,10 @@ inline std::string quote(const std::filesystem::path& p) {
   return q;
 }
 
-inline std::string source_path(const std::string& rel) { return std::string(SCANBOUND_SOURCE_DIR) + "/" + rel; }
+// A file of the source tree, from its path relative to the top ("tests/reference/...").
+inline std::string source_path(const std::string& rel) { return std::string(scanbound_test_source_dir) + "/" + rel; }
+// The folder of the openGPS X3P sample files (may not exist: the interop tests then skip).
+inline std::filesystem::path x3p_samples_dir() { return scanbound_test_x3p_samples; }
 
 // A fresh temporary directory for a test's files.
 inline std::filesystem::path temp_dir(const std::string& name) {

@@ -9,7 +9,12 @@
 #endif
 extern const char* const scanbound_test_cli;
 extern const bool scanbound_test_sanitized;
+extern const char* const scanbound_test_source_dir;
+extern const char* const scanbound_test_x3p_samples;
 const char* const scanbound_test_cli = SCANBOUND_VARIANT_CLI;  // the program the CLI tests run
+// The only absolute paths the tests are compiled with: here, not in every test file (tests/CMakeLists.txt).
+const char* const scanbound_test_source_dir = SCANBOUND_VARIANT_SOURCE_DIR;    // the source tree
+const char* const scanbound_test_x3p_samples = SCANBOUND_VARIANT_X3P_SAMPLES;  // the openGPS X3P samples
 const bool scanbound_test_sanitized = SCANBOUND_VARIANT_SANITIZED != 0;  // ASan + UBSan library and program
 
 namespace {

@@ -118,7 +118,7 @@ TEST(CliPlan, SampledProfileIsVerifiedOnTheRawSamplesOrTheMeanLineWhenAsked) {
 // A step with and without the stylus tip; the status text names the returned motion; a baseline
 // over the tolerance reads `exceeds`; a slower baseline comparison reads "slower".
 TEST(CliPlan, TipRadiusStatusTextAndBaselineStatus) {
-  const std::string step = std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/step-10um.csv";
+  const std::string step = scanbound::test::source_path("tests/reference/plan_profiles/step-10um.csv");
   const auto r = run_cli("plan --surface '" + step + "' --tolerance 0.5um");
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.out.find("steps by about 10 µm at x = 3.998 mm"), std::string::npos) << r.out;
@@ -202,8 +202,8 @@ TEST(CliPlan, BadInputExit2NoPartialFile) {
 // The library names PlanInput's fields; the command line names its flags (cli/plan.cpp's one
 // FieldFlags table): every error and message the command prints reads as before, with the flags.
 TEST(CliPlan, ErrorsAndMessagesNameTheFlagsNotTheFields) {
-  const std::string step = std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/step-10um.csv";
-  const std::string kinks = std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/kinks.csv";
+  const std::string step = scanbound::test::source_path("tests/reference/plan_profiles/step-10um.csv");
+  const std::string kinks = scanbound::test::source_path("tests/reference/plan_profiles/kinks.csv");
   const std::vector<std::pair<std::string, std::string>> errors = {
       {"--tolerance 0um", "--tolerance '0' must be > 0 (a deviation bound, e.g. 0.08um)"},
       {"--max-velocity 10mm/s --min-velocity 20mm/s", "--max-velocity '10 mm/s' must be >= the minimum velocity 20 mm/s"},

@@ -15,6 +15,7 @@
 #include "scanbound/plan.hpp"
 #include "scanbound/simulate.hpp"
 #include "reference/odeint_reference.hpp"
+#include "support.hpp"
 
 using namespace scanbound;
 
@@ -569,7 +570,7 @@ TEST(Plan, BadInputThrows) {
 // tolerance, or the status is not ok.
 namespace {
 std::string profile_path(const std::string& name) {
-  return std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/" + name;
+  return scanbound::test::source_path("tests/reference/plan_profiles/" + name);
 }
 
 struct RawCheck {
@@ -673,7 +674,7 @@ TEST(PlanSampled, LongCutoffPlansSmoothVerifiesRaw) {
   PlanInput in;
   in.tolerance_m = 0.5e-6;
   in.cutoff_m = 2.5e-3;  // the README's example cutoff
-  const std::string waviness = std::string(SCANBOUND_SOURCE_DIR) + "/examples/data/profile-waviness.csv";
+  const std::string waviness = scanbound::test::source_path("examples/data/profile-waviness.csv");
   for (const auto& [file, name] : {std::pair{waviness, std::string("waviness, cutoff 2.5 mm")},
                                    std::pair{profile_path("kinks.csv"), std::string("kinks, cutoff 2.5 mm")}}) {
     const RawCheck c = plan_and_replay_raw(probe(), load_surface_csv(file), in, name);

@@ -14,13 +14,14 @@
 #include "scanbound/plan.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/surface.hpp"
+#include "support.hpp"
 
 using namespace scanbound;
 
 namespace {
 
 Surface kinks_profile() {
-  return load_surface_csv(std::string(SCANBOUND_SOURCE_DIR) + "/tests/reference/plan_profiles/kinks.csv");
+  return load_surface_csv(scanbound::test::source_path("tests/reference/plan_profiles/kinks.csv"));
 }
 
 struct Held {

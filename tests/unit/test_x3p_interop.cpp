@@ -1,5 +1,5 @@
 // Interop: X3P files written by another implementation (the openGPS reference library's sample files,
-// SCANBOUND_X3P_SAMPLES; README there). The expected values come from each file itself: main.xml read
+// in x3p_samples_dir(), README there). The expected values come from each file itself: main.xml read
 // here with libzip and pugixml (sizes, increments, Datum texts) and bindata/data.bin decoded here as
 // little-endian numbers of the stated type. Skipped when the folder is absent.
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 #include "scanbound/error.hpp"
 #include "scanbound/gaps.hpp"
 #include "scanbound/x3p.hpp"
+#include "support.hpp"
 #include "x3p_support.hpp"
 
 namespace scanbound {
@@ -20,14 +21,14 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path sample(const std::string& name) {
-  const fs::path p = fs::path(SCANBOUND_X3P_SAMPLES) / name;
+  const fs::path p = scanbound::test::x3p_samples_dir() / name;
   if (!fs::exists(p)) return {};
   return p;
 }
 
 #define X3P_SAMPLE(var, name)                                                        \
   const fs::path var = sample(name);                                                 \
-  if (var.empty()) GTEST_SKIP() << "no " << name << " in " << SCANBOUND_X3P_SAMPLES;
+  if (var.empty()) GTEST_SKIP() << "no " << name << " in " << scanbound::test::x3p_samples_dir().string();
 
 // main.xml of the file, parsed here (the elements carry the prefix p:).
 struct MainXml {
