@@ -112,16 +112,44 @@ struct PiecewiseModel final : detail::MotionModel {
   }
   double time_at(double xq) const override {
     if (xq <= 0) return 0;
-    if (xq > x.back()) {
-      if (v.back() <= 0) return xq - x.back() < 1e-12 * std::max(1.0, x.back()) ? t.back() : inf;
-      return t.back() + (xq - x.back()) / v.back();
-    }
+    if (xq > x.back()) return time_after_end(xq);
     size_t i = static_cast<size_t>(std::upper_bound(x.begin(), x.end(), xq) - x.begin());
-    i = i == 0 ? 0 : i - 1;
+    return time_in(xq, i == 0 ? 0 : i - 1);
+  }
+  double time_after_end(double xq) const {
+    if (v.back() <= 0) return xq - x.back() < 1e-12 * std::max(1.0, x.back()) ? t.back() : inf;
+    return t.back() + (xq - x.back()) / v.back();
+  }
+  // Knot interval i = the last knot with x_i <= xq (as upper_bound - 1 finds it).
+  double time_in(double xq, size_t i) const {
     if (i + 1 >= x.size()) return t.back();
     return t[i] + std::min(time_for_distance(v[i], a[i], xq - x[i]), t[i + 1] - t[i]);
   }
+  // The same values, the knot interval found by walking forward from the previous position's (and
+  // the previous block's: the hint, checked before use); a position below the interval's start
+  // restarts by bisection.
+  void times_at(std::span<const double> xs, std::span<double> ts) const override {
+    size_t i = std::min(x_hint.load(std::memory_order_relaxed), x.size() - 1);
+    for (size_t k = 0; k < xs.size(); ++k) {
+      const double xq = xs[k];
+      if (xq <= 0) {
+        ts[k] = 0;
+      } else if (xq > x.back()) {
+        ts[k] = time_after_end(xq);
+      } else {
+        if (x[i] > xq) {
+          const size_t u = static_cast<size_t>(std::upper_bound(x.begin(), x.end(), xq) - x.begin());
+          i = u == 0 ? 0 : u - 1;
+        }
+        while (i + 1 < x.size() && x[i + 1] <= xq) ++i;  // upper_bound - 1: the last x_i <= xq
+        ts[k] = time_in(xq, i);
+      }
+    }
+    x_hint.store(i, std::memory_order_relaxed);
+  }
+  mutable std::atomic<size_t> x_hint{0};  // times_at's last knot interval (a guess, checked)
   double max_velocity() const override { return *std::max_element(v.begin(), v.end()); }
+  std::span<const double> knot_times() const override { return t; }
   std::string description() const override { return desc; }
   bool is_table() const override { return table; }
 };
@@ -196,6 +224,7 @@ struct JerkModel final : detail::MotionModel {
     return t[i] + 0.5 * (lo + hi);
   }
   double max_velocity() const override { return *std::max_element(v.begin(), v.end()); }
+  std::span<const double> knot_times() const override { return t; }
   std::string description() const override { return desc; }
 };
 
@@ -315,7 +344,14 @@ void Motion::accelerations(std::span<const double> t, std::span<double> a) const
   model_->accelerations(t, a);
 }
 double Motion::time_at(double x) const { return model_->time_at(x); }
+void Motion::times_at(std::span<const double> x, std::span<double> t) const {
+  if (x.size() != t.size())
+    throw InputError("times_at", fmt::format("{} positions, {} times", x.size(), t.size()),
+                     "must have one time per position");
+  model_->times_at(x, t);
+}
 double Motion::max_velocity() const { return model_->max_velocity(); }
+std::span<const double> Motion::knot_times() const { return model_->knot_times(); }
 std::string Motion::description() const { return model_->description(); }
 bool Motion::is_table() const { return model_->is_table(); }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -49,6 +50,192 @@ DiscreteSystem discretize_foh(const Probe& p, double dt) {
   s.phi << E(0, 0), E(0, 1) / wn, wn * E(1, 0), E(1, 1);
   s.gamma0 << E(0, 2), wn * E(1, 2);
   s.gamma1 << E(0, 3), wn * E(1, 3);
+  s.time_step_s = dt;
+  return s;
+}
+
+namespace {
+
+// ---- Steps of their own length (SimulationOptions::step_at_samples; docs/stream.md) ----
+//
+// In the scaled state y = [z_m, (dz_m/dt)/w_n] and time tau = w_n t, a step of h = w_n dt is
+//   y' = A y + B u,  A = [[0, 1], [-1, -2 xi]],  B = [0, 1],
+// with the input quadratic over the step, u = u_k + du sigma + q sigma (sigma - 1), sigma in [0, 1]:
+//   y_{k+1} = Phi y_k + G0 u_k + G1 du + G2 q,
+//   Phi = e^{A h},  Gj = int_0^1 e^{A h (1 - sigma)} B h w_j(sigma) dsigma,  w = 1, sigma, sigma^2 - sigma.
+// Series (used for rho = r h <= 2, r = max(1, xi + sqrt(xi^2 - 1)) the spectral radius of A):
+// A^2 = -2 xi A - I (Cayley-Hamilton), so A^k = -q_{k-1} I + q_k A with the scalar sequence
+//   q_0 = 0, q_1 = 1, q_{k+1} = -q_{k-1} - 2 xi q_k,   and A^k B = [q_k, q_{k+1}].
+// With int_0^1 (1 - sigma)^k sigma^j dsigma = k! j! / (k + j + 1)!:
+//   Phi = [[1 - sum_{k>=1} q_{k-1} h^k/k!, sum q_k h^k/k!], [-(the same), sum q_{k+1} h^k/k!]],
+//   G0 = h sum_k [q_k, q_{k+1}] h^k/(k+1)!,   G1 = h sum_k [q_k, q_{k+1}] h^k/(k+2)!,
+//   G2 = h sum_k [q_k, q_{k+1}] h^k (2/(k+3)! - 1/(k+2)!) = -h sum_k [q_k, q_{k+1}] h^k (k+1)/(k+3)!.
+// |q_k| <= k r^{k-1}, so the terms after the K-th sum to at most max(1, h) e^rho rho^K / K!: K is
+// the smallest with that below 1e-17 for the block's largest rho. No term cancels the others badly
+// (the closed form's G1, G2 below lose digits as h -> 0: ~eps/h and eps/h^2).
+// Closed form (rho > 2): Phi = e^{-xi h} (C I + S (A + xi I)) with, for xi < 1, w = sqrt(1 - xi^2),
+// C = cos(w h), S = sin(w h)/w; xi = 1: C = 1, S = h; xi > 1, b = sqrt(xi^2 - 1): C = cosh(b h),
+// S = sinh(b h)/b (for b h >= 20, e^{-xi h} cosh and sinh taken as exponentials of (b - xi) h =
+// -h/(xi + b) and -(xi + b) h, which do not overflow). sin(w h)/w and sinh(b h)/b have no
+// cancellation for w, b -> 0 (xi -> 1): the three cases join continuously. By parts, with A^{-1} = [[-2 xi, -1], [1, 0]]:
+//   G0 = A^{-1} (Phi - I) B,  G1' = A^{-1} (G0/h - B),  G2' = A^{-1} (2 G1'/h - B),  G1 = G1', G2 = G2' - G1'
+// (G2' the weight sigma^2). Back to x = [z_m, dz_m/dt]: phi = S Phi S^{-1}, gamma = S G, S = diag(1, w_n).
+class QuadraticHold {
+ public:
+  static constexpr int kmax = 40;
+  // The coefficients of steps dt[0..n) [s], one array per entry (each of size >= n).
+  struct Out {
+    double *p00, *p01, *p10, *p11, *g00, *g01, *g10, *g11, *g20, *g21;
+  };
+
+  QuadraticHold(double wn, double xi) : wn_(wn), xi_(xi) {
+    r_ = std::max(1.0, xi > 1 ? xi + std::sqrt((xi - 1) * (xi + 1)) : 1.0);
+    std::array<double, kmax + 3> q{};
+    q[0] = 0;
+    q[1] = 1;
+    for (int k = 1; k + 1 < kmax + 3; ++k) q[k + 1] = -q[k - 1] - 2 * xi * q[k];
+    double fact = 1;  // k!
+    for (int k = 0; k <= kmax; ++k) {
+      if (k > 0) fact *= k;
+      const double f1 = fact * (k + 1), f2 = f1 * (k + 2), f3 = f2 * (k + 3);  // (k+1)!, (k+2)!, (k+3)!
+      a_[0][k] = k == 0 ? 1.0 : -q[k - 1] / fact;
+      a_[1][k] = q[k] / fact;
+      a_[2][k] = q[k + 1] / fact;
+      a_[3][k] = q[k] / f1;
+      a_[4][k] = q[k + 1] / f1;
+      a_[5][k] = q[k] / f2;
+      a_[6][k] = q[k + 1] / f2;
+      a_[7][k] = -q[k] * (k + 1) / f3;
+      a_[8][k] = -q[k + 1] * (k + 1) / f3;
+    }
+  }
+
+  void steps(const double* dt, std::size_t n, const Out& o) const {
+    // The series' order for the block's largest rho among the steps it serves.
+    double hs = 0;
+    bool any_closed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double h = wn_ * dt[i];
+      if (r_ * h <= 2) hs = std::max(hs, h);
+      else any_closed = true;
+    }
+    const int K = order(hs);
+    double* acc[9] = {o.p00, o.p01, o.p11, o.g00, o.g01, o.g10, o.g11, o.g20, o.g21};
+    for (int m = 0; m < 9; ++m)
+      for (std::size_t i = 0; i < n; ++i) acc[m][i] = a_[m][K];
+    double* __restrict a0 = acc[0];
+    double* __restrict a1 = acc[1];
+    double* __restrict a2 = acc[2];
+    double* __restrict a3 = acc[3];
+    double* __restrict a4 = acc[4];
+    double* __restrict a5 = acc[5];
+    double* __restrict a6 = acc[6];
+    double* __restrict a7 = acc[7];
+    double* __restrict a8 = acc[8];
+    const double wn = wn_;
+    for (int k = K - 1; k >= 0; --k) {
+      const double c0 = a_[0][k], c1 = a_[1][k], c2 = a_[2][k], c3 = a_[3][k], c4 = a_[4][k], c5 = a_[5][k],
+                   c6 = a_[6][k], c7 = a_[7][k], c8 = a_[8][k];
+      for (std::size_t i = 0; i < n; ++i) {
+        const double h = wn * dt[i];
+        a0[i] = a0[i] * h + c0;
+        a1[i] = a1[i] * h + c1;
+        a2[i] = a2[i] * h + c2;
+        a3[i] = a3[i] * h + c3;
+        a4[i] = a4[i] * h + c4;
+        a5[i] = a5[i] * h + c5;
+        a6[i] = a6[i] * h + c6;
+        a7[i] = a7[i] * h + c7;
+        a8[i] = a8[i] * h + c8;
+      }
+    }
+    // Phi01 and the G carry h^k (Phi01's series starts at k = 1 through q_0 = 0; the G's a factor h).
+    for (std::size_t i = 0; i < n; ++i) {
+      const double h = wn * dt[i];
+      const double phi01 = a1[i];
+      o.p01[i] = phi01 / wn;
+      o.p10[i] = -phi01 * wn;
+      o.g00[i] = a3[i] * h;
+      o.g01[i] = a4[i] * h * wn;
+      o.g10[i] = a5[i] * h;
+      o.g11[i] = a6[i] * h * wn;
+      o.g20[i] = a7[i] * h;
+      o.g21[i] = a8[i] * h * wn;
+    }
+    if (any_closed)
+      for (std::size_t i = 0; i < n; ++i)
+        if (r_ * wn * dt[i] > 2) closed_form(wn * dt[i], o, i);
+  }
+
+ private:
+  // The smallest K with max(1, h) e^rho rho^K / K! <= 1e-17 (rho = r h <= 2), at most kmax.
+  int order(double h) const {
+    const double rho = r_ * h;
+    double term = std::max(1.0, h) * std::exp(rho);
+    for (int K = 1; K <= kmax; ++K) {
+      term *= rho / K;
+      if (term <= 1e-17) return K;
+    }
+    return kmax;
+  }
+  void closed_form(double h, const Out& o, std::size_t i) const {
+    const double xi = xi_;
+    double EC, ES;  // e^{-xi h} C, e^{-xi h} S
+    if (xi < 1) {
+      const double w = std::sqrt((1 - xi) * (1 + xi)), E = std::exp(-xi * h);
+      EC = E * std::cos(w * h);
+      ES = E * std::sin(w * h) / w;
+    } else if (xi == 1) {
+      const double E = std::exp(-h);
+      EC = E;
+      ES = E * h;
+    } else {
+      const double b = std::sqrt((xi - 1) * (xi + 1));
+      if (b * h < 20) {  // sinh(b h)/b has no cancellation as b -> 0 (xi -> 1)
+        const double E = std::exp(-xi * h);
+        EC = E * std::cosh(b * h);
+        ES = E * std::sinh(b * h) / b;
+      } else {  // large b h: the exponentials, which do not overflow (and do not cancel there)
+        const double ep = std::exp(-h / (xi + b)), em = std::exp(-(xi + b) * h);
+        EC = 0.5 * (ep + em);
+        ES = 0.5 * (ep - em) / b;
+      }
+    }
+    const double P00 = EC + xi * ES, P01 = ES, P11 = EC - xi * ES;
+    const auto ainv = [xi](double a, double b) { return std::array<double, 2>{-2 * xi * a - b, a}; };
+    const auto G0 = ainv(P01, P11 - 1);
+    const auto G1 = ainv(G0[0] / h, G0[1] / h - 1);
+    const auto G2s = ainv(2 * G1[0] / h, 2 * G1[1] / h - 1);
+    const double wn = wn_;
+    o.p00[i] = P00;
+    o.p01[i] = P01 / wn;
+    o.p10[i] = -P01 * wn;
+    o.p11[i] = P11;
+    o.g00[i] = G0[0];
+    o.g01[i] = G0[1] * wn;
+    o.g10[i] = G1[0];
+    o.g11[i] = G1[1] * wn;
+    o.g20[i] = G2s[0] - G1[0];
+    o.g21[i] = (G2s[1] - G1[1]) * wn;
+  }
+  double wn_, xi_, r_ = 1;
+  std::array<std::array<double, kmax + 1>, 9> a_{};
+};
+
+}  // namespace
+
+QuadraticHoldStep discretize_quadratic_hold(const Probe& p, double dt) {
+  validate(p);
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw InputError("time_step_s", format_value(dt), "must be a finite time > 0");
+  const QuadraticHold qh(p.natural_frequency_rad_s, p.damping_ratio);
+  double v[10];
+  qh.steps(&dt, 1, {v, v + 1, v + 2, v + 3, v + 4, v + 5, v + 6, v + 7, v + 8, v + 9});
+  QuadraticHoldStep s;
+  s.phi << v[0], v[1], v[2], v[3];
+  s.gamma0 << v[4], v[5];
+  s.gamma1 << v[6], v[7];
+  s.gamma2 << v[8], v[9];
   s.time_step_s = dt;
   return s;
 }
@@ -360,26 +547,361 @@ class PeakStream {
 
 }  // namespace
 
+namespace {
+
+// Step (d) of a group: a block at a time, v and a, the local estimate, the peaks, the caller's
+// blocks and the kept series, for the group's samples s0 .. s0 + len - 1 (t, x, z, z_m, e in the
+// group's buffers). The same for uniform steps and steps at the samples.
+class GroupObserver {
+ public:
+  GroupObserver(const Motion& m, const LocalSetup& ls, const LocalModel& lm, const SimulationOptions& opt,
+                std::optional<PeakStream>& peaks, SimulationSeries& S, std::size_t block)
+      : m_(m), ls_(ls), lm_(lm), opt_(opt), peaks_(peaks), S_(S), B_(block),
+        local_(ls.on), keep_(opt.keep_series), observed_(static_cast<bool>(opt.on_block)) {
+    if (keep_ || local_ || observed_) vb_.resize(B_), ab_.resize(B_);
+    if (local_) sb_.resize(B_), cb_.resize(B_), lb_.resize(B_);
+  }
+  bool wanted() const { return keep_ || local_ || peaks_ || observed_; }
+  // append: the kept series grows with the group (steps at the samples, whose count is not known in
+  // advance); else it was sized for the run.
+  void group(std::size_t s0, std::size_t len, const double* tb, const double* xb, const double* ub, const double* zb,
+             const double* eb, bool append) {
+    if (!wanted()) return;
+    for (std::size_t o = 0; o < len; o += B_) {
+      const std::size_t bl = std::min(B_, len - o);
+      const std::span<const double> tt(tb + o, bl), xx(xb + o, bl);
+      const std::span<double> vv(vb_.data(), keep_ || local_ || observed_ ? bl : 0),
+          aa(ab_.data(), keep_ || local_ ? bl : 0);
+      m_.velocities(tt.first(vv.size()), vv);
+      m_.accelerations(tt.first(aa.size()), aa);
+      if (local_) {
+        // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp
+        // local_deviation, the same products), with the derivatives a block at a time.
+        ls_.deriv.slopes(xx, {sb_.data(), bl});
+        ls_.deriv.curvatures(xx, {cb_.data(), bl});
+        for (std::size_t q = 0; q < bl; ++q) {
+          const double zdot = sb_[q] * vv[q], zddot = cb_[q] * vv[q] * vv[q] + sb_[q] * aa[q];
+          lb_[q] = -lm_.tau_s * zdot - lm_.k_s2 * zddot;
+        }
+        for (std::size_t q = 0; q < bl; ++q)
+          if (std::fabs(lb_[q]) > max_local && xx[q] >= ls_.from && xx[q] <= ls_.to) {
+            max_local = std::fabs(lb_[q]);
+            max_local_pos = xx[q];
+          }
+      }
+      if (peaks_) peaks_->add_block(s0 + o, xx.data(), zb + o, tt.data(), bl);
+      if (observed_)
+        opt_.on_block(SimulationBlock{s0 + o, tt, xx, {vb_.data(), bl}, {ub + o, bl}, {zb + o, bl}, {eb + o, bl}});
+      if (keep_) {
+        const auto put = [&](std::vector<double>& col, const double* from) {
+          if (append) col.insert(col.end(), from, from + bl);
+          else std::copy(from, from + bl, col.begin() + static_cast<std::ptrdiff_t>(s0 + o));
+        };
+        put(S_.t, tb + o);
+        put(S_.x, xb + o);
+        put(S_.v, vb_.data());
+        put(S_.a, ab_.data());
+        put(S_.z, ub + o);
+        put(S_.z_m, zb + o);
+        put(S_.e, eb + o);
+        if (local_) put(S_.e_local, lb_.data());
+      }
+    }
+  }
+  double max_local = -1, max_local_pos = 0;
+
+ private:
+  const Motion& m_;
+  const LocalSetup& ls_;
+  const LocalModel& lm_;
+  const SimulationOptions& opt_;
+  std::optional<PeakStream>& peaks_;
+  SimulationSeries& S_;
+  std::size_t B_;
+  bool local_, keep_, observed_;
+  std::vector<double> vb_, ab_, sb_, cb_, lb_;  // one block: v, a, z', z'', e_local
+};
+
+// The times of steps at the samples (SimulationOptions::step_at_samples), in order: t = 0, then the
+// breakpoints, the times the motion crosses the samples x_i > x_0 (found a chunk at a time by
+// Motion::times_at, one walk of a table's knots) merged with the motion's own knots
+// (Motion::knot_times, where the acceleration jumps), up to t_end, which ends the run; each interval
+// between breakpoints cut into the fewest equal steps of at most `cap`. Between two breakpoints a
+// sampled profile is linear in x and a table's x quadratic in t, so the input is quadratic in t.
+class BreakpointSteps {
+ public:
+  BreakpointSteps(const SampledProfile* sp, const Motion& m, double x0, double t_end, double cap)
+      : sp_(sp), m_(m), x0_(x0), t_end_(t_end), cap_(cap) {}
+  // Writes up to `count` next times into out; returns how many (0: the run is over).
+  std::size_t next(double* out, std::size_t count) {
+    std::size_t c = 0;
+    if (!started_ && count > 0) {
+      out[c++] = 0.0;
+      started_ = true;
+    }
+    while (c < count) {
+      if (j_ < parts_) {
+        ++j_;
+        out[c++] = j_ == parts_ ? tb_ : ta_ + (tb_ - ta_) * static_cast<double>(j_) / static_cast<double>(parts_);
+        continue;
+      }
+      if (tb_ >= t_end_) break;
+      ta_ = tb_;
+      tb_ = next_break();
+      parts_ = static_cast<std::size_t>(std::max(1.0, std::ceil((tb_ - ta_) / cap_ * (1 - 1e-12))));
+      j_ = 0;
+    }
+    return c;
+  }
+
+ private:
+  // The next breakpoint after ta: the earlier of the next crossing and the next knot, or t_end.
+  double next_break() { return std::min(next_crossing(), next_knot()); }
+  // The next crossing time after ta (not consumed), or t_end.
+  double next_crossing() {
+    for (;;) {
+      if (pos_ == len_ && !refill()) return t_end_;
+      const double t = bt_[pos_];
+      if (!(t < t_end_)) {
+        exhausted_ = true;
+        return t_end_;
+      }
+      if (t > ta_) return t;
+      ++pos_;
+    }
+  }
+  double next_knot() {
+    const auto kt = m_.knot_times();
+    while (kpos_ < kt.size() && !(kt[kpos_] > ta_)) ++kpos_;
+    return kpos_ < kt.size() && kt[kpos_] < t_end_ ? kt[kpos_] : t_end_;
+  }
+  bool refill() {
+    if (exhausted_ || !sp_ || i_ >= sp_->x.size()) return false;
+    const std::size_t c = std::min(bx_.size(), sp_->x.size() - i_);
+    for (std::size_t q = 0; q < c; ++q) bx_[q] = sp_->x[i_ + q] - x0_;
+    m_.times_at({bx_.data(), c}, {bt_.data(), c});
+    i_ += c;
+    pos_ = 0;
+    len_ = c;
+    return true;
+  }
+  const SampledProfile* sp_;
+  const Motion& m_;
+  double x0_, t_end_, cap_;
+  std::array<double, 1024> bx_{}, bt_{};
+  std::size_t i_ = 0, pos_ = 0, len_ = 0, kpos_ = 0;
+  bool exhausted_ = false, started_ = false;
+  double ta_ = 0, tb_ = 0;
+  std::size_t parts_ = 0, j_ = 0;
+};
+
+// Step 1 for steps at the samples: the duration (as time_grid), the cap on a step, and an upper bound
+// on the number of steps for the run's limits.
+struct SteppedGrid {
+  double length = 0, duration = 0, cap = 0;
+  double samples_bound = 0;
+};
+SteppedGrid stepped_grid(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
+  SimulationOptions probe_opt = opt;  // time_grid's checks of the length and duration, at one step
+  probe_opt.keep_series = false;
+  probe_opt.time_step_s.reset();
+  probe_opt.limits.max_evaluations = std::numeric_limits<double>::infinity();
+  const SampledProfile* sp = s.sampled();
+  SteppedGrid g;
+  {
+    SimulationOptions o = probe_opt;
+    o.time_step_s = std::numeric_limits<double>::max();  // one step: only the length and duration
+    const TimeGrid tg = time_grid(p, s, m, o);
+    g.length = tg.length;
+    g.duration = tg.duration;
+  }
+  const double tn = 2 * std::numbers::pi / p.natural_frequency_rad_s;
+  g.cap = opt.time_step_s ? *opt.time_step_s : sp ? tn / 100 : choose_time_step(p, s, m);
+  if (opt.time_step_s && !(*opt.time_step_s > 0 && std::isfinite(*opt.time_step_s)))
+    throw InputError("SimulationOptions.time_step_s", format_value(*opt.time_step_s), "must be a finite time > 0");
+  double crossings = 0;
+  if (sp) {
+    const double xend = s.start() + g.length;
+    crossings = static_cast<double>(std::upper_bound(sp->x.begin(), sp->x.end(), xend) - sp->x.begin());
+  }
+  g.samples_bound = crossings + std::ceil(g.duration / g.cap) + 2;
+  if (opt.keep_series) {
+    constexpr double series_bytes_per_sample = 8 * sizeof(double);
+    const double needed = g.samples_bound * series_bytes_per_sample;
+    if (g.samples_bound > static_cast<double>(opt.max_samples))
+      throw InputError("SimulationOptions.time_step_s", format_quantity(g.cap, Quantity::time),
+                       fmt::format("gives up to {:.3g} samples over {}, more than the limit {} of a kept series: use "
+                                   "SimulationOptions.keep_series = false (the summary alone streams in constant memory)",
+                                   g.samples_bound, format_quantity(g.duration, Quantity::time), opt.max_samples));
+    require_memory(needed, opt.limits, "SimulationOptions.time_step_s", format_quantity(g.cap, Quantity::time),
+                   fmt::format("a series of up to {:.3g} samples over {}", g.samples_bound,
+                               format_quantity(g.duration, Quantity::time)),
+                   "use SimulationOptions.keep_series = false or a shorter SimulationOptions.length_m");
+  }
+  require_evaluations(g.samples_bound, opt.limits, "SimulationOptions.time_step_s", format_quantity(g.cap, Quantity::time),
+                      fmt::format("simulation steps over {}", format_quantity(g.duration, Quantity::time)),
+                      "use a larger SimulationOptions.time_step_s or a shorter SimulationOptions.length_m");
+  return g;
+}
+
+// Step 3 for steps at the samples: a group of times at a time, the input at the times and at the
+// midpoints of the steps (one block of positions and heights, interleaved so that x does not
+// decrease), the steps' coefficients (QuadraticHold, a block at a time), the serial recurrence
+//   x_{k+1} = phi_k x_k + w_k,  w_k = gamma0_k u_k + gamma1_k (u_{k+1} - u_k) + gamma2_k q_k,
+//   q_k = 2 (u_k + u_{k+1}) - 4 u(t_k + h_k/2),
+// then the summary of e (its trapezoidal mean square over time, its largest magnitude, the first of
+// equals) and step (d).
+void run_stepped(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt, const SteppedGrid& g,
+                 GroupObserver& obs, SimulationResult& r) {
+  const double x0 = s.start();
+  BreakpointSteps steps(s.sampled(), m, x0, g.duration, g.cap);
+  const QuadraticHold qh(p.natural_frequency_rad_s, p.damping_ratio);
+  constexpr std::size_t G = 2048;
+  std::vector<double> tb(G), xb(G), ub(G), zb(G), eb(G), dtb(G), um(G), ti(2 * G), xi(2 * G), ui(2 * G);
+  std::vector<double> c[10];
+  for (auto& v : c) v.resize(G);
+  const QuadraticHold::Out out{c[0].data(), c[1].data(), c[2].data(), c[3].data(), c[4].data(),
+                               c[5].data(), c[6].data(), c[7].data(), c[8].data(), c[9].data()};
+  double t_prev = 0, u_prev = 0, e_prev = 0, y0 = 0, y1 = 0;
+  double sum_sq = 0, max_abs = -1, max_pos = 0, max_step = 0, next_report = 0.005;
+  std::size_t n = 0;
+  for (;;) {
+    const std::size_t len = steps.next(tb.data(), G);
+    if (len == 0) break;
+    if (n == 0) t_prev = tb[0];
+    for (std::size_t i = 0; i < len; ++i) {
+      const double ta = i == 0 ? t_prev : tb[i - 1];
+      ti[2 * i] = 0.5 * (ta + tb[i]);
+      ti[2 * i + 1] = tb[i];
+      dtb[i] = tb[i] - ta;
+    }
+    m.positions({ti.data(), 2 * len}, {xi.data(), 2 * len});
+    for (std::size_t i = 0; i < 2 * len; ++i) xi[i] = x0 + xi[i];
+    s.heights({xi.data(), 2 * len}, {ui.data(), 2 * len});
+    for (std::size_t i = 0; i < len; ++i) {
+      xb[i] = xi[2 * i + 1];
+      ub[i] = ui[2 * i + 1];
+      um[i] = ui[2 * i];
+      max_step = std::max(max_step, dtb[i]);
+    }
+    if (n == 0) {  // equilibrium for the first input; its "step" has h = 0
+      y0 = ub[0];
+      u_prev = ub[0];
+    }
+    qh.steps(dtb.data(), len, out);
+    // w_k into c[4], c[5] (gamma0 no longer needed once w is formed).
+    for (std::size_t i = 0; i < len; ++i) {
+      const double ua = i == 0 ? u_prev : ub[i - 1], du = ub[i] - ua, q = 2 * (ua + ub[i]) - 4 * um[i];
+      const double w0 = c[4][i] * ua + c[6][i] * du + c[8][i] * q;
+      const double w1 = c[5][i] * ua + c[7][i] * du + c[9][i] * q;
+      c[4][i] = w0;
+      c[5][i] = w1;
+    }
+    {
+      const double *p00 = c[0].data(), *p01 = c[1].data(), *p10 = c[2].data(), *p11 = c[3].data(),
+                   *w0 = c[4].data(), *w1 = c[5].data();
+      double a = y0, b = y1;
+      for (std::size_t i = 0; i < len; ++i) {
+        const double na = p00[i] * a + p01[i] * b + w0[i], nb = p10[i] * a + p11[i] * b + w1[i];
+        a = na;
+        b = nb;
+        zb[i] = a;
+      }
+      y0 = a;
+      y1 = b;
+    }
+    for (std::size_t i = 0; i < len; ++i) {
+      const double e = zb[i] - ub[i];
+      eb[i] = e;
+      const double ep = i == 0 ? e_prev : eb[i - 1];
+      sum_sq += 0.5 * (ep * ep + e * e) * dtb[i];
+      const double ae = std::fabs(e);
+      if (ae > max_abs) {
+        max_abs = ae;
+        max_pos = xb[i];
+      }
+    }
+    obs.group(n, len, tb.data(), xb.data(), ub.data(), zb.data(), eb.data(), true);
+    t_prev = tb[len - 1];
+    u_prev = ub[len - 1];
+    e_prev = eb[len - 1];
+    n += len;
+    if (opt.progress && t_prev < g.duration && t_prev >= next_report * g.duration) {
+      opt.progress(t_prev / g.duration);
+      next_report = std::floor(t_prev / g.duration * 200 + 1) / 200;
+    }
+  }
+  r.samples = n;
+  r.duration_s = t_prev;
+  r.time_step_s = max_step;
+  r.max_abs_deviation_m = max_abs;
+  r.max_abs_deviation_position_m = max_pos;
+  r.rms_deviation_m = t_prev > 0 ? std::sqrt(sum_sq / t_prev) : std::fabs(e_prev);
+}
+
+}  // namespace
+
 // The pipeline: time grid (step 1), local-estimate setup (step 2), then step 3, the loop over groups
 // of samples (each: the input a block at a time, the chunked recurrence over the group, the summary
 // of e, then a block at a time the local estimate, the peaks (step 4) and the kept series), and the
-// summary. Nothing in it grows with the run unless the series is kept.
+// summary. Nothing in it grows with the run unless the series is kept. With
+// SimulationOptions::step_at_samples, step 1 and 3 are stepped_grid and run_stepped.
 SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt) {
   validate(p);
-  const TimeGrid g = time_grid(p, s, m, opt);
   if (opt.peak_spacing_m && !(*opt.peak_spacing_m > 0 && std::isfinite(*opt.peak_spacing_m)))
     throw InputError("SimulationOptions.peak_spacing_m", format_value(*opt.peak_spacing_m),
                      "must be a finite length > 0 (the surface's period)");
   if (opt.block_samples && *opt.block_samples == 0)
     throw InputError("SimulationOptions.block_samples", "0", "must be at least 1 sample");
+  const double x0 = s.start();
+  const auto check = [&](SimulationResult& r) {
+    // The mean square is finite only when every sample's deviation is (and its square does not
+    // overflow): one check for the whole series (finite.hpp).
+    require_finite(FiniteCheck("SimulationResult",
+                               [&] {
+                                 return fmt::format(
+                                     "the surface {} scanned by the motion {} (probe {}, f_n = {:g} Hz, xi = {:g})",
+                                     s.description(), m.description(), p.name,
+                                     p.natural_frequency_rad_s / (2 * std::numbers::pi), p.damping_ratio);
+                               }),
+                   r);
+  };
+  const LocalModel lm = local_model(p, DeviationMeasure::form);
+  constexpr std::size_t chunk = detail::ChunkedFoh::default_chunk;
+  const std::size_t G = detail::ChunkedFoh::lanes * chunk;
+  const std::size_t B = std::min(G, opt.block_samples.value_or(G));
+
+  if (opt.step_at_samples) {
+    const SteppedGrid g = stepped_grid(p, s, m, opt);
+    SimulationResult r;
+    const LocalSetup ls = local_setup(s, opt, r);
+    std::optional<PeakStream> peaks;
+    if (opt.peak_spacing_m) peaks.emplace(m, *opt.peak_spacing_m, x0 + m.position(g.duration));
+    auto& S = r.series;
+    if (opt.keep_series) {
+      const auto reserve = static_cast<std::size_t>(g.samples_bound);
+      for (auto* v : {&S.t, &S.x, &S.v, &S.a, &S.z, &S.z_m, &S.e}) v->reserve(reserve);
+      if (ls.on) S.e_local.reserve(reserve);
+    }
+    GroupObserver obs(m, ls, lm, opt, peaks, S, std::min<std::size_t>(2048, B));
+    run_stepped(p, s, m, opt, g, obs, r);
+    if (ls.on) {
+      r.max_abs_local_deviation_m = obs.max_local;
+      r.max_abs_local_deviation_position_m = obs.max_local_pos;
+    }
+    if (peaks) r.peaks = peaks->finish();
+    check(r);
+    return r;
+  }
+
+  const TimeGrid g = time_grid(p, s, m, opt);
   const std::size_t n = g.n;
   const double dt = g.dt;
   const DiscreteSystem sys = discretize_foh(p, dt);
-  const double x0 = s.start();
 
   SimulationResult r;
   const LocalSetup ls = local_setup(s, opt, r);
-  const bool local = ls.on, keep = opt.keep_series, observed = static_cast<bool>(opt.on_block);
+  const bool local = ls.on, keep = opt.keep_series;
   r.samples = n;
   r.duration_s = dt * static_cast<double>(n - 1);
   r.time_step_s = dt;
@@ -393,19 +915,13 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
   const auto time_of = [dt](std::size_t k) { return dt * static_cast<double>(static_cast<std::int64_t>(k)); };
   std::optional<PeakStream> peaks;
   if (opt.peak_spacing_m) peaks.emplace(m, *opt.peak_spacing_m, x0 + m.position(time_of(n - 1)));
-  const LocalModel lm = local_model(p, DeviationMeasure::form);
 
-  constexpr std::size_t chunk = detail::ChunkedFoh::default_chunk;
-  const std::size_t G = detail::ChunkedFoh::lanes * chunk;
-  const std::size_t B = std::min(G, opt.block_samples.value_or(G));
   std::vector<double> tb(G), xb(G), ub(G), zb(G), eb(G);  // one group: t, x, z, z_m, e
   std::vector<double> iota(G);
   for (std::size_t i = 0; i < G; ++i) iota[i] = static_cast<double>(i);
-  std::vector<double> vb, ab, sb, cb, lb;                 // one block: v, a, z', z'', e_local
-  if (keep || local || observed) vb.resize(B), ab.resize(B);
-  if (local) sb.resize(B), cb.resize(B), lb.resize(B);
+  GroupObserver obs(m, ls, lm, opt, peaks, S, B);
   std::optional<detail::ChunkedFoh> foh;
-  double sum_sq = 0, max_abs = -1, max_local = -1, max_local_pos = 0;
+  double sum_sq = 0, max_abs = -1;
   std::size_t max_k = n;
   // Progress about 200 times over the run, after a group (nothing per sample).
   const std::size_t groups = (n + G - 1) / G, report_every = std::max<std::size_t>(1, groups / 200);
@@ -460,67 +976,19 @@ SimulationResult simulate(const Probe& p, const Surface& s, const Motion& m, con
       max_k = s0 + j;
     }
     // (d) a block at a time: v and a, the local estimate, the peaks, the kept series.
-    if (!(keep || local || peaks || observed)) continue;
-    for (std::size_t o = 0; o < len; o += B) {
-      const std::size_t bl = std::min(B, len - o);
-      const std::span<const double> tt(tb.data() + o, bl), xx(xb.data() + o, bl);
-      const std::span<double> vv(vb.data(), keep || local || observed ? bl : 0), aa(ab.data(), keep || local ? bl : 0);
-      m.velocities(tt.first(vv.size()), vv);
-      m.accelerations(tt.first(aa.size()), aa);
-      if (local) {
-        // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp
-        // local_deviation, the same products), with the derivatives a block at a time.
-        ls.deriv.slopes(xx, {sb.data(), bl});
-        ls.deriv.curvatures(xx, {cb.data(), bl});
-        for (std::size_t q = 0; q < bl; ++q) {
-          const double zdot = sb[q] * vv[q], zddot = cb[q] * vv[q] * vv[q] + sb[q] * aa[q];
-          lb[q] = -lm.tau_s * zdot - lm.k_s2 * zddot;
-        }
-        for (std::size_t q = 0; q < bl; ++q)
-          if (std::fabs(lb[q]) > max_local && xx[q] >= ls.from && xx[q] <= ls.to) {
-            max_local = std::fabs(lb[q]);
-            max_local_pos = xx[q];
-          }
-      }
-      if (peaks) peaks->add_block(s0 + o, xx.data(), zb.data() + o, tt.data(), bl);
-      if (observed)
-        opt.on_block(SimulationBlock{s0 + o, tt, xx, {vb.data(), bl}, {ub.data() + o, bl}, {zb.data() + o, bl},
-                                     {eb.data() + o, bl}});
-      if (keep) {
-        const auto put = [&](std::vector<double>& col, const double* from) {
-          std::copy(from, from + bl, col.begin() + static_cast<std::ptrdiff_t>(s0 + o));
-        };
-        put(S.t, tb.data() + o);
-        put(S.x, xb.data() + o);
-        put(S.v, vb.data());
-        put(S.a, ab.data());
-        put(S.z, ub.data() + o);
-        put(S.z_m, zb.data() + o);
-        put(S.e, eb.data() + o);
-        if (local) put(S.e_local, lb.data());
-      }
-    }
+    obs.group(s0, len, tb.data(), xb.data(), ub.data(), zb.data(), eb.data(), false);
   }
   // max |e| remembers its sample index only; its position x0 + x(t_k) is evaluated once here (the
   // motion is deterministic, so this is the same value).
   if (local) {
-    r.max_abs_local_deviation_m = max_local;
-    r.max_abs_local_deviation_position_m = max_local_pos;
+    r.max_abs_local_deviation_m = obs.max_local;
+    r.max_abs_local_deviation_position_m = obs.max_local_pos;
   }
   r.max_abs_deviation_m = max_abs;
   r.max_abs_deviation_position_m = max_k < n ? x0 + m.position(time_of(max_k)) : 0.0;
   r.rms_deviation_m = std::sqrt(sum_sq / static_cast<double>(n));
   if (peaks) r.peaks = peaks->finish();
-  // The mean square is finite only when every sample's deviation is (and its square does not
-  // overflow): one check for the whole series (finite.hpp).
-  require_finite(FiniteCheck("SimulationResult",
-                             [&] {
-                               return fmt::format(
-                                   "the surface {} scanned by the motion {} (probe {}, f_n = {:g} Hz, xi = {:g})",
-                                   s.description(), m.description(), p.name,
-                                   p.natural_frequency_rad_s / (2 * std::numbers::pi), p.damping_ratio);
-                             }),
-                 r);
+  check(r);
   return r;
 }
 

@@ -26,6 +26,14 @@ class Motion {
   void accelerations(std::span<const double> t_s, std::span<double> a_m_s2) const;
   /// Time at which x first reaches x_m [s]; +inf if never.
   double time_at(double x_m) const;
+  /// t_s[i] = time_at(x_m[i]) [s] for a block of non-decreasing positions [m] (same sizes, else
+  /// InputError; may alias), bit-identical to time_at(), a table's knots found by one walk, not a
+  /// search per position (simulate's stepping at the samples).
+  void times_at(std::span<const double> x_m, std::span<double> t_s) const;
+  /// The times [s] where the motion's pieces join (a table's or trapezoid's knots, where the
+  /// acceleration may jump; a jerk-limited or logged motion's knots), increasing; empty for a motion of
+  /// one piece. Valid while the motion lives.
+  std::span<const double> knot_times() const;
   double max_velocity() const;             ///< largest v over the motion [m/s]
   std::string description() const;
   /// True for the piecewise-constant-acceleration table (plan) motion.

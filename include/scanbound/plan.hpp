@@ -213,8 +213,13 @@ struct PlanResult {
   double tolerance_m = 0;                ///< [m]
   int iterations = 0;                    ///< planning + verification rounds
   /// Time step of the returned motion's verification [s] (simulate's SimulationOptions::time_step_s
-  /// replays it); NaN without a motion.
+  /// replays it); with verification_at_samples, its longest step (the steps run from sample to
+  /// sample, capped at T_n / 100: simulate with SimulationOptions::step_at_samples and no
+  /// time_step_s replays it); NaN without a motion.
   double verification_time_step_s = std::numeric_limits<double>::quiet_NaN();
+  /// The verification stepped at the samples of verification_surface (a profile verified as samples:
+  /// as given or its tip envelope; SimulationOptions::step_at_samples), else uniformly.
+  bool verification_at_samples = false;
   DeviationMeasure measure = DeviationMeasure::form;
   double cutoff_m = 0;                   ///< ISO cutoff used [m]; 0 = none (analytic or unfiltered)
   std::string reference;                 ///< what the deviation is measured against, in words

@@ -29,6 +29,21 @@ struct DiscreteSystem {
 };
 [[nodiscard]] DiscreteSystem discretize_foh(const Probe& p, double time_step_s);
 
+/// Exact discretization of one step of duration h for an input quadratic over the step,
+///   u(s) = u_k + (u_{k+1} - u_k) sigma + q sigma (sigma - 1),   sigma = s / h in [0, 1]:
+///   x_{k+1} = phi x_k + gamma0 u_k + gamma1 (u_{k+1} - u_k) + gamma2 q
+/// (phi, gamma0, gamma1 those of discretize_foh; q = 2 (u_k + u_{k+1}) - 4 u(h/2) [m]). The closed
+/// form and its series for small w_n h are derived in docs/stream.md ("Steps of their own length");
+/// simulate's SimulationOptions::step_at_samples uses the same coefficients.
+struct QuadraticHoldStep {
+  Eigen::Matrix2d phi;     ///< e^{A h}
+  Eigen::Vector2d gamma0;  ///< int_0^h e^{A (h - s)} B ds                       [1, 1/s]
+  Eigen::Vector2d gamma1;  ///< int_0^h e^{A (h - s)} B sigma ds                 [1, 1/s]
+  Eigen::Vector2d gamma2;  ///< int_0^h e^{A (h - s)} B sigma (sigma - 1) ds     [1, 1/s]
+  double time_step_s = 0;  ///< h [s]
+};
+[[nodiscard]] QuadraticHoldStep discretize_quadratic_hold(const Probe& p, double time_step_s);
+
 /// Runs the discrete system over a uniformly sampled input u [m] (linear between samples), from the
 /// equilibrium state x_0 = [u_0, 0]. Returns z_m at the same samples [m]. The recurrence runs in
 /// chunks whose zero-state responses are independent (docs/stream.md): the same values as the
@@ -72,6 +87,18 @@ struct SimulationOptions {
   /// period (SimulationResult::peaks, the values of analysis.hpp period_peaks on the kept series, to
   /// the bit); none = no peaks.
   std::optional<double> peak_spacing_m;
+  /// Step at the samples (a sampled profile, Surface::sampled): the steps run from breakpoint to
+  /// breakpoint, the times the motion crosses the profile's samples merged with its own knots
+  /// (Motion::knot_times), each step of its own duration, and a
+  /// piece longer than the cap (time_step_s if given, else T_n / 100) is cut into equal steps of at
+  /// most the cap. Each step holds the input quadratic in time through its ends and its midpoint
+  /// (discretize_quadratic_hold): exact for a profile linear between its samples scanned at constant
+  /// acceleration between breakpoints (a velocity table, a trapezoid, a uniform motion), so
+  /// e is read exactly at every sample, where a polyline's |e| has its kinks. Then time_step_s of the
+  /// result is the longest step [s], rms_deviation_m the time-weighted (trapezoidal) rms, and
+  /// on_block's blocks have non-uniform t. A surface without samples: uniform steps of the cap (the
+  /// given time_step_s, else choose_time_step), with the same quadratic hold. false: uniform steps.
+  bool step_at_samples = false;
   /// Samples per block of the input's evaluation and the summary [1] (> 0); none = the recurrence's
   /// group. The results do not depend on it (a test sets it at random).
   std::optional<std::size_t> block_samples;
@@ -117,7 +144,7 @@ struct SimulationResult {
   SimulationSeries series;               ///< empty unless keep_series
   double duration_s = 0;                 ///< simulated time [s]
   std::size_t samples = 0;               ///< number of samples
-  double time_step_s = 0;                ///< dt used [s]
+  double time_step_s = 0;                ///< dt used [s] (SimulationOptions::step_at_samples: the longest step)
   double max_abs_deviation_m = 0;        ///< max |e| [m]
   double max_abs_deviation_position_m = 0;  ///< x where it occurs [m]
   double rms_deviation_m = 0;            ///< sqrt(mean e^2) [m]

@@ -54,7 +54,13 @@ struct MotionModel {
     for (std::size_t i = 0; i < t.size(); ++i) a[i] = acceleration(t[i]);
   }
   virtual double time_at(double x) const = 0;
+  // t[i] = time_at(x[i]) for non-decreasing x (t may alias x), to the bit; the default loops.
+  virtual void times_at(std::span<const double> x, std::span<double> t) const {
+    for (std::size_t i = 0; i < x.size(); ++i) t[i] = time_at(x[i]);
+  }
   virtual double max_velocity() const = 0;
+  // The knots' times, increasing (Motion::knot_times); none by default.
+  virtual std::span<const double> knot_times() const { return {}; }
   virtual std::string description() const = 0;
   virtual bool is_table() const { return false; }
 };

@@ -88,18 +88,28 @@ class WindowMaxStream {
   double cur_ = -1;                 // the open class's largest counted |e|; -1: none yet
 };
 
-// The deviation at the knot times t_i (non-decreasing) from the samples e_k at k dt, streamed in
-// order (VerifyWants::knots): interpolated between j = floor(t_i/dt) and j + 1, or the nearest j =
-// round(t_i/dt); j at most the last sample. A knot whose j is below the latest sample k is read when
-// sample k arrives; the rest, at the end, from the last sample.
+// The deviation at the knot times t_i (non-decreasing) from the samples (t_k, e_k), streamed in
+// order of t (VerifyWants::knots), uniform in time or not (SimulationOptions::step_at_samples): a knot
+// with t_{k-1} <= t_i < t_k is read between the two samples, interpolated,
+//   e(t_i) = e_{k-1} + (t_i - t_{k-1}) / (t_k - t_{k-1}) (e_k - e_{k-1}),
+// or the nearer of the two (the later at a tie); a knot at or before the first sample reads it, one
+// at or after the last sample reads the last. For uniform samples t_k = k dt this is floor(t_i/dt)
+// and round(t_i/dt), and at steps at the samples a knot at a sample reads that sample.
 class KnotReadingStream {
  public:
   KnotReadingStream(std::vector<double> t, KnotReading reading)
       : t_(std::move(t)), reading_(reading), out_(t_.size(), nan) {}
-  void add(std::size_t k, double t, double e) {
-    if (k == 0) t0_ = t;
-    else if (k - 1 >= next_j_) read(k, t, e);
+  void add(double t, double e) {
+    if (count_ == 0) {
+      for (; i_ < t_.size() && t_[i_] <= t; ++i_) out_[i_] = e;
+    } else {
+      for (; i_ < t_.size() && t_[i_] < t; ++i_) {
+        if (reading_ == KnotReading::nearest) out_[i_] = t_[i_] - prev_t_ < t - t_[i_] ? prev_ : e;
+        else out_[i_] = prev_ + (t_[i_] - prev_t_) / (t - prev_t_) * (e - prev_);
+      }
+    }
     prev_ = e;
+    prev_t_ = t;
     ++count_;
   }
   std::vector<double> finish() {
@@ -109,33 +119,11 @@ class KnotReadingStream {
   }
 
  private:
-  // The sample a knot is read at: floor(t_i/dt) (interpolated, from there to the next) or round(t_i/dt).
-  std::size_t sample_of(double ti) const {
-    const double fpos = ti / dt_;
-    return reading_ == KnotReading::nearest ? static_cast<std::size_t>(std::lround(fpos))
-                                            : static_cast<std::size_t>(std::max(0.0, fpos));
-  }
-  // Sample k (>= 1) has arrived: the knots read at sample k - 1.
-  void read(std::size_t k, double t, double e) {
-    if (k == 1) dt_ = t - t0_;  // t_1 - t_0 of the samples, as read from a held series
-    const std::size_t j = k - 1;
-    for (; i_ < t_.size(); ++i_) {
-      if (sample_of(t_[i_]) > j) break;
-      if (reading_ == KnotReading::nearest) {
-        out_[i_] = prev_;
-      } else {
-        const double fr = t_[i_] / dt_ - static_cast<double>(j);
-        out_[i_] = prev_ + fr * (e - prev_);
-      }
-    }
-    next_j_ = i_ < t_.size() ? sample_of(t_[i_]) : std::numeric_limits<std::size_t>::max();
-  }
   std::vector<double> t_;
   KnotReading reading_;
   std::vector<double> out_;
   std::size_t i_ = 0, count_ = 0;
-  std::size_t next_j_ = 0;  // the sample the next knot is read at (0 until dt is known)
-  double t0_ = 0, dt_ = 1, prev_ = 0;
+  double prev_ = 0, prev_t_ = 0;
 };
 
 // Where the verified deviation exceeds tol: every run of samples with |e| > tol, at ratio
@@ -214,14 +202,14 @@ class FeatureWorstStream {
   std::vector<double> worst_;
 };
 
-// The measured samples (sample k: t, x, v and the deviation e of the measure) in order, into every
-// reduction asked for.
+// The measured samples (t, x, v and the deviation e of the measure) in order, into every reduction
+// asked for. The samples' times need not be uniform (SimulationOptions::step_at_samples):
 //   form:     e_k = z_m,k - z_k
 //   form-lag: e_k = z_m(t_k + tau) - z_k, tau = 2 xi / w_n, z_m linearly interpolated between the
-//             samples j = floor((t_k + tau)/dt) and j + 1; defined while j + 1 < n (the last
-//             samples, within tau of the end, have none). Sample k waits in a delay line until
-//             z_m,j+1 has arrived; the z_m samples before the oldest waiting j are dropped, so the
-//             line holds about tau/dt samples, not the run.
+//             samples j and j + 1 with t_j <= t_k + tau < t_{j+1}; defined while sample j + 1
+//             exists (the last samples, within tau of the end, have none). Sample k waits in a delay
+//             line until a sample after t_k + tau has arrived; the z_m samples before the oldest
+//             waiting one's j are dropped, so the line holds about tau / dt samples, not the run.
 class MeasureStream {
  public:
   MeasureStream(const PlanContext& cx, const Probe& p, const VerifyWants& wants, std::vector<double> knot_t)
@@ -239,17 +227,13 @@ class MeasureStream {
   void add_block(const SimulationBlock& b) {
     const std::size_t len = b.t.size();
     if (!lag_) {
-      for (std::size_t q = 0; q < len; ++q) measured(b.first + q, b.t[q], b.x[q], b.v[q], b.e[q]);
+      for (std::size_t q = 0; q < len; ++q) measured(b.t[q], b.x[q], b.v[q], b.e[q]);
       return;
     }
-    if (dt_ == 0 && b.first == 0 && len > 1) dt_ = b.t[1] - b.t[0];
     for (std::size_t q = 0; q < len; ++q) {
-      const std::size_t k = b.first + q;
-      if (k == 1 && dt_ == 0) dt_ = b.t[q] - t_first_;
-      if (k == 0) t_first_ = b.t[q];
-      zm_.push_back(b.z_m[q]);
+      zm_.push_back({b.t[q], b.z_m[q]});
       waiting_.push_back({b.t[q], b.x[q], b.v[q], b.z[q]});
-      drain(k);
+      drain();
     }
   }
 
@@ -267,34 +251,34 @@ class MeasureStream {
   struct Waiting {
     double t, x, v, z;
   };
-  // The waiting samples whose z_m(t + tau) the samples up to `last` determine. dt (the engine's
-  // t_1 - t_0; simulate's time step) is known from the second sample on; before it nothing is read.
-  void drain(std::size_t last) {
-    if (dt_ == 0) return;
+  struct Held {
+    double t, zm;
+  };
+  // The waiting samples whose z_m(t + tau) the held samples determine (zm_[0] is sample j or before:
+  // j does not decrease along k, so the samples before it are dropped).
+  void drain() {
     while (!waiting_.empty()) {
       const Waiting& w = waiting_.front();
-      const double fpos = (w.t + tau_) / dt_;
-      const std::size_t j = static_cast<std::size_t>(fpos);
-      if (j + 1 > last) break;
-      const double f = fpos - static_cast<double>(j);
-      const double zj = zm_[j - zm_base_], zj1 = zm_[j + 1 - zm_base_];
-      measured(out_k_++, w.t, w.x, w.v, zj + f * (zj1 - zj) - w.z);
+      const double target = w.t + tau_;
+      std::size_t j = 0;
+      while (j + 1 < zm_.size() && zm_[j + 1].t <= target) ++j;
+      if (j + 1 >= zm_.size()) break;  // sample j + 1 is still to come
+      const Held& a = zm_[j];
+      const Held& b = zm_[j + 1];
+      const double f = (target - a.t) / (b.t - a.t);
+      measured(w.t, w.x, w.v, a.zm + f * (b.zm - a.zm) - w.z);
       waiting_.pop_front();
-      // z_m before j is no longer needed (j does not decrease along k).
-      while (zm_base_ < j) {
-        zm_.pop_front();
-        ++zm_base_;
-      }
+      for (; j > 0; --j) zm_.pop_front();
     }
   }
 
-  void measured(std::size_t k, double t, double x, double v, double e) {
+  void measured(double t, double x, double v, double e) {
     const double ae = std::fabs(e);
     if (ae > max_abs_) {
       max_abs_ = ae;
       position_ = x;
     }
-    if (knots_) knots_->add(k, t, e);
+    if (knots_) knots_->add(t, e);
     if (exceed_runs_) exceed_runs_->add(x, v, ae);
     if (slack_) slack_->add(x, ae);
     if (exceed_) exceed_->add(x, ae);
@@ -303,11 +287,8 @@ class MeasureStream {
 
   bool lag_;
   double tau_;
-  double dt_ = 0, t_first_ = 0;
-  std::deque<double> zm_;       // z_m from sample zm_base_ on (form-lag)
-  std::size_t zm_base_ = 0;
+  std::deque<Held> zm_;          // (t, z_m) from the oldest waiting sample's j on (form-lag)
   std::deque<Waiting> waiting_;  // samples whose z_m(t + tau) is still to come (form-lag)
-  std::size_t out_k_ = 0;       // index of the next measured sample (form-lag)
   double max_abs_ = -1, position_ = nan;
   std::optional<KnotReadingStream> knots_;
   std::optional<ExceedanceStream> exceed_runs_;
@@ -320,7 +301,9 @@ bool wants_samples(const VerifyWants& w) {
 }
 
 // The simulation of motion m with probe p at step time_step (none: the engine's), reduced as `wants`
-// asks. Without a reduction the form deviation is the engine's own summary (max |e| = max |z_m - z|,
+// asks. A profile verified as samples (cx.polyline_step_m > 0: as given or its tip envelope) is
+// stepped at its samples (SimulationOptions::step_at_samples: exact for the polyline under a velocity
+// table, its steps capped at T_n / 100 of p). Without a reduction the form deviation is the engine's own summary (max |e| = max |z_m - z|,
 // the first sample where it is reached, and that sample's x); anything else streams the samples
 // through MeasureStream. Nothing of the run's size is allocated.
 Verified verify_motion(const PlanContext& cx, const Probe& p, const Motion& m, const VerifyWants& wants,
@@ -329,6 +312,7 @@ Verified verify_motion(const PlanContext& cx, const Probe& p, const Motion& m, c
   opt.length_m = cx.L;
   opt.keep_series = false;
   opt.time_step_s = time_step;
+  opt.step_at_samples = cx.polyline_step_m > 0;
   opt.block_samples = cx.in.verification_block_samples;
   const bool summary_only = !wants_samples(wants) && cx.in.measure == DeviationMeasure::form;
   std::optional<MeasureStream> stream;
@@ -381,12 +365,13 @@ Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
 // never finer than one step per sample interval (the default). Between its samples the smoothed
 // profile is linear with slope changes of order dx z'', which the same bound covers.
 // A profile verified as samples (as given, or the tip envelope) is linear between its samples, with
-// a kink of slope change dm_i at sample i. The engine steps uniformly in time, so its grid points
-// do not fall on the samples: the first-order hold between two grid points cuts a kink it
-// straddles, and max |e| is read at the grid points only, each by at most dm delta / 4 for a travel
-// delta per step. The step is therefore
-//   delta = clamp(4e-3 T / max dm, dx_min / 16, dx_min),   dt = min(T_n / 100, delta / V)
-// (1e-3 of the tolerance T where the kinks allow, else 16 steps per smallest sample interval).
+// a kink of slope change dm_i at sample i. Stepped uniformly in time, the grid points would not fall
+// on the samples (the first-order hold cuts a kink it straddles, and max |e| is read between
+// kinks), which needed a travel per step of clamp(4e-3 T / max dm, dx_min / 16, dx_min) at the top
+// speed (session 8). It is instead stepped at its samples (SimulationOptions::step_at_samples): the
+// breakpoints are the times the motion crosses the samples, each step holds the input quadratic in
+// time (exact for the polyline under a velocity table whose knots are samples), and a step is at
+// most T_n / 100; e is read exactly at every sample, where |e| has its kinks.
 Verified verify_with(const PlanContext& cx, const Motion& m, const VerifyWants& wants) {
   return verify_with_probe(cx, cx.p, m, wants);
 }
@@ -398,7 +383,8 @@ double verification_step(const PlanContext& cx, const Probe& q, const Motion& m)
   double dt = 0;
   const double V = m.max_velocity();
   const double Tn = std::min(cx.Tn, 2 * std::numbers::pi / q.natural_frequency_rad_s);
-  if (cx.polyline_step_m > 0 && V > 0) dt = std::min(Tn / 100, cx.polyline_step_m / V);
+  // A profile verified as samples is stepped at them (verify_motion): the engine's cap T_n / 100.
+  if (cx.polyline_step_m > 0) return 0;
   if (cx.step_length_m > 0 && V > 0) {
     dt = std::min(Tn / 100, cx.step_length_m / V);
     const double zdd = V * V * cx.max_curvature_1_m + cx.in.max_acceleration_m_s2 * cx.max_slope;

@@ -6,6 +6,7 @@
 // the blocks), and the same plan whatever the block size (block boundaries anywhere).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -28,34 +29,40 @@ struct Held {
   std::vector<double> e_knots;  // the deviation at the knot times, read as the plan reads it
 };
 
-// The plan's motion replayed by the engine with the series kept, at the verification's time step,
-// and the measure computed here from the held columns (the definitions of docs/plan.md):
+// The plan's motion replayed by the engine with the series kept, as the plan verified it (at its
+// samples for a profile verified as samples, SimulationOptions::step_at_samples; else at the
+// verification's time step), and the measure computed here from the held columns (the definitions
+// of docs/plan.md, for samples at any times t_k):
 //   form:     e_k = z_m,k - z_k
-//   form-lag: e_k = z_m(t_k + tau) - z_k, tau = 2 xi / w_n, z_m linear between the samples
-//             j = floor((t_k + tau)/dt) and j + 1, for the k with j + 1 < n;
-// max |e_k| with the x of its first sample, and at the knot times t_i the linear reading between
-// j = floor(t_i/dt) and j + 1 (the last sample beyond the end).
+//   form-lag: e_k = z_m(t_k + tau) - z_k, tau = 2 xi / w_n, z_m linear between the samples j and
+//             j + 1 with t_j <= t_k + tau < t_{j+1}, for the k whose j + 1 exists;
+// max |e_k| with the x of its first sample, and at the knot times t_i the linear reading between the
+// samples k - 1 and k with t_{k-1} <= t_i < t_k (the first sample before it, the last beyond the end).
 Held held_verification(const Probe& p, const PlanResult& r, double length, DeviationMeasure meas) {
   SimulationOptions opt;
   opt.length_m = length;
-  opt.time_step_s = r.verification_time_step_s;
+  opt.step_at_samples = r.verification_at_samples;
+  if (!r.verification_at_samples) opt.time_step_s = r.verification_time_step_s;
   opt.keep_series = true;
   const SimulationResult s = simulate(p, r.verification_surface, plan_motion(r), opt);
   EXPECT_EQ(s.time_step_s, r.verification_time_step_s);
   const auto& S = s.series;
   const std::size_t n = S.t.size();
-  const double dt = s.time_step_s, tau = 2 * p.damping_ratio / p.natural_frequency_rad_s;
-  std::vector<double> e;
+  const double tau = 2 * p.damping_ratio / p.natural_frequency_rad_s;
+  std::vector<double> e, te;
+  std::size_t j = 0;
   for (std::size_t k = 0; k < n; ++k) {
     if (meas == DeviationMeasure::form) {
       e.push_back(S.z_m[k] - S.z[k]);
+      te.push_back(S.t[k]);
       continue;
     }
-    const double fpos = (S.t[k] + tau) / dt;
-    const std::size_t j = static_cast<std::size_t>(fpos);
+    const double target = S.t[k] + tau;
+    while (j + 1 < n && S.t[j + 1] <= target) ++j;
     if (j + 1 >= n) break;
-    const double f = fpos - static_cast<double>(j);
+    const double f = (target - S.t[j]) / (S.t[j + 1] - S.t[j]);
     e.push_back(S.z_m[j] + f * (S.z_m[j + 1] - S.z_m[j]) - S.z[k]);
+    te.push_back(S.t[k]);
   }
   Held h;
   for (std::size_t k = 0; k < e.size(); ++k)
@@ -63,11 +70,11 @@ Held held_verification(const Probe& p, const PlanResult& r, double length, Devia
       h.max_abs = std::fabs(e[k]);
       h.position = S.x[k];
     }
-  const double dtr = S.t[1] - S.t[0];
   for (double ti : r.t_s) {
-    const double fpos = ti / dtr;
-    const std::size_t j = std::min(e.size() - 1, static_cast<std::size_t>(std::max(0.0, fpos)));
-    h.e_knots.push_back(j + 1 < e.size() ? e[j] + (fpos - static_cast<double>(j)) * (e[j + 1] - e[j]) : e[j]);
+    const std::size_t k = static_cast<std::size_t>(std::upper_bound(te.begin(), te.end(), ti) - te.begin());
+    if (k == 0) h.e_knots.push_back(e.front());
+    else if (k >= e.size()) h.e_knots.push_back(e.back());
+    else h.e_knots.push_back(e[k - 1] + (ti - te[k - 1]) / (te[k] - te[k - 1]) * (e[k] - e[k - 1]));
   }
   return h;
 }
