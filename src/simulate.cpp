@@ -110,7 +110,18 @@ class QuadraticHold {
     }
   }
 
+  // In sub-blocks of 256 steps, whose nine accumulators (18 kB) stay in the L1 cache.
   void steps(const double* dt, std::size_t n, const Out& o) const {
+    constexpr std::size_t sub = 256;
+    for (std::size_t i0 = 0; i0 < n; i0 += sub) {
+      const std::size_t len = std::min(sub, n - i0);
+      steps_block(dt + i0, len, {o.p00 + i0, o.p01 + i0, o.p10 + i0, o.p11 + i0, o.g00 + i0, o.g01 + i0, o.g10 + i0,
+                                 o.g11 + i0, o.g20 + i0, o.g21 + i0});
+    }
+  }
+
+ private:
+  void steps_block(const double* dt, std::size_t n, const Out& o) const {
     // The series' order for the block's largest rho among the steps it serves.
     double hs = 0;
     bool any_closed = false;
@@ -120,54 +131,40 @@ class QuadraticHold {
       else any_closed = true;
     }
     const int K = order(hs);
-    double* acc[9] = {o.p00, o.p01, o.p11, o.g00, o.g01, o.g10, o.g11, o.g20, o.g21};
-    for (int m = 0; m < 9; ++m)
-      for (std::size_t i = 0; i < n; ++i) acc[m][i] = a_[m][K];
-    double* __restrict a0 = acc[0];
-    double* __restrict a1 = acc[1];
-    double* __restrict a2 = acc[2];
-    double* __restrict a3 = acc[3];
-    double* __restrict a4 = acc[4];
-    double* __restrict a5 = acc[5];
-    double* __restrict a6 = acc[6];
-    double* __restrict a7 = acc[7];
-    double* __restrict a8 = acc[8];
-    const double wn = wn_;
-    for (int k = K - 1; k >= 0; --k) {
-      const double c0 = a_[0][k], c1 = a_[1][k], c2 = a_[2][k], c3 = a_[3][k], c4 = a_[4][k], c5 = a_[5][k],
-                   c6 = a_[6][k], c7 = a_[7][k], c8 = a_[8][k];
-      for (std::size_t i = 0; i < n; ++i) {
-        const double h = wn * dt[i];
-        a0[i] = a0[i] * h + c0;
-        a1[i] = a1[i] * h + c1;
-        a2[i] = a2[i] * h + c2;
-        a3[i] = a3[i] * h + c3;
-        a4[i] = a4[i] * h + c4;
-        a5[i] = a5[i] * h + c5;
-        a6[i] = a6[i] * h + c6;
-        a7[i] = a7[i] * h + c7;
-        a8[i] = a8[i] * h + c8;
+    // Horner on local arrays (no aliasing: the loop over the steps vectorizes), for G0, G1, G2 only:
+    // Phi follows from G0 = A^{-1} (Phi - I) B, i.e. Phi B = B + A G0 and Phi = [[P, Q], [-Q, P - 2 xi Q]]:
+    //   Phi01 = G0[1],  Phi11 = 1 - G0[0] - 2 xi G0[1],  Phi00 = Phi11 + 2 xi Phi01 = 1 - G0[0]
+    // (no cancellation beyond the rounding of 1).
+    constexpr int first = 3;  // a_[3..8]: G0, G1, G2
+    alignas(64) double hh[256], acc[6][256];
+    for (std::size_t i = 0; i < n; ++i) hh[i] = wn_ * dt[i];
+    for (int m = 0; m < 6; ++m)
+      for (std::size_t i = 0; i < n; ++i) acc[m][i] = a_[first + m][K];
+    for (int k = K - 1; k >= 0; --k)
+      for (int m = 0; m < 6; ++m) {
+        const double cm = a_[first + m][k];
+        double* am = acc[m];
+        for (std::size_t i = 0; i < n; ++i) am[i] = am[i] * hh[i] + cm;
       }
-    }
-    // Phi01 and the G carry h^k (Phi01's series starts at k = 1 through q_0 = 0; the G's a factor h).
+    const double wn = wn_, xi2 = 2 * xi_;
     for (std::size_t i = 0; i < n; ++i) {
-      const double h = wn * dt[i];
-      const double phi01 = a1[i];
-      o.p01[i] = phi01 / wn;
-      o.p10[i] = -phi01 * wn;
-      o.g00[i] = a3[i] * h;
-      o.g01[i] = a4[i] * h * wn;
-      o.g10[i] = a5[i] * h;
-      o.g11[i] = a6[i] * h * wn;
-      o.g20[i] = a7[i] * h;
-      o.g21[i] = a8[i] * h * wn;
+      const double h = hh[i];
+      const double G00 = acc[0][i] * h, G01 = acc[1][i] * h;
+      o.p00[i] = 1 - G00;
+      o.p01[i] = G01 / wn;
+      o.p10[i] = -G01 * wn;
+      o.p11[i] = (1 - G00) - xi2 * G01;
+      o.g00[i] = G00;
+      o.g01[i] = G01 * wn;
+      o.g10[i] = acc[2][i] * h;
+      o.g11[i] = acc[3][i] * h * wn;
+      o.g20[i] = acc[4][i] * h;
+      o.g21[i] = acc[5][i] * h * wn;
     }
     if (any_closed)
       for (std::size_t i = 0; i < n; ++i)
         if (r_ * wn * dt[i] > 2) closed_form(wn * dt[i], o, i);
   }
-
- private:
   // The smallest K with max(1, h) e^rho rho^K / K! <= 1e-17 (rho = r h <= 2), at most kmax.
   int order(double h) const {
     const double rho = r_ * h;
