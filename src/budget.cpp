@@ -28,10 +28,11 @@ void require_memory(double bytes, const WorkLimits& limits, const std::string& p
 void require_evaluations(double count, const WorkLimits& limits, const std::string& parameter,
                          const std::string& value, const std::string& what, const std::string& hint) {
   if (std::isfinite(count) && count <= limits.max_evaluations) return;
+  const std::string need = std::isfinite(count) ? fmt::format("about {:.3g}", count) : std::string("unbounded");
   throw InputError(parameter, value,
-                   fmt::format("needs about {:.3g} {}, more than the limit {:.3g} (WorkLimits.max_evaluations, "
+                   fmt::format("needs {} {}, more than the limit {:.3g} (WorkLimits.max_evaluations, "
                                "about a minute of computing): {}",
-                               count, what, limits.max_evaluations, hint));
+                               need, what, limits.max_evaluations, hint));
 }
 
 }  // namespace scanbound

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <sstream>
 #include <unistd.h>
 
@@ -183,7 +184,9 @@ CsvTable parse_csv(const std::string& text, const std::string& origin) {
   return table;
 }
 
-std::string read_text_file(const std::string& path, const std::string& parameter, double max_bytes) {
+namespace {
+// The checks before a file is read: it exists, is a regular file, its size (returned) is known.
+std::uintmax_t readable_file_size(const std::string& path, const std::string& parameter) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const auto st = fs::status(path, ec);
@@ -193,6 +196,49 @@ std::string read_text_file(const std::string& path, const std::string& parameter
     throw InputError(parameter, path, "is not a regular file (a device, pipe or socket): give a file on disk");
   const auto size = fs::file_size(path, ec);
   if (ec) throw InputError(parameter, path, "cannot be read: " + ec.message());
+  return size;
+}
+
+// The end of the header line in `text` (the first line neither blank nor a '#' comment), if it is
+// complete there (ended by a line break, or `whole`: the text is the whole file).
+std::optional<std::size_t> header_end(std::string_view text, bool whole) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t eol = std::min(text.find_first_of("\r\n", pos), text.size());
+    if (eol == text.size() && !whole) return std::nullopt;
+    std::string_view line = trim_view(text.substr(pos, eol - pos));
+    if (pos == 0 && line.starts_with("\xEF\xBB\xBF")) line = trim_view(line.substr(3));
+    if (!line.empty() && line[0] != '#') return eol;
+    pos = eol + 1;
+  }
+  return std::nullopt;
+}
+}  // namespace
+
+CsvTable read_csv_header(const std::string& path) {
+  const auto size = readable_file_size(path, "file");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError("file", path, "cannot be read");
+  std::string text;
+  for (std::size_t chunk = 1 << 16; static_cast<std::uintmax_t>(text.size()) < size; chunk *= 2) {
+    const std::size_t old = text.size();
+    text.resize(old + chunk);
+    f.read(text.data() + old, static_cast<std::streamsize>(chunk));
+    text.resize(old + static_cast<std::size_t>(f.gcount()));
+    const bool whole = !f || static_cast<std::uintmax_t>(text.size()) >= size;
+    if (const auto end = header_end(text, whole)) {
+      text.resize(*end);
+      break;
+    }
+    if (whole || text.size() == old) break;
+  }
+  if (text.find('\0') != std::string::npos)
+    throw InputError("file", path, "is not a text CSV file (it holds NUL bytes)");
+  return parse_csv(text, path);
+}
+
+std::string read_text_file(const std::string& path, const std::string& parameter, double max_bytes) {
+  const auto size = readable_file_size(path, parameter);
   if (static_cast<double>(size) > max_bytes)
     throw InputError(parameter, path,
                      fmt::format("is {}, larger than the {} an input file may have: give a shorter file "

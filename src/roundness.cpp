@@ -289,7 +289,7 @@ bool is_closed_profile_spec(const std::string& spec) {
   if (spec.starts_with("roundness:") || spec == "roundness") return true;
   if (!spec.ends_with(".csv")) return false;
   try {
-    return read_csv(spec).has("theta");
+    return read_csv_header(spec).has("theta");  // the header only: the file is read whole by its loader
   } catch (const InputError&) {
     return false;  // an unreadable file is reported by whoever loads it
   }

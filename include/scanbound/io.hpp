@@ -45,6 +45,10 @@ struct CsvTable {
 /// without units, a non-numeric or non-finite cell, a ragged row. Values stay in the file's units;
 /// use to_si() to convert.
 [[nodiscard]] CsvTable read_csv(const std::string& path);
+/// The header of a CSV file (its columns, without values, and the comments before it), read line by
+/// line up to the header only: what a caller that only asks which columns a file has reads (a 1e7-row
+/// profile is not parsed to find its header). Errors as read_csv for the lines it reads.
+[[nodiscard]] CsvTable read_csv_header(const std::string& path);
 /// Parses CSV text (origin names the source in messages).
 [[nodiscard]] CsvTable parse_csv(const std::string& text, const std::string& origin);
 /// Converts a column to SI for the quantity q; the header unit must belong to q.

@@ -112,10 +112,11 @@ struct PlanInput {
   std::optional<double> length_m;        ///< scan length [m], > 0; none = the surface's natural length
   std::optional<std::size_t> grid_points;  ///< planning grid knots, >= 2; none = automatic (the samples of
                                          /// a sampled profile; >= 2001 points resolving the shortest feature)
-  /// Bounded work: the planning grid (about 256 bytes per knot with the verification's series) must
-  /// fit limits.max_memory_bytes, and so must the verification's series (64 bytes per sample at steps
-  /// of T_n/100) of the shortest scan the limits allow: rest to rest under PlanInput.max_jerk_m_s3 takes
-  /// at least 4 (L / (2 j))^(1/3). Else InputError naming the field, with the estimate.
+  /// Bounded work: the planning grid (about 256 bytes per knot) must fit limits.max_memory_bytes, and
+  /// the verification's steps (at most T_n/100 apart; the verification streams its samples and holds
+  /// nothing of the run's size) of the shortest scan the limits allow must fit limits.max_evaluations:
+  /// the scan takes at least L / max_velocity_m_s, and rest to rest under PlanInput.max_jerk_m_s3 at
+  /// least 4 (L / (2 j))^(1/3). Else InputError naming the field, with the estimate.
   WorkLimits limits;
   int max_iterations = 40;               ///< verification/tightening rounds, >= 1
   bool baselines = true;                 ///< compute the constant-velocity and paper baselines

@@ -163,10 +163,14 @@ void polyline_stepping(PlanContext& cx) {
 }  // namespace
 
 // Bounded work, before anything is allocated: the grid's memory (kBytesPerKnot measured as the peak
-// resident size of `plan --grid-points 1e6` on paper-arc, 218 MB, rounded up), and the verification of
-// the shortest scan the jerk limit allows (its series, 64 bytes per sample, in the same memory). Rest to rest over L with |jerk| <= j and nothing else
-// limiting takes at least 4 tau with 2 j tau^3 = L (bang-bang jerk +j, -j, -j, +j for tau each), so
-// t_min = 4 (L / (2 j))^(1/3); the verification simulates it at steps of at most T_n / 100.
+// resident size of `plan --grid-points 1e6` on paper-arc, 218 MB, rounded up), and the verification's
+// work. The verification streams its samples (nothing of the run's size is held, since session 8), so
+// what bounds it is its count of steps against limits.max_evaluations, not memory: the shortest scan
+// the limits allow is simulated at steps of at most T_n / 100. The scan takes at least L / v_max, and
+// with a jerk limit at least 4 tau with 2 j tau^3 = L (bang-bang jerk +j, -j, -j, +j for tau each, rest
+// to rest over L with nothing else limiting), t_min = 4 (L / (2 j))^(1/3); so a scan is refused when
+// t_min / (T_n / 100) > max_evaluations, i.e. j < 32 L / t_max^3 or v_max < L / t_max with
+// t_max = max_evaluations T_n / 100.
 void bounded_work(const PlanContext& cx) {
   constexpr double kBytesPerKnot = 256;
   const PlanInput& in = cx.in;
@@ -174,30 +178,24 @@ void bounded_work(const PlanContext& cx) {
     require_memory(static_cast<double>(*in.grid_points) * kBytesPerKnot, in.limits, "PlanInput.grid_points",
                    std::to_string(*in.grid_points), "the planning grid and its verification",
                    fmt::format("give PlanInput.grid_points <= {:.0f}", std::floor(in.limits.max_memory_bytes / kBytesPerKnot)));
-  constexpr double kSeriesBytesPerSample = 64;  // the verification's series (simulate.hpp, SimulationOptions::limits)
-  // The scan takes at least L / v_max, verified at steps of at most T_n / 100.
+  const double dt_max = cx.Tn / 100, t_max = in.limits.max_evaluations * dt_max;
   {
-    const double t_min = cx.L / in.max_velocity_m_s, steps = t_min / (cx.Tn / 100);
-    const double t_max = in.limits.max_memory_bytes / kSeriesBytesPerSample * cx.Tn / 100;
-    require_memory(steps * kSeriesBytesPerSample, in.limits, "PlanInput.max_velocity_m_s",
-                   format_quantity(in.max_velocity_m_s, Quantity::velocity),
-                   fmt::format("the verification's {:.3g} samples of the scan of {}, which takes at least {} at that "
-                               "velocity",
-                               steps, format_quantity(cx.L, Quantity::length), format_quantity(t_min, Quantity::time)),
-                   fmt::format("give a PlanInput.max_velocity_m_s of at least {}, or a shorter PlanInput.length_m",
-                               format_quantity(cx.L / t_max, Quantity::velocity)));
+    const double t_min = cx.L / in.max_velocity_m_s, steps = t_min / dt_max;
+    require_evaluations(steps, in.limits, "PlanInput.max_velocity_m_s", format_quantity(in.max_velocity_m_s, Quantity::velocity),
+                        fmt::format("verification steps for the scan of {}, which takes at least {} at that velocity",
+                                    format_quantity(cx.L, Quantity::length), format_quantity(t_min, Quantity::time)),
+                        fmt::format("give a PlanInput.max_velocity_m_s of at least {}, or a shorter PlanInput.length_m",
+                                    format_quantity(cx.L / t_max, Quantity::velocity)));
   }
   if (in.max_jerk_m_s3) {
     const double j = *in.max_jerk_m_s3;
-    const double t_min = 4 * std::cbrt(cx.L / (2 * j));
-    const double steps = t_min / (cx.Tn / 100);
-    const double t_max = in.limits.max_memory_bytes / kSeriesBytesPerSample * cx.Tn / 100;
-    require_memory(steps * kSeriesBytesPerSample, in.limits, "PlanInput.max_jerk_m_s3", format_quantity(j, Quantity::jerk),
-                   fmt::format("the verification's {:.3g} samples of the scan of {}, which takes at least {} from "
-                               "rest to rest at that jerk",
-                               steps, format_quantity(cx.L, Quantity::length), format_quantity(t_min, Quantity::time)),
-                   fmt::format("give a PlanInput.max_jerk_m_s3 of at least {}",
-                               format_quantity(32 * cx.L / (t_max * t_max * t_max), Quantity::jerk)));
+    const double t_min = 4 * std::cbrt(cx.L / (2 * j)), steps = t_min / dt_max;
+    require_evaluations(steps, in.limits, "PlanInput.max_jerk_m_s3", format_quantity(j, Quantity::jerk),
+                        fmt::format("verification steps for the scan of {}, which takes at least {} from rest to rest at "
+                                    "that jerk",
+                                    format_quantity(cx.L, Quantity::length), format_quantity(t_min, Quantity::time)),
+                        fmt::format("give a PlanInput.max_jerk_m_s3 of at least {}",
+                                    format_quantity(32 * cx.L / (t_max * t_max * t_max), Quantity::jerk)));
   }
 }
 

@@ -186,6 +186,7 @@ PlanRounds plan_verify_tighten(const PlanContext& cx) {
   c.gp.slope = cx.g;
   c.gp.curvature_1_m = cx.c;
   std::vector<double> prev_ratio(n, 1.0), prev_mult(n, 1.0);  // the last round's ratio and multiplier per knot
+  std::vector<double> prev_v;  // the last round's motion (its verification is c.ver)
   for (int it = 1; it <= in.max_iterations; ++it) {
     r.iterations = it;
     if (!make_motion(cx, c)) {
@@ -196,7 +197,11 @@ PlanRounds plan_verify_tighten(const PlanContext& cx) {
       r.infeasible = comes_to_rest(cx, *i);
       return r;
     }
-    c.ver = verify_table(cx, cx.x, c.v, candidate_wants(cx, c.v));
+    // A round whose factors moved only where the tolerance does not bind (the velocity there is held
+    // by a_max or v_max) plans the same motion to the bit: its verification is the last one, and the
+    // tightening goes on from it (the same result as verifying again, without the simulation).
+    if (c.v != prev_v) c.ver = verify_table(cx, cx.x, c.v, candidate_wants(cx, c.v));
+    prev_v = c.v;
     if (c.ver.max_abs <= in.tolerance_m) {
       r.verified = true;
       break;
@@ -220,14 +225,19 @@ PlanRounds plan_verify_tighten(const PlanContext& cx) {
 // |e| ~ f^p with p < 1). The new plan is verified: kept if it holds (and is not slower); if not,
 // the knots whose windows hold an exceedance go back halfway (geometric mean of the kept and the
 // tried factor), the rest keep the raise, and it is tried again; after a second failure in a row
-// the raise is halved everywhere. At most 10 rounds; stops when no factor moves by more than 0.5 %.
+// the raise is halved everywhere. At most 10 rounds; stops when no factor moves by more than 0.5 %,
+// or after three failures in a row: the raise is then within a quarter (in log) of the kept factors,
+// and on a profile whose samples carry roughness the plan cannot follow (noise that exceeds the
+// tolerance wherever the model's part grows at all) every further trial failed too (the 1e6-sample
+// benchmark profile: 9 trials, all failing, 9 verifications of 18; now 3).
 void relax(const PlanContext& cx, PlanRounds& r) {
   const double tol = cx.in.tolerance_m, reach = feature_reach(cx);
   const std::size_t n = cx.x.size();
   Candidate& ok = r.best;  // the kept plan
   Candidate trial = ok;    // the plan tried
   bool raise = true;       // compute new raises from the kept plan's slack (else retry the halved ones)
-  for (int round = 0; round < 10; ++round) {
+  int failures = 0;        // tried plans in a row that did not verify (or were slower)
+  for (int round = 0; round < 10 && failures < 3; ++round) {
     const double V = *std::max_element(ok.v.begin(), ok.v.end());
     const double w = V * cx.Tn + reach;
     if (raise) {
@@ -248,8 +258,10 @@ void relax(const PlanContext& cx, PlanRounds& r) {
     if (trial.ver.max_abs <= tol && trial.ver.duration <= ok.ver.duration) {
       std::swap(ok, trial);  // trial's factors are set from the kept ones in the next round
       raise = true;
+      failures = 0;
       continue;
     }
+    ++failures;
     // Halve the raise (in log) where the tried plan exceeds and keep it elsewhere; after a
     // second failure in a row, everywhere (the cause can lie upstream of the exceedance, beyond
     // the window: ringing after a change of acceleration decays over 1/(xi w_n)).

@@ -45,7 +45,7 @@ TEST(CliBoundedWork, EachRequestOfTheIssueIsRefusedWithItsEstimateBeforeAllocati
       {"plan --grid-points -1", {"--grid-points '-1'", ">= 2"}},
       {"curve --spacing 1mm --amplitude 1um --points 100000000 -o " + quote(out), {"--points '100000000'", "GB of memory", "--points <="}},
       {"simulate --time-step 6.9ns -o " + quote(out), {"--time-step '6.9ns'", "about 3.09 GB", "--time-step of at least 10.67 ns"}},
-      {"plan --max-jerk 4.9e-324m/s^3 -o " + quote(out), {"--max-jerk", "unbounded memory", "give a --max-jerk of at least"}},
+      {"plan --max-jerk 4.9e-324m/s^3 -o " + quote(out), {"--max-jerk", "unbounded verification steps", "give a --max-jerk of at least"}},
   };
   for (const auto& c : cases) {
     const auto r = run_limited(c.args);

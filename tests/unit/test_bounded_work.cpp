@@ -81,17 +81,39 @@ TEST(BoundedWork, CurvePointsAndPlanGridBeyondTheMemoryLimitAreRefused) {
 
 TEST(BoundedWork, AJerkLimitTooSmallToScanIsRefusedWithTheSmallestThatIs) {
   // Rest to rest over L under |jerk| <= j alone takes t_min = 4 (L / (2 j))^(1/3); verified at steps
-  // T_n / 100 in 64-byte samples, 2 GB hold t_max = 2e9 / 64 * T_n / 100, so j >= 32 L / t_max^3.
+  // T_n / 100, streamed (no memory of the run's size), so WorkLimits.max_evaluations steps cover
+  // t_max = max_evaluations T_n / 100, and j >= 32 L / t_max^3 (2 j (t_max/4)^3 = L).
   const Probe p = builtin_probe("paper-table1");
   const double L = 90e-3, Tn = 2 * std::numbers::pi / p.natural_frequency_rad_s;
-  const double t_max = 2e9 / 64 * Tn / 100, j_min = 32 * L / (t_max * t_max * t_max);
+  const double t_max = 2e10 * Tn / 100, j_min = 32 * L / (t_max * t_max * t_max);
   PlanInput in;
   in.max_jerk_m_s3 = 4.9e-324;
   expect_input_error([&] { (void)plan_scan(p, parse_surface_spec("paper-arc"), in); },
-                     {"PlanInput.max_jerk_m_s3", "unbounded memory", "at least " + format_quantity(j_min, Quantity::jerk)});
+                     {"PlanInput.max_jerk_m_s3", "unbounded verification steps", "at least " + format_quantity(j_min, Quantity::jerk)});
   in.max_jerk_m_s3 = j_min / 2;  // a finite scan, still too long to verify: t_min * 2^(1/3)
   expect_input_error([&] { (void)plan_scan(p, parse_surface_spec("paper-arc"), in); },
                      {"takes at least " + format_quantity(4 * std::cbrt(L / (2 * *in.max_jerk_m_s3)), Quantity::time)});
+}
+
+// The verification streams: a slow scan whose 64-byte-per-sample series would have needed more than
+// the memory limit (the estimate before session 9) is not refused, only one whose steps exceed
+// max_evaluations. paper-arc (90 mm) at v_max = 1 mm/s takes >= 90 s: 1.44e6 steps of T_n/100; the
+// old estimate, 92 MB, refused it under a 50 MB limit. A limit of 1e6 evaluations refuses it, naming
+// the smallest v_max that fits: L / (1e6 T_n / 100).
+TEST(BoundedWork, ASlowScanIsBoundedByItsVerificationStepsNotBySeriesMemory) {
+  const Probe p = builtin_probe("paper-table1");
+  const double L = 90e-3, Tn = 2 * std::numbers::pi / p.natural_frequency_rad_s;
+  PlanInput in;
+  in.max_velocity_m_s = 1e-3;
+  in.limits.max_memory_bytes = 50e6;
+  in.max_iterations = 1;
+  in.baselines = false;
+  in.grid_points = 2001;
+  EXPECT_NO_THROW((void)plan_scan(p, parse_surface_spec("paper-arc"), in));
+  in.limits.max_evaluations = 1e6;
+  expect_input_error([&] { (void)plan_scan(p, parse_surface_spec("paper-arc"), in); },
+                     {"PlanInput.max_velocity_m_s", fmt::format("about {:.3g} verification steps", L / 1e-3 / (Tn / 100)),
+                      "at least " + format_quantity(L / (1e6 * Tn / 100), Quantity::velocity)});
 }
 
 TEST(BoundedWork, TheSweepCountsItsStepsBeforeSimulating) {
