@@ -58,7 +58,7 @@ TEST(CsvAwkward, TheHeaderAloneIsReadWithoutTheRows) {
     EXPECT_EQ(h.columns[i].header, t.columns[i].header);
     EXPECT_TRUE(h.columns[i].values.empty());
   }
-  EXPECT_EQ(h.comment_value("origin"), "make_awkward_csv.py");
+  EXPECT_TRUE(h.comments.empty());  // awkward.csv's comment follows its header: not read
   const auto dir = test::temp_dir("csv-header");
   const auto file = dir / "long.csv";
   {

@@ -82,9 +82,11 @@ std::vector<Case> corpus() {
 // (tests/reference/odeint_reference.hpp), from rest in equilibrium with z(x(0)), with the motion's
 // x(t) computed here from the knots, the integration restarted at every knot time and at every time
 // the stylus crosses a sample of a sampled profile (the kinks of z(x(t))). The measure is computed
-// here on a uniform output grid of T_n / 400:
+// here on a uniform output grid of T_n / 400 joined by the knot and sample-crossing times (|e| peaks
+// at the kinks of a noisy profile: between grid points alone it was missed by up to |de/dt| T_n/800,
+// 1.2 % of the tolerance on the noisy corpus profile):
 //   form:     max |y(t) - z(x(t))|
-//   form-lag: max |y(t + tau) - z(x(t))|, tau = 2 xi / w_n, y linear between grid points.
+//   form-lag: max |y(t + tau) - z(x(t))|, tau = 2 xi / w_n, y linear between output times.
 // Nothing of the engine is used but Surface::height (and the samples' positions).
 double odeint_replay(const Probe& p, const std::vector<double>& X, const std::vector<double>& V, const Surface& surf,
                      DeviationMeasure m) {
@@ -114,6 +116,10 @@ double odeint_replay(const Probe& p, const std::vector<double>& X, const std::ve
   const double h = 2 * pi / wn / 400;
   std::vector<double> times;
   for (double t = 0; t <= T.back(); t += h) times.push_back(t);
+  for (double tb : breaks)
+    if (tb > 0 && tb < T.back()) times.push_back(tb);
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
   double scale = 0;
   for (double t : times) scale = std::max(scale, std::fabs(u(t)));
   scanbound::test::OdeintSettings set{1e-11, 1e-11, std::max(scale, 1e-9)};
@@ -121,13 +127,15 @@ double odeint_replay(const Probe& p, const std::vector<double>& X, const std::ve
   double mx = 0;
   const double lag = m == DeviationMeasure::form_lag ? group_delay(p) : 0.0;
   for (std::size_t k = 0; k < times.size(); ++k) {
-    const double f = (times[k] + lag) / h;
-    const std::size_t j = static_cast<std::size_t>(f);
-    if (j + 1 >= y.size()) {
-      if (lag == 0) mx = std::max(mx, std::fabs(y[k] - u(times[k])));
+    if (lag == 0) {
+      mx = std::max(mx, std::fabs(y[k] - u(times[k])));
       continue;
     }
-    const double yl = y[j] + (f - static_cast<double>(j)) * (y[j + 1] - y[j]);
+    const double tl = times[k] + lag;
+    const std::size_t j1 = static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), tl) - times.begin());
+    if (j1 >= y.size()) continue;
+    const std::size_t j = j1 - 1;
+    const double yl = y[j] + (tl - times[j]) / (times[j1] - times[j]) * (y[j1] - y[j]);
     mx = std::max(mx, std::fabs(yl - u(times[k])));
   }
   return mx;
