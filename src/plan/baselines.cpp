@@ -68,34 +68,39 @@ Baseline constant_velocity_baseline(const PlanContext& cx) {
     }
   }
   // The bracket [lo, hi] (lo verified, hi exceeding, |e| at both) is shrunk to 0.2 % by a
-  // safeguarded secant in log-log: |e| ~ v^p locally (p = 1 where the lag binds, 2 where the
-  // curvature does, more near the probe's resonance), so ln |e| is about linear in ln v and the root
-  // estimate is v* = lo (hi/lo)^t, t = ln(tol/e_lo) / ln(e_hi/e_lo). The point tried is v* just
-  // above (1.0009 v*) after a verified trial and just below (v*/1.0009) after an exceeding one: where the
-  // estimate is good, two trials bracket the root within 0.18 %. It is kept at least a tenth of the
-  // bracket from either end (else a bisection, sqrt(lo hi)), so the bracket shrinks at least 10 %
-  // (in log) per trial, as the bisection did by half. (Bisection from the local-model bracket took 8 to
-  // 10 trials; the secant 3 to 5.) The result is, as before, the fastest verified velocity within
-  // 0.2 % of the first that exceeds.
-  double elo = vlo.max_abs;
-  bool last_ok = true;
+  // safeguarded regula falsi in log-log (Illinois): |e| ~ v^p locally (p = 1 where the lag binds, 2
+  // where the curvature does, more near the probe's resonance), so g = ln(|e|/tol) is about linear in
+  // ln v and its root is estimated at ln v* = ln lo + t ln(hi/lo), t = g_lo / (g_lo - g_hi). Where the
+  // same end moves twice in a row (g is convex: roughness the probe never follows puts a floor under
+  // |e| at low v) the other end's g is halved (Illinois), which keeps the convergence superlinear.
+  // The point tried is v* just above (1.0009 v*) after a verified trial and just below (v*/1.0009)
+  // after an exceeding one, so that where the estimate is good two trials bracket the root within
+  // 0.18 %; it is kept at least a tenth of the bracket (in log) from either end, so the bracket shrinks
+  // by at least that per trial (a bisection, sqrt(lo hi), where |e| is 0 at lo). The result is, as
+  // with the bisection before, the fastest verified velocity within 0.2 % of one that exceeds.
+  double glo = vlo.max_abs > 0 ? std::log(vlo.max_abs / in.tolerance_m) : -inf;
+  double ghi = std::isfinite(ehi) ? std::log(ehi / in.tolerance_m) : nan;
+  int moved = 0;  // +1: lo moved last, -1: hi moved last
   while (hi > lo * 1.002) {
     const double span = std::log(hi / lo);
     double mid = std::sqrt(lo * hi);
-    if (elo > 0 && ehi > elo) {
-      const double t = std::log(in.tolerance_m / elo) / std::log(ehi / elo);
-      const double est = std::log(lo) + t * span + (last_ok ? 1 : -1) * std::log(1.0009);
+    if (std::isfinite(glo) && ghi > 0) {
+      const double t = glo / (glo - ghi);
+      const double est = std::log(lo) + t * span + (moved >= 0 ? 1 : -1) * std::log(1.0009);
       mid = std::exp(std::clamp(est, std::log(lo) + 0.1 * span, std::log(hi) - 0.1 * span));
     }
     Verified r = run(mid);
-    last_ok = r.max_abs <= in.tolerance_m;
-    if (last_ok) {
+    if (r.max_abs <= in.tolerance_m) {
       lo = mid;
       vlo = r;
-      elo = r.max_abs;
+      glo = r.max_abs > 0 ? std::log(r.max_abs / in.tolerance_m) : -inf;
+      if (moved == 1) ghi /= 2;
+      moved = 1;
     } else {
       hi = mid;
-      ehi = r.max_abs;
+      ghi = std::log(r.max_abs / in.tolerance_m);
+      if (moved == -1) glo /= 2;
+      moved = -1;
     }
   }
   b.velocity_m_s = lo;
