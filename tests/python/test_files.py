@@ -192,8 +192,9 @@ def test_work_limits_refuse_large_requests_with_the_library_message():
         sb.velocity_amplitude_curve(p, points=100000, limits=lim)
     with pytest.raises(sb.InputError, match="WorkLimits.max_evaluations"):
         sb.spectrum_sweep(p, np.array([0.01, 0.02]), limits=sb.WorkLimits(max_evaluations=10))
-    with pytest.raises(sb.InputError, match="WorkLimits"):
-        sb.plan_scan(p, sb.parse_surface_spec("paper-sine"), tolerance_m=1e-6, limits=sb.WorkLimits(max_memory_bytes=1e3))
+    # The plan's verification streams (no series held): its bound is its steps, not memory.
+    with pytest.raises(sb.InputError, match="WorkLimits.max_evaluations"):
+        sb.plan_scan(p, sb.parse_surface_spec("paper-sine"), tolerance_m=1e-6, limits=sb.WorkLimits(max_evaluations=10))
     r = sb.simulate(p, sb.sine_surface(40e-6, 2e-3), sb.uniform_motion(0.03), length_m=0.01, limits=sb.WorkLimits())
     assert r.samples > 100
     assert sb.format_bytes(340e6) == "340 MB" and sb.max_input_file_bytes == 1e9
