@@ -13,7 +13,7 @@
 namespace scanbound::plan_steps {
 
 // Constant velocity with acceleration from and to rest at a_max (trapezoid), fastest v meeting the
-// tolerance in simulation: bracket from the local-model estimate, then bisection to 0.2 %.
+// tolerance in simulation: bracket from the local-model estimate, then a safeguarded secant to 0.2 %.
 Baseline constant_velocity_baseline(const PlanContext& cx) {
   const auto& in = cx.in;
   Baseline b;
@@ -33,7 +33,7 @@ Baseline constant_velocity_baseline(const PlanContext& cx) {
     return jerk ? verify_table(cx, cx.x, jerk_table(v)) : verify_with(cx, trapezoid_motion(v, in.max_acceleration_m_s2, cx.L));
   };
   if (jerk) b.description = "constant velocity, ramps from and to rest at a_max through the jerk limiter";
-  double lo = nan, hi = nan;
+  double lo = nan, hi = nan, ehi = nan;  // ehi: |e| at hi [m]
   Verified vlo;
   double v = std::max(vloc, 1e-9 * in.max_velocity_m_s);
   for (int k = 0; k < 60; ++k) {
@@ -44,6 +44,7 @@ Baseline constant_velocity_baseline(const PlanContext& cx) {
       break;
     }
     hi = v;
+    ehi = r.max_abs;
     v *= std::clamp(0.98 * in.tolerance_m / r.max_abs, 0.1, 0.98);
     if (v < 1e-9) break;
   }
@@ -62,17 +63,44 @@ Baseline constant_velocity_baseline(const PlanContext& cx) {
         hi = lo;
       } else {
         hi = in.max_velocity_m_s;
+        ehi = r.max_abs;
       }
     }
   }
+  // The bracket [lo, hi] (lo verified, hi exceeding, |e| at both) is shrunk to 0.2 % by a
+  // safeguarded regula falsi in log-log (Illinois): |e| ~ v^p locally (p = 1 where the lag binds, 2
+  // where the curvature does, more near the probe's resonance), so g = ln(|e|/tol) is about linear in
+  // ln v and its root is estimated at ln v* = ln lo + t ln(hi/lo), t = g_lo / (g_lo - g_hi). Where the
+  // same end moves twice in a row (g is convex: roughness the probe never follows puts a floor under
+  // |e| at low v) the other end's g is halved (Illinois), which keeps the convergence superlinear.
+  // The point tried is v* just above (1.0009 v*) after a verified trial and just below (v*/1.0009)
+  // after an exceeding one, so that where the estimate is good two trials bracket the root within
+  // 0.18 %; it is kept at least a tenth of the bracket (in log) from either end, so the bracket shrinks
+  // by at least that per trial (a bisection, sqrt(lo hi), where |e| is 0 at lo). The result is, as
+  // with the bisection before, the fastest verified velocity within 0.2 % of one that exceeds.
+  double glo = vlo.max_abs > 0 ? std::log(vlo.max_abs / in.tolerance_m) : -inf;
+  double ghi = std::isfinite(ehi) ? std::log(ehi / in.tolerance_m) : nan;
+  int moved = 0;  // +1: lo moved last, -1: hi moved last
   while (hi > lo * 1.002) {
-    const double mid = std::sqrt(lo * hi);
+    const double span = std::log(hi / lo);
+    double mid = std::sqrt(lo * hi);
+    if (std::isfinite(glo) && ghi > 0) {
+      const double t = glo / (glo - ghi);
+      const double est = std::log(lo) + t * span + (moved >= 0 ? 1 : -1) * std::log(1.0009);
+      mid = std::exp(std::clamp(est, std::log(lo) + 0.1 * span, std::log(hi) - 0.1 * span));
+    }
     Verified r = run(mid);
     if (r.max_abs <= in.tolerance_m) {
       lo = mid;
       vlo = r;
+      glo = r.max_abs > 0 ? std::log(r.max_abs / in.tolerance_m) : -inf;
+      if (moved == 1) ghi /= 2;
+      moved = 1;
     } else {
       hi = mid;
+      ghi = std::log(r.max_abs / in.tolerance_m);
+      if (moved == -1) glo /= 2;
+      moved = -1;
     }
   }
   b.velocity_m_s = lo;
