@@ -77,9 +77,17 @@ std::vector<AccelPoint> acceleration_amplitude_curve(const Probe& p, const Accel
   const double length = in.length_m.value_or(in.last_peak * in.spacing_m);
   // One simulated scan per acceleration, each written to its own slot (detail/parallel.hpp): the
   // threaded curve is the serial one bit for bit, and an error is the one of the first acceleration
-  // that fails, as in the serial loop.
+  // that fails, as in the serial loop. The scans start longest first (their steps are their
+  // durations: from rest at a to v over d = v^2/(2a), then uniform, t = length/v + v/(2a); or
+  // sqrt(2 length/a) if the ramp is longer than the scan), so that the lowest accelerations' long
+  // scans do not run alone at the end.
+  std::vector<double> duration(in.accelerations_m_s2.size());
+  for (std::size_t ia = 0; ia < duration.size(); ++ia) {
+    const double a = in.accelerations_m_s2[ia], v = in.velocity_m_s;  // a <= 0 or NaN: NaN, started first
+    duration[ia] = !(a > 0) ? nan : length >= v * v / (2 * a) ? length / v + v / (2 * a) : std::sqrt(2 * length / a);
+  }
   std::vector<AccelPoint> out(in.accelerations_m_s2.size());
-  detail::parallel_for(out.size(), in.threads, [&](std::size_t ia) {
+  detail::parallel_for_costliest_first(duration, in.threads, [&](std::size_t ia) {
     const double a = in.accelerations_m_s2[ia];
     require_positive(a, Quantity::acceleration, "AccelInput.accelerations_m_s2");
     Motion m = accel_motion(a, in.velocity_m_s);
@@ -213,10 +221,14 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
   // One simulated scan and two spectra per velocity, each written to its own slot (detail/parallel.hpp):
   // the threaded sweep is the serial one bit for bit. The progress counts simulated steps, not points
   // (a slow velocity's scan is many times a fast one's).
+  // The velocities start costliest first (the most simulated steps: the slowest velocities'), so that
+  // no long scan runs alone at the end; each point's slot is its own, the order does not change it.
   r.points.resize(plan.size());
+  std::vector<double> steps(plan.size());
+  for (std::size_t iv = 0; iv < plan.size(); ++iv) steps[iv] = static_cast<double>(plan[iv].skip + plan[iv].window);
   double steps_done = 0;  // under progress_mutex
   std::mutex progress_mutex;
-  detail::parallel_for(plan.size(), in.threads, [&](std::size_t iv) {
+  detail::parallel_for_costliest_first(steps, in.threads, [&](std::size_t iv) {
     const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
     const auto [dt, skip, steps_per_window, per_period] = plan[iv];
     SimulationOptions so;

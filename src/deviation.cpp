@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -338,24 +339,38 @@ double max_sin_between(double theta0, double theta1, bool magnitude) {
 }
 }  // namespace
 
+namespace {
+// The sampled part of transient_max's window: its steps dt, [0, t_end] sampled and the window's end T.
+//   The transient decays as e^{-sigma t} (sigma = xi w_n, the slower pole w_n (xi - sqrt(xi^2 - 1)) for
+// xi > 1); after t_settle = 30/sigma (e^-30 = 1e-13 of it is left) z_m is the steady state
+//   z_m = A|H| sin(w t + arg H),   z_m - z = A|H - 1| sin(w t + arg(H - 1)),
+// whose maxima over [t_settle, T] are closed forms (max_sin_between). So only [0, min(T, t_settle)]
+// is sampled: the work is bounded by the probe's decay, not by the length of a slow scan's period.
+// (Also the cost estimate of transient_maxima's schedule: n_samples per velocity.)
+struct TransientGrid {
+  double w, T, dt, t_end, n_samples;
+};
+TransientGrid transient_grid(const Probe& p, double l, double v, int periods) {
+  TransientGrid g;
+  g.w = two_pi * v / l;
+  g.T = periods * l / v;
+  g.dt = std::min(two_pi / p.natural_frequency_rad_s, two_pi / g.w) / 400;
+  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
+  const double sigma = xi < 1 ? xi * wn : wn * (xi - std::sqrt(xi * xi - 1));
+  g.t_end = std::min(g.T, 30 / sigma);
+  g.n_samples = std::ceil(g.t_end / g.dt) + 1;
+  return g;
+}
+}  // namespace
+
 TransientMax transient_max(const Probe& p, double A, double l, double v, int periods) {
   validate(p);
   require_positive(A, Quantity::length, "amplitude_m");
   require_positive(l, Quantity::length, "spacing_m");
   require_positive(v, Quantity::velocity, "velocity_m_s");
   if (periods < 1) throw InputError("periods", std::to_string(periods), "must be >= 1");
-  const double w = two_pi * v / l;
-  const double T = periods * l / v;
-  const double dt = std::min(two_pi / p.natural_frequency_rad_s, two_pi / w) / 400;
-  // The transient decays as e^{-sigma t} (sigma = xi w_n, the slower pole w_n (xi - sqrt(xi^2 - 1)) for
-  // xi > 1); after t_settle = 30/sigma (e^-30 = 1e-13 of it is left) z_m is the steady state
-  //   z_m = A|H| sin(w t + arg H),   z_m - z = A|H - 1| sin(w t + arg(H - 1)),
-  // whose maxima over [t_settle, T] are closed forms (max_sin_between). So only [0, min(T, t_settle)]
-  // is sampled: the work is bounded by the probe's decay, not by the length of a slow scan's period.
-  const double wn = p.natural_frequency_rad_s, xi = p.damping_ratio;
-  const double sigma = xi < 1 ? xi * wn : wn * (xi - std::sqrt(xi * xi - 1));
-  const double t_end = std::min(T, 30 / sigma);
-  const double n_samples = std::ceil(t_end / dt) + 1;
+  const auto [w, T, dt, t_end, n_samples] = transient_grid(p, l, v, periods);
+  const double xi = p.damping_ratio;
   // Bounded work: 1e8 closed-form samples take a few seconds.
   constexpr double max_samples = 1e8;
   if (!(n_samples <= max_samples))
@@ -389,10 +404,15 @@ TransientMax transient_max(const Probe& p, double A, double l, double v, int per
 std::vector<TransientMax> transient_maxima(const Probe& p, double A, double l, const std::vector<double>& velocities,
                                            int periods, unsigned threads, const ProgressCallback& progress) {
   // Each velocity's maximum is its own closed-form scan (transient_max): one task per velocity, each
-  // written to its slot, so the threaded result is the serial one bit for bit.
+  // written to its slot, so the threaded result is the serial one bit for bit. The velocities start
+  // the most sampled first (transient_grid's n_samples; NaN for a bad input, started first).
+  std::vector<double> samples(velocities.size());
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    samples[i] = p.natural_frequency_rad_s > 0 && l > 0 && velocities[i] > 0 ? transient_grid(p, l, velocities[i], periods).n_samples
+                                                                              : std::numeric_limits<double>::quiet_NaN();
   std::vector<TransientMax> out(velocities.size());
-  detail::parallel_for(velocities.size(), threads,
-                       [&](std::size_t i) { out[i] = transient_max(p, A, l, velocities[i], periods); }, progress);
+  detail::parallel_for_costliest_first(
+      samples, threads, [&](std::size_t i) { out[i] = transient_max(p, A, l, velocities[i], periods); }, progress);
   return out;
 }
 

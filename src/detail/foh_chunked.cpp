@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstring>
+#include <system_error>
 #include <thread>
 
 #include "scanbound/error.hpp"
@@ -13,37 +15,19 @@ namespace {
 
 using v4d = double __attribute__((vector_size(32)));
 
-// A barrier for the rounds of chunked_filter that spins before it sleeps. A round is ~50-100 us of
-// work per thread, and std::barrier put the waiting thread to sleep on a futex at every one of the
-// three phases: on this VM the wake-up took as long as the work (1e8 samples on 2 threads: 137 ms
-// real for 116 ms of CPU, 1.10x the single thread). Spinning up to ~50 us covers a phase's imbalance;
-// past that (a loaded machine, where the other thread is not running) the thread waits on the atomic
-// (futex), so it does not burn the core the other one needs.
-class SpinBarrier {
- public:
-  explicit SpinBarrier(unsigned count) : count_(count) {}
-  void arrive_and_wait() {
-    const unsigned gen = generation_.load(std::memory_order_acquire);
-    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == count_) {
-      arrived_.store(0, std::memory_order_relaxed);
-      generation_.store(gen + 1, std::memory_order_release);
-      generation_.notify_all();
-      return;
-    }
-    for (int spin = 0; spin < 2000; ++spin) {  // ~50 us of pause instructions
-      if (generation_.load(std::memory_order_acquire) != gen) return;
+// Waits until `flag` is non-zero. The wait is normally short (the predecessor tile's zero-state
+// pass runs beside this thread's, and its chaining step is a few hundred ns), so it spins first, up
+// to ~50 us of pause instructions; past that (a loaded machine, where the other thread is not
+// running) it sleeps on the atomic (futex), so that it does not burn the core the other one needs.
+void wait_for(const std::atomic<std::uint32_t>& flag) {
+  for (int spin = 0; spin < 2000; ++spin) {
+    if (flag.load(std::memory_order_acquire) != 0) return;
 #if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
+    __builtin_ia32_pause();
 #endif
-    }
-    while (generation_.load(std::memory_order_acquire) == gen) generation_.wait(gen, std::memory_order_acquire);
   }
-
- private:
-  const unsigned count_;
-  std::atomic<unsigned> arrived_{0};
-  std::atomic<unsigned> generation_{0};
-};
+  while (flag.load(std::memory_order_acquire) == 0) flag.wait(0, std::memory_order_acquire);
+}
 
 struct Coeffs {
   double p00, p01, p10, p11, d0, d1, g0;
@@ -142,8 +126,8 @@ void ChunkedFoh::zero_state(const double* u, double* zs, double* ends) const {
   zero_state_kernel()(c, u, L_, zs, ends);
 }
 
-void ChunkedFoh::advance(const double* ends, double* starts) {
-  double s0 = s0_, s1 = s1_;
+void ChunkedFoh::advance(const double* ends, double* starts, State& s) const {
+  double s0 = s.s0, s1 = s.s1;
   for (std::size_t l = 0; l < lanes; ++l) {
     starts[2 * l] = s0;
     starts[2 * l + 1] = s1;
@@ -152,8 +136,7 @@ void ChunkedFoh::advance(const double* ends, double* starts) {
     s0 = n0;
     s1 = n1;
   }
-  s0_ = s0;
-  s1_ = s1;
+  s = {s0, s1};
 }
 
 void ChunkedFoh::finish(const double* zs, const double* starts, double* y) const {
@@ -170,7 +153,9 @@ void ChunkedFoh::finish(const double* zs, const double* starts, double* y) const
 void ChunkedFoh::run_group(const double* u, double* y) {
   double ends[2 * lanes], starts[2 * lanes];
   zero_state(u, zs_.data(), ends);
-  advance(ends, starts);
+  State s = state();
+  advance(ends, starts, s);
+  set_state(s);
   finish(zs_.data(), starts, y);
 }
 
@@ -197,50 +182,98 @@ void ChunkedFoh::run(const double* u, double* y, std::size_t count) {
 
 void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y, std::size_t chunk,
                     unsigned threads) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  // Tiles of 8 groups: 8 x 16 kB of zero-state scratch, in L2 between the two passes over a tile.
+  constexpr std::size_t tile_groups = 8;
+  // Below 16 tiles a thread (5e5 samples on 2 threads, ~0.7 ms of work on one) starting the
+  // threads (~50-100 us each) costs about what they save.
+  const std::size_t G = ChunkedFoh::lanes * std::max<std::size_t>(chunk, 1);
+  if (threads >= 2 && u.size() / G >= 16 * tile_groups * threads) {
+    chunked_filter_tiled(sys, u, y, chunk, threads, tile_groups);
+    return;
+  }
+  if (u.empty()) return;
+  ChunkedFoh k(sys, u[0], chunk);
+  k.run(u.data(), y.data(), u.size());
+}
+
+// Single-pass scan with decoupled look-back. The whole groups are cut into tiles of tile_groups
+// consecutive groups. A thread takes the next tile from a shared counter (so tiles start in order)
+// and, for its tile i:
+//   1. computes the zero-state responses of its groups into its scratch (r_{c,j}[0] + g0 u and the
+//      chunk ends r_{c,L}), independently of everything before the tile;
+//   2. waits until tile i-1 has published its end state (tile 0 starts from the equilibrium), chains
+//      the chunk-start states through its groups (advance, the one serial step: 8 2x2 products a
+//      group), and publishes its own end state (release; the flag of tile i);
+//   3. writes its outputs from the true start states, its scratch still in cache.
+// No barrier: a thread waits only for its predecessor's chaining, which runs while this thread does
+// step 1. Each group goes through zero_state, advance and finish with the same operands as in
+// run_group, so the result is the single thread's to the bit. The groups after the last whole tile
+// and the samples after the last whole group run on this thread from the last tile's end state.
+// Per sample: u read once (step 1), y written once (step 3), the scratch stays in L2.
+void chunked_filter_tiled(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y,
+                          std::size_t chunk, unsigned threads, std::size_t tile_groups) {
   const std::size_t n = u.size();
   if (n == 0) return;
+  if (tile_groups == 0) throw InputError("tile_groups", "0", "must be at least 1 group");
   ChunkedFoh k(sys, u[0], chunk);
-  const std::size_t G = k.group_size(), groups = n / G;
+  const std::size_t G = k.group_size(), tiles = n / G / tile_groups;
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  // Below a few rounds' worth of groups per thread the threads cost more than they save.
-  constexpr std::size_t round_groups = 32;  // groups per thread and round: 32 x 16 kB x 2 columns, about L2
-  if (threads < 2 || groups < 4 * round_groups * threads) {
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, tiles));
+  if (threads < 2) {
     k.run(u.data(), y.data(), n);
     return;
   }
-  // Rounds: in each, thread t takes round_groups consecutive groups; (1) their zero-state responses,
-  // in parallel, into the thread's scratch; (2) the chunk-start states, on thread 0 in group order;
-  // (3) the outputs, in parallel. The arithmetic is that of run_group per group, in the same order
-  // for the serial step (2), so the result is the one thread's to the bit.
-  const std::size_t per_round = round_groups * threads, rounds = groups / per_round;
-  std::vector<std::vector<double>> scratch(threads, std::vector<double>(round_groups * G));
-  std::vector<double> ends(per_round * 2 * ChunkedFoh::lanes), starts(ends.size());
-  SpinBarrier sync(threads);
+  constexpr std::size_t per_group = 2 * ChunkedFoh::lanes;  // ends / starts of one group
+  struct alignas(64) Published {  // a tile's end state, one cache line per tile
+    std::atomic<std::uint32_t> ready{0};
+    ChunkedFoh::State end{};
+  };
+  std::vector<Published> published(tiles);
+  std::atomic<std::size_t> next{0};
+  const ChunkedFoh::State initial = k.state();
+  struct Scratch {
+    std::vector<double> zs, ends, starts;
+  };
+  std::vector<Scratch> scratches(threads);
+  for (Scratch& sc : scratches) {
+    sc.zs.resize(tile_groups * G);
+    sc.ends.resize(tile_groups * per_group);
+    sc.starts.resize(tile_groups * per_group);
+  }
   auto work = [&](unsigned t) {
-    for (std::size_t r = 0; r < rounds; ++r) {
-      const std::size_t first = r * per_round + t * round_groups;  // this thread's first group
-      for (std::size_t q = 0; q < round_groups; ++q)
-        k.zero_state(u.data() + (first + q) * G, scratch[t].data() + q * G,
-                     ends.data() + (t * round_groups + q) * 2 * ChunkedFoh::lanes);
-      sync.arrive_and_wait();
-      if (t == 0) {
-        for (std::size_t q = 0; q < per_round; ++q)
-          k.advance(ends.data() + q * 2 * ChunkedFoh::lanes, starts.data() + q * 2 * ChunkedFoh::lanes);
+    double* const scratch = scratches[t].zs.data();
+    double* const ends = scratches[t].ends.data();
+    double* const starts = scratches[t].starts.data();
+    for (;;) {
+      const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
+      if (i >= tiles) return;
+      const std::size_t first = i * tile_groups * G;  // the tile's first sample
+      for (std::size_t q = 0; q < tile_groups; ++q)
+        k.zero_state(u.data() + first + q * G, scratch + q * G, ends + q * per_group);
+      ChunkedFoh::State s = initial;
+      if (i > 0) {
+        wait_for(published[i - 1].ready);
+        s = published[i - 1].end;
       }
-      sync.arrive_and_wait();
-      for (std::size_t q = 0; q < round_groups; ++q)
-        k.finish(scratch[t].data() + q * G, starts.data() + (t * round_groups + q) * 2 * ChunkedFoh::lanes,
-                 y.data() + (first + q) * G);
-      // The next round's zero_state writes ends and the scratch only after every thread is done
-      // reading them.
-      sync.arrive_and_wait();
+      for (std::size_t q = 0; q < tile_groups; ++q) k.advance(ends + q * per_group, starts + q * per_group, s);
+      published[i].end = s;
+      published[i].ready.store(1, std::memory_order_release);
+      published[i].ready.notify_all();
+      for (std::size_t q = 0; q < tile_groups; ++q)
+        k.finish(scratch + q * G, starts + q * per_group, y.data() + first + q * G);
     }
   };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& th : pool) th.join();
-  const std::size_t done = rounds * per_round * G;
+  {
+    std::vector<std::jthread> pool;
+    try {
+      for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, t);
+    } catch (const std::system_error&) {  // no more threads: the ones started and this one share the tiles
+    }
+    work(0);
+  }  // joins
+  k.set_state(published[tiles - 1].end);
+  const std::size_t done = tiles * tile_groups * G;
   k.run(u.data() + done, y.data() + done, n - done);
 }
 

@@ -48,12 +48,24 @@ class ChunkedFoh {
   // Either: whole groups while they fit, the rest sequentially; count arbitrary (y may alias u).
   void run(const double* u, double* y, std::size_t count);
 
+  // The shifted state x' at the next sample.
+  struct State {
+    double s0, s1;
+  };
+  State state() const { return {s0_, s1_}; }
+  void set_state(State s) {
+    s0_ = s.s0;
+    s1_ = s.s1;
+  }
+
   // Split form of run_group for threads: the zero-state responses of one group (any thread; ends
   // receives the lanes' r_{c,L}, 2 per lane, and the scratch zs the lanes' r_{c,j}[0] + g[0] u);
-  // then, in group order on one thread, advance() takes the ends and returns the lanes' start
-  // states (2 per lane); then finish() writes the outputs (any thread).
+  // then, in group order, advance() takes the ends and the group's start state s, writes the lanes'
+  // start states (2 per lane) and leaves s at the next group's start (any thread, once the previous
+  // group's end state is known); then finish() writes the outputs (any thread). run_group is these
+  // three steps, so a group's outputs are the same to the bit whichever way it is run.
   void zero_state(const double* u, double* zs, double* ends) const;
-  void advance(const double* ends, double* starts);
+  void advance(const double* ends, double* starts, State& s) const;
   void finish(const double* zs, const double* starts, double* y) const;
 
  private:
@@ -66,9 +78,15 @@ class ChunkedFoh {
   double s0_, s1_;                 // x' at the next sample
 };
 
-// z_m of the whole input from equilibrium (filter_foh), with `threads` threads (0 = hardware) over
-// runs of groups; the result does not depend on the thread count.
+// z_m of the whole input from equilibrium (filter_foh), with `threads` threads (0 = hardware) on
+// inputs long enough to pay for them; the result does not depend on the thread count.
 void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y,
                     std::size_t chunk = ChunkedFoh::default_chunk, unsigned threads = 1);
+
+// The threaded path of chunked_filter whatever the length (for the tests): tiles of `tile_groups`
+// groups, handed out in order from a shared counter, chained by decoupled look-back
+// (foh_chunked.cpp); threads < 2 runs ChunkedFoh::run. The same result to the bit as one thread.
+void chunked_filter_tiled(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y,
+                          std::size_t chunk, unsigned threads, std::size_t tile_groups);
 
 }  // namespace scanbound::detail

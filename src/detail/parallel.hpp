@@ -13,17 +13,28 @@
 // threads have joined, which is the one the serial loop would have thrown. Indices above a failed one
 // are not started.
 //
+// Balance: parallel_for_costliest_first(costs, ...) hands the points out in decreasing estimated
+// cost (LPT, longest processing time first), so that the last point started is a short one and the
+// threads end together; with points handed out in index order, a sweep whose slowest points come
+// last (an acceleration curve's lowest accelerations, a spectrum sweep's lowest velocities) ends with
+// one thread running them alone. The order changes when a point runs, not what it computes: the
+// result is the same as in index order. The lowest failing index is still the one rethrown: a point
+// is skipped only if a lower index has failed, so every index below the lowest failure runs.
+//
 // Why std::jthread and not TBB (libtbb-dev is packaged): the sweeps have tens to thousands of points of
 // 0.1 ms to seconds each, on a 2-core machine; a pool started per sweep costs ~50 us, nothing next to
 // the work, and needs no dependency, no global scheduler and no task arena configuration for the
 // thread-count option.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <exception>
 #include <functional>
 #include <limits>
 #include <mutex>
+#include <numeric>
+#include <span>
 #include <system_error>
 #include <thread>
 #include <vector>
@@ -38,11 +49,15 @@ inline unsigned thread_count(unsigned threads, std::size_t tasks) {
   return t;
 }
 
-/// Calls f(i) for every i in [0, n) on up to `threads` threads (0 = hardware concurrency, 1 = this
-/// thread only, in index order). `progress`, if set, is called with the fraction of points done after
-/// each point, serialized (one call at a time, from whichever thread finished the point).
+/// Calls f(order[k]) for every k on up to `threads` threads (0 = hardware concurrency), the indices
+/// started in the order given; `order` is a permutation of [0, order.size()). With 1 thread (or one
+/// index) it runs f(0), f(1), ... in index order on this thread, whatever `order` says. `progress`,
+/// if set, is called with the fraction of points done after each point, serialized (one call at a
+/// time, from whichever thread finished the point).
 template <class F>
-void parallel_for(std::size_t n, unsigned threads, F&& f, const std::function<void(double)>& progress = {}) {
+void parallel_for_in_order(std::span<const std::size_t> order, unsigned threads, F&& f,
+                           const std::function<void(double)>& progress = {}) {
+  const std::size_t n = order.size();
   if (n == 0) return;
   const unsigned t = thread_count(threads, n);
   std::mutex progress_mutex;
@@ -66,8 +81,10 @@ void parallel_for(std::size_t n, unsigned threads, F&& f, const std::function<vo
   std::exception_ptr error;
   auto work = [&] {
     for (;;) {
-      const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
-      if (i >= n || i > first_failed.load(std::memory_order_relaxed)) return;
+      const std::size_t k = next.fetch_add(1, std::memory_order_relaxed);
+      if (k >= n) return;
+      const std::size_t i = order[k];
+      if (i > first_failed.load(std::memory_order_relaxed)) continue;
       try {
         f(i);
       } catch (...) {
@@ -91,6 +108,34 @@ void parallel_for(std::size_t n, unsigned threads, F&& f, const std::function<vo
     work();
   }  // joins
   if (error) std::rethrow_exception(error);
+}
+
+/// Calls f(i) for every i in [0, n) on up to `threads` threads (0 = hardware concurrency, 1 = this
+/// thread only, in index order), the indices started in increasing order.
+template <class F>
+void parallel_for(std::size_t n, unsigned threads, F&& f, const std::function<void(double)>& progress = {}) {
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  parallel_for_in_order(order, threads, std::forward<F>(f), progress);
+}
+
+/// The indices by decreasing cost, ties in index order (the start order of
+/// parallel_for_costliest_first). A NaN cost counts as the largest.
+inline std::vector<std::size_t> costliest_first(std::span<const double> costs) {
+  std::vector<std::size_t> order(costs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  auto key = [&](std::size_t i) { return std::isnan(costs[i]) ? std::numeric_limits<double>::infinity() : costs[i]; };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) > key(b); });
+  return order;
+}
+
+/// parallel_for over [0, costs.size()) with the points started costliest first (costs[i]: an
+/// estimate of point i's work in any unit, e.g. its simulated steps). The same calls and results as
+/// parallel_for; only the order in which the threads pick the points up differs.
+template <class F>
+void parallel_for_costliest_first(std::span<const double> costs, unsigned threads, F&& f,
+                                  const std::function<void(double)>& progress = {}) {
+  parallel_for_in_order(costliest_first(costs), threads, std::forward<F>(f), progress);
 }
 
 }  // namespace scanbound::detail

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <bit>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -71,6 +72,62 @@ TEST(Parallel, ProgressRisesToOne) {
   EXPECT_EQ(seen.back(), 1.0);
 }
 
+// The schedule of the sweeps whose points differ in cost: decreasing cost, ties and NaN (first) in
+// index order; every index still called once, and the error still the lowest failing index's though
+// the indices start in another order.
+TEST(Parallel, CostliestFirstStartsTheLongestPointsAndCallsEveryIndexOnce) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> costs = {1, 5, nan, 5, 2, 0};
+  EXPECT_EQ(detail::costliest_first(costs), (std::vector<std::size_t>{2, 1, 3, 4, 0, 5}));
+  // One thread: the order in which the points start is the recorded one.
+  std::vector<std::size_t> started;
+  detail::parallel_for_in_order(std::vector<std::size_t>{2, 0, 1}, 1, [&](std::size_t i) { started.push_back(i); });
+  EXPECT_EQ(started, (std::vector<std::size_t>{0, 1, 2})) << "one thread runs the serial loop";
+  std::vector<double> many(997);
+  for (std::size_t i = 0; i < many.size(); ++i) many[i] = static_cast<double>((i * 7919) % 101);
+  for (unsigned threads : {1u, 2u, 3u}) {
+    std::vector<std::atomic<int>> calls(many.size());
+    detail::parallel_for_costliest_first(many, threads, [&](std::size_t i) { ++calls[i]; });
+    for (std::size_t i = 0; i < calls.size(); ++i) ASSERT_EQ(calls[i].load(), 1) << "threads " << threads << " index " << i;
+    // indices 40, 41 and 900 fail; 900 is the costliest, so it starts first on several threads
+    std::vector<double> c(1000, 1.0);
+    c[900] = 10;
+    try {
+      detail::parallel_for_costliest_first(c, threads, [](std::size_t i) {
+        if (i == 900 || i == 41 || i == 40) throw std::runtime_error(std::to_string(i));
+      });
+      FAIL() << "no error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "40") << "threads " << threads;
+    }
+  }
+}
+
+// The accelerations in no order of cost (the lowest, the longest scan, second): the schedule starts
+// 0.05 m/s^2 first, and every point is still its own acceleration's, the same on 1, 2 and 3 threads.
+TEST(ThreadedSweeps, AccelerationCurveLongestFirstKeepsThePointsInTheirOrder) {
+  const Probe p = builtin_probe("paper-table1");
+  AccelInput in;
+  in.velocity_m_s = 0.03;
+  in.accelerations_m_s2 = {0.4, 0.05, 0.2, 0.1, 0.8};
+  auto run = [&](unsigned t) {
+    in.threads = t;
+    return acceleration_amplitude_curve(p, in);
+  };
+  const auto a = run(1), b = run(2), c = run(3);
+  ASSERT_EQ(a.size(), in.accelerations_m_s2.size());
+  for (const auto* r : {&b, &c}) {
+    ASSERT_EQ(r->size(), a.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(bits((*r)[i].acceleration_m_s2), bits(in.accelerations_m_s2[i]));
+      EXPECT_EQ(bits((*r)[i].delta_amplitude_m), bits(a[i].delta_amplitude_m));
+      ASSERT_EQ((*r)[i].all_peaks.size(), a[i].all_peaks.size());
+      for (std::size_t k = 0; k < a[i].all_peaks.size(); ++k)
+        EXPECT_EQ(bits((*r)[i].all_peaks[k].indicated_height_m), bits(a[i].all_peaks[k].indicated_height_m));
+    }
+  }
+}
+
 TEST(ThreadedSweeps, CurveIdentical) {
   const Probe p = builtin_probe("paper-table1");
   CurveInput in;
@@ -98,8 +155,8 @@ TEST(ThreadedSweeps, CurveIdentical) {
 TEST(ThreadedSweeps, TransientMaximaIdenticalAndEqualToTransientMax) {
   const Probe p = builtin_probe("paper-table1");
   std::vector<double> v;
-  for (int i = 0; i < 24; ++i) v.push_back(5e-3 + 0.15 * i / 23.0);
-  const auto a = transient_maxima(p, 40e-6, 2e-3, v, 10, 1), b = transient_maxima(p, 40e-6, 2e-3, v, 10, 2);
+  for (int i = 0; i < 24; ++i) v.push_back(5e-3 + 0.15 * ((i * 7) % 24) / 23.0);  // shuffled: costliest first reorders
+  const auto a = transient_maxima(p, 40e-6, 2e-3, v, 10, 1), b = transient_maxima(p, 40e-6, 2e-3, v, 10, 3);
   ASSERT_EQ(a.size(), v.size());
   ASSERT_EQ(b.size(), v.size());
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -115,13 +172,20 @@ TEST(ThreadedSweeps, TransientMaximaIdenticalAndEqualToTransientMax) {
 TEST(ThreadedSweeps, SpectrumSweepIdentical) {
   const Probe p = builtin_probe("paper-table1");
   SweepInput in;
-  for (int i = 1; i <= 8; ++i) in.velocities_m_s.push_back(0.05 * i);
+  // in no order of cost (the slowest velocity, the most steps, in the middle): the threads start it
+  // first (costliest first); the points stay in the velocities' order
+  for (int i : {3, 8, 1, 5, 2, 7, 4, 6}) in.velocities_m_s.push_back(0.05 * i);
   in.periods = 16;
   auto run = [&](unsigned t) {
     in.threads = t;
     return spectrum_sweep(p, in);
   };
-  const auto a = run(1), b = run(2);
+  const auto a = run(1), b = run(2), c = run(3);
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    EXPECT_EQ(bits(c.points[i].velocity_m_s), bits(in.velocities_m_s[i]));
+    EXPECT_EQ(bits(c.points[i].dominant_amplitude_m), bits(a.points[i].dominant_amplitude_m));
+    EXPECT_EQ(bits(c.points[i].deviation_dominant_amplitude_m), bits(a.points[i].deviation_dominant_amplitude_m));
+  }
   ASSERT_EQ(a.points.size(), in.velocities_m_s.size());
   ASSERT_EQ(b.points.size(), a.points.size());
   for (std::size_t i = 0; i < a.points.size(); ++i) {

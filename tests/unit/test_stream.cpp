@@ -209,3 +209,42 @@ TEST(Stream, ChunkedRecurrenceOnTenMillionSamplesAndTwoThreads) {
   EXPECT_LE(err, 1e-12 * peak);
   EXPECT_TRUE(one == two) << "the thread count changed the result";
 }
+
+// The threaded path (tiles chained by decoupled look-back) forced at every length: lengths 1, 37,
+// 1e6 and random ones 300 .. 1e6 (log-uniform), chunk lengths 1 .. 700 and tiles of 1 .. 4 groups, on 2 and 3 threads
+// (more threads than cores, so that tiles wait on descheduled predecessors). The single-thread run is
+// held within 1e-12 of the peak of the long-double sequential reference, and every threaded run is
+// the single-thread run to the bit.
+TEST(Stream, ChunkedRecurrenceThreadedTilesAreTheSingleThreadToTheBit) {
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<std::size_t> chunk(1, 700), tile(1, 4);
+  std::uniform_real_distribution<double> log_n(2.5, 6.0);
+  const Probe p = probe_from_modal(2e3, 0.05);
+  const double wn = p.natural_frequency_rad_s, dt = 2 * std::numbers::pi / wn / 40;
+  const DiscreteSystem sys = discretize_foh(p, dt);
+  std::size_t threaded_cases = 0;
+  for (int c = 0; c < 20; ++c) {
+    const std::size_t n = c == 0 ? 1 : c == 1 ? 1'000'000 : c == 2 ? 37 : static_cast<std::size_t>(std::pow(10.0, log_n(rng)));
+    const std::size_t L = c < 8 ? chunk(rng) : 1 + chunk(rng) % 16, T = tile(rng);
+    const std::vector<double> u = test_input(n, dt, wn, rng);
+    const std::vector<double> ref = sequential_reference(sys, u);
+    std::vector<double> one(n);
+    detail::chunked_filter(sys, u, one, L, 1);
+    double peak = 0, err = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      peak = std::max(peak, std::fabs(ref[j]));
+      err = std::max(err, std::fabs(one[j] - ref[j]));
+    }
+    EXPECT_LE(err, 1e-12 * peak) << "n " << n << " L " << L;
+    if (n / (8 * L * T) >= 2) ++threaded_cases;
+    for (unsigned threads : {2u, 3u}) {
+      std::vector<double> y(n);
+      detail::chunked_filter_tiled(sys, u, y, L, threads, T);
+      ASSERT_TRUE(y == one) << "n " << n << " L " << L << " tile " << T << " threads " << threads;
+      std::vector<double> w = u;  // in place
+      detail::chunked_filter_tiled(sys, w, w, L, threads, T);
+      ASSERT_TRUE(w == one) << "in place: n " << n << " L " << L << " tile " << T << " threads " << threads;
+    }
+  }
+  EXPECT_GE(threaded_cases, 10u) << "of 20";  // most cases have at least two tiles, so the threads do run
+}
