@@ -7,7 +7,11 @@
 //               recurrence, and the summary (max |e|, its position, rms e), keep_series = false
 //   recurrence  (issue 11, target 3) on 1e8 samples, in the same run: memcpy of the input (the
 //               memory stream), the plain recursion (detail/foh.hpp, one sample after another) and
-//               filter_foh's chunked recurrence on 1 and 2 threads (detail/foh_chunked.hpp)
+//               filter_foh's chunked recurrence on 1 and 2 threads (detail/foh_chunked.hpp);
+//               recurrence/two_threads_over_one/T times a 1-thread and a 2-thread run back to back
+//               in each iteration and reports their ratio (the target 1.8x) as the counter
+//               `speedup`, with the per-pair spread (`speedup_min`, `speedup_max`); T = 0 is
+//               filter_foh as shipped, T > 0 forces tiles of T groups (detail::chunked_filter_tiled)
 //   curve       velocity_amplitude_curve: per velocity |H|, arg H and the three steady deviations,
 //               plus the resonance and allowable velocity (split over the hardware threads; its
 //               cpu column is the whole process's CPU time)
@@ -17,12 +21,15 @@
 // are a 100 s scan rather than an absurdly long one; the cost per sample does not depend on dt).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <numbers>
 #include <vector>
 
-#include "../src/detail/foh.hpp"  // the plain recursion, for the ratio
+#include "../src/detail/foh.hpp"          // the plain recursion, for the ratio
+#include "../src/detail/foh_chunked.hpp"  // tile sizes of the threaded recurrence
 
 #include "scanbound/deviation.hpp"
 #include "scanbound/motion.hpp"
@@ -140,6 +147,49 @@ void BM_chunked(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(u.size()));
 }
 
+// The target's ratio in one benchmark: each iteration runs the 1-thread and the 2-thread filter back to
+// back (alternating which goes first, so that neither always meets a warm or a cold cache), and the
+// counters give sum(1-thread time) / sum(2-thread time) and the smallest and largest per-pair ratio.
+void BM_two_over_one(benchmark::State& state) {
+  const auto& u = big_input();
+  const DiscreteSystem sys = discretize_foh(probe(), kTimeStep);
+  std::vector<double> y(u.size());
+  const auto tile = static_cast<std::size_t>(state.range(0));
+  double one = 0, two = 0, lo = 1e300, hi = 0;
+  std::size_t k = 0;
+  auto timed = [&](unsigned threads) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (tile == 0 || threads == 1)
+      filter_foh(sys, u, y, threads);
+    else
+      detail::chunked_filter_tiled(sys, u, y, detail::ChunkedFoh::default_chunk, threads, tile);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  for (auto _ : state) {
+    double a, b;
+    if (k++ % 2 == 0) {
+      a = timed(1);
+      b = timed(2);
+    } else {
+      b = timed(2);
+      a = timed(1);
+    }
+    one += a;
+    two += b;
+    lo = std::min(lo, a / b);
+    hi = std::max(hi, a / b);
+  }
+  state.counters["one_thread_ms"] = 1e3 * one / static_cast<double>(k);
+  state.counters["two_threads_ms"] = 1e3 * two / static_cast<double>(k);
+  state.counters["speedup"] = one / two;
+  state.counters["speedup_min"] = lo;
+  state.counters["speedup_max"] = hi;
+  state.SetLabel(one / two >= 1.8 ? "target 1.8x met" : "target 1.8x MISSED");
+  state.SetItemsProcessed(state.iterations() * 2 * static_cast<std::int64_t>(u.size()));
+}
+
 void BM_curve(benchmark::State& state) {
   CurveInput in;  // the paper's A80/2 sine: A = 40 um, l = 2 mm, 2 mm/s .. 600 mm/s, tolerance 1 um
   in.points = static_cast<std::size_t>(state.range(0));
@@ -160,6 +210,15 @@ BENCHMARK(BM_filter_alloc)->Name("filter_foh_alloc")->Arg(1'000'000)->Arg(10'000
 BENCHMARK(BM_memcpy)->Name("recurrence/memcpy")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_plain_recursion)->Name("recurrence/plain")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_chunked)->Name("recurrence/chunked")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_two_over_one)
+    ->Name("recurrence/two_threads_over_one")
+    ->Arg(0)
+    ->Arg(8)
+    ->Arg(32)
+    ->Arg(64)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10)
+    ->UseRealTime();
 BENCHMARK(BM_simulate)->Name("simulate")->Arg(1'000'000)->Arg(10'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_curve)
     ->Name("curve")

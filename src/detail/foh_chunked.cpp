@@ -183,12 +183,15 @@ void ChunkedFoh::run(const double* u, double* y, std::size_t count) {
 void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y, std::size_t chunk,
                     unsigned threads) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  // Tiles of 8 groups: 8 x 16 kB of zero-state scratch, in L2 between the two passes over a tile.
-  constexpr std::size_t tile_groups = 8;
-  // Below 16 tiles a thread (5e5 samples on 2 threads, ~0.7 ms of work on one) starting the
+  // Tiles of 16 groups (32768 samples, ~50 us of work): 256 kB of zero-state scratch, in L2 between
+  // the two passes over a tile, and ~3000 hand-overs for 1e8 samples. (Under load, 8 groups: 6100
+  // hand-overs, each a wait when the predecessor's thread is not running.) bench_engine's
+  // recurrence/two_threads_over_one/T measures other tile sizes.
+  constexpr std::size_t tile_groups = 16;
+  // Below 8 tiles a thread (5e5 samples on 2 threads, ~0.7 ms of work on one) starting the
   // threads (~50-100 us each) costs about what they save.
   const std::size_t G = ChunkedFoh::lanes * std::max<std::size_t>(chunk, 1);
-  if (threads >= 2 && u.size() / G >= 16 * tile_groups * threads) {
+  if (threads >= 2 && u.size() / G >= 8 * tile_groups * threads) {
     chunked_filter_tiled(sys, u, y, chunk, threads, tile_groups);
     return;
   }
