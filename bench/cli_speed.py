@@ -8,7 +8,8 @@ usage: cli_speed.py BUILD_DIR [--quick] [--plans-only]
 Target 4, sweeps on both cores: each sweep command (curve with transients, spectrum sweep,
 acceleration curve, plan with its baselines) is run with --threads 1 and --threads 2; the speed-up is
 the ratio of their real times (target >= 1.8 on 2 cores), and the JSON outputs must be identical byte
-for byte. CPU time (user + system) is printed next to the real time: on a machine shared with other
+for byte. Beside it, the machine's ceiling: two --threads 1 copies run at once ("2 copies"), and
+2 x (1-thread time) / (their time) ("machine"), the speed-up of work that shares nothing. CPU time (user + system) is printed next to the real time: on a machine shared with other
 work, real time on 2 threads shows the load, CPU time the work.
 
 Target 5, plan of a sampled profile: a CSV profile of 1e6 and 1e7 samples (a sum of sines sampled
@@ -58,6 +59,14 @@ def run_measured(cmd):
     }
 
 
+def run_pair(cmd):
+    """Two copies of cmd at once: the real time of the pair, from the start of both to the end of both."""
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(2)]
+    codes = [p.wait() for p in procs]
+    return time.perf_counter() - t0, codes
+
+
 def best_of(cmd, repeat):
     runs = [run_measured(cmd) for _ in range(repeat)]
     return min(runs, key=lambda r: r["real"])
@@ -65,7 +74,11 @@ def best_of(cmd, repeat):
 
 def sweeps(exe, quick):
     print("Target 4: sweeps, --threads 1 against --threads 2 (real time; best of 2)")
-    print(f"  {'sweep':<26} {'1 thread':>18} {'2 threads':>18} {'speed-up':>9}  {'target':>7}  identical")
+    # The machine's own ceiling, measured in the same run: two --threads 1 copies at once do twice the
+    # work with no shared state and no serial part; 2 x (1-thread time) / (their time) is what the two
+    # cores give (2.0 on two free cores; less if the vCPUs share a physical core or memory bandwidth).
+    print(f"  {'sweep':<26} {'1 thread':>18} {'2 threads':>18} {'speed-up':>9}  {'target':>7}  identical"
+          f"  {'2 copies':>9} {'machine':>8}")
     # Sizes: each sweep takes a second or more on one thread, so that the process start (~10 ms) and
     # the serial set-up do not hide the speed-up; --quick shrinks them for a check of the script.
     accels = ",".join(f"{a}mm/s^2" for a in range(20, 2020, 20 if not quick else 200))
@@ -85,8 +98,12 @@ def sweeps(exe, quick):
         same = r1["out"] == r2["out"] and r1["code"] == 0 and r2["code"] == 0
         ok = ok and same
         sp = r1["real"] / r2["real"]
+        pair, codes = min((run_pair([exe, "--threads", "1"] + args + ["--json"]) for _ in range(2)), key=lambda p: p[0])
+        ok = ok and codes == [0, 0]
+        machine = 2 * r1["real"] / pair
         print(f"  {name:<26} {r1['real']:6.2f} s (cpu {r1['cpu']:5.2f}) {r2['real']:6.2f} s (cpu {r2['cpu']:5.2f}) "
-              f"{sp:8.2f}x  {'met' if sp >= 1.8 else 'MISSED':>7}  {'yes' if same else 'NO'}")
+              f"{sp:8.2f}x  {'met' if sp >= 1.8 else 'MISSED':>7}  {'yes' if same else 'NO':>9}"
+              f"  {pair:7.2f} s {machine:7.2f}x")
     return ok
 
 

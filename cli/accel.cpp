@@ -84,9 +84,10 @@ void run(const GlobalOptions& g, const AccelOptions& o) {
     j["surface_amplitude_m"] = in.amplitude_m;
     j["spacing_m"] = in.spacing_m;
     j["velocity_m_s"] = in.velocity_m_s;
-    j["points"] = pts;
     if (!g.plot.empty()) j["plot_file"] = g.plot;
-    print_json(j);
+    // "points": every acceleration's peaks, converted and dumped on the sweep's threads
+    print_json_with_array(std::move(j), "points", pts.size(), [&](std::size_t i) { return nlohmann::json(pts[i]); },
+                          g.threads);
     return;
   }
   fmt::print("accelerated scan: probe {}, sine amplitude {} ({} peak-to-valley), spacing {}, up to {}\n", p.name,

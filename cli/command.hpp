@@ -41,6 +41,11 @@ struct CommandRegistration {
 
 // Prints a JSON object on stdout (one line-terminated document), after check_json_finite.
 void print_json(const nlohmann::json& j);
+// print_json(j) with j[key] set to [element(0), ..., element(count - 1)], the same text to the byte,
+// the elements converted and dumped on `threads` threads (0 = hardware) for a large array. j is an
+// object; key names a top-level member (replaced if present).
+void print_json_with_array(nlohmann::json j, const std::string& key, std::size_t count,
+                           const std::function<nlohmann::json(std::size_t)>& element, unsigned threads);
 // NonFiniteResult for a number in j that is not finite, named by its key path ("points[3].form_deviation_m").
 void check_json_finite(const nlohmann::json& j);
 

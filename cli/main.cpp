@@ -2,6 +2,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <functional>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
+#include <thread>
 #include <cstdio>
 #include <iostream>
 #include <new>
@@ -69,6 +76,73 @@ void check_json_finite(const nlohmann::json& j) { require_finite_json(j, ""); }
 void print_json(const nlohmann::json& j) {
   check_json_finite(j);
   std::cout << j.dump(2) << '\n';
+}
+
+// print_json(j) with j[key] the array [element(0), ..., element(count - 1)], to the byte, the
+// elements converted, checked and dumped on `threads` threads: for `accel` (200 000 peaks, 35 MB of
+// JSON) building and dumping the document on one thread was half the command's time.
+//   The text is nlohmann's pretty printer's: in a top-level object an array value is
+// "[\n" + (4 spaces + element dumped at indent 4) joined by ",\n" + "\n  ]" ("[]" if empty), and an
+// element dumped at indent 4 is its own dump(2) with 4 spaces before every line (the printer only
+// ever adds indentation after a line break, and strings carry their line breaks escaped). The array
+// goes in the place of a null at key, found as the line "\n  \"key\": null" (the one line of
+// the top level with that key: deeper keys have deeper indentation).
+//   Errors are print_json's: the finiteness check runs in the document's key order (the keys before
+// key, then the elements' lowest failing index, then the keys after), all before any output.
+void print_json_with_array(nlohmann::json j, const std::string& key, std::size_t count,
+                           const std::function<nlohmann::json(std::size_t)>& element, unsigned threads) {
+  j[key] = nullptr;
+  std::vector<std::string> text(count);
+  std::vector<std::exception_ptr> failed(count);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < count;) {
+      try {
+        const nlohmann::json e = element(i);
+        require_finite_json(e, key + "[" + std::to_string(i) + "]");
+        const std::string d = e.dump(2);
+        std::string& t = text[i];
+        t.reserve(d.size() + d.size() / 8);
+        t += "    ";
+        for (char c : d) {
+          t += c;
+          if (c == '\n') t += "    ";
+        }
+      } catch (...) {
+        failed[i] = std::current_exception();
+      }
+    }
+  };
+  {
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    const auto t = static_cast<std::size_t>(std::min<std::size_t>(threads == 0 ? hw : threads, std::max<std::size_t>(count, 1)));
+    std::vector<std::jthread> pool;
+    try {
+      for (std::size_t k = 1; k < t; ++k) pool.emplace_back(work);
+    } catch (const std::system_error&) {  // no more threads: the ones started and this one share the work
+    }
+    work();
+  }
+  for (const auto& [k, value] : j.items()) {  // key order, as check_json_finite walks it
+    if (k != key) {
+      require_finite_json(value, k);
+      continue;
+    }
+    for (const auto& f : failed)
+      if (f) std::rethrow_exception(f);
+  }
+  const std::string doc = j.dump(2), marker = "\n  \"" + key + "\": null";
+  const std::size_t at = doc.find(marker);
+  if (at == std::string::npos) throw std::logic_error("print_json_with_array: no top-level key " + key);
+  const std::size_t value_at = at + marker.size() - 4;  // where "null" starts
+  std::cout.write(doc.data(), static_cast<std::streamsize>(value_at));
+  if (count == 0) std::cout << "[]";
+  else std::cout << "[\n";
+  for (std::size_t i = 0; i < count; ++i) {  // each element's text written where it is, not copied again
+    std::cout.write(text[i].data(), static_cast<std::streamsize>(text[i].size()));
+    std::cout << (i + 1 < count ? ",\n" : "\n  ]");
+  }
+  std::cout << std::string_view(doc).substr(value_at + 4) << '\n';
 }
 
 }  // namespace scanbound::cli

@@ -8,6 +8,8 @@
 #include <string>
 #include <sys/wait.h>
 
+#include <nlohmann/json.hpp>
+
 #include "support.hpp"
 
 namespace {
@@ -31,6 +33,22 @@ TEST(CliThreads, SpectrumSweepSameJsonOnOneAndTwoThreads) { expect_same_on_one_a
 TEST(CliThreads, AccelSameJsonOnOneAndTwoThreads) {
   expect_same_on_one_and_two_threads(
       "accel --amplitude 40um --spacing 2mm --velocity 30mm/s --acceleration 50mm/s^2,100mm/s^2,200mm/s^2 --json");
+}
+
+// accel prints its points with print_json_with_array (cli/main.cpp: the elements dumped on the
+// threads and spliced into the document). The reference is nlohmann's own pretty printer: the output
+// parsed and dumped again must be the same text, to the byte, with and without --plot's extra key.
+TEST(CliThreads, AccelJsonIsTheJsonLibrarysOwnPrettyPrint) {
+  for (const char* threads : {"1", "3"}) {
+    const auto r = run_cli(std::string("--threads ") + threads +
+                           " accel --amplitude 40um --spacing 2mm --velocity 30mm/s"
+                           " --acceleration 200mm/s^2,50mm/s^2,100mm/s^2 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j.at("points").size(), 3u);
+    EXPECT_EQ(j["points"][1].at("acceleration_m_s2").get<double>(), 0.05);
+    EXPECT_EQ(r.out, j.dump(2) + "\n") << "threads " << threads;
+  }
 }
 
 TEST(CliThreads, CurveWithTransientsSameJsonOnOneAndTwoThreads) {
