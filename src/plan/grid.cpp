@@ -143,21 +143,11 @@ void analytic_envelope(PlanContext& cx) {
                              "at {} points {} apart, linear between them)", q_len(r), m, q_len(cx.L / static_cast<double>(m - 1)));
 }
 
-// The verification step for a profile verified as samples (verify_with in verification.cpp):
-//   delta = clamp(4e-3 T / max dm, dx_min / 16, dx_min)
-// with dm_i the slope change at sample i, dx_min the smallest sample interval.
+// A profile verified as samples (as given or its tip envelope) is verified by stepping at its samples
+// (verification.cpp): the polyline's kinks fall on step ends, so no step length bounds a hold error.
 void polyline_stepping(PlanContext& cx) {
   const SampledProfile* vp = cx.vsurf.sampled();
-  if (!vp || cx.va == VerifyAgainst::mean_line) return;
-  double dm = 0, dxmin = inf;
-  const double xend = cx.x0 + cx.L * (1 + 1e-12);
-  for (std::size_t i = 0; i + 1 < vp->x.size() && vp->x[i] <= xend; ++i) {
-    const double dx = vp->x[i + 1] - vp->x[i];
-    dxmin = std::min(dxmin, dx);
-    if (i > 0)
-      dm = std::max(dm, std::fabs((vp->z[i + 1] - vp->z[i]) / dx - (vp->z[i] - vp->z[i - 1]) / (vp->x[i] - vp->x[i - 1])));
-  }
-  cx.polyline_step_m = dm > 0 ? std::clamp(4e-3 * cx.in.tolerance_m / dm, dxmin / 16, dxmin) : dxmin;
+  cx.verify_at_samples = vp != nullptr && cx.va != VerifyAgainst::mean_line;
 }
 
 }  // namespace

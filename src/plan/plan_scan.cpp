@@ -202,7 +202,7 @@ void write_motion(const PlanContext& cx, PlanResult& res, const PlanRounds& r, c
   res.e_m = ver.e_knots;
   if (res.e_m.size() != res.x_m.size()) res.e_m.assign(res.x_m.size(), nan);
   res.verification_time_step_s = ver.time_step;
-  res.verification_at_samples = cx.polyline_step_m > 0;  // verify_motion's SimulationOptions::step_at_samples
+  res.verification_at_samples = cx.verify_at_samples;  // verify_motion's SimulationOptions::step_at_samples
   res.scan_time_s = ver.duration;
   res.max_deviation_m = ver.max_abs;
   res.max_deviation_position_m = ver.position;

@@ -53,9 +53,9 @@ struct PlanContext {
   double max_curvature_1_m = 0;   // max |z''| over the grid [1/m]
   double max_slope = 0;           // max |z'| over the grid [1]
   double sample_dx_m = 0;         // smallest sample interval [m]
-  // Verification stepping of a profile verified as samples (raw or tip envelope): the largest
-  // travel per time step [m] (verify_with); 0 = the engine's default.
-  double polyline_step_m = 0;
+  // A profile verified as samples (raw or tip envelope): the verification steps at the samples
+  // (SimulationOptions::step_at_samples), exact for the polyline (verification.cpp).
+  bool verify_at_samples = false;
 };
 
 // The context for planning `surface` under `in` (throws InputError naming PlanInput fields).

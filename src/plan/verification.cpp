@@ -301,7 +301,7 @@ bool wants_samples(const VerifyWants& w) {
 }
 
 // The simulation of motion m with probe p at step time_step (none: the engine's), reduced as `wants`
-// asks. A profile verified as samples (cx.polyline_step_m > 0: as given or its tip envelope) is
+// asks. A profile verified as samples (cx.verify_at_samples: as given or its tip envelope) is
 // stepped at its samples (SimulationOptions::step_at_samples: exact for the polyline under a velocity
 // table, its steps capped at T_n / 100 of p). Without a reduction the form deviation is the engine's own summary (max |e| = max |z_m - z|,
 // the first sample where it is reached, and that sample's x); anything else streams the samples
@@ -312,7 +312,7 @@ Verified verify_motion(const PlanContext& cx, const Probe& p, const Motion& m, c
   opt.length_m = cx.L;
   opt.keep_series = false;
   opt.time_step_s = time_step;
-  opt.step_at_samples = cx.polyline_step_m > 0;
+  opt.step_at_samples = cx.verify_at_samples;
   opt.block_samples = cx.in.verification_block_samples;
   const bool summary_only = !wants_samples(wants) && cx.in.measure == DeviationMeasure::form;
   std::optional<MeasureStream> stream;
@@ -384,7 +384,7 @@ double verification_step(const PlanContext& cx, const Probe& q, const Motion& m)
   const double V = m.max_velocity();
   const double Tn = std::min(cx.Tn, 2 * std::numbers::pi / q.natural_frequency_rad_s);
   // A profile verified as samples is stepped at them (verify_motion): the engine's cap T_n / 100.
-  if (cx.polyline_step_m > 0) return 0;
+  if (cx.verify_at_samples) return 0;
   if (cx.step_length_m > 0 && V > 0) {
     dt = std::min(Tn / 100, cx.step_length_m / V);
     const double zdd = V * V * cx.max_curvature_1_m + cx.in.max_acceleration_m_s2 * cx.max_slope;

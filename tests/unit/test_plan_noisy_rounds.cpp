@@ -5,7 +5,8 @@
 // to 0.1963 s; the relaxation now stops after three failed trials in a row (8 rounds, 0.1965 s), and a
 // round that plans the motion of the last one is not simulated again.
 // The returned motion is checked independently: the engine simulates it again, on the profile as read
-// here, at half the verification's time step, with the series kept and max |z_m - z| taken here.
+// here, uniformly at 1/16 of a sample spacing per step (not at the samples, as the verification
+// steps), with the series kept and max |z_m - z| taken here.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,13 +37,16 @@ TEST(PlanNoisyRounds, VerifiesWithinTheToleranceInFewerRoundsAndTheEngineAgrees)
 
   SimulationOptions opt;
   opt.length_m = 12e-3;
-  opt.time_step_s = r.verification_time_step_s / 2;
+  // Uniform steps of a sixteenth of the 1 um sample spacing at the plan's top speed (the verification
+  // steps at the samples, an independent stepping: session 8's rule for a profile read as samples).
+  const double vmax = *std::max_element(r.v_m_s.begin(), r.v_m_s.end());
+  opt.time_step_s = 1e-6 / 16 / vmax;
   opt.keep_series = true;
   const SimulationResult s = simulate(p, load_surface_csv(path), plan_motion(r), opt);
   double emax = 0;
   for (std::size_t k = 0; k < s.series.t.size(); ++k) emax = std::max(emax, std::fabs(s.series.z_m[k] - s.series.z[k]));
-  // Half the step resolves the same samples: within 1 % of the verification, and within the tolerance
-  // but for that 1 %.
+  // The fine uniform run resolves the same samples: within 1 % of the verification, and within the
+  // tolerance but for that 1 %.
   EXPECT_NEAR(emax, r.max_deviation_m, 0.01 * in.tolerance_m);
   EXPECT_LE(emax, 1.01 * in.tolerance_m);
   EXPECT_NEAR(s.duration_s, r.scan_time_s, 1e-9);
