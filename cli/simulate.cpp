@@ -14,6 +14,7 @@ namespace {
 struct SimulateOptions {
   std::string surface = "paper-sine", motion = "uniform:velocity=30mm/s", length, time_step, tolerance, cutoff;
   std::string coverage;  // --coverage k: the worst case over the probe's uncertainty box (bounds.hpp)
+  bool step_at_samples = false;  // --step-at-samples: SimulationOptions::step_at_samples
   ProfileFileFlags profile;  // --row, --column, --fill-gaps, --max-gap (X3P files)
 };
 
@@ -21,6 +22,7 @@ struct SimulateOptions {
 FieldFlags field_flags(const SimulateOptions& o) {
   return {{"SimulationOptions.length_m", "--length", o.length},
           {"SimulationOptions.time_step_s", "--time-step", o.time_step},
+          {"SimulationOptions.step_at_samples", "--step-at-samples"},
           {"SimulationOptions.local_cutoff_m", "--cutoff", o.cutoff},
           {"cutoff", "--cutoff", o.cutoff},  // mean_line_surface's argument
           {"SimulationOptions.keep_series = false", "no -o and no --plot"},
@@ -47,6 +49,7 @@ SimulationOptions simulation_options(const SimulateOptions& o, const Surface& s,
     }
   }
   if (!o.time_step.empty()) opt.time_step_s = positive_quantity_option(o.time_step, Quantity::time, "--time-step");
+  opt.step_at_samples = o.step_at_samples;
   return opt;
 }
 
@@ -234,6 +237,9 @@ const CommandRegistration reg_simulate(40, [](CLI::App& app, GlobalOptions& g) {
   add_profile_file_flags(sub, o->profile);
   sub->add_option("--length", o->length, "Scan length (default: the surface's own length)");
   sub->add_option("--time-step", o->time_step, "Time step (default: from w_n and the surface content)");
+  sub->add_flag("--step-at-samples", o->step_at_samples,
+               "Step from sample to sample of a sampled profile (each step its own length, at most --time-step or "
+               "T_n/100): exact for the polyline, as plan verifies a sampled profile (docs/stream.md)");
   sub->add_option("--tolerance", o->tolerance,
                   "Tolerance to compare the deviation with, e.g. 1um (exceeded: exit code 3, the result still printed)");
   sub->add_option("--cutoff", o->cutoff,

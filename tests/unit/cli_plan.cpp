@@ -98,11 +98,17 @@ TEST(CliPlan, SampledProfileIsVerifiedOnTheRawSamplesOrTheMeanLineWhenAsked) {
   EXPECT_EQ(j["verified_against"], "profile");
   EXPECT_NE(j["reference"].get<std::string>().find("as given"), std::string::npos) << j["reference"];
   EXPECT_LE(j["max_deviation_m"].get<double>(), 0.1e-6);
-  // the engine's replay at a step of 1/16 sample interval (the plan's verification stepping)
+  // An independent stepping: the engine's uniform replay at 3 us, a travel of under 1/16 of the 2 um
+  // sample interval at the plan's top speed (the verification's stepping until session 8).
   const auto s = run_cli("simulate --surface '" + raw + "' --motion 'plan:" + plan + "' --time-step 3us --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   const auto js = nlohmann::json::parse(s.out);
   EXPECT_NEAR(js["max_abs_deviation_m"].get<double>(), j["max_deviation_m"].get<double>(), 0.01 * 0.1e-6);
+  // The verification's own stepping, replayed: the verified figure.
+  const auto sa = run_cli("simulate --surface '" + raw + "' --motion 'plan:" + plan + "' --step-at-samples --json");
+  ASSERT_EQ(sa.exit_code, 0) << sa.err;
+  EXPECT_NEAR(nlohmann::json::parse(sa.out)["max_abs_deviation_m"].get<double>(), j["max_deviation_m"].get<double>(),
+              1e-9 * 0.1e-6);
 
   const auto m = run_cli("plan --surface '" + raw + "' --tolerance 0.1um --json --no-baselines --verify-against mean-line -o '" +
                          plan + "' --filtered-output '" + filt + "'");
