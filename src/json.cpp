@@ -179,6 +179,8 @@ void to_json(nlohmann::json& j, const PlanResult& r) {
   for (PlanRemedy m : r.remedies) j["remedies"].push_back(to_string(m));
   j["reference"] = r.reference;
   j["verified_against"] = to_string(r.verified_against);
+  j["verification_at_samples"] = r.verification_at_samples;
+  j["verification_time_step_s"] = json_number(r.verification_time_step_s);
   j["tip_radius_m"] = r.tip_radius_m;
   j["plan_source"] = r.plan_source;
   j["scan_time_s"] = json_number(r.scan_time_s);

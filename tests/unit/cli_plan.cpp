@@ -98,6 +98,10 @@ TEST(CliPlan, SampledProfileIsVerifiedOnTheRawSamplesOrTheMeanLineWhenAsked) {
   EXPECT_EQ(j["verified_against"], "profile");
   EXPECT_NE(j["reference"].get<std::string>().find("as given"), std::string::npos) << j["reference"];
   EXPECT_LE(j["max_deviation_m"].get<double>(), 0.1e-6);
+  // Verified from sample to sample, no step longer than T_n/100 (paper-table1: f_n = 160 Hz).
+  EXPECT_EQ(j["verification_at_samples"], true);
+  EXPECT_GT(j["verification_time_step_s"].get<double>(), 0.0);
+  EXPECT_LE(j["verification_time_step_s"].get<double>(), 1.0 / 160 / 100 * (1 + 1e-12));
   // An independent stepping: the engine's uniform replay at 3 us, a travel of under 1/16 of the 2 um
   // sample interval at the plan's top speed (the verification's stepping until session 8).
   const auto s = run_cli("simulate --surface '" + raw + "' --motion 'plan:" + plan + "' --time-step 3us --json");
@@ -115,6 +119,7 @@ TEST(CliPlan, SampledProfileIsVerifiedOnTheRawSamplesOrTheMeanLineWhenAsked) {
   ASSERT_EQ(m.exit_code, 0) << m.err << m.out;
   const auto jm = nlohmann::json::parse(m.out);
   EXPECT_EQ(jm["verified_against"], "mean-line");
+  EXPECT_EQ(jm["verification_at_samples"], false);  // the smoothed profile: uniform steps
   EXPECT_NE(jm["reference"].get<std::string>().find("not the profile the probe meets"), std::string::npos);
   const auto sm = run_cli("simulate --surface '" + filt + "' --motion 'plan:" + plan + "' --json");
   ASSERT_EQ(sm.exit_code, 0) << sm.err;
