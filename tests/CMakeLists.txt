@@ -110,7 +110,8 @@ add_test(NAME Layering.NoBackEdgesAndNoFlagsInTheLibrary
 
 # The Python module (tests/python, pytest from Debian's python3-pytest), one ctest entry per file, run on
 # the build tree's package (BUILD/python). Run against the product only: a sanitized module would need the
-# ASan runtime preloaded into python3.
+# ASan runtime preloaded into python3. Each file has its own --basetemp: pytest processes running side by
+# side (ctest -j) otherwise share /tmp/pytest-of-USER, whose rotation can remove another run's tmp_path.
 if(TARGET scanbound_python)
   file(GLOB SCANBOUND_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
   set(cli_env)
@@ -122,7 +123,8 @@ if(TARGET scanbound_python)
     add_test(NAME Python.${name}
              COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
                      SCANBOUND_SOURCE_DIR=${PROJECT_SOURCE_DIR} ${cli_env}
-                     ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
+                     ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     --basetemp=${PROJECT_BINARY_DIR}/pytest-tmp-${name} ${test_file})
     set_tests_properties(Python.${name} PROPERTIES LABELS python TIMEOUT 600)
   endforeach()
   set_tests_properties(Python.test_pip_scratch PROPERTIES LABELS "python;pip;slow" TIMEOUT 3600)
