@@ -70,12 +70,16 @@ std::vector<std::string> plan_notes(const SimulateOptions& o, const Probe& p) {
 
 void print_text(const Probe& p, const Surface& s, const Motion& m, double length, const SimulationResult& r,
                 double tolerance, const std::vector<std::string>& notes, const std::vector<PeakHeight>& peaks,
-                const GlobalOptions& g, const std::optional<ParameterBox>& box, const std::optional<SimulationBound>& bound) {
+                const GlobalOptions& g, const std::optional<ParameterBox>& box, const std::optional<SimulationBound>& bound,
+                bool at_samples) {
   const double checked = bound ? bound->max_abs_deviation_m : r.max_abs_deviation_m;
   const bool exceeded = tolerance > 0 && !(checked <= tolerance);
   fmt::print("simulation: probe {}\n  surface  {}\n  motion   {}\n", p.name, s.description(), m.description());
-  fmt::print("  length {}, duration {}, {} samples at dt = {}\n", format_quantity(length, Quantity::length),
-             format_quantity(r.duration_s, Quantity::time), r.samples, format_quantity(r.time_step_s, Quantity::time));
+  // Steps at the samples have lengths of their own: time_step_s is then the longest.
+  fmt::print("  length {}, duration {}, {} {} {}\n", format_quantity(length, Quantity::length),
+             format_quantity(r.duration_s, Quantity::time), r.samples,
+             at_samples ? "samples, stepped at the profile's samples, the longest step" : "samples at dt =",
+             format_quantity(r.time_step_s, Quantity::time));
   fmt::print("  max |e| = max |z_indicated - z_true| = {} at x = {}; rms {}\n", format_quantity(r.max_abs_deviation_m, Quantity::length),
              format_quantity(r.max_abs_deviation_position_m, Quantity::length),
              format_quantity(r.rms_deviation_m, Quantity::length));
@@ -219,7 +223,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
     print_json(j);
     return;
   }
-  print_text(p, s, m, length, r, tolerance, notes, peaks, g, box, bound);
+  print_text(p, s, m, length, r, tolerance, notes, peaks, g, box, bound, o.step_at_samples);
 }
 
 const CommandRegistration reg_simulate(40, [](CLI::App& app, GlobalOptions& g) {
