@@ -1,7 +1,8 @@
 // Scan planner benchmarks.
 //  BM_PlanAndVerify_1e6: a 1e6-point sampled profile (planned on its ISO mean line, verified on the raw samples by
 //    the engine simulation with local tightening until it holds), baselines off. Target < 1 s.
-//  BM_PlanningPass/N: the TOPP-RA pass alone on N knots (1e4 .. 1e7), with the O(N) fit.
+//  BM_PlanningPass/N: the TOPP-RA pass alone on N knots (1e4 .. 1e7), with the O(N) fit, one thread.
+//  BM_PlanningPass2Threads/N: the same on two threads (wall time), and the knots recomputed after the cuts.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -52,7 +53,7 @@ static void BM_PlanAndVerify_1e6(benchmark::State& state) {
 }
 BENCHMARK(BM_PlanAndVerify_1e6)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-static void BM_PlanningPass(benchmark::State& state) {
+static void planning_pass(benchmark::State& state, unsigned threads) {
   const Probe p = builtin_probe("paper-table1");
   const std::size_t n = static_cast<std::size_t>(state.range(0));
   const double L = 100e-3;
@@ -69,15 +70,24 @@ static void BM_PlanningPass(benchmark::State& state) {
     gp.curvature_1_m[i] = -40e-6 * k1 * k1 * std::sin(k1 * x) - 8e-6 * k2 * k2 * std::sin(k2 * x + 1);
   }
   GridLimits lim;
+  lim.threads = threads;
   double t = 0;
+  std::size_t recomputed = 0;
   for (auto _ : state) {
     const GridPlan g = plan_on_grid(p, gp, lim);
     benchmark::DoNotOptimize(g.time_s);
     t = g.time_s;
+    recomputed = g.recomputed_knots;
   }
   state.counters["scan_time_s"] = t;
+  if (threads != 1) state.counters["recomputed_knots"] = static_cast<double>(recomputed);
   state.counters["ns_per_knot"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert) ;
   state.SetComplexityN(static_cast<int64_t>(n));
 }
+static void BM_PlanningPass(benchmark::State& state) { planning_pass(state, 1); }
 BENCHMARK(BM_PlanningPass)->RangeMultiplier(10)->Range(10'000, 10'000'000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+// The same on two threads (GridLimits.threads = 2: the speculative split, the same plan to the bit);
+// wall time is what it saves (UseRealTime), CPU time is the process's (both threads).
+static void BM_PlanningPass2Threads(benchmark::State& state) { planning_pass(state, 2); }
+BENCHMARK(BM_PlanningPass2Threads)->RangeMultiplier(10)->Range(100'000, 1'000'000)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK_MAIN();

@@ -302,6 +302,10 @@ struct GridLimits {
   double max_velocity_m_s = 0.2, min_velocity_m_s = 0, max_acceleration_m_s2 = 0.2;  ///< [m/s], [m/s^2]
   double start_velocity_m_s = 0, end_velocity_m_s = 0;                                ///< [m/s]
   DeviationMeasure measure = DeviationMeasure::form;
+  /// threads [1] the pass may use (0 = the hardware's); the plan is the one-thread plan to the bit
+  /// whatever the count (a speculative split of both scans, src/plan/topp.cpp). Parts of fewer than
+  /// 4096 knots are not split off.
+  unsigned threads = 1;
 };
 /// The outcome of the planning pass on a grid; each value says what to do next.
 enum class GridStatus {
@@ -317,6 +321,7 @@ struct GridPlan {
   std::vector<double> s;                 ///< v^2 at the knots [m^2/s^2]
   std::vector<double> u;                 ///< acceleration on each interval [m/s^2] (N-1 values)
   double time_s = 0;                     ///< sum 2 dx / (v_i + v_{i+1}) [s]
+  std::size_t recomputed_knots = 0;      ///< knots [1] the split scans computed again from a cut (0 on one thread)
 };
 /// TOPP-RA on the grid with the local model. For `form`, the lag term tau |z'| sqrt(s) is handled
 /// conservatively: where it increases |e| by a tangent sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r)), where it

@@ -27,6 +27,7 @@ GridLimits grid_limits(const PlanInput& in) {
   lim.start_velocity_m_s = in.start_velocity_m_s;
   lim.end_velocity_m_s = in.end_velocity_m_s;
   lim.measure = in.measure;
+  lim.threads = in.threads;  // the pass is the one-thread pass to the bit on any count (topp.cpp)
   return lim;
 }
 

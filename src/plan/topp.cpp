@@ -35,9 +35,45 @@
 // that keeps s_{i+1} in K_{i+1}: u = min over upper rows (P - Q s_i). This is time-optimal on the grid
 // for the (linearised) constraints (TOPP-RA, Theorem 1: the greedy forward pass through the
 // controllable sets maximises every s_i).
+//
+// Implementation (session 10, issue 11 target 5): the same arithmetic as the generic Fourier-Motzkin
+// projection over the ten rows (kept as the reference in tests/unit/test_topp_speed.cpp), to the
+// bit, with the work that cannot change a result left out:
+//   - the rows' structure is fixed: |u| <= a_i (beta = +-1), s_lo_i <= s <= v_max^2 (beta = 0),
+//     s + D u in K_{i+1} (beta = +-D), four deviation rows. A division by +-1 is exact, so those rows'
+//     P, Q are their coefficients; the K_{i+1} rows' P = khi/D, klo/D and Q = 1/D (-x/-D = x/D in
+//     IEEE arithmetic) are computed once per knot, not once per projection;
+//   - a pair's bound q = X/A (X = B + scale) is divided out only when it can move the current bound:
+//     for A > 0 it lowers hi only if X < hi A, so where X > p + (|p| 2^-50 + 2^-1000), p = fl(hi A),
+//     X/A > hi holds exactly (fl(hi A) is within 2^-53 of hi A, the margin covers that and the
+//     rounding of the margin's sum) and fl(X/A) >= hi: min(hi, fl(X/A)) = hi without the division.
+//     The same for lo with A < 0, and for u_range's bounds (c - a s)/b. Min and max are exact and
+//     commutative, so the result does not depend on the order of the pairs or on what was skipped;
+//   - a square root or a row that two projections share is computed once (the chords over [0, rh]
+//     and [0, hi_{i+1}] of the upper end's first projection and of the lower end's; sqrt(hi_{i+1}),
+//     carried from knot i+1; the forward pass's rows of knot i and the chord of knot i+1 over its
+//     three refinement passes), and a forward refinement pass whose tangent point did not move (it
+//     would compute the same u) is not run.
+//
+// Two threads (GridLimits.threads), exact. Both passes are serial scans that forget where they came
+// from: K_i is a function of K_{i+1} (and of the knot's data) only, s_{i+1} a function of s_i only.
+// The knots are cut into parts; every part but the first one's scan starts from a guessed boundary
+// value (backward: K_M = [s_lo_M, min(v_max^2, the static limit^2)]; forward: s_M = hi_M) on its own
+// thread. Then, part after part in the scan's order, the true value at the cut is known and the scan
+// is run again from the cut with it, knot after knot, until the set (or s) it computes equals the
+// speculative one bit for bit: from there on the speculative values are the ones the serial scan
+// computes (the same function of the same value). A part that never merges is recomputed entirely:
+// never wrong, at worst serial. A speculative scan that meets an empty set stops there; the rerun
+// passes that knot only if its true set is not empty. So the plan is the one-thread plan to the bit,
+// whatever the thread count (tests/unit/test_topp_speed.cpp).
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <optional>
+#include <thread>
+#include <vector>
 
 #include "scanbound/deviation.hpp"
 #include "scanbound/error.hpp"
@@ -48,32 +84,12 @@ namespace scanbound {
 namespace {
 constexpr double inf = std::numeric_limits<double>::infinity();
 
-struct Row {
-  double alpha, beta, gamma;  // alpha s + beta u <= gamma
-};
+inline bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
-// The two deviation rows of knot p in the variables (s_p, u): a s_p + b u <= c.
-struct KnotRows {
-  double a1, b1, c1;  // e >= -T side (tangent)
-  double a2, b2, c2;  // e <= T side (chord)
-};
-KnotRows knot_rows(const LocalModel& mc, double g, double c, double T, double r, double S1, double S2) {
-  // r: tangent point (> 0); [S1, S2]: the range of s at this knot, for the chord (S2 > 0).
-  const double G = std::fabs(g), C = g < 0 ? -c : c;
-  KnotRows k{};
-  const double sr = std::sqrt(r);
-  // tau G sqrt(s) + k C s + k G u <= T, tangent: (tau G/(2 sqrt r) + k C) s + k G u <= T - tau G sqrt(r)/2
-  k.a1 = (mc.tau_s > 0 ? mc.tau_s * G / (2 * sr) : 0.0) + mc.k_s2 * C;
-  k.b1 = mc.k_s2 * G;
-  k.c1 = T - (mc.tau_s > 0 ? mc.tau_s * G * sr / 2 : 0.0);
-  // -(tau G sqrt(s) + k C s + k G u) <= T with the chord sqrt(s) >= b + m s on [S1, S2],
-  // m = 1/(sqrt S1 + sqrt S2), b = sqrt(S1 S2) m:  (-tau G m - k C) s - k G u <= T + tau G b
-  const double q1 = std::sqrt(std::max(S1, 0.0)), q2 = std::sqrt(std::max(S2, 0.0));
-  const double m = q1 + q2 > 0 ? 1 / (q1 + q2) : 0.0, b = q1 * q2 * m;
-  k.a2 = -(mc.tau_s > 0 ? mc.tau_s * G * m : 0.0) - mc.k_s2 * C;
-  k.b2 = -mc.k_s2 * G;
-  k.c2 = T + (mc.tau_s > 0 ? mc.tau_s * G * b : 0.0);
-  return k;
+// True when fl(x / a) cannot pass the bound t (x >= t a exactly: see the header comment).
+inline bool cannot_cross(double x, double t, double a) {
+  const double p = t * a;
+  return x > p + (std::fabs(p) * 0x1p-50 + 0x1p-1000);
 }
 
 // Largest v such that |tau G v + k C v^2| <= T for all v' in [0, v].
@@ -88,57 +104,126 @@ double static_limit(const LocalModel& mc, double g, double c, double T) {
   return (b + std::sqrt(b * b + 4 * aq * T)) / (2 * aq);
 }
 
-struct StageRows {
-  Row rows[12];
-  int n = 0;
-  void add(double a, double b, double c) { rows[n++] = {a, b, c}; }
+// The local model's coefficients at a knot: tau G, k C, k G (G = |z'|, C = sign(z') z'') and T.
+struct KnotCoef {
+  double tauG, kC, kG, T;
 };
 
-// Interval of s for which some u satisfies all rows (Fourier-Motzkin). Returns false if empty.
-bool project(const StageRows& st, double& lo, double& hi) {
+// A row a s + b u <= c, classified: kind 1: u <= P - Q s (b > 0), kind -1: u >= P - Q s (b < 0),
+// kind 0: a s <= c (b = 0). P = c/b, Q = a/b.
+struct Row {
+  double a, b, c;
+  double P = 0, Q = 0;
+  int kind = 0;
+};
+inline Row make_row(double a, double b, double c) {
+  Row r{a, b, c};
+  if (b > 0) {
+    r.kind = 1;
+  } else if (b < 0) {
+    r.kind = -1;
+  } else {
+    return r;
+  }
+  r.P = c / b;
+  r.Q = a / b;
+  return r;
+}
+
+// The deviation rows of a knot in (s_p, u) (the reference's knot_rows, term by term):
+//   tangent at r (sr = sqrt(r), r > 0): (tau G/(2 sr) + k C) s + k G u <= T - tau G sr/2
+//   chord over [S1, S2] (q1 = sqrt S1, q2 = sqrt S2), m = 1/(q1 + q2), b = q1 q2 m:
+//     (-tau G m - k C) s - k G u <= T + tau G b
+// For knot i+1 of stage i, s_{i+1} = s + D u: a (s + D u) + b u <= c, i.e. beta = a D + b.
+struct RowPair {
+  double a, b, c;
+};
+inline RowPair tangent(const KnotCoef& k, bool lag, double sr) {
+  return {(lag ? k.tauG / (2 * sr) : 0.0) + k.kC, k.kG, k.T - (lag ? k.tauG * sr / 2 : 0.0)};
+}
+inline RowPair chord(const KnotCoef& k, bool lag, double q1, double q2) {
+  const double m = q1 + q2 > 0 ? 1 / (q1 + q2) : 0.0, b = q1 * q2 * m;
+  return {-(lag ? k.tauG * m : 0.0) - k.kC, -k.kG, k.T + (lag ? k.tauG * b : 0.0)};
+}
+inline Row at_knot(const RowPair& r) { return make_row(r.a, r.b, r.c); }
+inline Row at_next(const RowPair& r, double d) { return make_row(r.a, r.a * d + r.b, r.c); }
+
+// The fixed rows of stage i: |u| <= ai, s in [slo, smax], s + d u in [klo1, khi1].
+struct StageFixed {
+  double d, ai, smax, slo, klo1, khi1;
+  double Phi, Plo, Qk;  // khi1/d, klo1/d, 1/d
+};
+
+// One (upper, lower) pair of u-bounds: (Qu - Ql) s <= Pu - Pl (+ the reference's 1e-12 slack).
+// False when the pair proves the set empty.
+inline bool pair(double Pu, double Qu, double Pl, double Ql, double& lo, double& hi) {
+  const double A = Qu - Ql, B = Pu - Pl;
+  const double scale = 1e-12 * (std::fabs(Pu) + std::fabs(Pl));
+  if (A > 0) {
+    const double X = B + scale;
+    if (!cannot_cross(X, hi, A)) hi = std::min(hi, X / A);
+  } else if (A < 0) {
+    const double X = B + scale;
+    if (!cannot_cross(X, lo, A)) lo = std::max(lo, X / A);
+  } else if (B < -scale) {
+    return false;
+  }
+  return true;
+}
+
+// The interval of s for which some u satisfies the fixed rows, the four deviation rows and
+// s >= extra_lo (if given): Fourier-Motzkin elimination of u. False if it is empty.
+bool project(const StageFixed& f, const Row* dev, std::optional<double> extra_lo, double& lo, double& hi) {
   lo = 0;
   hi = inf;
-  for (int j = 0; j < st.n; ++j) {
-    const Row& r = st.rows[j];
-    if (r.beta != 0) continue;
-    if (r.alpha > 0) hi = std::min(hi, r.gamma / r.alpha);
-    else if (r.alpha < 0) lo = std::max(lo, r.gamma / r.alpha);
-    else if (r.gamma < 0) return false;
-  }
-  // Each row with beta != 0 as a bound u <= P - Q s (beta > 0) or u >= P - Q s (beta < 0).
-  double Pu[12], Qu[12], Pl[12], Ql[12];
-  int nu = 0, nl = 0;
-  for (int j = 0; j < st.n; ++j) {
-    const Row& r = st.rows[j];
-    if (r.beta > 0) {
-      Pu[nu] = r.gamma / r.beta;
-      Qu[nu++] = r.alpha / r.beta;
-    } else if (r.beta < 0) {
-      Pl[nl] = r.gamma / r.beta;
-      Ql[nl++] = r.alpha / r.beta;
+  hi = std::min(hi, f.smax);  // s <= smax (alpha = 1, beta = 0)
+  lo = std::max(lo, f.slo);   // -s <= -slo
+  if (extra_lo) lo = std::max(lo, *extra_lo);
+  double Pu[6] = {f.ai, f.Phi}, Qu[6] = {0.0, f.Qk}, Pl[6] = {-f.ai, f.Plo}, Ql[6] = {-0.0, f.Qk};
+  int nu = 2, nl = 2;
+  for (int j = 0; j < 4; ++j) {
+    const Row& r = dev[j];
+    if (r.kind > 0) {
+      Pu[nu] = r.P;
+      Qu[nu++] = r.Q;
+    } else if (r.kind < 0) {
+      Pl[nl] = r.P;
+      Ql[nl++] = r.Q;
+    } else if (r.a > 0) {
+      hi = std::min(hi, r.c / r.a);
+    } else if (r.a < 0) {
+      lo = std::max(lo, r.c / r.a);
+    } else if (r.c < 0) {
+      return false;
     }
   }
-  for (int j = 0; j < nl; ++j) {
-    for (int m = 0; m < nu; ++m) {
-      // Pl - Ql s <= Pu - Qu s  <=>  (Qu - Ql) s <= Pu - Pl
-      const double A = Qu[m] - Ql[j], B = Pu[m] - Pl[j];
-      const double scale = 1e-12 * (std::fabs(Pu[m]) + std::fabs(Pl[j]));
-      if (A > 0) hi = std::min(hi, (B + scale) / A);
-      else if (A < 0) lo = std::max(lo, (B + scale) / A);
-      else if (B < -scale) return false;
-    }
-  }
+  // The deviation rows' pairs first: they are the ones that bind, and the others then pass
+  // cannot_cross without a division.
+  for (int j = nl; j-- > 0;)
+    for (int m = nu; m-- > 0;)
+      if (!pair(Pu[m], Qu[m], Pl[j], Ql[j], lo, hi)) return false;
   return lo <= hi * (1 + 1e-12) + 1e-300;
 }
 
-// Range of u at fixed s.
-void u_range(const StageRows& st, double s, double& ulo, double& uhi) {
-  ulo = -inf;
-  uhi = inf;
-  for (int j = 0; j < st.n; ++j) {
-    const Row& r = st.rows[j];
-    if (r.beta > 0) uhi = std::min(uhi, (r.gamma - r.alpha * s) / r.beta);
-    else if (r.beta < 0) ulo = std::max(ulo, (r.gamma - r.alpha * s) / r.beta);
+// Range of u at fixed s over the fixed rows and the four deviation rows.
+void u_range(const StageFixed& f, const Row* dev, double s, double& ulo, double& uhi) {
+  uhi = f.ai;   // (ai - 0 s)/1
+  ulo = -f.ai;  // (ai - 0 s)/(-1)
+  {
+    const double x = f.khi1 - s;  // (khi1 - 1 s)/d
+    if (!cannot_cross(x, uhi, f.d)) uhi = std::min(uhi, x / f.d);
+    const double y = s - f.klo1;  // (-klo1 + s)/(-d)
+    if (!cannot_cross(y, ulo, -f.d)) ulo = std::max(ulo, y / -f.d);
+  }
+  for (int j = 0; j < 4; ++j) {
+    const Row& r = dev[j];
+    if (r.kind == 0) continue;
+    const double x = r.c - r.a * s;
+    if (r.kind > 0) {
+      if (!cannot_cross(x, uhi, r.b)) uhi = std::min(uhi, x / r.b);
+    } else {
+      if (!cannot_cross(x, ulo, r.b)) ulo = std::max(ulo, x / r.b);
+    }
   }
 }
 
@@ -150,14 +235,13 @@ double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, d
 
 namespace {
 
-// The stages of a grid problem: the limits and, per stage i (the interval [x_i, x_{i+1}]), the
-// rows of its polyhedron in (s_i, u_i).
+// The limits and the grid problem's knots.
 struct Stages {
   const GridProblem& gp;
   LocalModel mc;
   std::size_t n;
   double smax, vmin2, amax, s_start, s_end, x0, L, rfloor;
-  bool per_knot_a;
+  bool per_knot_a, lag;
 
   Stages(const Probe& p, const GridProblem& g, const GridLimits& lim)
       : gp(g), mc(local_model(p, lim.measure)), n(g.x_m.size()),
@@ -167,7 +251,7 @@ struct Stages {
         s_start(lim.start_velocity_m_s * lim.start_velocity_m_s),
         s_end(lim.end_velocity_m_s * lim.end_velocity_m_s),
         x0(g.x_m.front()), L(g.x_m.back() - g.x_m.front()), rfloor(1e-14 * smax),
-        per_knot_a(!g.acceleration_m_s2.empty()) {}
+        per_knot_a(!g.acceleration_m_s2.empty()), lag(mc.tau_s > 0) {}
 
   double D(std::size_t i) const { return 2 * (gp.x_m[i + 1] - gp.x_m[i]); }
   // v_min holds except where the start/end velocity cannot reach it at a_max.
@@ -175,36 +259,35 @@ struct Stages {
     const double xi = gp.x_m[i] - x0;
     return std::min({vmin2, s_start + 2 * amax * xi, s_end + 2 * amax * (L - xi)});
   }
-  KnotRows rows_at(std::size_t i, double r, double S1, double S2) const {
-    return knot_rows(mc, gp.slope[i], gp.curvature_1_m[i], gp.tolerance_m[i], std::max(r, rfloor), S1, S2);
-  }
   double a_of(std::size_t i) const {
     return per_knot_a ? std::min({amax, gp.acceleration_m_s2[i], gp.acceleration_m_s2[i + 1]}) : amax;
   }
-  // Stage i with the rows ki of knot i, kn of knot i+1 and s_{i+1} = s + D u in [klo, khi].
-  void build(std::size_t i, const KnotRows& ki, const KnotRows& kn, double klo, double khi, StageRows& st) const {
+  KnotCoef coef(std::size_t i) const {
+    const double g = gp.slope[i], c = gp.curvature_1_m[i];
+    const double G = std::fabs(g), C = g < 0 ? -c : c;
+    return {mc.tau_s * G, mc.k_s2 * C, mc.k_s2 * G, gp.tolerance_m[i]};
+  }
+  // sqrt(max(r, rfloor)) given sqrt(r) (the tangent point's floor).
+  double sqrt_floored(double r, double sr) const { return r >= rfloor ? sr : std::sqrt(rfloor); }
+  StageFixed fixed(std::size_t i, double klo1, double khi1) const {
     const double d = D(i);
-    const double ai = a_of(i);
-    st.n = 0;
-    st.add(0, 1, ai);
-    st.add(0, -1, ai);
-    st.add(1, 0, smax);
-    st.add(-1, 0, -s_lo_at(i));
-    st.add(1, d, khi);
-    st.add(-1, -d, -klo);
-    st.add(ki.a1, ki.b1, ki.c1);
-    st.add(ki.a2, ki.b2, ki.c2);
-    // knot i+1 with s_{i+1} = s + D u:  a (s + D u) + b u <= c
-    st.add(kn.a1, kn.a1 * d + kn.b1, kn.c1);
-    st.add(kn.a2, kn.a2 * d + kn.b2, kn.c2);
+    return {d, a_of(i), smax, s_lo_at(i), klo1, khi1, khi1 / d, klo1 / d, 1 / d};
   }
 };
 
-// K_i = [klo_i, khi_i] from K_{i+1}; false when it is empty.
-bool controllable_set(const Stages& sg, std::size_t i, std::vector<double>& klo, std::vector<double>& khi) {
-  StageRows st;
-  const double D = sg.D(i);
-  const double rh = std::min(sg.smax, khi[i + 1] + D * sg.amax);
+// K_i = [lo, hi] from K_{i+1} = [klo1, khi1] (sq_khi1 = sqrt(max(khi1, 0))); false when it is empty.
+bool controllable_set(const Stages& sg, std::size_t i, double klo1, double khi1, double sq_khi1, double& klo,
+                      double& khi) {
+  const KnotCoef ci = sg.coef(i), cn = sg.coef(i + 1);
+  const bool lag = sg.lag;
+  const StageFixed f = sg.fixed(i, klo1, khi1);
+  const double D = f.d;
+  const double rh = std::min(sg.smax, khi1 + D * sg.amax);
+  const double sq_rh = std::sqrt(std::max(rh, 0.0));
+  // The chords of knot i over [0, rh] and of knot i+1 over [0, hi_{i+1}]: the same in the upper end's
+  // first projection (every tangent point r) and in the lower end's.
+  const Row ch_i = at_knot(chord(ci, lag, 0.0, sq_rh));
+  const Row ch_n = at_next(chord(cn, lag, 0.0, sq_khi1), D);
   // Upper end: first with r = S = rh (valid for every s_i), then twice with the tangent at the
   // found end point and the chords over [hi, rh] (the rows s >= hi keep them valid; hi is feasible
   // for the refined rows, so the end point can only grow).
@@ -215,77 +298,161 @@ bool controllable_set(const Stages& sg, std::size_t i, std::vector<double>& klo,
   // down (r / 16 at a time) until the set is not empty; the passes below then refine it at hi.
   double lo = 0, hi = 0;
   bool found = false;
+  Row dev[4];
   for (double r = rh; !found && r >= sg.rfloor; r /= 16) {
-    sg.build(i, sg.rows_at(i, r, 0, rh), sg.rows_at(i + 1, std::min(r, khi[i + 1]), 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
-    found = project(st, lo, hi);
-    if (sg.mc.tau_s == 0) break;  // form-lag: the rows do not depend on r
+    const double ri = std::max(r, sg.rfloor);
+    const double rn = std::max(std::min(r, khi1), sg.rfloor);
+    dev[0] = at_knot(tangent(ci, lag, r == rh && ri == rh ? sq_rh : std::sqrt(ri)));
+    dev[1] = ch_i;
+    dev[2] = at_next(tangent(cn, lag, rn == khi1 ? sq_khi1 : std::sqrt(rn)), D);
+    dev[3] = ch_n;
+    found = project(f, dev, std::nullopt, lo, hi);
+    if (!lag) break;  // form-lag: the rows do not depend on r
   }
   if (!found) return false;
-  if (sg.mc.tau_s > 0) {
+  if (lag) {
     for (int pass = 0; pass < 2 && hi > 0; ++pass) {
       double ulo, uhi;
-      u_range(st, hi, ulo, uhi);
-      const double s1 = std::clamp(hi + D * std::max(uhi, ulo), klo[i + 1], khi[i + 1]);
-      const double n1lo = std::max(klo[i + 1], hi - D * sg.amax);
-      sg.build(i, sg.rows_at(i, hi, hi, rh), sg.rows_at(i + 1, s1, n1lo, khi[i + 1]), klo[i + 1], khi[i + 1], st);
-      st.add(-1, 0, -hi);
+      u_range(f, dev, hi, ulo, uhi);
+      const double s1 = std::clamp(hi + D * std::max(uhi, ulo), klo1, khi1);
+      const double n1lo = std::max(klo1, hi - D * sg.amax);
+      const double sq_hi = std::sqrt(hi);
+      const double ri = std::max(hi, sg.rfloor), rn = std::max(s1, sg.rfloor);
+      dev[0] = at_knot(tangent(ci, lag, ri == hi ? sq_hi : std::sqrt(ri)));
+      dev[1] = at_knot(chord(ci, lag, sq_hi, sq_rh));
+      const double sq_s1 = std::sqrt(rn);
+      dev[2] = at_next(tangent(cn, lag, sq_s1), D);
+      const double sq_n1lo = n1lo == rn ? sq_s1 : std::sqrt(std::max(n1lo, 0.0));
+      dev[3] = at_next(chord(cn, lag, sq_n1lo, sq_khi1), D);
       double lo2, hi2;
-      if (!project(st, lo2, hi2) || hi2 < hi) break;
+      if (!project(f, dev, hi, lo2, hi2) || hi2 < hi) break;
       const bool moved = hi2 > hi * (1 + 1e-12);
       hi = hi2;
       if (!moved) break;  // the refined rows did not move the end point: a second pass cannot either
     }
   }
-  const double slo = sg.s_lo_at(i);
-  if (klo[i + 1] > 0 || slo > 0) {
-    const double rl = std::max(slo, klo[i + 1] - D * sg.amax);
-    sg.build(i, sg.rows_at(i, rl, 0, rh), sg.rows_at(i + 1, klo[i + 1], 0, khi[i + 1]), klo[i + 1], khi[i + 1], st);
+  if (klo1 > 0 || f.slo > 0) {
+    const double rl = std::max(f.slo, klo1 - D * sg.amax);
+    const double ri = std::max(rl, sg.rfloor), rn = std::max(klo1, sg.rfloor);
+    dev[0] = at_knot(tangent(ci, lag, std::sqrt(ri)));
+    dev[1] = ch_i;
+    dev[2] = at_next(tangent(cn, lag, rn == khi1 ? sq_khi1 : std::sqrt(rn)), D);
+    dev[3] = ch_n;
     double lo2, hi2;
-    if (!project(st, lo2, hi2)) return false;
+    if (!project(f, dev, std::nullopt, lo2, hi2)) return false;
     lo = lo2;
   } else {
     lo = 0;  // s = 0, u = 0 is feasible (e = 0) and reaches 0 in K_{i+1}
   }
   if (lo > hi * (1 + 1e-12) + 1e-300) return false;
-  klo[i] = lo;
-  khi[i] = std::max(lo, hi);
+  klo = lo;
+  khi = std::max(lo, hi);
   return true;
 }
 
-// Forward pass from s_0 = s_start through the controllable sets: the greedy largest u per stage.
-void forward_pass(const Stages& sg, const std::vector<double>& klo, const std::vector<double>& khi, GridPlan& out) {
-  const std::size_t n = sg.n;
-  StageRows st;
-  out.s.resize(n);
-  out.u.resize(n - 1);
-  out.s[0] = sg.s_start;
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    const double si = out.s[i];
-    const double D = sg.D(i);
-    // Knot i exactly (tangent and chord at s_i); knot i+1 with the chord over the s_{i+1} that
-    // |u| <= a_max allows and the tangent refined at the resulting s_{i+1}.
-    const KnotRows ki = sg.rows_at(i, si, si, std::max(si, sg.rfloor));
-    const double n1lo = std::max(0.0, si - D * sg.amax), n1hi = std::min(sg.smax, si + D * sg.amax);
-    double r1 = std::min(n1hi, khi[i + 1]), u = 0;
-    for (int pass = 0; pass < (sg.mc.tau_s > 0 ? 3 : 1); ++pass) {
-      sg.build(i, ki, sg.rows_at(i + 1, r1, n1lo, n1hi), klo[i + 1], khi[i + 1], st);
-      double ulo, uhi;
-      u_range(st, si, ulo, uhi);
-      u = std::max(uhi, ulo);  // uhi >= ulo up to rounding when s_i lies in K_i
-      r1 = std::max(si + D * u, 0.0);
+// The backward scan over knots [end, top) from K_top = [lo_top, hi_top] (top < n): K_i for
+// i = top-1 down to end. Stops early, at the knot whose set came out empty (returned), or, with
+// merge = true, at the first knot whose new set equals the stored one bit for bit (the stored sets
+// below it are then this scan's too). Returns the empty set's knot, or none.
+struct BackResult {
+  std::optional<std::size_t> empty_at;
+  std::size_t computed = 0;  // knots computed
+  bool merged = false;
+};
+BackResult backward_scan(const Stages& sg, std::size_t top, std::size_t end, double lo_top, double hi_top,
+                         std::vector<double>& klo, std::vector<double>& khi, bool merge, std::size_t merge_end) {
+  BackResult res;
+  double lo1 = lo_top, hi1 = hi_top, sq1 = std::sqrt(std::max(hi_top, 0.0));
+  for (std::size_t i = top; i-- > end;) {
+    double lo, hi;
+    ++res.computed;
+    if (!controllable_set(sg, i, lo1, hi1, sq1, lo, hi)) {
+      res.empty_at = i;
+      return res;
     }
-    double sn = std::clamp(si + D * u, klo[i + 1], khi[i + 1]);
-    if (i + 2 == n) sn = sg.s_end;
-    sn = std::max(sn, 0.0);
-    out.s[i + 1] = sn;
-    out.u[i] = (sn - si) / D;
+    if (merge && i >= merge_end && same_bits(lo, klo[i]) && same_bits(hi, khi[i])) {
+      res.merged = true;
+      return res;
+    }
+    klo[i] = lo;
+    khi[i] = hi;
+    lo1 = lo;
+    hi1 = hi;
+    sq1 = std::sqrt(std::max(hi, 0.0));
   }
-  double t = 0;
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    const double vs = std::sqrt(out.s[i]) + std::sqrt(out.s[i + 1]);
-    t += vs > 0 ? 2 * (sg.gp.x_m[i + 1] - sg.gp.x_m[i]) / vs : inf;
+  return res;
+}
+
+// One forward step: s_{i+1} from s_i through K_{i+1}, the greedy largest u (sq_si = sqrt(s_i)).
+double forward_step(const Stages& sg, std::size_t i, double si, double sq_si, double klo1, double khi1) {
+  const bool lag = sg.lag;
+  const StageFixed f = sg.fixed(i, klo1, khi1);
+  const double D = f.d;
+  // Knot i exactly (tangent and chord at s_i); knot i+1 with the chord over the s_{i+1} that
+  // |u| <= a_max allows and the tangent refined at the resulting s_{i+1}.
+  const KnotCoef ci = sg.coef(i), cn = sg.coef(i + 1);
+  const double ri = std::max(si, sg.rfloor);
+  const double sq_ri = ri == si ? sq_si : std::sqrt(ri);
+  Row dev[4];
+  dev[0] = at_knot(tangent(ci, lag, sq_ri));
+  dev[1] = at_knot(chord(ci, lag, sq_si, sq_ri));
+  const double n1lo = std::max(0.0, si - D * sg.amax), n1hi = std::min(sg.smax, si + D * sg.amax);
+  dev[3] = at_next(chord(cn, lag, std::sqrt(n1lo), std::sqrt(std::max(n1hi, 0.0))), D);
+  // The u-bounds of the rows that stay (all but the tangent of knot i+1).
+  double ulo_f, uhi_f;
+  {
+    Row none[4] = {dev[0], dev[1], Row{0, 0, 0}, dev[3]};
+    u_range(f, none, si, ulo_f, uhi_f);
   }
-  out.time_s = t;
+  double r1 = std::min(n1hi, khi1), u = 0;
+  const int passes = lag ? 3 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    const Row t = at_next(tangent(cn, lag, std::sqrt(std::max(r1, sg.rfloor))), D);
+    double ulo = ulo_f, uhi = uhi_f;
+    if (t.kind != 0) {
+      const double x = t.c - t.a * si;
+      if (t.kind > 0) {
+        if (!cannot_cross(x, uhi, t.b)) uhi = std::min(uhi, x / t.b);
+      } else if (!cannot_cross(x, ulo, t.b)) {
+        ulo = std::max(ulo, x / t.b);
+      }
+    }
+    u = std::max(uhi, ulo);  // uhi >= ulo up to rounding when s_i lies in K_i
+    const double r1n = std::max(si + D * u, 0.0);
+    if (same_bits(r1n, r1)) break;  // the next pass would compute the same u
+    r1 = r1n;
+  }
+  double sn = std::clamp(si + D * u, klo1, khi1);
+  if (i + 2 == sg.n) sn = sg.s_end;
+  return std::max(sn, 0.0);
+}
+
+// The forward scan from s_begin at knot begin up to knot end (end < n): s[begin + 1 .. end] (s[begin]
+// is not written); with merge = true it stops at the first knot whose new s equals the stored one bit
+// for bit. Returns the knots computed.
+std::size_t forward_scan(const Stages& sg, std::size_t begin, std::size_t end, double s_begin,
+                         const std::vector<double>& klo, const std::vector<double>& khi, std::vector<double>& s,
+                         bool merge) {
+  std::size_t computed = 0;
+  double si = s_begin, sq = std::sqrt(si);
+  for (std::size_t i = begin; i < end; ++i) {
+    const double sn = forward_step(sg, i, si, sq, klo[i + 1], khi[i + 1]);
+    ++computed;
+    if (merge && same_bits(sn, s[i + 1])) break;
+    s[i + 1] = sn;
+    si = sn;
+    sq = std::sqrt(sn);
+  }
+  return computed;
+}
+
+// Runs body(k) for k = 1 .. parts-1 on threads of their own and body(0) on this one; joins.
+template <class F>
+void run_parts(std::size_t parts, F&& body) {
+  std::vector<std::jthread> pool;
+  pool.reserve(parts - 1);
+  for (std::size_t k = 1; k < parts; ++k) pool.emplace_back([&body, k] { body(k); });
+  body(0);
 }
 
 }  // namespace
@@ -300,21 +467,80 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
     throw InputError("GridProblem.acceleration_m_s2", std::to_string(gp.acceleration_m_s2.size()) + " accelerations",
                      "needs one per knot of GridProblem.x_m (or none)");
   const Stages sg(p, gp, lim);
+  // Parts: [cut[k], cut[k+1]) of the knots, part k on thread k. Below 2 * min_part knots per thread
+  // the threads' start costs more than they save.
+  constexpr std::size_t min_part = 4096;
+  const unsigned want = lim.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : lim.threads;
+  const std::size_t parts = std::clamp<std::size_t>(std::min<std::size_t>(want, n / min_part), 1, 64);
+  std::vector<std::size_t> cut(parts + 1);
+  for (std::size_t k = 0; k <= parts; ++k) cut[k] = k == parts ? n - 1 : (n - 1) * k / parts;
+
   // Backward pass: K_{N-1} = {s_end}, then K_i from K_{i+1}; empty: infeasible at knot i.
+  // Part k's scan covers K_i for i in [cut[k], cut[k+1]); all but the top part's start from a guess
+  // of K_{cut[k+1]}.
   std::vector<double> klo(n), khi(n);
   klo[n - 1] = khi[n - 1] = sg.s_end;
-  for (std::size_t i = n - 1; i-- > 0;)
-    if (!controllable_set(sg, i, klo, khi)) {
-      out.status = GridStatus::infeasible;
-      out.fail_index = i;
-      return out;
+  std::vector<BackResult> back(parts);
+  run_parts(parts, [&](std::size_t k) {
+    const std::size_t top = cut[k + 1];
+    const bool last = k + 1 == parts;
+    double lo = sg.s_end, hi = sg.s_end;
+    if (!last) {
+      const double vs = static_limit(sg.mc, gp.slope[top], gp.curvature_1_m[top], gp.tolerance_m[top]);
+      lo = std::max(sg.s_lo_at(top), 0.0);
+      hi = std::max(lo, std::min(sg.smax, vs * vs));
     }
+    back[k] = backward_scan(sg, last ? n - 1 : top, cut[k], lo, hi, klo, khi, false, 0);
+  });
+  // The true sets, part after part from the top: rerun each speculative part from its true top set
+  // until it merges.
+  std::size_t recomputed = 0;
+  std::optional<std::size_t> empty_at = back[parts - 1].empty_at;
+  for (std::size_t k = parts - 1; !empty_at && k-- > 0;) {
+    const std::size_t top = cut[k + 1];
+    // The speculative scan stopped at an empty set (or not): below it nothing is stored, so the rerun
+    // may merge only above that knot.
+    const std::size_t stored_from = back[k].empty_at ? *back[k].empty_at + 1 : cut[k];
+    const BackResult r = backward_scan(sg, top, cut[k], klo[top], khi[top], klo, khi, true, stored_from);
+    recomputed += r.computed;
+    if (r.empty_at) empty_at = r.empty_at;
+    else if (r.merged) empty_at = back[k].empty_at;  // the speculative scan's sets (and its empty one) are true
+  }
+  out.recomputed_knots = recomputed;
+  if (empty_at) {
+    out.status = GridStatus::infeasible;
+    out.fail_index = *empty_at;
+    return out;
+  }
   if (sg.s_start > khi[0] * (1 + 1e-9) + 1e-18 || sg.s_start < klo[0] * (1 - 1e-9) - 1e-18) {
     out.status = GridStatus::infeasible;
     out.fail_index = 0;
     return out;
   }
-  forward_pass(sg, klo, khi, out);
+  // Forward pass from s_0 = s_start through the controllable sets: the greedy largest u per stage.
+  // Part k covers s_i for i in (cut[k], cut[k+1]]; all but the first start from s_{cut[k]} = hi.
+  out.s.resize(n);
+  out.u.resize(n - 1);
+  out.s[0] = sg.s_start;
+  run_parts(parts, [&](std::size_t k) {
+    const std::size_t b = cut[k];
+    (void)forward_scan(sg, b, cut[k + 1], k == 0 ? sg.s_start : khi[b], klo, khi, out.s, false);
+  });
+  for (std::size_t k = 1; k < parts; ++k) {
+    // s at the cut as the scan below computed it (stored by the part below); rerun until it merges.
+    const std::size_t b = cut[k];
+    recomputed += forward_scan(sg, b, cut[k + 1], out.s[b], klo, khi, out.s, true);
+  }
+  out.recomputed_knots = recomputed;
+  double t = 0, sq = std::sqrt(out.s[0]);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double D = sg.D(i), sq1 = std::sqrt(out.s[i + 1]);
+    out.u[i] = (out.s[i + 1] - out.s[i]) / D;
+    const double vs = sq + sq1;
+    t += vs > 0 ? 2 * (gp.x_m[i + 1] - gp.x_m[i]) / vs : inf;
+    sq = sq1;
+  }
+  out.time_s = t;
   return out;
 }
 
