@@ -73,10 +73,13 @@ static void planning_pass(benchmark::State& state, unsigned threads) {
   lim.threads = threads;
   double t = 0;
   std::size_t recomputed = 0;
+  GridPlan g;  // reused, as the planner's rounds reuse theirs (no allocation per pass)
   for (auto _ : state) {
-    const GridPlan g = plan_on_grid(p, gp, lim);
-    benchmark::DoNotOptimize(g.time_s);
-    t = g.time_s;
+    plan_on_grid(p, gp, lim, g);
+    const double ts = g.time_s;
+    benchmark::DoNotOptimize(ts);  // const: this benchmark library's DoNotOptimize of a non-const double
+                                   // lvalue ("+m,r") garbled the value under GCC 12 -O3
+    t = ts;
     recomputed = g.recomputed_knots;
   }
   state.counters["scan_time_s"] = t;

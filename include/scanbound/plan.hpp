@@ -322,6 +322,8 @@ struct GridPlan {
   std::vector<double> u;                 ///< acceleration on each interval [m/s^2] (N-1 values)
   double time_s = 0;                     ///< sum 2 dx / (v_i + v_{i+1}) [s]
   std::size_t recomputed_knots = 0;      ///< knots [1] the split scans computed again from a cut (0 on one thread)
+  std::vector<double> k_lo, k_hi;        ///< the controllable sets K_i = [k_lo_i, k_hi_i] [m^2/s^2] (infeasible:
+                                         ///< only those above fail_index are set)
 };
 /// TOPP-RA on the grid with the local model. For `form`, the lag term tau |z'| sqrt(s) is handled
 /// conservatively: where it increases |e| by a tangent sqrt(s) <= sqrt(r)/2 + s/(2 sqrt(r)), where it
@@ -329,6 +331,9 @@ struct GridPlan {
 /// there; src/plan/topp.cpp). Every plan it returns satisfies the exact nonlinear bound at every
 /// knot with the interval's acceleration.
 [[nodiscard]] GridPlan plan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim);
+/// The same into `out`, reusing the storage of its vectors (the planner's rounds: no allocation and no
+/// page faults per round).
+void plan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim, GridPlan& out);
 
 /// Static velocity limit at a knot: the largest v with |e_local(v, a = 0)| <= tol for all v' <= v [m/s].
 [[nodiscard]] double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, double curvature_1_m,

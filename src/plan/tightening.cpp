@@ -43,7 +43,7 @@ bool make_motion(const PlanContext& cx, Candidate& c) {
   c.gp.tolerance_m.resize(n);
   c.gp.acceleration_m_s2.clear();  // a_max everywhere
   for (std::size_t i = 0; i < n; ++i) c.gp.tolerance_m[i] = c.f[i] * in.tolerance_m;
-  c.plan = plan_on_grid(cx.p, c.gp, grid_limits(in));
+  plan_on_grid(cx.p, c.gp, grid_limits(in), c.plan);  // reuses c.plan's storage from the last round
   if (c.plan.status != GridStatus::ok) return false;
   for (std::size_t i = 0; i < n; ++i) c.v[i] = std::sqrt(c.plan.s[i]);
   if (in.max_jerk_m_s3) {

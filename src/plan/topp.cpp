@@ -116,7 +116,8 @@ struct Row {
   double P = 0, Q = 0;
   int kind = 0;
 };
-inline Row make_row(double a, double b, double c) {
+// with_pq = false: P and Q are not computed (u_range alone needs only a, b, c).
+inline Row make_row(double a, double b, double c, bool with_pq = true) {
   Row r{a, b, c};
   if (b > 0) {
     r.kind = 1;
@@ -125,8 +126,10 @@ inline Row make_row(double a, double b, double c) {
   } else {
     return r;
   }
-  r.P = c / b;
-  r.Q = a / b;
+  if (with_pq) {
+    r.P = c / b;
+    r.Q = a / b;
+  }
   return r;
 }
 
@@ -145,8 +148,8 @@ inline RowPair chord(const KnotCoef& k, bool lag, double q1, double q2) {
   const double m = q1 + q2 > 0 ? 1 / (q1 + q2) : 0.0, b = q1 * q2 * m;
   return {-(lag ? k.tauG * m : 0.0) - k.kC, -k.kG, k.T + (lag ? k.tauG * b : 0.0)};
 }
-inline Row at_knot(const RowPair& r) { return make_row(r.a, r.b, r.c); }
-inline Row at_next(const RowPair& r, double d) { return make_row(r.a, r.a * d + r.b, r.c); }
+inline Row at_knot(const RowPair& r, bool with_pq = true) { return make_row(r.a, r.b, r.c, with_pq); }
+inline Row at_next(const RowPair& r, double d, bool with_pq = true) { return make_row(r.a, r.a * d + r.b, r.c, with_pq); }
 
 // The fixed rows of stage i: |u| <= ai, s in [slo, smax], s + d u in [klo1, khi1].
 struct StageFixed {
@@ -269,8 +272,9 @@ struct Stages {
   }
   // sqrt(max(r, rfloor)) given sqrt(r) (the tangent point's floor).
   double sqrt_floored(double r, double sr) const { return r >= rfloor ? sr : std::sqrt(rfloor); }
-  StageFixed fixed(std::size_t i, double klo1, double khi1) const {
+  StageFixed fixed(std::size_t i, double klo1, double khi1, bool with_pq = true) const {
     const double d = D(i);
+    if (!with_pq) return {d, a_of(i), smax, s_lo_at(i), klo1, khi1, 0, 0, 0};
     return {d, a_of(i), smax, s_lo_at(i), klo1, khi1, khi1 / d, klo1 / d, 1 / d};
   }
 };
@@ -386,7 +390,7 @@ BackResult backward_scan(const Stages& sg, std::size_t top, std::size_t end, dou
 // One forward step: s_{i+1} from s_i through K_{i+1}, the greedy largest u (sq_si = sqrt(s_i)).
 double forward_step(const Stages& sg, std::size_t i, double si, double sq_si, double klo1, double khi1) {
   const bool lag = sg.lag;
-  const StageFixed f = sg.fixed(i, klo1, khi1);
+  const StageFixed f = sg.fixed(i, klo1, khi1, false);  // u_range only: no P, Q
   const double D = f.d;
   // Knot i exactly (tangent and chord at s_i); knot i+1 with the chord over the s_{i+1} that
   // |u| <= a_max allows and the tangent refined at the resulting s_{i+1}.
@@ -394,10 +398,10 @@ double forward_step(const Stages& sg, std::size_t i, double si, double sq_si, do
   const double ri = std::max(si, sg.rfloor);
   const double sq_ri = ri == si ? sq_si : std::sqrt(ri);
   Row dev[4];
-  dev[0] = at_knot(tangent(ci, lag, sq_ri));
-  dev[1] = at_knot(chord(ci, lag, sq_si, sq_ri));
+  dev[0] = at_knot(tangent(ci, lag, sq_ri), false);
+  dev[1] = at_knot(chord(ci, lag, sq_si, sq_ri), false);
   const double n1lo = std::max(0.0, si - D * sg.amax), n1hi = std::min(sg.smax, si + D * sg.amax);
-  dev[3] = at_next(chord(cn, lag, std::sqrt(n1lo), std::sqrt(std::max(n1hi, 0.0))), D);
+  dev[3] = at_next(chord(cn, lag, std::sqrt(n1lo), std::sqrt(std::max(n1hi, 0.0))), D, false);
   // The u-bounds of the rows that stay (all but the tangent of knot i+1).
   double ulo_f, uhi_f;
   {
@@ -407,7 +411,7 @@ double forward_step(const Stages& sg, std::size_t i, double si, double sq_si, do
   double r1 = std::min(n1hi, khi1), u = 0;
   const int passes = lag ? 3 : 1;
   for (int pass = 0; pass < passes; ++pass) {
-    const Row t = at_next(tangent(cn, lag, std::sqrt(std::max(r1, sg.rfloor))), D);
+    const Row t = at_next(tangent(cn, lag, std::sqrt(std::max(r1, sg.rfloor))), D, false);
     double ulo = ulo_f, uhi = uhi_f;
     if (t.kind != 0) {
       const double x = t.c - t.a * si;
@@ -458,8 +462,17 @@ void run_parts(std::size_t parts, F&& body) {
 }  // namespace
 
 GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim) {
-  const std::size_t n = gp.x_m.size();
   GridPlan out;
+  plan_on_grid(p, gp, lim, out);
+  return out;
+}
+
+void plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim, GridPlan& out) {
+  const std::size_t n = gp.x_m.size();
+  out.status = GridStatus::ok;
+  out.fail_index = 0;
+  out.recomputed_knots = 0;
+  out.time_s = 0;
   if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n)
     throw InputError("GridProblem.x_m", std::to_string(n) + " knots",
                      "needs >= 2 knots and one GridProblem.slope, GridProblem.curvature_1_m and GridProblem.tolerance_m per knot");
@@ -478,7 +491,11 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
   // Backward pass: K_{N-1} = {s_end}, then K_i from K_{i+1}; empty: infeasible at knot i.
   // Part k's scan covers K_i for i in [cut[k], cut[k+1]); all but the top part's start from a guess
   // of K_{cut[k+1]}.
-  std::vector<double> klo(n), khi(n);
+  // (The vectors' old values are never read: every set is written before it is compared with.)
+  std::vector<double>& klo = out.k_lo;
+  std::vector<double>& khi = out.k_hi;
+  klo.resize(n);
+  khi.resize(n);
   klo[n - 1] = khi[n - 1] = sg.s_end;
   std::vector<BackResult> back(parts);
   run_parts(parts, [&](std::size_t k) {
@@ -507,15 +524,12 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
     else if (r.merged) empty_at = back[k].empty_at;  // the speculative scan's sets (and its empty one) are true
   }
   out.recomputed_knots = recomputed;
-  if (empty_at) {
+  if (empty_at || sg.s_start > khi[0] * (1 + 1e-9) + 1e-18 || sg.s_start < klo[0] * (1 - 1e-9) - 1e-18) {
     out.status = GridStatus::infeasible;
-    out.fail_index = *empty_at;
-    return out;
-  }
-  if (sg.s_start > khi[0] * (1 + 1e-9) + 1e-18 || sg.s_start < klo[0] * (1 - 1e-9) - 1e-18) {
-    out.status = GridStatus::infeasible;
-    out.fail_index = 0;
-    return out;
+    out.fail_index = empty_at ? *empty_at : 0;
+    out.s.clear();
+    out.u.clear();
+    return;
   }
   // Forward pass from s_0 = s_start through the controllable sets: the greedy largest u per stage.
   // Part k covers s_i for i in (cut[k], cut[k+1]]; all but the first start from s_{cut[k]} = hi.
@@ -541,7 +555,6 @@ GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& l
     sq = sq1;
   }
   out.time_s = t;
-  return out;
 }
 
 }  // namespace scanbound
