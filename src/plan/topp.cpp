@@ -116,21 +116,18 @@ struct Row {
   double P = 0, Q = 0;
   int kind = 0;
 };
-// with_pq = false: P and Q are not computed (u_range alone needs only a, b, c).
-inline Row make_row(double a, double b, double c, bool with_pq = true) {
-  Row r{a, b, c};
-  if (b > 0) {
-    r.kind = 1;
-  } else if (b < 0) {
-    r.kind = -1;
-  } else {
-    return r;
-  }
-  if (with_pq) {
+// Written in place, member by member (a row copied as a whole went through 16-byte moves of values
+// just stored 8 bytes at a time: a store-forwarding stall per copy). with_pq = false: P and Q are not
+// computed (u_range alone needs only a, b, c).
+inline void set_row(Row& r, double a, double b, double c, bool with_pq = true) {
+  r.a = a;
+  r.b = b;
+  r.c = c;
+  r.kind = b > 0 ? 1 : b < 0 ? -1 : 0;
+  if (with_pq && r.kind != 0) {
     r.P = c / b;
     r.Q = a / b;
   }
-  return r;
 }
 
 // The deviation rows of a knot in (s_p, u) (the reference's knot_rows, term by term):
@@ -148,8 +145,11 @@ inline RowPair chord(const KnotCoef& k, bool lag, double q1, double q2) {
   const double m = q1 + q2 > 0 ? 1 / (q1 + q2) : 0.0, b = q1 * q2 * m;
   return {-(lag ? k.tauG * m : 0.0) - k.kC, -k.kG, k.T + (lag ? k.tauG * b : 0.0)};
 }
-inline Row at_knot(const RowPair& r, bool with_pq = true) { return make_row(r.a, r.b, r.c, with_pq); }
-inline Row at_next(const RowPair& r, double d, bool with_pq = true) { return make_row(r.a, r.a * d + r.b, r.c, with_pq); }
+inline void at_knot(Row& out, const RowPair& r, bool with_pq = true) { set_row(out, r.a, r.b, r.c, with_pq); }
+inline void at_next(Row& out, const RowPair& r, double d, bool with_pq = true) {
+  set_row(out, r.a, r.a * d + r.b, r.c, with_pq);
+}
+using DevRows = const Row* [4];  // the four deviation rows of a stage, by pointer (no copies)
 
 // The fixed rows of stage i: |u| <= ai, s in [slo, smax], s + d u in [klo1, khi1].
 struct StageFixed {
@@ -175,17 +175,17 @@ inline bool pair(double Pu, double Qu, double Pl, double Ql, double& lo, double&
 }
 
 // The interval of s for which some u satisfies the fixed rows, the four deviation rows and
-// s >= extra_lo (if given): Fourier-Motzkin elimination of u. False if it is empty.
-bool project(const StageFixed& f, const Row* dev, std::optional<double> extra_lo, double& lo, double& hi) {
+// s >= extra_lo (0: none, lo >= 0 anyway): Fourier-Motzkin elimination of u. False if it is empty.
+bool project(const StageFixed& f, const DevRows& dev, double extra_lo, double& lo, double& hi) {
   lo = 0;
   hi = inf;
   hi = std::min(hi, f.smax);  // s <= smax (alpha = 1, beta = 0)
   lo = std::max(lo, f.slo);   // -s <= -slo
-  if (extra_lo) lo = std::max(lo, *extra_lo);
+  lo = std::max(lo, extra_lo);  // (-hi)/(-1) = hi; with 0, max(lo, 0) = lo bit for bit (lo >= 0)
   double Pu[6] = {f.ai, f.Phi}, Qu[6] = {0.0, f.Qk}, Pl[6] = {-f.ai, f.Plo}, Ql[6] = {-0.0, f.Qk};
   int nu = 2, nl = 2;
   for (int j = 0; j < 4; ++j) {
-    const Row& r = dev[j];
+    const Row& r = *dev[j];
     if (r.kind > 0) {
       Pu[nu] = r.P;
       Qu[nu++] = r.Q;
@@ -209,7 +209,7 @@ bool project(const StageFixed& f, const Row* dev, std::optional<double> extra_lo
 }
 
 // Range of u at fixed s over the fixed rows and the four deviation rows.
-void u_range(const StageFixed& f, const Row* dev, double s, double& ulo, double& uhi) {
+void u_range(const StageFixed& f, const DevRows& dev, double s, double& ulo, double& uhi) {
   uhi = f.ai;   // (ai - 0 s)/1
   ulo = -f.ai;  // (ai - 0 s)/(-1)
   {
@@ -219,7 +219,7 @@ void u_range(const StageFixed& f, const Row* dev, double s, double& ulo, double&
     if (!cannot_cross(y, ulo, -f.d)) ulo = std::max(ulo, y / -f.d);
   }
   for (int j = 0; j < 4; ++j) {
-    const Row& r = dev[j];
+    const Row& r = *dev[j];
     if (r.kind == 0) continue;
     const double x = r.c - r.a * s;
     if (r.kind > 0) {
@@ -290,8 +290,10 @@ bool controllable_set(const Stages& sg, std::size_t i, double klo1, double khi1,
   const double sq_rh = std::sqrt(std::max(rh, 0.0));
   // The chords of knot i over [0, rh] and of knot i+1 over [0, hi_{i+1}]: the same in the upper end's
   // first projection (every tangent point r) and in the lower end's.
-  const Row ch_i = at_knot(chord(ci, lag, 0.0, sq_rh));
-  const Row ch_n = at_next(chord(cn, lag, 0.0, sq_khi1), D);
+  Row ch_i, ch_n, t_i, t_n, rc_i, rc_n;  // chords over [0, .], tangents, refined chords
+  at_knot(ch_i, chord(ci, lag, 0.0, sq_rh));
+  at_next(ch_n, chord(cn, lag, 0.0, sq_khi1), D);
+  const DevRows first = {&t_i, &ch_i, &t_n, &ch_n}, refined = {&t_i, &rc_i, &t_n, &rc_n};
   // Upper end: first with r = S = rh (valid for every s_i), then twice with the tangent at the
   // found end point and the chords over [hi, rh] (the rows s >= hi keep them valid; hi is feasible
   // for the refined rows, so the end point can only grow).
@@ -302,34 +304,31 @@ bool controllable_set(const Stages& sg, std::size_t i, double klo1, double khi1,
   // down (r / 16 at a time) until the set is not empty; the passes below then refine it at hi.
   double lo = 0, hi = 0;
   bool found = false;
-  Row dev[4];
   for (double r = rh; !found && r >= sg.rfloor; r /= 16) {
     const double ri = std::max(r, sg.rfloor);
     const double rn = std::max(std::min(r, khi1), sg.rfloor);
-    dev[0] = at_knot(tangent(ci, lag, r == rh && ri == rh ? sq_rh : std::sqrt(ri)));
-    dev[1] = ch_i;
-    dev[2] = at_next(tangent(cn, lag, rn == khi1 ? sq_khi1 : std::sqrt(rn)), D);
-    dev[3] = ch_n;
-    found = project(f, dev, std::nullopt, lo, hi);
+    at_knot(t_i, tangent(ci, lag, r == rh && ri == rh ? sq_rh : std::sqrt(ri)));
+    at_next(t_n, tangent(cn, lag, rn == khi1 ? sq_khi1 : std::sqrt(rn)), D);
+    found = project(f, first, 0.0, lo, hi);
     if (!lag) break;  // form-lag: the rows do not depend on r
   }
   if (!found) return false;
   if (lag) {
     for (int pass = 0; pass < 2 && hi > 0; ++pass) {
       double ulo, uhi;
-      u_range(f, dev, hi, ulo, uhi);
+      u_range(f, pass == 0 ? first : refined, hi, ulo, uhi);
       const double s1 = std::clamp(hi + D * std::max(uhi, ulo), klo1, khi1);
       const double n1lo = std::max(klo1, hi - D * sg.amax);
       const double sq_hi = std::sqrt(hi);
       const double ri = std::max(hi, sg.rfloor), rn = std::max(s1, sg.rfloor);
-      dev[0] = at_knot(tangent(ci, lag, ri == hi ? sq_hi : std::sqrt(ri)));
-      dev[1] = at_knot(chord(ci, lag, sq_hi, sq_rh));
+      at_knot(t_i, tangent(ci, lag, ri == hi ? sq_hi : std::sqrt(ri)));
+      at_knot(rc_i, chord(ci, lag, sq_hi, sq_rh));
       const double sq_s1 = std::sqrt(rn);
-      dev[2] = at_next(tangent(cn, lag, sq_s1), D);
+      at_next(t_n, tangent(cn, lag, sq_s1), D);
       const double sq_n1lo = n1lo == rn ? sq_s1 : std::sqrt(std::max(n1lo, 0.0));
-      dev[3] = at_next(chord(cn, lag, sq_n1lo, sq_khi1), D);
+      at_next(rc_n, chord(cn, lag, sq_n1lo, sq_khi1), D);
       double lo2, hi2;
-      if (!project(f, dev, hi, lo2, hi2) || hi2 < hi) break;
+      if (!project(f, refined, hi, lo2, hi2) || hi2 < hi) break;
       const bool moved = hi2 > hi * (1 + 1e-12);
       hi = hi2;
       if (!moved) break;  // the refined rows did not move the end point: a second pass cannot either
@@ -338,12 +337,10 @@ bool controllable_set(const Stages& sg, std::size_t i, double klo1, double khi1,
   if (klo1 > 0 || f.slo > 0) {
     const double rl = std::max(f.slo, klo1 - D * sg.amax);
     const double ri = std::max(rl, sg.rfloor), rn = std::max(klo1, sg.rfloor);
-    dev[0] = at_knot(tangent(ci, lag, std::sqrt(ri)));
-    dev[1] = ch_i;
-    dev[2] = at_next(tangent(cn, lag, rn == khi1 ? sq_khi1 : std::sqrt(rn)), D);
-    dev[3] = ch_n;
+    at_knot(t_i, tangent(ci, lag, std::sqrt(ri)));
+    at_next(t_n, tangent(cn, lag, rn == khi1 ? sq_khi1 : std::sqrt(rn)), D);
     double lo2, hi2;
-    if (!project(f, dev, std::nullopt, lo2, hi2)) return false;
+    if (!project(f, first, 0.0, lo2, hi2)) return false;
     lo = lo2;
   } else {
     lo = 0;  // s = 0, u = 0 is feasible (e = 0) and reaches 0 in K_{i+1}
@@ -397,21 +394,21 @@ double forward_step(const Stages& sg, std::size_t i, double si, double sq_si, do
   const KnotCoef ci = sg.coef(i), cn = sg.coef(i + 1);
   const double ri = std::max(si, sg.rfloor);
   const double sq_ri = ri == si ? sq_si : std::sqrt(ri);
-  Row dev[4];
-  dev[0] = at_knot(tangent(ci, lag, sq_ri), false);
-  dev[1] = at_knot(chord(ci, lag, sq_si, sq_ri), false);
+  Row t_i, c_i, none, c_n;
+  at_knot(t_i, tangent(ci, lag, sq_ri), false);
+  at_knot(c_i, chord(ci, lag, sq_si, sq_ri), false);
   const double n1lo = std::max(0.0, si - D * sg.amax), n1hi = std::min(sg.smax, si + D * sg.amax);
-  dev[3] = at_next(chord(cn, lag, std::sqrt(n1lo), std::sqrt(std::max(n1hi, 0.0))), D, false);
+  at_next(c_n, chord(cn, lag, std::sqrt(n1lo), std::sqrt(std::max(n1hi, 0.0))), D, false);
+  set_row(none, 0, 0, 0, false);
   // The u-bounds of the rows that stay (all but the tangent of knot i+1).
   double ulo_f, uhi_f;
-  {
-    Row none[4] = {dev[0], dev[1], Row{0, 0, 0}, dev[3]};
-    u_range(f, none, si, ulo_f, uhi_f);
-  }
+  const DevRows fixed_rows = {&t_i, &c_i, &none, &c_n};
+  u_range(f, fixed_rows, si, ulo_f, uhi_f);
   double r1 = std::min(n1hi, khi1), u = 0;
   const int passes = lag ? 3 : 1;
   for (int pass = 0; pass < passes; ++pass) {
-    const Row t = at_next(tangent(cn, lag, std::sqrt(std::max(r1, sg.rfloor))), D, false);
+    Row t;
+    at_next(t, tangent(cn, lag, std::sqrt(std::max(r1, sg.rfloor))), D, false);
     double ulo = ulo_f, uhi = uhi_f;
     if (t.kind != 0) {
       const double x = t.c - t.a * si;
