@@ -5,10 +5,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <exception>
 #include <limits>
 #include <numbers>
+#include <mutex>
 #include <optional>
+#include <system_error>
+#include <thread>
 #include <type_traits>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -559,17 +565,21 @@ class GroupObserver {
     if (local_) sb_.resize(B_), cb_.resize(B_), lb_.resize(B_);
   }
   bool wanted() const { return keep_ || local_ || peaks_ || observed_; }
+  // Whether group() needs the velocities at the samples (which a caller may compute beforehand).
+  bool wants_velocities() const { return keep_ || local_ || observed_; }
   // append: the kept series grows with the group (steps at the samples, whose count is not known in
-  // advance); else it was sized for the run.
+  // advance); else it was sized for the run. vg: the velocities at the group's times, m.velocities(tb)
+  // computed by the caller (steps at the samples: on the thread that prepares the group), or null.
   void group(std::size_t s0, std::size_t len, const double* tb, const double* xb, const double* ub, const double* zb,
-             const double* eb, bool append) {
+             const double* eb, bool append, const double* vg = nullptr) {
     if (!wanted()) return;
     for (std::size_t o = 0; o < len; o += B_) {
       const std::size_t bl = std::min(B_, len - o);
       const std::span<const double> tt(tb + o, bl), xx(xb + o, bl);
-      const std::span<double> vv(vb_.data(), keep_ || local_ || observed_ ? bl : 0),
-          aa(ab_.data(), keep_ || local_ ? bl : 0);
-      m_.velocities(tt.first(vv.size()), vv);
+      const std::span<double> aa(ab_.data(), keep_ || local_ ? bl : 0);
+      const double* vp = vg ? vg + o : vb_.data();
+      if (!vg) m_.velocities(tt.first(wants_velocities() ? bl : 0), {vb_.data(), wants_velocities() ? bl : 0});
+      const std::span<const double> vv(vp, wants_velocities() ? bl : 0);
       m_.accelerations(tt.first(aa.size()), aa);
       if (local_) {
         // e ~ -tau z' v - (1 - 4 xi^2)(z'' v^2 + z' a)/w_n^2 at the tip's position (deviation.hpp
@@ -588,7 +598,7 @@ class GroupObserver {
       }
       if (peaks_) peaks_->add_block(s0 + o, xx.data(), zb + o, tt.data(), bl);
       if (observed_)
-        opt_.on_block(SimulationBlock{s0 + o, tt, xx, {vb_.data(), bl}, {ub + o, bl}, {zb + o, bl}, {eb + o, bl}});
+        opt_.on_block(SimulationBlock{s0 + o, tt, xx, {vp, bl}, {ub + o, bl}, {zb + o, bl}, {eb + o, bl}});
       if (keep_) {
         const auto put = [&](std::vector<double>& col, const double* from) {
           if (append) col.insert(col.end(), from, from + bl);
@@ -596,7 +606,7 @@ class GroupObserver {
         };
         put(S_.t, tb + o);
         put(S_.x, xb + o);
-        put(S_.v, vb_.data());
+        put(S_.v, vp);
         put(S_.a, ab_.data());
         put(S_.z, ub + o);
         put(S_.z_m, zb + o);
@@ -741,58 +751,234 @@ SteppedGrid stepped_grid(const Probe& p, const Surface& s, const Motion& m, cons
   return g;
 }
 
-// Step 3 for steps at the samples: a group of times at a time, the input at the times and at the
-// midpoints of the steps (one block of positions and heights, interleaved so that x does not
-// decrease), the steps' coefficients (QuadraticHold, a block at a time), the serial recurrence
-//   x_{k+1} = phi_k x_k + w_k,  w_k = gamma0_k u_k + gamma1_k (u_{k+1} - u_k) + gamma2_k q_k,
-//   q_k = 2 (u_k + u_{k+1}) - 4 u(t_k + h_k/2),
-// then the summary of e (its trapezoidal mean square over time, its largest magnitude, the first of
-// equals) and step (d).
-void run_stepped(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt, const SteppedGrid& g,
-                 GroupObserver& obs, SimulationResult& r) {
-  const double x0 = s.start();
-  BreakpointSteps steps(s.sampled(), m, x0, g.duration, g.cap);
-  const QuadraticHold qh(p.natural_frequency_rad_s, p.damping_ratio);
-  constexpr std::size_t G = 2048;
-  std::vector<double> tb(G), xb(G), ub(G), zb(G), eb(G), dtb(G), um(G), ti(2 * G), xi(2 * G), ui(2 * G);
-  std::vector<double> c[10];
-  for (auto& v : c) v.resize(G);
-  const QuadraticHold::Out out{c[0].data(), c[1].data(), c[2].data(), c[3].data(), c[4].data(),
-                               c[5].data(), c[6].data(), c[7].data(), c[8].data(), c[9].data()};
-  double t_prev = 0, u_prev = 0, e_prev = 0, y0 = 0, y1 = 0;
-  double sum_sq = 0, max_abs = -1, max_pos = 0, max_step = 0, next_report = 0.005;
-  std::size_t n = 0;
-  for (;;) {
-    const std::size_t len = steps.next(tb.data(), G);
-    if (len == 0) break;
-    if (n == 0) t_prev = tb[0];
+// Step 3 for steps at the samples, in two parts per group of steps:
+//  the input side (SteppedInput::prepare), which depends on the group's times alone: the steps
+//   h_k = t_k - t_{k-1}, the input at the times and at the midpoints of the steps (one block of
+//   positions and heights, interleaved so that x does not decrease), the steps' coefficients
+//   (QuadraticHold, a block at a time), the velocities the observer needs, and
+//     w_k = gamma0_k u_{k-1} + gamma1_k (u_k - u_{k-1}) + gamma2_k q_k,  q_k = 2 (u_{k-1} + u_k) - 4 u(t_k - h_k/2)
+//   for every step but the group's first (whose u_{k-1} is the previous group's last input);
+//  the serial part (run_stepped's consume): that first w, the recurrence x_k = phi_k x_{k-1} + w_k, e,
+//   the summary of e (its trapezoidal mean square over time, its largest magnitude, the first of
+//   equals) and step (d), the observer.
+// The times come from one BreakpointSteps in order (under a lock when several threads prepare). With
+// SimulationOptions::threads > 1 the other threads prepare the next groups in a ring of buffers while
+// this one runs the serial part (and prepares too when the next group is not ready): the same
+// arithmetic on the same values in the same order as one thread, so the same result to the bit.
+struct SteppedGroup {
+  static constexpr std::size_t size = 2048;  // steps per group (a multiple of QuadraticHold's sub-block)
+  std::size_t index = 0, len = 0;
+  bool ready = false;
+  double t_before = 0;  // the previous group's last time (the run's first group: its own first)
+  double max_step = 0;  // the longest of its steps [s]
+  std::vector<double> t, x, u, um, h, v;
+  std::array<std::vector<double>, 10> c;  // phi, gamma0 (c[4], c[5]: w from the second step on), gamma1, gamma2
+  explicit SteppedGroup(bool velocities) : t(size), x(size), u(size), um(size), h(size), v(velocities ? size : 0) {
+    for (auto& col : c) col.resize(size);
+  }
+};
+
+class SteppedInput {
+ public:
+  SteppedInput(const Probe& p, const Surface& s, const Motion& m, const SteppedGrid& g, bool velocities)
+      : s_(s), m_(m), x0_(s.start()), qh_(p.natural_frequency_rad_s, p.damping_ratio),
+        steps_(s.sampled(), m, s.start(), g.duration, g.cap), velocities_(velocities) {}
+  bool velocities() const { return velocities_; }
+  // The next group's times into g (the caller serializes this): false when the run is over.
+  bool next_times(SteppedGroup& g) {
+    g.len = steps_.next(g.t.data(), SteppedGroup::size);
+    if (g.len == 0) return false;
+    g.t_before = started_ ? last_t_ : g.t[0];
+    started_ = true;
+    last_t_ = g.t[g.len - 1];
+    return true;
+  }
+  // Everything else of the input side (any thread; scratch: 3 x 2 size doubles of its own).
+  void prepare(SteppedGroup& g, std::vector<double>& scratch) const {
+    const std::size_t len = g.len, G = SteppedGroup::size;
+    scratch.resize(6 * G);
+    double *ti = scratch.data(), *xi = ti + 2 * G, *ui = xi + 2 * G;
+    const double* tb = g.t.data();
+    double* dtb = g.h.data();
     for (std::size_t i = 0; i < len; ++i) {
-      const double ta = i == 0 ? t_prev : tb[i - 1];
+      const double ta = i == 0 ? g.t_before : tb[i - 1];
       ti[2 * i] = 0.5 * (ta + tb[i]);
       ti[2 * i + 1] = tb[i];
       dtb[i] = tb[i] - ta;
     }
-    m.positions({ti.data(), 2 * len}, {xi.data(), 2 * len});
-    for (std::size_t i = 0; i < 2 * len; ++i) xi[i] = x0 + xi[i];
-    s.heights({xi.data(), 2 * len}, {ui.data(), 2 * len});
+    m_.positions({ti, 2 * len}, {xi, 2 * len});
+    for (std::size_t i = 0; i < 2 * len; ++i) xi[i] = x0_ + xi[i];
+    s_.heights({xi, 2 * len}, {ui, 2 * len});
+    double max_step = 0;
     for (std::size_t i = 0; i < len; ++i) {
-      xb[i] = xi[2 * i + 1];
-      ub[i] = ui[2 * i + 1];
-      um[i] = ui[2 * i];
+      g.x[i] = xi[2 * i + 1];
+      g.u[i] = ui[2 * i + 1];
+      g.um[i] = ui[2 * i];
       max_step = std::max(max_step, dtb[i]);
     }
-    if (n == 0) {  // equilibrium for the first input; its "step" has h = 0
-      y0 = ub[0];
-      u_prev = ub[0];
-    }
-    qh.steps(dtb.data(), len, out);
-    // w_k into c[4], c[5] (gamma0 no longer needed once w is formed).
-    for (std::size_t i = 0; i < len; ++i) {
-      const double ua = i == 0 ? u_prev : ub[i - 1], du = ub[i] - ua, q = 2 * (ua + ub[i]) - 4 * um[i];
+    g.max_step = max_step;
+    if (velocities_) m_.velocities({tb, len}, {g.v.data(), len});
+    auto& c = g.c;
+    qh_.steps(dtb, len, {c[0].data(), c[1].data(), c[2].data(), c[3].data(), c[4].data(), c[5].data(), c[6].data(),
+                         c[7].data(), c[8].data(), c[9].data()});
+    // w_k into c[4], c[5] from the second step on (gamma0 no longer needed once w is formed).
+    const double* ub = g.u.data();
+    for (std::size_t i = 1; i < len; ++i) {
+      const double ua = ub[i - 1], du = ub[i] - ua, q = 2 * (ua + ub[i]) - 4 * g.um[i];
       const double w0 = c[4][i] * ua + c[6][i] * du + c[8][i] * q;
       const double w1 = c[5][i] * ua + c[7][i] * du + c[9][i] * q;
       c[4][i] = w0;
       c[5][i] = w1;
+    }
+  }
+
+ private:
+  const Surface& s_;
+  const Motion& m_;
+  double x0_;
+  QuadraticHold qh_;
+  BreakpointSteps steps_;
+  bool velocities_;
+  bool started_ = false;
+  double last_t_ = 0;
+};
+
+// The groups in order, prepared by `threads` threads (this one included) in a ring of buffers.
+class SteppedRing {
+ public:
+  SteppedRing(SteppedInput& in, unsigned threads) : in_(in) {
+    const std::size_t ring = 2 * static_cast<std::size_t>(threads) + 2;
+    for (std::size_t k = 0; k < ring; ++k) slots_.emplace_back(in.velocities());
+    try {
+      for (unsigned k = 1; k < threads; ++k) workers_.emplace_back([this] { work(); });
+    } catch (const std::system_error&) {  // no more threads: the ones started and this one do the work
+    }
+  }
+  ~SteppedRing() {
+    {
+      std::lock_guard lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+  // Group `index` (the next after the last released), prepared; null when the run is over. A worker's
+  // exception is rethrown here, at the group it failed on.
+  SteppedGroup* get(std::size_t index) {
+    std::unique_lock lock(mu_);
+    SteppedGroup& g = slots_[index % slots_.size()];
+    for (;;) {
+      if (g.ready && g.index == index) return &g;
+      if (failed_ && failed_index_ <= index) std::rethrow_exception(error_);
+      if (done_ && index >= total_) return nullptr;
+      if (!claim_and_prepare(lock)) cv_.wait(lock);
+    }
+  }
+  void release(std::size_t index) {
+    {
+      std::lock_guard lock(mu_);
+      slots_[index % slots_.size()].ready = false;
+      released_ = index + 1;
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  void work() {
+    std::unique_lock lock(mu_);
+    while (!stop_) {
+      if (!claim_and_prepare(lock)) cv_.wait(lock);
+    }
+  }
+  // Under the lock: takes the next group's times when a buffer is free, prepares it unlocked, marks it
+  // ready. false: nothing to do now.
+  bool claim_and_prepare(std::unique_lock<std::mutex>& lock) {
+    if (stop_ || done_ || failed_ || claimed_ >= released_ + slots_.size()) return false;
+    const std::size_t index = claimed_;
+    SteppedGroup& g = slots_[index % slots_.size()];
+    bool more = false;
+    try {
+      more = in_.next_times(g);
+    } catch (...) {
+      failed_ = true;
+      failed_index_ = index;
+      error_ = std::current_exception();
+      cv_.notify_all();
+      return true;
+    }
+    if (!more) {
+      done_ = true;
+      total_ = index;
+      cv_.notify_all();
+      return true;
+    }
+    ++claimed_;
+    g.index = index;
+    lock.unlock();
+    std::exception_ptr err;
+    try {
+      in_.prepare(g, scratch());
+    } catch (...) {
+      err = std::current_exception();
+    }
+    lock.lock();
+    if (err) {
+      if (!failed_) failed_index_ = index, error_ = err;
+      failed_ = true;
+    } else {
+      g.ready = true;
+    }
+    cv_.notify_all();
+    return true;
+  }
+  static std::vector<double>& scratch() {
+    thread_local std::vector<double> s;
+    return s;
+  }
+  SteppedInput& in_;
+  std::deque<SteppedGroup> slots_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::size_t claimed_ = 0, released_ = 0, total_ = 0, failed_index_ = 0;
+  bool done_ = false, stop_ = false, failed_ = false;
+  std::exception_ptr error_;
+  std::vector<std::thread> workers_;
+};
+
+// Threads for a run of about `steps` steps: SimulationOptions::threads (0 = the hardware's), one for
+// a run of a few groups (a thread's start costs more than it saves there).
+unsigned stepped_threads(unsigned threads, double steps) {
+  if (steps < 8.0 * SteppedGroup::size) return 1;
+  return threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : threads;
+}
+
+void run_stepped(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt, const SteppedGrid& g,
+                 GroupObserver& obs, SimulationResult& r) {
+  SteppedInput input(p, s, m, g, obs.wanted() && obs.wants_velocities());
+  SteppedRing ring(input, stepped_threads(opt.threads, g.samples_bound));
+  double t_prev = 0, u_prev = 0, e_prev = 0, y0 = 0, y1 = 0;
+  double sum_sq = 0, max_abs = -1, max_pos = 0, max_step = 0, next_report = 0.005;
+  std::vector<double> zb(SteppedGroup::size), eb(SteppedGroup::size);
+  std::size_t n = 0;
+  for (std::size_t gi = 0;; ++gi) {
+    SteppedGroup* gp = ring.get(gi);
+    if (!gp) break;
+    SteppedGroup& grp = *gp;
+    const std::size_t len = grp.len;
+    const double *tb = grp.t.data(), *xb = grp.x.data(), *ub = grp.u.data(), *dtb = grp.h.data();
+    auto& c = grp.c;
+    if (n == 0) {  // equilibrium for the first input; its "step" has h = 0
+      t_prev = tb[0];
+      y0 = ub[0];
+      u_prev = ub[0];
+    }
+    max_step = std::max(max_step, grp.max_step);
+    {  // the group's first w, from the previous group's last input
+      const double ua = u_prev, du = ub[0] - ua, q = 2 * (ua + ub[0]) - 4 * grp.um[0];
+      const double w0 = c[4][0] * ua + c[6][0] * du + c[8][0] * q;
+      const double w1 = c[5][0] * ua + c[7][0] * du + c[9][0] * q;
+      c[4][0] = w0;
+      c[5][0] = w1;
     }
     {
       const double *p00 = c[0].data(), *p01 = c[1].data(), *p10 = c[2].data(), *p11 = c[3].data(),
@@ -818,11 +1004,12 @@ void run_stepped(const Probe& p, const Surface& s, const Motion& m, const Simula
         max_pos = xb[i];
       }
     }
-    obs.group(n, len, tb.data(), xb.data(), ub.data(), zb.data(), eb.data(), true);
+    obs.group(n, len, tb, xb, ub, zb.data(), eb.data(), true, input.velocities() ? grp.v.data() : nullptr);
     t_prev = tb[len - 1];
     u_prev = ub[len - 1];
     e_prev = eb[len - 1];
     n += len;
+    ring.release(gi);
     if (opt.progress && t_prev < g.duration && t_prev >= next_report * g.duration) {
       opt.progress(t_prev / g.duration);
       next_report = std::floor(t_prev / g.duration * 200 + 1) / 200;

@@ -99,6 +99,12 @@ struct SimulationOptions {
   /// on_block's blocks have non-uniform t. A surface without samples: uniform steps of the cap (the
   /// given time_step_s, else choose_time_step), with the same quadratic hold. false: uniform steps.
   bool step_at_samples = false;
+  /// Threads [1] of a run with step_at_samples: 1 = this thread only (the default); n > 1: n - 1 more
+  /// threads prepare the input side of the next groups of steps (times, positions, heights, the steps'
+  /// coefficients) while this one runs the recurrence, the summary and on_block, in the same order on
+  /// the same values: the result is the same to the bit for any count; 0 = the hardware's. A run of
+  /// fewer than about 16000 steps uses one thread. Uniform steps (step_at_samples false) ignore it.
+  unsigned threads = 1;
   /// Samples per block of the input's evaluation and the summary [1] (> 0); none = the recurrence's
   /// group. The results do not depend on it (a test sets it at random).
   std::optional<std::size_t> block_samples;
