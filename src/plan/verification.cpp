@@ -16,76 +16,62 @@ namespace scanbound::plan_steps {
 namespace {
 
 // E_j = max |e_k| over the samples with x_j - w <= x_k <= x_j + w (counting only |e_k| > tol_only),
-// for the knots x_j (non-decreasing), as the samples stream by in order of x. A sample's knots are
-// the range [B_k, A_k - 1] with A_k = #{j: x_j - w <= x_k} and B_k = #{j: x_j + w < x_k}; both only
-// grow with x_k. Consecutive samples with the same (A, B) form a class (at most 2 n + 1 of them: each
-// change moves A or B); the classes enter a monotone deque (decreasing maxima), and knot j is final
-// once a sample with B > j arrives: its E_j is then the deque's front after the classes with A <= j
-// have left it. O(samples + knots) time, O(knots) memory, and the same maxima as a sliding window
-// over the held samples (a maximum does not depend on the order).
+// for the knots x_j (non-decreasing), as the samples stream by in order of x: a sliding-window
+// maximum whose both ends only advance. The counted samples wait in a monotone deque (decreasing
+// |e|: a sample followed by one at least as large is never the maximum of a window that is still
+// open, since every such window that holds it reaches the later one too); knot j is final once a
+// sample with x_k > x_j + w arrives (before it enters the deque), and its E_j is the deque's front
+// after the samples with x_k < x_j - w have left it (0 when none is left). O(samples + knots) time,
+// memory O(knots) and the samples of one window, and the same maxima as a sliding window over the
+// held samples (a maximum does not depend on the order; the bounds are the same doubles x_j -+ w).
 class WindowMaxStream {
  public:
   WindowMaxStream(const std::vector<double>& knots, double w, double tol_only)
       : x_(knots), w_(w), tol_only_(tol_only), out_(knots.size(), 0.0) {
-    dq_.reserve(64);
+    dq_.reserve(1024);
+    next_hi_ = x_.empty() ? inf : x_[0] + w_;
   }
-  void add(double x, double ae) {
-    // The common case: the sample is in the open class (below the next knot's x_j - w, not beyond
-    // the next x_j + w).
-    if (!(open_ && x < next_a_ && x <= next_b_)) new_class(x);
-    if (ae > tol_only_ && ae > cur_) cur_ = ae;
+  void add(double x, double ae) { add_block(&x, &ae, 1); }
+  void add_block(const double* xs, const double* aes, std::size_t n) {
+    for (std::size_t q = 0; q < n; ++q) {
+      const double x = xs[q], ae = aes[q];
+      if (next_hi_ < x) finalize_below_x(x);
+      if (!(ae > tol_only_)) continue;
+      while (dq_.size() > head_ && dq_.back().ae <= ae) dq_.pop_back();
+      dq_.push_back({x, ae});
+    }
   }
   std::vector<double> finish() {
-    close_class();
-    finalize_below(x_.size());
+    while (done_ < x_.size()) finalize_next();
     return std::move(out_);
   }
 
  private:
-  struct Class {
-    std::size_t a;  // A of the class: it reaches the knots below a
-    double max;
+  struct Held {
+    double x, ae;
   };
-  void new_class(double x) {
-    const std::size_t n = x_.size();
-    std::size_t a = a_, b = b_;
-    while (a < n && x_[a] - w_ <= x) ++a;
-    while (b < n && x_[b] + w_ < x) ++b;
-    close_class();
-    finalize_below(b);
-    a_ = a, b_ = b;
-    next_a_ = a < n ? x_[a] - w_ : inf;
-    next_b_ = b < n ? x_[b] + w_ : inf;
-    open_ = true;
-    cur_ = -1;
-  }
-  void close_class() {
-    if (!open_) return;
-    open_ = false;
-    if (cur_ < 0 || a_ <= b_) return;  // no sample counted, or no knot within reach
-    while (dq_.size() > head_ && dq_.back().max <= cur_) dq_.pop_back();
-    dq_.push_back({a_, cur_});
-  }
-  // Knots below b are final (no later sample reaches them).
-  void finalize_below(std::size_t b) {
-    for (; done_ < b; ++done_) {
-      while (head_ < dq_.size() && dq_[head_].a <= done_) ++head_;
-      out_[done_] = head_ < dq_.size() ? dq_[head_].max : 0.0;
-    }
+  // The knots with x_j + w < x are final (no later sample reaches them).
+  void finalize_below_x(double x) {
+    do finalize_next();
+    while (next_hi_ < x);
     if (head_ > 1024 && head_ * 2 > dq_.size()) {  // compact the consumed front
       dq_.erase(dq_.begin(), dq_.begin() + static_cast<std::ptrdiff_t>(head_));
       head_ = 0;
     }
   }
+  void finalize_next() {
+    const double lo = x_[done_] - w_;
+    while (head_ < dq_.size() && dq_[head_].x < lo) ++head_;
+    out_[done_] = head_ < dq_.size() ? dq_[head_].ae : 0.0;
+    ++done_;
+    next_hi_ = done_ < x_.size() ? x_[done_] + w_ : inf;
+  }
   const std::vector<double>& x_;
   double w_, tol_only_;
   std::vector<double> out_;
-  std::vector<Class> dq_;
+  std::vector<Held> dq_;
   std::size_t head_ = 0, done_ = 0;
-  std::size_t a_ = 0, b_ = 0;
-  double next_a_ = 0, next_b_ = 0;  // x_a - w and x_b + w: where the class changes
-  bool open_ = false;
-  double cur_ = -1;                 // the open class's largest counted |e|; -1: none yet
+  double next_hi_ = inf;  // x_j + w of the next knot to finalize
 };
 
 // The deviation at the knot times t_i (non-decreasing) from the samples (t_k, e_k), streamed in
@@ -111,6 +97,28 @@ class KnotReadingStream {
     prev_ = e;
     prev_t_ = t;
     ++count_;
+  }
+  // The same for samples (t[q], e[q]), q < n: each knot is read at the first sample after it.
+  void add_block(const double* t, const double* e, std::size_t n) {
+    if (n == 0) return;
+    std::size_t q = 0, first = 0;
+    if (count_ == 0) {
+      add(t[0], e[0]);
+      q = first = 1;
+    }
+    const std::size_t nk = t_.size();
+    while (i_ < nk) {
+      const double ti = t_[i_];
+      while (q < n && !(ti < t[q])) ++q;
+      if (q == n) break;
+      const double pt = q > 0 ? t[q - 1] : prev_t_, pe = q > 0 ? e[q - 1] : prev_;
+      if (reading_ == KnotReading::nearest) out_[i_] = ti - pt < t[q] - ti ? pe : e[q];
+      else out_[i_] = pe + (ti - pt) / (t[q] - pt) * (e[q] - pe);
+      ++i_;
+    }
+    count_ += n - first;  // add() counted the first sample
+    prev_ = e[n - 1];
+    prev_t_ = t[n - 1];
   }
   std::vector<double> finish() {
     if (count_ > 0)
@@ -227,7 +235,7 @@ class MeasureStream {
   void add_block(const SimulationBlock& b) {
     const std::size_t len = b.t.size();
     if (!lag_) {
-      for (std::size_t q = 0; q < len; ++q) measured(b.t[q], b.x[q], b.v[q], b.e[q]);
+      measured_block(b.t.data(), b.x.data(), b.v.data(), b.e.data(), len);
       return;
     }
     for (std::size_t q = 0; q < len; ++q) {
@@ -272,6 +280,26 @@ class MeasureStream {
     }
   }
 
+  // measured() for the samples q < n, one reduction at a time over the block (each sees the samples
+  // in the same order, so the same result).
+  void measured_block(const double* t, const double* x, const double* v, const double* e, std::size_t n) {
+    ae_.resize(n);
+    double* ae = ae_.data();
+    for (std::size_t q = 0; q < n; ++q) ae[q] = std::fabs(e[q]);
+    for (std::size_t q = 0; q < n; ++q)
+      if (ae[q] > max_abs_) {
+        max_abs_ = ae[q];
+        position_ = x[q];
+      }
+    if (knots_) knots_->add_block(t, e, n);
+    if (exceed_runs_)
+      for (std::size_t q = 0; q < n; ++q) exceed_runs_->add(x[q], v[q], ae[q]);
+    if (slack_) slack_->add_block(x, ae, n);
+    if (exceed_) exceed_->add_block(x, ae, n);
+    if (features_)
+      for (std::size_t q = 0; q < n; ++q) features_->add(x[q], ae[q]);
+  }
+
   void measured(double t, double x, double v, double e) {
     const double ae = std::fabs(e);
     if (ae > max_abs_) {
@@ -294,6 +322,7 @@ class MeasureStream {
   std::optional<ExceedanceStream> exceed_runs_;
   std::optional<WindowMaxStream> slack_, exceed_;
   std::optional<FeatureWorstStream> features_;
+  std::vector<double> ae_;  // |e| of a block
 };
 
 bool wants_samples(const VerifyWants& w) {
