@@ -62,7 +62,7 @@ struct PiecewiseModel final : detail::MotionModel {
   size_t segment_from(double tq, size_t& h) const {
     if (tq <= t.front()) return 0;
     if (t.size() < 2 || tq >= t.back()) return t.size() - 1;
-    h = detail::interval_from(t, tq, h);
+    h = detail::interval_near(t, tq, h);
     return h;
   }
   size_t segment_by_time(double tq) const {

@@ -86,9 +86,61 @@ namespace {
 // cancellation for w, b -> 0 (xi -> 1): the three cases join continuously. By parts, with A^{-1} = [[-2 xi, -1], [1, 0]]:
 //   G0 = A^{-1} (Phi - I) B,  G1' = A^{-1} (G0/h - B),  G2' = A^{-1} (2 G1'/h - B),  G1 = G1', G2 = G2' - G1'
 // (G2' the weight sigma^2). Back to x = [z_m, dz_m/dt]: phi = S Phi S^{-1}, gamma = S G, S = diag(1, w_n).
+// The series part of QuadraticHold::steps_block for the steps dt[0..n), n <= 256: Horner of order K
+// for the six sums of G0, G1, G2 (coefficients a[m][k], m = 0..5), then Phi from G0 and the scaling
+// back to x. Compiled twice on x86-64 (function multi-versioning, chosen once at load by the CPU): for
+// AVX2 (four steps per instruction) and the baseline. Both do the same IEEE multiplications and
+// additions in the same order (the avx2 target does not enable FMA, so nothing is contracted): the
+// same bits on any machine.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void series_block(const std::array<double, 41>* a, int K, double wn, double xi, const double* dt, std::size_t n,
+                  double* const* out) {
+  // Eight steps at a time, their six sums held in registers through the K Horner steps (each sum
+  // acc <- acc h + a_k in the order of k, as one step alone would be summed).
+  constexpr std::size_t L = 8;
+  alignas(64) double hh[256 + L];
+  for (std::size_t i = 0; i < n; ++i) hh[i] = wn * dt[i];
+  for (std::size_t i = n; i < (n + L - 1) / L * L; ++i) hh[i] = 0;
+  const double xi2 = 2 * xi;
+  double *__restrict p00 = out[0], *__restrict p01 = out[1], *__restrict p10 = out[2], *__restrict p11 = out[3],
+         *__restrict g00 = out[4], *__restrict g01 = out[5], *__restrict g10 = out[6], *__restrict g11 = out[7],
+         *__restrict g20 = out[8], *__restrict g21 = out[9];
+  const auto put = [&](std::size_t i, double h, const double* acc) {
+    const double G00 = acc[0] * h, G01 = acc[1] * h;
+    p00[i] = 1 - G00;
+    p01[i] = G01 / wn;
+    p10[i] = -G01 * wn;
+    p11[i] = (1 - G00) - xi2 * G01;
+    g00[i] = G00;
+    g01[i] = G01 * wn;
+    g10[i] = acc[2] * h;
+    g11[i] = acc[3] * h * wn;
+    g20[i] = acc[4] * h;
+    g21[i] = acc[5] * h * wn;
+  };
+  for (std::size_t i0 = 0; i0 < n; i0 += L) {
+    double acc[6][L];
+    const double* h = hh + i0;
+    for (int m = 0; m < 6; ++m)
+      for (std::size_t j = 0; j < L; ++j) acc[m][j] = a[m][K];
+    for (int k = K - 1; k >= 0; --k)
+      for (int m = 0; m < 6; ++m) {
+        const double cm = a[m][k];
+        for (std::size_t j = 0; j < L; ++j) acc[m][j] = acc[m][j] * h[j] + cm;
+      }
+    const std::size_t len = std::min(L, n - i0);
+    for (std::size_t j = 0; j < len; ++j) {
+      const double col[6] = {acc[0][j], acc[1][j], acc[2][j], acc[3][j], acc[4][j], acc[5][j]};
+      put(i0 + j, h[j], col);
+    }
+  }
+}
+
 class QuadraticHold {
  public:
-  static constexpr int kmax = 40;
+  static constexpr int kmax = 40;  // series_block's arrays hold kmax + 1 terms
   // The coefficients of steps dt[0..n) [s], one array per entry (each of size >= n).
   struct Out {
     double *p00, *p01, *p10, *p11, *g00, *g01, *g10, *g11, *g20, *g21;
@@ -141,32 +193,9 @@ class QuadraticHold {
     // Phi follows from G0 = A^{-1} (Phi - I) B, i.e. Phi B = B + A G0 and Phi = [[P, Q], [-Q, P - 2 xi Q]]:
     //   Phi01 = G0[1],  Phi11 = 1 - G0[0] - 2 xi G0[1],  Phi00 = Phi11 + 2 xi Phi01 = 1 - G0[0]
     // (no cancellation beyond the rounding of 1).
-    constexpr int first = 3;  // a_[3..8]: G0, G1, G2
-    alignas(64) double hh[256], acc[6][256];
-    for (std::size_t i = 0; i < n; ++i) hh[i] = wn_ * dt[i];
-    for (int m = 0; m < 6; ++m)
-      for (std::size_t i = 0; i < n; ++i) acc[m][i] = a_[first + m][K];
-    for (int k = K - 1; k >= 0; --k)
-      for (int m = 0; m < 6; ++m) {
-        const double cm = a_[first + m][k];
-        double* am = acc[m];
-        for (std::size_t i = 0; i < n; ++i) am[i] = am[i] * hh[i] + cm;
-      }
-    const double wn = wn_, xi2 = 2 * xi_;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double h = hh[i];
-      const double G00 = acc[0][i] * h, G01 = acc[1][i] * h;
-      o.p00[i] = 1 - G00;
-      o.p01[i] = G01 / wn;
-      o.p10[i] = -G01 * wn;
-      o.p11[i] = (1 - G00) - xi2 * G01;
-      o.g00[i] = G00;
-      o.g01[i] = G01 * wn;
-      o.g10[i] = acc[2][i] * h;
-      o.g11[i] = acc[3][i] * h * wn;
-      o.g20[i] = acc[4][i] * h;
-      o.g21[i] = acc[5][i] * h * wn;
-    }
+    double* const out[10] = {o.p00, o.p01, o.p10, o.p11, o.g00, o.g01, o.g10, o.g11, o.g20, o.g21};
+    series_block(a_.data() + 3, K, wn_, xi_, dt, n, out);
+    const double wn = wn_;
     if (any_closed)
       for (std::size_t i = 0; i < n; ++i)
         if (r_ * wn * dt[i] > 2) closed_form(wn * dt[i], o, i);
@@ -223,6 +252,7 @@ class QuadraticHold {
   }
   double wn_, xi_, r_ = 1;
   std::array<std::array<double, kmax + 1>, 9> a_{};
+  static_assert(kmax + 1 == 41, "series_block takes rows of 41 terms");
 };
 
 }  // namespace
@@ -638,7 +668,7 @@ class GroupObserver {
 class BreakpointSteps {
  public:
   BreakpointSteps(const SampledProfile* sp, const Motion& m, double x0, double t_end, double cap)
-      : sp_(sp), m_(m), x0_(x0), t_end_(t_end), cap_(cap) {}
+      : sp_(sp), m_(m), kt_(m.knot_times()), x0_(x0), t_end_(t_end), cap_(cap) {}
   // Writes up to `count` next times into out; returns how many (0: the run is over).
   std::size_t next(double* out, std::size_t count) {
     std::size_t c = 0;
@@ -678,7 +708,7 @@ class BreakpointSteps {
     }
   }
   double next_knot() {
-    const auto kt = m_.knot_times();
+    const auto kt = kt_;
     while (kpos_ < kt.size() && !(kt[kpos_] > ta_)) ++kpos_;
     return kpos_ < kt.size() && kt[kpos_] < t_end_ ? kt[kpos_] : t_end_;
   }
@@ -694,6 +724,7 @@ class BreakpointSteps {
   }
   const SampledProfile* sp_;
   const Motion& m_;
+  std::span<const double> kt_;  // the motion's knot times (its own storage: the motion outlives the run)
   double x0_, t_end_, cap_;
   std::array<double, 1024> bx_{}, bt_{};
   std::size_t i_ = 0, pos_ = 0, len_ = 0, kpos_ = 0;

@@ -242,7 +242,7 @@ struct SampledModel final : detail::SurfaceModel {
     const auto& x = prof.x;
     if (xq <= x.front()) return {0, 0.0};
     if (xq >= x.back()) return {x.size() - 2, 1.0};
-    const size_t i = detail::interval_from(x, xq, h);
+    const size_t i = detail::interval_near(x, xq, h);
     h = i;
     return {i, (xq - x[i]) / (x[i + 1] - x[i])};
   }

@@ -42,4 +42,16 @@ inline std::size_t interval_from(const std::vector<double>& a, double q, std::si
   return static_cast<std::size_t>(it - a.begin()) - 1;
 }
 
+// The same i, for a[0] < q < a[n - 1] (n >= 2), with the hint's interval and the next one checked
+// here, inline (the i with a[i] <= q < a[i+1] is unique, so the answer does not depend on the hint):
+// a scan's next query is almost always there.
+inline std::size_t interval_near(const std::vector<double>& a, double q, std::size_t hint) {
+  const std::size_t n = a.size();
+  if (hint + 2 < n && a[hint] <= q) {
+    if (q < a[hint + 1]) return hint;
+    if (q < a[hint + 2]) return hint + 1;
+  }
+  return interval_from(a, q, hint);
+}
+
 }  // namespace scanbound::detail
