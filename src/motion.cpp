@@ -80,11 +80,32 @@ struct PiecewiseModel final : detail::MotionModel {
     if (tq <= 0) return 0;
     return position_in(tq, segment_by_time(tq));
   }
+  // A block's segment i (the values of segment_from: the unique i with t_i <= tq < t_{i+1} inside the
+  // knots, 0 before, the last after), walked forward from the previous sample's for increasing times
+  // (a decrease, or a bad hint, restarts by interval_from). Raw pointers: the loops keep the knots in
+  // registers.
+  size_t walk_segment(const double* T, size_t n, double tq, size_t& h) const {
+    if (tq <= T[0]) return 0;
+    if (n < 2 || tq >= T[n - 1]) return n - 1;
+    if (h > n - 2 || !(T[h] <= tq)) h = detail::interval_from(t, tq, h);
+    while (T[h + 1] <= tq) ++h;  // ends below n - 1: tq < t_{n-1}
+    return h;
+  }
   void positions(std::span<const double> ts, std::span<double> xs) const override {
     size_t h = hint.load(std::memory_order_relaxed);
+    const double *T = t.data(), *X = x.data(), *V = v.data(), *A = a.data();
+    const size_t n = t.size();
     for (size_t k = 0; k < ts.size(); ++k) {
       const double tq = ts[k];
-      xs[k] = tq <= 0 ? 0.0 : position_in(tq, segment_from(tq, h));
+      if (tq <= 0) {
+        xs[k] = 0.0;
+        continue;
+      }
+      const size_t i = walk_segment(T, n, tq, h);
+      // position_in(tq, i), the same operations
+      const double tau = tq - T[i];
+      const double ai = i + 1 < n ? A[i] : 0;
+      xs[k] = X[i] + V[i] * tau + 0.5 * ai * tau * tau;
     }
     hint.store(h, std::memory_order_relaxed);
   }
@@ -99,9 +120,17 @@ struct PiecewiseModel final : detail::MotionModel {
   // A block: one walk of the segments from the previous sample's (the values of velocity()).
   void velocities(std::span<const double> ts, std::span<double> out) const override {
     size_t h = hint.load(std::memory_order_relaxed);
+    const double *T = t.data(), *V = v.data(), *A = a.data();
+    const size_t n = t.size();
     for (size_t k = 0; k < ts.size(); ++k) {
       const double tq = ts[k];
-      out[k] = tq <= 0 ? v.front() : velocity_in(tq, segment_from(tq, h));
+      if (tq <= 0) {
+        out[k] = V[0];
+        continue;
+      }
+      const size_t i = walk_segment(T, n, tq, h);
+      const double ai = i + 1 < n ? A[i] : 0;  // velocity_in(tq, i)
+      out[k] = V[i] + ai * (tq - T[i]);
     }
     hint.store(h, std::memory_order_relaxed);
   }

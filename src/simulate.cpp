@@ -131,6 +131,23 @@ void series_block(const std::array<double, 41>* a, int K, double wn, double xi, 
         for (std::size_t j = 0; j < L; ++j) acc[m][j] = acc[m][j] * h[j] + cm;
       }
     const std::size_t len = std::min(L, n - i0);
+    if (len == L) {  // a whole chunk: the same expressions, vectorized
+      for (std::size_t j = 0; j < L; ++j) {
+        const std::size_t i = i0 + j;
+        const double G00 = acc[0][j] * h[j], G01 = acc[1][j] * h[j];
+        p00[i] = 1 - G00;
+        p01[i] = G01 / wn;
+        p10[i] = -G01 * wn;
+        p11[i] = (1 - G00) - xi2 * G01;
+        g00[i] = G00;
+        g01[i] = G01 * wn;
+        g10[i] = acc[2][j] * h[j];
+        g11[i] = acc[3][j] * h[j] * wn;
+        g20[i] = acc[4][j] * h[j];
+        g21[i] = acc[5][j] * h[j] * wn;
+      }
+      continue;
+    }
     for (std::size_t j = 0; j < len; ++j) {
       const double col[6] = {acc[0][j], acc[1][j], acc[2][j], acc[3][j], acc[4][j], acc[5][j]};
       put(i0 + j, h[j], col);
@@ -676,18 +693,35 @@ class BreakpointSteps {
       out[c++] = 0.0;
       started_ = true;
     }
+    // The piece's state in locals (the stores to out do not alias them), written back at the end.
+    double ta = ta_, tb = tb_;
+    std::size_t j = j_, parts = parts_;
+    const double t_end = t_end_, cap = cap_;
     while (c < count) {
-      if (j_ < parts_) {
-        ++j_;
-        out[c++] = j_ == parts_ ? tb_ : ta_ + (tb_ - ta_) * static_cast<double>(j_) / static_cast<double>(parts_);
+      if (j < parts) {
+        ++j;
+        out[c++] = j == parts ? tb : ta + (tb - ta) * static_cast<double>(j) / static_cast<double>(parts);
         continue;
       }
-      if (tb_ >= t_end_) break;
-      ta_ = tb_;
-      tb_ = next_break();
-      parts_ = static_cast<std::size_t>(std::max(1.0, std::ceil((tb_ - ta_) / cap_ * (1 - 1e-12))));
-      j_ = 0;
+      if (tb >= t_end) break;
+      ta = tb;
+      ta_ = ta;  // next_break's lower bound
+      tb = next_break();
+      // max(1, ceil((tb - ta) / cap (1 - 1e-12))), which is 1 for tb - ta <= cap / 2: the common piece
+      // (a step between two crossings), taken without the division and the ceil (a library call on
+      // baseline x86-64)
+      if (tb - ta <= 0.5 * cap) {
+        parts = 1;
+      } else {
+        const double pieces = (tb - ta) / cap * (1 - 1e-12);
+        parts = pieces <= 1 ? 1 : static_cast<std::size_t>(std::max(1.0, std::ceil(pieces)));
+      }
+      j = 0;
     }
+    ta_ = ta;
+    tb_ = tb;
+    j_ = j;
+    parts_ = parts;
     return c;
   }
 

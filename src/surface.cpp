@@ -257,11 +257,27 @@ struct SampledModel final : detail::SurfaceModel {
     auto [i, f] = locate(xq);
     return lerp(prof.z, i, f);
   }
+  // The values of locate_from and lerp, the interval walked forward from the previous sample's for
+  // increasing x (a decrease, or a bad hint, restarts by interval_from), on raw pointers.
   void heights(std::span<const double> xs, std::span<double> z) const override {
     size_t h = hint.load(std::memory_order_relaxed);
+    const double *X = prof.x.data(), *Z = prof.z.data();
+    const size_t n = prof.x.size();
     for (size_t k = 0; k < xs.size(); ++k) {
-      auto [i, f] = locate_from(xs[k], h);
-      z[k] = lerp(prof.z, i, f);
+      const double xq = xs[k];
+      size_t i;
+      double f;
+      if (xq <= X[0]) {
+        i = 0, f = 0.0;
+      } else if (xq >= X[n - 1]) {
+        i = n - 2, f = 1.0;
+      } else {
+        if (h > n - 2 || !(X[h] <= xq)) h = detail::interval_from(prof.x, xq, h);
+        while (X[h + 1] <= xq) ++h;  // ends below n - 1: xq < x_{n-1}
+        i = h;
+        f = (xq - X[i]) / (X[i + 1] - X[i]);
+      }
+      z[k] = Z[i] + f * (Z[i + 1] - Z[i]);
     }
     hint.store(h, std::memory_order_relaxed);
   }
