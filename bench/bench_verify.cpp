@@ -9,6 +9,7 @@
 // planner's MeasureStream does), summary only otherwise. CPU time per verification is the figure
 // (the benchmark's "CPU" column is the calling thread's: use /usr/bin/time or perf for two threads).
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 
 #include <cmath>
 #include <numbers>
@@ -75,10 +76,11 @@ void run(benchmark::State& state, const Motion& m) {
   for (auto _ : state) {
     worst = 0;
     r = simulate(c.p, c.first.verification_surface, m, o);
-    benchmark::DoNotOptimize(r.max_abs_deviation_m);
+    benchmark::ClobberMemory();
   }
   state.counters["steps"] = static_cast<double>(r.samples);
-  state.counters["max_dev_nm"] = r.max_abs_deviation_m * 1e9;
+  state.SetLabel(fmt::format("max |e| {:.3f} nm at {:.6f} m, observer max {:.3f} nm", r.max_abs_deviation_m * 1e9,
+                             r.max_abs_deviation_position_m, worst * 1e9));
   state.counters["ns_per_step"] =
       benchmark::Counter(static_cast<double>(r.samples), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }

@@ -27,19 +27,33 @@ namespace {
 class WindowMaxStream {
  public:
   WindowMaxStream(const std::vector<double>& knots, double w, double tol_only)
-      : x_(knots), w_(w), tol_only_(tol_only), out_(knots.size(), 0.0) {
-    dq_.reserve(1024);
+      : x_(knots), w_(w), tol_only_(tol_only), out_(knots.size(), 0.0), dq_(1024) {
     next_hi_ = x_.empty() ? inf : x_[0] + w_;
   }
   void add(double x, double ae) { add_block(&x, &ae, 1); }
+  // The deque is dq_[head_, tail_), its state in locals through the loop.
   void add_block(const double* xs, const double* aes, std::size_t n) {
+    const double tol_only = tol_only_;
+    double next_hi = next_hi_;
+    Held* d = dq_.data();
+    std::size_t head = head_, tail = tail_;
     for (std::size_t q = 0; q < n; ++q) {
       const double x = xs[q], ae = aes[q];
-      if (next_hi_ < x) finalize_below_x(x);
-      if (!(ae > tol_only_)) continue;
-      while (dq_.size() > head_ && dq_.back().ae <= ae) dq_.pop_back();
-      dq_.push_back({x, ae});
+      if (next_hi < x) {
+        tail_ = tail;
+        finalize_below_x(x);
+        next_hi = next_hi_, d = dq_.data(), head = head_, tail = tail_;
+      }
+      if (!(ae > tol_only)) continue;
+      while (tail > head && d[tail - 1].ae <= ae) --tail;
+      if (tail == dq_.size()) {
+        tail_ = tail;
+        make_room();
+        d = dq_.data(), head = head_, tail = tail_;
+      }
+      d[tail++] = {x, ae};
     }
+    tail_ = tail;
   }
   std::vector<double> finish() {
     while (done_ < x_.size()) finalize_next();
@@ -54,23 +68,30 @@ class WindowMaxStream {
   void finalize_below_x(double x) {
     do finalize_next();
     while (next_hi_ < x);
-    if (head_ > 1024 && head_ * 2 > dq_.size()) {  // compact the consumed front
-      dq_.erase(dq_.begin(), dq_.begin() + static_cast<std::ptrdiff_t>(head_));
-      head_ = 0;
-    }
   }
   void finalize_next() {
     const double lo = x_[done_] - w_;
-    while (head_ < dq_.size() && dq_[head_].x < lo) ++head_;
-    out_[done_] = head_ < dq_.size() ? dq_[head_].ae : 0.0;
+    while (head_ < tail_ && dq_[head_].x < lo) ++head_;
+    out_[done_] = head_ < tail_ ? dq_[head_].ae : 0.0;
     ++done_;
     next_hi_ = done_ < x_.size() ? x_[done_] + w_ : inf;
+  }
+  // A full buffer: the consumed front moved out, or the buffer doubled.
+  void make_room() {
+    if (head_ * 2 >= tail_) {
+      std::copy(dq_.begin() + static_cast<std::ptrdiff_t>(head_), dq_.begin() + static_cast<std::ptrdiff_t>(tail_),
+                dq_.begin());
+      tail_ -= head_;
+      head_ = 0;
+    } else {
+      dq_.resize(2 * dq_.size());
+    }
   }
   const std::vector<double>& x_;
   double w_, tol_only_;
   std::vector<double> out_;
-  std::vector<Held> dq_;
-  std::size_t head_ = 0, done_ = 0;
+  std::vector<Held> dq_;  // the deque: [head_, tail_)
+  std::size_t head_ = 0, tail_ = 0, done_ = 0;
   double next_hi_ = inf;  // x_j + w of the next knot to finalize
 };
 
