@@ -887,13 +887,15 @@ class SteppedInput {
     qh_.steps(dtb, len, {c[0].data(), c[1].data(), c[2].data(), c[3].data(), c[4].data(), c[5].data(), c[6].data(),
                          c[7].data(), c[8].data(), c[9].data()});
     // w_k into c[4], c[5] from the second step on (gamma0 no longer needed once w is formed).
-    const double* ub = g.u.data();
+    const double *__restrict ub = g.u.data(), *__restrict um = g.um.data(), *__restrict g10 = c[6].data(),
+                 *__restrict g11 = c[7].data(), *__restrict g20 = c[8].data(), *__restrict g21 = c[9].data();
+    double *__restrict w0 = c[4].data(), *__restrict w1 = c[5].data();  // gamma0 in, w out
     for (std::size_t i = 1; i < len; ++i) {
-      const double ua = ub[i - 1], du = ub[i] - ua, q = 2 * (ua + ub[i]) - 4 * g.um[i];
-      const double w0 = c[4][i] * ua + c[6][i] * du + c[8][i] * q;
-      const double w1 = c[5][i] * ua + c[7][i] * du + c[9][i] * q;
-      c[4][i] = w0;
-      c[5][i] = w1;
+      const double ua = ub[i - 1], du = ub[i] - ua, q = 2 * (ua + ub[i]) - 4 * um[i];
+      const double a0 = w0[i] * ua + g10[i] * du + g20[i] * q;
+      const double a1 = w1[i] * ua + g11[i] * du + g21[i] * q;
+      w0[i] = a0;
+      w1[i] = a1;
     }
   }
 
