@@ -147,6 +147,25 @@ void BM_chunked(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(u.size()));
 }
 
+// Session 10: the chunked recurrence with its outputs written through the caches (1) or streamed
+// around them by non-temporal stores (2; what filter_foh does from detail::streaming_min_samples on),
+// on 1 or 2 threads: recurrence/stores/T/S. The streamed output is not read for ownership first.
+void BM_stores(benchmark::State& state) {
+  const auto& u = big_input();
+  const DiscreteSystem sys = discretize_foh(probe(), kTimeStep);
+  std::vector<double> y(u.size());
+  const auto threads = static_cast<unsigned>(state.range(0));
+  const auto stores = state.range(1) == 1 ? detail::OutputStores::cached : detail::OutputStores::streaming;
+  for (auto _ : state) {
+    detail::chunked_filter(sys, u, y, detail::ChunkedFoh::default_chunk, threads, stores);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(std::to_string(threads) + (threads == 1 ? " thread, " : " threads, ") +
+                 (state.range(1) == 1 ? "cached stores" : "streaming stores"));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(u.size()));
+}
+
 // The target's ratio in one benchmark: each iteration runs the 1-thread and the 2-thread filter back to
 // back (alternating which goes first, so that neither always meets a warm or a cold cache), and the
 // counters give sum(1-thread time) / sum(2-thread time) and the smallest and largest per-pair ratio.
@@ -210,6 +229,16 @@ BENCHMARK(BM_filter_alloc)->Name("filter_foh_alloc")->Arg(1'000'000)->Arg(10'000
 BENCHMARK(BM_memcpy)->Name("recurrence/memcpy")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_plain_recursion)->Name("recurrence/plain")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_chunked)->Name("recurrence/chunked")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_stores)
+    ->Name("recurrence/stores")
+    ->ArgNames({"threads", "stores"})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Args({2, 1})
+    ->Args({2, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0)
+    ->UseRealTime();
 BENCHMARK(BM_two_over_one)
     ->Name("recurrence/two_threads_over_one")
     ->Arg(0)

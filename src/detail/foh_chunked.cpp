@@ -9,6 +9,10 @@
 
 #include "scanbound/error.hpp"
 
+#if defined(__x86_64__)
+#include <emmintrin.h>  // SSE2: _mm_stream_pd, _mm_sfence
+#endif
+
 namespace scanbound::detail {
 
 namespace {
@@ -150,6 +154,60 @@ void ChunkedFoh::finish(const double* zs, const double* starts, double* y) const
   }
 }
 
+// The same sums as finish(), two outputs at a time, each written by a non-temporal store (movntpd:
+// the line is filled in a write-combining buffer and written to memory whole, without being read
+// into the cache first). movntpd needs a 16-byte aligned address: an output that starts off it has
+// its first sample stored normally; a chunk of odd length leaves its last one for a normal store.
+// The same operands in the same order as finish(), and no FMA (SSE2 has none): the same bits.
+void ChunkedFoh::finish_streaming(const double* zs, const double* starts, double* y) const {
+#if defined(__x86_64__)
+  const double* w0 = pw0_.data();
+  const double* w1 = pw1_.data();
+  for (std::size_t l = 0; l < lanes; ++l) {
+    const double a = starts[2 * l], b = starts[2 * l + 1];
+    double* out = y + l * L_;
+    const double* r = zs + l;
+    std::size_t j = 0;
+    if ((reinterpret_cast<std::uintptr_t>(out) & 15) != 0) {
+      out[0] = r[0] + (w0[0] * a + w1[0] * b);
+      j = 1;
+    }
+    const __m128d av = _mm_set1_pd(a), bv = _mm_set1_pd(b);
+    for (; j + 2 <= L_; j += 2) {
+      const __m128d rr = _mm_set_pd(r[lanes * (j + 1)], r[lanes * j]);
+      const __m128d hom = _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(w0 + j), av), _mm_mul_pd(_mm_loadu_pd(w1 + j), bv));
+      _mm_stream_pd(out + j, _mm_add_pd(rr, hom));
+    }
+    for (; j < L_; ++j) out[j] = r[lanes * j] + (w0[j] * a + w1[j] * b);
+  }
+#else
+  finish(zs, starts, y);
+#endif
+}
+
+void store_fence() {
+#if defined(__x86_64__)
+  _mm_sfence();
+#else
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+#endif
+}
+
+void ChunkedFoh::run_streaming(const double* u, double* y, std::size_t count) {
+  const std::size_t G = group_size();
+  double ends[2 * lanes], starts[2 * lanes];
+  std::size_t i = 0;
+  for (; i + G <= count; i += G) {  // run_group's three steps, the outputs streamed
+    zero_state(u + i, zs_.data(), ends);
+    State s = state();
+    advance(ends, starts, s);
+    set_state(s);
+    finish_streaming(zs_.data(), starts, y + i);
+  }
+  store_fence();
+  run_sequential(u + i, y + i, count - i);
+}
+
 void ChunkedFoh::run_group(const double* u, double* y) {
   double ends[2 * lanes], starts[2 * lanes];
   zero_state(u, zs_.data(), ends);
@@ -180,8 +238,14 @@ void ChunkedFoh::run(const double* u, double* y, std::size_t count) {
   run_sequential(u + i, y + i, count - i);
 }
 
+namespace {
+bool stream_outputs(OutputStores stores, std::size_t n) {
+  return stores == OutputStores::streaming || (stores == OutputStores::automatic && n >= streaming_min_samples);
+}
+}  // namespace
+
 void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y, std::size_t chunk,
-                    unsigned threads) {
+                    unsigned threads, OutputStores stores) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   // Tiles of 16 groups (32768 samples, ~50 us of work): 256 kB of zero-state scratch, in L2 between
   // the two passes over a tile, and ~3000 hand-overs for 1e8 samples. (Under load, 8 groups: 6100
@@ -192,12 +256,15 @@ void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::s
   // threads (~50-100 us each) costs about what they save.
   const std::size_t G = ChunkedFoh::lanes * std::max<std::size_t>(chunk, 1);
   if (threads >= 2 && u.size() / G >= 8 * tile_groups * threads) {
-    chunked_filter_tiled(sys, u, y, chunk, threads, tile_groups);
+    chunked_filter_tiled(sys, u, y, chunk, threads, tile_groups, stores);
     return;
   }
   if (u.empty()) return;
   ChunkedFoh k(sys, u[0], chunk);
-  k.run(u.data(), y.data(), u.size());
+  if (stream_outputs(stores, u.size()))
+    k.run_streaming(u.data(), y.data(), u.size());
+  else
+    k.run(u.data(), y.data(), u.size());
 }
 
 // Single-pass scan with decoupled look-back. The whole groups are cut into tiles of tile_groups
@@ -215,7 +282,7 @@ void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::s
 // and the samples after the last whole group run on this thread from the last tile's end state.
 // Per sample: u read once (step 1), y written once (step 3), the scratch stays in L2.
 void chunked_filter_tiled(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y,
-                          std::size_t chunk, unsigned threads, std::size_t tile_groups) {
+                          std::size_t chunk, unsigned threads, std::size_t tile_groups, OutputStores stores) {
   const std::size_t n = u.size();
   if (n == 0) return;
   if (tile_groups == 0) throw InputError("tile_groups", "0", "must be at least 1 group");
@@ -223,8 +290,12 @@ void chunked_filter_tiled(const DiscreteSystem& sys, std::span<const double> u, 
   const std::size_t G = k.group_size(), tiles = n / G / tile_groups;
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, tiles));
+  const bool stream = stream_outputs(stores, n);
   if (threads < 2) {
-    k.run(u.data(), y.data(), n);
+    if (stream)
+      k.run_streaming(u.data(), y.data(), n);
+    else
+      k.run(u.data(), y.data(), n);
     return;
   }
   constexpr std::size_t per_group = 2 * ChunkedFoh::lanes;  // ends / starts of one group
@@ -250,7 +321,12 @@ void chunked_filter_tiled(const DiscreteSystem& sys, std::span<const double> u, 
     double* const starts = scratches[t].starts.data();
     for (;;) {
       const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
-      if (i >= tiles) return;
+      if (i >= tiles) {
+        // The streamed outputs before the join (whose release orders only normal stores). A tile's
+        // hand-over needs no fence: the successor reads the published state, not these outputs.
+        if (stream) store_fence();
+        return;
+      }
       const std::size_t first = i * tile_groups * G;  // the tile's first sample
       for (std::size_t q = 0; q < tile_groups; ++q)
         k.zero_state(u.data() + first + q * G, scratch + q * G, ends + q * per_group);
@@ -263,8 +339,12 @@ void chunked_filter_tiled(const DiscreteSystem& sys, std::span<const double> u, 
       published[i].end = s;
       published[i].ready.store(1, std::memory_order_release);
       published[i].ready.notify_all();
-      for (std::size_t q = 0; q < tile_groups; ++q)
-        k.finish(scratch + q * G, starts + q * per_group, y.data() + first + q * G);
+      for (std::size_t q = 0; q < tile_groups; ++q) {
+        if (stream)
+          k.finish_streaming(scratch + q * G, starts + q * per_group, y.data() + first + q * G);
+        else
+          k.finish(scratch + q * G, starts + q * per_group, y.data() + first + q * G);
+      }
     }
   };
   {

@@ -67,6 +67,14 @@ class ChunkedFoh {
   void zero_state(const double* u, double* zs, double* ends) const;
   void advance(const double* ends, double* starts, State& s) const;
   void finish(const double* zs, const double* starts, double* y) const;
+  // finish() with non-temporal stores (x86-64: SSE2 movntpd, which every x86-64 CPU has; elsewhere
+  // finish itself): the same values to the bit, written around the caches, so that an output larger
+  // than the caches is not read for ownership first (2 memory streams per sample instead of 3). The
+  // stores are weakly ordered: the writing thread calls store_fence() before any other thread (or a
+  // later normal load) relies on them.
+  void finish_streaming(const double* zs, const double* starts, double* y) const;
+  // run() with finish_streaming for the whole groups, then store_fence().
+  void run_streaming(const double* u, double* y, std::size_t count);
 
  private:
   double p00_, p01_, p10_, p11_;  // phi
@@ -78,15 +86,26 @@ class ChunkedFoh {
   double s0_, s1_;                 // x' at the next sample
 };
 
+// Orders this thread's earlier non-temporal stores before its later stores (x86: sfence).
+void store_fence();
+
+// How chunked_filter writes its outputs: `automatic` streams them (ChunkedFoh::finish_streaming)
+// when the output is larger than the caches (at least `streaming_min_samples`), and writes them
+// through the caches otherwise (a caller reads a short output right away, from cache).
+enum class OutputStores { automatic, cached, streaming };
+inline constexpr std::size_t streaming_min_samples = std::size_t{1} << 22;  // 32 MiB of output
+
 // z_m of the whole input from equilibrium (filter_foh), with `threads` threads (0 = hardware) on
 // inputs long enough to pay for them; the result does not depend on the thread count.
 void chunked_filter(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y,
-                    std::size_t chunk = ChunkedFoh::default_chunk, unsigned threads = 1);
+                    std::size_t chunk = ChunkedFoh::default_chunk, unsigned threads = 1,
+                    OutputStores stores = OutputStores::automatic);
 
 // The threaded path of chunked_filter whatever the length (for the tests): tiles of `tile_groups`
 // groups, handed out in order from a shared counter, chained by decoupled look-back
 // (foh_chunked.cpp); threads < 2 runs ChunkedFoh::run. The same result to the bit as one thread.
 void chunked_filter_tiled(const DiscreteSystem& sys, std::span<const double> u, std::span<double> y,
-                          std::size_t chunk, unsigned threads, std::size_t tile_groups);
+                          std::size_t chunk, unsigned threads, std::size_t tile_groups,
+                          OutputStores stores = OutputStores::automatic);
 
 }  // namespace scanbound::detail
