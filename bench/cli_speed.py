@@ -8,7 +8,7 @@ usage: cli_speed.py BUILD_DIR [--quick] [--plans-only]
 Target 4, sweeps on both cores: each sweep command (curve with transients, spectrum sweep,
 acceleration curve, plan with its baselines) is run with --threads 1 and --threads 2; the speed-up is
 the ratio of their real times (target >= 1.8 on 2 cores), and the JSON outputs must be identical byte
-for byte. Beside it, the machine's ceiling: two --threads 1 copies run at once ("2 copies"), and
+for byte. Every child's stdout is a file in a temporary folder (not a pipe to this script: see OUT_DIR). Beside it, the machine's ceiling: two --threads 1 copies run at once ("2 copies"), and
 2 x (1-thread time) / (their time) ("machine"), the speed-up of work that shares nothing. CPU time (user + system) is printed next to the real time: on a machine shared with other
 work, real time on 2 threads shows the load, CPU time the work.
 
@@ -21,6 +21,7 @@ failed (machines are noisy).
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -29,42 +30,49 @@ import time
 import numpy as np
 
 
-def run_measured(cmd):
-    """Real time, CPU time and peak RSS of one child, by fork/exec and wait4."""
-    r_out, w_out = os.pipe()
+# Where the children's stdout goes: a file in a temporary folder, read back after the child has
+# exited. (Session 10: through a pipe, this script's os.read loop was the consumer, and at 35 MB (the
+# accel sweep's JSON) it drained the pipe slower than the program wrote it: the program's exit waited
+# for Python, a serial part of the measurement that was not the program's, and "2 copies", whose stdout
+# was /dev/null, did not pay it. Now every run, the pair's too, writes its own file.)
+OUT_DIR = tempfile.mkdtemp(prefix="scanbound-cli-speed-")
+
+
+def run_measured(cmd, out_path=None):
+    """Real time, CPU time and peak RSS of one child, by fork/exec and wait4; stdout to a file."""
+    out_path = out_path or os.path.join(OUT_DIR, "stdout")
+    fd = os.open(out_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
     t0 = time.perf_counter()
     pid = os.fork()
     if pid == 0:
-        os.dup2(w_out, 1)
+        os.dup2(fd, 1)
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, 2)
-        os.close(r_out)
         os.execv(cmd[0], cmd)
-    os.close(w_out)
-    chunks = []
-    while True:
-        b = os.read(r_out, 1 << 16)
-        if not b:
-            break
-        chunks.append(b)
-    os.close(r_out)
     _, status, ru = os.wait4(pid, 0)
     real = time.perf_counter() - t0
+    os.close(fd)
+    with open(out_path, "rb") as f:
+        out = f.read()
     return {
         "real": real,
         "cpu": ru.ru_utime + ru.ru_stime,
         "rss": ru.ru_maxrss * 1024,
-        "out": b"".join(chunks),
+        "out": out,
         "code": os.waitstatus_to_exitcode(status),
     }
 
 
 def run_pair(cmd):
     """Two copies of cmd at once: the real time of the pair, from the start of both to the end of both."""
+    files = [open(os.path.join(OUT_DIR, f"pair{k}"), "wb") for k in range(2)]
     t0 = time.perf_counter()
-    procs = [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(2)]
+    procs = [subprocess.Popen(cmd, stdout=f, stderr=subprocess.DEVNULL) for f in files]
     codes = [p.wait() for p in procs]
-    return time.perf_counter() - t0, codes
+    real = time.perf_counter() - t0
+    for f in files:
+        f.close()
+    return real, codes
 
 
 def best_of(cmd, repeat):
@@ -151,6 +159,7 @@ def main():
     ok = True if "--plans-only" in sys.argv else sweeps(exe, quick)
     ok = plans(exe, quick) and ok
     print(f"load average after: {' '.join(open('/proc/loadavg').read().split()[:3])}")
+    shutil.rmtree(OUT_DIR, ignore_errors=True)
     sys.exit(0 if ok else 1)
 
 

@@ -102,12 +102,14 @@ void print_json_with_array(nlohmann::json j, const std::string& key, std::size_t
         require_finite_json(e, key + "[" + std::to_string(i) + "]");
         const std::string d = e.dump(2);
         std::string& t = text[i];
-        t.reserve(d.size() + d.size() / 8);
+        t.reserve(d.size() + 4 * (static_cast<std::size_t>(std::count(d.begin(), d.end(), '\n')) + 1));
         t += "    ";
-        for (char c : d) {
-          t += c;
-          if (c == '\n') t += "    ";
+        std::size_t from = 0;  // a line at a time (memchr), not a character at a time
+        for (std::size_t at; (at = d.find('\n', from)) != std::string::npos; from = at + 1) {
+          t.append(d, from, at + 1 - from);
+          t += "    ";
         }
+        t.append(d, from);
       } catch (...) {
         failed[i] = std::current_exception();
       }

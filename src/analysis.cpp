@@ -228,18 +228,54 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
   for (std::size_t iv = 0; iv < plan.size(); ++iv) steps[iv] = static_cast<double>(plan[iv].skip + plan[iv].window);
   double steps_done = 0;  // under progress_mutex
   std::mutex progress_mutex;
+  // Each point keeps only what it analyses, z_m and e from sample `skip` on, in buffers reused from
+  // point to point (a pool: a thread takes a pair, fills it and gives it back): no kept series of
+  // seven columns, allocated, zeroed and freed per point (session 10: 8 bytes x 7 columns x (skip +
+  // window) per point, which made malloc, memset and the copies ~15 % of the sweep, and its memory
+  // traffic what the two threads shared). The blocks carry the same z_m and e as a kept series
+  // (simulate.hpp, SimulationBlock), so the spectra and the point are the same to the bit.
+  struct Analysed {
+    std::vector<double> zm, e;
+  };
+  std::vector<Analysed> pool;  // under pool_mutex
+  std::mutex pool_mutex;
   detail::parallel_for_costliest_first(steps, in.threads, [&](std::size_t iv) {
     const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
     const auto [dt, skip, steps_per_window, per_period] = plan[iv];
+    Analysed kept;
+    {
+      std::lock_guard lock(pool_mutex);
+      if (!pool.empty()) {
+        kept = std::move(pool.back());
+        pool.pop_back();
+      }
+    }
+    kept.zm.clear();
+    kept.e.clear();
+    kept.zm.reserve(steps_per_window + 1);
+    kept.e.reserve(steps_per_window + 1);
+    double last_zm = 0, last_e = 0;
     SimulationOptions so;
     so.time_step_s = dt;
     so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
+    so.keep_series = false;
+    so.on_block = [&](const SimulationBlock& b) {  // the samples from index `skip` on
+      const std::size_t n = b.z_m.size();
+      if (n == 0) return;
+      last_zm = b.z_m[n - 1];
+      last_e = b.e[n - 1];
+      if (b.first + n <= skip) return;
+      const std::size_t from = skip > b.first ? skip - b.first : 0;
+      kept.zm.insert(kept.zm.end(), b.z_m.begin() + static_cast<std::ptrdiff_t>(from), b.z_m.end());
+      kept.e.insert(kept.e.end(), b.e.begin() + static_cast<std::ptrdiff_t>(from), b.e.end());
+    };
     // (simulate runs on one thread: the velocities are the parallel unit.)
     const SimulationResult sim = simulate(p, surf, uniform_motion(v), so);
-    const auto& S = sim.series;
-    const std::size_t n0 = std::min(skip, S.z_m.size() - 1);
-    std::span<const double> zm(S.z_m.data() + n0, S.z_m.size() - n0);
-    std::span<const double> e(S.e.data() + n0, S.e.size() - n0);
+    if (kept.zm.empty()) {  // fewer samples than skipped: the last one, as S[min(skip, size - 1)] was
+      kept.zm.push_back(last_zm);
+      kept.e.push_back(last_e);
+    }
+    std::span<const double> zm(kept.zm), e(kept.e);
     SpectrumOptions o;
     o.window = in.window;
     const auto sz = amplitude_spectrum(zm, sim.time_step_s, o);
@@ -257,6 +293,10 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
     pt.steps_per_period = static_cast<std::size_t>(per_period);
     pt.time_step_s = sim.time_step_s;
     r.points[iv] = pt;
+    {
+      std::lock_guard lock(pool_mutex);
+      pool.push_back(std::move(kept));
+    }
     if (in.progress) {  // under the lock: the fractions reported rise
       std::lock_guard lock(progress_mutex);
       steps_done += static_cast<double>(skip + steps_per_window);
