@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <exception>
 #include <functional>
@@ -57,16 +58,35 @@ CommandRegistration::CommandRegistration(int order, CommandSetup setup) {
 }
 
 namespace {
+// True when every number in j is finite: the walk without the key paths, which are built (a string
+// per value) only when a value fails. (spectrum --sweep's 2000 points: the paths were most of the
+// JSON's ~40 ms on the main thread, and finish_command checks the document before print_json does.)
+bool json_all_finite(const nlohmann::json& j) {
+  if (j.is_number_float()) return std::isfinite(j.get_ref<const double&>());
+  if (j.is_object() || j.is_array())
+    for (const auto& value : j)
+      if (!json_all_finite(value)) return false;
+  return true;
+}
+
+void report_non_finite_json(const nlohmann::json& j, const std::string& path);
+
 // The JSON's numbers, checked before anything is printed (scanbound/finite.hpp): a value that may be
 // absent is written as null by json_number, so a NaN or an infinity still in the document is a result
 // that overflowed. Its key path names it ("points[3].form_deviation_m").
 void require_finite_json(const nlohmann::json& j, const std::string& path) {
+  if (!json_all_finite(j)) [[unlikely]]
+    report_non_finite_json(j, path);
+}
+
+// The first non-finite number in key order, named by its path.
+void report_non_finite_json(const nlohmann::json& j, const std::string& path) {
   if (j.is_number_float()) {
     require_finite_result(j.get<double>(), path.empty() ? "result" : path, [] { return std::string("these inputs"); });
   } else if (j.is_object()) {
-    for (const auto& [key, value] : j.items()) require_finite_json(value, path.empty() ? key : path + "." + key);
+    for (const auto& [key, value] : j.items()) report_non_finite_json(value, path.empty() ? key : path + "." + key);
   } else if (j.is_array()) {
-    for (std::size_t i = 0; i < j.size(); ++i) require_finite_json(j[i], path + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < j.size(); ++i) report_non_finite_json(j[i], path + "[" + std::to_string(i) + "]");
   }
 }
 }  // namespace
