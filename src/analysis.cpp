@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -239,7 +240,20 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
   };
   std::vector<Analysed> pool;  // under pool_mutex
   std::mutex pool_mutex;
-  detail::parallel_for_costliest_first(steps, in.threads, [&](std::size_t iv) {
+  // The transform lengths (the windows: zero_padding 1) in the order the points start. On two or more
+  // threads each point first plans the next length not yet planned if FFTW's planner is free
+  // (detail::plan_rfft_ahead: a try-lock, never a wait): FFTW_ESTIMATE planning is ~3 ms a length
+  // under one mutex (37 lengths, ~110 ms of CPU, for cli_speed.py's 2000 velocities: 18 % of the
+  // sweep), and made on demand it had a thread wait while the other planned. The same plans, the same
+  // bits (fft.hpp).
+  const std::vector<std::size_t> order = detail::costliest_first(steps);
+  std::vector<std::size_t> lengths;
+  for (std::size_t iv : order)
+    if (std::find(lengths.begin(), lengths.end(), plan[iv].window) == lengths.end()) lengths.push_back(plan[iv].window);
+  std::atomic<bool> all_planned{detail::thread_count(in.threads, plan.size()) < 2};
+  detail::parallel_for_in_order(order, in.threads, [&](std::size_t iv) {
+    if (!all_planned.load(std::memory_order_relaxed) && !detail::plan_rfft_ahead(lengths))
+      all_planned.store(true, std::memory_order_relaxed);
     const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
     const auto [dt, skip, steps_per_window, per_period] = plan[iv];
     Analysed kept;

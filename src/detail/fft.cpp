@@ -77,15 +77,10 @@ bool aligned(const void* a, const void* b) {
 
 constexpr std::size_t kMaxCachedPlans = 64;
 
-// Returns a shared handle: a plan evicted by another thread stays alive while this one executes it.
-PlanPtr get_plan(int kind, std::size_t n, const void* in, void* out) {
-  const bool in_place = in == out;
-  const bool al = aligned(in, out);
-  PlanKey key{kind, n, in_place, al};
+// Plans the transform of `key` (kind, n, in_place, aligned) and caches it; the planner mutex held.
+PlanPtr make_plan_locked(const PlanKey& key) {
   auto& c = cache();
-  std::lock_guard<std::recursive_mutex> lock(planner_mutex());
-  auto it = c.plans.find(key);
-  if (it != c.plans.end()) return it->second;
+  const auto [kind, n, in_place, al] = key;
   if (c.plans.size() >= kMaxCachedPlans) c.plans.clear();
   // Plan on scratch arrays of the same shape: FFTW_ESTIMATE never measures, so planning is cheap
   // and deterministic; the plan is then executed on the caller's arrays.
@@ -112,7 +107,31 @@ PlanPtr get_plan(int kind, std::size_t n, const void* in, void* out) {
   return holder;
 }
 
+// Returns a shared handle: a plan evicted by another thread stays alive while this one executes it.
+PlanPtr get_plan(int kind, std::size_t n, const void* in, void* out) {
+  const PlanKey key{kind, n, in == out, aligned(in, out)};
+  auto& c = cache();
+  std::lock_guard<std::recursive_mutex> lock(planner_mutex());
+  auto it = c.plans.find(key);
+  if (it != c.plans.end()) return it->second;
+  return make_plan_locked(key);
+}
+
 }  // namespace
+
+bool plan_rfft_ahead(std::span<const std::size_t> lengths) {
+  std::unique_lock<std::recursive_mutex> lock(planner_mutex(), std::try_to_lock);
+  if (!lock.owns_lock()) return true;  // another thread is planning: come back later
+  auto& c = cache();
+  for (std::size_t k = 0; k < lengths.size() && k < kMaxCachedPlans / 2; ++k) {
+    if (lengths[k] == 0) continue;
+    const PlanKey key{0, lengths[k], false, true};
+    if (c.plans.count(key) != 0) continue;
+    make_plan_locked(key);
+    return true;
+  }
+  return false;
+}
 
 void rfft(std::size_t n, const double* in, std::complex<double>* out) {
   if (n == 0) return;

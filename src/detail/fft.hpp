@@ -10,6 +10,7 @@
 #include <complex>
 #include <cstddef>
 #include <memory>
+#include <span>
 
 namespace scanbound::detail {
 
@@ -43,6 +44,17 @@ using ComplexBuffer = FftBuffer<std::complex<double>>;
 void rfft(std::size_t n, const double* in, std::complex<double>* out);
 // Complex transform of length n, in place allowed (in == out). sign: -1 forward, +1 backward.
 void cfft(std::size_t n, std::complex<double>* in, std::complex<double>* out, int sign);
+
+// Planning ahead, for a sweep whose transform lengths are known before its threads start: makes the
+// plan of the first of `lengths` not yet planned (r2c, out of place, FFTW-aligned arrays: what rfft
+// gets from FftBuffers), only if no other thread holds the planner (try-lock: it never waits), and
+// at most the first 32 lengths (half the plan cache, so that planning ahead never evicts). Returns false
+// once every length is planned (nothing left to do), true otherwise. Planning FFTW_ESTIMATE plans is
+// deterministic, so a plan made ahead is the plan rfft would have made when it first needed it: the
+// transforms are the same to the bit. The point: FFTW's planner is serialized (one mutex) and costs
+// ~3 ms a length; made on demand, a thread needing a plan waits while the other one plans; made
+// ahead by whichever thread finds the planner free, the planning runs beside the other thread's work.
+bool plan_rfft_ahead(std::span<const std::size_t> lengths);
 
 // The least n' >= n whose prime factors are 2, 3 and 5 only (a "5-smooth" length): FFTW plans such a
 // length with its fastest codelets and few candidates, where a length with a large prime factor takes
