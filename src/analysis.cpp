@@ -252,8 +252,13 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
     if (std::find(lengths.begin(), lengths.end(), plan[iv].window) == lengths.end()) lengths.push_back(plan[iv].window);
   std::atomic<bool> all_planned{detail::thread_count(in.threads, plan.size()) < 2};
   detail::parallel_for_in_order(order, in.threads, [&](std::size_t iv) {
-    if (!all_planned.load(std::memory_order_relaxed) && !detail::plan_rfft_ahead(lengths))
-      all_planned.store(true, std::memory_order_relaxed);
+    if (!all_planned.load(std::memory_order_relaxed)) {
+      try {
+        if (!detail::plan_rfft_ahead(lengths)) all_planned.store(true, std::memory_order_relaxed);
+      } catch (...) {  // (no plan: the point that needs it fails on demand, as without planning ahead)
+        all_planned.store(true, std::memory_order_relaxed);
+      }
+    }
     const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
     const auto [dt, skip, steps_per_window, per_period] = plan[iv];
     Analysed kept;
