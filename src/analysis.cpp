@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -228,18 +229,72 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
   for (std::size_t iv = 0; iv < plan.size(); ++iv) steps[iv] = static_cast<double>(plan[iv].skip + plan[iv].window);
   double steps_done = 0;  // under progress_mutex
   std::mutex progress_mutex;
-  detail::parallel_for_costliest_first(steps, in.threads, [&](std::size_t iv) {
+  // Each point keeps only what it analyses, z_m and e from sample `skip` on, in buffers reused from
+  // point to point (a pool: a thread takes a pair, fills it and gives it back): no kept series of
+  // seven columns, allocated, zeroed and freed per point (session 10: 8 bytes x 7 columns x (skip +
+  // window) per point, which made malloc, memset and the copies ~15 % of the sweep, and its memory
+  // traffic what the two threads shared). The blocks carry the same z_m and e as a kept series
+  // (simulate.hpp, SimulationBlock), so the spectra and the point are the same to the bit.
+  struct Analysed {
+    std::vector<double> zm, e;
+  };
+  std::vector<Analysed> pool;  // under pool_mutex
+  std::mutex pool_mutex;
+  // The transform lengths (the windows: zero_padding 1) in the order the points start. On two or more
+  // threads each point first plans the next length not yet planned if FFTW's planner is free
+  // (detail::plan_rfft_ahead: a try-lock, never a wait): FFTW_ESTIMATE planning is ~3 ms a length
+  // under one mutex (37 lengths, ~110 ms of CPU, for cli_speed.py's 2000 velocities: 18 % of the
+  // sweep), and made on demand it had a thread wait while the other planned. The same plans, the same
+  // bits (fft.hpp).
+  const std::vector<std::size_t> order = detail::costliest_first(steps);
+  std::vector<std::size_t> lengths;
+  for (std::size_t iv : order)
+    if (std::find(lengths.begin(), lengths.end(), plan[iv].window) == lengths.end()) lengths.push_back(plan[iv].window);
+  std::atomic<bool> all_planned{detail::thread_count(in.threads, plan.size()) < 2};
+  detail::parallel_for_in_order(order, in.threads, [&](std::size_t iv) {
+    if (!all_planned.load(std::memory_order_relaxed)) {
+      try {
+        if (!detail::plan_rfft_ahead(lengths)) all_planned.store(true, std::memory_order_relaxed);
+      } catch (...) {  // (no plan: the point that needs it fails on demand, as without planning ahead)
+        all_planned.store(true, std::memory_order_relaxed);
+      }
+    }
     const double v = in.velocities_m_s[iv], f = v / in.spacing_m;
     const auto [dt, skip, steps_per_window, per_period] = plan[iv];
+    Analysed kept;
+    {
+      std::lock_guard lock(pool_mutex);
+      if (!pool.empty()) {
+        kept = std::move(pool.back());
+        pool.pop_back();
+      }
+    }
+    kept.zm.clear();
+    kept.e.clear();
+    kept.zm.reserve(steps_per_window + 1);
+    kept.e.reserve(steps_per_window + 1);
+    double last_zm = 0, last_e = 0;
     SimulationOptions so;
     so.time_step_s = dt;
     so.duration_s = dt * static_cast<double>(skip + steps_per_window - 1);
+    so.keep_series = false;
+    so.on_block = [&](const SimulationBlock& b) {  // the samples from index `skip` on
+      const std::size_t n = b.z_m.size();
+      if (n == 0) return;
+      last_zm = b.z_m[n - 1];
+      last_e = b.e[n - 1];
+      if (b.first + n <= skip) return;
+      const std::size_t from = skip > b.first ? skip - b.first : 0;
+      kept.zm.insert(kept.zm.end(), b.z_m.begin() + static_cast<std::ptrdiff_t>(from), b.z_m.end());
+      kept.e.insert(kept.e.end(), b.e.begin() + static_cast<std::ptrdiff_t>(from), b.e.end());
+    };
     // (simulate runs on one thread: the velocities are the parallel unit.)
     const SimulationResult sim = simulate(p, surf, uniform_motion(v), so);
-    const auto& S = sim.series;
-    const std::size_t n0 = std::min(skip, S.z_m.size() - 1);
-    std::span<const double> zm(S.z_m.data() + n0, S.z_m.size() - n0);
-    std::span<const double> e(S.e.data() + n0, S.e.size() - n0);
+    if (kept.zm.empty()) {  // fewer samples than skipped: the last one, as S[min(skip, size - 1)] was
+      kept.zm.push_back(last_zm);
+      kept.e.push_back(last_e);
+    }
+    std::span<const double> zm(kept.zm), e(kept.e);
     SpectrumOptions o;
     o.window = in.window;
     const auto sz = amplitude_spectrum(zm, sim.time_step_s, o);
@@ -257,6 +312,10 @@ SweepResult spectrum_sweep(const Probe& p, const SweepInput& in) {
     pt.steps_per_period = static_cast<std::size_t>(per_period);
     pt.time_step_s = sim.time_step_s;
     r.points[iv] = pt;
+    {
+      std::lock_guard lock(pool_mutex);
+      pool.push_back(std::move(kept));
+    }
     if (in.progress) {  // under the lock: the fractions reported rise
       std::lock_guard lock(progress_mutex);
       steps_done += static_cast<double>(skip + steps_per_window);
