@@ -215,8 +215,9 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
 
 SampledProfile gaussian_filter(const SampledProfile& p, const GaussianFilterOptions& opt) {
   SampledProfile r;
-  detail::resize_with_huge_pages(r.x, p.x.size());
-  std::copy(p.x.begin(), p.x.end(), r.x.begin());
+  r.x.reserve(p.x.size());  // a copy of x, not zeroed first
+  detail::advise_huge_pages(r.x.data(), p.x.size() * sizeof(double));
+  r.x.assign(p.x.begin(), p.x.end());
   r.z = gaussian_filter(p.x, p.z, opt);
   return r;
 }

@@ -5,16 +5,24 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <unistd.h>
 
+#if defined(__linux__)
+#include <fcntl.h>
+#include <sys/mman.h>
+#endif
+
 #include "scanbound/error.hpp"
 
+#include "detail/huge_pages.hpp"
 #include "detail/temp_files.hpp"
 
 namespace scanbound {
@@ -97,24 +105,106 @@ std::string CsvTable::comment_value(const std::string& key) const {
   return {};
 }
 
+namespace {
+bool csv_blank(char ch) { return ch == ' ' || ch == '\t'; }
+
+// A plain decimal "[-]digits[.digits]" of at most 15 significant digits and no exponent, as
+// profiles are written ("0.001000", "-0.42245"), without std::from_chars' general machinery: the
+// digits as an integer D < 10^15 < 2^53 and the count k <= 22 of digits after the point, both exact
+// in double, and v = D / 10^k is one correctly rounded IEEE division, so v is the double nearest to
+// the decimal, as std::from_chars gives it (Clinger's fast path; tests/unit/test_csv_fast.cpp checks
+// it against std::from_chars). Returns the end of the number, or null for anything else (more
+// digits, an exponent, no digit before or after the point, "inf", "nan": std::from_chars reads those).
+const char* plain_decimal(const char* p, const char* end, double& out) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const bool negative = p < end && *p == '-';
+  if (negative) ++p;
+  std::uint64_t digits = 0;
+  int significant = 0, after_point = 0;
+  bool any = false;
+  auto take = [&](char ch) {
+    any = true;
+    if (digits != 0 || ch != '0') ++significant;
+    digits = digits * 10 + static_cast<unsigned>(ch - '0');
+  };
+  while (p < end && *p >= '0' && *p <= '9' && significant <= 15) take(*p++);
+  if (!any) return nullptr;  // ".5": std::from_chars
+  if (p < end && *p == '.') {
+    ++p;
+    any = false;
+    while (p < end && *p >= '0' && *p <= '9' && significant <= 15 && after_point <= 22) {
+      take(*p++);
+      ++after_point;
+    }
+    if (!any) return nullptr;  // "5.": std::from_chars
+  }
+  if (significant > 15 || after_point > 22) return nullptr;
+  if (p < end && ((*p >= '0' && *p <= '9') || *p == '.' || *p == 'e' || *p == 'E')) return nullptr;
+  const double v = static_cast<double>(digits) / kPow10[after_point];
+  out = negative ? -v : v;
+  return p;
+}
+
+// A data row as scanbound and most tools write it: numbers separated by commas, blanks (space, tab)
+// around them, ended by a line break or the end of the text. Parsed straight from the text: each
+// cell by std::from_chars from where the previous one ended (a number cannot run into a comma,
+// blank or line break, so it reads exactly what the general path reads from the trimmed cell; a
+// plain decimal by plain_decimal, which gives the same double), the values into `row`. Returns the end of the row's text, or null for anything else (a comment, a
+// blank line, a cell that is not a finite number, a ragged row, other white space): the general
+// path then reads the line and words the error.
+const char* fast_csv_row(const char* p, const char* end, std::span<double> row) {
+  for (std::size_t i = 0; i < row.size(); ++i) {
+    while (p < end && csv_blank(*p)) ++p;
+    if (p < end && *p == '+') ++p;
+    double v = 0;
+    if (const char* q = plain_decimal(p, end, v)) {
+      p = q;
+    } else {
+      const auto [r, ec] = std::from_chars(p, end, v);
+      if (ec != std::errc() || r == p || !std::isfinite(v)) return nullptr;
+      p = r;
+    }
+    while (p < end && csv_blank(*p)) ++p;
+    if (i + 1 < row.size()) {
+      if (p == end || *p != ',') return nullptr;
+      ++p;
+    } else if (p < end && *p != '\n' && *p != '\r') {
+      return nullptr;
+    }
+    row[i] = v;
+  }
+  return p;
+}
+
 // One pass over the text with string views: no copy of the text, no string per line or per cell
-// (a 1e7-row profile is 2e7 cells); numbers by std::from_chars. The column vectors are reserved for
-// the number of line breaks (an upper bound of the rows).
-CsvTable parse_csv(const std::string& text, const std::string& origin) {
+// (a 1e7-row profile is 2e7 cells); numbers by std::from_chars, a plain data row (fast_csv_row)
+// without looking at it twice. The column vectors are reserved for the number of line breaks (an
+// upper bound of the rows), with huge pages for long ones.
+CsvTable parse_csv_text(std::string_view text, const std::string& origin) {
   CsvTable table;
   bool have_header = false;
   const std::size_t line_breaks = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
   const char* pos = text.data();
   const char* const end = text.data() + text.size();
   size_t lineno = 0;
+  std::vector<double> row;  // the values of one data row (fast_csv_row)
   while (pos < end) {
+    ++lineno;
+    if (have_header && !row.empty()) {  // a plain data row, read in place (else the general path below)
+      if (const char* eol = fast_csv_row(pos, end, row)) {
+        for (std::size_t i = 0; i < row.size(); ++i) table.columns[i].values.push_back(row[i]);
+        pos = eol;
+        if (pos < end && *pos++ == '\r' && pos < end && *pos == '\n') ++pos;  // past LF, CR or CRLF
+        continue;
+      }
+    }
     // Line endings: LF, CRLF, and the CR alone of old Mac files (a CR not followed by LF ends a line).
     const char* eol = pos;
     while (eol < end && *eol != '\n' && *eol != '\r') ++eol;
     std::string_view line(pos, static_cast<std::size_t>(eol - pos));
     pos = eol;
     if (pos < end && *pos++ == '\r' && pos < end && *pos == '\n') ++pos;  // past LF, CR or CRLF
-    ++lineno;
     if (lineno == 1 && line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);  // UTF-8 byte-order mark
     const std::string_view t = trim_view(line);
     if (t.empty()) continue;
@@ -149,8 +239,10 @@ CsvTable parse_csv(const std::string& text, const std::string& origin) {
                                          name, prev.header, c));
         table.columns.push_back({name, unit, {}, c});
         table.columns.back().values.reserve(line_breaks);
+        detail::advise_huge_pages(table.columns.back().values.data(), line_breaks * sizeof(double));
       }
       have_header = true;
+      row.assign(table.columns.size(), 0.0);
       continue;
     }
     const std::size_t cells = static_cast<std::size_t>(std::count(t.begin(), t.end(), ',')) + 1;
@@ -183,6 +275,10 @@ CsvTable parse_csv(const std::string& text, const std::string& origin) {
     throw InputError(origin, "", "is empty: expected a header with units (e.g. x_mm,z_um) and rows");
   return table;
 }
+
+}  // namespace
+
+CsvTable parse_csv(const std::string& text, const std::string& origin) { return parse_csv_text(text, origin); }
 
 namespace {
 // The checks before a file is read: it exists, is a regular file, its size (returned) is known.
@@ -237,32 +333,86 @@ CsvTable read_csv_header(const std::string& path) {
   return parse_csv(text, path);
 }
 
-std::string read_text_file(const std::string& path, const std::string& parameter, double max_bytes) {
+namespace {
+// The size rule of read_text_file, before anything is read.
+std::uintmax_t checked_input_size(const std::string& path, const std::string& parameter, double max_bytes) {
   const auto size = readable_file_size(path, parameter);
   if (static_cast<double>(size) > max_bytes)
     throw InputError(parameter, path,
                      fmt::format("is {}, larger than the {} an input file may have: give a shorter file "
                                  "(every row is held in memory)",
                                  format_bytes(static_cast<double>(size)), format_bytes(max_bytes)));
+  return size;
+}
+
+// A regular file's bytes mapped read-only (the page cache itself: no copy, no zeroed buffer; the
+// pages mapped at once, MAP_POPULATE, not faulted in one by one). Empty when the file is empty or
+// cannot be mapped: then it is read as text.
+struct MappedFile {
+  const char* data = nullptr;
+  std::size_t size = 0;
+  MappedFile(const std::string& path, std::size_t bytes) {
+#if defined(__linux__)
+    if (bytes == 0) return;
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    void* p = ::mmap(nullptr, bytes, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    ::close(fd);
+    if (p == MAP_FAILED) return;
+    data = static_cast<const char*>(p);
+    size = bytes;
+#else
+    (void)path, (void)bytes;
+#endif
+  }
+  ~MappedFile() {
+#if defined(__linux__)
+    if (data) ::munmap(const_cast<char*>(data), size);
+#endif
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+};
+}  // namespace
+
+// Read in blocks into a reserved string: no zeroed buffer of the file's size (std::string(size, 0)
+// wrote every byte once before the read wrote it again).
+std::string read_text_file(const std::string& path, const std::string& parameter, double max_bytes) {
+  const auto size = checked_input_size(path, parameter, max_bytes);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(parameter, path, "cannot be read");
-  std::string text(size, '\0');
-  f.read(text.data(), static_cast<std::streamsize>(size));
-  text.resize(static_cast<std::size_t>(f.gcount()));
+  std::string text;
+  text.reserve(static_cast<std::size_t>(size));
+  detail::advise_huge_pages(text.data(), static_cast<std::size_t>(size));
+  char block[1 << 16];
+  while (static_cast<std::uintmax_t>(text.size()) < size && f) {
+    const auto want = std::min<std::uintmax_t>(sizeof block, size - text.size());
+    f.read(block, static_cast<std::streamsize>(want));
+    if (f.gcount() <= 0) break;
+    text.append(block, static_cast<std::size_t>(f.gcount()));
+  }
   return text;
 }
 
+// The file mapped and parsed in place (the same rules and messages as read_text_file + parse_csv).
 CsvTable read_csv(const std::string& path) {
-  const std::string text = read_text_file(path, "file");
-  if (text.find('\0') != std::string::npos)
+  const auto size = checked_input_size(path, "file", max_input_file_bytes);
+  const MappedFile m(path, static_cast<std::size_t>(size));
+  std::string read;  // the text, where the file could not be mapped
+  if (!m.data) read = read_text_file(path, "file");
+  const std::string_view text = m.data ? std::string_view(m.data, m.size) : std::string_view(read);
+  if (text.find('\0') != std::string_view::npos)
     throw InputError("file", path, "is not a text CSV file (it holds NUL bytes)");
-  return parse_csv(text, path);
+  return parse_csv_text(text, path);
 }
 
 std::vector<double> to_si(const CsvColumn& c, Quantity q, const std::string& origin) {
   double f = unit_factor(c.unit, q, origin + " column '" + c.name + "' unit");
-  std::vector<double> out(c.values.size());
-  for (size_t i = 0; i < out.size(); ++i) out[i] = c.values[i] * f;
+  // Reserved (huge pages for a long column) and appended: no zeroed vector written twice.
+  std::vector<double> out;
+  out.reserve(c.values.size());
+  detail::advise_huge_pages(out.data(), c.values.size() * sizeof(double));
+  for (const double v : c.values) out.push_back(v * f);
   return out;
 }
 

@@ -122,77 +122,166 @@ Baseline constant_velocity_baseline(const PlanContext& cx) {
   return b;
 }
 
+namespace {
+// A baseline that fastest_verified_motion may return, whatever the plan's scan time: ok, within the
+// tolerance and within the jerk limit (as a table).
+bool may_be_returned(const PlanContext& cx, const Baseline& b) {
+  if (b.status != BaselineStatus::ok || !(b.max_deviation_m <= cx.in.tolerance_m)) return false;
+  return !(cx.in.max_jerk_m_s3 && max_abs(discrete_jerk(b.x_m, b.v_m_s)) > *cx.in.max_jerk_m_s3);
+}
+
+VerifyWants table_wants() {
+  VerifyWants wants;
+  wants.knots = KnotReading::nearest;
+  return wants;
+}
+}  // namespace
+
 // The paper's strategy: features are the runs of knots where the local model does not allow v_max at
 // a = 0 (static limit < v_max, i.e. curvature/slope matter); the rest are flats. Each feature is
 // crossed at its own allowable uniform velocity (the smallest static limit over the feature), flats
-// at a_max up to v_max. Verified by simulation; a feature whose deviation exceeds the tolerance has
-// its velocity scaled by 0.98 tol/e and the motion is verified again.
-Baseline paper_strategy_baseline(const PlanContext& cx) {
+// at a_max up to v_max. Verified by simulation; a feature whose deviation exceeds the tolerance is
+// slowed and the motion verified again (paper_feature_step: the search of one feature's velocity).
+namespace {
+
+// The search of one feature's velocity v over the rounds of paper_strategy_baseline. A feature that
+// holds the tolerance at its allowable velocity keeps it (it is never raised above). One that exceeds
+// (worst |e| = w > tol) is slowed, first by the rule of the strategy, v <- v 0.98 tol / w (|e| about
+// linear in v or steeper, so the next trial holds, about 2 % below the threshold). Where that did not
+// hold (|e| falls slower than v: roughness the probe never follows, or an exceedance the feature's
+// velocity hardly moves: the linear rule crept down by 2 % a round, 18 rounds on the 1e6-sample
+// benchmark profile), the next step is the secant in log-log, |e| ~ v^p with p = ln(w'/w) / ln(v'/v)
+// from the last two exceeding trials: v <- v (0.98 tol / w)^(1/p), p >= 0.05 and the step in
+// [0.5, 0.98]. A feature that holds after such a step is bracketed, [lo, hi] = [holds, exceeds], and
+// bisected in log (v = sqrt(lo hi)) until hi / lo <= 1 / 0.98, the linear rule's own resolution: so
+// it ends as close below its threshold as the linear rule would, in fewer rounds.
+struct FeatureSearch {
+  double v = 0;                    // the velocity of the next trial [m/s]
+  double hi = inf, w_hi = 0;       // the slowest exceeding trial and its worst |e| [m/s], [m]
+  double hi_prev = nan, w_prev = 0;  // the exceeding trial before it
+  double lo = nan;                 // the fastest trial that held after exceeding [m/s]
+  bool secant = false;             // a secant step was taken: bisect the bracket once it holds
+};
+
+constexpr double kPaperResolution = 1 / 0.98;  // hi / lo at which a bracketed feature settles
+
+void paper_feature_step(FeatureSearch& s, double worst, double tol) {
+  const double at = s.v;  // the velocity just verified
+  if (worst > 0) {        // exceeds there
+    s.hi_prev = s.hi;
+    s.w_prev = s.w_hi;
+    s.hi = at;
+    s.w_hi = worst;
+    if (std::isfinite(s.lo) && s.lo < at) {  // a trial inside the bracket
+      s.v = s.hi / s.lo > kPaperResolution ? std::sqrt(s.lo * s.hi) : s.lo;
+      return;
+    }
+    s.lo = nan;  // the velocity that held exceeds now (beside a neighbour that changed): step down again
+    if (std::isfinite(s.hi_prev) && s.hi_prev > s.hi && s.w_prev > 0) {
+      double p = std::log(s.w_prev / worst) / std::log(s.hi_prev / s.hi);
+      if (!std::isfinite(p)) p = 0.05;
+      p = std::clamp(p, 0.05, 1.0);
+      s.v = s.hi * std::clamp(std::pow(0.98 * tol / worst, 1 / p), 0.5, 0.98);
+      s.secant = true;
+    } else {
+      s.v = s.hi * (0.98 * tol / worst);  // the strategy's rule (as written before: the same bits)
+    }
+    return;
+  }
+  if (!std::isfinite(s.hi)) return;  // holds at its allowable velocity: kept
+  if (!std::isfinite(s.lo) || at > s.lo) s.lo = at;
+  s.v = s.secant && s.hi / s.lo > kPaperResolution ? std::sqrt(s.lo * s.hi) : s.lo;  // bisect, or settled
+}
+
+}  // namespace
+
+Baseline paper_strategy_baseline(const PlanContext& cx, std::optional<Verified>* table) {
   const auto& in = cx.in;
   Baseline b;
   b.description = "paper's strategy: a_max/v_max over the flats, each feature at its allowable uniform velocity";
   const std::size_t n = cx.x.size();
   std::vector<int> feature(n, -1);
-  std::vector<double> fv;
+  std::vector<FeatureSearch> fs;
   std::vector<std::pair<double, double>> fspan;
   // A knot is flat when the local model allows v_max there at a = 0 (the static limit) and when
   // accelerating there at a_max cannot by itself exceed the tolerance: |k| |z'| a_max <= tol.
   // Otherwise it belongs to a feature. (With the static limit alone, the inflection points of a bump
   // were "flats" for a lightly damped probe, whose lag tau is small: the strategy accelerated on the
   // slope there, and slowing the features could never repair that deviation.)
-  const double vmax = in.max_velocity_m_s, amax = in.max_acceleration_m_s2;
+  const double vmax = in.max_velocity_m_s, amax = in.max_acceleration_m_s2, tol = in.tolerance_m;
   for (std::size_t i = 0; i < n; ++i) {
-    const double vs = static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], in.tolerance_m);
+    const double vs = static_velocity_limit(cx.p, in.measure, cx.g[i], cx.c[i], tol);
     const double accel_dev = std::fabs(cx.mc.k_s2) * std::fabs(cx.g[i]) * amax;
-    if (vs < vmax || accel_dev > in.tolerance_m) {
+    if (vs < vmax || accel_dev > tol) {
       if (i == 0 || feature[i - 1] < 0) {
-        fv.push_back(in.max_velocity_m_s);
+        fs.push_back({.v = vmax});
         fspan.push_back({cx.x[i], cx.x[i]});
       }
-      feature[i] = static_cast<int>(fv.size()) - 1;
-      fv.back() = std::min(fv.back(), vs);
+      feature[i] = static_cast<int>(fs.size()) - 1;
+      fs.back().v = std::min(fs.back().v, vs);
       fspan.back().second = cx.x[i];
     }
   }
-  std::vector<double> v;
-  Verified r;
-  for (int it = 0; it < 40; ++it) {
+  auto motion = [&] {
     std::vector<double> cap(n);
-    for (std::size_t i = 0; i < n; ++i)
-      cap[i] = feature[i] < 0 ? in.max_velocity_m_s * in.max_velocity_m_s : fv[feature[i]] * fv[feature[i]];
-    v = capped_profile(cx.x, cap, in.max_acceleration_m_s2);
-    if (in.max_jerk_m_s3) {  // the same machine limits as the plan: its jerk limiter, caps = features and v_max
-      v = jerk_limited(cx.x, cap, *std::max_element(v.begin(), v.end()), in.max_acceleration_m_s2, {},
-                       *in.max_jerk_m_s3).v;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double vc = feature[i] < 0 ? vmax : fs[static_cast<std::size_t>(feature[i])].v;
+      cap[i] = vc * vc;
     }
-    // The worst |e| > tol per feature nearest to it (over which, or nearest to which, the tolerance
-    // is exceeded), from the verification's stream.
-    VerifyWants wants;
-    wants.features = &fspan;
+    std::vector<double> v = capped_profile(cx.x, cap, amax);
+    if (in.max_jerk_m_s3)  // the same machine limits as the plan: its jerk limiter, caps = features and v_max
+      v = jerk_limited(cx.x, cap, *std::max_element(v.begin(), v.end()), amax, {}, *in.max_jerk_m_s3).v;
+    return v;
+  };
+  // Rounds of verify, then each feature's step; the worst |e| > tol per feature nearest to it (over
+  // which, or nearest to which, the tolerance is exceeded), from the verification's stream. The
+  // rounds end when no feature moves, after 40 verifications, or when a feature would fall below
+  // 1e-4 v_max (beyond any sensible length of the simulation). The result is the fastest motion that
+  // held (the last one, unless a bisection's trial held faster before), else the last one tried.
+  std::vector<double> v, best_v, tried, best_tried;  // tried: the features' velocities of v
+  Verified r, best;
+  VerifyWants wants = table ? table_wants() : VerifyWants{};  // the returned motion's table verification, too
+  wants.features = &fspan;
+  for (int it = 0; it < 40; ++it) {
+    v = motion();
+    tried.resize(fs.size());
+    for (std::size_t f = 0; f < fs.size(); ++f) tried[f] = fs[f].v;
     r = verify_table(cx, cx.x, v, wants);
-    if (r.max_abs <= in.tolerance_m) break;
-    const std::vector<double>& worst = r.feature_worst;
+    if (r.max_abs <= tol && !(best.duration <= r.duration)) {
+      best = r;
+      best_v = v;
+      best_tried = tried;
+    }
     bool changed = false;
-    for (std::size_t f = 0; f < fv.size(); ++f)
-      if (worst[f] > 0) {
-        fv[f] *= 0.98 * in.tolerance_m / worst[f];
-        changed = true;
-      }
-    // No feature to slow down (e.g. the flats' acceleration is the cause), or slowing them does not
-    // help: a feature below 1e-4 v_max would take the simulation beyond any sensible length.
-    if (changed && *std::min_element(fv.begin(), fv.end()) < 1e-4 * vmax) changed = false;
-    if (!changed) break;
+    for (std::size_t f = 0; f < fs.size(); ++f) {
+      const double before = fs[f].v;
+      paper_feature_step(fs[f], r.feature_worst[f], tol);
+      changed |= fs[f].v != before;
+    }
+    if (!changed) break;  // verified (or nothing left to slow: e.g. the flats' acceleration is the cause)
+    double slowest = vmax;
+    for (const auto& s : fs) slowest = std::min(slowest, s.v);
+    if (slowest < 1e-4 * vmax) break;
+  }
+  if (!best_v.empty()) {
+    r = std::move(best);
+    v = std::move(best_v);
+    tried = std::move(best_tried);
   }
   // Verified over the tolerance (its features could not be slowed enough, or the flats' acceleration
   // is the cause): the strategy's motion exceeds the tolerance.
-  if (r.max_abs > in.tolerance_m) b.status = BaselineStatus::exceeds;
-  b.velocity_m_s = fv.empty() ? in.max_velocity_m_s : *std::min_element(fv.begin(), fv.end());
+  if (r.max_abs > tol) b.status = BaselineStatus::exceeds;
+  b.velocity_m_s = tried.empty() ? vmax : *std::min_element(tried.begin(), tried.end());
   b.scan_time_s = r.duration;
   b.max_deviation_m = r.max_abs;
   b.max_deviation_position_m = r.position;
-  b.description += fmt::format(" ({} feature{})", fv.size(), fv.size() == 1 ? "" : "s");
+  b.description += fmt::format(" ({} feature{})", fs.size(), fs.size() == 1 ? "" : "s");
   b.x_m = cx.x;
   b.v_m_s = std::move(v);
+  if (table && may_be_returned(cx, b)) {
+    r.feature_worst.clear();  // what fastest_verified_motion's own verification holds: the rest is the same
+    *table = std::move(r);
+  }
   return b;
 }
 
@@ -219,19 +308,26 @@ Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps) 
   return b;
 }
 
-std::vector<std::function<void()>> baseline_tasks(const PlanContext& cx, PlanResult& res) {
+std::vector<std::function<void()>> baseline_tasks(const PlanContext& cx, PlanResult& res, BaselineTables& tables,
+                                                  bool beside_rounds) {
   const auto& in = cx.in;
   std::vector<std::function<void()>> tasks;
   if (in.baselines) {
-    tasks.emplace_back([&cx, &res] { res.constant_velocity = constant_velocity_baseline(cx); });
-    tasks.emplace_back([&cx, &res] { res.paper_strategy = paper_strategy_baseline(cx); });
+    tasks.emplace_back([&cx, &res, &tables, beside_rounds] {
+      res.constant_velocity = constant_velocity_baseline(cx);
+      // Its search verified the trapezoid as a motion of its own; the table it returns is verified
+      // here, while the rounds run (a thread the rounds do not use), instead of after them.
+      if (beside_rounds && may_be_returned(cx, *res.constant_velocity))
+        tables.constant_velocity = verify_table(cx, res.constant_velocity->x_m, res.constant_velocity->v_m_s, table_wants());
+    });
+    tasks.emplace_back([&cx, &res, &tables] { res.paper_strategy = paper_strategy_baseline(cx, &tables.paper_strategy); });
   }
   if (in.published) tasks.emplace_back([&cx, &res, &in] { res.paper_as_published = published_baseline(cx, *in.published); });
   return tasks;
 }
 
-void compute_baselines(const PlanContext& cx, PlanResult& res) {
-  const std::vector<std::function<void()>> tasks = baseline_tasks(cx, res);
+void compute_baselines(const PlanContext& cx, PlanResult& res, BaselineTables& tables) {
+  const std::vector<std::function<void()>> tasks = baseline_tasks(cx, res, tables, false);
   detail::parallel_for(tasks.size(), cx.in.threads, [&](std::size_t i) { tasks[i](); });
 }
 
@@ -255,7 +351,8 @@ void fill_motion(PlanResult& res, const std::vector<double>& x, const std::vecto
 // local tightening then makes the plan slightly uneven, and the bisected constant velocity can be
 // faster. In that case the fastest such baseline (verified again, as a table, and holding the jerk
 // limit as a table) is returned as the plan.
-ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& res, const PlanRounds& r) {
+ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& res, const PlanRounds& r,
+                                       const BaselineTables& tables) {
   const auto& in = cx.in;
   ReturnedMotion chosen;
   if (!r.verified) return chosen;
@@ -264,16 +361,14 @@ ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& 
   // admits was admitted against the plan's duration too, and the choice is the serial one.
   const std::optional<Baseline>* const candidates[] = {&res.constant_velocity, &res.paper_strategy};
   auto admissible = [&](const std::optional<Baseline>& b, double best) {
-    if (!b.has_value() || b->status != BaselineStatus::ok) return false;
-    if (!(b->scan_time_s < best) || !(b->max_deviation_m <= in.tolerance_m)) return false;
-    return !(in.max_jerk_m_s3 && max_abs(discrete_jerk(b->x_m, b->v_m_s)) > *in.max_jerk_m_s3);
+    return b.has_value() && b->scan_time_s < best && may_be_returned(cx, *b);
   };
+  const std::optional<Verified>* const made[] = {&tables.constant_velocity, &tables.paper_strategy};
   std::optional<Verified> ver[2];
   detail::parallel_for(2, in.threads, [&](std::size_t k) {
     const auto& b = *candidates[k];
-    VerifyWants wants;
-    wants.knots = KnotReading::nearest;
-    if (admissible(b, r.best.ver.duration)) ver[k] = verify_table(cx, b->x_m, b->v_m_s, wants);
+    if (!admissible(b, r.best.ver.duration)) return;
+    ver[k] = made[k]->has_value() ? **made[k] : verify_table(cx, b->x_m, b->v_m_s, table_wants());
   });
   for (std::size_t k = 0; k < 2; ++k) {
     const auto& b = *candidates[k];

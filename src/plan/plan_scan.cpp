@@ -275,12 +275,15 @@ PlanResult plan_in_context(const PlanContext& cx) {
     if (rounds.verified) relax(cx, rounds);                            // 6
   };
   bool baselines_done = false;
+  BaselineTables tables;  // the baselines' motions verified as tables (fastest_verified_motion)
   if (!why) {
     // The rounds and the baselines (7) are independent: on two or more threads they run side by side,
     // the baselines into a result of their own, taken only when a motion is reported (an error of
     // theirs is raised only then, as when they ran after the rounds); the same result as in turn.
     PlanResult side;
-    const std::vector<std::function<void()>> tasks = baseline_tasks(cx, side);
+    BaselineTables side_tables;
+    const bool beside = in.baselines && detail::thread_count(in.threads, 2) > 1;
+    const std::vector<std::function<void()>> tasks = baseline_tasks(cx, side, side_tables, beside);
     if (!tasks.empty() && detail::thread_count(in.threads, tasks.size() + 1) > 1) {
       std::vector<std::exception_ptr> errors(tasks.size());
       detail::parallel_for(
@@ -300,6 +303,7 @@ PlanResult plan_in_context(const PlanContext& cx) {
         res.constant_velocity = std::move(side.constant_velocity);
         res.paper_strategy = std::move(side.paper_strategy);
         res.paper_as_published = std::move(side.paper_as_published);
+        tables = std::move(side_tables);
         baselines_done = true;
       }
     } else {
@@ -315,9 +319,9 @@ PlanResult plan_in_context(const PlanContext& cx) {
   // baselines to compare it with, the fastest verified motion returned, its binding constraints.
   ReturnedMotion returned;
   if (!why || why->motion_kept) {
-    if (!baselines_done) compute_baselines(cx, res);                   // 7
+    if (!baselines_done) compute_baselines(cx, res, tables);           // 7
     progress(0.9);
-    returned = fastest_verified_motion(cx, res, rounds);
+    returned = fastest_verified_motion(cx, res, rounds, tables);
     write_motion(cx, res, rounds, returned);
     res.segments = binding_segments(cx, res, rounds, returned);       // 8
   }

@@ -178,23 +178,38 @@ void relax(const PlanContext& cx, PlanRounds& r);
 
 // ---- 7. Baselines and the returned motion (baselines.cpp) ----
 
+// A baseline's motion verified as the table it returns, with VerifyWants::knots nearest: what
+// fastest_verified_motion needs of a baseline that may be returned as the plan, made beforehand
+// (the paper strategy's last round is that verification; the constant velocity's is made beside the
+// rounds, on a thread of its own), only for a baseline that is ok and within the jerk limit.
+struct BaselineTables {
+  std::optional<Verified> constant_velocity, paper_strategy;
+};
+
 Baseline constant_velocity_baseline(const PlanContext& cx);
-Baseline paper_strategy_baseline(const PlanContext& cx);
+// table: the verification of the returned motion as fastest_verified_motion makes it (its rounds then
+// read the deviation at the knots too), when the baseline is ok.
+Baseline paper_strategy_baseline(const PlanContext& cx, std::optional<Verified>* table = nullptr);
 Baseline published_baseline(const PlanContext& cx, const PublishedStrategy& ps);
 // The baselines PlanInput asks for (baselines: constant velocity and paper strategy; published), into
 // res, computed concurrently on up to PlanInput.threads threads (each baseline is its own task writing
-// its own field: the same result as one after the other).
-void compute_baselines(const PlanContext& cx, PlanResult& res);
-// The same as tasks, one per baseline, each writing its own field of res (run them in any order, on any thread).
-std::vector<std::function<void()>> baseline_tasks(const PlanContext& cx, PlanResult& res);
+// its own field: the same result as one after the other), with the tables of those that may be returned.
+void compute_baselines(const PlanContext& cx, PlanResult& res, BaselineTables& tables);
+// The same as tasks, one per baseline, each writing its own field of res and tables (run them in any
+// order, on any thread). beside_rounds: the tasks run beside the plan's rounds, so the constant
+// velocity's table is verified at once (else, only if fastest_verified_motion needs it).
+std::vector<std::function<void()>> baseline_tasks(const PlanContext& cx, PlanResult& res, BaselineTables& tables,
+                                                  bool beside_rounds);
 
 // The motion a PlanResult returns: the TOPP-RA plan, or a faster verified baseline.
 struct ReturnedMotion {
   const Baseline* baseline = nullptr;  // null: the TOPP-RA plan (PlanRounds::best)
   Verified ver;                        // the baseline's verification as a table (with a baseline)
 };
-// The fastest verified motion among the plan and the baselines of res (only for a verified plan).
-ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& res, const PlanRounds& r);
+// The fastest verified motion among the plan and the baselines of res (only for a verified plan);
+// a table of `tables` is taken instead of verifying that baseline again (the same verification).
+ReturnedMotion fastest_verified_motion(const PlanContext& cx, const PlanResult& res, const PlanRounds& r,
+                                       const BaselineTables& tables = {});
 // The plan's motion from a velocity table: knot times, interval accelerations, discrete jerk.
 void fill_motion(PlanResult& res, const std::vector<double>& x, const std::vector<double>& v);
 
