@@ -120,27 +120,26 @@ const char* plain_decimal(const char* p, const char* end, double& out) {
                                       1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
   const bool negative = p < end && *p == '-';
   if (negative) ++p;
-  std::uint64_t digits = 0;
-  int significant = 0, after_point = 0;
-  bool any = false;
-  auto take = [&](char ch) {
-    any = true;
-    if (digits != 0 || ch != '0') ++significant;
-    digits = digits * 10 + static_cast<unsigned>(ch - '0');
-  };
-  while (p < end && *p >= '0' && *p <= '9' && significant <= 15) take(*p++);
-  if (!any) return nullptr;  // ".5": std::from_chars
+  const char* const first = p;
+  std::uint64_t digits = 0;  // wraps past 19 digits: such a number is left to std::from_chars
+  auto is_digit = [](char ch) { return static_cast<unsigned char>(ch - '0') <= 9; };
+  while (p < end && is_digit(*p)) digits = digits * 10 + static_cast<unsigned char>(*p++ - '0');
+  const auto whole = p - first;
+  if (whole == 0) return nullptr;  // ".5": std::from_chars
+  std::ptrdiff_t after_point = 0;
   if (p < end && *p == '.') {
-    ++p;
-    any = false;
-    while (p < end && *p >= '0' && *p <= '9' && significant <= 15 && after_point <= 22) {
-      take(*p++);
-      ++after_point;
-    }
-    if (!any) return nullptr;  // "5.": std::from_chars
+    const char* const point = ++p;
+    while (p < end && is_digit(*p)) digits = digits * 10 + static_cast<unsigned char>(*p++ - '0');
+    after_point = p - point;
+    if (after_point == 0) return nullptr;  // "5.": std::from_chars
   }
-  if (significant > 15 || after_point > 22) return nullptr;
-  if (p < end && ((*p >= '0' && *p <= '9') || *p == '.' || *p == 'e' || *p == 'E')) return nullptr;
+  if (after_point > 22 || whole + after_point > 19) return nullptr;
+  if (whole + after_point > 15) {  // more than 15 digits: count the significant ones (after leading zeros)
+    std::ptrdiff_t leading = 0;
+    for (const char* q = first; q < p && (*q == '0' || *q == '.'); ++q) leading += *q == '0';
+    if (whole + after_point - leading > 15) return nullptr;
+  }
+  if (p < end && (is_digit(*p) || *p == '.' || *p == 'e' || *p == 'E')) return nullptr;
   const double v = static_cast<double>(digits) / kPow10[after_point];
   out = negative ? -v : v;
   return p;
@@ -413,6 +412,15 @@ std::vector<double> to_si(const CsvColumn& c, Quantity q, const std::string& ori
   out.reserve(c.values.size());
   detail::advise_huge_pages(out.data(), c.values.size() * sizeof(double));
   for (const double v : c.values) out.push_back(v * f);
+  return out;
+}
+
+std::vector<double> to_si(CsvColumn&& c, Quantity q, const std::string& origin) {
+  const double f = unit_factor(c.unit, q, origin + " column '" + c.name + "' unit");
+  std::vector<double> out = std::move(c.values);
+  c.values.clear();
+  if (f != 1)
+    for (double& v : out) v *= f;  // the same product as the copying to_si
   return out;
 }
 

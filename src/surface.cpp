@@ -503,7 +503,12 @@ Surface load_surface_csv(const std::string& path) {
   const CsvColumn& zc = z_name ? t.column(z_name, path) : t.columns[1];
   if (t.rows() < 2)
     throw InputError(path, fmt::format("{} row(s)", t.rows()), "must have at least 2 rows of samples");
-  SampledProfile p{to_si(xc, Quantity::length, path), to_si(zc, Quantity::length, path)};
+  // The columns converted in place and moved into the profile (t is not used after this), unless
+  // one column is both.
+  auto own = [&](const CsvColumn& c) -> CsvColumn& { return t.columns[static_cast<std::size_t>(&c - t.columns.data())]; };
+  SampledProfile p;
+  p.x = &xc == &zc ? to_si(xc, Quantity::length, path) : to_si(std::move(own(xc)), Quantity::length, path);
+  p.z = to_si(std::move(own(zc)), Quantity::length, path);
   require_strictly_increasing(p.x, path + " column x");
   return sampled_surface(std::move(p), "sampled profile " + path);
 }

@@ -53,6 +53,9 @@ struct CsvTable {
 [[nodiscard]] CsvTable parse_csv(const std::string& text, const std::string& origin);
 /// Converts a column to SI for the quantity q; the header unit must belong to q.
 [[nodiscard]] std::vector<double> to_si(const CsvColumn& c, Quantity q, const std::string& origin);
+/// The same, converting the column's own values in place and moving them out (no copy of a long
+/// column); `c.values` is left empty.
+[[nodiscard]] std::vector<double> to_si(CsvColumn&& c, Quantity q, const std::string& origin);
 /// Header unit spelling to unit: "mm_s" -> "mm/s", "mm_s2" -> "mm/s^2", "um" -> "um".
 [[nodiscard]] std::string header_unit_to_unit(const std::string& header_unit);
 
