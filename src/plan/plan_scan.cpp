@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <exception>
+#include <limits>
 
 #include "detail/parallel.hpp"
 #include "plan/steps.hpp"
@@ -74,6 +75,12 @@ const char* to_string(PlanRemedy r) {
 }
 
 PublishedStrategy paper_arc_published_strategy() { return PublishedStrategy{}; }
+
+unsigned plan_steps::inner_threads(const PlanContext& cx) {
+  const unsigned t = detail::thread_count(cx.in.threads, std::numeric_limits<std::size_t>::max());
+  const unsigned open = cx.open_tasks ? std::max(1u, cx.open_tasks->load()) : 1u;
+  return std::max(1u, t / open);
+}
 
 namespace {
 
@@ -257,7 +264,7 @@ void check_jerk(const PlanInput& in, PlanResult& res) {
 
 
 // Steps 2 to 8 on the context of step 1.
-PlanResult plan_in_context(const PlanContext& cx) {
+PlanResult plan_in_context(PlanContext& cx) {
   const PlanInput& in = cx.in;
   // Progress at the ends of the steps, by their usual shares of the time (the rounds' verifications
   // and the baselines' dominate).
@@ -286,9 +293,18 @@ PlanResult plan_in_context(const PlanContext& cx) {
     const std::vector<std::function<void()>> tasks = baseline_tasks(cx, side, side_tables, beside);
     if (!tasks.empty() && detail::thread_count(in.threads, tasks.size() + 1) > 1) {
       std::vector<std::exception_ptr> errors(tasks.size());
+      // The tasks share the threads: while r of them are open each TOPP pass and verification takes
+      // threads / r of them (inner_threads), so the passes do not crowd the cores while the baselines
+      // run, and the last task left (the rounds, on a long profile) gets them all.
+      std::atomic<unsigned> open{static_cast<unsigned>(tasks.size() + 1)};
+      cx.open_tasks = &open;
       detail::parallel_for(
           tasks.size() + 1, in.threads,
           [&](std::size_t i) {
+            struct Close {
+              std::atomic<unsigned>& n;
+              ~Close() { n.fetch_sub(1); }
+            } close{open};
             if (i == 0) return run_rounds();
             try {
               tasks[i - 1]();
@@ -297,6 +313,7 @@ PlanResult plan_in_context(const PlanContext& cx) {
             }
           },
           [&](double f) { progress(0.1 + 0.8 * f); });
+      cx.open_tasks = nullptr;
       if (!rounds.infeasible || rounds.infeasible->motion_kept) {
         for (const auto& e : errors)
           if (e) std::rethrow_exception(e);
@@ -362,7 +379,7 @@ std::optional<std::size_t> refined_grid(const PlanContext& cx, const GridRefinem
 // `coarsest` the automatic grid's knots before any refinement (0: none yet).
 PlanResult plan_refined(const Probe& p, const Surface& surface, const PlanInput& in, bool automatic, std::size_t coarsest,
                         int refinements) {
-  const PlanContext cx = planning_surface_and_grid(p, surface, in);  // 1
+  PlanContext cx = planning_surface_and_grid(p, surface, in);  // 1
   if (const auto g = grid_refinement(cx); g && refinements < 3) {
     std::string why_not;
     if (const auto n = refined_grid(cx, *g, automatic, why_not)) {

@@ -9,6 +9,7 @@
 //   6. tightening and relaxation    tightening.cpp
 //   7. baselines, returned motion   baselines.cpp
 //   8. binding segments             segments.cpp
+#include <atomic>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -56,7 +57,15 @@ struct PlanContext {
   // A profile verified as samples (raw or tip envelope): the verification steps at the samples
   // (SimulationOptions::step_at_samples), exact for the polyline (verification.cpp).
   bool verify_at_samples = false;
+  // While the rounds and the baselines run side by side (plan_scan.cpp plan_in_context): the tasks
+  // not yet finished, which share PlanInput.threads (inner_threads); nullptr: none run side by side.
+  const std::atomic<unsigned>* open_tasks = nullptr;
 };
+
+// The threads a TOPP pass or a verification may use now: PlanInput.threads (0 = the hardware's)
+// shared among the open side-by-side tasks, at least 1. Both are the one-thread computation to the
+// bit on any count (topp.cpp, docs/stepped_threads.md), so the count changes the time, never a result.
+unsigned inner_threads(const PlanContext& cx);
 
 // The context for planning `surface` under `in` (throws InputError naming PlanInput fields).
 PlanContext planning_surface_and_grid(const Probe& p, const Surface& surface, const PlanInput& in);

@@ -19,7 +19,8 @@ namespace {
 
 constexpr double min_factor = 1e-3;  // the tightening's floor: T_i >= 1e-3 tol
 
-GridLimits grid_limits(const PlanInput& in) {
+GridLimits grid_limits(const PlanContext& cx) {
+  const PlanInput& in = cx.in;
   GridLimits lim;
   lim.max_velocity_m_s = in.max_velocity_m_s;
   lim.min_velocity_m_s = in.min_velocity_m_s;
@@ -27,7 +28,7 @@ GridLimits grid_limits(const PlanInput& in) {
   lim.start_velocity_m_s = in.start_velocity_m_s;
   lim.end_velocity_m_s = in.end_velocity_m_s;
   lim.measure = in.measure;
-  lim.threads = in.threads;  // the pass is the one-thread pass to the bit on any count (topp.cpp)
+  lim.threads = inner_threads(cx);  // the pass is the one-thread pass to the bit on any count (topp.cpp)
   return lim;
 }
 
@@ -43,7 +44,7 @@ bool make_motion(const PlanContext& cx, Candidate& c) {
   c.gp.tolerance_m.resize(n);
   c.gp.acceleration_m_s2.clear();  // a_max everywhere
   for (std::size_t i = 0; i < n; ++i) c.gp.tolerance_m[i] = c.f[i] * in.tolerance_m;
-  plan_on_grid(cx.p, c.gp, grid_limits(in), c.plan);  // reuses c.plan's storage from the last round
+  plan_on_grid(cx.p, c.gp, grid_limits(cx), c.plan);  // reuses c.plan's storage from the last round
   if (c.plan.status != GridStatus::ok) return false;
   for (std::size_t i = 0; i < n; ++i) c.v[i] = std::sqrt(c.plan.s[i]);
   if (in.max_jerk_m_s3) {

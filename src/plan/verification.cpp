@@ -364,7 +364,7 @@ Verified verify_motion(const PlanContext& cx, const Probe& p, const Motion& m, c
   opt.time_step_s = time_step;
   opt.step_at_samples = cx.verify_at_samples;
   opt.block_samples = cx.in.verification_block_samples;
-  opt.threads = cx.in.threads;  // the input side of the steps beside the recurrence: the same result
+  opt.threads = inner_threads(cx);  // the input side of the steps beside the recurrence: the same result
   const bool summary_only = !wants_samples(wants) && cx.in.measure == DeviationMeasure::form;
   std::optional<MeasureStream> stream;
   if (!summary_only) {
