@@ -14,6 +14,7 @@
 #include "scanbound/error.hpp"
 #include "scanbound/local_model.hpp"
 #include "scanbound/simulate.hpp"
+#include "recurrence_reference.hpp"
 
 using namespace scanbound;
 
@@ -27,38 +28,6 @@ void expect_same_peaks(const std::vector<PeakHeight>& a, const std::vector<PeakH
     EXPECT_EQ(a[i].velocity_m_s, b[i].velocity_m_s) << what << " peak " << i;
     EXPECT_EQ(a[i].indicated_height_m, b[i].indicated_height_m) << what << " peak " << i;
   }
-}
-
-// The plain FOH recursion in long double, in its original form
-//   x_{k+1} = phi x_k + gamma0 u_k + gamma1 (u_{k+1} - u_k),  z_m,k = x_k[0],  x_0 = [u_0, 0]
-// (not the shifted state of the chunked form).
-std::vector<double> sequential_reference(const DiscreteSystem& sys, const std::vector<double>& u) {
-  std::vector<double> y(u.size());
-  if (u.empty()) return y;
-  const long double p00 = sys.phi(0, 0), p01 = sys.phi(0, 1), p10 = sys.phi(1, 0), p11 = sys.phi(1, 1);
-  const long double a0 = sys.gamma0(0), a1 = sys.gamma0(1), b0 = sys.gamma1(0), b1 = sys.gamma1(1);
-  long double x0 = u[0], x1 = 0;
-  for (std::size_t k = 0; k < u.size(); ++k) {
-    y[k] = static_cast<double>(x0);
-    if (k + 1 == u.size()) break;
-    const long double uk = u[k], un = u[k + 1];
-    const long double n0 = p00 * x0 + p01 * x1 + a0 * uk + b0 * (un - uk);
-    const long double n1 = p10 * x0 + p11 * x1 + a1 * uk + b1 * (un - uk);
-    x0 = n0;
-    x1 = n1;
-  }
-  return y;
-}
-
-// A test input: a sine near the probe's frequency, a slower one, steps and noise.
-std::vector<double> test_input(std::size_t n, double dt, double wn, std::mt19937_64& rng) {
-  std::normal_distribution<double> noise(0, 0.1);
-  std::vector<double> u(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = dt * static_cast<double>(k);
-    u[k] = 1.0 + std::sin(0.9 * wn * t) + 0.5 * std::cos(0.05 * wn * t + 0.3) + ((k / 977) % 2 ? 0.7 : 0.0) + noise(rng);
-  }
-  return u;
 }
 
 }  // namespace
@@ -164,8 +133,8 @@ TEST(Stream, ChunkedRecurrenceWithinOneE12OfTheSequentialOne) {
         const DiscreteSystem sys = discretize_foh(p, dt);
         for (std::size_t n : {std::size_t{1}, std::size_t{2}, std::size_t{9}, std::size_t{2047}, std::size_t{2048},
                               std::size_t{6001}, std::size_t{40000}}) {
-          const std::vector<double> u = test_input(n, dt, wn, rng);
-          const std::vector<double> ref = sequential_reference(sys, u);
+          const std::vector<double> u = test::recurrence_test_input(n, dt, wn, rng);
+          const std::vector<double> ref = test::foh_sequential_reference(sys, u);
           double peak = 0;
           for (double v : ref) peak = std::max(peak, std::fabs(v));
           const std::size_t L = chunk(rng);
@@ -196,10 +165,10 @@ TEST(Stream, ChunkedRecurrenceOnTenMillionSamplesAndTwoThreads) {
   std::mt19937_64 rng(3);
   // a 10007-sample stretch of the test input repeated (incommensurate with the chunks), to keep the
   // case short
-  const std::vector<double> piece = test_input(10'007, dt, p.natural_frequency_rad_s, rng);
+  const std::vector<double> piece = test::recurrence_test_input(10'007, dt, p.natural_frequency_rad_s, rng);
   std::vector<double> u(10'000'000);
   for (std::size_t j = 0; j < u.size(); ++j) u[j] = piece[j % piece.size()];
-  const std::vector<double> ref = sequential_reference(sys, u);
+  const std::vector<double> ref = test::foh_sequential_reference(sys, u);
   const std::vector<double> one = filter_foh(sys, u, 1), two = filter_foh(sys, u, 2);
   double peak = 0, err = 0;
   for (std::size_t j = 0; j < u.size(); ++j) {
@@ -226,8 +195,8 @@ TEST(Stream, ChunkedRecurrenceThreadedTilesAreTheSingleThreadToTheBit) {
   for (int c = 0; c < 20; ++c) {
     const std::size_t n = c == 0 ? 1 : c == 1 ? 1'000'000 : c == 2 ? 37 : static_cast<std::size_t>(std::pow(10.0, log_n(rng)));
     const std::size_t L = c < 8 ? chunk(rng) : 1 + chunk(rng) % 16, T = tile(rng);
-    const std::vector<double> u = test_input(n, dt, wn, rng);
-    const std::vector<double> ref = sequential_reference(sys, u);
+    const std::vector<double> u = test::recurrence_test_input(n, dt, wn, rng);
+    const std::vector<double> ref = test::foh_sequential_reference(sys, u);
     std::vector<double> one(n);
     detail::chunked_filter(sys, u, one, L, 1);
     double peak = 0, err = 0;

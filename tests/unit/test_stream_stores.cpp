@@ -16,43 +16,9 @@
 #include "../../src/detail/foh_chunked.hpp"  // the store policy is an internal parameter
 #include "scanbound/local_model.hpp"
 #include "scanbound/simulate.hpp"
+#include "recurrence_reference.hpp"
 
 using namespace scanbound;
-
-namespace {
-
-// x_{k+1} = phi x_k + gamma0 u_k + gamma1 (u_{k+1} - u_k),  z_m,k = x_k[0],  x_0 = [u_0, 0], in
-// long double (the original, unshifted form of the recursion).
-std::vector<double> stores_reference(const DiscreteSystem& sys, const std::vector<double>& u) {
-  std::vector<double> y(u.size());
-  if (u.empty()) return y;
-  const long double p00 = sys.phi(0, 0), p01 = sys.phi(0, 1), p10 = sys.phi(1, 0), p11 = sys.phi(1, 1);
-  const long double a0 = sys.gamma0(0), a1 = sys.gamma0(1), b0 = sys.gamma1(0), b1 = sys.gamma1(1);
-  long double x0 = u[0], x1 = 0;
-  for (std::size_t k = 0; k < u.size(); ++k) {
-    y[k] = static_cast<double>(x0);
-    if (k + 1 == u.size()) break;
-    const long double uk = u[k], un = u[k + 1];
-    const long double n0 = p00 * x0 + p01 * x1 + a0 * uk + b0 * (un - uk);
-    const long double n1 = p10 * x0 + p11 * x1 + a1 * uk + b1 * (un - uk);
-    x0 = n0;
-    x1 = n1;
-  }
-  return y;
-}
-
-// A sine near the probe's frequency, a slower one, steps and noise.
-std::vector<double> stores_input(std::size_t n, double dt, double wn, std::mt19937_64& rng) {
-  std::normal_distribution<double> noise(0, 0.1);
-  std::vector<double> u(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = dt * static_cast<double>(k);
-    u[k] = 1.0 + std::sin(0.9 * wn * t) + 0.5 * std::cos(0.05 * wn * t + 0.3) + ((k / 977) % 2 ? 0.7 : 0.0) + noise(rng);
-  }
-  return u;
-}
-
-}  // namespace
 
 // Lengths 1 .. 3e5, chunk lengths 1 .. 300 (odd ones leave a lane's last sample to a normal store),
 // outputs at offset 0 and 1 double from a 16-byte boundary, on 1, 2 and 3 threads (tiles of 1 .. 4
@@ -67,8 +33,8 @@ TEST(StreamStores, StreamedOutputsAreTheCachedOnesToTheBit) {
   for (int c = 0; c < 16; ++c) {
     const std::size_t n = c == 0 ? 1 : c == 1 ? 300'000 : static_cast<std::size_t>(std::pow(10.0, log_n(rng)));
     const std::size_t L = c == 1 ? detail::ChunkedFoh::default_chunk : chunk(rng), T = tile(rng);
-    const std::vector<double> u = stores_input(n, dt, wn, rng);
-    const std::vector<double> ref = stores_reference(sys, u);
+    const std::vector<double> u = test::recurrence_test_input(n, dt, wn, rng);
+    const std::vector<double> ref = test::foh_sequential_reference(sys, u);
     std::vector<double> cached(n);
     detail::chunked_filter(sys, u, cached, L, 1, detail::OutputStores::cached);
     double peak = 0, err = 0;
@@ -106,12 +72,12 @@ TEST(StreamStores, FilterFohAboveTheThresholdIsTheCachedRunToTheBit) {
   const double wn = p.natural_frequency_rad_s, dt = 2 * std::numbers::pi / wn / 40;
   const DiscreteSystem sys = discretize_foh(p, dt);
   std::mt19937_64 rng(5);
-  const std::vector<double> piece = stores_input(10'007, dt, wn, rng);  // repeated: keeps the case short
+  const std::vector<double> piece = test::recurrence_test_input(10'007, dt, wn, rng);  // repeated: keeps the case short
   std::vector<double> u(detail::streaming_min_samples + 777);
   for (std::size_t j = 0; j < u.size(); ++j) u[j] = piece[j % piece.size()];
   std::vector<double> cached(u.size());
   detail::chunked_filter(sys, u, cached, detail::ChunkedFoh::default_chunk, 1, detail::OutputStores::cached);
-  const std::vector<double> ref = stores_reference(sys, u);
+  const std::vector<double> ref = test::foh_sequential_reference(sys, u);
   double peak = 0, err = 0;
   for (std::size_t j = 0; j < u.size(); ++j) {
     peak = std::max(peak, std::fabs(ref[j]));
