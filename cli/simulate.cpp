@@ -130,6 +130,7 @@ void run(GlobalOptions& g, const SimulateOptions& o) {
   SimulationOptions opt = simulation_options(o, s, length);
   // Only a written or plotted series is kept; the summary and the peaks stream (O(1) memory).
   opt.keep_series = !g.output.empty() || !g.plot.empty();
+  opt.threads = g.threads;  // --threads: a run stepped at the samples prepares its steps on them (the same result)
   // The peaks are listed per period: a list of more than cli_listed_peaks_max would itself grow with
   // the run (and flood the output), so beyond that a note says so instead.
   constexpr double cli_listed_peaks_max = 20000;

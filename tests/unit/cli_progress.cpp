@@ -60,6 +60,13 @@ TEST(CliThreads, PlanSameJsonOnOneAndTwoThreads) {
   expect_same_on_one_and_two_threads("--probe paper-eq10 plan --surface paper-arc --json");
 }
 
+// A run stepped at the profile's samples (~2e4 steps: above the size at which the steps' input side
+// is prepared on other threads, docs/stepped_threads.md) passes --threads to SimulationOptions.threads.
+TEST(CliThreads, SimulateAtTheSamplesSameJsonOnOneAndTwoThreads) {
+  expect_same_on_one_and_two_threads("simulate --surface " + quote(scanbound::test::source_path("examples/data/profile-waviness.csv")) +
+                                     " --motion uniform:velocity=20mm/s --step-at-samples --json");
+}
+
 TEST(CliThreads, BadThreadCountIsAnInputError) {
   for (const char* bad : {"0", "-2", "two", "100000"}) {
     const auto r = run_cli(std::string("--threads ") + bad + " " + kSweep);
