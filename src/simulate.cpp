@@ -107,19 +107,6 @@ void series_block(const std::array<double, 41>* a, int K, double wn, double xi, 
   double *__restrict p00 = out[0], *__restrict p01 = out[1], *__restrict p10 = out[2], *__restrict p11 = out[3],
          *__restrict g00 = out[4], *__restrict g01 = out[5], *__restrict g10 = out[6], *__restrict g11 = out[7],
          *__restrict g20 = out[8], *__restrict g21 = out[9];
-  const auto put = [&](std::size_t i, double h, const double* acc) {
-    const double G00 = acc[0] * h, G01 = acc[1] * h;
-    p00[i] = 1 - G00;
-    p01[i] = G01 / wn;
-    p10[i] = -G01 * wn;
-    p11[i] = (1 - G00) - xi2 * G01;
-    g00[i] = G00;
-    g01[i] = G01 * wn;
-    g10[i] = acc[2] * h;
-    g11[i] = acc[3] * h * wn;
-    g20[i] = acc[4] * h;
-    g21[i] = acc[5] * h * wn;
-  };
   for (std::size_t i0 = 0; i0 < n; i0 += L) {
     double acc[6][L];
     const double* h = hh + i0;
@@ -130,27 +117,20 @@ void series_block(const std::array<double, 41>* a, int K, double wn, double xi, 
         const double cm = a[m][k];
         for (std::size_t j = 0; j < L; ++j) acc[m][j] = acc[m][j] * h[j] + cm;
       }
-    const std::size_t len = std::min(L, n - i0);
-    if (len == L) {  // a whole chunk: the same expressions, vectorized
-      for (std::size_t j = 0; j < L; ++j) {
-        const std::size_t i = i0 + j;
-        const double G00 = acc[0][j] * h[j], G01 = acc[1][j] * h[j];
-        p00[i] = 1 - G00;
-        p01[i] = G01 / wn;
-        p10[i] = -G01 * wn;
-        p11[i] = (1 - G00) - xi2 * G01;
-        g00[i] = G00;
-        g01[i] = G01 * wn;
-        g10[i] = acc[2][j] * h[j];
-        g11[i] = acc[3][j] * h[j] * wn;
-        g20[i] = acc[4][j] * h[j];
-        g21[i] = acc[5][j] * h[j] * wn;
-      }
-      continue;
-    }
+    const std::size_t len = std::min(L, n - i0);  // L but in the last chunk
     for (std::size_t j = 0; j < len; ++j) {
-      const double col[6] = {acc[0][j], acc[1][j], acc[2][j], acc[3][j], acc[4][j], acc[5][j]};
-      put(i0 + j, h[j], col);
+      const std::size_t i = i0 + j;
+      const double G00 = acc[0][j] * h[j], G01 = acc[1][j] * h[j];
+      p00[i] = 1 - G00;
+      p01[i] = G01 / wn;
+      p10[i] = -G01 * wn;
+      p11[i] = (1 - G00) - xi2 * G01;
+      g00[i] = G00;
+      g01[i] = G01 * wn;
+      g10[i] = acc[2][j] * h[j];
+      g11[i] = acc[3][j] * h[j] * wn;
+      g20[i] = acc[4][j] * h[j];
+      g21[i] = acc[5][j] * h[j] * wn;
     }
   }
 }
