@@ -44,10 +44,20 @@ namespace {
 // alignment class and placement (FFTW's rule for the new-array execute functions).
 using PlanKey = std::tuple<int, std::size_t, bool, bool>;  // kind, n, in_place, aligned
 
-// The planner mutex also guards fftw_destroy_plan (not thread-safe either). It is recursive because
-// a plan evicted from the cache while no one uses it is destroyed under the lock.
+// Two locks, always taken in this order when both are held: the planner lock guards FFTW's planner
+// (fftw_plan_* and fftw_destroy_plan are not thread-safe), the cache lock guards the map of plans
+// only. A thread that finds its plan in the cache takes the cache lock alone, for a lookup: it never
+// waits while another thread plans. (With one lock for both, a sweep's thread needing an already
+// made plan slept while the other planned a new length, ~3 ms each: a serial part of the threaded
+// spectrum sweep.) The planner lock is recursive because a plan evicted from the cache is destroyed
+// (its destructor takes the planner lock) by the thread that evicts it, which holds that lock.
 std::recursive_mutex& planner_mutex() {
   static std::recursive_mutex m;
+  return m;
+}
+
+std::mutex& cache_mutex() {
+  static std::mutex m;
   return m;
 }
 
@@ -59,14 +69,12 @@ struct Plan {
   }
 };
 using PlanPtr = std::shared_ptr<Plan>;
+using PlanMap = std::map<PlanKey, PlanPtr>;
 
-struct PlanCache {
-  std::map<PlanKey, PlanPtr> plans;
-};
-
-PlanCache& cache() {
+PlanMap& cache() {
   planner_mutex();  // constructed first, so destroyed after the cache (whose plans lock it)
-  static PlanCache c;
+  cache_mutex();
+  static PlanMap c;
   return c;
 }
 
@@ -77,11 +85,18 @@ bool aligned(const void* a, const void* b) {
 
 constexpr std::size_t kMaxCachedPlans = 64;
 
-// Plans the transform of `key` (kind, n, in_place, aligned) and caches it; the planner mutex held.
-PlanPtr make_plan_locked(const PlanKey& key) {
+// The cached plan of `key`, or null; the cache lock held for the lookup only.
+PlanPtr cached(const PlanKey& key) {
+  std::lock_guard<std::mutex> lock(cache_mutex());
   auto& c = cache();
+  auto it = c.find(key);
+  return it == c.end() ? nullptr : it->second;
+}
+
+// Plans the transform of `key` (kind, n, in_place, aligned) and caches it; the caller holds the
+// planner lock (and not the cache lock).
+PlanPtr make_plan_locked(const PlanKey& key) {
   const auto [kind, n, in_place, al] = key;
-  if (c.plans.size() >= kMaxCachedPlans) c.plans.clear();
   // Plan on scratch arrays of the same shape: FFTW_ESTIMATE never measures, so planning is cheap
   // and deterministic; the plan is then executed on the caller's arrays.
   const unsigned flags = FFTW_ESTIMATE | (al ? 0u : FFTW_UNALIGNED);
@@ -103,17 +118,22 @@ PlanPtr make_plan_locked(const PlanKey& key) {
   if (!plan) throw std::runtime_error("FFTW could not plan a transform of length " + std::to_string(n));
   auto holder = std::make_shared<Plan>();
   holder->plan = plan;
-  c.plans.emplace(key, holder);
+  PlanMap evicted;  // destroyed after the cache lock is released (still under the planner lock)
+  {
+    std::lock_guard<std::mutex> lock(cache_mutex());
+    auto& c = cache();
+    if (c.size() >= kMaxCachedPlans) evicted.swap(c);
+    c.emplace(key, holder);
+  }
   return holder;
 }
 
 // Returns a shared handle: a plan evicted by another thread stays alive while this one executes it.
 PlanPtr get_plan(int kind, std::size_t n, const void* in, void* out) {
   const PlanKey key{kind, n, in == out, aligned(in, out)};
-  auto& c = cache();
+  if (PlanPtr p = cached(key)) return p;
   std::lock_guard<std::recursive_mutex> lock(planner_mutex());
-  auto it = c.plans.find(key);
-  if (it != c.plans.end()) return it->second;
+  if (PlanPtr p = cached(key)) return p;  // planned by another thread meanwhile
   return make_plan_locked(key);
 }
 
@@ -122,11 +142,10 @@ PlanPtr get_plan(int kind, std::size_t n, const void* in, void* out) {
 bool plan_rfft_ahead(std::span<const std::size_t> lengths) {
   std::unique_lock<std::recursive_mutex> lock(planner_mutex(), std::try_to_lock);
   if (!lock.owns_lock()) return true;  // another thread is planning: come back later
-  auto& c = cache();
   for (std::size_t k = 0; k < lengths.size() && k < kMaxCachedPlans / 2; ++k) {
     if (lengths[k] == 0) continue;
     const PlanKey key{0, lengths[k], false, true};
-    if (c.plans.count(key) != 0) continue;
+    if (cached(key)) continue;
     make_plan_locked(key);
     return true;
   }

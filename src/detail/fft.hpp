@@ -1,7 +1,8 @@
 #pragma once
 // FFTW3 glue (internal: FFTW stays out of the public headers). FFTW's planner is not thread-safe, so
-// plans are made under one mutex with FFTW_ESTIMATE (deterministic: no timing measurements) and
-// cached by length; executing a plan on new arrays (fftw_execute_dft_*) is thread-safe.
+// plans are made under one planner lock with FFTW_ESTIMATE (deterministic: no timing measurements)
+// and cached by length, the cache under a lock of its own (a cached plan is found without waiting
+// for a planning thread); executing a plan on new arrays (fftw_execute_dft_*) is thread-safe.
 //
 // Conventions (FFTW's, unnormalized):
 //   forward:  X_k = sum_{j=0}^{n-1} x_j e^{-2 pi i j k / n}

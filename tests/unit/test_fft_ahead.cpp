@@ -76,3 +76,46 @@ TEST(FftAhead, PlansEachLengthOnceThenSaysDone) {
     EXPECT_LE(err, 1e-12 * peak) << "n " << n;
   }
 }
+
+// The plan cache under concurrency (session 11: a lookup takes the cache lock alone, planning the
+// planner lock, so that a thread whose plan is cached never waits while another plans). Two threads
+// transform 80 lengths each (more than the cache's 64 plans: evictions while the other thread may
+// execute an evicted plan), in opposite orders, every length twice; each transform matches the direct
+// DFT to rounding, and both threads get the same bits for the same length.
+TEST(FftAhead, ConcurrentTransformsAcrossEvictionsMatchTheDirectDft) {
+  std::vector<std::size_t> lengths;
+  for (std::size_t n = 40; lengths.size() < 80; n += 3) lengths.push_back(n);
+  auto input = [](std::size_t n) {
+    std::vector<double> x(n);
+    for (std::size_t j = 0; j < n; ++j) x[j] = std::sin(0.61 * static_cast<double>(j)) + 0.1 * static_cast<double>(j % 7);
+    return x;
+  };
+  using Spectra = std::vector<std::vector<std::complex<double>>>;
+  auto worker = [&](bool reverse, Spectra& out) {
+    out.assign(lengths.size(), {});
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::size_t k = 0; k < lengths.size(); ++k) {
+        const std::size_t i = reverse ? lengths.size() - 1 - k : k, n = lengths[i];
+        const std::vector<double> x = input(n);
+        detail::RealBuffer in(n);
+        detail::ComplexBuffer spec(n / 2 + 1);
+        std::copy(x.begin(), x.end(), in.data());
+        detail::rfft(n, in.data(), spec.data());
+        out[i].assign(spec.data(), spec.data() + n / 2 + 1);
+      }
+  };
+  Spectra a, b;
+  {
+    std::jthread t1(worker, false, std::ref(a)), t2(worker, true, std::ref(b));
+  }
+  for (std::size_t i = 0; i < lengths.size(); ++i) {
+    const auto ref = direct_dft(input(lengths[i]));
+    double peak = 0, err = 0;
+    for (std::size_t k = 0; k < ref.size(); ++k) {
+      peak = std::max(peak, std::abs(ref[k]));
+      err = std::max(err, std::abs(a[i][k] - ref[k]));
+      ASSERT_EQ(a[i][k], b[i][k]) << "n " << lengths[i] << " k " << k;
+    }
+    EXPECT_LE(err, 1e-12 * peak) << "n " << lengths[i];
+  }
+}
