@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 #include "detail/models.hpp"
 #include "detail/search.hpp"
@@ -43,6 +44,9 @@ struct UniformModel final : detail::MotionModel {
   }
   double time_at(double x) const override { return x / v; }
   double max_velocity() const override { return v; }
+  std::vector<ConstantVelocityRun> constant_velocity_runs() const override {
+    return {{0.0, std::numeric_limits<double>::infinity(), v}};
+  }
   std::string description() const override {
     return "uniform " + format_quantity(v, Quantity::velocity);
   }
@@ -181,6 +185,20 @@ struct PiecewiseModel final : detail::MotionModel {
   std::span<const double> knot_times() const override { return t; }
   std::string description() const override { return desc; }
   bool is_table() const override { return table; }
+  // The segments with a_i = 0 (and after the last knot, where the motion goes on at the last
+  // velocity), joined where they meet at the same velocity: velocity() is v_i there, to the bit.
+  std::vector<ConstantVelocityRun> constant_velocity_runs() const override {
+    std::vector<ConstantVelocityRun> runs;
+    const size_t n = t.size();
+    for (size_t i = 0; i < n; ++i) {
+      const bool last = i + 1 >= n;
+      if (!last && a[i] != 0) continue;
+      const double te = last ? std::numeric_limits<double>::infinity() : t[i + 1];
+      if (!runs.empty() && runs.back().t_end_s == t[i] && runs.back().velocity_m_s == v[i]) runs.back().t_end_s = te;
+      else runs.push_back({t[i], te, v[i]});
+    }
+    return runs;
+  }
 };
 
 // x(t) at each time of a block for a model piecewise in time on knots t: 0 before the start, the last
@@ -383,6 +401,7 @@ double Motion::max_velocity() const { return model_->max_velocity(); }
 std::span<const double> Motion::knot_times() const { return model_->knot_times(); }
 std::string Motion::description() const { return model_->description(); }
 bool Motion::is_table() const { return model_->is_table(); }
+std::vector<ConstantVelocityRun> Motion::constant_velocity_runs() const { return model_->constant_velocity_runs(); }
 
 Motion uniform_motion(double v) {
   require_positive(v, Quantity::velocity, "velocity");

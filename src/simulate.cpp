@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <condition_variable>
 #include <cstdint>
@@ -174,8 +175,7 @@ class QuadraticHold {
                                  o.g11 + i0, o.g20 + i0, o.g21 + i0});
     }
   }
-
- private:
+  // One of steps()'s sub-blocks (n <= 256): steps() is this on dt[0..256), dt[256..512), ...
   void steps_block(const double* dt, std::size_t n, const Out& o) const {
     // The series' order for the block's largest rho among the steps it serves.
     double hs = 0;
@@ -197,6 +197,9 @@ class QuadraticHold {
       for (std::size_t i = 0; i < n; ++i)
         if (r_ * wn * dt[i] > 2) closed_form(wn * dt[i], o, i);
   }
+  double spectral_radius() const { return r_; }
+
+ private:
   // The smallest K with max(1, h) e^rho rho^K / K! <= 1e-17 (rho = r h <= 2), at most kmax.
   int order(double h) const {
     const double rho = r_ * h;
@@ -250,6 +253,104 @@ class QuadraticHold {
   double wn_, xi_, r_ = 1;
   std::array<std::array<double, kmax + 1>, 9> a_{};
   static_assert(kmax + 1 == 41, "series_block takes rows of 41 terms");
+};
+
+// ---- Cruise steps (SimulationOptions::constant_velocity_shortcut; docs/stepped_threads.md) ----
+//
+// Where the motion runs at constant velocity over uniformly spaced samples every step has nearly the
+// same dt (the samples' positions are rounded: x_i = i 1e-6 parsed from text varies its spacing by
+// ~2e-10). A step's coefficients C(dt) (phi, gamma0, gamma1, gamma2, as QuadraticHold gives them) are
+// then taken, as a pure function of dt, through its key dt_q: dt rounded to 29 fraction bits
+// (|dt - dt_q| <= 2^-30 dt), and
+//   C(dt) = C(dt_q) + (dt - dt_q) C'(dt_q),
+// C(dt_q) by QuadraticHold (a sub-block of that one step: its series order is dt_q's own) and the
+// derivative in closed form, in the unscaled state x = [z_m, dz_m/dt] with A = [[0, 1], [-w_n^2,
+// -2 xi w_n]], B = [0, w_n^2]:
+//   gamma0 = int_0^dt e^{A s} B ds                                  -> gamma0' = B + A gamma0 (= phi B)
+//   gamma1 = F1/dt,  F1 = int_0^dt e^{A (dt - s)} B s ds,  F1' = B dt + A F1
+//                                                                   -> gamma1' = B + A gamma1 - gamma1/dt
+//   gamma2 = F2/dt^2 - gamma1,  F2 = int_0^dt e^{A (dt - s)} B s^2 ds,  F2' = B dt^2 + A F2
+//                                                                   -> gamma2' = A gamma2 - (2 gamma2 + gamma1)/dt
+//   phi' = A phi.
+// The remainder is (dt - dt_q)^2/2 C''(dt*), C'' = O(|A|^2) C relative to each coefficient's scale,
+// i.e. below 2^-61 rho^2 <= 2^-59 (rho = r w_n dt <= 2, where only this is used): far below the
+// rounding of the series itself (~1e-16), so the values agree with QuadraticHold's to rounding, and
+// they depend on dt alone (not on the block, the thread or the memo of keys below).
+class CruiseCoefficients {
+ public:
+  CruiseCoefficients(const QuadraticHold& qh, double wn, double xi) : qh_(qh), wn_(wn), xi_(xi) {}
+  // The coefficients of the sub-block dt[0..n) (n <= 256) into o; false (o untouched) when its steps
+  // need more than kKeys keys or one has rho > 2 (the caller then uses QuadraticHold on the sub-block).
+  bool steps_block(const double* dt, std::size_t n, const QuadraticHold::Out& o) {
+    std::uint64_t keys[kKeys];
+    std::size_t nk = 0;
+    const double rmax = 2 / (qh_.spectral_radius() * wn_);  // rho <= 2 <=> dt <= rmax
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(dt[i] > 0 && dt[i] <= rmax)) return false;
+      const std::uint64_t k = key_of(dt[i]);
+      std::size_t j = 0;
+      while (j < nk && keys[j] != k) ++j;
+      if (j == nk) {
+        if (nk == kKeys) return false;
+        keys[nk++] = k;
+      }
+    }
+    const Entry* e = nullptr;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t k = key_of(dt[i]);
+      if (!e || e->key != k) e = &entry(k);
+      const double d = dt[i] - e->dtq;  // exact (Sterbenz: dt_q / 2 <= dt <= 2 dt_q)
+      o.p00[i] = e->c[0] + d * e->d[0];
+      o.p01[i] = e->c[1] + d * e->d[1];
+      o.p10[i] = e->c[2] + d * e->d[2];
+      o.p11[i] = e->c[3] + d * e->d[3];
+      o.g00[i] = e->c[4] + d * e->d[4];
+      o.g01[i] = e->c[5] + d * e->d[5];
+      o.g10[i] = e->c[6] + d * e->d[6];
+      o.g11[i] = e->c[7] + d * e->d[7];
+      o.g20[i] = e->c[8] + d * e->d[8];
+      o.g21[i] = e->c[9] + d * e->d[9];
+    }
+    return true;
+  }
+
+ private:
+  static constexpr std::size_t kKeys = 8;
+  struct Entry {
+    std::uint64_t key = 0;
+    double dtq = 0;
+    double c[10] = {}, d[10] = {};
+  };
+  // dt (> 0, finite) rounded to 29 fraction bits, as the bits' top 41 (round half up in magnitude).
+  static std::uint64_t key_of(double dt) { return (std::bit_cast<std::uint64_t>(dt) + (std::uint64_t{1} << 22)) >> 23; }
+  const Entry& entry(std::uint64_t key) {
+    for (std::size_t j = 0; j < used_; ++j)
+      if (memo_[j].key == key) return memo_[j];
+    Entry& e = memo_[used_ < memo_.size() ? used_++ : (next_++ % memo_.size())];
+    e.key = key;
+    e.dtq = std::bit_cast<double>(key << 23);
+    double* c = e.c;
+    qh_.steps_block(&e.dtq, 1, {c, c + 1, c + 2, c + 3, c + 4, c + 5, c + 6, c + 7, c + 8, c + 9});
+    const double w2 = wn_ * wn_, c2 = 2 * xi_ * wn_, inv = 1 / e.dtq;
+    const double p00 = c[0], p01 = c[1], p10 = c[2], p11 = c[3], g00 = c[4], g01 = c[5], g10 = c[6], g11 = c[7],
+                 g20 = c[8], g21 = c[9];
+    double* d = e.d;
+    d[0] = p10;  // A phi, column by column
+    d[2] = -w2 * p00 - c2 * p10;
+    d[1] = p11;
+    d[3] = -w2 * p01 - c2 * p11;
+    d[4] = g01;  // B + A gamma0
+    d[5] = w2 * (1 - g00) - c2 * g01;
+    d[6] = g11 - g10 * inv;  // B + A gamma1 - gamma1/dt
+    d[7] = w2 * (1 - g10) - c2 * g11 - g11 * inv;
+    d[8] = g21 - (2 * g20 + g10) * inv;  // A gamma2 - (2 gamma2 + gamma1)/dt
+    d[9] = -w2 * g20 - c2 * g21 - (2 * g21 + g11) * inv;
+    return e;
+  }
+  const QuadraticHold& qh_;
+  double wn_, xi_;
+  std::array<Entry, 2 * kKeys> memo_{};
+  std::size_t used_ = 0, next_ = 0;
 };
 
 }  // namespace
@@ -664,12 +765,16 @@ class GroupObserver {
 // sampled profile is linear in x and a table's x quadratic in t, so the input is quadratic in t.
 class BreakpointSteps {
  public:
+  static constexpr std::size_t no_sample = std::numeric_limits<std::size_t>::max();
   BreakpointSteps(const SampledProfile* sp, const Motion& m, double x0, double t_end, double cap)
       : sp_(sp), m_(m), kt_(m.knot_times()), x0_(x0), t_end_(t_end), cap_(cap) {}
-  // Writes up to `count` next times into out; returns how many (0: the run is over).
-  std::size_t next(double* out, std::size_t count) {
+  // Writes up to `count` next times into out and, for each, the index of the sample the motion
+  // crosses then into sample (no_sample for a knot, a cut of a long piece or t_end; t = 0 is sample 0
+  // when the profile starts at x0); returns how many (0: the run is over).
+  std::size_t next(double* out, std::size_t* sample, std::size_t count) {
     std::size_t c = 0;
     if (!started_ && count > 0) {
+      sample[c] = sp_ && !sp_->x.empty() && sp_->x.front() == x0_ ? 0 : no_sample;
       out[c++] = 0.0;
       started_ = true;
     }
@@ -680,6 +785,7 @@ class BreakpointSteps {
     while (c < count) {
       if (j < parts) {
         ++j;
+        sample[c] = j == parts ? tb_sample_ : no_sample;
         out[c++] = j == parts ? tb : ta + (tb - ta) * static_cast<double>(j) / static_cast<double>(parts);
         continue;
       }
@@ -706,10 +812,16 @@ class BreakpointSteps {
   }
 
  private:
-  // The next breakpoint after ta: the earlier of the next crossing and the next knot, or t_end.
-  double next_break() { return std::min(next_crossing(), next_knot()); }
-  // The next crossing time after ta (not consumed), or t_end.
-  double next_crossing() {
+  // The next breakpoint after ta: the earlier of the next crossing and the next knot, or t_end (and
+  // tb_sample_, the sample crossed then, or no_sample).
+  double next_break() {
+    std::size_t sample = no_sample;
+    const double tc = next_crossing(sample), tk = next_knot();
+    tb_sample_ = tc <= tk ? sample : no_sample;
+    return std::min(tc, tk);
+  }
+  // The next crossing time after ta (not consumed) and its sample, or t_end (sample untouched).
+  double next_crossing(std::size_t& sample) {
     for (;;) {
       if (pos_ == len_ && !refill()) return t_end_;
       const double t = bt_[pos_];
@@ -717,7 +829,10 @@ class BreakpointSteps {
         exhausted_ = true;
         return t_end_;
       }
-      if (t > ta_) return t;
+      if (t > ta_) {
+        sample = i_ - len_ + pos_;
+        return t;
+      }
       ++pos_;
     }
   }
@@ -744,7 +859,7 @@ class BreakpointSteps {
   std::size_t i_ = 0, pos_ = 0, len_ = 0, kpos_ = 0;
   bool exhausted_ = false, started_ = false;
   double ta_ = 0, tb_ = 0;
-  std::size_t parts_ = 0, j_ = 0;
+  std::size_t parts_ = 0, j_ = 0, tb_sample_ = no_sample;
 };
 
 // Step 1 for steps at the samples: the duration (as time_grid), the cap on a step, and an upper bound
@@ -816,57 +931,160 @@ struct SteppedGroup {
   bool ready = false;
   double t_before = 0;  // the previous group's last time (the run's first group: its own first)
   double max_step = 0;  // the longest of its steps [s]
+  std::size_t sample_before = 0;  // the previous group's last time's sample (BreakpointSteps::next)
+  std::size_t cruise = 0, cached = 0;  // its cruise steps, and those with cached coefficients
   std::vector<double> t, x, u, um, h, v;
+  std::vector<std::size_t> sample;   // the sample crossed at each time, or BreakpointSteps::no_sample
+  std::vector<unsigned char> fast;   // a cruise step (SteppedInput::cruise_steps)
+  std::vector<std::size_t> general;  // the indices of the other steps
   std::array<std::vector<double>, 10> c;  // phi, gamma0 (c[4], c[5]: w from the second step on), gamma1, gamma2
-  explicit SteppedGroup(bool velocities) : t(size), x(size), u(size), um(size), h(size), v(velocities ? size : 0) {
+  explicit SteppedGroup(bool velocities)
+      : t(size), x(size), u(size), um(size), h(size), v(velocities ? size : 0), sample(size), fast(size),
+        general(size) {
     for (auto& col : c) col.resize(size);
   }
 };
 
 class SteppedInput {
  public:
-  SteppedInput(const Probe& p, const Surface& s, const Motion& m, const SteppedGrid& g, bool velocities)
-      : s_(s), m_(m), x0_(s.start()), qh_(p.natural_frequency_rad_s, p.damping_ratio),
-        steps_(s.sampled(), m, s.start(), g.duration, g.cap), velocities_(velocities) {}
+  SteppedInput(const Probe& p, const Surface& s, const Motion& m, const SteppedGrid& g, bool velocities, bool cruise)
+      : s_(s), m_(m), sp_(s.sampled()), x0_(s.start()), wn_(p.natural_frequency_rad_s), xi_(p.damping_ratio),
+        qh_(p.natural_frequency_rad_s, p.damping_ratio), steps_(s.sampled(), m, s.start(), g.duration, g.cap),
+        velocities_(velocities) {
+    if (cruise && sp_) runs_ = m.constant_velocity_runs();
+  }
   bool velocities() const { return velocities_; }
   // The next group's times into g (the caller serializes this): false when the run is over.
   bool next_times(SteppedGroup& g) {
-    g.len = steps_.next(g.t.data(), SteppedGroup::size);
+    g.len = steps_.next(g.t.data(), g.sample.data(), SteppedGroup::size);
     if (g.len == 0) return false;
     g.t_before = started_ ? last_t_ : g.t[0];
+    g.sample_before = started_ ? last_sample_ : BreakpointSteps::no_sample;
     started_ = true;
     last_t_ = g.t[g.len - 1];
+    last_sample_ = g.sample[g.len - 1];
     return true;
   }
-  // Everything else of the input side (any thread; scratch: 3 x 2 size doubles of its own).
+  // Everything else of the input side (any thread; scratch: 8 size doubles of its own), in steps:
+  // the steps h_k and which are cruise steps, the input of the others (positions and heights at
+  // their midpoints and ends), the coefficients, w.
   void prepare(SteppedGroup& g, std::vector<double>& scratch) const {
-    const std::size_t len = g.len, G = SteppedGroup::size;
-    scratch.resize(6 * G);
-    double *ti = scratch.data(), *xi = ti + 2 * G, *ui = xi + 2 * G;
+    step_lengths(g);
+    const std::size_t general = cruise_steps(g);
+    g.cruise = g.len - general;
+    general_input(g, general, scratch);
+    coefficients(g);
+    forced_terms(g);
+  }
+
+ private:
+  void step_lengths(SteppedGroup& g) const {
+    const std::size_t len = g.len;
     const double* tb = g.t.data();
     double* dtb = g.h.data();
-    for (std::size_t i = 0; i < len; ++i) {
-      const double ta = i == 0 ? g.t_before : tb[i - 1];
-      ti[2 * i] = 0.5 * (ta + tb[i]);
-      ti[2 * i + 1] = tb[i];
-      dtb[i] = tb[i] - ta;
-    }
-    m_.positions({ti, 2 * len}, {xi, 2 * len});
-    for (std::size_t i = 0; i < 2 * len; ++i) xi[i] = x0_ + xi[i];
-    s_.heights({xi, 2 * len}, {ui, 2 * len});
     double max_step = 0;
     for (std::size_t i = 0; i < len; ++i) {
-      g.x[i] = xi[2 * i + 1];
-      g.u[i] = ui[2 * i + 1];
-      g.um[i] = ui[2 * i];
+      const double ta = i == 0 ? g.t_before : tb[i - 1];
+      dtb[i] = tb[i] - ta;
       max_step = std::max(max_step, dtb[i]);
     }
     g.max_step = max_step;
-    if (velocities_) m_.velocities({tb, len}, {g.v.data(), len});
+  }
+  // Cruise steps (SimulationOptions::constant_velocity_shortcut): a step from the crossing of sample
+  // j - 1 to that of sample j inside a run of the motion at constant velocity v. The profile is
+  // linear between the two samples and x linear in t, so the input is linear in t over the step:
+  // x_k = x_j, u_k = z_j and q_k = 0 exactly (um = (z_{j-1} + z_j)/2 makes 2 (ua + ub) - 4 um = 0 to
+  // the bit when ua = z_{j-1}), v_k = v, without the motion's positions or the profile's heights
+  // (whose values there differ from these by the rounding of x(t_k) ~ x_j: a few ulp of x times the
+  // slope). Marks them in g.fast; the others' indices into g.general, whose count it returns.
+  std::size_t cruise_steps(SteppedGroup& g) const {
+    const std::size_t len = g.len;
+    std::size_t n_general = 0;
+    std::size_t r = runs_.size();
+    if (!runs_.empty()) {
+      const double t0 = g.t_before;
+      r = static_cast<std::size_t>(std::partition_point(runs_.begin(), runs_.end(),
+                                                        [t0](const ConstantVelocityRun& c) { return c.t_end_s < t0; }) -
+                                   runs_.begin());
+    }
+    const double *X = sp_ ? sp_->x.data() : nullptr, *Z = sp_ ? sp_->z.data() : nullptr;
+    const double* tb = g.t.data();
+    for (std::size_t i = 0; i < len; ++i) {
+      const double ta = i == 0 ? g.t_before : tb[i - 1];
+      const std::size_t sa = i == 0 ? g.sample_before : g.sample[i - 1], sb = g.sample[i];
+      bool fast = false;
+      if (r < runs_.size() && sb != BreakpointSteps::no_sample && sa != BreakpointSteps::no_sample && sb == sa + 1) {
+        while (r < runs_.size() && runs_[r].t_end_s < tb[i]) ++r;
+        fast = r < runs_.size() && runs_[r].t_begin_s <= ta;
+      }
+      g.fast[i] = fast;
+      if (fast) {
+        g.x[i] = X[sb];
+        g.u[i] = Z[sb];
+        g.um[i] = 0.5 * (Z[sa] + Z[sb]);
+        if (velocities_) g.v[i] = runs_[r].velocity_m_s;
+      } else {
+        g.general[n_general++] = i;
+      }
+    }
+    return n_general;
+  }
+  // The other steps: the motion's positions at their midpoints and ends (one block, interleaved so
+  // that x does not decrease), the profile's heights there, the velocities at the ends.
+  void general_input(SteppedGroup& g, std::size_t n, std::vector<double>& scratch) const {
+    if (n == 0) return;
+    const std::size_t G = SteppedGroup::size;
+    scratch.resize(8 * G);
+    double *ti = scratch.data(), *xi = ti + 2 * G, *ui = xi + 2 * G, *te = ui + 2 * G, *ve = te + G;
+    const double* tb = g.t.data();
+    const std::size_t* idx = g.general.data();
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = idx[k];
+      const double ta = i == 0 ? g.t_before : tb[i - 1];
+      ti[2 * k] = 0.5 * (ta + tb[i]);
+      ti[2 * k + 1] = tb[i];
+      te[k] = tb[i];
+    }
+    m_.positions({ti, 2 * n}, {xi, 2 * n});
+    for (std::size_t k = 0; k < 2 * n; ++k) xi[k] = x0_ + xi[k];
+    s_.heights({xi, 2 * n}, {ui, 2 * n});
+    if (velocities_) m_.velocities({te, n}, {ve, n});
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = idx[k];
+      g.x[i] = xi[2 * k + 1];
+      g.u[i] = ui[2 * k + 1];
+      g.um[i] = ui[2 * k];
+      if (velocities_) g.v[i] = ve[k];
+    }
+  }
+  // The steps' coefficients a sub-block of 256 at a time (QuadraticHold::steps' sub-blocks): one of
+  // cruise steps alone from CruiseCoefficients (at most 8 keys), any other from QuadraticHold.
+  void coefficients(SteppedGroup& g) const {
     auto& c = g.c;
-    qh_.steps(dtb, len, {c[0].data(), c[1].data(), c[2].data(), c[3].data(), c[4].data(), c[5].data(), c[6].data(),
-                         c[7].data(), c[8].data(), c[9].data()});
-    // w_k into c[4], c[5] from the second step on (gamma0 no longer needed once w is formed).
+    std::optional<CruiseCoefficients> cc;
+    constexpr std::size_t sub = 256;
+    g.cached = 0;
+    for (std::size_t i0 = 0; i0 < g.len; i0 += sub) {
+      const std::size_t n = std::min(sub, g.len - i0);
+      const QuadraticHold::Out o{c[0].data() + i0, c[1].data() + i0, c[2].data() + i0, c[3].data() + i0,
+                                 c[4].data() + i0, c[5].data() + i0, c[6].data() + i0, c[7].data() + i0,
+                                 c[8].data() + i0, c[9].data() + i0};
+      bool all_fast = !runs_.empty();
+      for (std::size_t i = i0; all_fast && i < i0 + n; ++i) all_fast = g.fast[i];
+      if (all_fast) {
+        if (!cc) cc.emplace(qh_, wn_, xi_);
+        if (cc->steps_block(g.h.data() + i0, n, o)) {
+          g.cached += n;
+          continue;
+        }
+      }
+      qh_.steps_block(g.h.data() + i0, n, o);
+    }
+  }
+  // w_k into c[4], c[5] from the second step on (gamma0 no longer needed once w is formed).
+  static void forced_terms(SteppedGroup& g) {
+    auto& c = g.c;
+    const std::size_t len = g.len;
     const double *__restrict ub = g.u.data(), *__restrict um = g.um.data(), *__restrict g10 = c[6].data(),
                  *__restrict g11 = c[7].data(), *__restrict g20 = c[8].data(), *__restrict g21 = c[9].data();
     double *__restrict w0 = c[4].data(), *__restrict w1 = c[5].data();  // gamma0 in, w out
@@ -879,15 +1097,17 @@ class SteppedInput {
     }
   }
 
- private:
   const Surface& s_;
   const Motion& m_;
-  double x0_;
+  const SampledProfile* sp_;
+  double x0_, wn_, xi_;
   QuadraticHold qh_;
   BreakpointSteps steps_;
   bool velocities_;
+  std::vector<ConstantVelocityRun> runs_;  // with the shortcut and a sampled profile; else empty
   bool started_ = false;
   double last_t_ = 0;
+  std::size_t last_sample_ = BreakpointSteps::no_sample;
 };
 
 // The groups in order, prepared by `threads` threads (this one included) in a ring of buffers.
@@ -1001,12 +1221,12 @@ unsigned stepped_threads(unsigned threads, double steps) {
 
 void run_stepped(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt, const SteppedGrid& g,
                  GroupObserver& obs, SimulationResult& r) {
-  SteppedInput input(p, s, m, g, obs.wanted() && obs.wants_velocities());
+  SteppedInput input(p, s, m, g, obs.wanted() && obs.wants_velocities(), opt.constant_velocity_shortcut);
   SteppedRing ring(input, stepped_threads(opt.threads, g.samples_bound));
   double t_prev = 0, u_prev = 0, e_prev = 0, y0 = 0, y1 = 0;
   double sum_sq = 0, max_abs = -1, max_pos = 0, max_step = 0, next_report = 0.005;
   std::vector<double> zb(SteppedGroup::size), eb(SteppedGroup::size);
-  std::size_t n = 0;
+  std::size_t n = 0, cruise = 0, cached = 0;
   for (std::size_t gi = 0;; ++gi) {
     SteppedGroup* gp = ring.get(gi);
     if (!gp) break;
@@ -1020,6 +1240,8 @@ void run_stepped(const Probe& p, const Surface& s, const Motion& m, const Simula
       u_prev = ub[0];
     }
     max_step = std::max(max_step, grp.max_step);
+    cruise += grp.cruise;
+    cached += grp.cached;
     {  // the group's first w, from the previous group's last input
       const double ua = u_prev, du = ub[0] - ua, q = 2 * (ua + ub[0]) - 4 * grp.um[0];
       const double w0 = c[4][0] * ua + c[6][0] * du + c[8][0] * q;
@@ -1063,6 +1285,8 @@ void run_stepped(const Probe& p, const Surface& s, const Motion& m, const Simula
     }
   }
   r.samples = n;
+  r.constant_velocity_steps = cruise;
+  r.cached_coefficient_steps = cached;
   r.duration_s = t_prev;
   r.time_step_s = max_step;
   r.max_abs_deviation_m = max_abs;

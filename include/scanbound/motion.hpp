@@ -10,6 +10,13 @@ namespace scanbound {
 
 namespace detail { struct MotionModel; }
 
+/// A stretch of a motion at one constant velocity (zero acceleration) over t in [t_begin_s, t_end_s].
+struct ConstantVelocityRun {
+  double t_begin_s = 0;     ///< start [s]
+  double t_end_s = 0;       ///< end [s] (+inf: to the end of the motion)
+  double velocity_m_s = 0;  ///< v over the run [m/s], the value velocity() returns there
+};
+
 class Motion {
  public:
   explicit Motion(std::shared_ptr<const detail::MotionModel> model);
@@ -38,6 +45,11 @@ class Motion {
   std::string description() const;
   /// True for the piecewise-constant-acceleration table (plan) motion.
   bool is_table() const;
+  /// The stretches where the acceleration is zero, increasing and disjoint (a trapezoid's cruise, a
+  /// table's knot intervals with v_i = v_{i+1}, merged where they join, the uniform motion's whole
+  /// time): simulate's steps at the samples read their input straight from the profile there. Empty
+  /// where the motion does not say (a jerk-limited or logged motion).
+  std::vector<ConstantVelocityRun> constant_velocity_runs() const;
 
  private:
   std::shared_ptr<const detail::MotionModel> model_;

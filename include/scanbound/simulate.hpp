@@ -105,6 +105,15 @@ struct SimulationOptions {
   /// the same values: the result is the same to the bit for any count; 0 = the hardware's. A run of
   /// fewer than about 16000 steps uses one thread. Uniform steps (step_at_samples false) ignore it.
   unsigned threads = 1;
+  /// With step_at_samples: a step from one sample's crossing to the next's inside a stretch of the
+  /// motion at constant velocity (Motion::constant_velocity_runs: a trapezoid's cruise, a table's
+  /// v_i = v_{i+1}) takes its input straight from the profile (x and z of the sample, the hold
+  /// linear) and, where a sub-block of 256 such steps has at most 8 distinct durations to 2^-30
+  /// relative, its coefficients from those linearized about them (docs/stepped_threads.md, "Cruise
+  /// steps"): the same result as the general steps within rounding (|delta e| below 1e-12 of the
+  /// profile's largest |z|; tests/unit/test_cruise_steps.cpp), still independent of threads and
+  /// block_samples to the bit. false = every step the general way (the reference).
+  bool constant_velocity_shortcut = true;
   /// Samples per block of the input's evaluation and the summary [1] (> 0); none = the recurrence's
   /// group. The results do not depend on it (a test sets it at random).
   std::optional<std::size_t> block_samples;
@@ -163,6 +172,11 @@ struct SimulationResult {
                                                   /// 0 = the surface's own (analytic) derivatives
   std::string local_derivatives;                  ///< which slope and curvature it used, or why it has none
   std::vector<PeakHeight> peaks;  ///< with SimulationOptions::peak_spacing_m: A_k of every complete period
+  /// With SimulationOptions::step_at_samples: the steps [1] whose input came straight from the profile
+  /// (SimulationOptions::constant_velocity_shortcut), and those of them whose coefficients came from
+  /// the linearized cache [1]; 0 otherwise.
+  std::size_t constant_velocity_steps = 0;
+  std::size_t cached_coefficient_steps = 0;
 };
 
 /// Accuracy: the simulation is exact for the piecewise-linear input through the samples. For smooth

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "scanbound/motion.hpp"
 #include "scanbound/surface.hpp"
 
 namespace scanbound::detail {
@@ -63,6 +64,8 @@ struct MotionModel {
   virtual std::span<const double> knot_times() const { return {}; }
   virtual std::string description() const = 0;
   virtual bool is_table() const { return false; }
+  // Motion::constant_velocity_runs; none by default.
+  virtual std::vector<ConstantVelocityRun> constant_velocity_runs() const { return {}; }
 };
 
 }  // namespace scanbound::detail
