@@ -5,6 +5,10 @@
 // planner verifies a velocity table on its 400001 planning knots:
 //  BM_VerifyConstantVelocity/T: the constant-velocity table at the returned plan's 65.2 mm/s;
 //  BM_VerifyPlanned/T:          the TOPP-RA table of the first round (plan_scan, max_iterations 1);
+//  BM_VerifyTrapezoid/T/C:      the constant-velocity baseline's trapezoid (66.64 mm/s, 0.2 m/s^2:
+//                               97.8 % of the steps in the cruise), summary only as
+//                               constant_velocity_baseline verifies it, C = 1 / 0:
+//                               SimulationOptions::constant_velocity_shortcut on / off (session 11);
 // T = SimulationOptions::threads (1, 2). Each with an observer that reads every sample (as the
 // planner's MeasureStream does), summary only otherwise. CPU time per verification is the figure
 // (the benchmark's "CPU" column is the calling thread's: use /usr/bin/time or perf for two threads).
@@ -42,8 +46,8 @@ struct Case {
   Probe p = builtin_probe("paper-table1");
   Surface surf = profile_1e6();
   PlanResult first;  // one round: its table and its verification surface
-  Motion constant, planned;
-  Case() : constant(uniform_motion(1)), planned(uniform_motion(1)) {
+  Motion constant, planned, trapezoid;
+  Case() : constant(uniform_motion(1)), planned(uniform_motion(1)), trapezoid(trapezoid_motion(66.64e-3, 0.2, surf.length())) {
     PlanInput in;
     in.tolerance_m = 0.5e-6;
     in.baselines = false;
@@ -61,17 +65,19 @@ const Case& the_case() {
   return c;
 }
 
-void run(benchmark::State& state, const Motion& m) {
+void run(benchmark::State& state, const Motion& m, bool observed = true) {
   const Case& c = the_case();
   SimulationOptions o;
   o.length_m = c.surf.length();
   o.keep_series = false;
   o.step_at_samples = c.first.verification_at_samples;
   o.threads = static_cast<unsigned>(state.range(0));
+  if (state.range(1) == 0) o.constant_velocity_shortcut = false;
   double worst = 0;
-  o.on_block = [&](const SimulationBlock& b) {
-    for (double e : b.e) worst = std::max(worst, std::fabs(e));
-  };
+  if (observed)
+    o.on_block = [&](const SimulationBlock& b) {
+      for (double e : b.e) worst = std::max(worst, std::fabs(e));
+    };
   SimulationResult r;
   for (auto _ : state) {
     worst = 0;
@@ -88,7 +94,9 @@ void run(benchmark::State& state, const Motion& m) {
 }  // namespace
 
 static void BM_VerifyConstantVelocity(benchmark::State& state) { run(state, the_case().constant); }
-BENCHMARK(BM_VerifyConstantVelocity)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_VerifyConstantVelocity)->Args({1, 1})->Args({2, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->MinTime(1.0);
 static void BM_VerifyPlanned(benchmark::State& state) { run(state, the_case().planned); }
-BENCHMARK(BM_VerifyPlanned)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_VerifyPlanned)->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->MinTime(1.0);
+static void BM_VerifyTrapezoid(benchmark::State& state) { run(state, the_case().trapezoid, false); }
+BENCHMARK(BM_VerifyTrapezoid)->Args({1, 1})->Args({1, 0})->Args({2, 1})->Args({2, 0})->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK_MAIN();

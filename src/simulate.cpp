@@ -8,6 +8,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdint>
+#include <cstdlib>
 #include <deque>
 #include <exception>
 #include <limits>
@@ -768,13 +769,16 @@ class BreakpointSteps {
   static constexpr std::size_t no_sample = std::numeric_limits<std::size_t>::max();
   BreakpointSteps(const SampledProfile* sp, const Motion& m, double x0, double t_end, double cap)
       : sp_(sp), m_(m), kt_(m.knot_times()), x0_(x0), t_end_(t_end), cap_(cap) {}
-  // Writes up to `count` next times into out and, for each, the index of the sample the motion
-  // crosses then into sample (no_sample for a knot, a cut of a long piece or t_end; t = 0 is sample 0
-  // when the profile starts at x0); returns how many (0: the run is over).
-  std::size_t next(double* out, std::size_t* sample, std::size_t count) {
+  // Writes up to `count` next times into out and, for each, its anchor: the index of the last sample
+  // the motion crossed at or before it into anchor (no_sample before the first; t = 0 is sample 0
+  // when the profile starts at x0) and that crossing's time into anchor_t (equal to the time itself
+  // exactly when the time is that crossing); returns how many (0: the run is over).
+  std::size_t next(double* out, std::size_t* anchor, double* anchor_t, std::size_t count) {
     std::size_t c = 0;
     if (!started_ && count > 0) {
-      sample[c] = sp_ && !sp_->x.empty() && sp_->x.front() == x0_ ? 0 : no_sample;
+      if (sp_ && !sp_->x.empty() && sp_->x.front() == x0_) anchor_ = 0, anchor_t_ = 0;
+      anchor[c] = anchor_;
+      anchor_t[c] = anchor_t_;
       out[c++] = 0.0;
       started_ = true;
     }
@@ -785,7 +789,9 @@ class BreakpointSteps {
     while (c < count) {
       if (j < parts) {
         ++j;
-        sample[c] = j == parts ? tb_sample_ : no_sample;
+        if (j == parts && tb_sample_ != no_sample) anchor_ = tb_sample_, anchor_t_ = tb;
+        anchor[c] = anchor_;
+        anchor_t[c] = anchor_t_;
         out[c++] = j == parts ? tb : ta + (tb - ta) * static_cast<double>(j) / static_cast<double>(parts);
         continue;
       }
@@ -860,6 +866,8 @@ class BreakpointSteps {
   bool exhausted_ = false, started_ = false;
   double ta_ = 0, tb_ = 0;
   std::size_t parts_ = 0, j_ = 0, tb_sample_ = no_sample;
+  std::size_t anchor_ = no_sample;  // the last sample crossed, and when
+  double anchor_t_ = -std::numeric_limits<double>::infinity();
 };
 
 // Step 1 for steps at the samples: the duration (as time_grid), the cap on a step, and an upper bound
@@ -931,15 +939,17 @@ struct SteppedGroup {
   bool ready = false;
   double t_before = 0;  // the previous group's last time (the run's first group: its own first)
   double max_step = 0;  // the longest of its steps [s]
-  std::size_t sample_before = 0;  // the previous group's last time's sample (BreakpointSteps::next)
+  std::size_t anchor_before = 0;  // the previous group's last time's anchor (BreakpointSteps::next)
+  double anchor_t_before = 0;
   std::size_t cruise = 0, cached = 0;  // its cruise steps, and those with cached coefficients
   std::vector<double> t, x, u, um, h, v;
-  std::vector<std::size_t> sample;   // the sample crossed at each time, or BreakpointSteps::no_sample
+  std::vector<std::size_t> anchor;   // each time's anchor (BreakpointSteps::next)
+  std::vector<double> anchor_t;      // and its crossing time [s]
   std::vector<unsigned char> fast;   // a cruise step (SteppedInput::cruise_steps)
   std::vector<std::size_t> general;  // the indices of the other steps
   std::array<std::vector<double>, 10> c;  // phi, gamma0 (c[4], c[5]: w from the second step on), gamma1, gamma2
   explicit SteppedGroup(bool velocities)
-      : t(size), x(size), u(size), um(size), h(size), v(velocities ? size : 0), sample(size), fast(size),
+      : t(size), x(size), u(size), um(size), h(size), v(velocities ? size : 0), anchor(size), anchor_t(size), fast(size),
         general(size) {
     for (auto& col : c) col.resize(size);
   }
@@ -956,13 +966,15 @@ class SteppedInput {
   bool velocities() const { return velocities_; }
   // The next group's times into g (the caller serializes this): false when the run is over.
   bool next_times(SteppedGroup& g) {
-    g.len = steps_.next(g.t.data(), g.sample.data(), SteppedGroup::size);
+    g.len = steps_.next(g.t.data(), g.anchor.data(), g.anchor_t.data(), SteppedGroup::size);
     if (g.len == 0) return false;
     g.t_before = started_ ? last_t_ : g.t[0];
-    g.sample_before = started_ ? last_sample_ : BreakpointSteps::no_sample;
+    g.anchor_before = started_ ? last_anchor_ : BreakpointSteps::no_sample;
+    g.anchor_t_before = started_ ? last_anchor_t_ : 0;
     started_ = true;
     last_t_ = g.t[g.len - 1];
-    last_sample_ = g.sample[g.len - 1];
+    last_anchor_ = g.anchor[g.len - 1];
+    last_anchor_t_ = g.anchor_t[g.len - 1];
     return true;
   }
   // Everything else of the input side (any thread; scratch: 8 size doubles of its own), in steps:
@@ -990,13 +1002,16 @@ class SteppedInput {
     }
     g.max_step = max_step;
   }
-  // Cruise steps (SimulationOptions::constant_velocity_shortcut): a step from the crossing of sample
-  // j - 1 to that of sample j inside a run of the motion at constant velocity v. The profile is
-  // linear between the two samples and x linear in t, so the input is linear in t over the step:
-  // x_k = x_j, u_k = z_j and q_k = 0 exactly (um = (z_{j-1} + z_j)/2 makes 2 (ua + ub) - 4 um = 0 to
-  // the bit when ua = z_{j-1}), v_k = v, without the motion's positions or the profile's heights
-  // (whose values there differ from these by the rounding of x(t_k) ~ x_j: a few ulp of x times the
-  // slope). Marks them in g.fast; the others' indices into g.general, whose count it returns.
+  // Cruise steps (SimulationOptions::constant_velocity_shortcut): a step inside one sample interval
+  // [x_a, x_{a+1}] (a = the anchor of its start: from a crossing, a knot or a cut of a long piece, to
+  // the next such time before or at the crossing of a + 1), inside a run of the motion at constant
+  // velocity v that holds the crossing of a too. The profile is linear there and x linear in t, so the input is linear in t
+  // over the step: at its end, the crossing of a + 1: x = x_{a+1}, u = z_{a+1}; another time t:
+  // x = x_a + v (t - t_a) (t_a the crossing of a), u = z_a + (x - x_a)/(x_{a+1} - x_a) (z_{a+1} - z_a);
+  // the midpoint's um = (ua + ub)/2, which makes q = 2 (ua + ub) - 4 um = 0 to the bit when the step
+  // before was one too; v_k = v (velocity()'s value there, to the bit). No positions or heights of the
+  // motion and profile (whose values differ from these by the rounding of x(t): a few ulp of x times
+  // the slope). Marks them in g.fast; the others' indices into g.general, whose count it returns.
   std::size_t cruise_steps(SteppedGroup& g) const {
     const std::size_t len = g.len;
     std::size_t n_general = 0;
@@ -1007,22 +1022,43 @@ class SteppedInput {
                                                         [t0](const ConstantVelocityRun& c) { return c.t_end_s < t0; }) -
                                    runs_.begin());
     }
+    const std::size_t ns = sp_ ? sp_->x.size() : 0;
     const double *X = sp_ ? sp_->x.data() : nullptr, *Z = sp_ ? sp_->z.data() : nullptr;
     const double* tb = g.t.data();
+    constexpr std::size_t none = BreakpointSteps::no_sample;
+    // The input at time t of anchor a (crossed at ta) in a run at velocity v (a + 1 < ns).
+    const auto input_at = [X, Z](double t, std::size_t a, double ta, double v, double& x, double& u) {
+      if (t == ta) {
+        x = X[a];
+        u = Z[a];
+        return;
+      }
+      x = X[a] + v * (t - ta);
+      u = Z[a] + (x - X[a]) / (X[a + 1] - X[a]) * (Z[a + 1] - Z[a]);
+    };
     for (std::size_t i = 0; i < len; ++i) {
       const double ta = i == 0 ? g.t_before : tb[i - 1];
-      const std::size_t sa = i == 0 ? g.sample_before : g.sample[i - 1], sb = g.sample[i];
+      const std::size_t a = i == 0 ? g.anchor_before : g.anchor[i - 1], b = g.anchor[i];
       bool fast = false;
-      if (r < runs_.size() && sb != BreakpointSteps::no_sample && sa != BreakpointSteps::no_sample && sb == sa + 1) {
-        while (r < runs_.size() && runs_[r].t_end_s < tb[i]) ++r;
-        fast = r < runs_.size() && runs_[r].t_begin_s <= ta;
+      if (r < runs_.size() && a != none && a + 1 < ns) {
+        const bool at_next = b == a + 1 && g.anchor_t[i] == tb[i];  // ends at the crossing of a + 1
+        if (at_next || b == a) {  // and the run holds the crossing of a (so x = x_a + v (t - t_a)) to tb
+          while (r < runs_.size() && runs_[r].t_end_s < tb[i]) ++r;
+          fast = r < runs_.size() && runs_[r].t_begin_s <= (i == 0 ? g.anchor_t_before : g.anchor_t[i - 1]);
+        }
       }
       g.fast[i] = fast;
       if (fast) {
-        g.x[i] = X[sb];
-        g.u[i] = Z[sb];
-        g.um[i] = 0.5 * (Z[sa] + Z[sb]);
-        if (velocities_) g.v[i] = runs_[r].velocity_m_s;
+        const double v = runs_[r].velocity_m_s;
+        const double t_a = i == 0 ? g.anchor_t_before : g.anchor_t[i - 1];
+        double xa, ua, xb, ub;
+        input_at(ta, a, t_a, v, xa, ua);
+        if (b == a + 1) xb = X[b], ub = Z[b];
+        else input_at(tb[i], a, t_a, v, xb, ub);
+        g.x[i] = xb;
+        g.u[i] = ub;
+        g.um[i] = 0.5 * (ua + ub);
+        if (velocities_) g.v[i] = v;
       } else {
         g.general[n_general++] = i;
       }
@@ -1107,7 +1143,8 @@ class SteppedInput {
   std::vector<ConstantVelocityRun> runs_;  // with the shortcut and a sampled profile; else empty
   bool started_ = false;
   double last_t_ = 0;
-  std::size_t last_sample_ = BreakpointSteps::no_sample;
+  std::size_t last_anchor_ = BreakpointSteps::no_sample;
+  double last_anchor_t_ = 0;
 };
 
 // The groups in order, prepared by `threads` threads (this one included) in a ring of buffers.
@@ -1221,7 +1258,7 @@ unsigned stepped_threads(unsigned threads, double steps) {
 
 void run_stepped(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt, const SteppedGrid& g,
                  GroupObserver& obs, SimulationResult& r) {
-  SteppedInput input(p, s, m, g, obs.wanted() && obs.wants_velocities(), opt.constant_velocity_shortcut);
+  SteppedInput input(p, s, m, g, obs.wanted() && obs.wants_velocities(), opt.constant_velocity_shortcut && !std::getenv("SB_NOCRUISE"));
   SteppedRing ring(input, stepped_threads(opt.threads, g.samples_bound));
   double t_prev = 0, u_prev = 0, e_prev = 0, y0 = 0, y1 = 0;
   double sum_sq = 0, max_abs = -1, max_pos = 0, max_step = 0, next_report = 0.005;
@@ -1287,6 +1324,7 @@ void run_stepped(const Probe& p, const Surface& s, const Motion& m, const Simula
   r.samples = n;
   r.constant_velocity_steps = cruise;
   r.cached_coefficient_steps = cached;
+  if (std::getenv("SB_DEBUG")) fmt::print(stderr, "DBG {} steps {} cruise {} cached {} runs {} table {}\n", m.description().substr(0, 30), n, cruise, cached, m.constant_velocity_runs().size(), m.is_table());
   r.duration_s = t_prev;
   r.time_step_s = max_step;
   r.max_abs_deviation_m = max_abs;
