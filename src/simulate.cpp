@@ -8,7 +8,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdint>
-#include <cstdlib>
 #include <deque>
 #include <exception>
 #include <limits>
@@ -824,6 +823,7 @@ class BreakpointSteps {
     std::size_t sample = no_sample;
     const double tc = next_crossing(sample), tk = next_knot();
     tb_sample_ = tc <= tk ? sample : no_sample;
+    if (tb_sample_ != no_sample) ++pos_;  // consumed (the next call would skip it: not after ta)
     return std::min(tc, tk);
   }
   // The next crossing time after ta (not consumed) and its sample, or t_end (sample untouched).
@@ -994,13 +994,15 @@ class SteppedInput {
     const std::size_t len = g.len;
     const double* tb = g.t.data();
     double* dtb = g.h.data();
-    double max_step = 0;
-    for (std::size_t i = 0; i < len; ++i) {
-      const double ta = i == 0 ? g.t_before : tb[i - 1];
-      dtb[i] = tb[i] - ta;
-      max_step = std::max(max_step, dtb[i]);
-    }
-    g.max_step = max_step;
+    dtb[0] = tb[0] - g.t_before;
+    for (std::size_t i = 1; i < len; ++i) dtb[i] = tb[i] - tb[i - 1];
+    // the longest, in four running maxima (exact in any order: the same value)
+    double mx[4] = {0, 0, 0, 0};
+    std::size_t i = 0;
+    for (; i + 4 <= len; i += 4)
+      for (std::size_t q = 0; q < 4; ++q) mx[q] = std::max(mx[q], dtb[i + q]);
+    for (; i < len; ++i) mx[0] = std::max(mx[0], dtb[i]);
+    g.max_step = std::max(std::max(mx[0], mx[1]), std::max(mx[2], mx[3]));
   }
   // Cruise steps (SimulationOptions::constant_velocity_shortcut): a step inside one sample interval
   // [x_a, x_{a+1}] (a = the anchor of its start: from a crossing, a knot or a cut of a long piece, to
@@ -1258,7 +1260,7 @@ unsigned stepped_threads(unsigned threads, double steps) {
 
 void run_stepped(const Probe& p, const Surface& s, const Motion& m, const SimulationOptions& opt, const SteppedGrid& g,
                  GroupObserver& obs, SimulationResult& r) {
-  SteppedInput input(p, s, m, g, obs.wanted() && obs.wants_velocities(), opt.constant_velocity_shortcut && !std::getenv("SB_NOCRUISE"));
+  SteppedInput input(p, s, m, g, obs.wanted() && obs.wants_velocities(), opt.constant_velocity_shortcut);
   SteppedRing ring(input, stepped_threads(opt.threads, g.samples_bound));
   double t_prev = 0, u_prev = 0, e_prev = 0, y0 = 0, y1 = 0;
   double sum_sq = 0, max_abs = -1, max_pos = 0, max_step = 0, next_report = 0.005;
@@ -1324,7 +1326,6 @@ void run_stepped(const Probe& p, const Surface& s, const Motion& m, const Simula
   r.samples = n;
   r.constant_velocity_steps = cruise;
   r.cached_coefficient_steps = cached;
-  if (std::getenv("SB_DEBUG")) fmt::print(stderr, "DBG {} steps {} cruise {} cached {} runs {} table {}\n", m.description().substr(0, 30), n, cruise, cached, m.constant_velocity_runs().size(), m.is_table());
   r.duration_s = t_prev;
   r.time_step_s = max_step;
   r.max_abs_deviation_m = max_abs;
