@@ -281,7 +281,12 @@ class CruiseCoefficients {
   CruiseCoefficients(const QuadraticHold& qh, double wn, double xi) : qh_(qh), wn_(wn), xi_(xi) {}
   // The coefficients of the sub-block dt[0..n) (n <= 256) into o; false (o untouched) when its steps
   // need more than kKeys keys or one has rho > 2 (the caller then uses QuadraticHold on the sub-block).
-  bool steps_block(const double* dt, std::size_t n, const QuadraticHold::Out& o) {
+  // From step `from` on (0 or 1) it writes w = gamma0 u_{k-1} + gamma1 (u_k - u_{k-1}) + gamma2 q into
+  // o.g00, o.g01 instead of gamma0 (and no gamma1, gamma2), as SteppedInput::forced_terms would from
+  // the stored values (the same operations in the same order: the same doubles); u, um: the
+  // sub-block's inputs and midpoints, u[-1] readable for every step from `from` on.
+  bool steps_block(const double* dt, std::size_t n, const QuadraticHold::Out& o, const double* u, const double* um,
+                   std::size_t from) {
     std::uint64_t keys[kKeys];
     std::size_t nk = 0;
     const double rmax = 2 / (qh_.spectral_radius() * wn_);  // rho <= 2 <=> dt <= rmax
@@ -296,7 +301,7 @@ class CruiseCoefficients {
       }
     }
     const Entry* e = nullptr;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < from; ++i) {
       const std::uint64_t k = key_of(dt[i]);
       if (!e || e->key != k) e = &entry(k);
       const double d = dt[i] - e->dtq;  // exact (Sterbenz: dt_q / 2 <= dt <= 2 dt_q)
@@ -310,6 +315,20 @@ class CruiseCoefficients {
       o.g11[i] = e->c[7] + d * e->d[7];
       o.g20[i] = e->c[8] + d * e->d[8];
       o.g21[i] = e->c[9] + d * e->d[9];
+    }
+    for (std::size_t i = from; i < n; ++i) {
+      const std::uint64_t k = key_of(dt[i]);
+      if (!e || e->key != k) e = &entry(k);
+      const double d = dt[i] - e->dtq;
+      o.p00[i] = e->c[0] + d * e->d[0];
+      o.p01[i] = e->c[1] + d * e->d[1];
+      o.p10[i] = e->c[2] + d * e->d[2];
+      o.p11[i] = e->c[3] + d * e->d[3];
+      const double g00 = e->c[4] + d * e->d[4], g01 = e->c[5] + d * e->d[5], g10 = e->c[6] + d * e->d[6],
+                   g11 = e->c[7] + d * e->d[7], g20 = e->c[8] + d * e->d[8], g21 = e->c[9] + d * e->d[9];
+      const double ua = u[i - 1], du = u[i] - ua, q = 2 * (ua + u[i]) - 4 * um[i];
+      o.g00[i] = g00 * ua + g10 * du + g20 * q;
+      o.g01[i] = g01 * ua + g11 * du + g21 * q;
     }
     return true;
   }
@@ -942,6 +961,7 @@ struct SteppedGroup {
   std::size_t anchor_before = 0;  // the previous group's last time's anchor (BreakpointSteps::next)
   double anchor_t_before = 0;
   std::size_t cruise = 0, cached = 0;  // its cruise steps, and those with cached coefficients
+  std::array<bool, size / 256> w_done{};  // per sub-block of 256: w formed with the cached coefficients
   std::vector<double> t, x, u, um, h, v;
   std::vector<std::size_t> anchor;   // each time's anchor (BreakpointSteps::next)
   std::vector<double> anchor_t;      // and its crossing time [s]
@@ -1111,11 +1131,13 @@ class SteppedInput {
       for (std::size_t i = i0; all_fast && i < i0 + n; ++i) all_fast = g.fast[i];
       if (all_fast) {
         if (!cc) cc.emplace(qh_, wn_, xi_);
-        if (cc->steps_block(g.h.data() + i0, n, o)) {
+        if (cc->steps_block(g.h.data() + i0, n, o, g.u.data() + i0, g.um.data() + i0, i0 == 0 ? 1 : 0)) {
           g.cached += n;
+          g.w_done[i0 / sub] = true;
           continue;
         }
       }
+      g.w_done[i0 / sub] = false;
       qh_.steps_block(g.h.data() + i0, n, o);
     }
   }
@@ -1126,12 +1148,16 @@ class SteppedInput {
     const double *__restrict ub = g.u.data(), *__restrict um = g.um.data(), *__restrict g10 = c[6].data(),
                  *__restrict g11 = c[7].data(), *__restrict g20 = c[8].data(), *__restrict g21 = c[9].data();
     double *__restrict w0 = c[4].data(), *__restrict w1 = c[5].data();  // gamma0 in, w out
-    for (std::size_t i = 1; i < len; ++i) {
-      const double ua = ub[i - 1], du = ub[i] - ua, q = 2 * (ua + ub[i]) - 4 * um[i];
-      const double a0 = w0[i] * ua + g10[i] * du + g20[i] * q;
-      const double a1 = w1[i] * ua + g11[i] * du + g21[i] * q;
-      w0[i] = a0;
-      w1[i] = a1;
+    constexpr std::size_t sub = 256;
+    for (std::size_t i0 = 0; i0 < len; i0 += sub) {
+      if (g.w_done[i0 / sub]) continue;  // formed with the cached coefficients
+      for (std::size_t i = std::max<std::size_t>(i0, 1); i < std::min(len, i0 + sub); ++i) {
+        const double ua = ub[i - 1], du = ub[i] - ua, q = 2 * (ua + ub[i]) - 4 * um[i];
+        const double a0 = w0[i] * ua + g10[i] * du + g20[i] * q;
+        const double a1 = w1[i] * ua + g11[i] * du + g21[i] * q;
+        w0[i] = a0;
+        w1[i] = a1;
+      }
     }
   }
 
