@@ -259,9 +259,9 @@ class QuadraticHold {
 //
 // Where the motion runs at constant velocity over uniformly spaced samples every step has nearly the
 // same dt (the samples' positions are rounded: x_i = i 1e-6 parsed from text varies its spacing by
-// ~2e-10). A step's coefficients C(dt) (phi, gamma0, gamma1, gamma2, as QuadraticHold gives them) are
-// then taken, as a pure function of dt, through its key dt_q: dt rounded to 29 fraction bits
-// (|dt - dt_q| <= 2^-30 dt), and
+// ~2e-10). The coefficients C(dt) (phi, gamma0, gamma1, gamma2, as QuadraticHold gives them) of a
+// sub-block of such steps are then linearized about one key dt_q (the sub-block's first dt rounded
+// to 29 fraction bits), for every step with |dt - dt_q| <= 2^-29 dt_q:
 //   C(dt) = C(dt_q) + (dt - dt_q) C'(dt_q),
 // C(dt_q) by QuadraticHold (a sub-block of that one step: its series order is dt_q's own) and the
 // derivative in closed form, in the unscaled state x = [z_m, dz_m/dt] with A = [[0, 1], [-w_n^2,
@@ -273,68 +273,66 @@ class QuadraticHold {
 //                                                                   -> gamma2' = A gamma2 - (2 gamma2 + gamma1)/dt
 //   phi' = A phi.
 // The remainder is (dt - dt_q)^2/2 C''(dt*), C'' = O(|A|^2) C relative to each coefficient's scale,
-// i.e. below 2^-61 rho^2 <= 2^-59 (rho = r w_n dt <= 2, where only this is used): far below the
-// rounding of the series itself (~1e-16), so the values agree with QuadraticHold's to rounding, and
-// they depend on dt alone (not on the block, the thread or the memo of keys below).
+// i.e. below 2^-59 rho^2 <= 2^-57 (rho = r w_n dt <= 2, where only this is used): far below the
+// rounding of the series itself (~1e-16), so the values agree with QuadraticHold's to rounding. The
+// sub-blocks are fixed by the run (256 steps at a time from its first), so the values depend on the
+// steps alone (not on block_samples, the thread or the memo of keys below).
 class CruiseCoefficients {
  public:
   CruiseCoefficients(const QuadraticHold& qh, double wn, double xi) : qh_(qh), wn_(wn), xi_(xi) {}
-  // The coefficients of the sub-block dt[0..n) (n <= 256) into o; false (o untouched) when its steps
-  // need more than kKeys keys or one has rho > 2 (the caller then uses QuadraticHold on the sub-block).
-  // From step `from` on (0 or 1) it writes w = gamma0 u_{k-1} + gamma1 (u_k - u_{k-1}) + gamma2 q into
-  // o.g00, o.g01 instead of gamma0 (and no gamma1, gamma2), as SteppedInput::forced_terms would from
-  // the stored values (the same operations in the same order: the same doubles); u, um: the
-  // sub-block's inputs and midpoints, u[-1] readable for every step from `from` on.
+  // The coefficients of the sub-block dt[0..n) (n <= 256) into o, linearized about one key dt_q, that
+  // of the sub-block's first step; false (o untouched) when a step is not within 2^-29 dt_q of it or
+  // has rho > 2 (the caller then uses QuadraticHold on the sub-block). The sub-blocks are the run's
+  // steps 256 at a time from the first, whatever thread prepares them or block_samples: the values
+  // depend on the steps alone. From step `from` on (0 or 1) it writes
+  // w = gamma0 u_{k-1} + gamma1 (u_k - u_{k-1}) + gamma2 q into o.g00, o.g01 instead of gamma0 (and no
+  // gamma1, gamma2), as SteppedInput::forced_terms would from the stored values (the same operations in
+  // the same order: the same doubles); u, um: the sub-block's inputs and midpoints, u[-1] readable for
+  // every step from `from` on.
   bool steps_block(const double* dt, std::size_t n, const QuadraticHold::Out& o, const double* u, const double* um,
                    std::size_t from) {
-    std::uint64_t keys[kKeys];
-    std::size_t nk = 0;
+    if (n == 0) return true;
     const double rmax = 2 / (qh_.spectral_radius() * wn_);  // rho <= 2 <=> dt <= rmax
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!(dt[i] > 0 && dt[i] <= rmax)) return false;
-      const std::uint64_t k = key_of(dt[i]);
-      std::size_t j = 0;
-      while (j < nk && keys[j] != k) ++j;
-      if (j == nk) {
-        if (nk == kKeys) return false;
-        keys[nk++] = k;
-      }
-    }
-    const Entry* e = nullptr;
+    if (!(dt[0] > 0 && dt[0] <= rmax)) return false;
+    const std::uint64_t key = key_of(dt[0]);
+    const double dq = std::bit_cast<double>(key << 23), tol = std::ldexp(dq, -29);
+    bool ok = true;
+    for (std::size_t i = 0; i < n; ++i) ok &= std::fabs(dt[i] - dq) <= tol && dt[i] <= rmax;
+    if (!ok) return false;
+    const Entry& e = entry(key);
+    double c[10], dd[10];
+    for (int m = 0; m < 10; ++m) c[m] = e.c[m], dd[m] = e.d[m];
     for (std::size_t i = 0; i < from; ++i) {
-      const std::uint64_t k = key_of(dt[i]);
-      if (!e || e->key != k) e = &entry(k);
-      const double d = dt[i] - e->dtq;  // exact (Sterbenz: dt_q / 2 <= dt <= 2 dt_q)
-      o.p00[i] = e->c[0] + d * e->d[0];
-      o.p01[i] = e->c[1] + d * e->d[1];
-      o.p10[i] = e->c[2] + d * e->d[2];
-      o.p11[i] = e->c[3] + d * e->d[3];
-      o.g00[i] = e->c[4] + d * e->d[4];
-      o.g01[i] = e->c[5] + d * e->d[5];
-      o.g10[i] = e->c[6] + d * e->d[6];
-      o.g11[i] = e->c[7] + d * e->d[7];
-      o.g20[i] = e->c[8] + d * e->d[8];
-      o.g21[i] = e->c[9] + d * e->d[9];
+      const double d = dt[i] - dq;  // exact (Sterbenz: dt_q / 2 <= dt <= 2 dt_q)
+      o.p00[i] = c[0] + d * dd[0];
+      o.p01[i] = c[1] + d * dd[1];
+      o.p10[i] = c[2] + d * dd[2];
+      o.p11[i] = c[3] + d * dd[3];
+      o.g00[i] = c[4] + d * dd[4];
+      o.g01[i] = c[5] + d * dd[5];
+      o.g10[i] = c[6] + d * dd[6];
+      o.g11[i] = c[7] + d * dd[7];
+      o.g20[i] = c[8] + d * dd[8];
+      o.g21[i] = c[9] + d * dd[9];
     }
+    double *__restrict p00 = o.p00, *__restrict p01 = o.p01, *__restrict p10 = o.p10, *__restrict p11 = o.p11,
+           *__restrict w0 = o.g00, *__restrict w1 = o.g01;
     for (std::size_t i = from; i < n; ++i) {
-      const std::uint64_t k = key_of(dt[i]);
-      if (!e || e->key != k) e = &entry(k);
-      const double d = dt[i] - e->dtq;
-      o.p00[i] = e->c[0] + d * e->d[0];
-      o.p01[i] = e->c[1] + d * e->d[1];
-      o.p10[i] = e->c[2] + d * e->d[2];
-      o.p11[i] = e->c[3] + d * e->d[3];
-      const double g00 = e->c[4] + d * e->d[4], g01 = e->c[5] + d * e->d[5], g10 = e->c[6] + d * e->d[6],
-                   g11 = e->c[7] + d * e->d[7], g20 = e->c[8] + d * e->d[8], g21 = e->c[9] + d * e->d[9];
+      const double d = dt[i] - dq;
+      p00[i] = c[0] + d * dd[0];
+      p01[i] = c[1] + d * dd[1];
+      p10[i] = c[2] + d * dd[2];
+      p11[i] = c[3] + d * dd[3];
+      const double g00 = c[4] + d * dd[4], g01 = c[5] + d * dd[5], g10 = c[6] + d * dd[6], g11 = c[7] + d * dd[7],
+                   g20 = c[8] + d * dd[8], g21 = c[9] + d * dd[9];
       const double ua = u[i - 1], du = u[i] - ua, q = 2 * (ua + u[i]) - 4 * um[i];
-      o.g00[i] = g00 * ua + g10 * du + g20 * q;
-      o.g01[i] = g01 * ua + g11 * du + g21 * q;
+      w0[i] = g00 * ua + g10 * du + g20 * q;
+      w1[i] = g01 * ua + g11 * du + g21 * q;
     }
     return true;
   }
 
  private:
-  static constexpr std::size_t kKeys = 8;
   struct Entry {
     std::uint64_t key = 0;
     double dtq = 0;
@@ -368,7 +366,7 @@ class CruiseCoefficients {
   }
   const QuadraticHold& qh_;
   double wn_, xi_;
-  std::array<Entry, 2 * kKeys> memo_{};
+  std::array<Entry, 16> memo_{};
   std::size_t used_ = 0, next_ = 0;
 };
 

@@ -107,10 +107,9 @@ struct SimulationOptions {
   unsigned threads = 1;
   /// With step_at_samples: a step from one sample's crossing to the next's inside a stretch of the
   /// motion at constant velocity (Motion::constant_velocity_runs: a trapezoid's cruise, a table's
-  /// v_i = v_{i+1}) takes its input straight from the profile (x and z of the sample, the hold
-  /// linear) and, where a sub-block of 256 such steps has at most 8 distinct durations to 2^-30
-  /// relative, its coefficients from those linearized about them (docs/stepped_threads.md, "Cruise
-  /// steps"): the same result as the general steps within rounding (|delta e| below 1e-12 of the
+  /// v_i = v_{i+1}) takes its input straight from the profile (the hold linear in t) and, where a
+  /// sub-block of 256 such steps has durations within 2^-29 of one, its coefficients linearized about
+  /// that one's (docs/stepped_threads.md, "Cruise steps"): the same result as the general steps within rounding (|delta e| below 1e-12 of the
   /// profile's largest |z|; tests/unit/test_cruise_steps.cpp), still independent of threads and
   /// block_samples to the bit. false = every step the general way (the reference).
   bool constant_velocity_shortcut = true;
