@@ -1044,8 +1044,19 @@ class SteppedInput {
     }
     const std::size_t ns = sp_ ? sp_->x.size() : 0;
     const double *X = sp_ ? sp_->x.data() : nullptr, *Z = sp_ ? sp_->z.data() : nullptr;
-    const double* tb = g.t.data();
+    const double *tb = g.t.data(), *at = g.anchor_t.data();
+    const std::size_t* an = g.anchor.data();
+    double *__restrict gx = g.x.data(), *__restrict gu = g.u.data(), *__restrict gum = g.um.data(),
+           *__restrict gv = velocities_ ? g.v.data() : nullptr;
+    unsigned char* __restrict fastp = g.fast.data();
+    std::size_t* __restrict general = g.general.data();
     constexpr std::size_t none = BreakpointSteps::no_sample;
+    const ConstantVelocityRun* runs = runs_.data();
+    const std::size_t nr = runs_.size();
+    // the current run's bounds in locals (+inf past the last)
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    double r_begin = r < nr ? runs[r].t_begin_s : inf, r_end = r < nr ? runs[r].t_end_s : inf,
+           r_v = r < nr ? runs[r].velocity_m_s : 0;
     // The input at time t of anchor a (crossed at ta) in a run at velocity v (a + 1 < ns).
     const auto input_at = [X, Z](double t, std::size_t a, double ta, double v, double& x, double& u) {
       if (t == ta) {
@@ -1056,32 +1067,39 @@ class SteppedInput {
       x = X[a] + v * (t - ta);
       u = Z[a] + (x - X[a]) / (X[a + 1] - X[a]) * (Z[a + 1] - Z[a]);
     };
+    double ta = g.t_before, t_a = g.anchor_t_before;
+    std::size_t a = g.anchor_before;
     for (std::size_t i = 0; i < len; ++i) {
-      const double ta = i == 0 ? g.t_before : tb[i - 1];
-      const std::size_t a = i == 0 ? g.anchor_before : g.anchor[i - 1], b = g.anchor[i];
+      const double t = tb[i], t_b = at[i];
+      const std::size_t b = an[i];
       bool fast = false;
-      if (r < runs_.size() && a != none && a + 1 < ns) {
-        const bool at_next = b == a + 1 && g.anchor_t[i] == tb[i];  // ends at the crossing of a + 1
-        if (at_next || b == a) {  // and the run holds the crossing of a (so x = x_a + v (t - t_a)) to tb
-          while (r < runs_.size() && runs_[r].t_end_s < tb[i]) ++r;
-          fast = r < runs_.size() && runs_[r].t_begin_s <= (i == 0 ? g.anchor_t_before : g.anchor_t[i - 1]);
+      if (r < nr && a != none && a + 1 < ns && ((b == a + 1 && t_b == t) || b == a)) {
+        // ends in the interval of a, or at the crossing of a + 1; and the run holds the crossing of a
+        // (so x = x_a + v (t - t_a)) up to t
+        while (r < nr && r_end < t) {
+          ++r;
+          r_begin = r < nr ? runs[r].t_begin_s : inf;
+          r_end = r < nr ? runs[r].t_end_s : inf;
+          r_v = r < nr ? runs[r].velocity_m_s : 0;
         }
+        fast = r < nr && r_begin <= t_a;
       }
-      g.fast[i] = fast;
+      fastp[i] = fast;
       if (fast) {
-        const double v = runs_[r].velocity_m_s;
-        const double t_a = i == 0 ? g.anchor_t_before : g.anchor_t[i - 1];
         double xa, ua, xb, ub;
-        input_at(ta, a, t_a, v, xa, ua);
+        input_at(ta, a, t_a, r_v, xa, ua);
         if (b == a + 1) xb = X[b], ub = Z[b];
-        else input_at(tb[i], a, t_a, v, xb, ub);
-        g.x[i] = xb;
-        g.u[i] = ub;
-        g.um[i] = 0.5 * (ua + ub);
-        if (velocities_) g.v[i] = v;
+        else input_at(t, a, t_a, r_v, xb, ub);
+        gx[i] = xb;
+        gu[i] = ub;
+        gum[i] = 0.5 * (ua + ub);
+        if (gv) gv[i] = r_v;
       } else {
-        g.general[n_general++] = i;
+        general[n_general++] = i;
       }
+      ta = t;
+      t_a = t_b;
+      a = b;
     }
     return n_general;
   }
