@@ -31,6 +31,7 @@
 //     the scan.
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -320,8 +321,14 @@ struct GridPlan {
   std::size_t fail_index = 0;            ///< knot where the controllable set became empty
   std::vector<double> s;                 ///< v^2 at the knots [m^2/s^2]
   std::vector<double> u;                 ///< acceleration on each interval [m/s^2] (N-1 values)
-  double time_s = 0;                     ///< sum 2 dx / (v_i + v_{i+1}) [s]
-  std::size_t recomputed_knots = 0;      ///< knots [1] the split scans computed again from a cut (0 on one thread)
+  double time_s = 0;                     ///< sum 2 dx / (v_i + v_{i+1}) [s], summed in the order of the intervals
+  std::vector<double> dt_s;              ///< time of each interval, 2 dx_i / (v_i + v_{i+1}) [s] (N-1 values)
+  std::size_t recomputed_knots = 0;      ///< knots [1] the split scans computed again from a cut (0 on one
+                                         ///< thread and in an incremental replan_on_grid)
+  std::size_t computed_knots = 0;        ///< knots [1] whose set or forward step this call computed (both scans)
+  /// The knots [changed_from, changed_to) [1] outside which s (and v = sqrt s) is, bit for bit, the one
+  /// `out` held before the call: the whole grid after a full pass, none (from = to) when nothing changed.
+  std::size_t changed_from = 0, changed_to = 0;
   std::vector<double> k_lo, k_hi;        ///< the controllable sets K_i = [k_lo_i, k_hi_i] [m^2/s^2] (infeasible:
                                          ///< only those above fail_index are set)
 };
@@ -334,6 +341,16 @@ struct GridPlan {
 /// The same into `out`, reusing the storage of its vectors (the planner's rounds: no allocation and no
 /// page faults per round).
 void plan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim, GridPlan& out);
+/// The same plan again after a change of tolerance_m at the knots `changed` (strictly increasing
+/// indices, else InputError): `out` must hold the plan of a problem that differs from `g` only there
+/// (the same probe, limits, knots, slopes, curvatures and accelerations). The result is
+/// plan_on_grid(p, g, lim)'s to the bit (status, fail_index, s, u, dt_s, time_s, the sets above
+/// fail_index), but only the knots the change reaches are computed: each scan recomputes from a
+/// changed knot until its value equals the old one bit for bit (docs/topp.md, "Incremental pass").
+/// When `out` holds no feasible plan of N knots, or (threads > 1) the change reaches more knots than
+/// a thread's part of the split pass, it runs the full pass.
+void replan_on_grid(const Probe& p, const GridProblem& g, const GridLimits& lim, std::span<const std::size_t> changed,
+                    GridPlan& out);
 
 /// Static velocity limit at a knot: the largest v with |e_local(v, a = 0)| <= tol for all v' <= v [m/s].
 [[nodiscard]] double static_velocity_limit(const Probe& p, DeviationMeasure m, double slope, double curvature_1_m,

@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "plan/steps.hpp"
 
@@ -37,32 +39,60 @@ GridLimits grid_limits(const PlanContext& cx) {
 // f_i a_max, against dips and re-acceleration; with the relaxation rounds that costs time and
 // gains nothing: a_max kept, the kinks profile of the tests plans 0.920 s instead of 1.068 s, the
 // shaft 0.999 s instead of 1.256 s, paper-arc 1.444 s instead of 1.442 s.)
-// Sets c.gp, c.plan, c.v (and the jerk window); false when the controllable set is empty.
-bool make_motion(const PlanContext& cx, Candidate& c) {
+// Sets c.gp, c.plan, c.v (and the jerk window); false when the controllable set is empty. The pass
+// is incremental (replan_on_grid): it recomputes only what the knots whose T_i changed since c.plan
+// was made can reach, with the full pass's result to the bit; c.v is then recomputed only where s
+// changed. v_changed: c.v differs from what it was before the call.
+bool make_motion(const PlanContext& cx, Candidate& c, bool& v_changed) {
   const auto& in = cx.in;
   const std::size_t n = cx.x.size();
-  c.gp.tolerance_m.resize(n);
+  const bool fresh = c.gp.tolerance_m.size() != n || c.v.size() != n;
   c.gp.acceleration_m_s2.clear();  // a_max everywhere
-  for (std::size_t i = 0; i < n; ++i) c.gp.tolerance_m[i] = c.f[i] * in.tolerance_m;
-  plan_on_grid(cx.p, c.gp, grid_limits(cx), c.plan);  // reuses c.plan's storage from the last round
-  if (c.plan.status != GridStatus::ok) return false;
-  for (std::size_t i = 0; i < n; ++i) c.v[i] = std::sqrt(c.plan.s[i]);
-  if (in.max_jerk_m_s3) {
-    // The caps of the jerk limiter: knots held by the tolerance (local bound active at either
-    // adjacent interval's acceleration) or by v_max; the rest are acceleration ramps.
-    const double smax = in.max_velocity_m_s * in.max_velocity_m_s;
-    std::vector<double> cap2(n, smax);
+  c.changed.clear();
+  if (fresh) {
+    c.gp.tolerance_m.resize(n);
+    for (std::size_t i = 0; i < n; ++i) c.gp.tolerance_m[i] = c.f[i] * in.tolerance_m;
+    c.v.assign(n, 0.0);
+    plan_on_grid(cx.p, c.gp, grid_limits(cx), c.plan);  // reuses c.plan's storage from the last round
+  } else {
     for (std::size_t i = 0; i < n; ++i) {
-      double e = 0;
-      for (std::size_t q : {i > 0 ? i - 1 : i, std::min(i, n - 2)})
-        e = std::max(e, std::fabs(local_deviation(cx.p, in.measure, cx.g[i], cx.c[i], c.v[i], c.plan.u[q])));
-      if (e >= (1 - 1e-3) * c.gp.tolerance_m[i] || c.plan.s[i] >= smax * (1 - 1e-6)) cap2[i] = c.plan.s[i];
+      const double t = c.f[i] * in.tolerance_m;
+      if (std::bit_cast<std::uint64_t>(t) != std::bit_cast<std::uint64_t>(c.gp.tolerance_m[i])) {
+        c.gp.tolerance_m[i] = t;
+        c.changed.push_back(i);
+      }
     }
-    const JerkLimited jl = jerk_limited(cx.x, cap2, *std::max_element(c.v.begin(), c.v.end()), in.max_acceleration_m_s2,
-                                        c.gp.acceleration_m_s2, *in.max_jerk_m_s3, /*erode=*/false);
-    c.v = jl.v;
-    c.jerk_window_s = jl.window_s;
+    replan_on_grid(cx.p, c.gp, grid_limits(cx), c.changed, c.plan);
   }
+  v_changed = fresh;
+  if (c.plan.status != GridStatus::ok) return false;
+  if (!in.max_jerk_m_s3) {
+    // c.v = sqrt(c.plan.s) outside [changed_from, changed_to) already (the last call's, or a full pass's range).
+    for (std::size_t i = c.plan.changed_from; i < c.plan.changed_to; ++i) {
+      const double v = std::sqrt(c.plan.s[i]);
+      v_changed |= std::bit_cast<std::uint64_t>(v) != std::bit_cast<std::uint64_t>(c.v[i]);
+      c.v[i] = v;
+    }
+    return true;
+  }
+  // The caps of the jerk limiter: knots held by the tolerance (local bound active at either
+  // adjacent interval's acceleration) or by v_max; the rest are acceleration ramps.
+  const double smax = in.max_velocity_m_s * in.max_velocity_m_s;
+  c.cap2.assign(n, smax);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double vi = std::sqrt(c.plan.s[i]);
+    double e = 0;
+    for (std::size_t q : {i > 0 ? i - 1 : i, std::min(i, n - 2)})
+      e = std::max(e, std::fabs(local_deviation(cx.p, in.measure, cx.g[i], cx.c[i], vi, c.plan.u[q])));
+    if (e >= (1 - 1e-3) * c.gp.tolerance_m[i] || c.plan.s[i] >= smax * (1 - 1e-6)) c.cap2[i] = c.plan.s[i];
+  }
+  // max sqrt(s_i) = sqrt(max s_i) bit for bit: sqrt is correctly rounded, hence monotone.
+  const double vp = std::sqrt(*std::max_element(c.plan.s.begin(), c.plan.s.end()));
+  JerkLimited jl = jerk_limited(cx.x, c.cap2, vp, in.max_acceleration_m_s2, c.gp.acceleration_m_s2,
+                                *in.max_jerk_m_s3, /*erode=*/false);
+  v_changed = fresh || jl.v != c.v;
+  c.v = std::move(jl.v);
+  c.jerk_window_s = jl.window_s;
   return true;
 }
 
@@ -188,10 +218,10 @@ PlanRounds plan_verify_tighten(const PlanContext& cx) {
   c.gp.slope = cx.g;
   c.gp.curvature_1_m = cx.c;
   std::vector<double> prev_ratio(n, 1.0), prev_mult(n, 1.0);  // the last round's ratio and multiplier per knot
-  std::vector<double> prev_v;  // the last round's motion (its verification is c.ver)
   for (int it = 1; it <= in.max_iterations; ++it) {
     r.iterations = it;
-    if (!make_motion(cx, c)) {
+    bool v_changed = false;
+    if (!make_motion(cx, c, v_changed)) {
       r.infeasible = empty_controllable_set(cx, c, it);
       return r;
     }
@@ -202,8 +232,7 @@ PlanRounds plan_verify_tighten(const PlanContext& cx) {
     // A round whose factors moved only where the tolerance does not bind (the velocity there is held
     // by a_max or v_max) plans the same motion to the bit: its verification is the last one, and the
     // tightening goes on from it (the same result as verifying again, without the simulation).
-    if (c.v != prev_v) c.ver = verify_table(cx, cx.x, c.v, candidate_wants(cx, c.v));
-    prev_v = c.v;
+    if (v_changed) c.ver = verify_table(cx, cx.x, c.v, candidate_wants(cx, c.v));
     if (c.ver.max_abs <= in.tolerance_m) {
       r.verified = true;
       break;
@@ -255,7 +284,8 @@ void relax(const PlanContext& cx, PlanRounds& r) {
       if (!moved) break;
     }
     ++r.iterations;
-    if (!make_motion(cx, trial) || rest_knot(trial.v)) break;
+    bool v_changed = false;
+    if (!make_motion(cx, trial, v_changed) || rest_knot(trial.v)) break;
     trial.ver = verify_table(cx, cx.x, trial.v, candidate_wants(cx, trial.v, w));
     if (trial.ver.max_abs <= tol && trial.ver.duration <= ok.ver.duration) {
       std::swap(ok, trial);  // trial's factors are set from the kept ones in the next round

@@ -72,6 +72,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -456,43 +457,28 @@ void run_parts(std::size_t parts, F&& body) {
   body(0);
 }
 
-}  // namespace
 
-GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim) {
-  GridPlan out;
-  plan_on_grid(p, gp, lim, out);
-  return out;
-}
+// ---- The passes over the whole grid (split over threads) ----
 
-void plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim, GridPlan& out) {
-  const std::size_t n = gp.x_m.size();
-  out.status = GridStatus::ok;
-  out.fail_index = 0;
-  out.recomputed_knots = 0;
-  out.time_s = 0;
-  if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n)
-    throw InputError("GridProblem.x_m", std::to_string(n) + " knots",
-                     "needs >= 2 knots and one GridProblem.slope, GridProblem.curvature_1_m and GridProblem.tolerance_m per knot");
-  if (!gp.acceleration_m_s2.empty() && gp.acceleration_m_s2.size() != n)
-    throw InputError("GridProblem.acceleration_m_s2", std::to_string(gp.acceleration_m_s2.size()) + " accelerations",
-                     "needs one per knot of GridProblem.x_m (or none)");
-  const Stages sg(p, gp, lim);
-  // Parts: [cut[k], cut[k+1]) of the knots, part k on thread k. Below 2 * min_part knots per thread
-  // the threads' start costs more than they save.
+// The knots' parts: [cut[k], cut[k+1]) on thread k. Below 2 * min_part knots per thread the threads'
+// start costs more than they save.
+std::vector<std::size_t> grid_cuts(std::size_t n, unsigned threads) {
   constexpr std::size_t min_part = 4096;
-  const unsigned want = lim.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : lim.threads;
+  const unsigned want = threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : threads;
   const std::size_t parts = std::clamp<std::size_t>(std::min<std::size_t>(want, n / min_part), 1, 64);
   std::vector<std::size_t> cut(parts + 1);
   for (std::size_t k = 0; k <= parts; ++k) cut[k] = k == parts ? n - 1 : (n - 1) * k / parts;
+  return cut;
+}
 
-  // Backward pass: K_{N-1} = {s_end}, then K_i from K_{i+1}; empty: infeasible at knot i.
-  // Part k's scan covers K_i for i in [cut[k], cut[k+1]); all but the top part's start from a guess
-  // of K_{cut[k+1]}.
-  // (The vectors' old values are never read: every set is written before it is compared with.)
-  std::vector<double>& klo = out.k_lo;
-  std::vector<double>& khi = out.k_hi;
-  klo.resize(n);
-  khi.resize(n);
+// Backward pass: K_{N-1} = {s_end}, then K_i from K_{i+1}; empty: infeasible at knot i (returned).
+// Part k's scan covers K_i for i in [cut[k], cut[k+1]); all but the top part's start from a guess
+// of K_{cut[k+1]}. (The vectors' old values are never read: every set is written before it is
+// compared with.) Adds the knots computed to `computed`, those computed again to `recomputed`.
+std::optional<std::size_t> full_backward(const Stages& sg, const std::vector<std::size_t>& cut, std::vector<double>& klo,
+                                         std::vector<double>& khi, std::size_t& computed, std::size_t& recomputed) {
+  const std::size_t n = sg.n, parts = cut.size() - 1;
+  const GridProblem& gp = sg.gp;
   klo[n - 1] = khi[n - 1] = sg.s_end;
   std::vector<BackResult> back(parts);
   run_parts(parts, [&](std::size_t k) {
@@ -506,9 +492,9 @@ void plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim, 
     }
     back[k] = backward_scan(sg, last ? n - 1 : top, cut[k], lo, hi, klo, khi, false, 0);
   });
+  for (const BackResult& b : back) computed += b.computed;
   // The true sets, part after part from the top: rerun each speculative part from its true top set
   // until it merges.
-  std::size_t recomputed = 0;
   std::optional<std::size_t> empty_at = back[parts - 1].empty_at;
   for (std::size_t k = parts - 1; !empty_at && k-- > 0;) {
     const std::size_t top = cut[k + 1];
@@ -520,38 +506,290 @@ void plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim, 
     if (r.empty_at) empty_at = r.empty_at;
     else if (r.merged) empty_at = back[k].empty_at;  // the speculative scan's sets (and its empty one) are true
   }
-  out.recomputed_knots = recomputed;
-  if (empty_at || sg.s_start > khi[0] * (1 + 1e-9) + 1e-18 || sg.s_start < klo[0] * (1 - 1e-9) - 1e-18) {
-    out.status = GridStatus::infeasible;
-    out.fail_index = empty_at ? *empty_at : 0;
-    out.s.clear();
-    out.u.clear();
-    return;
-  }
-  // Forward pass from s_0 = s_start through the controllable sets: the greedy largest u per stage.
-  // Part k covers s_i for i in (cut[k], cut[k+1]]; all but the first start from s_{cut[k]} = hi.
-  out.s.resize(n);
-  out.u.resize(n - 1);
-  out.s[0] = sg.s_start;
+  computed += recomputed;
+  return empty_at;
+}
+
+// Forward pass from s_0 = s_start through the controllable sets: the greedy largest u per stage.
+// Part k covers s_i for i in (cut[k], cut[k+1]]; all but the first start from s_{cut[k]} = hi.
+void full_forward(const Stages& sg, const std::vector<std::size_t>& cut, const std::vector<double>& klo,
+                  const std::vector<double>& khi, std::vector<double>& s, std::size_t& computed, std::size_t& recomputed) {
+  const std::size_t parts = cut.size() - 1;
+  s[0] = sg.s_start;
   run_parts(parts, [&](std::size_t k) {
     const std::size_t b = cut[k];
-    (void)forward_scan(sg, b, cut[k + 1], k == 0 ? sg.s_start : khi[b], klo, khi, out.s, false);
+    (void)forward_scan(sg, b, cut[k + 1], k == 0 ? sg.s_start : khi[b], klo, khi, s, false);
   });
+  computed += sg.n - 1;
   for (std::size_t k = 1; k < parts; ++k) {
     // s at the cut as the scan below computed it (stored by the part below); rerun until it merges.
     const std::size_t b = cut[k];
-    recomputed += forward_scan(sg, b, cut[k + 1], out.s[b], klo, khi, out.s, true);
+    const std::size_t r = forward_scan(sg, b, cut[k + 1], s[b], klo, khi, s, true);
+    recomputed += r;
+    computed += r;
   }
-  out.recomputed_knots = recomputed;
-  double t = 0, sq = std::sqrt(out.s[0]);
-  for (std::size_t i = 0; i + 1 < n; ++i) {
+}
+
+bool start_outside(const Stages& sg, const std::vector<double>& klo, const std::vector<double>& khi) {
+  return sg.s_start > khi[0] * (1 + 1e-9) + 1e-18 || sg.s_start < klo[0] * (1 - 1e-9) - 1e-18;
+}
+
+void set_infeasible(GridPlan& out, std::size_t at) {
+  out.status = GridStatus::infeasible;
+  out.fail_index = at;
+  out.s.clear();
+  out.u.clear();
+  out.dt_s.clear();
+  out.time_s = 0;
+}
+
+// u_i = (s_{i+1} - s_i)/D_i and dt_i = 2 dx_i/(v_i + v_{i+1}) on the intervals [from, to).
+void interval_values(const Stages& sg, std::size_t from, std::size_t to, GridPlan& out) {
+  const auto& x = sg.gp.x_m;
+  double sq = std::sqrt(out.s[from]);
+  for (std::size_t i = from; i < to; ++i) {
     const double D = sg.D(i), sq1 = std::sqrt(out.s[i + 1]);
     out.u[i] = (out.s[i + 1] - out.s[i]) / D;
     const double vs = sq + sq1;
-    t += vs > 0 ? 2 * (gp.x_m[i + 1] - gp.x_m[i]) / vs : inf;
+    out.dt_s[i] = vs > 0 ? 2 * (x[i + 1] - x[i]) / vs : inf;
     sq = sq1;
   }
-  out.time_s = t;
+}
+// time = dt_0 + dt_1 + ... in this order (the sum's bits depend on it).
+double total_time(const std::vector<double>& dt) {
+  double t = 0;
+  for (double d : dt) t += d;
+  return t;
+}
+
+void check_problem(const GridProblem& gp) {
+  const std::size_t n = gp.x_m.size();
+  if (n < 2 || gp.slope.size() != n || gp.curvature_1_m.size() != n || gp.tolerance_m.size() != n)
+    throw InputError("GridProblem.x_m", std::to_string(n) + " knots",
+                     "needs >= 2 knots and one GridProblem.slope, GridProblem.curvature_1_m and GridProblem.tolerance_m per knot");
+  if (!gp.acceleration_m_s2.empty() && gp.acceleration_m_s2.size() != n)
+    throw InputError("GridProblem.acceleration_m_s2", std::to_string(gp.acceleration_m_s2.size()) + " accelerations",
+                     "needs one per knot of GridProblem.x_m (or none)");
+}
+
+void full_pass(const Stages& sg, unsigned threads, GridPlan& out) {
+  const std::size_t n = sg.n;
+  out.status = GridStatus::ok;
+  out.fail_index = 0;
+  out.recomputed_knots = 0;
+  out.computed_knots = 0;
+  out.changed_from = 0;
+  out.changed_to = n;
+  out.time_s = 0;
+  const std::vector<std::size_t> cut = grid_cuts(n, threads);
+  out.k_lo.resize(n);
+  out.k_hi.resize(n);
+  std::size_t recomputed = 0;
+  const std::optional<std::size_t> empty_at = full_backward(sg, cut, out.k_lo, out.k_hi, out.computed_knots, recomputed);
+  out.recomputed_knots = recomputed;
+  if (empty_at || start_outside(sg, out.k_lo, out.k_hi)) return set_infeasible(out, empty_at ? *empty_at : 0);
+  out.s.resize(n);
+  out.u.resize(n - 1);
+  out.dt_s.resize(n - 1);
+  full_forward(sg, cut, out.k_lo, out.k_hi, out.s, out.computed_knots, recomputed);
+  out.recomputed_knots = recomputed;
+  interval_values(sg, 0, n - 1, out);
+  out.time_s = total_time(out.dt_s);
+}
+
+// ---- The incremental pass (replan_on_grid) ----
+//
+// The old plan in `out` is the plan of a problem that differs from the new one only in T at the
+// knots `changed`. Stage i's data (its rows and limits) are those of knots i and i+1, so the stage
+// functions K_i = F_i(K_{i+1}) and s_{i+1} = g_i(s_i; K_{i+1}) changed only for i in {c-1, c}, c in
+// changed (the dirty stages). Both scans forget where their input came from (docs/topp.md, "Two
+// threads"), so:
+//   backward: K_i is the old K_i for every i above the highest dirty stage; from there down the sets
+//     are recomputed, and as soon as a set equals the old one bit for bit and the stage below is not
+//     dirty, every set below is the old one too (the same function of the same input) until the next
+//     dirty stage, where the walk resumes from the stored (true) set above it;
+//   forward: g_i changed where stage i is dirty or K_{i+1} changed; s is the old s up to the first
+//     such stage, recomputed from there until an s_{i+1} equals the old one bit for bit with stage
+//     i+1 not changed, and the same again from the next changed stage.
+// Empty sets are found as the full pass finds them: the sets above the walk's are the old (non-empty)
+// ones, so the walk's first empty set is the highest one, the full pass's fail_index.
+
+// Inclusive index runs [lo, hi], sorted, disjoint and not adjacent.
+struct Run {
+  std::size_t lo, hi;
+};
+void add_run(std::vector<Run>& runs, std::size_t lo, std::size_t hi) {
+  if (!runs.empty() && lo <= runs.back().hi + 1) runs.back().hi = std::max(runs.back().hi, hi);
+  else runs.push_back({lo, hi});
+}
+// Merges a list of runs sorted by lo (overlapping allowed) into disjoint, non-adjacent runs.
+std::vector<Run> merge_runs(std::vector<Run> in) {
+  std::sort(in.begin(), in.end(), [](const Run& a, const Run& b) { return a.lo < b.lo; });
+  std::vector<Run> out;
+  for (const Run& r : in) add_run(out, r.lo, r.hi);
+  return out;
+}
+
+struct WalkResult {
+  bool completed = true;                // false: the budget of knots ran out (the sets are then garbage)
+  std::optional<std::size_t> empty_at;  // the highest empty set
+  std::vector<Run> k_changed;           // runs of knots whose K may differ from the old one
+};
+
+// The backward walk over the dirty stages `dirty` (ascending), within `budget` knots computed.
+WalkResult backward_walk(const Stages& sg, const std::vector<Run>& dirty, std::vector<double>& klo,
+                         std::vector<double>& khi, std::size_t budget, std::size_t& computed) {
+  WalkResult res;
+  std::vector<Run> changed;  // collected top-down, reversed at the end
+  for (std::size_t r = dirty.size(); r-- > 0;) {
+    std::size_t lo_run = dirty[r].lo;  // the lowest dirty stage of the stretch being walked
+    std::size_t i = dirty[r].hi;
+    std::size_t diff_lo = 0, diff_hi = 0;
+    bool any_diff = false;
+    for (;;) {
+      if (computed++ >= budget) {
+        res.completed = false;
+        return res;
+      }
+      double lo, hi;
+      if (!controllable_set(sg, i, klo[i + 1], khi[i + 1], std::sqrt(std::max(khi[i + 1], 0.0)), lo, hi)) {
+        res.empty_at = i;
+        return res;  // (the changed runs do not matter: the plan is infeasible)
+      }
+      const bool same = same_bits(lo, klo[i]) && same_bits(hi, khi[i]);
+      if (!same) {
+        klo[i] = lo;
+        khi[i] = hi;
+        if (!any_diff) diff_hi = i;
+        diff_lo = i;
+        any_diff = true;
+      }
+      if (i == 0) break;
+      if (i - 1 >= lo_run) {  // the stage below is dirty: go on
+        --i;
+        continue;
+      }
+      if (r > 0 && i - 1 <= dirty[r - 1].hi) {  // the next dirty stretch begins right below
+        lo_run = dirty[--r].lo;
+        --i;
+        continue;
+      }
+      if (same) break;  // K_i is the old set and the stages below are not dirty: the old sets hold
+      --i;
+    }
+    if (any_diff) changed.push_back({diff_lo, diff_hi});
+  }
+  std::reverse(changed.begin(), changed.end());
+  res.k_changed = std::move(changed);
+  return res;
+}
+
+// The forward walk over the stages `dirty` (ascending): s from the stored s at each run's start.
+// Returns the knots whose s changed as [from, to) (from = to: none), or false if the budget ran out.
+bool forward_walk(const Stages& sg, const std::vector<Run>& dirty, const std::vector<double>& klo,
+                  const std::vector<double>& khi, std::vector<double>& s, std::size_t budget, std::size_t& computed,
+                  std::size_t& from, std::size_t& to) {
+  from = to = 0;
+  bool any = false;
+  const std::size_t last_stage = sg.n - 2;
+  for (std::size_t r = 0; r < dirty.size(); ++r) {
+    std::size_t hi_run = dirty[r].hi, i = dirty[r].lo;
+    for (;;) {
+      if (computed++ >= budget) return false;
+      const double sn = forward_step(sg, i, s[i], std::sqrt(s[i]), klo[i + 1], khi[i + 1]);
+      const bool same = same_bits(sn, s[i + 1]);
+      if (!same) {
+        s[i + 1] = sn;
+        if (!any) from = i + 1;
+        to = i + 2;
+        any = true;
+      }
+      if (i == last_stage) break;
+      if (i + 1 <= hi_run) {  // the next stage is dirty
+        ++i;
+        continue;
+      }
+      if (r + 1 < dirty.size() && i + 1 >= dirty[r + 1].lo) {  // the next dirty run begins there
+        hi_run = dirty[++r].hi;
+        ++i;
+        continue;
+      }
+      if (same) break;  // s_{i+1} is the old one and stage i+1 is not dirty
+      ++i;
+    }
+  }
+  return true;
+}
+
+bool incremental_pass(const Stages& sg, std::span<const std::size_t> changed, unsigned threads, GridPlan& out) {
+  const std::size_t n = sg.n;
+  // With several threads the full pass splits; the incremental walk runs on one thread, and is
+  // abandoned (the full pass then runs) once it has computed as many knots as a part of the split.
+  const std::size_t parts = grid_cuts(n, threads).size() - 1;
+  const std::size_t budget = parts > 1 ? (n - 1) / parts : std::numeric_limits<std::size_t>::max();
+  std::vector<Run> dirty;  // stages i whose data changed: i = c - 1 and c (stage n-1 does not exist)
+  for (std::size_t j = 0; j < changed.size(); ++j) {
+    const std::size_t c = changed[j];
+    if (c >= n || (j > 0 && c <= changed[j - 1]))
+      throw InputError("changed", std::to_string(c),
+                       "strictly increasing knot indices below the grid's " + std::to_string(n) + " knots");
+    add_run(dirty, c > 0 ? c - 1 : 0, std::min(c, n - 2));
+  }
+  out.recomputed_knots = 0;
+  out.computed_knots = 0;
+  out.changed_from = out.changed_to = 0;
+  if (dirty.empty()) return true;
+  const WalkResult back = backward_walk(sg, dirty, out.k_lo, out.k_hi, budget, out.computed_knots);
+  if (!back.completed) return false;
+  if (back.empty_at || start_outside(sg, out.k_lo, out.k_hi)) {
+    set_infeasible(out, back.empty_at ? *back.empty_at : 0);
+    return true;
+  }
+  std::vector<Run> fdirty = dirty;
+  for (const Run& k : back.k_changed)  // K_j feeds g_{j-1} (K_0 only the start's check)
+    if (k.hi > 0) fdirty.push_back({k.lo > 0 ? k.lo - 1 : 0, k.hi - 1});
+  fdirty = merge_runs(std::move(fdirty));
+  std::size_t from = 0, to = 0;
+  if (!forward_walk(sg, fdirty, out.k_lo, out.k_hi, out.s, budget + out.computed_knots, out.computed_knots, from, to)) {
+    // The sets are final; only the forward pass runs again, whole (split).
+    const std::vector<std::size_t> cut = grid_cuts(n, threads);
+    std::size_t recomputed = 0;
+    full_forward(sg, cut, out.k_lo, out.k_hi, out.s, out.computed_knots, recomputed);
+    out.recomputed_knots = recomputed;
+    from = 0;
+    to = n;
+  }
+  out.changed_from = from;
+  out.changed_to = to;
+  if (from < to) {
+    interval_values(sg, from > 0 ? from - 1 : 0, std::min(to, n - 1), out);
+    out.time_s = total_time(out.dt_s);
+  }
+  return true;
+}
+
+}  // namespace
+
+GridPlan plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim) {
+  GridPlan out;
+  plan_on_grid(p, gp, lim, out);
+  return out;
+}
+
+void plan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim, GridPlan& out) {
+  check_problem(gp);
+  full_pass(Stages(p, gp, lim), lim.threads, out);
+}
+
+void replan_on_grid(const Probe& p, const GridProblem& gp, const GridLimits& lim, std::span<const std::size_t> changed,
+                    GridPlan& out) {
+  check_problem(gp);
+  const std::size_t n = gp.x_m.size();
+  const Stages sg(p, gp, lim);
+  const bool have_old = out.status == GridStatus::ok && out.s.size() == n && out.k_lo.size() == n &&
+                        out.k_hi.size() == n && out.u.size() == n - 1 && out.dt_s.size() == n - 1;
+  if (have_old && incremental_pass(sg, changed, lim.threads, out)) return;
+  full_pass(sg, lim.threads, out);
 }
 
 }  // namespace scanbound
