@@ -3,11 +3,15 @@
 //    the engine simulation with local tightening until it holds), baselines off. Target < 1 s.
 //  BM_PlanningPass/N: the TOPP-RA pass alone on N knots (1e4 .. 1e7), with the O(N) fit, one thread.
 //  BM_PlanningPass2Threads/N: the same on two threads (wall time), and the knots recomputed after the cuts.
+//  BM_ReplanWindow/W: replan_on_grid on 400001 knots after the tolerance changed (x 0.8, then back) on a
+//    window of W knots in the middle, one thread; computed_knots per pass (a full pass computes 2 N).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "scanbound/plan.hpp"
 
@@ -93,4 +97,43 @@ BENCHMARK(BM_PlanningPass)->RangeMultiplier(10)->Range(10'000, 10'000'000)->Unit
 // wall time is what it saves (UseRealTime), CPU time is the process's (both threads).
 static void BM_PlanningPass2Threads(benchmark::State& state) { planning_pass(state, 2); }
 BENCHMARK(BM_PlanningPass2Threads)->RangeMultiplier(10)->Range(100'000, 1'000'000)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+// The incremental pass of the planner's rounds: the same grid as BM_PlanningPass at 400001 knots (the
+// 1e6 benchmark plan's grid size), the tolerance of a window of W knots in the middle multiplied by 0.8
+// and set back on alternate iterations (both directions of change), replanned into the same GridPlan.
+static void BM_ReplanWindow(benchmark::State& state) {
+  const Probe p = builtin_probe("paper-table1");
+  const std::size_t n = 400001, w = static_cast<std::size_t>(state.range(0));
+  const double L = 400e-3, tol = 0.5e-6;
+  GridProblem gp;
+  gp.x_m.resize(n);
+  gp.slope.resize(n);
+  gp.curvature_1_m.resize(n);
+  gp.tolerance_m.assign(n, tol);
+  const double k1 = 2 * std::numbers::pi / 2.5e-3, k2 = 2 * std::numbers::pi / 0.8e-3;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = L * static_cast<double>(i) / static_cast<double>(n - 1);
+    gp.x_m[i] = x;
+    gp.slope[i] = 2e-6 * k1 * std::cos(k1 * x) + 0.5e-6 * k2 * std::cos(k2 * x);
+    gp.curvature_1_m[i] = -2e-6 * k1 * k1 * std::sin(k1 * x) - 0.5e-6 * k2 * k2 * std::sin(k2 * x);
+  }
+  GridLimits lim;
+  lim.max_acceleration_m_s2 = 5;
+  GridPlan g;
+  plan_on_grid(p, gp, lim, g);
+  std::vector<std::size_t> changed(w);
+  for (std::size_t j = 0; j < w; ++j) changed[j] = n / 2 - w / 2 + j;
+  bool down = true;
+  std::size_t computed = 0, passes = 0;
+  for (auto _ : state) {
+    for (std::size_t i : changed) gp.tolerance_m[i] = down ? 0.8 * tol : tol;
+    down = !down;
+    replan_on_grid(p, gp, lim, changed, g);
+    const double ts = g.time_s;
+    benchmark::DoNotOptimize(ts);
+    computed += g.computed_knots;
+    ++passes;
+  }
+  state.counters["computed_knots"] = static_cast<double>(computed) / static_cast<double>(std::max<std::size_t>(passes, 1));
+}
+BENCHMARK(BM_ReplanWindow)->Arg(1)->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -739,6 +739,10 @@ bool incremental_pass(const Stages& sg, std::span<const std::size_t> changed, un
   out.computed_knots = 0;
   out.changed_from = out.changed_to = 0;
   if (dirty.empty()) return true;
+  // Every dirty stage is computed: when they alone exceed the budget, the split full pass is faster.
+  std::size_t dirty_stages = 0;
+  for (const Run& d : dirty) dirty_stages += d.hi - d.lo + 1;
+  if (dirty_stages >= budget) return false;
   const WalkResult back = backward_walk(sg, dirty, out.k_lo, out.k_hi, budget, out.computed_knots);
   if (!back.completed) return false;
   if (back.empty_at || start_outside(sg, out.k_lo, out.k_hi)) {
@@ -750,7 +754,11 @@ bool incremental_pass(const Stages& sg, std::span<const std::size_t> changed, un
     if (k.hi > 0) fdirty.push_back({k.lo > 0 ? k.lo - 1 : 0, k.hi - 1});
   fdirty = merge_runs(std::move(fdirty));
   std::size_t from = 0, to = 0;
-  if (!forward_walk(sg, fdirty, out.k_lo, out.k_hi, out.s, budget + out.computed_knots, out.computed_knots, from, to)) {
+  // The forward walk's budget: as many knots again (saturating: no budget on one thread).
+  const std::size_t fbudget = budget > std::numeric_limits<std::size_t>::max() - out.computed_knots
+                                  ? budget
+                                  : budget + out.computed_knots;
+  if (!forward_walk(sg, fdirty, out.k_lo, out.k_hi, out.s, fbudget, out.computed_knots, from, to)) {
     // The sets are final; only the forward pass runs again, whole (split).
     const std::vector<std::size_t> cut = grid_cuts(n, threads);
     std::size_t recomputed = 0;

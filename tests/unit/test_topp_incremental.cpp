@@ -173,15 +173,16 @@ TEST(ToppIncremental, SameAsTheFullPassToTheBitOnRandomChanges) {
   EXPECT_GT(ok, 200);
 }
 
-// Two threads: the incremental walk runs on one thread when the change reaches less than a part of the
-// split, else the split full pass runs; either way the one-thread full pass's plan to the bit.
-TEST(ToppIncremental, SameOnTwoThreadsAndSmallChangesComputeFewKnots) {
+// One and two threads: on two the incremental walk runs on one thread when the change reaches less than a
+// part of the split, else the split full pass runs; either way the one-thread full pass's plan to the bit.
+// A one-knot change computes few knots on either.
+TEST(ToppIncremental, SameOnOneAndTwoThreadsAndSmallChangesComputeFewKnots) {
   const Probe p = builtin_probe("paper-table1");
   std::mt19937 rng(23);
   std::size_t single_computed = 0, singles = 0;
-  for (int variant = 0; variant < 6; ++variant) {
-    Problem pr = random_problem(rng, 30000, variant * 2);  // uniform knots, form-lag and form alternate
-    pr.lim.threads = 2;
+  for (int variant = 0; variant < 8; ++variant) {
+    Problem pr = random_problem(rng, 30000, (variant / 2) * 2);  // uniform knots, form-lag and form alternate
+    pr.lim.threads = 1 + variant % 2;  // one thread: the walk has no budget; two: at most N/2 knots
     const std::size_t n = pr.gp.x_m.size();
     GridPlan plan = plan_on_grid(p, pr.gp, pr.lim);
     for (int kind : {1, 2, 3, 4, 1, 0, 1}) {
