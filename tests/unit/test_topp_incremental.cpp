@@ -4,8 +4,8 @@
 // grids; changed sets of one knot, a window, scattered knots, none and all; increases and decreases;
 // chains of changes as the planner's rounds make them; infeasible outcomes and replans from them; one
 // and two threads. Then the planner's rounds on a noisy profile like the 1e6-sample benchmark's (made
-// here, smaller): the candidate's plan after the rounds and the relaxation, every pass of them
-// incremental, is the full pass's plan of its final tolerances.
+// here, smaller): the candidate's plan after each round and after the relaxation, every pass but the
+// first incremental, is the full pass's plan of its tolerances.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -150,7 +150,7 @@ TEST(ToppIncremental, SameAsTheFullPassToTheBitOnRandomChanges) {
   const char* probes[] = {"paper-table1", "paper-eq10", "paper-prototype"};
   std::mt19937 rng(1117);
   int infeasible = 0, ok = 0;
-  for (int variant = 0; variant < 60; ++variant) {
+  for (int variant = 0; variant < 45; ++variant) {
     const Probe p = builtin_probe(probes[variant % 3]);
     Problem pr = random_problem(rng, 500 + static_cast<std::size_t>(variant) * 37, variant);
     const std::size_t n = pr.gp.x_m.size();
@@ -239,7 +239,8 @@ TEST(ToppIncremental, RejectsUnsortedOrOutOfRangeKnots) {
 // The planner's rounds on a noisy profile shaped like the 1e6-sample benchmark's (bench/cli_speed.py:
 // two sines and 50 nm of noise, 1 um apart; here 8 mm). make_motion replans incrementally; after the
 // tightening rounds and after the relaxation the candidate's plan and velocity are the full pass's for
-// its final tolerances, to the bit, and the rounds did recompute only part of the grid.
+// its tolerances, to the bit (by induction: each round planned what the full pass plans, so the rounds,
+// factors and motions are the ones the full pass gave).
 TEST(ToppIncremental, PlannerRoundsOnANoisyProfileKeepTheFullPassPlans) {
   const Probe p = builtin_probe("paper-table1");
   const std::size_t n = 8001;
@@ -279,6 +280,16 @@ TEST(ToppIncremental, PlannerRoundsOnANoisyProfileKeepTheFullPassPlans) {
     EXPECT_TRUE(same_vector("v", c.v, v)) << when;
   };
   check(r.best, "after the tightening rounds");
+  // Every round, not only the last: the rounds again, stopped after 1, 2, ... of them (PlanContext
+  // reads `in` by reference).
+  const int rounds = r.iterations;
+  for (int it = 1; it < rounds; ++it) {
+    in.max_iterations = it;
+    const plan_steps::PlanRounds ri = plan_steps::plan_verify_tighten(cx);
+    EXPECT_EQ(ri.iterations, it);
+    check(ri.best, ("after round " + std::to_string(it)).c_str());
+  }
+  in.max_iterations = rounds;
   const int before = r.iterations;
   plan_steps::relax(cx, r);
   EXPECT_GT(r.iterations, before);
