@@ -169,7 +169,7 @@ struct Candidate {
   std::vector<double> f;        // local tightening factors [1]
   GridProblem gp;
   GridPlan plan;                // the TOPP pass for gp (make_motion replans it incrementally)
-  std::vector<std::size_t> changed;  // knots whose gp.tolerance_m the last make_motion changed [1]
+  std::vector<std::size_t> changed;  // knots whose gp.tolerance_m the last make_motion changed (fewer than N/2) [1]
   std::vector<double> cap2;     // the jerk limiter's caps of the last make_motion [m^2/s^2]
   std::vector<double> v;        // velocity at the knots [m/s]
   double jerk_window_s = 0;     // [s]; 0 = no jerk limit

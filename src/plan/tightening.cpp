@@ -55,14 +55,22 @@ bool make_motion(const PlanContext& cx, Candidate& c, bool& v_changed) {
     c.v.assign(n, 0.0);
     plan_on_grid(cx.p, c.gp, grid_limits(cx), c.plan);  // reuses c.plan's storage from the last round
   } else {
+    // The changed knots, as long as they are fewer than half of them: beyond, the walk computes about
+    // as many knots as the full pass (the 1e6 profile's round 2 and relaxation trials change 96 %),
+    // which then runs (split over the threads) without the list.
+    const std::size_t most = n / 2;
+    c.changed.reserve(most);
+    bool many = false;
     for (std::size_t i = 0; i < n; ++i) {
       const double t = c.f[i] * in.tolerance_m;
       if (std::bit_cast<std::uint64_t>(t) != std::bit_cast<std::uint64_t>(c.gp.tolerance_m[i])) {
         c.gp.tolerance_m[i] = t;
-        c.changed.push_back(i);
+        if (c.changed.size() < most) c.changed.push_back(i);
+        else many = true;
       }
     }
-    replan_on_grid(cx.p, c.gp, grid_limits(cx), c.changed, c.plan);
+    if (many) plan_on_grid(cx.p, c.gp, grid_limits(cx), c.plan);
+    else replan_on_grid(cx.p, c.gp, grid_limits(cx), c.changed, c.plan);
   }
   v_changed = fresh;
   if (c.plan.status != GridStatus::ok) return false;
