@@ -89,6 +89,8 @@ def sweeps(exe, quick):
           f"  {'2 copies':>9} {'machine':>8}")
     # Sizes: each sweep takes a second or more on one thread, so that the process start (~10 ms) and
     # the serial set-up do not hide the speed-up; --quick shrinks them for a check of the script.
+    plan_profile = os.path.join(OUT_DIR, "profile_2e5.csv")
+    write_profile(plan_profile, 200_000 if not quick else 20_000)
     accels = ",".join(f"{a}mm/s^2" for a in range(20, 2020, 20 if not quick else 200))
     cases = [
         ("curve --transient", ["curve", "--amplitude", "40um", "--spacing", "2mm", "--velocities", "5mm/s:160mm/s",
@@ -97,7 +99,10 @@ def sweeps(exe, quick):
                               "20mm/s:600mm/s", "--points", "2000" if not quick else "8"]),
         ("accel", ["accel", "--amplitude", "40um", "--spacing", "2mm", "--velocity", "60mm/s", "--acceleration",
                    accels, "--peaks", "1,50", "--length", "4000mm" if not quick else "200mm"]),
-        ("plan (baselines)", ["--probe", "paper-eq10", "plan", "--surface", "paper-arc"]),
+        # The plan's baselines beside its rounds, and its verifications' threads: a sampled profile
+        # of 2e5 samples (target 5's kind, 0.2 m; paper-arc, the case before session 11, planned in
+        # 0.04 s: the process start and set-up hid any ratio).
+        ("plan (2e5-sample CSV)", ["plan", "--surface", plan_profile, "--tolerance", "0.5um"]),
     ]
     ok = True
     for name, args in cases:
