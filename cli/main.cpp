@@ -10,13 +10,17 @@
 #include <string_view>
 #include <system_error>
 #include <thread>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <new>
 #include <vector>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
 #endif
 
 #include "command.hpp"
@@ -177,11 +181,35 @@ void print_json_with_array(nlohmann::json j, const std::string& key, std::size_t
 // A process-wide setting, so the program makes it, not the library: blocks up to 32 MiB come from the
 // heap (larger ones, a long series, are still mapped and unmapped), and the heap is trimmed only above
 // 1 GiB free.
+// The heap is also backed by transparent huge pages (session 11). On this kind of virtual machine the
+// first touch of a 4 KiB page costs a fault of several microseconds, and the 1e6-sample plan's set-up
+// and first verification touch ~90 MB of fresh heap: 23 000 faults, half its CPU time before the
+// rounds (bench/README.md, session 11). So the heap grows by 256 MiB at once (M_TOP_PAD: address
+// space only, a page is resident once touched), that range is advised MADV_HUGEPAGE (THP mode
+// "madvise", Debian's default: a fault then maps 2 MiB), and one arena serves every thread
+// (M_ARENA_MAX: glibc maps the other threads' arenas without the advice; small blocks still come from
+// each thread's own cache, the arena's lock is taken for the larger ones). Addresses only: no value
+// computed changes. Where the system refuses (no THP, a strict overcommit), the heap is as before.
 namespace {
 void tune_malloc() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_ARENA_MAX, 1);
+  mallopt(M_TOP_PAD, 256 << 20);
+#if defined(MADV_HUGEPAGE)
+  // A block the heap's top cannot hold grows it by the pad; the whole 2 MiB pages from that block to
+  // the break are advised (the pad is kept: the trim threshold is above it).
+  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
+  void* block = std::malloc(std::size_t{1} << 20);
+  const void* brk_end = sbrk(0);
+  if (block != nullptr && brk_end != reinterpret_cast<void*>(-1)) {
+    const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(block) + huge - 1) & ~(huge - 1);
+    const std::uintptr_t hi = reinterpret_cast<std::uintptr_t>(brk_end) & ~(huge - 1);
+    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+  }
+  std::free(block);
+#endif
 #endif
 }
 }  // namespace
