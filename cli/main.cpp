@@ -20,6 +20,7 @@
 #if defined(__GLIBC__)
 #include <malloc.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 #endif
 
@@ -184,23 +185,30 @@ void print_json_with_array(nlohmann::json j, const std::string& key, std::size_t
 // The heap is also backed by transparent huge pages (session 11). On this kind of virtual machine the
 // first touch of a 4 KiB page costs a fault of several microseconds, and the 1e6-sample plan's set-up
 // and first verification touch ~90 MB of fresh heap: 23 000 faults, half its CPU time before the
-// rounds (bench/README.md, session 11). So the heap grows by 256 MiB at once (M_TOP_PAD: address
-// space only, a page is resident once touched), that range is advised MADV_HUGEPAGE (THP mode
-// "madvise", Debian's default: a fault then maps 2 MiB), and one arena serves every thread
-// (M_ARENA_MAX: glibc maps the other threads' arenas without the advice; small blocks still come from
-// each thread's own cache, the arena's lock is taken for the larger ones). Addresses only: no value
-// computed changes. Where the system refuses (no THP, a strict overcommit), the heap is as before.
+// rounds (docs/fixed-costs.md). So the heap is grown by 256 MiB once, at the start (M_TOP_PAD for one
+// block, then back to glibc's default 128 KiB: address space only, a page is resident once touched;
+// the trim threshold keeps it), that range is advised MADV_HUGEPAGE (THP mode "madvise", Debian's
+// default: a fault then maps 2 MiB), and one arena serves every thread (M_ARENA_MAX: glibc maps the
+// other threads' arenas without the advice; small blocks still come from each thread's own cache,
+// the arena's lock is taken for the larger ones). Not under a limit of the address space or the data
+// segment (ulimit -v, -d): the reservation would take a share of it. Addresses only: no value
+// computed changes. Where the system refuses (no THP, no room), the heap is as before.
 namespace {
-void tune_malloc() {
 #if defined(__GLIBC__)
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_ARENA_MAX, 1);
-  mallopt(M_TOP_PAD, 256 << 20);
+bool address_space_unlimited() {
+  for (const int resource : {RLIMIT_AS, RLIMIT_DATA}) {
+    rlimit r{};
+    if (getrlimit(resource, &r) != 0 || r.rlim_cur != RLIM_INFINITY) return false;
+  }
+  return true;
+}
+
+void heap_on_huge_pages() {
 #if defined(MADV_HUGEPAGE)
-  // A block the heap's top cannot hold grows it by the pad; the whole 2 MiB pages from that block to
-  // the break are advised (the pad is kept: the trim threshold is above it).
   constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
+  mallopt(M_TOP_PAD, 256 << 20);
+  // A block the heap's top cannot hold grows it by the pad; the whole 2 MiB pages from that block to
+  // the break are advised.
   void* block = std::malloc(std::size_t{1} << 20);
   const void* brk_end = sbrk(0);
   if (block != nullptr && brk_end != reinterpret_cast<void*>(-1)) {
@@ -209,7 +217,17 @@ void tune_malloc() {
     if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
   }
   std::free(block);
+  mallopt(M_TOP_PAD, 128 << 10);
 #endif
+}
+#endif
+
+void tune_malloc() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_ARENA_MAX, 1);
+  if (address_space_unlimited()) heap_on_huge_pages();
 #endif
 }
 }  // namespace

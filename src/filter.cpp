@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "detail/huge_pages.hpp"
+#include "detail/models.hpp"
 #include "scanbound/error.hpp"
 #include "scanbound/io.hpp"
 #include "scanbound/units.hpp"
@@ -81,8 +82,11 @@ std::vector<double> convolve_fft(const std::vector<double>& z, const std::vector
     wspec[i][0] = spec[i][0] * scale;
     wspec[i][1] = spec[i][1] * scale;
   }
+  // y is appended block by block (reserved, huge pages for a long profile: not zeroed first); block s
+  // yields y_{s-M} .. y_{s-M+L-1}, the last block fewer.
   std::vector<double> y;
-  detail::resize_with_huge_pages(y, n);
+  y.reserve(n);
+  detail::advise_huge_pages(y.data(), n * sizeof(double));
   for (std::size_t s = M; s < n + M; s += L) {
     // seg_t = z_{s - (K-1) + t}, zero outside [0, n)
     const std::ptrdiff_t first = static_cast<std::ptrdiff_t>(s) - static_cast<std::ptrdiff_t>(K - 1);
@@ -98,11 +102,9 @@ std::vector<double> convolve_fft(const std::vector<double>& z, const std::vector
       spec[i][1] = im;
     }
     fftw_execute(inv);
-    for (std::size_t t = K - 1; t < B; ++t) {
-      const std::size_t m = s + t - (K - 1);
-      if (m >= n + M) break;
-      y[m - M] = out[t];
-    }
+    // r_t for t >= K - 1 is c_m, m = s + t - (K - 1) < n + M, i.e. y_{m - M}
+    const std::size_t count = std::min(L, n + M - s);
+    y.insert(y.end(), out + (K - 1), out + (K - 1) + count);
   }
   {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
@@ -172,13 +174,14 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
     for (std::size_t j = 0; j < w.size(); ++j) cum[j + 1] = cum[j] + w[j];
     std::vector<double> y;
     if (M <= 48) {
-      detail::resize_with_huge_pages(y, n);
+      y.reserve(n);  // appended in order: not zeroed first
+      detail::advise_huge_pages(y.data(), n * sizeof(double));
       for (std::size_t i = 0; i < n; ++i) {
         const std::size_t lo = i >= M ? 0 : M - i;                       // kernel index range
         const std::size_t hi = std::min(2 * M, M + (n - 1 - i));
         double acc = 0;
         for (std::size_t j = lo; j <= hi; ++j) acc += w[j] * z[i + j - M];  // w is symmetric: w[j] = w[2M - j]
-        y[i] = acc;
+        y.push_back(acc);
       }
     } else {
       // The kernel is symmetric, so convolution and correlation agree.
@@ -192,7 +195,8 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
     return y;
   }
   std::vector<double> out;
-  detail::resize_with_huge_pages(out, n);
+  out.reserve(n);  // appended in order: not zeroed first
+  detail::advise_huge_pages(out.data(), n * sizeof(double));
   // Non-uniform spacing: w(x_i) = sum_j s(x_i - x_j) z_j q_j / sum_j s(x_i - x_j) q_j with the
   // trapezoidal quadrature weights q_j = (x_{j+1} - x_{j-1}) / 2 (half intervals at the ends).
   std::vector<double> q(n);
@@ -208,7 +212,7 @@ std::vector<double> gaussian_filter(const std::vector<double>& x, const std::vec
       num += wj * z[j];
       den += wj;
     }
-    out[i] = num / den;
+    out.push_back(num / den);
   }
   return out;
 }
@@ -376,7 +380,7 @@ Surface mean_line_surface(const Surface& s, double cutoff_m) {
   if (const SampledProfile* p = s.sampled()) {
     GaussianFilterOptions fo;
     fo.cutoff_m = cutoff_m;
-    return sampled_surface(gaussian_filter(*p, fo),
+    return detail::sampled_surface_on_checked_x(gaussian_filter(*p, fo),
                            s.description() + fmt::format(", ISO 16610-21 Gaussian mean line at cutoff {}",
                                                          format_quantity(cutoff_m, Quantity::length)));
   }

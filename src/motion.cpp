@@ -328,24 +328,35 @@ struct LogModel final : detail::MotionModel {
 };
 
 // Builds knots from (x_i, v_i) with v^2 linear in x between knots.
-std::shared_ptr<PiecewiseModel> from_velocity_table(const std::vector<double>& xs,
-                                                    const std::vector<double>& vs) {
+// The knots taken over (no copies): x_i - x_0 in place, the times and accelerations appended (not
+// zeroed first).
+std::shared_ptr<PiecewiseModel> from_velocity_table(std::vector<double> xs, std::vector<double> vs) {
   auto m = std::make_shared<PiecewiseModel>();
   const size_t n = xs.size();
-  m->x.resize(n);
-  m->v = vs;
-  m->t.assign(n, 0.0);
-  m->a.assign(n, 0.0);
-  for (size_t i = 0; i < n; ++i) m->x[i] = xs[i] - xs[0];
+  const double x0 = xs[0];
+  const std::vector<double>& v = vs;
+  std::vector<double>& t = m->t;
+  std::vector<double>& a = m->a;
+  t.reserve(n);
+  a.reserve(n);
+  t.push_back(0.0);
+  double given = xs[0];  // knot i as given, and relative to x_0
+  xs[0] = given - x0;
   for (size_t i = 0; i + 1 < n; ++i) {
-    const double dx = m->x[i + 1] - m->x[i];
-    const double v0 = vs[i], v1 = vs[i + 1];
+    const double next_given = xs[i + 1];
+    xs[i + 1] = next_given - x0;
+    const double dx = xs[i + 1] - xs[i];
+    const double v0 = v[i], v1 = v[i + 1];
     if (v0 + v1 <= 0)
-      throw InputError("velocity table", fmt::format("v = 0 at x = {:g} m and {:g} m", xs[i], xs[i + 1]),
+      throw InputError("velocity table", fmt::format("v = 0 at x = {:g} m and {:g} m", given, next_given),
                        "has two consecutive zero velocities: the motion would never get past them");
-    m->a[i] = (v1 * v1 - v0 * v0) / (2 * dx);
-    m->t[i + 1] = m->t[i] + 2 * dx / (v0 + v1);
+    a.push_back((v1 * v1 - v0 * v0) / (2 * dx));
+    t.push_back(t[i] + 2 * dx / (v0 + v1));
+    given = next_given;
   }
+  a.push_back(0.0);
+  m->x = std::move(xs);
+  m->v = std::move(vs);
   return m;
 }
 }  // namespace
@@ -483,10 +494,11 @@ Motion table_motion(std::vector<double> x, std::vector<double> v) {
   for (size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]) || v[i] < 0)
       throw InputError("velocity table v", format_value(v[i]), fmt::format("at row {} must be finite and >= 0", i + 1));
-  auto m = from_velocity_table(x, v);
+  std::string desc = fmt::format("velocity table, {} knots over {}", x.size(),
+                                 format_quantity(x.back() - x.front(), Quantity::length));
+  auto m = from_velocity_table(std::move(x), std::move(v));
   m->table = true;
-  m->desc = fmt::format("velocity table, {} knots over {}", x.size(),
-                        format_quantity(x.back() - x.front(), Quantity::length));
+  m->desc = std::move(desc);
   return Motion(m);
 }
 

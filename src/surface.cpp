@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <numbers>
 
 #include "detail/huge_pages.hpp"
@@ -208,32 +209,55 @@ struct SumModel final : detail::SurfaceModel {
 
 struct SampledModel final : detail::SurfaceModel {
   SampledProfile prof;
-  std::vector<double> d1, d2;  // finite-difference slope and curvature at the samples
   std::string desc;
   double min_dx = 0;
   SampledModel(SampledProfile p, std::string d) : prof(std::move(p)), desc(std::move(d)) {
     const auto& x = prof.x;
+    min_dx = std::numeric_limits<double>::infinity();
+    for (size_t i = 1; i < x.size(); ++i) min_dx = std::min(min_dx, x[i] - x[i - 1]);
+  }
+  // The finite-difference slope and curvature at the samples, made at the first slope() or
+  // curvature() (once, under a lock; then read without one): a profile only verified against (its
+  // heights) never needs them, and they are two more arrays of its size (16 MB for 1e6 samples).
+  const std::vector<double>& slopes_at_samples() const {
+    if (!derivatives_ready.load(std::memory_order_acquire)) make_derivatives();
+    return d1;
+  }
+  const std::vector<double>& curvatures_at_samples() const {
+    if (!derivatives_ready.load(std::memory_order_acquire)) make_derivatives();
+    return d2;
+  }
+  void make_derivatives() const {
+    const std::lock_guard<std::mutex> lock(derivatives_mutex);
+    if (derivatives_ready.load(std::memory_order_relaxed)) return;
+    const auto& x = prof.x;
     const auto& z = prof.z;
     const size_t n = x.size();
-    detail::resize_with_huge_pages(d1, n);
-    detail::resize_with_huge_pages(d2, n);
-    min_dx = std::numeric_limits<double>::infinity();
-    for (size_t i = 1; i < n; ++i) min_dx = std::min(min_dx, x[i] - x[i - 1]);
+    // Reserved (huge pages for a long profile) and appended: no zeroed arrays written twice.
+    d1.reserve(n);
+    d2.reserve(n);
+    detail::advise_huge_pages(d1.data(), n * sizeof(double));
+    detail::advise_huge_pages(d2.data(), n * sizeof(double));
     // Three-point differences on a non-uniform grid (exact for quadratics).
     for (size_t i = 0; i < n; ++i) {
       if (n == 2) {
-        d1[i] = (z[1] - z[0]) / (x[1] - x[0]);
+        d1.push_back((z[1] - z[0]) / (x[1] - x[0]));
+        d2.push_back(0.0);
         continue;
       }
       size_t j = std::clamp<size_t>(i, 1, n - 2);
       const double h0 = x[j] - x[j - 1], h1 = x[j + 1] - x[j];
       const double s0 = (z[j] - z[j - 1]) / h0, s1 = (z[j + 1] - z[j]) / h1;
       const double curv = 2 * (s1 - s0) / (h0 + h1);
-      d2[i] = curv;
       // slope of the interpolating parabola through j-1, j, j+1 evaluated at x[i]
-      d1[i] = (s0 * h1 + s1 * h0) / (h0 + h1) + curv * (x[i] - x[j]);
+      d1.push_back((s0 * h1 + s1 * h0) / (h0 + h1) + curv * (x[i] - x[j]));
+      d2.push_back(curv);
     }
+    derivatives_ready.store(true, std::memory_order_release);
   }
+  mutable std::vector<double> d1, d2;  // finite-difference slope and curvature at the samples
+  mutable std::mutex derivatives_mutex;
+  mutable std::atomic<bool> derivatives_ready{false};
   // Segment index and fraction, clamped to the span.
   // Last interval found (a scan asks for increasing x): a guess, checked before use (relaxed atomic).
   mutable std::atomic<size_t> hint{0};
@@ -282,12 +306,14 @@ struct SampledModel final : detail::SurfaceModel {
     hint.store(h, std::memory_order_relaxed);
   }
   double slope(double xq) const override {
+    const auto& s = slopes_at_samples();
     auto [i, f] = locate(xq);
-    return lerp(d1, i, f);
+    return lerp(s, i, f);
   }
   double curvature(double xq) const override {
+    const auto& c = curvatures_at_samples();
     auto [i, f] = locate(xq);
-    return lerp(d2, i, f);
+    return lerp(c, i, f);
   }
   double length() const override { return prof.x.back() - prof.x.front(); }
   double start() const override { return prof.x.front(); }
@@ -389,16 +415,32 @@ Surface sum_surface(const std::vector<Surface>& parts) {
   return make_surface<SumModel>(parts);
 }
 
-Surface sampled_surface(SampledProfile p, std::string description) {
+namespace {
+void require_sampled_sizes(const SampledProfile& p) {
   if (p.x.size() != p.z.size())
     throw InputError("profile", fmt::format("{} x and {} z values", p.x.size(), p.z.size()),
                      "must have as many heights as positions");
   if (p.x.size() < 2)
     throw InputError("profile", fmt::format("{} rows", p.x.size()), "must have at least 2 samples");
+}
+}  // namespace
+
+Surface sampled_surface(SampledProfile p, std::string description) {
+  require_sampled_sizes(p);
   for (size_t i = 0; i < p.x.size(); ++i)
     if (!std::isfinite(p.x[i]) || !std::isfinite(p.z[i]))
       throw InputError("profile", fmt::format("row {}", i + 1), "holds a value that is not finite");
   require_strictly_increasing(p.x, "profile x");
+  return make_surface<SampledModel>(std::move(p), std::move(description));
+}
+
+// sampled_surface's checks and messages for a profile whose x is known to be finite and strictly
+// increasing (a copy of a checked profile's x): the rows' finiteness is read in z only, and x is
+// not walked again.
+Surface detail::sampled_surface_on_checked_x(SampledProfile p, std::string description) {
+  require_sampled_sizes(p);
+  for (size_t i = 0; i < p.z.size(); ++i)
+    if (!std::isfinite(p.z[i])) throw InputError("profile", fmt::format("row {}", i + 1), "holds a value that is not finite");
   return make_surface<SampledModel>(std::move(p), std::move(description));
 }
 
@@ -525,8 +567,15 @@ Surface load_surface_csv(const std::string& path) {
   SampledProfile p;
   p.x = &xc == &zc ? to_si(xc, Quantity::length, path) : to_si(std::move(own(xc)), Quantity::length, path);
   p.z = to_si(std::move(own(zc)), Quantity::length, path);
+  // sampled_surface's checks, x's order checked once (under the column's name). The cells were
+  // finite and a length unit's factor is at most 1, so the finiteness check cannot fail today: kept,
+  // at a read of the columns, as sampled_surface's guarantee.
   require_strictly_increasing(p.x, path + " column x");
-  return sampled_surface(std::move(p), "sampled profile " + path);
+  require_sampled_sizes(p);
+  for (size_t i = 0; i < p.x.size(); ++i)
+    if (!std::isfinite(p.x[i]) || !std::isfinite(p.z[i]))
+      throw InputError("profile", fmt::format("row {}", i + 1), "holds a value that is not finite");
+  return make_surface<SampledModel>(std::move(p), "sampled profile " + path);
 }
 
 LoadedSurface load_surface_x3p(const std::string& path, const X3PReadOptions& opt) {

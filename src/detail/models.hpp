@@ -36,6 +36,11 @@ struct SurfaceModel {
   virtual std::vector<Surface> components() const { return {}; }
 };
 
+// sampled_surface (surface.hpp) for a profile whose x the caller has checked to be finite and strictly
+// increasing (a filtered copy of a checked profile): the same checks and messages for the rest, x not
+// walked again (surface.cpp).
+Surface sampled_surface_on_checked_x(SampledProfile profile, std::string description);
+
 struct MotionModel {
   virtual ~MotionModel() = default;
   virtual double position(double t) const = 0;

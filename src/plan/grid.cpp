@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "detail/models.hpp"
 #include "plan/steps.hpp"
 #include "scanbound/budget.hpp"
 #include "scanbound/filter.hpp"
@@ -62,7 +63,7 @@ void sampled_surfaces(PlanContext& cx) {
                                    q_len(span), in.cutoff_m ? "" : " (the default cutoff)"));
     GaussianFilterOptions fo;
     fo.cutoff_m = cutoff;
-    cx.surf = sampled_surface(gaussian_filter(*met.sampled(), fo), met.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
+    cx.surf = detail::sampled_surface_on_checked_x(gaussian_filter(*met.sampled(), fo), met.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
     cx.cutoff_m = cutoff;
     if (cx.va == VerifyAgainst::mean_line) {
       cx.vsurf = cx.surf;

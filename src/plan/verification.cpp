@@ -397,10 +397,13 @@ Verified verify_motion(const PlanContext& cx, const Probe& p, const Motion& m, c
 
 }  // namespace
 
-// Velocity table motion from knots in surface coordinates.
+// Velocity table motion from knots in surface coordinates: x_i - x_0 in a copy taken over by the motion
+// (reserved and appended, not zeroed first; table_motion's x_i - x_0 of it subtracts 0, the same values).
 Motion table_from(const std::vector<double>& x, const std::vector<double>& v) {
-  std::vector<double> xr(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) xr[i] = x[i] - x.front();
+  std::vector<double> xr;
+  xr.reserve(x.size());
+  const double x0 = x.empty() ? 0.0 : x.front();
+  for (const double xv : x) xr.push_back(xv - x0);
   return table_motion(std::move(xr), v);
 }
 
