@@ -281,11 +281,12 @@ struct SampledModel final : detail::SurfaceModel {
     auto [i, f] = locate(xq);
     return lerp(prof.z, i, f);
   }
-  // The values of locate_from and lerp, the interval walked forward from the previous sample's for
-  // increasing x (a decrease, or a bad hint, restarts by interval_from), on raw pointers.
-  void heights(std::span<const double> xs, std::span<double> z) const override {
+  // The values of locate_from and lerp of `values` (the heights, slopes or curvatures at the samples),
+  // the interval walked forward from the previous sample's for increasing x (a decrease, or a bad
+  // hint, restarts by interval_from), on raw pointers.
+  void interpolate(const std::vector<double>& values, std::span<const double> xs, std::span<double> out) const {
     size_t h = hint.load(std::memory_order_relaxed);
-    const double *X = prof.x.data(), *Z = prof.z.data();
+    const double *X = prof.x.data(), *Z = values.data();
     const size_t n = prof.x.size();
     for (size_t k = 0; k < xs.size(); ++k) {
       const double xq = xs[k];
@@ -301,9 +302,17 @@ struct SampledModel final : detail::SurfaceModel {
         i = h;
         f = (xq - X[i]) / (X[i + 1] - X[i]);
       }
-      z[k] = Z[i] + f * (Z[i + 1] - Z[i]);
+      out[k] = Z[i] + f * (Z[i + 1] - Z[i]);
     }
     hint.store(h, std::memory_order_relaxed);
+  }
+  void heights(std::span<const double> xs, std::span<double> z) const override { interpolate(prof.z, xs, z); }
+  // slope() and curvature() at each x (the same values: one walk instead of a hinted search each).
+  void slopes(std::span<const double> xs, std::span<double> out) const override {
+    interpolate(slopes_at_samples(), xs, out);
+  }
+  void curvatures(std::span<const double> xs, std::span<double> out) const override {
+    interpolate(curvatures_at_samples(), xs, out);
   }
   double slope(double xq) const override {
     const auto& s = slopes_at_samples();

@@ -101,9 +101,16 @@ void grid(PlanContext& cx) {
   const std::size_t n = cx.x.size();
   cx.g.resize(n);
   cx.c.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    cx.g[i] = cx.surf.slope(cx.x[i]);
-    cx.c[i] = cx.surf.curvature(cx.x[i]);
+  if (cx.surf.sampled()) {
+    // A sampled surface's block slopes and curvatures are its slope() and curvature() to the bit
+    // (one walk of the samples, surface.cpp); an analytic one's block sines may differ by ulps.
+    cx.surf.slopes(cx.x, cx.g);
+    cx.surf.curvatures(cx.x, cx.c);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      cx.g[i] = cx.surf.slope(cx.x[i]);
+      cx.c[i] = cx.surf.curvature(cx.x[i]);
+    }
   }
   if (cx.sampled && cx.cutoff_m > 0 && cx.va == VerifyAgainst::mean_line) {  // stepping of a smoothed profile (verify_with)
     cx.step_length_m = cx.cutoff_m / 300;

@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 
 #include "plan/steps.hpp"
@@ -104,8 +105,8 @@ class WindowMaxStream {
 // and round(t_i/dt), and at steps at the samples a knot at a sample reads that sample.
 class KnotReadingStream {
  public:
-  KnotReadingStream(std::vector<double> t, KnotReading reading)
-      : t_(std::move(t)), reading_(reading), out_(t_.size(), nan) {}
+  // t: the knot times, held by the caller through the run (verify_table).
+  KnotReadingStream(std::span<const double> t, KnotReading reading) : t_(t), reading_(reading), out_(t_.size(), nan) {}
   void add(double t, double e) {
     if (count_ == 0) {
       for (; i_ < t_.size() && t_[i_] <= t; ++i_) out_[i_] = e;
@@ -148,7 +149,7 @@ class KnotReadingStream {
   }
 
  private:
-  std::vector<double> t_;
+  std::span<const double> t_;
   KnotReading reading_;
   std::vector<double> out_;
   std::size_t i_ = 0, count_ = 0;
@@ -241,10 +242,10 @@ class FeatureWorstStream {
 //             waiting one's j are dropped, so the line holds about tau / dt samples, not the run.
 class MeasureStream {
  public:
-  MeasureStream(const PlanContext& cx, const Probe& p, const VerifyWants& wants, std::vector<double> knot_t)
+  MeasureStream(const PlanContext& cx, const Probe& p, const VerifyWants& wants, std::span<const double> knot_t)
       : lag_(cx.in.measure == DeviationMeasure::form_lag), tau_(group_delay(p)) {
     const double tol = cx.in.tolerance_m;
-    if (wants.knots) knots_.emplace(std::move(knot_t), *wants.knots);
+    if (wants.knots) knots_.emplace(knot_t, *wants.knots);
     if (wants.exceedance) {
       exceed_runs_.emplace(cx.x, tol, cx.Tn, feature_reach(cx));
     }
@@ -357,7 +358,7 @@ bool wants_samples(const VerifyWants& w) {
 // the first sample where it is reached, and that sample's x); anything else streams the samples
 // through MeasureStream. Nothing of the run's size is allocated.
 Verified verify_motion(const PlanContext& cx, const Probe& p, const Motion& m, const VerifyWants& wants,
-                       std::vector<double> knot_t, std::optional<double> time_step) {
+                       std::span<const double> knot_t, std::optional<double> time_step) {
   SimulationOptions opt;
   opt.length_m = cx.L;
   opt.keep_series = false;
@@ -368,7 +369,7 @@ Verified verify_motion(const PlanContext& cx, const Probe& p, const Motion& m, c
   const bool summary_only = !wants_samples(wants) && cx.in.measure == DeviationMeasure::form;
   std::optional<MeasureStream> stream;
   if (!summary_only) {
-    stream.emplace(cx, p, wants, std::move(knot_t));
+    stream.emplace(cx, p, wants, knot_t);
     opt.on_block = [&](const SimulationBlock& b) { stream->add_block(b); };
   }
   SimulationResult r;
@@ -467,8 +468,19 @@ Verified verify_table(const PlanContext& cx, const std::vector<double>& x, const
                       const VerifyWants& wants) {
   const Motion m = table_from(x, v);
   const double dt = verification_step(cx, cx.p, m);
-  return verify_motion(cx, cx.p, m, wants, wants.knots ? knot_times(x, v) : std::vector<double>{},
-                       dt > 0 ? std::optional<double>(dt) : std::nullopt);
+  // The knot times: with x_0 = 0 the motion's own (from_velocity_table runs knot_times' recurrence on
+  // the same doubles, x_i - 0 = x_i: the same values, not computed and stored again), else knot_times.
+  std::vector<double> own_t;
+  std::span<const double> knot_t;
+  if (wants.knots) {
+    if (!x.empty() && x.front() == 0 && m.knot_times().size() == x.size()) {
+      knot_t = m.knot_times();
+    } else {
+      own_t = knot_times(x, v);
+      knot_t = own_t;
+    }
+  }
+  return verify_motion(cx, cx.p, m, wants, knot_t, dt > 0 ? std::optional<double>(dt) : std::nullopt);
 }
 
 }  // namespace scanbound::plan_steps

@@ -36,7 +36,7 @@ SampledProfile quadratic_profile(double a, double b, std::size_t n) {
   return p;
 }
 
-TEST(PlanReuse, SlopeAndCurvatureMadeAtFirstUseMatchTheClosedFormOnEveryThread) {
+TEST(PlanReuse, SlopeAndCurvatureMadeAtFirstUseMatchTheClosedFormOnEveryThreadAndInBlocks) {
   const double a = 3.0, b = -2e-3;
   const SampledProfile prof = quadratic_profile(a, b, 20001);
   const Surface s = sampled_surface(prof);
@@ -58,6 +58,19 @@ TEST(PlanReuse, SlopeAndCurvatureMadeAtFirstUseMatchTheClosedFormOnEveryThread) 
     ASSERT_NEAR(slope_a[i], 2 * a * prof.x[i] + b, 1e-9) << i;
     ASSERT_EQ(slope_a[i], slope_b[i]) << i;
     ASSERT_NEAR(curv[i], 2 * a, 1e-3) << i;
+  }
+  // The block evaluation (the plan's grid) gives slope() and curvature() to the bit, at points between
+  // the samples, outside the span and in decreasing order too.
+  std::vector<double> q;
+  for (double xq = -1e-6; xq < prof.x.back() + 2e-6; xq += 0.37e-6) q.push_back(xq);
+  q.push_back(prof.x[5000]);
+  q.push_back(prof.x[100] + 1e-9);
+  std::vector<double> gs(q.size()), cs(q.size());
+  s.slopes(q, gs);
+  s.curvatures(q, cs);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    ASSERT_EQ(gs[i], s.slope(q[i])) << i;
+    ASSERT_EQ(cs[i], s.curvature(q[i])) << i;
   }
   // Two samples: the chord's slope, no curvature.
   const Surface two = sampled_surface({{0.0, 2e-3}, {0.0, 1e-6}});
