@@ -208,13 +208,15 @@ void heap_on_huge_pages() {
   constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
   mallopt(M_TOP_PAD, 256 << 20);
   // A block the heap's top cannot hold grows it by the pad; the whole 2 MiB pages from that block to
-  // the break are advised.
+  // the break are advised. Only when the block lies in that grown heap, at most the pad below the
+  // break (an allocator of its own, a sanitizer's, places it elsewhere: nothing is advised then).
+  constexpr std::uintptr_t reach = (std::uintptr_t{256} << 20) + (std::uintptr_t{4} << 20);
   void* block = std::malloc(std::size_t{1} << 20);
   const void* brk_end = sbrk(0);
   if (block != nullptr && brk_end != reinterpret_cast<void*>(-1)) {
-    const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(block) + huge - 1) & ~(huge - 1);
-    const std::uintptr_t hi = reinterpret_cast<std::uintptr_t>(brk_end) & ~(huge - 1);
-    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+    const auto start = reinterpret_cast<std::uintptr_t>(block), end = reinterpret_cast<std::uintptr_t>(brk_end);
+    const std::uintptr_t lo = (start + huge - 1) & ~(huge - 1), hi = end & ~(huge - 1);
+    if (end > start && end - start <= reach && hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
   }
   std::free(block);
   mallopt(M_TOP_PAD, 128 << 10);
