@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "detail/models.hpp"
 #include "plan/steps.hpp"
 #include "scanbound/budget.hpp"
 #include "scanbound/filter.hpp"
@@ -62,7 +63,7 @@ void sampled_surfaces(PlanContext& cx) {
                                    q_len(span), in.cutoff_m ? "" : " (the default cutoff)"));
     GaussianFilterOptions fo;
     fo.cutoff_m = cutoff;
-    cx.surf = sampled_surface(gaussian_filter(*met.sampled(), fo), met.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
+    cx.surf = detail::sampled_surface_on_checked_x(gaussian_filter(*met.sampled(), fo), met.description() + fmt::format(", Gaussian mean line at cutoff {}", q_len(cutoff)));
     cx.cutoff_m = cutoff;
     if (cx.va == VerifyAgainst::mean_line) {
       cx.vsurf = cx.surf;
@@ -100,9 +101,16 @@ void grid(PlanContext& cx) {
   const std::size_t n = cx.x.size();
   cx.g.resize(n);
   cx.c.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    cx.g[i] = cx.surf.slope(cx.x[i]);
-    cx.c[i] = cx.surf.curvature(cx.x[i]);
+  if (cx.surf.sampled()) {
+    // A sampled surface's block slopes and curvatures are its slope() and curvature() to the bit
+    // (one walk of the samples, surface.cpp); an analytic one's block sines may differ by ulps.
+    cx.surf.slopes(cx.x, cx.g);
+    cx.surf.curvatures(cx.x, cx.c);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      cx.g[i] = cx.surf.slope(cx.x[i]);
+      cx.c[i] = cx.surf.curvature(cx.x[i]);
+    }
   }
   if (cx.sampled && cx.cutoff_m > 0 && cx.va == VerifyAgainst::mean_line) {  // stepping of a smoothed profile (verify_with)
     cx.step_length_m = cx.cutoff_m / 300;
