@@ -9,6 +9,7 @@
 #include <mutex>
 #include <numbers>
 
+#include "detail/fft.hpp"
 #include "detail/huge_pages.hpp"
 #include "detail/models.hpp"
 #include "scanbound/error.hpp"
@@ -18,12 +19,6 @@
 namespace scanbound {
 
 namespace {
-
-// FFTW's planner is not thread-safe; plans are made and destroyed under this lock.
-std::mutex& fftw_planner_mutex() {
-  static std::mutex m;
-  return m;
-}
 
 struct FftwBuffer {
   void* p = nullptr;
@@ -69,7 +64,7 @@ std::vector<double> convolve_fft(const std::vector<double>& z, const std::vector
   auto* wspec = static_cast<fftw_complex*>(bw.p);
   fftw_plan fwd, inv;
   {
-    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    const auto lock = detail::fftw_planner_lock();  // FFTW's planner is not thread-safe: the one lock of fft.cpp
     const int pn = static_cast<int>(B);
     fwd = fftw_plan_dft_r2c_1d(pn, seg, spec, FFTW_ESTIMATE);
     inv = fftw_plan_dft_c2r_1d(pn, spec, out, FFTW_ESTIMATE);
@@ -107,7 +102,7 @@ std::vector<double> convolve_fft(const std::vector<double>& z, const std::vector
     y.insert(y.end(), out + (K - 1), out + (K - 1) + count);
   }
   {
-    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    const auto lock = detail::fftw_planner_lock();  // FFTW's planner is not thread-safe: the one lock of fft.cpp
     fftw_destroy_plan(fwd);
     fftw_destroy_plan(inv);
   }

@@ -139,6 +139,8 @@ PlanPtr get_plan(int kind, std::size_t n, const void* in, void* out) {
 
 }  // namespace
 
+std::unique_lock<std::recursive_mutex> fftw_planner_lock() { return std::unique_lock<std::recursive_mutex>(planner_mutex()); }
+
 bool plan_rfft_ahead(std::span<const std::size_t> lengths) {
   std::unique_lock<std::recursive_mutex> lock(planner_mutex(), std::try_to_lock);
   if (!lock.owns_lock()) return true;  // another thread is planning: come back later

@@ -11,6 +11,7 @@
 #include <complex>
 #include <cstddef>
 #include <memory>
+#include <mutex>
 #include <span>
 
 namespace scanbound::detail {
@@ -39,6 +40,13 @@ class FftBuffer {
 
 using RealBuffer = FftBuffer<double>;
 using ComplexBuffer = FftBuffer<std::complex<double>>;
+
+// The lock of FFTW's planner, for code that plans FFTW transforms of its own (filter.cpp's
+// overlap-save convolution): FFTW's planner, fftw_plan_* and fftw_destroy_plan, is not thread-safe,
+// so every plan in the program is made and destroyed under this one lock (before session 11
+// filter.cpp had a mutex of its own: a Gaussian filter and a spectrum planned on two threads at once
+// could call the planner together).
+std::unique_lock<std::recursive_mutex> fftw_planner_lock();
 
 // Real-to-complex forward transform of length n: in has n values, out n/2 + 1 (bins 0..n/2).
 // `in` is preserved.

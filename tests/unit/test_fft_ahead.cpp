@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../../src/detail/fft.hpp"  // internal: the FFTW glue
+#include "scanbound/filter.hpp"
 
 using namespace scanbound;
 
@@ -118,4 +119,51 @@ TEST(FftAhead, ConcurrentTransformsAcrossEvictionsMatchTheDirectDft) {
     }
     EXPECT_LE(err, 1e-12 * peak) << "n " << lengths[i];
   }
+}
+
+// One planner lock for the whole program (session 11: filter.cpp's overlap-save convolution had a
+// mutex of its own, so a Gaussian filter and a spectrum on two threads could call FFTW's planner,
+// which is not thread-safe, at the same time). A thread filtering profiles (a plan pair made and
+// destroyed per filter: kernels of more than 97 taps go through FFTW) beside one transforming new
+// lengths: every result equals the one computed alone beforehand, to the bit.
+TEST(FftAhead, GaussianFiltersAndTransformsOnTwoThreadsShareThePlannerLock) {
+  const std::size_t n = 3000;
+  std::vector<double> x(n), z(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = 1e-6 * static_cast<double>(i);
+    z[i] = 1e-6 * std::sin(2e4 * x[i]) + 2e-7 * std::cos(0.37 * static_cast<double>(i));
+  }
+  std::vector<double> cutoffs;
+  for (int k = 0; k < 24; ++k) cutoffs.push_back((80 + 7 * k) * 1e-6);  // M ~ 80 .. 240 taps each side
+  std::vector<std::size_t> lengths;
+  for (std::size_t m = 997; lengths.size() < 40; m += 11) lengths.push_back(m);
+  auto filter = [&](double c) {
+    GaussianFilterOptions o;
+    o.cutoff_m = c;
+    return gaussian_filter(x, z, o);
+  };
+  auto transform = [&](std::size_t m) {
+    detail::RealBuffer in(m);
+    detail::ComplexBuffer out(m / 2 + 1);
+    for (std::size_t j = 0; j < m; ++j) in[j] = z[j % n];
+    detail::rfft(m, in.data(), out.data());
+    return std::vector<std::complex<double>>(out.data(), out.data() + m / 2 + 1);
+  };
+  std::vector<std::vector<double>> lines_alone, lines;
+  for (double c : cutoffs) lines_alone.push_back(filter(c));
+  std::vector<std::vector<std::complex<double>>> spectra_alone, spectra;
+  for (std::size_t m : lengths) spectra_alone.push_back(transform(m));
+  {
+    std::jthread a([&] {
+      for (int pass = 0; pass < 3; ++pass)
+        for (double c : cutoffs) lines.push_back(filter(c));
+    });
+    std::jthread b([&] {
+      for (std::size_t m : lengths) spectra.push_back(transform(m + 1));  // new lengths: planned now
+      for (std::size_t m : lengths) spectra.push_back(transform(m));
+    });
+  }
+  ASSERT_EQ(lines.size(), 3 * cutoffs.size());
+  for (std::size_t k = 0; k < lines.size(); ++k) ASSERT_EQ(lines[k], lines_alone[k % cutoffs.size()]) << "filter " << k;
+  for (std::size_t k = 0; k < lengths.size(); ++k) ASSERT_EQ(spectra[lengths.size() + k], spectra_alone[k]) << "n " << lengths[k];
 }
