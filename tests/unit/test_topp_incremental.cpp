@@ -22,11 +22,13 @@
 #include "scanbound/plan.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
+#include "topp_problems.hpp"
 
 namespace scanbound {
 namespace {
 
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+using test::Problem;
+using test::same_bits;
 
 ::testing::AssertionResult same_vector(const char* what, const std::vector<double>& a, const std::vector<double>& b,
                                        std::size_t from = 0) {
@@ -50,46 +52,7 @@ bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == s
   return ::testing::AssertionSuccess();
 }
 
-struct Problem {
-  GridProblem gp;
-  GridLimits lim;
-};
-
-// A random problem of n knots: waviness of random amplitudes and wavelengths with noise on slope and
-// curvature (like a sampled profile's mean line), uneven knots, a tolerance varying along x, random
-// limits; some variants with v_min, start/end velocities or per-knot accelerations.
-Problem random_problem(std::mt19937& rng, std::size_t n, int variant) {
-  std::uniform_real_distribution<double> U(0, 1);
-  std::normal_distribution<double> N(0, 1);
-  Problem pr;
-  const double L = 5e-3 + 45e-3 * U(rng);
-  const double a1 = 40e-6 * U(rng), a2 = 8e-6 * U(rng), w1 = 1e-3 + 6e-3 * U(rng), w2 = 0.3e-3 + 1.5e-3 * U(rng);
-  const double k1 = 2 * std::numbers::pi / w1, k2 = 2 * std::numbers::pi / w2, ph = 6 * U(rng);
-  const double tol = (0.05 + 0.5 * U(rng)) * 1e-6, noise = variant % 3 == 0 ? 0.3 : 0.0;
-  auto& gp = pr.gp;
-  double x = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    gp.x_m.push_back(x);
-    x += L / static_cast<double>(n - 1) * (variant % 2 ? 0.5 + U(rng) : 1.0);
-    const double g = a1 * k1 * std::cos(k1 * x) + a2 * k2 * std::cos(k2 * x + ph);
-    const double c = -a1 * k1 * k1 * std::sin(k1 * x) - a2 * k2 * k2 * std::sin(k2 * x + ph);
-    gp.slope.push_back(g * (1 + noise * N(rng)));
-    gp.curvature_1_m.push_back(c * (1 + noise * N(rng)));
-    gp.tolerance_m.push_back(tol * (variant % 4 == 1 ? 0.2 + 0.8 * U(rng) : 1.0));
-  }
-  auto& lim = pr.lim;
-  lim.max_velocity_m_s = 0.02 + 0.3 * U(rng);
-  lim.max_acceleration_m_s2 = 0.05 + 2 * U(rng);
-  lim.measure = variant % 2 ? DeviationMeasure::form : DeviationMeasure::form_lag;
-  if (variant % 7 == 3) lim.min_velocity_m_s = 0.002 * U(rng);
-  if (variant % 6 == 4) {
-    lim.start_velocity_m_s = 0.01 * U(rng);
-    lim.end_velocity_m_s = 0.01 * U(rng);
-  }
-  if (variant % 8 == 5)
-    for (std::size_t i = 0; i < n; ++i) gp.acceleration_m_s2.push_back(lim.max_acceleration_m_s2 * (0.3 + U(rng)));
-  return pr;
-}
+Problem random_problem(std::mt19937& rng, std::size_t n, int variant) { return test::random_problem(rng, n, variant, 50e-3); }
 
 // The knots a change touches: 0 none, 1 one knot, 2 a window, 3 scattered, 4 all, 5 the first or the
 // last knot (the grid's ends).

@@ -17,6 +17,7 @@
 #include "scanbound/plan.hpp"
 #include "scanbound/probe.hpp"
 #include "scanbound/surface.hpp"
+#include "topp_problems.hpp"
 
 // The planning pass as it was before session 10 (src/plan/topp.cpp at 3d6e0e9: a generic
 // Fourier-Motzkin projection over an array of the ten rows, every row and square root recomputed per
@@ -297,7 +298,9 @@ GridPlan reference_plan_on_grid(const Probe& p, const GridProblem& gp, const Gri
 namespace scanbound {
 namespace {
 
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+using test::Problem;
+using test::random_problem;
+using test::same_bits;
 
 // Equal to the bit: status, fail index, every s and u, the time.
 ::testing::AssertionResult identical(const GridPlan& a, const GridPlan& b) {
@@ -314,54 +317,6 @@ bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == s
       return ::testing::AssertionFailure() << "u[" << i << "] = " << a.u[i] << " vs " << b.u[i];
   if (!same_bits(a.time_s, b.time_s)) return ::testing::AssertionFailure() << "time " << a.time_s << " vs " << b.time_s;
   return ::testing::AssertionSuccess();
-}
-
-struct Problem {
-  GridProblem gp;
-  GridLimits lim;
-};
-
-// A random problem of n knots over length L: waviness of random amplitudes and wavelengths, noise on
-// slope and curvature, uneven knots, a tolerance varying along x (as the tightening's factors make it),
-// and random limits (some with v_min, start and end velocities, per-knot accelerations).
-Problem random_problem(std::mt19937& rng, std::size_t n, int variant) {
-  std::uniform_real_distribution<double> U(0, 1);
-  Problem pr;
-  const double L = 5e-3 + 95e-3 * U(rng);
-  const double a1 = 40e-6 * U(rng), a2 = 8e-6 * U(rng), w1 = 1e-3 + 6e-3 * U(rng), w2 = 0.3e-3 + 1.5e-3 * U(rng);
-  const double k1 = 2 * std::numbers::pi / w1, k2 = 2 * std::numbers::pi / w2, ph = 6 * U(rng);
-  const double tol = (0.03 + 0.5 * U(rng)) * 1e-6, noise = variant % 3 == 0 ? 0.3 : 0.0;
-  std::normal_distribution<double> N(0, 1);
-  auto& gp = pr.gp;
-  double x = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    gp.x_m.push_back(x);
-    x += L / static_cast<double>(n - 1) * (variant % 2 ? 0.5 + U(rng) : 1.0);
-    const double xi = gp.x_m.back();
-    const double g = a1 * k1 * std::cos(k1 * xi) + a2 * k2 * std::cos(k2 * xi + ph);
-    const double c = -a1 * k1 * k1 * std::sin(k1 * xi) - a2 * k2 * k2 * std::sin(k2 * xi + ph);
-    gp.slope.push_back(g * (1 + noise * N(rng)));
-    gp.curvature_1_m.push_back(c * (1 + noise * N(rng)));
-    gp.tolerance_m.push_back(tol * (variant % 4 == 1 ? 0.2 + 0.8 * U(rng) : 1.0));
-  }
-  if (variant % 5 == 2) gp.slope[n / 3] = gp.curvature_1_m[n / 3] = 0;  // a flat knot: rows with beta = 0
-  auto& lim = pr.lim;
-  lim.max_velocity_m_s = 0.02 + 0.3 * U(rng);
-  lim.max_acceleration_m_s2 = 0.05 + 2 * U(rng);
-  lim.measure = variant % 2 ? DeviationMeasure::form : DeviationMeasure::form_lag;
-  if (variant % 7 == 3) lim.min_velocity_m_s = 0.002 * U(rng);
-  if (variant % 6 == 4) {
-    lim.start_velocity_m_s = 0.01 * U(rng);
-    lim.end_velocity_m_s = 0.01 * U(rng);
-  }
-  if (variant % 9 == 7) {  // infeasible, mostly: v_min or the start velocity cannot hold at a feature
-    lim.min_velocity_m_s = 0.5 * lim.max_velocity_m_s * U(rng);
-    gp.curvature_1_m[n / 2] *= 1e3;
-  }
-  if (variant % 11 == 8) lim.start_velocity_m_s = lim.max_velocity_m_s;
-  if (variant % 8 == 5)
-    for (std::size_t i = 0; i < n; ++i) gp.acceleration_m_s2.push_back(lim.max_acceleration_m_s2 * (0.3 + U(rng)));
-  return pr;
 }
 
 TEST(ToppSpeed, SameAsTheReferenceToTheBitOnRandomProblems) {
