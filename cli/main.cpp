@@ -187,10 +187,12 @@ void print_json_with_array(nlohmann::json j, const std::string& key, std::size_t
 // and first verification touch ~90 MB of fresh heap: 23 000 faults, half its CPU time before the
 // rounds (docs/fixed-costs.md). So the heap is grown by 256 MiB once, at the start (M_TOP_PAD for one
 // block, then back to glibc's default 128 KiB: address space only, a page is resident once touched;
-// the trim threshold keeps it), that range is advised MADV_HUGEPAGE (THP mode "madvise", Debian's
-// default: a fault then maps 2 MiB), and one arena serves every thread (M_ARENA_MAX: glibc maps the
-// other threads' arenas without the advice; small blocks still come from each thread's own cache,
-// the arena's lock is taken for the larger ones). Not under a limit of the address space or the data
+// the trim threshold keeps it), and that range is advised MADV_HUGEPAGE (THP mode "madvise", Debian's
+// default: a fault then maps 2 MiB). The other threads keep arenas of their own, mapped by glibc
+// without the advice (their first touches fault 4 KiB pages: the 2-thread 1e6 plan ~9 000 faults
+// against ~1 300, for the same time). One arena for every thread (M_ARENA_MAX 1, tried in session
+// 11) made the threads of accel and spectrum --sweep wait on its lock: accel on two threads 1.2-1.4 s
+// and 1.9-2.2 s CPU against 0.6-0.7 s and 1.1-1.3 s. Not under a limit of the address space or the data
 // segment (ulimit -v, -d): the reservation would take a share of it. Addresses only: no value
 // computed changes. Where the system refuses (no THP, no room), the heap is as before.
 namespace {
@@ -228,7 +230,6 @@ void tune_malloc() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  mallopt(M_ARENA_MAX, 1);
   if (address_space_unlimited()) heap_on_huge_pages();
 #endif
 }
