@@ -23,6 +23,9 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 // Distance d covered from velocity v0 at constant acceleration a: time tau solving
 // v0 tau + a tau^2 / 2 = d, in the cancellation-free form tau = 2 d / (v0 + sqrt(v0^2 + 2 a d)).
 double time_for_distance(double v0, double a, double d) {
+  // At a = 0 the general form is d / v0 to the bit (sqrt(fl(v0^2)) = v0 exactly, and 2d / (2 v0) =
+  // d / v0: scaling by 2 is exact), without the square root: a cruise's samples (times_at) take this.
+  if (a == 0) return v0 > 0 ? d / v0 : (d == 0 ? 0 : inf);
   const double disc = v0 * v0 + 2 * a * d;
   if (disc < 0) return inf;
   const double den = v0 + std::sqrt(disc);

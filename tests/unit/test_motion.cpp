@@ -246,6 +246,42 @@ TEST(Motion, TableQueriesInAnyOrderMatchBisection) {
   }
 }
 
+// A table's stretches at one velocity (a = 0): the time at a position x in interval i is
+// t_i + (x - x_i)/v_i, the closed form, to the bit (session 11: the zero-acceleration case skips the
+// square root of the general tau = 2 d / (v + sqrt(v^2 + 2 a d)), whose value it is exactly), and the
+// general form's value to the bit as well; accelerating intervals beside them keep the general form.
+TEST(Motion, ConstantVelocityIntervalsInvertByTheClosedFormToTheBit) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> dxd(1e-6, 40e-6), vd(0.001, 0.3), u(0, 1);
+  std::vector<double> xs{0}, vs{0.05};
+  for (int i = 1; i < 2000; ++i) {
+    xs.push_back(xs.back() + dxd(rng));
+    vs.push_back(i % 3 == 0 ? vd(rng) : vs.back());  // two of three intervals at constant velocity
+  }
+  const Motion m = table_motion(xs, vs);
+  const auto kt = m.knot_times();
+  std::vector<double> q, t(1);
+  std::vector<std::size_t> in;
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i)
+    if (vs[i] == vs[i + 1])
+      for (int k = 0; k < 5; ++k) {
+        q.push_back(xs[i] + (xs[i + 1] - xs[i]) * u(rng));
+        in.push_back(i);
+      }
+  t.resize(q.size());
+  m.times_at(q, t);
+  ASSERT_GT(q.size(), 5000u);
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    const std::size_t i = in[k];
+    const double d = q[k] - xs[i], v = vs[i];
+    const double general = 2 * d / (v + std::sqrt(v * v + 2 * 0.0 * d));
+    if (q[k] == xs[i]) continue;  // at the knot itself (the interval before may own it)
+    ASSERT_EQ(t[k], kt[i] + std::min(d / v, kt[i + 1] - kt[i])) << "x = " << q[k];
+    ASSERT_EQ(d / v, general) << "x = " << q[k];
+  }
+  expect_inverse(m, xs.back(), m.time_at(xs.back()));
+}
+
 // The S-curve: ends at rest at L, at most v, |a| <= a_max and |da/dt| <= J everywhere (checked on a
 // fine grid), position the integral of velocity, and the scan time of the closed forms
 //   a_max reached:  T = L/V + V/A + A/J;   not reached (V J < A^2):  T = L/V + 2 sqrt(V/J);
