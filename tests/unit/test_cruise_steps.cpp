@@ -23,17 +23,11 @@
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/surface.hpp"
+#include "probe_variants.hpp"
 
 using namespace scanbound;
 
 namespace {
-
-Probe cruise_probe(double fn_hz, double xi) {
-  Probe p = builtin_probe("paper-table1");
-  p.natural_frequency_rad_s = 2 * std::numbers::pi * fn_hz;
-  p.damping_ratio = xi;
-  return p;
-}
 
 // n samples 1 um apart, positions as a CSV reader parses "0.000123" (decimal text: the spacing varies
 // by ~1e-10 relative, as in bench/cli_speed.py's profile), or with a relative jitter of the spacing;
@@ -128,7 +122,7 @@ void expect_close_to_general(const Probe& p, const Surface& s, const Motion& m, 
 // Odeint within 1e-15 m (2 um profile), and the general steps within 1e-12 max |z|; nearly every
 // cruise step takes cached coefficients.
 TEST(CruiseSteps, TrapezoidOverUniformSamplesMatchesOdeintAndTheGeneralSteps) {
-  const Probe p = cruise_probe(150, 0.3);
+  const Probe p = test::probe_with(150, 0.3);
   const double L = 3.5e-3;
   const Surface s = cruise_profile(3600, 0);
   const Motion m = trapezoid_motion(20e-3, 4.0, L);
@@ -143,7 +137,7 @@ TEST(CruiseSteps, TrapezoidOverUniformSamplesMatchesOdeintAndTheGeneralSteps) {
 // (spacing +- 1e-6 and +- 1e-3 relative: the cached coefficients need at most 8 step lengths per
 // 256 steps, so the second takes the series but still the profile's input), and the uniform motion.
 TEST(CruiseSteps, TableStretchesOverUniformAndJitteredSamples) {
-  const Probe p = cruise_probe(150, 0.05);
+  const Probe p = test::probe_with(150, 0.05);
   const double L = 3.0e-3;
   for (double jitter : {0.0, 1e-6, 1e-3}) {
     SCOPED_TRACE(fmt::format("jitter {:g}", jitter));
@@ -151,8 +145,12 @@ TEST(CruiseSteps, TableStretchesOverUniformAndJitteredSamples) {
     const Motion m = stretch_table(L);
     const SimulationResult r = simulate(p, s, m, at_samples(L, true));
     EXPECT_GT(r.constant_velocity_steps, 0.5 * static_cast<double>(r.samples));
-    if (jitter == 0) EXPECT_GT(r.cached_coefficient_steps, 0.4 * static_cast<double>(r.samples));
-    if (jitter == 1e-3) EXPECT_EQ(r.cached_coefficient_steps, 0u);
+    if (jitter == 0) {
+      EXPECT_GT(r.cached_coefficient_steps, 0.4 * static_cast<double>(r.samples));
+    }
+    if (jitter == 1e-3) {
+      EXPECT_EQ(r.cached_coefficient_steps, 0u);
+    }
     EXPECT_LE(worst_against_odeint(p, s, m, r), 1e-15);
     expect_close_to_general(p, s, m, L);
   }
@@ -167,7 +165,7 @@ TEST(CruiseSteps, TableStretchesOverUniformAndJitteredSamples) {
 // (c) Random block sizes, summary only, and threads 1 vs 2 (a run of > 16000 steps, so the second
 // thread prepares groups): the same summary and samples, to the bit.
 TEST(CruiseSteps, BlocksAndThreadsGiveTheSameSummaryToTheBit) {
-  const Probe p = cruise_probe(150, 0.3);
+  const Probe p = test::probe_with(150, 0.3);
   const double L = 39e-3;
   const Surface s = cruise_profile(40000, 0);
   const Motion m = trapezoid_motion(30e-3, 4.0, L);
@@ -202,7 +200,7 @@ TEST(CruiseSteps, BlocksAndThreadsGiveTheSameSummaryToTheBit) {
 // S-curve, which reports none) take the general steps: the same series to the bit with the shortcut
 // on or off.
 TEST(CruiseSteps, VariableVelocityMotionsAreUnchangedToTheBit) {
-  const Probe p = cruise_probe(150, 0.3);
+  const Probe p = test::probe_with(150, 0.3);
   const double L = 3.0e-3;
   const Surface s = cruise_profile(3200, 0);
   const Motion table = table_motion({0, 0.5e-3, 1.2e-3, 2.0e-3, L}, {2e-3, 15e-3, 25e-3, 12e-3, 4e-3});

@@ -17,17 +17,11 @@
 #include "scanbound/probe.hpp"
 #include "scanbound/simulate.hpp"
 #include "scanbound/surface.hpp"
+#include "probe_variants.hpp"
 
 using namespace scanbound;
 
 namespace {
-
-Probe probe_of(double fn_hz, double xi) {
-  Probe p = builtin_probe("paper-table1");
-  p.natural_frequency_rad_s = 2 * std::numbers::pi * fn_hz;
-  p.damping_ratio = xi;
-  return p;
-}
 
 // The reference: in the scaled state y = [z_m, (dz_m/dt)/w_n] and h = w_n dt, the augmented matrix
 //   M = [[A h, B h, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1], [0, 0, 0, 0]]  (5 x 5),  A = [[0, 1], [-1, -2 xi]],
@@ -67,7 +61,7 @@ TEST(StepAtSamples, CoefficientsMatchTheAugmentedExponential) {
   double worst = 0;
   for (double xi : {1e-4, 0.05, 0.3, 0.7, 1 - 1e-9, 1.0, 1 + 1e-9, 1.3, 2.0, 5.0})
     for (double h : {1e-6, 1e-4, 1e-3, 0.01, 0.0628, 0.1, 0.3, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 5.0, 10.0}) {
-      const Probe p = probe_of(150, xi);
+      const Probe p = test::probe_with(150, xi);
       const QuadraticHoldStep s = discretize_quadratic_hold(p, h / wn);
       const Reference r = augmented_reference(xi, h);
       // scaled: phi_s = S^{-1} phi S, gamma_s = S^{-1} gamma, S = diag(1, w_n)
@@ -84,7 +78,7 @@ TEST(StepAtSamples, CoefficientsMatchTheAugmentedExponential) {
     }
   // phi and gamma0, gamma1 are discretize_foh's (the uniform engine's) at the same step.
   for (double xi : {0.1, 1.0, 3.0}) {
-    const Probe p = probe_of(150, xi);
+    const Probe p = test::probe_with(150, xi);
     const QuadraticHoldStep s = discretize_quadratic_hold(p, 0.3 / wn);
     const DiscreteSystem d = discretize_foh(p, 0.3 / wn);
     EXPECT_LE((s.phi - d.phi).cwiseAbs().maxCoeff(), 1e-12 * wn);
@@ -122,7 +116,7 @@ Motion test_table() {
 // at 2e6 steps (dt = 1 us): max |e| within 0.2 % (the uniform grid reads between kinks) and rms within
 // 0.5 %.
 TEST(StepAtSamples, SampledScanMatchesOdeintAndAFineUniformRun) {
-  const Probe p = probe_of(150, 0.3);
+  const Probe p = test::probe_with(150, 0.3);
   const Surface s = rough_profile();
   const Motion m = test_table();
   const double L = 2.8e-3;
@@ -168,7 +162,7 @@ TEST(StepAtSamples, SampledScanMatchesOdeintAndAFineUniformRun) {
 // Streamed in blocks of random sizes (SimulationOptions::block_samples), summary only and with the
 // caller's blocks: the same summary and the same samples, to the bit, as the kept series.
 TEST(StepAtSamples, RandomBlockSizesGiveTheSameSummary) {
-  const Probe p = probe_of(150, 0.3);
+  const Probe p = test::probe_with(150, 0.3);
   const Surface s = rough_profile();
   const Motion m = test_table();
   SimulationOptions o;
